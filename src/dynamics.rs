@@ -1,0 +1,270 @@
+//! Equations of motion of the N-link body in ideal fluid with decoupled added mass.
+//!
+//! # Derivation (see `docs/model.md` for the full write-up)
+//! The kinetic energy of bodies plus fluid is (paper Eqn. (6))
+//! `T = 1/2 sum_i (J Omega_i^2 + m1 u_i^2 + m2 w_i^2)` with `V_i = (Omega_i, u_i, w_i) = G_i(theta) u`
+//! the body velocity of link `i` ([`crate::kinematics`]). Hence `T = 1/2 u^T M(theta) u` with the
+//! *locked mass matrix* `M(theta) = sum_i G_i^T diag(J, m1, m2) G_i`, of size N + 2. The
+//! potential energy of the springs is `V = 1/2 sum_j k_j theta_j^2`. The reduced Lagrangian
+//! `l(xi, theta, theta_dot) = T - V` is invariant under SE(2), so with the momenta
+//! `mu = M u = (Pi, P_x, P_y, p_theta)`:
+//!
+//! * Euler-Poincare (Kirchhoff) for the rigid motion, in the reference link's frame:
+//!   `Pi_dot = P_x v_y - P_y v_x`, `P_x_dot = Omega P_y`, `P_y_dot = -Omega P_x`
+//!   (the paper's Eqns. (9) and (16), written once for any N and any reference link);
+//! * Lagrange for the shape: `d/dt p_theta_j = dT/dtheta_j - k_j theta_j`.
+//!
+//! Writing `d/dt (M u) = M u_dot + M_dot u` gives the explicit first-order system
+//! `M(theta) u_dot = F(u, theta) - M_dot u`, `theta_dot = u[3..]`: 2N + 1 equations
+//! (5 for N = 2, 7 for N = 3). `M_dot u` and `dT/dtheta_j` are computed exactly with forward
+//! dual numbers. Conserved: the energy `T + V` and `|P|`, the Casimir of SE(2)*.
+//!
+//! State layout: `x = (u, theta) = (Omega, v_x, v_y, theta_dot_1.., theta_1..)`.
+
+use crate::error::{Error, Result};
+use crate::kinematics::{Chain, OMEGA, Scalar, VX, VY};
+use crate::params::{Inertia, Model};
+use nalgebra::{DMatrix, DVector};
+use num_dual::Dual64;
+
+/// The equations of motion of one [`Model`] with a chosen reference link.
+#[derive(Debug, Clone)]
+pub struct Dynamics {
+    chain: Chain,
+    inertia: Inertia,
+    k: Vec<f64>,
+}
+
+impl Dynamics {
+    /// Equations of motion for `model`, with link `reference` carrying the rigid motion.
+    pub fn new(model: &Model, reference: usize) -> Result<Self> {
+        Ok(Dynamics {
+            chain: Chain::new(model.links(), reference)?,
+            inertia: model.inertia(),
+            k: model.stiffness().to_vec(),
+        })
+    }
+
+    /// Equations of motion with the paper's reference link (`ceil(N/2)`, 1-based).
+    pub fn with_default_reference(model: &Model) -> Self {
+        Dynamics::new(model, model.default_reference()).expect("default reference is a link")
+    }
+
+    /// The chain's topology.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// Link inertia.
+    pub fn inertia(&self) -> Inertia {
+        self.inertia
+    }
+
+    /// Joint stiffnesses.
+    pub fn stiffness(&self) -> &[f64] {
+        &self.k
+    }
+
+    /// Number of links.
+    pub fn links(&self) -> usize {
+        self.chain.links()
+    }
+
+    /// Length of the reduced velocity `u` (N + 2).
+    pub fn velocity_dim(&self) -> usize {
+        self.chain.velocity_dim()
+    }
+
+    /// Length of the state `x = (u, theta)` (2N + 1).
+    pub fn state_dim(&self) -> usize {
+        2 * self.links() + 1
+    }
+
+    /// Kinetic energy `T(theta, u)` of bodies plus fluid, for any scalar type.
+    pub fn kinetic_energy_generic<T: Scalar>(&self, theta: &[T], u: &[T]) -> T {
+        let Inertia { m1, m2, j } = self.inertia;
+        self.chain
+            .link_velocities(theta, u)
+            .iter()
+            .map(|v| (v[0] * v[0] * j + v[1] * v[1] * m1 + v[2] * v[2] * m2) * 0.5)
+            .fold(T::zero(), |acc, t| acc + t)
+    }
+
+    /// The locked mass matrix `M(theta)`, row-major, for any scalar type.
+    pub fn mass_matrix_generic<T: Scalar>(&self, theta: &[T]) -> Vec<T> {
+        let n = self.velocity_dim();
+        let links = self.links();
+        let Inertia { m1, m2, j } = self.inertia;
+        // g[c][i] = G_i e_c, the body velocity of link i for a unit reduced velocity e_c.
+        let mut unit = vec![T::zero(); n];
+        let g: Vec<Vec<[T; 3]>> = (0..n)
+            .map(|c| {
+                unit.iter_mut().for_each(|x| *x = T::zero());
+                unit[c] = T::one();
+                self.chain.link_velocities(theta, &unit)
+            })
+            .collect();
+        let mut m = vec![T::zero(); n * n];
+        for a in 0..n {
+            for b in a..n {
+                let mut s = T::zero();
+                for i in 0..links {
+                    let (ga, gb) = (g[a][i], g[b][i]);
+                    s += ga[0] * gb[0] * j + ga[1] * gb[1] * m1 + ga[2] * gb[2] * m2;
+                }
+                m[a * n + b] = s;
+                m[b * n + a] = s;
+            }
+        }
+        m
+    }
+
+    /// The locked mass matrix `M(theta)` (symmetric positive definite).
+    pub fn mass_matrix(&self, theta: &[f64]) -> DMatrix<f64> {
+        let n = self.velocity_dim();
+        DMatrix::from_row_slice(n, n, &self.mass_matrix_generic(theta))
+    }
+
+    fn split<'a>(&self, x: &'a [f64]) -> (&'a [f64], &'a [f64]) {
+        x.split_at(self.velocity_dim())
+    }
+
+    /// Kinetic energy `T = 1/2 u^T M u` of a state `x = (u, theta)`.
+    pub fn kinetic_energy(&self, x: &[f64]) -> f64 {
+        let (u, theta) = self.split(x);
+        self.kinetic_energy_generic(theta, u)
+    }
+
+    /// Spring energy `V = 1/2 sum k_j theta_j^2`.
+    pub fn potential_energy(&self, x: &[f64]) -> f64 {
+        let (_, theta) = self.split(x);
+        0.5 * self.k.iter().zip(theta).map(|(k, t)| k * t * t).sum::<f64>()
+    }
+
+    /// Total energy `T + V`, conserved by the motion.
+    pub fn energy(&self, x: &[f64]) -> f64 {
+        self.kinetic_energy(x) + self.potential_energy(x)
+    }
+
+    /// Generalised momenta `mu = M(theta) u = (Pi, P_x, P_y, p_theta_1, ...)`.
+    pub fn momenta(&self, x: &[f64]) -> DVector<f64> {
+        let (u, theta) = self.split(x);
+        self.mass_matrix(theta) * DVector::from_column_slice(u)
+    }
+
+    /// Total linear momentum `P` of bodies plus fluid in the reference frame; `|P|` is
+    /// conserved, and `Q(alpha_r) P` is the (constant) inertial momentum.
+    pub fn linear_momentum(&self, x: &[f64]) -> [f64; 2] {
+        let mu = self.momenta(x);
+        [mu[VX], mu[VY]]
+    }
+
+    /// The right-hand side `x_dot = f(x)` of the reduced equations of motion.
+    ///
+    /// Fails only if the mass matrix cannot be factorised (a non-finite state).
+    pub fn rhs(&self, x: &[f64], x_dot: &mut [f64]) -> Result<()> {
+        let n = self.velocity_dim();
+        let joints = self.links() - 1;
+        let (u, theta) = self.split(x);
+        let theta_dot = &u[3..];
+        // M(theta + eps theta_dot) = M + eps M_dot: one dual evaluation gives both.
+        let th_dual: Vec<Dual64> = theta
+            .iter()
+            .zip(theta_dot)
+            .map(|(&t, &d)| Dual64::new(t, d))
+            .collect();
+        let md = self.mass_matrix_generic(&th_dual);
+        let m = DMatrix::from_iterator(n, n, md.iter().map(|d| d.re));
+        let m_dot = DMatrix::from_iterator(n, n, md.iter().map(|d| d.eps));
+        let uv = DVector::from_column_slice(u);
+        let mu = &m * &uv;
+        let mut rhs = -(&m_dot * &uv);
+        let (pi_x, pi_y) = (mu[VX], mu[VY]);
+        rhs[OMEGA] += pi_x * u[VY] - pi_y * u[VX];
+        rhs[VX] += u[OMEGA] * pi_y;
+        rhs[VY] -= u[OMEGA] * pi_x;
+        // dT/dtheta_j by a dual number along e_j.
+        let u_dual: Vec<Dual64> = u.iter().map(|&v| Dual64::from(v)).collect();
+        let mut th = theta.iter().map(|&t| Dual64::from(t)).collect::<Vec<_>>();
+        for jn in 0..joints {
+            th[jn] = Dual64::new(theta[jn], 1.0);
+            let dt = self.kinetic_energy_generic(&th, &u_dual).eps;
+            th[jn] = Dual64::from(theta[jn]);
+            rhs[3 + jn] += dt - self.k[jn] * theta[jn];
+        }
+        let chol = m.cholesky().ok_or(Error::Singular {
+            what: "the locked mass matrix",
+        })?;
+        let u_dot = chol.solve(&rhs);
+        if !u_dot.iter().all(|v| v.is_finite()) {
+            return Err(Error::Singular {
+                what: "the locked mass matrix",
+            });
+        }
+        x_dot[..n].copy_from_slice(u_dot.as_slice());
+        x_dot[n..n + joints].copy_from_slice(theta_dot);
+        Ok(())
+    }
+
+    /// The state of steady swimming: speed `speed` along the reference link's axis, straight,
+    /// no rotation (the relative equilibrium of paper Eqn. (12)).
+    pub fn equilibrium(&self, speed: f64) -> Vec<f64> {
+        let mut x = vec![0.0; self.state_dim()];
+        x[VX] = speed;
+        x
+    }
+
+    /// The paper's initial state: every link translating with `speed` along the reference
+    /// link's axis, no rotation, joint rates zero, joint angles `theta0`.
+    pub fn initial_state(&self, speed: f64, theta0: &[f64]) -> Vec<f64> {
+        let mut x = self.equilibrium(speed);
+        x[self.velocity_dim()..].copy_from_slice(theta0);
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dyn_for(links: usize, b: f64, k: f64, r: usize) -> Dynamics {
+        Dynamics::new(&Model::uniform(links, b, k).unwrap(), r).unwrap()
+    }
+
+    #[test]
+    fn single_ellipse_is_kirchhoff() {
+        // J Omega_dot = (m1 - m2) v_x v_y, m1 v_x_dot = m2 Omega v_y, m2 v_y_dot = -m1 v_x Omega.
+        let d = dyn_for(1, 0.3, 0.0, 0);
+        let Inertia { m1, m2, j } = d.inertia();
+        let x = [0.2, 1.1, -0.4];
+        let mut f = [0.0; 3];
+        d.rhs(&x, &mut f).unwrap();
+        assert!((f[0] - (m1 - m2) * x[1] * x[2] / j).abs() < 1e-14);
+        assert!((f[1] - m2 * x[0] * x[2] / m1).abs() < 1e-14);
+        assert!((f[2] + m1 * x[1] * x[0] / m2).abs() < 1e-14);
+    }
+
+    #[test]
+    fn mass_matrix_is_symmetric_positive_definite_and_gives_kinetic_energy() {
+        let d = dyn_for(4, 0.25, 0.5, 1);
+        let theta = [0.3, -0.5, 1.2];
+        let u = [0.2, 1.0, -0.3, 0.4, 0.1, -0.6];
+        let m = d.mass_matrix(&theta);
+        assert!((&m - m.transpose()).amax() < 1e-15);
+        assert!(m.clone().cholesky().is_some());
+        let uv = DVector::from_column_slice(&u);
+        let t = 0.5 * uv.dot(&(&m * &uv));
+        assert!((t - d.kinetic_energy_generic(&theta, &u)).abs() < 1e-14);
+    }
+
+    #[test]
+    fn equilibrium_is_a_fixed_point() {
+        for links in 1..=5 {
+            let d = dyn_for(links, 0.2, 0.4, (links - 1) / 2);
+            let x = d.equilibrium(1.0);
+            let mut f = vec![1.0; x.len()];
+            d.rhs(&x, &mut f).unwrap();
+            assert!(f.iter().all(|v| v.abs() < 1e-15), "{links}: {f:?}");
+        }
+    }
+}

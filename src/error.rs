@@ -1,0 +1,74 @@
+//! The one error type of the core. Every message is a single line that names the offending
+//! value and what is allowed, so that the CLI, the wasm API and the page can show it verbatim.
+
+use std::fmt;
+
+/// Everything that can go wrong in linkfish's core.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Error {
+    /// An input is out of its accepted range, non-finite, or malformed.
+    ///
+    /// `name` is the input as the user knows it (`b`, `k`, `links`, ...), `value` is what was
+    /// given, `allowed` describes the accepted range (see [`crate::params::limits`]).
+    Input {
+        /// The input's user-facing name.
+        name: String,
+        /// The value that was given, as text.
+        value: String,
+        /// What would have been accepted.
+        allowed: String,
+    },
+    /// The eigenvalue iteration did not converge within its iteration cap.
+    EigenNoConvergence {
+        /// Size of the matrix.
+        size: usize,
+        /// The iteration cap that was reached.
+        max_iterations: usize,
+    },
+    /// A matrix that must be invertible (the locked mass matrix) was singular or not finite.
+    Singular {
+        /// What was being factorised.
+        what: &'static str,
+    },
+    /// The integrator stopped before `t_end`.
+    Integration {
+        /// The time reached.
+        t: f64,
+        /// Why it stopped.
+        reason: String,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::Input`].
+    pub fn input(name: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
+        Error::Input {
+            name: name.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Input { name, value, allowed } => {
+                write!(f, "invalid {name} = {value}: {allowed}")
+            }
+            Error::EigenNoConvergence { size, max_iterations } => write!(
+                f,
+                "eigenvalue iteration for a {size}x{size} matrix did not converge in {max_iterations} iterations"
+            ),
+            Error::Singular { what } => write!(f, "{what} is singular or not finite"),
+            Error::Integration { t, reason } => {
+                write!(f, "integration stopped at t = {t}: {reason}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// Result alias used throughout the core.
+pub type Result<T> = std::result::Result<T, Error>;

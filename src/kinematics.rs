@@ -1,0 +1,249 @@
+//! Chain kinematics: headings, centre positions and body velocities of every link, and the
+//! reconstruction of inertial poses (paper Sec. 2.1, Eqn. (1)).
+//!
+//! # Conventions
+//! Links are numbered `0 ..= N-1` here (the paper counts from 1). Link `i`'s body frame has its
+//! origin at the centre of the ellipse and its first axis `b1^i` along the major semi-axis
+//! `a = 1`. Link `i`'s `+a` tip is hinged to link `i+1`'s `-a` tip, so the chain runs along `+b1`
+//! from link 0 to link N-1, and joint `j` (between links `j` and `j+1`) has the angle
+//! `theta_j = alpha_{j+1} - alpha_j`.
+//!
+//! One link `r`, the *reference link*, carries the rigid motion: its heading `alpha_r`, its
+//! centre `x_r`, and its body velocity `xi = (Omega, v_x, v_y)` (angular velocity, and centre
+//! velocity in its own frame). The reduced velocity is
+//! `u = (Omega, v_x, v_y, theta_dot_1, ..., theta_dot_{N-1})` with the index constants below.
+//!
+//! Relative heading of link `i`: `phi_i = alpha_i - alpha_r`, so `phi_{i+1} = phi_i + theta_i`.
+//! Relative centre position in the reference frame: `d_r = 0`,
+//! `d_{i+1} = d_i + a e(phi_i) + a e(phi_{i+1})` with `e(phi) = (cos phi, sin phi)`.
+//! Centre velocity `c_i` in the reference frame follows by the rigid-body transfer through each
+//! hinge: `c_{i+1} = c_i + a Omega_i e_perp(phi_i) + a Omega_{i+1} e_perp(phi_{i+1})`, with
+//! `Omega_i = Omega + phi_dot_i` and `e_perp(phi) = (-sin phi, cos phi)`. Link `i`'s body
+//! velocity is `V_i = (Omega_i, c_i . e(phi_i), c_i . e_perp(phi_i))`, linear in `u`:
+//! `V_i = G_i(theta) u`.
+//!
+//! Every function is generic over the scalar ([`Scalar`]) so that forward-mode dual numbers
+//! give exact derivatives with respect to `theta` and `u`.
+
+use crate::error::{Error, Result};
+use num_dual::DualNum;
+
+/// Scalars the kinematics can be evaluated with: `f64` and `num_dual`'s dual numbers.
+pub trait Scalar: DualNum<Primitive = f64> + Copy {}
+impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
+
+/// The semi-major axis in paper units (the unit of length).
+pub const SEMI_MAJOR: f64 = 1.0;
+
+/// Index of `Omega` (reference link angular velocity) in the reduced velocity `u`.
+pub const OMEGA: usize = 0;
+/// Index of `v_x` (reference centre velocity along the reference link's major axis).
+pub const VX: usize = 1;
+/// Index of `v_y` (reference centre velocity across the reference link).
+pub const VY: usize = 2;
+/// Index of `theta_dot_j` (0-based joint `j`) in `u`.
+pub const fn theta_dot(j: usize) -> usize {
+    3 + j
+}
+
+/// The topology of a chain of N links with a chosen reference link.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Chain {
+    links: usize,
+    reference: usize,
+}
+
+impl Chain {
+    /// A chain of `links >= 1` links whose rigid motion is carried by link `reference`.
+    pub fn new(links: usize, reference: usize) -> Result<Self> {
+        if links == 0 {
+            return Err(Error::input("links", links, "must be at least 1"));
+        }
+        if reference >= links {
+            return Err(Error::input(
+                "reference link",
+                reference,
+                format!("must be a link index in [0, {}]", links - 1),
+            ));
+        }
+        Ok(Chain { links, reference })
+    }
+
+    /// Number of links N.
+    pub fn links(&self) -> usize {
+        self.links
+    }
+
+    /// Index of the reference link.
+    pub fn reference(&self) -> usize {
+        self.reference
+    }
+
+    /// Length of the reduced velocity `u`: N + 2.
+    pub fn velocity_dim(&self) -> usize {
+        self.links + 2
+    }
+
+    /// `s_ij = d phi_i / d theta_j`: +1 if joint `j` lies between the reference link and a link
+    /// `i` after it, -1 if between a link `i` before it and the reference, else 0.
+    pub fn heading_sensitivity(&self, i: usize, j: usize) -> f64 {
+        let r = self.reference;
+        if i > r && (r..i).contains(&j) {
+            1.0
+        } else if i < r && (i..r).contains(&j) {
+            -1.0
+        } else {
+            0.0
+        }
+    }
+
+    /// Relative headings `phi_i = alpha_i - alpha_r` from the joint angles.
+    pub fn relative_headings<T: Scalar>(&self, theta: &[T]) -> Vec<T> {
+        debug_assert_eq!(theta.len(), self.links - 1);
+        let r = self.reference;
+        let mut phi = vec![T::zero(); self.links];
+        for i in r + 1..self.links {
+            phi[i] = phi[i - 1] + theta[i - 1];
+        }
+        for i in (0..r).rev() {
+            phi[i] = phi[i + 1] - theta[i];
+        }
+        phi
+    }
+
+    /// Centre positions `d_i` of every link relative to the reference centre, in the
+    /// reference frame.
+    pub fn relative_positions<T: Scalar>(&self, phi: &[T]) -> Vec<[T; 2]> {
+        let r = self.reference;
+        let a = SEMI_MAJOR;
+        let mut d = vec![[T::zero(); 2]; self.links];
+        let e = |p: T| {
+            let (s, c) = p.sin_cos();
+            [c * a, s * a]
+        };
+        for i in r + 1..self.links {
+            let (e0, e1) = (e(phi[i - 1]), e(phi[i]));
+            d[i] = [d[i - 1][0] + e0[0] + e1[0], d[i - 1][1] + e0[1] + e1[1]];
+        }
+        for i in (0..r).rev() {
+            let (e0, e1) = (e(phi[i + 1]), e(phi[i]));
+            d[i] = [d[i + 1][0] - e0[0] - e1[0], d[i + 1][1] - e0[1] - e1[1]];
+        }
+        d
+    }
+
+    /// Body velocities `V_i = (Omega_i, u_i, w_i)` of every link (angular velocity, and centre
+    /// velocity along and across the link's own major axis) for joint angles `theta` and
+    /// reduced velocity `u`.
+    pub fn link_velocities<T: Scalar>(&self, theta: &[T], u: &[T]) -> Vec<[T; 3]> {
+        let n = self.links;
+        debug_assert_eq!(u.len(), n + 2);
+        let phi = self.relative_headings(theta);
+        let phi_dot = self.relative_headings(&u[3..]);
+        let trig: Vec<(T, T)> = phi.iter().map(|p| p.sin_cos()).collect();
+        let omega: Vec<T> = phi_dot.iter().map(|&pd| u[OMEGA] + pd).collect();
+        let a = SEMI_MAJOR;
+        let r = self.reference;
+        // Rigid transfer through a hinge: a Omega e_perp(phi).
+        let tip = |i: usize| {
+            let (s, c) = trig[i];
+            [-s * omega[i] * a, c * omega[i] * a]
+        };
+        let mut c = vec![[T::zero(); 2]; n];
+        c[r] = [u[VX], u[VY]];
+        for i in r + 1..n {
+            let (t0, t1) = (tip(i - 1), tip(i));
+            c[i] = [c[i - 1][0] + t0[0] + t1[0], c[i - 1][1] + t0[1] + t1[1]];
+        }
+        for i in (0..r).rev() {
+            let (t0, t1) = (tip(i + 1), tip(i));
+            c[i] = [c[i + 1][0] - t0[0] - t1[0], c[i + 1][1] - t0[1] - t1[1]];
+        }
+        (0..n)
+            .map(|i| {
+                let (s, co) = trig[i];
+                [omega[i], c[i][0] * co + c[i][1] * s, c[i][1] * co - c[i][0] * s]
+            })
+            .collect()
+    }
+
+    /// Inertial poses `(x, y, heading)` of every link, given the reference link's inertial pose
+    /// `(x_r, y_r, alpha_r)` and the joint angles.
+    pub fn poses(&self, reference_pose: [f64; 3], theta: &[f64]) -> Vec<[f64; 3]> {
+        let [xr, yr, ar] = reference_pose;
+        let phi = self.relative_headings(theta);
+        let d = self.relative_positions(&phi);
+        let (s, c) = ar.sin_cos();
+        phi.iter()
+            .zip(&d)
+            .map(|(&p, di)| [xr + c * di[0] - s * di[1], yr + s * di[0] + c * di[1], ar + p])
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn straight_chain_translating_moves_every_link_alike() {
+        let chain = Chain::new(4, 1).unwrap();
+        let theta = [0.0; 3];
+        let u = [0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+        for v in chain.link_velocities(&theta, &u) {
+            assert_eq!(v, [0.0, 1.0, 0.0]);
+        }
+        let poses = chain.poses([0.0, 0.0, 0.0], &theta);
+        let xs: Vec<f64> = poses.iter().map(|p| p[0]).collect();
+        assert_eq!(xs, vec![-2.0, 0.0, 2.0, 4.0]);
+    }
+
+    #[test]
+    fn hinges_stay_joined() {
+        // Whatever the angles, link i's +a tip coincides with link i+1's -a tip.
+        let chain = Chain::new(5, 2).unwrap();
+        let theta = [0.3, -1.1, 0.7, 2.0];
+        let poses = chain.poses([0.5, -0.2, 0.9], &theta);
+        for w in poses.windows(2) {
+            let tip = [w[0][0] + w[0][2].cos(), w[0][1] + w[0][2].sin()];
+            let tail = [w[1][0] - w[1][2].cos(), w[1][1] - w[1][2].sin()];
+            assert!((tip[0] - tail[0]).abs() < 1e-14 && (tip[1] - tail[1]).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn velocities_are_time_derivatives_of_poses() {
+        // Central differences of the poses along a motion reproduce the body velocities.
+        let chain = Chain::new(4, 1).unwrap();
+        let theta = [0.4, -0.3, 0.8];
+        let u = [0.3, 0.9, -0.2, 0.5, -0.7, 0.25];
+        let h = 1e-6;
+        let pose_at = |t: f64| {
+            // Reference pose moving with (Omega, v) from (0, 0, 0) to first order is enough
+            // for a central difference at t = 0.
+            let ar = u[0] * t;
+            let (s, c) = ar.sin_cos();
+            let xr = [c * u[1] * t - s * u[2] * t, s * u[1] * t + c * u[2] * t];
+            let th: Vec<f64> = theta.iter().zip(&u[3..]).map(|(a, b)| a + b * t).collect();
+            chain.poses([xr[0], xr[1], ar], &th)
+        };
+        let (p1, p0) = (pose_at(h), pose_at(-h));
+        let v = chain.link_velocities(&theta, &u);
+        let p = chain.poses([0.0, 0.0, 0.0], &theta);
+        for i in 0..4 {
+            let vel = [(p1[i][0] - p0[i][0]) / (2.0 * h), (p1[i][1] - p0[i][1]) / (2.0 * h)];
+            let om = (p1[i][2] - p0[i][2]) / (2.0 * h);
+            let (s, c) = p[i][2].sin_cos();
+            let body = [c * vel[0] + s * vel[1], -s * vel[0] + c * vel[1]];
+            assert!((om - v[i][0]).abs() < 1e-7, "omega {i}");
+            assert!((body[0] - v[i][1]).abs() < 1e-7, "u {i}");
+            assert!((body[1] - v[i][2]).abs() < 1e-7, "w {i}");
+        }
+    }
+
+    #[test]
+    fn rejects_bad_reference() {
+        assert!(Chain::new(3, 3).is_err());
+        assert!(Chain::new(0, 0).is_err());
+    }
+}

@@ -1,0 +1,225 @@
+//! The exact linearisation at the relative equilibrium of steady swimming.
+//!
+//! # Derivation
+//! At the equilibrium `x_e = (u_e, 0)`, `u_e = U e_vx` (paper Eqn. (12), `U = 1` in paper units),
+//! perturb `x = x_e + dx`. With `M0 = M(0)`, the momenta perturb as
+//! `d mu = M0 du + sum_j B_j dtheta_j`, `B_j = M_{,j}(0) u_e = d^2 T / dtheta_j du`. Since
+//! `P_e = M0 u_e = (0, N m1 U, 0, 0, ..)` (the straight chain has no cross-coupling with `v_x`),
+//! the Kirchhoff and Lagrange equations of [`crate::dynamics`] linearise to `C dx_dot = D dx`
+//! (the general-N counterpart of paper Eqns. (14)-(15) and (17)-(18)) with
+//!
+//! ```text
+//! C = [ M0  0 ]     rows of D (each also minus sum_l B_l dtheta_dot_l, the d/dt of B_l dtheta_l):
+//!     [ 0   I ]     Omega:     P_xe dv_y - U dP_y,  dP_y = (M0 du)_y + sum_l B_l,y dtheta_l
+//!                   v_x:       0                    (v_x decouples: the structural zero)
+//!                   v_y:       -P_xe dOmega
+//!                   p_theta_j: d^2T/dtheta_j du . du + sum_l d^2T/dtheta_j dtheta_l dtheta_l
+//!                              - k_j dtheta_j
+//!                   theta_j:   dtheta_dot_j
+//! ```
+//!
+//! All second
+//! derivatives of `T` are computed exactly with hyper-dual numbers; there are no finite
+//! differences. For N = 2 this reproduces the paper's Eqn. (14) once its missing entry
+//! `C[2][5] = m2 a` is restored (see `docs/paper.md`), which the tests check.
+//!
+//! `C` does not depend on `k`, and `D` is affine in `k`: `A(k) = C^-1 D(0) - sum_j k_j C^-1 e_{p_j} e_{theta_j}^T`.
+//! [`StiffnessFamily`] keeps that split, so a whole column of a `(b, k)` map costs one
+//! factorisation.
+
+use crate::dynamics::Dynamics;
+use crate::error::{Error, Result};
+use crate::kinematics::{OMEGA, VX, VY, theta_dot};
+use crate::params::Model;
+use nalgebra::DMatrix;
+use num_dual::HyperDual64;
+
+/// The linearised equations `C dx_dot = D dx` at steady swimming with unit speed.
+#[derive(Debug, Clone)]
+pub struct Linearization {
+    /// The "mass" side `C` (size 2N + 1).
+    pub c: DMatrix<f64>,
+    /// The "force" side `D` (size 2N + 1).
+    pub d: DMatrix<f64>,
+}
+
+impl Linearization {
+    /// Linearises the equations of motion of `dynamics` at unit speed along the reference axis.
+    pub fn at_equilibrium(dynamics: &Dynamics) -> Self {
+        let speed = 1.0;
+        let nu = dynamics.velocity_dim();
+        let joints = dynamics.links() - 1;
+        let dim = nu + joints;
+        let zero_theta = vec![0.0; joints];
+        let m0 = dynamics.mass_matrix(&zero_theta);
+        let mut u_e = vec![0.0; nu];
+        u_e[VX] = speed;
+        let p_e: Vec<f64> = (0..nu).map(|r| m0[(r, VX)] * speed).collect();
+
+        // Second derivatives of T at (0, u_e) by hyper-dual numbers.
+        let hyper = |dir1: (bool, usize), dir2: (bool, usize)| -> f64 {
+            let mut th = vec![HyperDual64::from(0.0); joints];
+            let mut u: Vec<HyperDual64> = u_e.iter().map(|&v| HyperDual64::from(v)).collect();
+            for (k, (is_theta, idx)) in [dir1, dir2].into_iter().enumerate() {
+                let slot = if is_theta { &mut th[idx] } else { &mut u[idx] };
+                if k == 0 {
+                    slot.eps1 = 1.0;
+                } else {
+                    slot.eps2 = 1.0;
+                }
+            }
+            dynamics.kinetic_energy_generic(&th, &u).eps1eps2
+        };
+        // b[j][c] = d^2 T / dtheta_j du_c = (M_{,j} u_e)_c.
+        let b: Vec<Vec<f64>> = (0..joints)
+            .map(|j| (0..nu).map(|c| hyper((true, j), (false, c))).collect())
+            .collect();
+
+        let mut c = DMatrix::identity(dim, dim);
+        c.view_mut((0, 0), (nu, nu)).copy_from(&m0);
+
+        let mut d = DMatrix::zeros(dim, dim);
+        let p_xe = p_e[VX];
+        // Omega row: P_xe dv_y - U dP_y.
+        d[(OMEGA, VY)] += p_xe;
+        for col in 0..nu {
+            d[(OMEGA, col)] -= speed * m0[(VY, col)];
+        }
+        for (l, bl) in b.iter().enumerate() {
+            d[(OMEGA, nu + l)] -= speed * bl[VY];
+        }
+        // v_x row: Omega P_y linearises to P_ye dOmega = 0; kept for completeness.
+        d[(VX, OMEGA)] += p_e[VY];
+        // v_y row: -P_xe dOmega.
+        d[(VY, OMEGA)] -= p_xe;
+        // Shape rows.
+        let k = dynamics.stiffness();
+        for j in 0..joints {
+            for col in 0..nu {
+                d[(theta_dot(j), col)] = b[j][col];
+            }
+            for l in 0..joints {
+                d[(theta_dot(j), nu + l)] = hyper((true, j), (true, l));
+            }
+            d[(theta_dot(j), nu + j)] -= k[j];
+            d[(nu + j, theta_dot(j))] = 1.0;
+        }
+        // d/dt (B_j dtheta_j) = B_j dtheta_dot_j moves to the right-hand side.
+        for (j, bj) in b.iter().enumerate() {
+            for (r, v) in bj.iter().enumerate() {
+                d[(r, theta_dot(j))] -= v;
+            }
+        }
+        Linearization { c, d }
+    }
+
+    /// `A = C^-1 D`, the Jacobian of the reduced equations at the equilibrium (size 2N + 1).
+    pub fn jacobian(&self) -> Result<DMatrix<f64>> {
+        let lu = self.c.clone().lu();
+        lu.solve(&self.d).ok_or(Error::Singular {
+            what: "the linearised mass matrix C",
+        })
+    }
+}
+
+/// The Jacobian at the equilibrium of `model`, with the paper's reference link.
+pub fn jacobian(model: &Model) -> Result<DMatrix<f64>> {
+    Linearization::at_equilibrium(&Dynamics::with_default_reference(model)).jacobian()
+}
+
+/// `A(k) = A0 - sum_j k_j C^-1 e_{p_theta_j} e_{theta_j}^T` for one body geometry `b`, valid for
+/// every stiffness vector: the `k`-independent part is factorised once.
+#[derive(Debug, Clone)]
+pub struct StiffnessFamily {
+    a0: DMatrix<f64>,
+    /// Column `j` is `C^-1 e_{p_theta_j}`.
+    cinv_p: DMatrix<f64>,
+    velocity_dim: usize,
+}
+
+impl StiffnessFamily {
+    /// Builds the family for the geometry of `model` (its own stiffness is ignored).
+    pub fn new(model: &Model) -> Result<Self> {
+        let zero_k = (model.links() > 1).then(|| crate::params::Stiffness::Uniform(0.0));
+        let bare = model.with_stiffness(zero_k)?;
+        let dynamics = Dynamics::with_default_reference(&bare);
+        let lin = Linearization::at_equilibrium(&dynamics);
+        let joints = model.links() - 1;
+        let nu = dynamics.velocity_dim();
+        let lu = lin.c.clone().lu();
+        let singular = || Error::Singular {
+            what: "the linearised mass matrix C",
+        };
+        let a0 = lu.solve(&lin.d).ok_or_else(singular)?;
+        let mut rhs = DMatrix::zeros(lin.c.nrows(), joints);
+        for j in 0..joints {
+            rhs[(theta_dot(j), j)] = 1.0;
+        }
+        let cinv_p = lu.solve(&rhs).ok_or_else(singular)?;
+        Ok(StiffnessFamily {
+            a0,
+            cinv_p,
+            velocity_dim: nu,
+        })
+    }
+
+    /// The Jacobian for joint stiffnesses `k` (length N - 1).
+    pub fn jacobian(&self, k: &[f64]) -> DMatrix<f64> {
+        let mut a = self.a0.clone();
+        for (j, &kj) in k.iter().enumerate() {
+            let col = self.velocity_dim + j;
+            for r in 0..a.nrows() {
+                a[(r, col)] -= kj * self.cinv_p[(r, j)];
+            }
+        }
+        a
+    }
+
+    /// The Jacobian for the same stiffness `k` at every joint.
+    pub fn jacobian_uniform(&self, k: f64) -> DMatrix<f64> {
+        let joints = self.cinv_p.ncols();
+        self.jacobian(&vec![k; joints])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jacobian_matches_central_differences_of_the_rhs() {
+        for (links, r) in [(1, 0), (2, 0), (3, 1), (4, 3), (5, 2)] {
+            let model = Model::uniform(links, 0.3, 0.7).unwrap();
+            let dynamics = Dynamics::new(&model, r).unwrap();
+            let a = Linearization::at_equilibrium(&dynamics).jacobian().unwrap();
+            let x0 = dynamics.equilibrium(1.0);
+            let n = x0.len();
+            let h = 1e-6;
+            for col in 0..n {
+                let (mut xp, mut xm) = (x0.clone(), x0.clone());
+                xp[col] += h;
+                xm[col] -= h;
+                let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+                dynamics.rhs(&xp, &mut fp).unwrap();
+                dynamics.rhs(&xm, &mut fm).unwrap();
+                for row in 0..n {
+                    let fd = (fp[row] - fm[row]) / (2.0 * h);
+                    assert!(
+                        (fd - a[(row, col)]).abs() < 1e-7 * (1.0 + fd.abs()),
+                        "N={links} r={r} A[{row},{col}] = {} vs {fd}",
+                        a[(row, col)]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn stiffness_family_reproduces_direct_linearisation() {
+        let model = Model::new(4, 0.4, Some(crate::Stiffness::PerJoint(vec![0.3, 1.2, 0.05]))).unwrap();
+        let direct = jacobian(&model).unwrap();
+        let fam = StiffnessFamily::new(&model).unwrap();
+        let via = fam.jacobian(model.stiffness());
+        assert!((&direct - &via).amax() < 1e-12 * direct.amax());
+    }
+}

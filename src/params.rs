@@ -1,0 +1,305 @@
+//! Parameters of the articulated body and their accepted ranges.
+//!
+//! # Units
+//! Everything in the core is non-dimensional, in the units of Jing & Kanso (2009), Eqn. (13):
+//! lengths are scaled by the semi-major axis `a`, masses by `rho pi a^2` (the displaced fluid
+//! mass of a unit disc of radius `a`, per unit depth) and times by `a / U`. Hence `a = 1`,
+//! `U = 1`, the aspect ratio is `b = b_dim / a` and the torsional stiffness is
+//! `k = k_dim / (rho pi a^2 U^2)`; see [`Model::from_dimensional`].
+//!
+//! # Masses (paper Eqns. (2), (5), (6))
+//! Each ellipse has body mass `m^B = rho pi a b`, moment of inertia `J^B = m^B (a^2 + b^2) / 4`,
+//! and, in the hydrodynamically decoupled approximation, added masses `m1^f = rho pi b^2`
+//! (motion along the major axis), `m2^f = rho pi a^2` (across it) and
+//! `J^f = rho pi (a^2 - b^2)^2 / 8`. In paper units this gives
+//!
+//! ```text
+//! m1 = b + b^2,   m2 = b + 1,   J = b (1 + b^2) / 4 + (1 - b^2)^2 / 8.
+//! ```
+
+use crate::error::{Error, Result};
+
+/// The table of accepted ranges, enforced by every constructor in the core and therefore,
+/// identically, by the CLI, the wasm API and the page.
+///
+/// | input | accepted |
+/// |---|---|
+/// | `links` (N) | integer, 1 ..= [`MAX_LINKS`](limits::MAX_LINKS) |
+/// | `b` | finite, [`B_MIN`](limits::B_MIN) ..= [`B_MAX`](limits::B_MAX) |
+/// | `k` (each joint) | finite, 0 ..= [`K_MAX`](limits::K_MAX); N - 1 values or one uniform value |
+/// | `k_max` (interval search) | finite, > 0 and <= [`K_MAX_SEARCH`](limits::K_MAX_SEARCH) |
+/// | `theta0` (each joint) | finite, \|theta\| <= [`THETA_MAX`](limits::THETA_MAX) (pi) |
+/// | `speed` | finite, > 0 and <= [`SPEED_MAX`](limits::SPEED_MAX) |
+/// | `t_end` | finite, > 0 and <= [`T_END_MAX`](limits::T_END_MAX) |
+/// | `samples` | integer, 2 ..= [`SAMPLES_MAX`](limits::SAMPLES_MAX) |
+/// | `rtol` | finite, [`RTOL_MIN`](limits::RTOL_MIN) ..= [`RTOL_MAX`](limits::RTOL_MAX) |
+/// | grid count per axis | integer, 1 ..= [`GRID_AXIS_MAX`](limits::GRID_AXIS_MAX) |
+/// | grid cells in all | <= [`GRID_CELLS_MAX`](limits::GRID_CELLS_MAX) |
+pub mod limits {
+    /// Largest number of links.
+    pub const MAX_LINKS: usize = 64;
+    /// Smallest aspect ratio b/a. Below it the along-axis mass `b + b^2` is so small that the
+    /// locked mass matrix loses about as many digits as the stability test can afford.
+    pub const B_MIN: f64 = 1e-3;
+    /// Largest aspect ratio b/a (b > 1 is a bluff body moving along its minor axis).
+    pub const B_MAX: f64 = 100.0;
+    /// Largest joint stiffness, in units of `rho pi a^2 U^2`.
+    pub const K_MAX: f64 = 1e6;
+    /// Largest upper end of a stable-interval search.
+    pub const K_MAX_SEARCH: f64 = 1e4;
+    /// Largest initial joint angle magnitude (radians).
+    pub const THETA_MAX: f64 = std::f64::consts::PI;
+    /// Largest initial swimming speed, in units of `U`.
+    pub const SPEED_MAX: f64 = 100.0;
+    /// Longest simulation, in units of `a / U`.
+    pub const T_END_MAX: f64 = 1e5;
+    /// Most output samples of one simulation.
+    pub const SAMPLES_MAX: usize = 200_000;
+    /// Tightest relative tolerance of the integrator (below it round-off dominates).
+    pub const RTOL_MIN: f64 = 1e-14;
+    /// Loosest relative tolerance of the integrator.
+    pub const RTOL_MAX: f64 = 1e-3;
+    /// Most grid points along one axis of a stability map.
+    pub const GRID_AXIS_MAX: usize = 4096;
+    /// Most cells of one stability map (a 2048 x 2048 grid).
+    pub const GRID_CELLS_MAX: usize = 4_194_304;
+}
+
+/// Checks that `value` is finite and in `[lo, hi]`; the error names the input.
+pub fn check_range(name: &str, value: f64, lo: f64, hi: f64) -> Result<f64> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(value)
+    } else {
+        Err(Error::input(
+            name,
+            fmt_value(value),
+            format!("must be a finite number in [{lo}, {hi}]"),
+        ))
+    }
+}
+
+/// Checks that `value` is finite and in `(0, hi]`.
+pub fn check_positive(name: &str, value: f64, hi: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 && value <= hi {
+        Ok(value)
+    } else {
+        Err(Error::input(
+            name,
+            fmt_value(value),
+            format!("must be a finite number in (0, {hi}]"),
+        ))
+    }
+}
+
+/// Checks that an integer count is in `[lo, hi]`.
+pub fn check_count(name: &str, value: usize, lo: usize, hi: usize) -> Result<usize> {
+    if (lo..=hi).contains(&value) {
+        Ok(value)
+    } else {
+        Err(Error::input(
+            name,
+            value,
+            format!("must be an integer in [{lo}, {hi}]"),
+        ))
+    }
+}
+
+/// Formats a value for an error message (NaN and infinities spelled out).
+pub fn fmt_value(v: f64) -> String {
+    if v.is_nan() {
+        "NaN".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "inf".into() } else { "-inf".into() }
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Total mass plus added mass of one link, in paper units (Eqn. (6)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertia {
+    /// Mass for motion along the link's major axis, `m^B + m1^f = b + b^2`.
+    pub m1: f64,
+    /// Mass for motion across the link's major axis, `m^B + m2^f = b + 1`.
+    pub m2: f64,
+    /// Moment of inertia about the link's centre, `J^B + J^f = b(1+b^2)/4 + (1-b^2)^2/8`.
+    pub j: f64,
+}
+
+impl Inertia {
+    /// The inertia of an ellipse of aspect ratio `b` (semi-axes 1 and `b`) in paper units.
+    pub fn of_ellipse(b: f64) -> Self {
+        let b2 = b * b;
+        Inertia {
+            m1: b + b2,
+            m2: b + 1.0,
+            j: b * (1.0 + b2) / 4.0 + (1.0 - b2) * (1.0 - b2) / 8.0,
+        }
+    }
+}
+
+/// Joint stiffness as given by a user: one value for every joint, or one per joint.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stiffness {
+    /// The same `k` at every joint.
+    Uniform(f64),
+    /// `k_1, ..., k_{N-1}`, joint `i` joining links `i` and `i + 1`.
+    PerJoint(Vec<f64>),
+}
+
+/// A validated articulated body: N identical ellipses of aspect ratio `b` and the joint
+/// stiffnesses, in paper units (`a = 1`, `rho pi a^2 = 1`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    links: usize,
+    b: f64,
+    k: Vec<f64>,
+    inertia: Inertia,
+}
+
+impl Model {
+    /// Builds a model, checking every input against [`limits`].
+    ///
+    /// For `links = 1` the stiffness must be `None` (there is no joint). For `links >= 2` it
+    /// must be given: a uniform value or exactly `links - 1` values, each in `[0, K_MAX]`.
+    pub fn new(links: usize, b: f64, k: Option<Stiffness>) -> Result<Self> {
+        check_count("links", links, 1, limits::MAX_LINKS)?;
+        check_range("b", b, limits::B_MIN, limits::B_MAX)?;
+        let joints = links - 1;
+        let k = match (joints, k) {
+            (0, None) => Vec::new(),
+            (0, Some(_)) => {
+                return Err(Error::input(
+                    "k",
+                    "(given)",
+                    "a single rigid link (links = 1) has no joint and takes no stiffness",
+                ));
+            }
+            (_, None) => {
+                return Err(Error::input(
+                    "k",
+                    "(missing)",
+                    format!("{links} links need one uniform stiffness or {joints} values"),
+                ));
+            }
+            (_, Some(Stiffness::Uniform(k))) => vec![k; joints],
+            (_, Some(Stiffness::PerJoint(ks))) => {
+                if ks.len() != joints {
+                    return Err(Error::input(
+                        "k",
+                        format!("{} values", ks.len()),
+                        format!("{links} links need one uniform stiffness or exactly {joints} values"),
+                    ));
+                }
+                ks
+            }
+        };
+        for (i, &ki) in k.iter().enumerate() {
+            let name = if k.len() == 1 { "k".to_string() } else { format!("k[{}]", i + 1) };
+            check_range(&name, ki, 0.0, limits::K_MAX)?;
+        }
+        Ok(Model {
+            links,
+            b,
+            k,
+            inertia: Inertia::of_ellipse(b),
+        })
+    }
+
+    /// Builds a model with the same stiffness `k` at every joint (ignored for one link).
+    pub fn uniform(links: usize, b: f64, k: f64) -> Result<Self> {
+        Model::new(links, b, (links > 1).then_some(Stiffness::Uniform(k)))
+    }
+
+    /// Converts dimensional inputs to paper units and builds the model.
+    ///
+    /// `a`, `b` are the semi-axes (m), `rho` the fluid density (kg/m^3), `k` the torsional
+    /// stiffness per unit depth (N m / (rad m) = N/rad), `speed` the swimming speed U (m/s).
+    /// Then `b~ = b / a` and `k~ = k / (rho pi a^2 U^2)` (Eqn. (13)); times scale with `a / U`.
+    pub fn from_dimensional(links: usize, a: f64, b: f64, rho: f64, k: f64, speed: f64) -> Result<Self> {
+        check_positive("a", a, f64::MAX)?;
+        check_positive("b", b, f64::MAX)?;
+        check_positive("rho", rho, f64::MAX)?;
+        check_positive("speed", speed, f64::MAX)?;
+        check_range("k", k, 0.0, f64::MAX)?;
+        let k_scale = rho * std::f64::consts::PI * a * a * speed * speed;
+        Model::uniform(links, b / a, k / k_scale)
+    }
+
+    /// Number of links N.
+    pub fn links(&self) -> usize {
+        self.links
+    }
+
+    /// Number of joints N - 1.
+    pub fn joints(&self) -> usize {
+        self.links - 1
+    }
+
+    /// Aspect ratio b (semi-minor axis in units of the semi-major axis).
+    pub fn b(&self) -> f64 {
+        self.b
+    }
+
+    /// Joint stiffnesses `k_1, ..., k_{N-1}` (empty for one link).
+    pub fn stiffness(&self) -> &[f64] {
+        &self.k
+    }
+
+    /// Masses and moment of inertia of one link.
+    pub fn inertia(&self) -> Inertia {
+        self.inertia
+    }
+
+    /// The link whose body frame serves as reference by default: link `ceil(N/2)` in the
+    /// paper's 1-based numbering, i.e. index `(N - 1) / 2` here (link 1 for N = 2, link 2
+    /// for N = 3), as in the paper's initial conditions.
+    pub fn default_reference(&self) -> usize {
+        (self.links - 1) / 2
+    }
+
+    /// The same body with other stiffnesses (validated).
+    pub fn with_stiffness(&self, k: Option<Stiffness>) -> Result<Self> {
+        Model::new(self.links, self.b, k)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inertia_matches_paper_units() {
+        let i = Inertia::of_ellipse(0.2);
+        assert!((i.m1 - 0.24).abs() < 1e-15);
+        assert!((i.m2 - 1.2).abs() < 1e-15);
+        assert!((i.j - (0.2 * 1.04 / 4.0 + 0.96 * 0.96 / 8.0)).abs() < 1e-15);
+        // A circle has no rotational added mass and equal translational masses.
+        let c = Inertia::of_ellipse(1.0);
+        assert_eq!(c.m1, c.m2);
+        assert!((c.j - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rejects_bad_inputs_with_named_messages() {
+        let e = Model::uniform(0, 0.2, 0.4).unwrap_err().to_string();
+        assert!(e.contains("links") && e.contains("[1, 64]"), "{e}");
+        let e = Model::uniform(2, -1.0, 0.4).unwrap_err().to_string();
+        assert!(e.contains("b = -1"), "{e}");
+        let e = Model::uniform(2, 0.2, f64::NAN).unwrap_err().to_string();
+        assert!(e.contains("NaN"), "{e}");
+        let e = Model::new(3, 0.2, Some(Stiffness::PerJoint(vec![1.0]))).unwrap_err().to_string();
+        assert!(e.contains("exactly 2 values"), "{e}");
+        assert!(Model::new(1, 0.2, Some(Stiffness::Uniform(1.0))).is_err());
+        assert!(Model::new(2, 0.2, None).is_err());
+        assert!(Model::new(1, 0.2, None).is_ok());
+    }
+
+    #[test]
+    fn dimensional_conversion() {
+        // a = 2 m, b = 0.4 m, rho = 1000, U = 0.5: k~ = k / (1000 pi 4 0.25).
+        let m = Model::from_dimensional(2, 2.0, 0.4, 1000.0, 1000.0 * std::f64::consts::PI, 0.5).unwrap();
+        assert!((m.b() - 0.2).abs() < 1e-15);
+        assert!((m.stiffness()[0] - 1.0).abs() < 1e-12);
+    }
+}
