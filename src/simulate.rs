@@ -1,1 +1,307 @@
-//! placeholder
+//! Nonlinear simulation of the reduced equations with the reference link's inertial pose
+//! (paper Figs. 4 and 6).
+//!
+//! # Integrator
+//! Dormand and Prince's explicit Runge-Kutta method of order 8 with embedded 5th- and 3rd-order
+//! error estimates and 7th-order dense output (DOP853; E. Hairer, S. P. Norsett, G. Wanner,
+//! *Solving Ordinary Differential Equations I*, 2nd ed., Springer 1993, Sec. II.10), from the
+//! `differential-equations` crate, driven step by step here: steps are shortened to land exactly
+//! on the sample times `t_i = t_end i / (S - 1)` (that crate's dense output measured ~1e-7
+//! relative energy error between step ends where the steps themselves kept 1e-13, so it is used
+//! only to locate overlaps), memory stays `O(S)` however long the run, and a failure returns
+//! the samples computed so far. The mass matrix depends on the shape, so
+//! the system is not separable and an explicit symplectic splitting does not apply; at the
+//! default tolerance the energy error of the paper's runs is far below 1e-10 and every run
+//! reports its measured drift.
+//!
+//! The integrated state is `(u, theta, x_r, y_r, alpha_r)`: the reduced state of
+//! [`crate::dynamics`] plus the reference link's inertial pose, reconstructed by
+//! `alpha_r_dot = Omega`, `(x_r, y_r)_dot = Q(alpha_r) (v_x, v_y)`.
+
+use crate::contact;
+use crate::dynamics::Dynamics;
+use crate::error::{Error, Result};
+use crate::kinematics::{OMEGA, VX, VY};
+use crate::params::{Model, check_count, check_positive, check_range, limits};
+use differential_equations::ode::{ODE, OrdinaryNumericalMethod};
+use differential_equations::prelude::{ExplicitRungeKutta, Interpolation};
+use differential_equations::status::Status;
+use std::cell::Cell;
+
+/// Default relative tolerance of the integrator (absolute tolerance is the same number: every
+/// state component is of order one in paper units).
+pub const DEFAULT_RTOL: f64 = 1e-12;
+/// Default number of output samples.
+pub const DEFAULT_SAMPLES: usize = 1001;
+/// Cap on attempted integrator steps, so a pathological run ends with an error, not a hang.
+pub const MAX_STEPS: usize = 20_000_000;
+/// Largest accepted estimated cost `t_end (N + 2)^3` (the right-hand side costs `O(N^3)`): about
+/// a minute of native computation. Larger requests are refused up front.
+pub const COST_BUDGET: f64 = 2e7;
+/// A step that ends within this relative distance of a sample time has reached it.
+pub const SAMPLE_TIME_SLACK: f64 = 1e-12;
+/// Time resolution of the reported first-overlap time (bisection on the dense output).
+pub const OVERLAP_TIME_TOLERANCE: f64 = 1e-9;
+
+/// What to simulate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationConfig {
+    /// The body.
+    pub model: Model,
+    /// Initial joint angles (length N - 1), radians.
+    pub theta0: Vec<f64>,
+    /// Initial speed of every link along the reference link's axis.
+    pub speed: f64,
+    /// Final time.
+    pub t_end: f64,
+    /// Number of equally spaced output samples from 0 to `t_end` inclusive.
+    pub samples: usize,
+    /// Relative (and absolute) tolerance.
+    pub rtol: f64,
+}
+
+impl SimulationConfig {
+    /// A validated configuration; see [`crate::params::limits`] for the ranges.
+    pub fn new(model: Model, theta0: Vec<f64>, speed: f64, t_end: f64, samples: usize, rtol: f64) -> Result<Self> {
+        let joints = model.joints();
+        if theta0.len() != joints {
+            return Err(Error::input(
+                "theta0",
+                format!("{} values", theta0.len()),
+                format!("{} links need exactly {joints} initial joint angles", model.links()),
+            ));
+        }
+        for (i, &t) in theta0.iter().enumerate() {
+            let name = if joints == 1 { "theta0".to_string() } else { format!("theta0[{}]", i + 1) };
+            check_range(&name, t, -limits::THETA_MAX, limits::THETA_MAX)?;
+        }
+        check_positive("speed", speed, limits::SPEED_MAX)?;
+        check_positive("t_end", t_end, limits::T_END_MAX)?;
+        check_count("samples", samples, 2, limits::SAMPLES_MAX)?;
+        check_range("rtol", rtol, limits::RTOL_MIN, limits::RTOL_MAX)?;
+        let n = model.links() as f64 + 2.0;
+        let cost = t_end * speed * n * n * n;
+        if cost > COST_BUDGET {
+            return Err(Error::input(
+                "t_end",
+                t_end,
+                format!(
+                    "too costly for {} links at speed {speed}: t_end * speed must be at most {:.0}",
+                    model.links(),
+                    COST_BUDGET / (n * n * n)
+                ),
+            ));
+        }
+        Ok(SimulationConfig {
+            model,
+            theta0,
+            speed,
+            t_end,
+            samples,
+            rtol,
+        })
+    }
+}
+
+/// The sampled result of a run.
+#[derive(Debug, Clone, Default)]
+pub struct Trajectory {
+    /// Sample times.
+    pub t: Vec<f64>,
+    /// Kinetic energy `T` of bodies and fluid at each sample.
+    pub kinetic_energy: Vec<f64>,
+    /// Total energy `T + V` at each sample.
+    pub energy: Vec<f64>,
+    /// Joint angles at each sample (N - 1 per sample).
+    pub theta: Vec<Vec<f64>>,
+    /// Inertial pose `(x, y, heading)` of every link at each sample.
+    pub poses: Vec<Vec<[f64; 3]>>,
+    /// `max |E(t) - E(0)| / |E(0)|` over the samples.
+    pub energy_drift: f64,
+    /// `max ||P(t)| - |P(0)|| / |P(0)|` over the samples.
+    pub momentum_drift: f64,
+    /// First time two non-neighbouring links overlap, if they do.
+    pub self_intersection_time: Option<f64>,
+    /// Accepted integrator steps.
+    pub steps: usize,
+    /// Why the run stopped early, if it did; the samples up to then are kept.
+    pub error: Option<Error>,
+}
+
+struct System<'a> {
+    dynamics: &'a Dynamics,
+    failed: Cell<bool>,
+}
+
+impl ODE<f64, Vec<f64>> for System<'_> {
+    fn diff(&self, _t: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
+        let m = self.dynamics.state_dim();
+        if self.dynamics.rhs(&y[..m], &mut dydt[..m]).is_err() {
+            self.failed.set(true);
+            dydt.iter_mut().for_each(|v| *v = f64::NAN);
+            return;
+        }
+        let (s, c) = y[m + 2].sin_cos();
+        dydt[m] = c * y[VX] - s * y[VY];
+        dydt[m + 1] = s * y[VX] + c * y[VY];
+        dydt[m + 2] = y[OMEGA];
+    }
+}
+
+/// Runs a simulation. Configuration errors were caught by [`SimulationConfig::new`]; an
+/// integration failure ends the run early with [`Trajectory::error`] set and the samples up to
+/// then kept.
+pub fn simulate(config: &SimulationConfig) -> Trajectory {
+    let dynamics = Dynamics::with_default_reference(&config.model);
+    let m = dynamics.state_dim();
+    let chain = *dynamics.chain();
+    let b = config.model.b();
+    let mut y0 = dynamics.initial_state(config.speed, &config.theta0);
+    y0.extend_from_slice(&[0.0, 0.0, 0.0]);
+    let system = System {
+        dynamics: &dynamics,
+        failed: Cell::new(false),
+    };
+    let mut traj = Trajectory::default();
+    let e0 = dynamics.energy(&y0[..m]);
+    let p0 = norm(dynamics.linear_momentum(&y0[..m]));
+    let record = |traj: &mut Trajectory, t: f64, y: &[f64]| {
+        let x = &y[..m];
+        let ke = dynamics.kinetic_energy(x);
+        let e = ke + dynamics.potential_energy(x);
+        let theta = x[dynamics.velocity_dim()..].to_vec();
+        traj.poses.push(chain.poses([y[m], y[m + 1], y[m + 2]], &theta));
+        traj.t.push(t);
+        traj.kinetic_energy.push(ke);
+        traj.energy.push(e);
+        traj.theta.push(theta);
+        traj.energy_drift = traj.energy_drift.max((e - e0).abs() / e0.abs().max(f64::MIN_POSITIVE));
+        let p = norm(dynamics.linear_momentum(x));
+        traj.momentum_drift = traj.momentum_drift.max((p - p0).abs() / p0.max(f64::MIN_POSITIVE));
+    };
+    let overlaps = |y: &[f64]| {
+        let theta = &y[dynamics.velocity_dim()..m];
+        contact::any_nonadjacent_overlap(b, &chain.poses([y[m], y[m + 1], y[m + 2]], theta))
+    };
+    record(&mut traj, 0.0, &y0);
+    if overlaps(&y0) {
+        traj.self_intersection_time = Some(0.0);
+    }
+    let check_overlap = config.model.links() >= 3;
+
+    let t_end = config.t_end;
+    let last = config.samples - 1;
+    let sample_time = |i: usize| if i == last { t_end } else { t_end * i as f64 / last as f64 };
+    let mut next = 1;
+    let mut solver = ExplicitRungeKutta::dop853()
+        .rtol(config.rtol)
+        .atol(config.rtol)
+        .max_steps(MAX_STEPS);
+    let fail = |traj: &mut Trajectory, t: f64, reason: String| {
+        traj.error = Some(Error::Integration { t, reason });
+    };
+    if let Err(e) = solver.init(&system, 0.0, t_end, &y0) {
+        fail(&mut traj, 0.0, describe(&e));
+        return traj;
+    }
+    while next <= last {
+        let t = solver.t();
+        let target = sample_time(next);
+        if target - t <= SAMPLE_TIME_SLACK * target.abs().max(1.0) {
+            // The previous step landed on this sample (to rounding).
+            record(&mut traj, target, solver.y());
+            next += 1;
+            continue;
+        }
+        // Steps land exactly on sample times, so every sample is a step end (the dense output
+        // is used only to locate overlaps).
+        if t + solver.h() > target {
+            solver.set_h(target - t);
+        }
+        if let Err(e) = solver.step(&system) {
+            fail(&mut traj, solver.t(), describe(&e));
+            return traj;
+        }
+        if !solver.y().iter().all(|v| v.is_finite()) {
+            fail(&mut traj, solver.t(), "the state became non-finite".into());
+            return traj;
+        }
+        // A non-finite trial stage only rejects that step.
+        system.failed.set(false);
+        if matches!(solver.status(), Status::RejectedStep) {
+            continue;
+        }
+        traj.steps += 1;
+        let (t0, t1) = (solver.t_prev(), solver.t());
+        if check_overlap && traj.self_intersection_time.is_none() && overlaps(solver.y()) {
+            // Bisect on the dense output for the first overlapping time in (t0, t1].
+            let (mut lo, mut hi) = (t0, t1);
+            while hi - lo > OVERLAP_TIME_TOLERANCE {
+                let mid = 0.5 * (lo + hi);
+                match solver.interpolate(mid) {
+                    Ok(y) if overlaps(&y) => hi = mid,
+                    Ok(_) => lo = mid,
+                    Err(_) => break,
+                }
+            }
+            traj.self_intersection_time = Some(hi);
+        }
+    }
+    traj
+}
+
+fn describe(e: &differential_equations::error::Error<f64, Vec<f64>>) -> String {
+    use differential_equations::error::Error as E;
+    match e {
+        E::StepSize { .. } => "step size underflow (the tolerance cannot be met)".into(),
+        E::MaxSteps { .. } => format!("more than {MAX_STEPS} steps"),
+        E::Stiffness { .. } => "the problem became stiff".into(),
+        E::BadInput { msg } => format!("bad integrator input: {msg}"),
+        E::OutOfBounds { t_interp, .. } => format!("dense output outside its step at t = {t_interp}"),
+        _ => "integrator failure".into(),
+    }
+}
+
+fn norm(p: [f64; 2]) -> f64 {
+    p[0].hypot(p[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(links: usize, b: f64, k: f64, theta0: Vec<f64>, t_end: f64) -> Trajectory {
+        let model = Model::uniform(links, b, k).unwrap();
+        let cfg = SimulationConfig::new(model, theta0, 1.0, t_end, 201, DEFAULT_RTOL).unwrap();
+        simulate(&cfg)
+    }
+
+    #[test]
+    fn samples_are_exact_and_complete() {
+        let tr = run(2, 0.2, 0.4, vec![0.001], 5.0);
+        assert!(tr.error.is_none());
+        assert_eq!(tr.t.len(), 201);
+        assert_eq!(tr.t[200], 5.0);
+        assert!((tr.t[100] - 2.5).abs() < 1e-15);
+        assert_eq!(tr.poses[0].len(), 2);
+    }
+
+    #[test]
+    fn rigid_ellipse_translates_along_its_axis() {
+        let tr = run(1, 0.3, 0.0, vec![], 3.0);
+        let p = tr.poses.last().unwrap()[0];
+        assert!((p[0] - 3.0).abs() < 1e-10 && p[1].abs() < 1e-12 && p[2].abs() < 1e-12, "{p:?}");
+    }
+
+    #[test]
+    fn rejects_bad_configs() {
+        let model = Model::uniform(3, 0.2, 0.8).unwrap();
+        assert!(SimulationConfig::new(model.clone(), vec![0.1], 1.0, 1.0, 10, 1e-10).is_err());
+        assert!(SimulationConfig::new(model.clone(), vec![0.1, 0.0], 1.0, 0.0, 10, 1e-10).is_err());
+        assert!(SimulationConfig::new(model.clone(), vec![0.1, 0.0], 1.0, 1.0, 1, 1e-10).is_err());
+        assert!(SimulationConfig::new(model.clone(), vec![0.1, 0.0], 1.0, 1.0, 10, 1e-2).is_err());
+        assert!(SimulationConfig::new(model.clone(), vec![4.0, 0.0], 1.0, 1.0, 10, 1e-10).is_err());
+        let big = Model::uniform(64, 0.2, 0.8).unwrap();
+        assert!(SimulationConfig::new(big, vec![0.0; 63], 1.0, 1e5, 10, 1e-10).is_err());
+    }
+}
