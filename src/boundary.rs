@@ -7,10 +7,12 @@
 //!    for the whole search).
 //! 2. Every change of verdict between neighbours brackets a boundary: divergence (a pair meets
 //!    at 0) or flutter (two imaginary pairs collide, a Krein collision). The bracket is bisected
-//!    until its width is below [`RELATIVE_TOLERANCE`] times `k` (at most [`MAX_BISECTIONS`]
-//!    halvings). Because the verdict judges colliding pairs by their smooth symmetric functions,
-//!    it is exact up to `O(eps)` in `k` even where the eigenvalues themselves are only
-//!    `O(sqrt(eps))` accurate, so the bisection converges to the true boundary.
+//!    on the verdict down to [`COARSE_WIDTH`], then the boundary is the zero of a smooth test
+//!    function found by Brent's method: `det A'(k)` for a divergence (`det(lambda I - A') =
+//!    q(lambda^2)` and one root of `q` crosses 0) and, for a flutter, `Re d^2` of the colliding
+//!    pair, `d = (l1 - l2)/2`, which is a smooth function of `k` (the discriminant of the local
+//!    quadratic factor of `q`) even though `l1`, `l2` are not. Both are accurate to `O(eps)`, so
+//!    the ends are accurate to well below 1e-10 relative.
 //! 3. If the first scan point is stable the search continues towards `k = 0` by halving; an
 //!    interval stable down to `k_max * 2^-MAX_BISECTIONS` starts at 0.
 //!
@@ -21,6 +23,7 @@ use crate::error::Result;
 use crate::linearize::StiffnessFamily;
 use crate::params::{Model, check_positive, limits};
 use crate::stability::{self, Verdict};
+use nalgebra::Complex;
 
 /// Default number of scan points on `(0, k_max]`.
 pub const SCAN_POINTS: usize = 400;
@@ -29,6 +32,30 @@ pub const SCAN_POINTS: usize = 400;
 pub const RELATIVE_TOLERANCE: f64 = 1e-12;
 /// Cap on bisection steps per boundary (enough for 1e-12 relative from any bracket in doubles).
 pub const MAX_BISECTIONS: usize = 200;
+/// The verdict bisection hands over to Brent's method on a smooth test function once the
+/// bracket is this narrow (relative). The verdict's own bias is ~1e-9 relative at worst, far
+/// inside such a bracket, so the bracket holds the test function's zero.
+pub const COARSE_WIDTH: f64 = 1e-6;
+/// Brent's method stops when successive iterates agree to this relative accuracy.
+pub const BRENT_RELATIVE_TOLERANCE: f64 = 1e-14;
+/// Iteration cap of Brent's method.
+pub const BRENT_MAX_ITERATIONS: usize = 100;
+
+/// Convergence of Brent's method in relative terms on `k`, with no test on the function value
+/// (whose scale varies).
+struct RelativeConvergency;
+
+impl roots::Convergency<f64> for RelativeConvergency {
+    fn is_root_found(&mut self, y: f64) -> bool {
+        y == 0.0
+    }
+    fn is_converged(&mut self, x1: f64, x2: f64) -> bool {
+        (x1 - x2).abs() <= BRENT_RELATIVE_TOLERANCE * x1.abs().max(x2.abs())
+    }
+    fn is_iteration_limit_reached(&mut self, iter: usize) -> bool {
+        iter >= BRENT_MAX_ITERATIONS
+    }
+}
 
 /// Judges stability along `k` for one body geometry.
 #[derive(Debug, Clone)]
@@ -56,9 +83,34 @@ impl KLine {
         Ok(self.judge(k)?.0.is_stable())
     }
 
-    /// Bisects `[lo, hi]` where `stable(lo) != stable(hi)`; returns the boundary.
-    fn bisect(&self, mut lo: f64, mut hi: f64, lo_stable: bool) -> Result<f64> {
-        for _ in 0..MAX_BISECTIONS {
+    /// Locates the boundary in `[lo, hi]` where `stable(lo) != stable(hi)`.
+    ///
+    /// The verdict is bisected until the bracket is [`COARSE_WIDTH`] relative; then the
+    /// boundary is the zero of a smooth test function, found by Brent's method: `det A'(k)` for
+    /// a divergence (one `mu = lambda^2` crosses 0) or `Re d^2(k)` of the colliding pair for a
+    /// flutter. The verdict's tolerance would bias the boundary by up to `tol / |g'|`; the test
+    /// function has no tolerance, so its zero is the boundary to rounding. Should the test
+    /// function fail to change sign (a degenerate collision), the verdict bisection simply
+    /// continues to [`RELATIVE_TOLERANCE`].
+    fn locate(&self, mut lo: f64, mut hi: f64, lo_stable: bool) -> Result<f64> {
+        let mut steps = 0;
+        while steps < MAX_BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            if hi - lo <= COARSE_WIDTH * mid.abs() || mid <= lo || mid >= hi {
+                break;
+            }
+            if self.stable(mid)? == lo_stable {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+            steps += 1;
+        }
+        let unstable_end = if lo_stable { hi } else { lo };
+        if let Some(k) = self.refine(lo, hi, unstable_end)? {
+            return Ok(k);
+        }
+        while steps < MAX_BISECTIONS {
             let mid = 0.5 * (lo + hi);
             if hi - lo <= RELATIVE_TOLERANCE * mid.abs() || mid <= lo || mid >= hi {
                 break;
@@ -68,8 +120,47 @@ impl KLine {
             } else {
                 hi = mid;
             }
+            steps += 1;
         }
         Ok(0.5 * (lo + hi))
+    }
+
+    /// Brent's method on the smooth test function of the instability seen at `unstable_end`.
+    fn refine(&self, lo: f64, hi: f64, unstable_end: f64) -> Result<Option<f64>> {
+        let a = stability::reduce(&self.family.jacobian_uniform(unstable_end));
+        let ev = stability::eigenvalues(&a)?;
+        // The fastest-growing eigenvalue (upper half plane for a complex one).
+        let Some(worst) = ev
+            .iter()
+            .copied()
+            .filter(|z| z.im >= 0.0)
+            .max_by(|x, y| x.re.total_cmp(&y.re))
+        else {
+            return Ok(None);
+        };
+        let scale = a.norm();
+        let divergence = worst.im.abs() <= stability::CLUSTER_RADIUS * scale;
+        let centre = Complex::new(0.0, worst.im);
+        let g = |k: f64| -> f64 {
+            let a = stability::reduce(&self.family.jacobian_uniform(k));
+            if divergence {
+                return a.determinant();
+            }
+            let Ok(ev) = stability::eigenvalues(&a) else {
+                return f64::NAN;
+            };
+            // The two eigenvalues nearest the collision point form the colliding pair.
+            let mut near: Vec<Complex<f64>> = ev;
+            near.sort_by(|x, y| (x - centre).norm().total_cmp(&(y - centre).norm()));
+            let half = (near[0] - near[1]) * 0.5;
+            (half * half).re
+        };
+        let (glo, ghi) = (g(lo), g(hi));
+        if !(glo.is_finite() && ghi.is_finite()) || glo * ghi > 0.0 {
+            return Ok(None);
+        }
+        let mut conv = RelativeConvergency;
+        Ok(roots::find_root_brent(lo, hi, g, &mut conv).ok().filter(|k| k.is_finite()))
     }
 
     /// Stable intervals in `(0, k_max]` with `n` scan points.
@@ -93,15 +184,15 @@ impl KLine {
                 hi = lo;
             }
             start = Some(match found {
-                Some(lo) => self.bisect(lo, hi, false)?,
+                Some(lo) => self.locate(lo, hi, false)?,
                 None => 0.0,
             });
         }
         for i in 1..n {
             match (stable[i - 1], stable[i]) {
-                (false, true) => start = Some(self.bisect(ks[i - 1], ks[i], false)?),
+                (false, true) => start = Some(self.locate(ks[i - 1], ks[i], false)?),
                 (true, false) => {
-                    let end = self.bisect(ks[i - 1], ks[i], true)?;
+                    let end = self.locate(ks[i - 1], ks[i], true)?;
                     intervals.push([start.take().unwrap_or(0.0), end]);
                 }
                 _ => {}
@@ -140,16 +231,33 @@ mod tests {
 
     #[test]
     fn ends_are_where_the_verdict_flips() {
+        // The verdict has a dead band of growth rates below ~sqrt(tol_quad), i.e. ~1e-9
+        // relative in k; 1e-7 is outside it.
         let line = KLine::new(3, 0.2).unwrap();
-        for [lo, hi] in line.stable_intervals(3.0, 300).unwrap() {
+        let iv = line.stable_intervals(3.0, 300).unwrap();
+        assert!(!iv.is_empty());
+        for [lo, hi] in iv {
             for (edge, inside) in [(lo, 1.0), (hi, -1.0)] {
                 if edge == 0.0 || edge == 3.0 {
                     continue;
                 }
-                let d = 1e-9 * edge;
+                let d = 1e-7 * edge;
                 assert!(line.stable(edge + inside * d).unwrap(), "inside of {edge}");
                 assert!(!line.stable(edge - inside * d).unwrap(), "outside of {edge}");
             }
+        }
+    }
+
+    #[test]
+    fn divergence_ends_are_zeros_of_the_determinant_to_1e_11() {
+        // The divergence ends of two and three links at b = 0.2 (k ~ 0.48 and ~ 0.96).
+        for (links, k_max) in [(2, 2.0), (3, 3.0)] {
+            let line = KLine::new(links, 0.2).unwrap();
+            let iv = line.stable_intervals(k_max, 300).unwrap();
+            let end = iv.last().unwrap()[1];
+            let det = |k: f64| stability::reduce(&line.family.jacobian_uniform(k)).determinant();
+            let (dm, dp) = (det(end * (1.0 - 1e-11)), det(end * (1.0 + 1e-11)));
+            assert!(dm * dp < 0.0, "N={links}: det {dm} / {dp} around {end}");
         }
     }
 

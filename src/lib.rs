@@ -15,6 +15,7 @@
 //! * [`map`]: stability maps over a `(b, k)` grid and boundary curves;
 //! * [`simulate`]: nonlinear simulation with an adaptive 8th-order integrator;
 //! * [`contact`]: overlap of two links (the model has no contact; runs report it).
+//! * [`request`]: requests from the CLI, JavaScript or a URL, validated into core types.
 //!
 //! The `wasm` module (only on `wasm32`) exposes the same capabilities to JavaScript, and the
 //! `linkfish` binary is a thin command-line front end.
@@ -27,6 +28,7 @@ pub mod kinematics;
 pub mod linearize;
 pub mod map;
 pub mod params;
+pub mod request;
 pub mod simulate;
 pub mod stability;
 

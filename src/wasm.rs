@@ -1,0 +1,242 @@
+//! The WebAssembly binding: thin conversions between JavaScript values and the core, nothing
+//! else. Every exported function takes one plain object, validates it through
+//! [`crate::request`] (the same checks and messages as the CLI) and returns plain objects with
+//! typed arrays, or throws a JavaScript `Error` carrying the core's message. A panic hook
+//! reports any bug to the console; no panic is expected to reach it.
+
+use crate::error::Error;
+use crate::request::{BoundariesRequest, EigenRequest, IntervalsRequest, MapRequest, SimulationRequest};
+use crate::simulate::{self, Trajectory};
+use crate::stability;
+use js_sys::{Float64Array, Object, Reflect, Uint8Array, Uint32Array};
+use serde::de::DeserializeOwned;
+use wasm_bindgen::prelude::*;
+
+/// Installs the panic hook (runs once when the module is instantiated).
+#[wasm_bindgen(start)]
+pub fn start() {
+    console_error_panic_hook::set_once();
+}
+
+fn js_error(e: Error) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+fn parse<T: DeserializeOwned>(what: &str, value: JsValue) -> Result<T, JsError> {
+    serde_wasm_bindgen::from_value(value).map_err(|e| JsError::new(&format!("invalid {what} arguments: {e}")))
+}
+
+fn set(obj: &Object, key: &str, value: impl Into<JsValue>) {
+    // Setting a property on a fresh plain object cannot fail.
+    let _ = Reflect::set(obj, &JsValue::from_str(key), &value.into());
+}
+
+/// The crate version.
+#[wasm_bindgen]
+pub fn version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}
+
+/// The table of accepted ranges (see `params::limits`), for inputs to show and enforce.
+#[wasm_bindgen]
+pub fn limits() -> Object {
+    use crate::params::limits as l;
+    let o = Object::new();
+    set(&o, "maxLinks", l::MAX_LINKS as f64);
+    set(&o, "bMin", l::B_MIN);
+    set(&o, "bMax", l::B_MAX);
+    set(&o, "kMax", l::K_MAX);
+    set(&o, "kMaxSearch", l::K_MAX_SEARCH);
+    set(&o, "thetaMax", l::THETA_MAX);
+    set(&o, "speedMax", l::SPEED_MAX);
+    set(&o, "tEndMax", l::T_END_MAX);
+    set(&o, "samplesMax", l::SAMPLES_MAX as f64);
+    set(&o, "rtolMin", l::RTOL_MIN);
+    set(&o, "rtolMax", l::RTOL_MAX);
+    set(&o, "gridAxisMax", l::GRID_AXIS_MAX as f64);
+    set(&o, "gridCellsMax", l::GRID_CELLS_MAX as f64);
+    o
+}
+
+/// `eigen({links, b, k})`: the spectrum of steady swimming.
+///
+/// Returns `{links, b, k: Float64Array, eigenvalues: Float64Array (re, im interleaved, 2N + 1
+/// values), growthRate, verdict: "stable" | "divergence" | "flutter"}`.
+#[wasm_bindgen]
+pub fn eigen(args: JsValue) -> Result<Object, JsError> {
+    let req: EigenRequest = parse("eigen", args)?;
+    let model = req.model().map_err(js_error)?;
+    let s = stability::spectrum(&model).map_err(js_error)?;
+    let ev: Vec<f64> = s.eigenvalues.iter().flat_map(|z| [z.re, z.im]).collect();
+    let o = Object::new();
+    set(&o, "links", model.links() as f64);
+    set(&o, "b", model.b());
+    set(&o, "k", Float64Array::from(model.stiffness()));
+    set(&o, "eigenvalues", Float64Array::from(ev.as_slice()));
+    set(&o, "growthRate", s.growth_rate);
+    set(&o, "verdict", s.verdict.as_str());
+    Ok(o)
+}
+
+/// `stableIntervals({links, b, kMax})`: the stable intervals of uniform `k` in `(0, kMax]`, as a
+/// `Float64Array` `[lo0, hi0, lo1, hi1, ...]`.
+#[wasm_bindgen(js_name = stableIntervals)]
+pub fn stable_intervals(args: JsValue) -> Result<Float64Array, JsError> {
+    let req: IntervalsRequest = parse("stableIntervals", args)?;
+    let iv = req.run().map_err(js_error)?;
+    let flat: Vec<f64> = iv.iter().flatten().copied().collect();
+    Ok(Float64Array::from(flat.as_slice()))
+}
+
+/// `stabilityMap({links, b: [lo, hi, count], k: [lo, hi, count]})`.
+///
+/// Returns `{b: Float64Array, k: Float64Array, growthRate: Float64Array, verdict: Uint8Array}`,
+/// row-major with one row per `k` value (`index = ik * b.length + ib`); verdict codes are
+/// 0 stable, 1 divergence, 2 flutter.
+#[wasm_bindgen(js_name = stabilityMap)]
+pub fn stability_map(args: JsValue) -> Result<Object, JsError> {
+    let req: MapRequest = parse("stabilityMap", args)?;
+    let (links, b, k) = req.parts().map_err(js_error)?;
+    let m = crate::map::stability_map(links, &b, &k).map_err(js_error)?;
+    let codes: Vec<u8> = m.verdict.iter().map(|v| v.code()).collect();
+    let o = Object::new();
+    set(&o, "b", Float64Array::from(m.b.as_slice()));
+    set(&o, "k", Float64Array::from(m.k.as_slice()));
+    set(&o, "growthRate", Float64Array::from(m.growth_rate.as_slice()));
+    set(&o, "verdict", Uint8Array::from(codes.as_slice()));
+    Ok(o)
+}
+
+/// `stabilityBoundaries({links, b: [lo, hi, count], kMax})`: the stable intervals at every `b`.
+///
+/// Returns `{b: Float64Array, counts: Uint32Array, intervals: Float64Array}`: column `i` has
+/// `counts[i]` intervals, stored in order as `[lo, hi]` pairs in `intervals`.
+#[wasm_bindgen(js_name = stabilityBoundaries)]
+pub fn stability_boundaries(args: JsValue) -> Result<Object, JsError> {
+    let req: BoundariesRequest = parse("stabilityBoundaries", args)?;
+    let (links, b, k_max) = req.parts().map_err(js_error)?;
+    let cols = crate::map::boundary_curves(links, &b, k_max).map_err(js_error)?;
+    let bs: Vec<f64> = cols.iter().map(|c| c.b).collect();
+    let counts: Vec<u32> = cols.iter().map(|c| c.intervals.len() as u32).collect();
+    let flat: Vec<f64> = cols.iter().flat_map(|c| c.intervals.iter().flatten().copied()).collect();
+    let o = Object::new();
+    set(&o, "b", Float64Array::from(bs.as_slice()));
+    set(&o, "counts", Uint32Array::from(counts.as_slice()));
+    set(&o, "intervals", Float64Array::from(flat.as_slice()));
+    Ok(o)
+}
+
+/// A completed nonlinear run: `new Simulation({links, b, k, theta0, tEnd, samples, rtol, speed})`.
+///
+/// Invalid arguments throw. An integration failure does not: the samples computed until then
+/// are kept and `error()` says at what time and why.
+#[wasm_bindgen]
+pub struct Simulation {
+    links: usize,
+    trajectory: Trajectory,
+}
+
+#[wasm_bindgen]
+impl Simulation {
+    /// Validates the arguments and runs the simulation.
+    #[wasm_bindgen(constructor)]
+    pub fn new(args: JsValue) -> Result<Simulation, JsError> {
+        let req: SimulationRequest = parse("Simulation", args)?;
+        let config = req.config().map_err(js_error)?;
+        let links = config.model.links();
+        Ok(Simulation {
+            links,
+            trajectory: simulate::simulate(&config),
+        })
+    }
+
+    /// Number of links.
+    pub fn links(&self) -> usize {
+        self.links
+    }
+
+    /// Number of samples computed (fewer than requested if the run failed).
+    pub fn samples(&self) -> usize {
+        self.trajectory.t.len()
+    }
+
+    /// Sample times.
+    pub fn t(&self) -> Float64Array {
+        Float64Array::from(self.trajectory.t.as_slice())
+    }
+
+    /// Kinetic energy of bodies and fluid at each sample.
+    #[wasm_bindgen(js_name = kineticEnergy)]
+    pub fn kinetic_energy(&self) -> Float64Array {
+        Float64Array::from(self.trajectory.kinetic_energy.as_slice())
+    }
+
+    /// Total energy at each sample.
+    pub fn energy(&self) -> Float64Array {
+        Float64Array::from(self.trajectory.energy.as_slice())
+    }
+
+    /// Joint angles, `samples x (N - 1)`, row-major.
+    pub fn theta(&self) -> Float64Array {
+        let flat: Vec<f64> = self.trajectory.theta.iter().flatten().copied().collect();
+        Float64Array::from(flat.as_slice())
+    }
+
+    /// Link poses, `samples x N x 3` (`x, y, heading`), row-major.
+    pub fn poses(&self) -> Float64Array {
+        let flat: Vec<f64> = self.trajectory.poses.iter().flatten().flatten().copied().collect();
+        Float64Array::from(flat.as_slice())
+    }
+
+    /// Relative energy drift `max |E - E0| / |E0|`.
+    #[wasm_bindgen(js_name = energyDrift)]
+    pub fn energy_drift(&self) -> f64 {
+        self.trajectory.energy_drift
+    }
+
+    /// Relative drift of `|P|`.
+    #[wasm_bindgen(js_name = momentumDrift)]
+    pub fn momentum_drift(&self) -> f64 {
+        self.trajectory.momentum_drift
+    }
+
+    /// First time two non-neighbouring links overlap, or `undefined`.
+    #[wasm_bindgen(js_name = selfIntersectionTime)]
+    pub fn self_intersection_time(&self) -> Option<f64> {
+        self.trajectory.self_intersection_time
+    }
+
+    /// Why the run stopped early, or `undefined`.
+    pub fn error(&self) -> Option<String> {
+        self.trajectory.error.as_ref().map(|e| e.to_string())
+    }
+
+    /// Accepted integrator steps.
+    pub fn steps(&self) -> usize {
+        self.trajectory.steps
+    }
+}
+
+/// Convenience for course notes: all sample series of a run in one plain object
+/// (`{t, kineticEnergy, energy, theta, poses, energyDrift, momentumDrift, selfIntersectionTime,
+/// error}`).
+#[wasm_bindgen]
+pub fn simulate(args: JsValue) -> Result<Object, JsError> {
+    let sim = Simulation::new(args)?;
+    let o = Object::new();
+    set(&o, "links", sim.links as f64);
+    set(&o, "t", sim.t());
+    set(&o, "kineticEnergy", sim.kinetic_energy());
+    set(&o, "energy", sim.energy());
+    set(&o, "theta", sim.theta());
+    set(&o, "poses", sim.poses());
+    set(&o, "energyDrift", sim.energy_drift());
+    set(&o, "momentumDrift", sim.momentum_drift());
+    set(
+        &o,
+        "selfIntersectionTime",
+        sim.self_intersection_time().map(JsValue::from).unwrap_or(JsValue::NULL),
+    );
+    set(&o, "error", sim.error().map(JsValue::from).unwrap_or(JsValue::NULL));
+    Ok(o)
+}
