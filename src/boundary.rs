@@ -160,7 +160,9 @@ impl KLine {
             return Ok(None);
         }
         let mut conv = RelativeConvergency;
-        Ok(roots::find_root_brent(lo, hi, g, &mut conv).ok().filter(|k| k.is_finite()))
+        Ok(roots::find_root_brent(lo, hi, g, &mut conv)
+            .ok()
+            .filter(|k| k.is_finite()))
     }
 
     /// Stable intervals in `(0, k_max]` with `n` scan points.
@@ -211,7 +213,12 @@ pub fn stable_intervals(links: usize, b: f64, k_max: f64) -> Result<Vec<[f64; 2]
 }
 
 /// As [`stable_intervals`] with `scan_points` scan points.
-pub fn stable_intervals_with(links: usize, b: f64, k_max: f64, scan_points: usize) -> Result<Vec<[f64; 2]>> {
+pub fn stable_intervals_with(
+    links: usize,
+    b: f64,
+    k_max: f64,
+    scan_points: usize,
+) -> Result<Vec<[f64; 2]>> {
     check_positive("k_max", k_max, limits::K_MAX_SEARCH)?;
     crate::params::check_count("scan points", scan_points, 2, 1_000_000)?;
     KLine::new(links, b)?.stable_intervals(k_max, scan_points)
@@ -243,7 +250,10 @@ mod tests {
                 }
                 let d = 1e-7 * edge;
                 assert!(line.stable(edge + inside * d).unwrap(), "inside of {edge}");
-                assert!(!line.stable(edge - inside * d).unwrap(), "outside of {edge}");
+                assert!(
+                    !line.stable(edge - inside * d).unwrap(),
+                    "outside of {edge}"
+                );
             }
         }
     }

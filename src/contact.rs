@@ -102,8 +102,16 @@ mod tests {
         assert!(!links_overlap(b, [0.0, 0.0, 0.0], [2.01, 0.0, 0.0]));
         // A cross: the second ellipse rotated 90 degrees, centre 1.15 along x: its tip region
         // at x in [1.15 - 0.2, ...] lies inside the first, which reaches x = 1.
-        assert!(links_overlap(b, [0.0, 0.0, 0.0], [1.15, 0.0, std::f64::consts::FRAC_PI_2]));
-        assert!(!links_overlap(b, [0.0, 0.0, 0.0], [1.25, 0.0, std::f64::consts::FRAC_PI_2]));
+        assert!(links_overlap(
+            b,
+            [0.0, 0.0, 0.0],
+            [1.15, 0.0, std::f64::consts::FRAC_PI_2]
+        ));
+        assert!(!links_overlap(
+            b,
+            [0.0, 0.0, 0.0],
+            [1.25, 0.0, std::f64::consts::FRAC_PI_2]
+        ));
     }
 
     #[test]
@@ -113,7 +121,11 @@ mod tests {
             let t = i as f64 * 0.1;
             let p1 = [0.1 * t.sin(), 0.0, 0.3 * t];
             let p2 = [1.2 * t.cos(), 0.9 * (0.7 * t).sin(), -0.2 * t];
-            assert_eq!(links_overlap(b, p1, p2), links_overlap(b, p2, p1), "t = {t}");
+            assert_eq!(
+                links_overlap(b, p1, p2),
+                links_overlap(b, p2, p1),
+                "t = {t}"
+            );
         }
     }
 }

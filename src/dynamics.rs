@@ -138,7 +138,12 @@ impl Dynamics {
     /// Spring energy `V = 1/2 sum k_j theta_j^2`.
     pub fn potential_energy(&self, x: &[f64]) -> f64 {
         let (_, theta) = self.split(x);
-        0.5 * self.k.iter().zip(theta).map(|(k, t)| k * t * t).sum::<f64>()
+        0.5 * self
+            .k
+            .iter()
+            .zip(theta)
+            .map(|(k, t)| k * t * t)
+            .sum::<f64>()
     }
 
     /// Total energy `T + V`, conserved by the motion.

@@ -41,7 +41,11 @@ pub enum Error {
 
 impl Error {
     /// Shorthand for [`Error::Input`].
-    pub fn input(name: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
+    pub fn input(
+        name: impl Into<String>,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
         Error::Input {
             name: name.into(),
             value: value.to_string(),
@@ -53,10 +57,17 @@ impl Error {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::Input { name, value, allowed } => {
+            Error::Input {
+                name,
+                value,
+                allowed,
+            } => {
                 write!(f, "invalid {name} = {value}: {allowed}")
             }
-            Error::EigenNoConvergence { size, max_iterations } => write!(
+            Error::EigenNoConvergence {
+                size,
+                max_iterations,
+            } => write!(
                 f,
                 "eigenvalue iteration for a {size}x{size} matrix did not converge in {max_iterations} iterations"
             ),

@@ -162,7 +162,11 @@ impl Chain {
         (0..n)
             .map(|i| {
                 let (s, co) = trig[i];
-                [omega[i], c[i][0] * co + c[i][1] * s, c[i][1] * co - c[i][0] * s]
+                [
+                    omega[i],
+                    c[i][0] * co + c[i][1] * s,
+                    c[i][1] * co - c[i][0] * s,
+                ]
             })
             .collect()
     }
@@ -176,7 +180,13 @@ impl Chain {
         let (s, c) = ar.sin_cos();
         phi.iter()
             .zip(&d)
-            .map(|(&p, di)| [xr + c * di[0] - s * di[1], yr + s * di[0] + c * di[1], ar + p])
+            .map(|(&p, di)| {
+                [
+                    xr + c * di[0] - s * di[1],
+                    yr + s * di[0] + c * di[1],
+                    ar + p,
+                ]
+            })
             .collect()
     }
 }
@@ -231,7 +241,10 @@ mod tests {
         let v = chain.link_velocities(&theta, &u);
         let p = chain.poses([0.0, 0.0, 0.0], &theta);
         for i in 0..4 {
-            let vel = [(p1[i][0] - p0[i][0]) / (2.0 * h), (p1[i][1] - p0[i][1]) / (2.0 * h)];
+            let vel = [
+                (p1[i][0] - p0[i][0]) / (2.0 * h),
+                (p1[i][1] - p0[i][1]) / (2.0 * h),
+            ];
             let om = (p1[i][2] - p0[i][2]) / (2.0 * h);
             let (s, c) = p[i][2].sin_cos();
             let body = [c * vel[0] + s * vel[1], -s * vel[0] + c * vel[1]];

@@ -216,7 +216,12 @@ mod tests {
 
     #[test]
     fn stiffness_family_reproduces_direct_linearisation() {
-        let model = Model::new(4, 0.4, Some(crate::Stiffness::PerJoint(vec![0.3, 1.2, 0.05]))).unwrap();
+        let model = Model::new(
+            4,
+            0.4,
+            Some(crate::Stiffness::PerJoint(vec![0.3, 1.2, 0.05])),
+        )
+        .unwrap();
         let direct = jacobian(&model).unwrap();
         let fam = StiffnessFamily::new(&model).unwrap();
         let via = fam.jacobian(model.stiffness());

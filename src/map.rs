@@ -128,7 +128,8 @@ pub fn boundary_curves(links: usize, b: &Axis, k_max: f64) -> Result<Vec<Boundar
             let bv = b.value(i);
             Ok(BoundaryColumn {
                 b: bv,
-                intervals: KLine::new(links, bv)?.stable_intervals(k_max, crate::boundary::SCAN_POINTS)?,
+                intervals: KLine::new(links, bv)?
+                    .stable_intervals(k_max, crate::boundary::SCAN_POINTS)?,
             })
         })
         .collect()
@@ -156,7 +157,8 @@ mod tests {
         let m = stability_map(2, &b, &k).unwrap();
         for (ik, &kv) in m.k.iter().enumerate() {
             for (ib, &bv) in m.b.iter().enumerate() {
-                let s = crate::stability::spectrum(&crate::Model::uniform(2, bv, kv).unwrap()).unwrap();
+                let s =
+                    crate::stability::spectrum(&crate::Model::uniform(2, bv, kv).unwrap()).unwrap();
                 assert_eq!(s.verdict, m.verdict[ik * 3 + ib]);
                 assert!((s.growth_rate - m.growth_rate[ik * 3 + ib]).abs() < 1e-9);
             }

@@ -115,6 +115,15 @@ pub fn fmt_value(v: f64) -> String {
     }
 }
 
+/// "1 value", "2 values", ...
+pub fn values(n: usize) -> String {
+    if n == 1 {
+        "1 value".into()
+    } else {
+        format!("{n} values")
+    }
+}
+
 /// Total mass plus added mass of one link, in paper units (Eqn. (6)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertia {
@@ -179,7 +188,10 @@ impl Model {
                 return Err(Error::input(
                     "k",
                     "(missing)",
-                    format!("{links} links need one uniform stiffness or {joints} values"),
+                    format!(
+                        "{links} links need one uniform stiffness or {}",
+                        values(joints)
+                    ),
                 ));
             }
             (_, Some(Stiffness::Uniform(k))) => vec![k; joints],
@@ -188,14 +200,21 @@ impl Model {
                     return Err(Error::input(
                         "k",
                         format!("{} values", ks.len()),
-                        format!("{links} links need one uniform stiffness or exactly {joints} values"),
+                        format!(
+                            "{links} links need one uniform stiffness or exactly {}",
+                            values(joints)
+                        ),
                     ));
                 }
                 ks
             }
         };
         for (i, &ki) in k.iter().enumerate() {
-            let name = if k.len() == 1 { "k".to_string() } else { format!("k[{}]", i + 1) };
+            let name = if k.len() == 1 {
+                "k".to_string()
+            } else {
+                format!("k[{}]", i + 1)
+            };
             check_range(&name, ki, 0.0, limits::K_MAX)?;
         }
         Ok(Model {
@@ -216,7 +235,14 @@ impl Model {
     /// `a`, `b` are the semi-axes (m), `rho` the fluid density (kg/m^3), `k` the torsional
     /// stiffness per unit depth (N m / (rad m) = N/rad), `speed` the swimming speed U (m/s).
     /// Then `b~ = b / a` and `k~ = k / (rho pi a^2 U^2)` (Eqn. (13)); times scale with `a / U`.
-    pub fn from_dimensional(links: usize, a: f64, b: f64, rho: f64, k: f64, speed: f64) -> Result<Self> {
+    pub fn from_dimensional(
+        links: usize,
+        a: f64,
+        b: f64,
+        rho: f64,
+        k: f64,
+        speed: f64,
+    ) -> Result<Self> {
         check_positive("a", a, f64::MAX)?;
         check_positive("b", b, f64::MAX)?;
         check_positive("rho", rho, f64::MAX)?;
@@ -288,7 +314,9 @@ mod tests {
         assert!(e.contains("b = -1"), "{e}");
         let e = Model::uniform(2, 0.2, f64::NAN).unwrap_err().to_string();
         assert!(e.contains("NaN"), "{e}");
-        let e = Model::new(3, 0.2, Some(Stiffness::PerJoint(vec![1.0]))).unwrap_err().to_string();
+        let e = Model::new(3, 0.2, Some(Stiffness::PerJoint(vec![1.0])))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("exactly 2 values"), "{e}");
         assert!(Model::new(1, 0.2, Some(Stiffness::Uniform(1.0))).is_err());
         assert!(Model::new(2, 0.2, None).is_err());
@@ -298,7 +326,8 @@ mod tests {
     #[test]
     fn dimensional_conversion() {
         // a = 2 m, b = 0.4 m, rho = 1000, U = 0.5: k~ = k / (1000 pi 4 0.25).
-        let m = Model::from_dimensional(2, 2.0, 0.4, 1000.0, 1000.0 * std::f64::consts::PI, 0.5).unwrap();
+        let m = Model::from_dimensional(2, 2.0, 0.4, 1000.0, 1000.0 * std::f64::consts::PI, 0.5)
+            .unwrap();
         assert!((m.b() - 0.2).abs() < 1e-15);
         assert!((m.stiffness()[0] - 1.0).abs() < 1e-12);
     }

@@ -60,9 +60,16 @@ pub struct EigenRequest {
 }
 
 impl EigenRequest {
+    /// The accepted field names, as JavaScript spells them.
+    pub const FIELDS: &'static [&'static str] = &["links", "b", "k"];
+
     /// The validated model.
     pub fn model(&self) -> Result<Model> {
-        Model::new(links_from(self.links)?, self.b, self.k.clone().map(Into::into))
+        Model::new(
+            links_from(self.links)?,
+            self.b,
+            self.k.clone().map(Into::into),
+        )
     }
 }
 
@@ -79,6 +86,9 @@ pub struct IntervalsRequest {
 }
 
 impl IntervalsRequest {
+    /// The accepted field names, as JavaScript spells them.
+    pub const FIELDS: &'static [&'static str] = &["links", "b", "kMax"];
+
     /// Runs the search.
     pub fn run(&self) -> Result<Vec<[f64; 2]>> {
         crate::boundary::stable_intervals(links_from(self.links)?, self.b, self.k_max)
@@ -106,11 +116,18 @@ pub struct MapRequest {
 }
 
 impl MapRequest {
+    /// The accepted field names, as JavaScript spells them.
+    pub const FIELDS: &'static [&'static str] = &["links", "b", "k"];
+
     /// The validated number of links and axes.
     pub fn parts(&self) -> Result<(usize, Axis, Axis)> {
         let links = links_from(self.links)?;
         if links < 2 {
-            return Err(Error::input("links", links, "a (b, k) map needs at least 2 links"));
+            return Err(Error::input(
+                "links",
+                links,
+                "a (b, k) map needs at least 2 links",
+            ));
         }
         let b = axis("b", self.b, limits::B_MIN, limits::B_MAX)?;
         let k = axis("k", self.k, 0.0, limits::K_MAX)?;
@@ -132,11 +149,18 @@ pub struct BoundariesRequest {
 }
 
 impl BoundariesRequest {
+    /// The accepted field names, as JavaScript spells them.
+    pub const FIELDS: &'static [&'static str] = &["links", "b", "kMax"];
+
     /// The validated number of links and `b` axis.
     pub fn parts(&self) -> Result<(usize, Axis, f64)> {
         let links = links_from(self.links)?;
         if links < 2 {
-            return Err(Error::input("links", links, "boundaries in (b, k) need at least 2 links"));
+            return Err(Error::input(
+                "links",
+                links,
+                "boundaries in (b, k) need at least 2 links",
+            ));
         }
         let b = axis("b", self.b, limits::B_MIN, limits::B_MAX)?;
         crate::params::check_positive("k_max", self.k_max, limits::K_MAX_SEARCH)?;
@@ -172,10 +196,22 @@ pub struct SimulationRequest {
 }
 
 impl SimulationRequest {
+    /// The accepted field names, as JavaScript spells them.
+    pub const FIELDS: &'static [&'static str] = &[
+        "links", "b", "k", "theta0", "tEnd", "samples", "rtol", "speed",
+    ];
+
     /// The validated configuration.
     pub fn config(&self) -> Result<SimulationConfig> {
-        let model = Model::new(links_from(self.links)?, self.b, self.k.clone().map(Into::into))?;
-        let theta0 = self.theta0.clone().unwrap_or_else(|| vec![0.0; model.joints()]);
+        let model = Model::new(
+            links_from(self.links)?,
+            self.b,
+            self.k.clone().map(Into::into),
+        )?;
+        let theta0 = self
+            .theta0
+            .clone()
+            .unwrap_or_else(|| vec![0.0; model.joints()]);
         let samples = match self.samples {
             Some(s) => count_from("samples", s, 2, limits::SAMPLES_MAX)?,
             None => DEFAULT_SAMPLES,
@@ -197,7 +233,12 @@ mod tests {
 
     #[test]
     fn counts_must_be_integral() {
-        assert!(links_from(2.5).unwrap_err().to_string().contains("integer in [1, 64]"));
+        assert!(
+            links_from(2.5)
+                .unwrap_err()
+                .to_string()
+                .contains("integer in [1, 64]")
+        );
         assert!(links_from(f64::NAN).is_err());
         assert!(links_from(65.0).is_err());
         assert_eq!(links_from(3.0).unwrap(), 3);
@@ -205,11 +246,23 @@ mod tests {
 
     #[test]
     fn map_request_validation() {
-        let ok = MapRequest { links: 2.0, b: [0.1, 1.0, 10.0], k: [0.0, 1.0, 10.0] };
+        let ok = MapRequest {
+            links: 2.0,
+            b: [0.1, 1.0, 10.0],
+            k: [0.0, 1.0, 10.0],
+        };
         assert!(ok.parts().is_ok());
-        let bad = MapRequest { links: 2.0, b: [0.1, 1.0, 10.5], k: [0.0, 1.0, 10.0] };
+        let bad = MapRequest {
+            links: 2.0,
+            b: [0.1, 1.0, 10.5],
+            k: [0.0, 1.0, 10.0],
+        };
         assert!(bad.parts().unwrap_err().to_string().contains("b count"));
-        let huge = MapRequest { links: 2.0, b: [0.1, 1.0, 4096.0], k: [0.0, 1.0, 4096.0] };
+        let huge = MapRequest {
+            links: 2.0,
+            b: [0.1, 1.0, 4096.0],
+            k: [0.0, 1.0, 4096.0],
+        };
         assert!(huge.parts().unwrap_err().to_string().contains("cells"));
     }
 }

@@ -62,17 +62,32 @@ pub struct SimulationConfig {
 
 impl SimulationConfig {
     /// A validated configuration; see [`crate::params::limits`] for the ranges.
-    pub fn new(model: Model, theta0: Vec<f64>, speed: f64, t_end: f64, samples: usize, rtol: f64) -> Result<Self> {
+    pub fn new(
+        model: Model,
+        theta0: Vec<f64>,
+        speed: f64,
+        t_end: f64,
+        samples: usize,
+        rtol: f64,
+    ) -> Result<Self> {
         let joints = model.joints();
         if theta0.len() != joints {
             return Err(Error::input(
                 "theta0",
                 format!("{} values", theta0.len()),
-                format!("{} links need exactly {joints} initial joint angles", model.links()),
+                format!(
+                    "{} links need exactly {} (one initial angle per joint)",
+                    model.links(),
+                    crate::params::values(joints)
+                ),
             ));
         }
         for (i, &t) in theta0.iter().enumerate() {
-            let name = if joints == 1 { "theta0".to_string() } else { format!("theta0[{}]", i + 1) };
+            let name = if joints == 1 {
+                "theta0".to_string()
+            } else {
+                format!("theta0[{}]", i + 1)
+            };
             check_range(&name, t, -limits::THETA_MAX, limits::THETA_MAX)?;
         }
         check_positive("speed", speed, limits::SPEED_MAX)?;
@@ -170,14 +185,19 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
         let ke = dynamics.kinetic_energy(x);
         let e = ke + dynamics.potential_energy(x);
         let theta = x[dynamics.velocity_dim()..].to_vec();
-        traj.poses.push(chain.poses([y[m], y[m + 1], y[m + 2]], &theta));
+        traj.poses
+            .push(chain.poses([y[m], y[m + 1], y[m + 2]], &theta));
         traj.t.push(t);
         traj.kinetic_energy.push(ke);
         traj.energy.push(e);
         traj.theta.push(theta);
-        traj.energy_drift = traj.energy_drift.max((e - e0).abs() / e0.abs().max(f64::MIN_POSITIVE));
+        traj.energy_drift = traj
+            .energy_drift
+            .max((e - e0).abs() / e0.abs().max(f64::MIN_POSITIVE));
         let p = norm(dynamics.linear_momentum(x));
-        traj.momentum_drift = traj.momentum_drift.max((p - p0).abs() / p0.max(f64::MIN_POSITIVE));
+        traj.momentum_drift = traj
+            .momentum_drift
+            .max((p - p0).abs() / p0.max(f64::MIN_POSITIVE));
     };
     let overlaps = |y: &[f64]| {
         let theta = &y[dynamics.velocity_dim()..m];
@@ -191,7 +211,13 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
 
     let t_end = config.t_end;
     let last = config.samples - 1;
-    let sample_time = |i: usize| if i == last { t_end } else { t_end * i as f64 / last as f64 };
+    let sample_time = |i: usize| {
+        if i == last {
+            t_end
+        } else {
+            t_end * i as f64 / last as f64
+        }
+    };
     let mut next = 1;
     let mut solver = ExplicitRungeKutta::dop853()
         .rtol(config.rtol)
@@ -257,7 +283,9 @@ fn describe(e: &differential_equations::error::Error<f64, Vec<f64>>) -> String {
         E::MaxSteps { .. } => format!("more than {MAX_STEPS} steps"),
         E::Stiffness { .. } => "the problem became stiff".into(),
         E::BadInput { msg } => format!("bad integrator input: {msg}"),
-        E::OutOfBounds { t_interp, .. } => format!("dense output outside its step at t = {t_interp}"),
+        E::OutOfBounds { t_interp, .. } => {
+            format!("dense output outside its step at t = {t_interp}")
+        }
         _ => "integrator failure".into(),
     }
 }
@@ -290,7 +318,10 @@ mod tests {
     fn rigid_ellipse_translates_along_its_axis() {
         let tr = run(1, 0.3, 0.0, vec![], 3.0);
         let p = tr.poses.last().unwrap()[0];
-        assert!((p[0] - 3.0).abs() < 1e-10 && p[1].abs() < 1e-12 && p[2].abs() < 1e-12, "{p:?}");
+        assert!(
+            (p[0] - 3.0).abs() < 1e-10 && p[1].abs() < 1e-12 && p[2].abs() < 1e-12,
+            "{p:?}"
+        );
     }
 
     #[test]

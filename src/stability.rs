@@ -122,7 +122,8 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     }
     let mut m = a.clone();
     nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
-    let schur = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, max_iterations).ok_or(fail.clone())?;
+    let schur =
+        nalgebra::linalg::Schur::try_new(m, f64::EPSILON, max_iterations).ok_or(fail.clone())?;
     let ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
     if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
         Ok(ev)
@@ -201,12 +202,19 @@ pub fn analyze_reduced(a: &DMatrix<f64>) -> Result<Spectrum> {
                     d2.sqrt().re.abs()
                 };
                 let g = c.re + split;
-                (g, c.im.abs() <= tol_lin, c.re.abs() <= tol_lin && split == 0.0)
+                (
+                    g,
+                    c.im.abs() <= tol_lin,
+                    c.re.abs() <= tol_lin && split == 0.0,
+                )
             }
             many => {
                 let m = many.len() as f64;
                 let tol_m = rounding.powf(1.0 / m) * scale;
-                let g = many.iter().map(|&i| ev[i].re).fold(f64::NEG_INFINITY, f64::max);
+                let g = many
+                    .iter()
+                    .map(|&i| ev[i].re)
+                    .fold(f64::NEG_INFINITY, f64::max);
                 let c_im = many.iter().map(|&i| ev[i].im).sum::<f64>() / m;
                 let on = many.iter().all(|&i| ev[i].re.abs() <= tol_m);
                 (if on { 0.0 } else { g }, c_im.abs() <= tol_m, on)

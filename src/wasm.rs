@@ -5,11 +5,14 @@
 //! reports any bug to the console; no panic is expected to reach it.
 
 use crate::error::Error;
-use crate::request::{BoundariesRequest, EigenRequest, IntervalsRequest, MapRequest, SimulationRequest};
+use crate::request::{
+    BoundariesRequest, EigenRequest, IntervalsRequest, MapRequest, SimulationRequest,
+};
 use crate::simulate::{self, Trajectory};
 use crate::stability;
 use js_sys::{Float64Array, Object, Reflect, Uint8Array, Uint32Array};
 use serde::de::DeserializeOwned;
+use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
 
 /// Installs the panic hook (runs once when the module is instantiated).
@@ -22,8 +25,22 @@ fn js_error(e: Error) -> JsError {
     JsError::new(&e.to_string())
 }
 
-fn parse<T: DeserializeOwned>(what: &str, value: JsValue) -> Result<T, JsError> {
-    serde_wasm_bindgen::from_value(value).map_err(|e| JsError::new(&format!("invalid {what} arguments: {e}")))
+fn parse<T: DeserializeOwned>(what: &str, fields: &[&str], value: JsValue) -> Result<T, JsError> {
+    let bad = |msg: String| JsError::new(&format!("invalid {what} arguments: {msg}"));
+    if !value.is_object() || value.is_array() {
+        return Err(bad("expected one plain object".into()));
+    }
+    // Misspelt keys are errors, not silently ignored defaults.
+    for key in Object::keys(value.unchecked_ref::<Object>()).iter() {
+        let key = key.as_string().unwrap_or_default();
+        if !fields.contains(&key.as_str()) {
+            return Err(bad(format!(
+                "unknown field `{key}`, expected one of {}",
+                fields.join(", ")
+            )));
+        }
+    }
+    serde_wasm_bindgen::from_value(value).map_err(|e| bad(e.to_string()))
 }
 
 fn set(obj: &Object, key: &str, value: impl Into<JsValue>) {
@@ -64,7 +81,7 @@ pub fn limits() -> Object {
 /// values), growthRate, verdict: "stable" | "divergence" | "flutter"}`.
 #[wasm_bindgen]
 pub fn eigen(args: JsValue) -> Result<Object, JsError> {
-    let req: EigenRequest = parse("eigen", args)?;
+    let req: EigenRequest = parse("eigen", EigenRequest::FIELDS, args)?;
     let model = req.model().map_err(js_error)?;
     let s = stability::spectrum(&model).map_err(js_error)?;
     let ev: Vec<f64> = s.eigenvalues.iter().flat_map(|z| [z.re, z.im]).collect();
@@ -82,7 +99,7 @@ pub fn eigen(args: JsValue) -> Result<Object, JsError> {
 /// `Float64Array` `[lo0, hi0, lo1, hi1, ...]`.
 #[wasm_bindgen(js_name = stableIntervals)]
 pub fn stable_intervals(args: JsValue) -> Result<Float64Array, JsError> {
-    let req: IntervalsRequest = parse("stableIntervals", args)?;
+    let req: IntervalsRequest = parse("stableIntervals", IntervalsRequest::FIELDS, args)?;
     let iv = req.run().map_err(js_error)?;
     let flat: Vec<f64> = iv.iter().flatten().copied().collect();
     Ok(Float64Array::from(flat.as_slice()))
@@ -95,14 +112,18 @@ pub fn stable_intervals(args: JsValue) -> Result<Float64Array, JsError> {
 /// 0 stable, 1 divergence, 2 flutter.
 #[wasm_bindgen(js_name = stabilityMap)]
 pub fn stability_map(args: JsValue) -> Result<Object, JsError> {
-    let req: MapRequest = parse("stabilityMap", args)?;
+    let req: MapRequest = parse("stabilityMap", MapRequest::FIELDS, args)?;
     let (links, b, k) = req.parts().map_err(js_error)?;
     let m = crate::map::stability_map(links, &b, &k).map_err(js_error)?;
     let codes: Vec<u8> = m.verdict.iter().map(|v| v.code()).collect();
     let o = Object::new();
     set(&o, "b", Float64Array::from(m.b.as_slice()));
     set(&o, "k", Float64Array::from(m.k.as_slice()));
-    set(&o, "growthRate", Float64Array::from(m.growth_rate.as_slice()));
+    set(
+        &o,
+        "growthRate",
+        Float64Array::from(m.growth_rate.as_slice()),
+    );
     set(&o, "verdict", Uint8Array::from(codes.as_slice()));
     Ok(o)
 }
@@ -113,12 +134,15 @@ pub fn stability_map(args: JsValue) -> Result<Object, JsError> {
 /// `counts[i]` intervals, stored in order as `[lo, hi]` pairs in `intervals`.
 #[wasm_bindgen(js_name = stabilityBoundaries)]
 pub fn stability_boundaries(args: JsValue) -> Result<Object, JsError> {
-    let req: BoundariesRequest = parse("stabilityBoundaries", args)?;
+    let req: BoundariesRequest = parse("stabilityBoundaries", BoundariesRequest::FIELDS, args)?;
     let (links, b, k_max) = req.parts().map_err(js_error)?;
     let cols = crate::map::boundary_curves(links, &b, k_max).map_err(js_error)?;
     let bs: Vec<f64> = cols.iter().map(|c| c.b).collect();
     let counts: Vec<u32> = cols.iter().map(|c| c.intervals.len() as u32).collect();
-    let flat: Vec<f64> = cols.iter().flat_map(|c| c.intervals.iter().flatten().copied()).collect();
+    let flat: Vec<f64> = cols
+        .iter()
+        .flat_map(|c| c.intervals.iter().flatten().copied())
+        .collect();
     let o = Object::new();
     set(&o, "b", Float64Array::from(bs.as_slice()));
     set(&o, "counts", Uint32Array::from(counts.as_slice()));
@@ -141,7 +165,7 @@ impl Simulation {
     /// Validates the arguments and runs the simulation.
     #[wasm_bindgen(constructor)]
     pub fn new(args: JsValue) -> Result<Simulation, JsError> {
-        let req: SimulationRequest = parse("Simulation", args)?;
+        let req: SimulationRequest = parse("Simulation", SimulationRequest::FIELDS, args)?;
         let config = req.config().map_err(js_error)?;
         let links = config.model.links();
         Ok(Simulation {
@@ -184,7 +208,14 @@ impl Simulation {
 
     /// Link poses, `samples x N x 3` (`x, y, heading`), row-major.
     pub fn poses(&self) -> Float64Array {
-        let flat: Vec<f64> = self.trajectory.poses.iter().flatten().flatten().copied().collect();
+        let flat: Vec<f64> = self
+            .trajectory
+            .poses
+            .iter()
+            .flatten()
+            .flatten()
+            .copied()
+            .collect();
         Float64Array::from(flat.as_slice())
     }
 
@@ -235,8 +266,14 @@ pub fn simulate(args: JsValue) -> Result<Object, JsError> {
     set(
         &o,
         "selfIntersectionTime",
-        sim.self_intersection_time().map(JsValue::from).unwrap_or(JsValue::NULL),
+        sim.self_intersection_time()
+            .map(JsValue::from)
+            .unwrap_or(JsValue::NULL),
     );
-    set(&o, "error", sim.error().map(JsValue::from).unwrap_or(JsValue::NULL));
+    set(
+        &o,
+        "error",
+        sim.error().map(JsValue::from).unwrap_or(JsValue::NULL),
+    );
     Ok(o)
 }

@@ -1,0 +1,323 @@
+//! Argument parsing and output of the `linkfish` command-line tool. Validation itself lives in
+//! the core (`linkfish::request`), so the CLI and the wasm API accept the same inputs.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use linkfish::request::{EigenRequest, IntervalsRequest, KValue, MapRequest, SimulationRequest};
+use linkfish::{Error, map, simulate, stability};
+use serde_json::{Value, json};
+use std::io::Write;
+use std::process::ExitCode;
+
+/// Stability of a passive, flexible swimmer: N ellipses hinged by torsional springs in ideal
+/// fluid (Jing & Kanso, DETC2009-86911). All quantities in paper units: lengths in a, masses in
+/// rho pi a^2, times in a/U.
+#[derive(Parser, Debug)]
+#[command(name = "linkfish", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Eigenvalues, growth rate and verdict of steady swimming
+    Eig(EigArgs),
+    /// Stable intervals of uniform k in (0, k_max], ends located by root-finding
+    Intervals(IntervalsArgs),
+    /// Stability map over a (b, k) grid (one row per k value)
+    Map(MapArgs),
+    /// Nonlinear simulation from the paper's initial state
+    Simulate(SimulateArgs),
+}
+
+#[derive(Args, Debug)]
+struct EigArgs {
+    /// Number of links N (1 to 64)
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    links: String,
+    /// Aspect ratio b/a of each ellipse (0.001 to 100)
+    #[arg(long, value_name = "B", allow_hyphen_values = true)]
+    b: String,
+    /// Joint stiffness: one value for every joint, or N-1 comma-separated values (not for N = 1)
+    #[arg(long, value_name = "K|K1,K2,...", allow_hyphen_values = true)]
+    k: Option<String>,
+}
+
+#[derive(Args, Debug)]
+struct IntervalsArgs {
+    /// Number of links N (1 to 64)
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    links: String,
+    /// Aspect ratio b/a
+    #[arg(long, value_name = "B", allow_hyphen_values = true)]
+    b: String,
+    /// Upper end of the search (0 < k_max <= 10000)
+    #[arg(long = "k-max", value_name = "KMAX", allow_hyphen_values = true)]
+    k_max: String,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Format {
+    Json,
+    Csv,
+}
+
+#[derive(Args, Debug)]
+struct MapArgs {
+    /// Number of links N (2 to 64)
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    links: String,
+    /// b axis as LO:HI:COUNT
+    #[arg(long, value_name = "LO:HI:COUNT", allow_hyphen_values = true)]
+    b: String,
+    /// k axis as LO:HI:COUNT
+    #[arg(long, value_name = "LO:HI:COUNT", allow_hyphen_values = true)]
+    k: String,
+    /// Output format
+    #[arg(long, value_enum, default_value = "json")]
+    format: Format,
+}
+
+#[derive(Args, Debug)]
+struct SimulateArgs {
+    /// Number of links N (1 to 64)
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    links: String,
+    /// Aspect ratio b/a
+    #[arg(long, value_name = "B", allow_hyphen_values = true)]
+    b: String,
+    /// Joint stiffness: one value or N-1 comma-separated values (not for N = 1)
+    #[arg(long, value_name = "K|K1,K2,...", allow_hyphen_values = true)]
+    k: Option<String>,
+    /// Initial joint angles in radians, N-1 comma-separated values (default all 0)
+    #[arg(long, value_name = "T1[,T2,...]", allow_hyphen_values = true)]
+    theta0: Option<String>,
+    /// Final time (0 < t_end <= 100000)
+    #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
+    t_end: String,
+    /// Number of equally spaced samples from 0 to t_end inclusive (2 to 200000)
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    samples: Option<String>,
+    /// Relative tolerance of the integrator (1e-14 to 1e-3; default 1e-12)
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
+    rtol: Option<String>,
+    /// Initial speed of every link along link ceil(N/2)'s axis (default 1)
+    #[arg(long, value_name = "U", allow_hyphen_values = true)]
+    speed: Option<String>,
+}
+
+/// A failure with its exit status.
+struct Failure {
+    status: u8,
+    message: String,
+}
+
+impl From<Error> for Failure {
+    fn from(e: Error) -> Self {
+        let status = if matches!(e, Error::Input { .. }) {
+            2
+        } else {
+            1
+        };
+        Failure {
+            status,
+            message: e.to_string(),
+        }
+    }
+}
+
+fn number(name: &str, text: &str) -> Result<f64, Failure> {
+    let t = text.trim();
+    // Rust's parser also accepts "inf" and "nan"; those are passed on so that the range checks
+    // reject them with the common message.
+    t.parse::<f64>()
+        .map_err(|_| Failure::from(Error::input(name, format!("'{text}'"), "must be a number")))
+}
+
+fn numbers(name: &str, text: &str) -> Result<Vec<f64>, Failure> {
+    if text.trim().is_empty() {
+        return Err(Error::input(name, "''", "must be one or more comma-separated numbers").into());
+    }
+    text.split(',').map(|p| number(name, p)).collect()
+}
+
+fn stiffness(text: Option<&str>) -> Result<Option<KValue>, Failure> {
+    let Some(text) = text else { return Ok(None) };
+    let values = numbers("k", text)?;
+    Ok(Some(if values.len() == 1 && !text.contains(',') {
+        KValue::Uniform(values[0])
+    } else {
+        KValue::PerJoint(values)
+    }))
+}
+
+fn axis(name: &str, text: &str) -> Result<[f64; 3], Failure> {
+    let parts: Vec<&str> = text.split(':').collect();
+    if parts.len() != 3 {
+        return Err(Error::input(
+            format!("{name} range"),
+            format!("'{text}'"),
+            "must be LO:HI:COUNT",
+        )
+        .into());
+    }
+    Ok([
+        number(&format!("{name} lower end"), parts[0])?,
+        number(&format!("{name} upper end"), parts[1])?,
+        number(&format!("{name} count"), parts[2])?,
+    ])
+}
+
+fn finite_or_null(v: f64) -> Value {
+    if v.is_finite() { json!(v) } else { Value::Null }
+}
+
+fn run(cli: Cli) -> Result<String, Failure> {
+    match cli.command {
+        Command::Eig(a) => {
+            let req = EigenRequest {
+                links: number("links", &a.links)?,
+                b: number("b", &a.b)?,
+                k: stiffness(a.k.as_deref())?,
+            };
+            let model = req.model()?;
+            let s = stability::spectrum(&model)?;
+            let ev: Vec<[f64; 2]> = s.eigenvalues.iter().map(|z| [z.re, z.im]).collect();
+            Ok(
+                json!({"links": model.links(), "b": model.b(), "k": model.stiffness(),
+                      "eigenvalues": ev, "growth_rate": s.growth_rate,
+                      "verdict": s.verdict.as_str()})
+                .to_string(),
+            )
+        }
+        Command::Intervals(a) => {
+            let req = IntervalsRequest {
+                links: number("links", &a.links)?,
+                b: number("b", &a.b)?,
+                k_max: number("k_max", &a.k_max)?,
+            };
+            let iv = req.run()?;
+            Ok(
+                json!({"links": req.links as usize, "b": req.b, "k_max": req.k_max,
+                      "stable_intervals": iv})
+                .to_string(),
+            )
+        }
+        Command::Map(a) => {
+            let req = MapRequest {
+                links: number("links", &a.links)?,
+                b: axis("b", &a.b)?,
+                k: axis("k", &a.k)?,
+            };
+            let (links, b, k) = req.parts()?;
+            let m = map::stability_map(links, &b, &k)?;
+            let nb = m.b.len();
+            match a.format {
+                Format::Json => {
+                    let rows = |f: &dyn Fn(usize) -> Value| -> Vec<Vec<Value>> {
+                        (0..m.k.len())
+                            .map(|ik| (0..nb).map(|ib| f(ik * nb + ib)).collect())
+                            .collect()
+                    };
+                    Ok(json!({"links": links, "b": m.b, "k": m.k,
+                              "growth_rate": rows(&|i| json!(m.growth_rate[i])),
+                              "verdict": rows(&|i| json!(m.verdict[i].as_str()))})
+                    .to_string())
+                }
+                Format::Csv => {
+                    let mut out = String::from("b,k,growth_rate,verdict\n");
+                    for (ik, kv) in m.k.iter().enumerate() {
+                        for (ib, bv) in m.b.iter().enumerate() {
+                            let i = ik * nb + ib;
+                            out += &format!(
+                                "{bv},{kv},{},{}\n",
+                                m.growth_rate[i],
+                                m.verdict[i].as_str()
+                            );
+                        }
+                    }
+                    Ok(out.trim_end().to_string())
+                }
+            }
+        }
+        Command::Simulate(a) => {
+            let theta0 = match a.theta0.as_deref() {
+                Some(t) => Some(numbers("theta0", t)?),
+                None => None,
+            };
+            let opt = |name: &str, v: Option<&str>| v.map(|t| number(name, t)).transpose();
+            let req = SimulationRequest {
+                links: number("links", &a.links)?,
+                b: number("b", &a.b)?,
+                k: stiffness(a.k.as_deref())?,
+                theta0,
+                t_end: number("t_end", &a.t_end)?,
+                samples: opt("samples", a.samples.as_deref())?,
+                rtol: opt("rtol", a.rtol.as_deref())?,
+                speed: opt("speed", a.speed.as_deref())?,
+            };
+            let config = req.config()?;
+            let tr = simulate::simulate(&config);
+            let doc = json!({"t": tr.t, "kinetic_energy": tr.kinetic_energy, "energy": tr.energy,
+                             "theta": tr.theta, "poses": tr.poses,
+                             "energy_drift": finite_or_null(tr.energy_drift),
+                             "momentum_drift": finite_or_null(tr.momentum_drift),
+                             "self_intersection_time": tr.self_intersection_time,
+                             "steps": tr.steps,
+                             "error": tr.error.as_ref().map(|e| e.to_string())});
+            match tr.error {
+                // The samples computed before the failure are kept on stdout.
+                Some(e) => {
+                    print_stdout(&doc.to_string());
+                    Err(Failure {
+                        status: 1,
+                        message: e.to_string(),
+                    })
+                }
+                None => Ok(doc.to_string()),
+            }
+        }
+    }
+}
+
+fn print_stdout(text: &str) {
+    let mut out = std::io::stdout().lock();
+    // A closed pipe (`| head`) is not an error worth a panic.
+    let _ = writeln!(out, "{text}");
+    let _ = out.flush();
+}
+
+/// Parses the arguments, runs the subcommand, and maps failures to exit statuses.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                print_stdout(e.to_string().trim_end());
+                return ExitCode::SUCCESS;
+            }
+            if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                eprintln!(
+                    "error: a subcommand is required (eig, intervals, map, simulate); see linkfish --help"
+                );
+                return ExitCode::from(2);
+            }
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments");
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("error: {first}");
+            return ExitCode::from(2);
+        }
+    };
+    match run(cli) {
+        Ok(text) => {
+            print_stdout(&text);
+            ExitCode::SUCCESS
+        }
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.status)
+        }
+    }
+}

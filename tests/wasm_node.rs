@@ -1,0 +1,199 @@
+//! The wasm API in Node (`wasm-pack test --node -- --test wasm_node`): real wasm, real
+//! JavaScript values. Not marked `run_in_browser`, so Node runs it. Checks the golden cases of
+//! `tests/golden/golden.json` (the same file the native tests check, so native and wasm agree)
+//! and the error path of every entry point.
+#![cfg(target_arch = "wasm32")]
+
+use js_sys::{Float64Array, JSON, Reflect, Uint8Array};
+use linkfish::wasm;
+use serde_json::Value;
+use wasm_bindgen::{JsCast, JsValue};
+use wasm_bindgen_test::wasm_bindgen_test;
+
+const GOLDEN: &str = include_str!("golden/golden.json");
+
+fn golden() -> Value {
+    serde_json::from_str(GOLDEN).expect("golden file parses")
+}
+
+fn js(text: &str) -> JsValue {
+    JSON::parse(text).expect("test JSON parses")
+}
+
+fn get(obj: &JsValue, key: &str) -> JsValue {
+    Reflect::get(obj, &JsValue::from_str(key)).expect("property exists")
+}
+
+fn f64s(v: &JsValue) -> Vec<f64> {
+    v.clone()
+        .dyn_into::<Float64Array>()
+        .expect("a Float64Array")
+        .to_vec()
+}
+
+fn message(e: wasm_bindgen::JsError) -> String {
+    let v = JsValue::from(e);
+    get(&v, "message")
+        .as_string()
+        .expect("an Error with a message")
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+}
+
+#[wasm_bindgen_test]
+fn eigen_matches_golden_cases() {
+    let g = golden();
+    let cases = g["eigen"].as_array().unwrap();
+    assert!(cases.len() >= 5);
+    for case in cases {
+        let links = case["links"].as_u64().unwrap();
+        let b = case["b"].as_f64().unwrap();
+        let k = &case["k"];
+        let args = if links == 1 {
+            format!(r#"{{"links": {links}, "b": {b}}}"#)
+        } else {
+            format!(r#"{{"links": {links}, "b": {b}, "k": {k}}}"#)
+        };
+        let out = wasm::eigen(js(&args)).map_err(message).unwrap();
+        assert_eq!(
+            get(&out, "verdict").as_string().unwrap(),
+            case["verdict"].as_str().unwrap()
+        );
+        let growth = get(&out, "growthRate").as_f64().unwrap();
+        assert!(
+            close(growth, case["growth_rate"].as_f64().unwrap(), 1e-10),
+            "{args}: {growth}"
+        );
+        let ev = f64s(&get(&out, "eigenvalues"));
+        let want: Vec<f64> = case["eigenvalues"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|z| [z[0].as_f64().unwrap(), z[1].as_f64().unwrap()])
+            .collect();
+        assert_eq!(ev.len(), want.len(), "{args}");
+        assert_eq!(ev.len(), 2 * (2 * links as usize + 1));
+        for (x, y) in ev.iter().zip(&want) {
+            assert!(close(*x, *y, 1e-10), "{args}: {x} vs {y}");
+        }
+    }
+}
+
+#[wasm_bindgen_test]
+fn stable_intervals_match_golden_cases() {
+    let g = golden();
+    for case in g["intervals"].as_array().unwrap() {
+        let args = format!(
+            r#"{{"links": {}, "b": {}, "kMax": {}}}"#,
+            case["links"], case["b"], case["k_max"]
+        );
+        let got = f64s(
+            &wasm::stable_intervals(js(&args))
+                .map_err(message)
+                .unwrap()
+                .into(),
+        );
+        let want: Vec<f64> = case["stable_intervals"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+            .collect();
+        assert!(!want.is_empty());
+        assert_eq!(got.len(), want.len(), "{args}");
+        for (x, y) in got.iter().zip(&want) {
+            assert!(close(*x, *y, 1e-10), "{args}: {x} vs {y}");
+        }
+    }
+}
+
+#[wasm_bindgen_test]
+fn stability_map_agrees_with_pointwise_eigen() {
+    let out = wasm::stability_map(js(
+        r#"{"links": 2, "b": [0.2, 0.2, 1], "k": [0.2, 0.6, 3]}"#,
+    ))
+    .map_err(message)
+    .unwrap();
+    let verdict = get(&out, "verdict")
+        .dyn_into::<Uint8Array>()
+        .unwrap()
+        .to_vec();
+    // k = 0.2 flutter (2), 0.4 stable (0), 0.6 divergence (1): the paper's Fig. 2.
+    assert_eq!(verdict, vec![2, 0, 1]);
+    let growth = f64s(&get(&out, "growthRate"));
+    assert_eq!(growth.len(), 3);
+    assert!(
+        growth[0] > 0.4 && growth[1] == 0.0 && growth[2] > 0.1,
+        "{growth:?}"
+    );
+}
+
+#[wasm_bindgen_test]
+fn simulation_matches_golden_run() {
+    let g = golden();
+    let s = &g["simulation"];
+    let args = format!(
+        r#"{{"links": 3, "b": {}, "k": {}, "theta0": {}, "tEnd": {}, "samples": {}, "rtol": {}}}"#,
+        s["b"], s["k"], s["theta0"], s["t_end"], s["samples"], s["rtol"]
+    );
+    let sim = wasm::Simulation::new(js(&args)).map_err(message).unwrap();
+    assert!(sim.error().is_none());
+    let ke = sim.kinetic_energy().to_vec();
+    let want: Vec<f64> = s["kinetic_energy"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(ke.len(), want.len());
+    for (x, y) in ke.iter().zip(&want) {
+        assert!(close(*x, *y, 1e-9), "{x} vs {y}");
+    }
+    assert_eq!(sim.poses().length() as usize, want.len() * 3 * 3);
+    assert_eq!(sim.theta().length() as usize, want.len() * 2);
+    assert!(sim.energy_drift() < 1e-10, "drift {}", sim.energy_drift());
+}
+
+#[wasm_bindgen_test]
+fn bad_input_becomes_errors_with_the_core_messages() {
+    let cases = [
+        (r#"{"links": 2, "b": -1, "k": 0.4}"#, "invalid b = -1"),
+        (
+            r#"{"links": 2.5, "b": 0.2, "k": 0.4}"#,
+            "invalid links = 2.5",
+        ),
+        (r#"{"links": 3, "b": 0.2, "k": [0.4]}"#, "exactly 2 values"),
+        (r#"{"links": 1, "b": 0.2, "k": 0.4}"#, "no joint"),
+        (r#"{"links": 2, "b": 0.2, "kk": 0.4}"#, "unknown field"),
+        (
+            r#"{"links": 2, "b": "0.2", "k": 0.4}"#,
+            "invalid eigen arguments",
+        ),
+    ];
+    for (args, expected) in cases {
+        let msg = message(wasm::eigen(js(args)).err().expect(args));
+        assert!(msg.contains(expected), "{args}: {msg}");
+    }
+    let msg = message(
+        wasm::stable_intervals(js(r#"{"links": 2, "b": 0.2, "kMax": 0}"#))
+            .err()
+            .unwrap(),
+    );
+    assert!(msg.contains("k_max"), "{msg}");
+    let msg = message(
+        wasm::stability_map(js(
+            r#"{"links": 2, "b": [0.1, 1, 4096], "k": [0, 1, 4096]}"#,
+        ))
+        .err()
+        .unwrap(),
+    );
+    assert!(msg.contains("cells"), "{msg}");
+    let msg = message(
+        wasm::Simulation::new(js(r#"{"links": 2, "b": 0.2, "k": 0.4, "tEnd": -1}"#))
+            .err()
+            .unwrap(),
+    );
+    assert!(msg.contains("t_end"), "{msg}");
+}
