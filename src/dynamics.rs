@@ -93,7 +93,6 @@ impl Dynamics {
     /// The locked mass matrix `M(theta)`, row-major, for any scalar type.
     pub fn mass_matrix_generic<T: Scalar>(&self, theta: &[T]) -> Vec<T> {
         let n = self.velocity_dim();
-        let links = self.links();
         let Inertia { m1, m2, j } = self.inertia;
         // g[c][i] = G_i e_c, the body velocity of link i for a unit reduced velocity e_c.
         let mut unit = vec![T::zero(); n];
@@ -108,8 +107,7 @@ impl Dynamics {
         for a in 0..n {
             for b in a..n {
                 let mut s = T::zero();
-                for i in 0..links {
-                    let (ga, gb) = (g[a][i], g[b][i]);
+                for (ga, gb) in g[a].iter().zip(&g[b]) {
                     s += ga[0] * gb[0] * j + ga[1] * gb[1] * m1 + ga[2] * gb[2] * m2;
                 }
                 m[a * n + b] = s;

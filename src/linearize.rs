@@ -140,7 +140,7 @@ pub struct StiffnessFamily {
 impl StiffnessFamily {
     /// Builds the family for the geometry of `model` (its own stiffness is ignored).
     pub fn new(model: &Model) -> Result<Self> {
-        let zero_k = (model.links() > 1).then(|| crate::params::Stiffness::Uniform(0.0));
+        let zero_k = (model.links() > 1).then_some(crate::params::Stiffness::Uniform(0.0));
         let bare = model.with_stiffness(zero_k)?;
         let dynamics = Dynamics::with_default_reference(&bare);
         let lin = Linearization::at_equilibrium(&dynamics);

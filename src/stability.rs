@@ -105,8 +105,8 @@ pub fn reduce(a: &DMatrix<f64>) -> DMatrix<f64> {
 }
 
 /// Eigenvalues of a real square matrix, after Parlett-Reinsch balancing, by the real Schur
-/// form with an iteration cap: non-convergence (or a non-finite input) is an error, never a
-/// hang or a NaN.
+/// form with an iteration cap ([`EIGEN_ITERATIONS_PER_ROW`] per row): non-convergence (or a
+/// non-finite input) is an error, never a hang or a NaN.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let n = a.nrows();
     if n == 0 {
@@ -120,16 +120,27 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     if !a.iter().all(|v| v.is_finite()) {
         return Err(fail);
     }
-    let mut m = a.clone();
-    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut m);
-    let schur =
-        nalgebra::linalg::Schur::try_new(m, f64::EPSILON, max_iterations).ok_or(fail.clone())?;
-    let ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-    if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
-        Ok(ev)
-    } else {
-        Err(fail)
+    // nalgebra's Francis iteration occasionally stagnates on a particular matrix (seen here
+    // after balancing, near defective eigenvalues). The same spectrum is sought, each attempt
+    // with the cap, from the balanced matrix, the original, and their transposes; only if all
+    // stagnate is it an error.
+    let mut balanced = a.clone();
+    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+    let attempts = [
+        balanced.clone(),
+        a.clone(),
+        balanced.transpose(),
+        a.transpose(),
+    ];
+    for m in attempts {
+        if let Some(schur) = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, max_iterations) {
+            let ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+            if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
+                return Ok(ev);
+            }
+        }
     }
+    Err(fail)
 }
 
 /// Analyses the full Jacobian `A` (size 2N + 1) at the equilibrium.
@@ -283,6 +294,23 @@ mod tests {
         let mut a = DMatrix::<f64>::identity(4, 4);
         a[(0, 1)] = f64::NAN;
         assert!(eigenvalues(&a).is_err());
+    }
+
+    #[test]
+    fn schur_fallback_recovers_a_stagnating_case() {
+        // nalgebra's Schur iteration stagnates on the balanced form of this Jacobian; the
+        // fallback chain must still deliver its spectrum, symmetric under lambda -> -lambda.
+        let model = Model::uniform(3, 0.81, 0.31).unwrap();
+        let a = reduce(&linearize::jacobian(&model).unwrap());
+        let ev = eigenvalues(&a).unwrap();
+        assert_eq!(ev.len(), 6);
+        for z in &ev {
+            let partner = ev
+                .iter()
+                .map(|w| (w + z).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(partner < 1e-6, "{z} has no -lambda partner");
+        }
     }
 
     #[test]

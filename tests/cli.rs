@@ -1,0 +1,242 @@
+//! The command-line contract: each subcommand's JSON carries the documented fields, and every
+//! class of bad input exits with status 2, one `error:` line on stderr and nothing on stdout.
+#![cfg(not(target_arch = "wasm32"))]
+
+use serde_json::Value;
+use std::process::Command;
+
+fn linkfish(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_linkfish"))
+        .args(args)
+        .output()
+        .expect("runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+fn json(args: &[&str]) -> Value {
+    let (code, out, err) = linkfish(args);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}: {out}"))
+}
+
+#[test]
+fn eig_contract() {
+    let v = json(&["eig", "--links", "2", "--b", "0.2", "--k", "0.4"]);
+    assert_eq!(v["links"], 2);
+    assert_eq!(v["b"], 0.2);
+    assert_eq!(v["k"], serde_json::json!([0.4]));
+    assert_eq!(v["eigenvalues"].as_array().unwrap().len(), 5);
+    assert_eq!(v["verdict"], "stable");
+    assert_eq!(v["growth_rate"], 0.0);
+    let v = json(&["eig", "--links", "3", "--b", "0.2", "--k", "0.4,1.2"]);
+    assert_eq!(v["k"], serde_json::json!([0.4, 1.2]));
+    let v = json(&["eig", "--links", "1", "--b", "0.2"]);
+    assert_eq!(v["verdict"], "divergence");
+    assert_eq!(v["k"], serde_json::json!([]));
+}
+
+#[test]
+fn intervals_map_simulate_contracts() {
+    let v = json(&["intervals", "--links", "2", "--b", "0.2", "--k-max", "2"]);
+    assert_eq!(v["k_max"], 2.0);
+    let iv = v["stable_intervals"].as_array().unwrap();
+    assert_eq!(iv.len(), 1);
+    let v = json(&[
+        "map",
+        "--links",
+        "2",
+        "--b",
+        "0.1:0.3:3",
+        "--k",
+        "0.2:0.6:5",
+    ]);
+    assert_eq!(v["b"].as_array().unwrap().len(), 3);
+    assert_eq!(v["k"].as_array().unwrap().len(), 5);
+    assert_eq!(v["growth_rate"].as_array().unwrap().len(), 5);
+    assert_eq!(v["verdict"][0].as_array().unwrap().len(), 3);
+    assert_eq!(v["verdict"][2][1], "stable");
+    let (code, csv, _) = linkfish(&[
+        "map",
+        "--links",
+        "2",
+        "--b",
+        "0.1:0.3:3",
+        "--k",
+        "0.2:0.6:5",
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(csv.lines().next().unwrap(), "b,k,growth_rate,verdict");
+    assert_eq!(csv.lines().count(), 16);
+    let v = json(&[
+        "simulate",
+        "--links",
+        "3",
+        "--b",
+        "0.2",
+        "--k",
+        "0.8",
+        "--theta0",
+        "0.01,-0.02",
+        "--t-end",
+        "2",
+        "--samples",
+        "5",
+    ]);
+    for key in [
+        "t",
+        "kinetic_energy",
+        "energy",
+        "theta",
+        "poses",
+        "energy_drift",
+        "self_intersection_time",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["t"].as_array().unwrap().len(), 5);
+    assert_eq!(v["poses"][0].as_array().unwrap().len(), 3);
+    assert_eq!(v["poses"][0][0].as_array().unwrap().len(), 3);
+    assert_eq!(v["theta"][4].as_array().unwrap().len(), 2);
+    assert!(v["self_intersection_time"].is_null());
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for sub in ["eig", "intervals", "map", "simulate"] {
+        let (code, out, _) = linkfish(&[sub, "--help"]);
+        assert_eq!(code, 0);
+        assert!(out.contains("Usage: linkfish"), "{sub}: {out}");
+    }
+    let (code, out, _) = linkfish(&["--help"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("simulate"));
+}
+
+#[test]
+fn bad_input_exits_2_with_one_error_line_and_no_stdout() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["eig", "--links", "2", "--b", "0.2", "--k", "0.4", "--bogus"],
+            "--bogus",
+        ),
+        (
+            &["eig", "--links", "0", "--b", "0.2", "--k", "0.4"],
+            "links",
+        ),
+        (
+            &["eig", "--links", "65", "--b", "0.2", "--k", "0.4"],
+            "links",
+        ),
+        (
+            &["eig", "--links", "two", "--b", "0.2", "--k", "0.4"],
+            "links",
+        ),
+        (&["eig", "--links", "2", "--b", "0", "--k", "0.4"], "b"),
+        (&["eig", "--links", "2", "--b", "-0.2", "--k", "0.4"], "b"),
+        (&["eig", "--links", "2", "--b", "0.2", "--k", "-1"], "k"),
+        (&["eig", "--links", "2", "--b", "0.2", "--k", "nan"], "NaN"),
+        (&["eig", "--links", "2", "--b", "0.2", "--k", "inf"], "inf"),
+        (
+            &["eig", "--links", "3", "--b", "0.2", "--k", "0.4,0.5,0.6"],
+            "exactly 2 values",
+        ),
+        (
+            &["eig", "--links", "1", "--b", "0.2", "--k", "0.4"],
+            "no joint",
+        ),
+        (&["eig", "--links", "2", "--b", "0.2"], "k"),
+        (
+            &["intervals", "--links", "2", "--b", "0.2", "--k-max", "0"],
+            "k_max",
+        ),
+        (
+            &["map", "--links", "2", "--b", "0.1:0.3", "--k", "0:1:3"],
+            "LO:HI:COUNT",
+        ),
+        (
+            &["map", "--links", "2", "--b", "0.3:0.1:3", "--k", "0:1:3"],
+            "b range",
+        ),
+        (
+            &["map", "--links", "2", "--b", "0.1:0.3:2.5", "--k", "0:1:3"],
+            "b count",
+        ),
+        (
+            &[
+                "map",
+                "--links",
+                "2",
+                "--b",
+                "0.1:1:4096",
+                "--k",
+                "0:1:4096",
+            ],
+            "cells",
+        ),
+        (
+            &[
+                "map", "--links", "2", "--b", "0.1:1:3", "--k", "0:1:3", "--format", "xml",
+            ],
+            "xml",
+        ),
+        (
+            &[
+                "simulate", "--links", "2", "--b", "0.2", "--k", "0.4", "--t-end", "0",
+            ],
+            "t_end",
+        ),
+        (
+            &[
+                "simulate",
+                "--links",
+                "2",
+                "--b",
+                "0.2",
+                "--k",
+                "0.4",
+                "--t-end",
+                "1",
+                "--samples",
+                "1000000000",
+            ],
+            "samples",
+        ),
+        (
+            &[
+                "simulate", "--links", "2", "--b", "0.2", "--k", "0.4", "--t-end", "1", "--theta0",
+                "0.1,0.2",
+            ],
+            "theta0",
+        ),
+        (
+            &[
+                "simulate", "--links", "2", "--b", "0.2", "--k", "0.4", "--t-end", "1", "--rtol",
+                "1",
+            ],
+            "rtol",
+        ),
+        (
+            &[
+                "simulate", "--links", "64", "--b", "0.2", "--k", "0.4", "--t-end", "100000",
+            ],
+            "too costly",
+        ),
+        (&[], "subcommand"),
+        (&["fly"], "fly"),
+    ];
+    for (args, needle) in cases {
+        let (code, out, err) = linkfish(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?} printed on stdout: {out}");
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 1, "{args:?}: {err}");
+        assert!(lines[0].starts_with("error: "), "{args:?}: {err}");
+        assert!(lines[0].contains(needle), "{args:?}: {err} lacks {needle}");
+    }
+}
