@@ -173,7 +173,7 @@ fn bad_input_becomes_errors_with_the_core_messages() {
         ),
     ];
     for (args, expected) in cases {
-        let msg = message(wasm::eigen(js(args)).err().expect(args));
+        let msg = message(wasm::eigen(js(args)).expect_err(args));
         assert!(msg.contains(expected), "{args}: {msg}");
     }
     let msg = message(
