@@ -58,6 +58,8 @@ pub struct SimulationConfig {
     pub samples: usize,
     /// Relative (and absolute) tolerance.
     pub rtol: f64,
+    /// Cap on attempted integrator steps ([`MAX_STEPS`] by default).
+    pub max_steps: usize,
 }
 
 impl SimulationConfig {
@@ -114,7 +116,14 @@ impl SimulationConfig {
             t_end,
             samples,
             rtol,
+            max_steps: MAX_STEPS,
         })
+    }
+
+    /// The same configuration with another cap on attempted steps (at least 1).
+    pub fn with_max_steps(mut self, max_steps: usize) -> Self {
+        self.max_steps = max_steps.max(1);
+        self
     }
 }
 
@@ -222,12 +231,12 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
     let mut solver = ExplicitRungeKutta::dop853()
         .rtol(config.rtol)
         .atol(config.rtol)
-        .max_steps(MAX_STEPS);
+        .max_steps(config.max_steps);
     let fail = |traj: &mut Trajectory, t: f64, reason: String| {
         traj.error = Some(Error::Integration { t, reason });
     };
     if let Err(e) = solver.init(&system, 0.0, t_end, &y0) {
-        fail(&mut traj, 0.0, describe(&e));
+        fail(&mut traj, 0.0, describe(&e, config.max_steps));
         return traj;
     }
     while next <= last {
@@ -245,7 +254,7 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
             solver.set_h(target - t);
         }
         if let Err(e) = solver.step(&system) {
-            fail(&mut traj, solver.t(), describe(&e));
+            fail(&mut traj, solver.t(), describe(&e, config.max_steps));
             return traj;
         }
         if !solver.y().iter().all(|v| v.is_finite()) {
@@ -276,11 +285,11 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
     traj
 }
 
-fn describe(e: &differential_equations::error::Error<f64, Vec<f64>>) -> String {
+fn describe(e: &differential_equations::error::Error<f64, Vec<f64>>, max_steps: usize) -> String {
     use differential_equations::error::Error as E;
     match e {
         E::StepSize { .. } => "step size underflow (the tolerance cannot be met)".into(),
-        E::MaxSteps { .. } => format!("more than {MAX_STEPS} steps"),
+        E::MaxSteps { .. } => format!("more than {max_steps} steps"),
         E::Stiffness { .. } => "the problem became stiff".into(),
         E::BadInput { msg } => format!("bad integrator input: {msg}"),
         E::OutOfBounds { t_interp, .. } => {

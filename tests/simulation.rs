@@ -1,0 +1,91 @@
+//! Nonlinear runs: overlap reporting, long runs, failure reporting.
+#![cfg(not(target_arch = "wasm32"))]
+
+use linkfish::Model;
+use linkfish::contact::any_nonadjacent_overlap;
+use linkfish::simulate::{DEFAULT_RTOL, SimulationConfig, simulate};
+
+fn run(k: f64, theta0: Vec<f64>, t_end: f64, samples: usize) -> linkfish::simulate::Trajectory {
+    let cfg = SimulationConfig::new(
+        Model::uniform(3, 0.2, k).unwrap(),
+        theta0,
+        1.0,
+        t_end,
+        samples,
+        DEFAULT_RTOL,
+    )
+    .unwrap();
+    simulate(&cfg)
+}
+
+#[test]
+fn first_overlap_time_is_where_links_start_to_overlap() {
+    // A slack (k = 0) chain folded to 2 rad at both joints closes up on itself.
+    let tr = run(0.0, vec![2.0, 2.0], 10.0, 101);
+    assert!(tr.error.is_none());
+    let t_hit = tr.self_intersection_time.expect("links 1 and 3 meet");
+    assert!(t_hit > 0.5 && t_hit < 10.0, "{t_hit}");
+    // The run goes on after the overlap.
+    assert_eq!(tr.t.len(), 101);
+    let pose_at = |t: f64| run(0.0, vec![2.0, 2.0], t, 2).poses.pop().unwrap();
+    assert!(!any_nonadjacent_overlap(0.2, &pose_at(t_hit - 1e-6)));
+    assert!(any_nonadjacent_overlap(0.2, &pose_at(t_hit + 1e-6)));
+    // An overlapping initial shape is reported at t = 0.
+    assert_eq!(
+        run(0.0, vec![2.9, 2.9], 1.0, 2).self_intersection_time,
+        Some(0.0)
+    );
+    // The paper's stable run never overlaps.
+    assert_eq!(
+        run(0.8, vec![0.01, -0.02], 100.0, 11).self_intersection_time,
+        None
+    );
+}
+
+#[test]
+fn long_stable_run_keeps_its_energy_and_only_its_samples() {
+    let tr = run(0.8, vec![0.01, -0.02], 10_000.0, 101);
+    assert!(tr.error.is_none());
+    assert_eq!(tr.t.len(), 101);
+    assert_eq!(*tr.t.last().unwrap(), 10_000.0);
+    assert!(tr.steps > 10_000, "{} steps", tr.steps);
+    assert!(tr.energy_drift < 1e-9, "drift {}", tr.energy_drift);
+    eprintln!(
+        "t = 10000: {} steps, energy drift {:e}, |P| drift {:e}",
+        tr.steps, tr.energy_drift, tr.momentum_drift
+    );
+}
+
+#[test]
+fn a_run_that_fails_keeps_its_samples_and_says_when() {
+    let cfg = SimulationConfig::new(
+        Model::uniform(3, 0.2, 0.4).unwrap(),
+        vec![0.5, -0.5],
+        1.0,
+        50.0,
+        501,
+        DEFAULT_RTOL,
+    )
+    .unwrap()
+    .with_max_steps(200);
+    let tr = simulate(&cfg);
+    let msg = tr
+        .error
+        .as_ref()
+        .expect("the step cap is reached")
+        .to_string();
+    assert!(msg.starts_with("integration stopped at t = "), "{msg}");
+    assert!(msg.contains("more than 200 steps"), "{msg}");
+    let t_stop: f64 = msg["integration stopped at t = ".len()..]
+        .split(':')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(t_stop > 0.0 && t_stop < 50.0, "{msg}");
+    // The samples before the failure are all there, and none after it.
+    assert!(tr.t.len() > 1 && tr.t.len() < 501);
+    assert!(*tr.t.last().unwrap() <= t_stop);
+    assert!(tr.t.len() == tr.kinetic_energy.len() && tr.t.len() == tr.poses.len());
+    assert!(tr.kinetic_energy.iter().all(|v| v.is_finite()));
+}
