@@ -16,6 +16,7 @@
 //! * [`simulate`]: nonlinear simulation with an adaptive 8th-order integrator;
 //! * [`contact`]: overlap of two links (the model has no contact; runs report it).
 //! * [`request`]: requests from the CLI, JavaScript or a URL, validated into core types.
+//! * [`state`]: the explorer page's state in a URL query, parsed and validated.
 //!
 //! The `wasm` module (only on `wasm32`) exposes the same capabilities to JavaScript, and the
 //! `linkfish` binary is a thin command-line front end.
@@ -31,6 +32,7 @@ pub mod params;
 pub mod request;
 pub mod simulate;
 pub mod stability;
+pub mod state;
 
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;

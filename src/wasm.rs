@@ -150,6 +150,41 @@ pub fn stability_boundaries(args: JsValue) -> Result<Object, JsError> {
     Ok(o)
 }
 
+/// `parseState(query)`: the page state from a URL query string (see `state.rs` for the keys).
+///
+/// Returns `{state: {links, b, k, theta0, speed, tEnd, bRange, kRange, embed, views},
+/// errors: [{field, message}]}`; every rejected value keeps its default and is listed.
+#[wasm_bindgen(js_name = parseState)]
+pub fn parse_state(query: &str) -> Result<JsValue, JsError> {
+    let (state, errors) = crate::state::PageState::parse(query);
+    let o = Object::new();
+    set(
+        &o,
+        "state",
+        serde_wasm_bindgen::to_value(&state).map_err(|e| JsError::new(&e.to_string()))?,
+    );
+    set(
+        &o,
+        "errors",
+        serde_wasm_bindgen::to_value(&errors).map_err(|e| JsError::new(&e.to_string()))?,
+    );
+    Ok(o.into())
+}
+
+/// `stateToQuery(state)`: the query string (without `?`) for a state object as returned by
+/// `parseState`; the state is validated by parsing the result again.
+#[wasm_bindgen(js_name = stateToQuery)]
+pub fn state_to_query(state: JsValue) -> Result<String, JsError> {
+    let state: crate::state::PageState = serde_wasm_bindgen::from_value(state)
+        .map_err(|e| JsError::new(&format!("invalid state: {e}")))?;
+    let query = state.to_query();
+    let (_, errors) = crate::state::PageState::parse(&query);
+    match errors.first() {
+        Some(e) => Err(JsError::new(&e.message)),
+        None => Ok(query),
+    }
+}
+
 /// A completed nonlinear run: `new Simulation({links, b, k, theta0, tEnd, samples, rtol, speed})`.
 ///
 /// Invalid arguments throw. An integration failure does not: the samples computed until then

@@ -197,3 +197,22 @@ fn bad_input_becomes_errors_with_the_core_messages() {
     );
     assert!(msg.contains("t_end"), "{msg}");
 }
+
+#[wasm_bindgen_test]
+fn url_state_parses_and_round_trips() {
+    let out =
+        wasm::parse_state("?n=3&b=0.25&k=0.8&theta0=0.01,-0.02&t=100&embed&b=%3Cimg%20src=x%3E")
+            .unwrap();
+    let state = get(&out, "state");
+    assert_eq!(get(&state, "links").as_f64(), Some(3.0));
+    // The hostile second `b` is rejected and the first, valid one stays.
+    assert_eq!(get(&state, "b").as_f64(), Some(0.25));
+    let errors: js_sys::Array = get(&out, "errors").dyn_into().unwrap();
+    assert_eq!(errors.length(), 1);
+    assert_eq!(get(&errors.get(0), "field").as_string().unwrap(), "b");
+    let query = wasm::state_to_query(state).map_err(message).unwrap();
+    let again = wasm::parse_state(&query).unwrap();
+    assert_eq!(js_sys::Array::from(&get(&again, "errors")).length(), 0);
+    assert_eq!(get(&get(&again, "state"), "tEnd").as_f64(), Some(100.0));
+    assert_eq!(get(&get(&again, "state"), "embed").as_bool(), Some(true));
+}

@@ -1,0 +1,437 @@
+//! The explorer page's state as it travels in a URL query string, parsed and validated here so
+//! that the page, the CLI and the wasm API share one table of accepted ranges
+//! ([`crate::params::limits`]) and so that nothing from a URL reaches the page unchecked.
+//!
+//! Query keys (all optional; absent keys keep their defaults):
+//!
+//! | key | meaning | default |
+//! |---|---|---|
+//! | `n` | number of links | 2 |
+//! | `b` | aspect ratio | 0.2 |
+//! | `k` | stiffness: one value, or N - 1 comma-separated values | 0.4 |
+//! | `theta0` | initial joint angles, N - 1 comma-separated values (radians) | 0.001 each |
+//! | `speed` | initial speed | 1 |
+//! | `t` | simulation length | 50 |
+//! | `bmin`, `bmax` | map's b range | 0.01, 1.5 |
+//! | `kmin`, `kmax` | map's k range | 0, 2 |
+//! | `embed` | compact layout for embedding (`embed`, `embed=1`) | off |
+//! | `views` | comma-separated subset of `map,eigen,animation,energy,snapshots` | all |
+//!
+//! Parsing never fails as a whole: each bad value yields a [`FieldError`] naming the key, the
+//! value and the accepted range, and that key keeps its default, so the page can show every
+//! error next to its control and go on with the last good state.
+
+use crate::error::Error;
+use crate::params::{check_positive, check_range, fmt_value, limits};
+use crate::request::links_from;
+
+/// Longest query string accepted; longer ones are rejected whole.
+pub const MAX_QUERY_LENGTH: usize = 4096;
+
+/// The views the page can show.
+pub const VIEWS: [&str; 5] = ["map", "eigen", "animation", "energy", "snapshots"];
+
+/// The explorer's state.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub struct PageState {
+    /// Number of links.
+    pub links: usize,
+    /// Aspect ratio.
+    pub b: f64,
+    /// Joint stiffnesses (N - 1 values).
+    pub k: Vec<f64>,
+    /// Initial joint angles (N - 1 values).
+    pub theta0: Vec<f64>,
+    /// Initial speed.
+    pub speed: f64,
+    /// Simulation length.
+    pub t_end: f64,
+    /// The map's b range.
+    pub b_range: [f64; 2],
+    /// The map's k range.
+    pub k_range: [f64; 2],
+    /// Compact layout for embedding.
+    pub embed: bool,
+    /// The views shown, in [`VIEWS`] order.
+    pub views: Vec<String>,
+}
+
+impl Default for PageState {
+    fn default() -> Self {
+        PageState {
+            links: 2,
+            b: 0.2,
+            k: vec![0.4],
+            theta0: vec![0.001],
+            speed: 1.0,
+            t_end: 50.0,
+            b_range: [0.01, 1.5],
+            k_range: [0.0, 2.0],
+            embed: false,
+            views: VIEWS.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+}
+
+/// One rejected query value.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FieldError {
+    /// The query key.
+    pub field: String,
+    /// Why it was rejected (names the value and the accepted range).
+    pub message: String,
+}
+
+fn field_error(field: &str, e: Error) -> FieldError {
+    FieldError {
+        field: field.to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Decodes `%XX` escapes and `+`; invalid escapes are kept literally. The result is only ever
+/// parsed as numbers or compared with fixed words, never displayed as markup.
+fn decode(s: &str) -> String {
+    let bytes = s.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'+' => out.push(b' '),
+            b'%' if i + 2 < bytes.len() => {
+                let hex = std::str::from_utf8(&bytes[i + 1..i + 3])
+                    .ok()
+                    .and_then(|h| u8::from_str_radix(h, 16).ok());
+                match hex {
+                    Some(v) => {
+                        out.push(v);
+                        i += 2;
+                    }
+                    None => out.push(b'%'),
+                }
+            }
+            c => out.push(c),
+        }
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Shortens a value for an error message (a URL may carry anything, of any length).
+fn shown(value: &str) -> String {
+    let mut s: String = value.chars().take(40).collect();
+    if value.chars().count() > 40 {
+        s.push_str("...");
+    }
+    format!("'{s}'")
+}
+
+fn number(field: &str, value: &str) -> Result<f64, FieldError> {
+    value
+        .trim()
+        .parse::<f64>()
+        .map_err(|_| field_error(field, Error::input(field, shown(value), "must be a number")))
+}
+
+fn numbers(field: &str, value: &str) -> Result<Vec<f64>, FieldError> {
+    let parts: Vec<&str> = value.split(',').collect();
+    if parts.len() > limits::MAX_LINKS {
+        return Err(field_error(
+            field,
+            Error::input(
+                field,
+                format!("{} values", parts.len()),
+                format!("at most {} values", limits::MAX_LINKS),
+            ),
+        ));
+    }
+    parts.iter().map(|p| number(field, p)).collect()
+}
+
+impl PageState {
+    /// Parses a query string (with or without a leading `?` or `#`), starting from the
+    /// defaults. Returns the state with every valid value applied, and the errors.
+    pub fn parse(query: &str) -> (PageState, Vec<FieldError>) {
+        let mut state = PageState::default();
+        let mut errors = Vec::new();
+        if query.len() > MAX_QUERY_LENGTH {
+            errors.push(field_error(
+                "query",
+                Error::input(
+                    "query",
+                    format!("{} characters", query.len()),
+                    format!("at most {MAX_QUERY_LENGTH} characters"),
+                ),
+            ));
+            return (state, errors);
+        }
+        let query = query.trim_start_matches(['?', '#']);
+        let mut k_text: Option<String> = None;
+        let mut theta_text: Option<String> = None;
+        let mut ranges = (state.b_range, state.k_range);
+        for pair in query.split('&').filter(|p| !p.is_empty()) {
+            let (key, value) = match pair.split_once('=') {
+                Some((k, v)) => (decode(k), decode(v)),
+                None => (decode(pair), String::new()),
+            };
+            let result: Result<(), FieldError> = (|| {
+                match key.as_str() {
+                    "n" => {
+                        let n = number("n", &value)?;
+                        state.links = links_from(n).map_err(|e| field_error("n", e))?;
+                    }
+                    "b" => {
+                        state.b =
+                            check_range("b", number("b", &value)?, limits::B_MIN, limits::B_MAX)
+                                .map_err(|e| field_error("b", e))?;
+                    }
+                    "k" => k_text = Some(value.clone()),
+                    "theta0" => theta_text = Some(value.clone()),
+                    "speed" => {
+                        state.speed =
+                            check_positive("speed", number("speed", &value)?, limits::SPEED_MAX)
+                                .map_err(|e| field_error("speed", e))?;
+                    }
+                    "t" => {
+                        state.t_end = check_positive("t", number("t", &value)?, limits::T_END_MAX)
+                            .map_err(|e| field_error("t", e))?;
+                    }
+                    "bmin" | "bmax" => {
+                        let v =
+                            check_range(&key, number(&key, &value)?, limits::B_MIN, limits::B_MAX)
+                                .map_err(|e| field_error(&key, e))?;
+                        ranges.0[usize::from(key == "bmax")] = v;
+                    }
+                    "kmin" | "kmax" => {
+                        let v = check_range(&key, number(&key, &value)?, 0.0, limits::K_MAX)
+                            .map_err(|e| field_error(&key, e))?;
+                        ranges.1[usize::from(key == "kmax")] = v;
+                    }
+                    "embed" => {
+                        state.embed = match value.as_str() {
+                            "" | "1" | "true" => true,
+                            "0" | "false" => false,
+                            _ => {
+                                return Err(field_error(
+                                    "embed",
+                                    Error::input(
+                                        "embed",
+                                        shown(&value),
+                                        "must be empty, 1, true, 0 or false",
+                                    ),
+                                ));
+                            }
+                        }
+                    }
+                    "views" => {
+                        let mut views = Vec::new();
+                        for v in value.split(',').filter(|v| !v.is_empty()) {
+                            if !VIEWS.contains(&v) {
+                                return Err(field_error(
+                                    "views",
+                                    Error::input(
+                                        "views",
+                                        shown(v),
+                                        format!("must be among {}", VIEWS.join(", ")),
+                                    ),
+                                ));
+                            }
+                            views.push(v.to_string());
+                        }
+                        if views.is_empty() {
+                            return Err(field_error(
+                                "views",
+                                Error::input("views", "''", "must name at least one view"),
+                            ));
+                        }
+                        state.views = VIEWS
+                            .iter()
+                            .filter(|v| views.iter().any(|w| w == *v))
+                            .map(|v| v.to_string())
+                            .collect();
+                    }
+                    _ => {
+                        return Err(field_error(
+                            &key,
+                            Error::input(
+                                "query key",
+                                shown(&key),
+                                "is not one of n, b, k, theta0, speed, t, bmin, bmax, kmin, kmax, embed, views",
+                            ),
+                        ));
+                    }
+                }
+                Ok(())
+            })();
+            if let Err(e) = result {
+                errors.push(e);
+            }
+        }
+        let joints = state.links - 1;
+        state.k = vec![0.4; joints];
+        state.theta0 = vec![0.001; joints];
+        if let Some(text) = k_text {
+            match numbers("k", &text).and_then(|ks| {
+                let ks = if ks.len() == 1 && joints > 1 {
+                    vec![ks[0]; joints]
+                } else {
+                    ks
+                };
+                if ks.len() != joints {
+                    return Err(field_error(
+                        "k",
+                        Error::input(
+                            "k",
+                            format!("{} values", ks.len()),
+                            format!(
+                                "{} links need one value or {}",
+                                state.links,
+                                crate::params::values(joints)
+                            ),
+                        ),
+                    ));
+                }
+                for &k in &ks {
+                    check_range("k", k, 0.0, limits::K_MAX).map_err(|e| field_error("k", e))?;
+                }
+                Ok(ks)
+            }) {
+                Ok(ks) => state.k = ks,
+                Err(e) => errors.push(e),
+            }
+        }
+        if let Some(text) = theta_text {
+            match numbers("theta0", &text).and_then(|ts| {
+                if ts.len() != joints {
+                    return Err(field_error(
+                        "theta0",
+                        Error::input(
+                            "theta0",
+                            format!("{} values", ts.len()),
+                            format!(
+                                "{} links need {}",
+                                state.links,
+                                crate::params::values(joints)
+                            ),
+                        ),
+                    ));
+                }
+                for &t in &ts {
+                    check_range("theta0", t, -limits::THETA_MAX, limits::THETA_MAX)
+                        .map_err(|e| field_error("theta0", e))?;
+                }
+                Ok(ts)
+            }) {
+                Ok(ts) => state.theta0 = ts,
+                Err(e) => errors.push(e),
+            }
+        }
+        for (name, range, default) in [
+            ("b range", &mut ranges.0, state.b_range),
+            ("k range", &mut ranges.1, state.k_range),
+        ] {
+            if range[0] >= range[1] {
+                errors.push(FieldError {
+                    field: if name == "b range" {
+                        "bmin".into()
+                    } else {
+                        "kmin".into()
+                    },
+                    message: Error::input(
+                        name,
+                        format!("{}:{}", fmt_value(range[0]), fmt_value(range[1])),
+                        "needs min < max",
+                    )
+                    .to_string(),
+                });
+                *range = default;
+            }
+        }
+        state.b_range = ranges.0;
+        state.k_range = ranges.1;
+        (state, errors)
+    }
+
+    /// The query string that [`PageState::parse`] turns back into this state (without `?`).
+    pub fn to_query(&self) -> String {
+        let list = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        let k = if !self.k.is_empty() && self.k.iter().all(|&x| x == self.k[0]) {
+            format!("{}", self.k[0])
+        } else {
+            list(&self.k)
+        };
+        let mut q = format!(
+            "n={}&b={}&k={}&theta0={}&speed={}&t={}&bmin={}&bmax={}&kmin={}&kmax={}",
+            self.links,
+            self.b,
+            k,
+            list(&self.theta0),
+            self.speed,
+            self.t_end,
+            self.b_range[0],
+            self.b_range[1],
+            self.k_range[0],
+            self.k_range[1]
+        );
+        if self.views.len() != VIEWS.len() {
+            q.push_str("&views=");
+            q.push_str(&self.views.join(","));
+        }
+        if self.embed {
+            q.push_str("&embed");
+        }
+        q
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip() {
+        let (s, e) = PageState::parse(
+            "?n=3&b=0.25&k=0.8,1.1&theta0=0.01,-0.02&t=100&views=map,energy&embed",
+        );
+        assert!(e.is_empty(), "{e:?}");
+        assert_eq!(s.links, 3);
+        assert_eq!(s.k, vec![0.8, 1.1]);
+        assert!(s.embed);
+        assert_eq!(s.views, vec!["map", "energy"]);
+        let (again, e) = PageState::parse(&s.to_query());
+        assert!(e.is_empty(), "{e:?}");
+        assert_eq!(again, s);
+    }
+
+    #[test]
+    fn bad_values_are_reported_and_keep_defaults() {
+        let (s, e) = PageState::parse(
+            "n=2&b=%3Cscript%3Ealert(1)%3C/script%3E&k=1e999&t=NaN&views=map,evil&zzz=1",
+        );
+        assert_eq!(s.b, 0.2);
+        assert_eq!(s.k, vec![0.4]);
+        assert_eq!(s.t_end, 50.0);
+        let fields: Vec<&str> = e.iter().map(|f| f.field.as_str()).collect();
+        assert_eq!(fields, vec!["b", "t", "views", "zzz", "k"], "{e:?}");
+        assert!(
+            e[0].message.contains("<script>"),
+            "the message quotes the value as text"
+        );
+        let (_, e) = PageState::parse(&"n=2&".repeat(2000));
+        assert_eq!(e[0].field, "query");
+    }
+
+    #[test]
+    fn uniform_k_expands_to_every_joint() {
+        let (s, e) = PageState::parse("n=4&k=0.5");
+        assert!(e.is_empty());
+        assert_eq!(s.k, vec![0.5; 3]);
+        assert_eq!(s.theta0.len(), 3);
+    }
+}
