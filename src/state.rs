@@ -135,6 +135,9 @@ fn number(field: &str, value: &str) -> Result<f64, FieldError> {
 }
 
 fn numbers(field: &str, value: &str) -> Result<Vec<f64>, FieldError> {
+    if value.is_empty() {
+        return Ok(Vec::new());
+    }
     let parts: Vec<&str> = value.split(',').collect();
     if parts.len() > limits::MAX_LINKS {
         return Err(field_error(
@@ -253,7 +256,7 @@ impl PageState {
                     }
                     _ => {
                         return Err(field_error(
-                            &key,
+                            if key.is_empty() { "query" } else { &key },
                             Error::input(
                                 "query key",
                                 shown(&key),
@@ -366,12 +369,15 @@ impl PageState {
         } else {
             list(&self.k)
         };
+        let shape = if self.links > 1 {
+            format!("&k={k}&theta0={}", list(&self.theta0))
+        } else {
+            String::new()
+        };
         let mut q = format!(
-            "n={}&b={}&k={}&theta0={}&speed={}&t={}&bmin={}&bmax={}&kmin={}&kmax={}",
+            "n={}&b={}{shape}&speed={}&t={}&bmin={}&bmax={}&kmin={}&kmax={}",
             self.links,
             self.b,
-            k,
-            list(&self.theta0),
             self.speed,
             self.t_end,
             self.b_range[0],

@@ -1,0 +1,234 @@
+//! Fuzz harnesses that run on the stable toolchain (no coverage guidance there): the CLI
+//! argument parser, the argument conversion of the wasm API (its request layer, fed arbitrary
+//! JSON) and the URL page-state parser. Each replays its committed corpus
+//! (`tests/fuzz_corpus/<target>/*.txt`, one input per line) and then random and mutated inputs.
+//!
+//! `npm test` runs a brief pass; `LINKFISH_FUZZ_CASES=100000 cargo test --release --test fuzz`
+//! (or `npm run fuzz`) runs longer. The property in every case: no panic, no hang, every
+//! rejection is one clear line, and every acceptance yields finite numbers.
+#![cfg(not(target_arch = "wasm32"))]
+
+use linkfish::request::{EigenRequest, IntervalsRequest, MapRequest, SimulationRequest};
+use linkfish::state::PageState;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestRunner};
+use serde_json::Value;
+use std::process::Command;
+
+fn cases(default: u32) -> u32 {
+    std::env::var("LINKFISH_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn corpus(target: &str) -> Vec<String> {
+    let path = format!(
+        "{}/tests/fuzz_corpus/{target}/seeds.txt",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let lines: Vec<String> = text
+        .lines()
+        .filter(|l| !l.is_empty())
+        .map(String::from)
+        .collect();
+    assert!(lines.len() >= 5, "{path} holds too few seeds");
+    lines
+}
+
+/// Mutations of a seed: truncation, a character replaced, a token duplicated or dropped.
+fn mutated(seeds: Vec<String>) -> impl Strategy<Value = String> {
+    let alphabet = prop::sample::select(vec![
+        "0", "-1", "1e309", "nan", "inf", ",", ":", "=", "&", "%", "%3C", "--", " ", "\u{0}", "é",
+        "1.5", "64", "65", "[", "]", "{", "}", "\"", "null",
+    ]);
+    (prop::sample::select(seeds), 0usize..200, alphabet, 0u8..4).prop_map(
+        |(seed, at, token, op)| {
+            let mut chars: Vec<char> = seed.chars().collect();
+            let at = if chars.is_empty() {
+                0
+            } else {
+                at % (chars.len() + 1)
+            };
+            match op {
+                0 => chars.truncate(at),
+                1 => {
+                    let tail: Vec<char> = chars.split_off(at);
+                    chars.extend(token.chars());
+                    chars.extend(tail.into_iter().skip(1));
+                }
+                2 => {
+                    let tail: Vec<char> = chars.split_off(at);
+                    chars.extend(token.chars());
+                    chars.extend(tail);
+                }
+                _ => {
+                    let tail: Vec<char> = chars.split_off(at);
+                    chars.extend(tail.iter().skip(3));
+                }
+            }
+            chars.into_iter().collect()
+        },
+    )
+}
+
+fn run_cli(line: &str) -> (i32, String, String) {
+    // A process argument cannot hold a NUL byte (the OS refuses it), so none is passed.
+    let line = line.replace('\0', "");
+    let args: Vec<&str> = line.split(' ').filter(|a| !a.is_empty()).collect();
+    let out = Command::new(env!("CARGO_BIN_EXE_linkfish"))
+        .args(&args)
+        .output()
+        .expect("runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn check_cli(line: &str) -> Result<(), TestCaseError> {
+    let (code, out, err) = run_cli(line);
+    // 0: success with JSON/CSV on stdout; 2: bad input, one error line and no stdout;
+    // 1: a run that failed after starting. Anything else (101 = panic) is a bug.
+    match code {
+        0 => prop_assert!(!out.is_empty() && !out.contains("NaN"), "{line}: {out}"),
+        2 => {
+            prop_assert!(out.is_empty(), "{line}: stdout {out}");
+            prop_assert_eq!(err.lines().count(), 1, "{}: {}", line, err);
+            prop_assert!(err.starts_with("error: "), "{line}: {err}");
+        }
+        1 => prop_assert!(err.starts_with("error: "), "{line}: {err}"),
+        _ => prop_assert!(false, "{line}: exit {code}, stderr {err}"),
+    }
+    Ok(())
+}
+
+#[test]
+fn fuzz_cli_arguments() {
+    let seeds = corpus("cli");
+    for s in &seeds {
+        check_cli(s).unwrap();
+    }
+    let mut runner = TestRunner::new(Config {
+        cases: cases(64),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&mutated(seeds), |line| check_cli(&line))
+        .unwrap();
+}
+
+fn finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Feeds one JSON value to every request type, as the wasm API would after conversion, and
+/// runs the accepted ones when they are cheap.
+fn check_request(text: &str) -> Result<(), TestCaseError> {
+    let Ok(value) = serde_json::from_str::<Value>(text) else {
+        return Ok(());
+    };
+    if let Ok(r) = serde_json::from_value::<EigenRequest>(value.clone()) {
+        match r.model() {
+            Ok(m) if m.links() <= 8 => {
+                let s = linkfish::stability::spectrum(&m);
+                prop_assert!(s.is_ok(), "{text}: {:?}", s.err());
+                let s = s.unwrap();
+                prop_assert!(
+                    s.growth_rate.is_finite()
+                        && s.eigenvalues
+                            .iter()
+                            .all(|z| z.re.is_finite() && z.im.is_finite())
+                );
+            }
+            Ok(_) => {}
+            Err(e) => prop_assert_eq!(e.to_string().lines().count(), 1),
+        }
+    }
+    if let Ok(r) = serde_json::from_value::<IntervalsRequest>(value.clone()) {
+        if r.links <= 4.0 && r.k_max <= 10.0 {
+            if let Ok(iv) = r.run() {
+                prop_assert!(
+                    iv.iter()
+                        .all(|[lo, hi]| lo.is_finite() && hi.is_finite() && lo <= hi)
+                );
+            }
+        }
+    }
+    if let Ok(r) = serde_json::from_value::<MapRequest>(value.clone()) {
+        if let Ok((links, b, k)) = r.parts() {
+            if links <= 4 && b.count * k.count <= 64 {
+                let m = linkfish::map::stability_map(links, &b, &k).unwrap();
+                prop_assert!(finite(&m.growth_rate));
+            }
+        }
+    }
+    if let Ok(r) = serde_json::from_value::<SimulationRequest>(value) {
+        if let Ok(cfg) = r.config() {
+            if cfg.model.links() <= 4 && cfg.t_end <= 2.0 && cfg.samples <= 50 {
+                let tr = linkfish::simulate::simulate(&cfg);
+                prop_assert!(finite(&tr.kinetic_energy));
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn fuzz_wasm_argument_conversion() {
+    let seeds = corpus("request");
+    for s in &seeds {
+        check_request(s).unwrap();
+    }
+    let mut runner = TestRunner::new(Config {
+        cases: cases(512),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&mutated(seeds), |text| check_request(&text))
+        .unwrap();
+}
+
+fn check_url(query: &str) -> Result<(), TestCaseError> {
+    let (state, errors) = PageState::parse(query);
+    prop_assert!(state.b.is_finite() && state.speed.is_finite() && state.t_end.is_finite());
+    prop_assert_eq!(state.k.len(), state.links - 1);
+    prop_assert_eq!(state.theta0.len(), state.links - 1);
+    for e in &errors {
+        prop_assert!(
+            !e.field.is_empty() && e.message.lines().count() == 1,
+            "{:?}",
+            e
+        );
+        prop_assert!(e.message.chars().count() < 400, "{:?}", e);
+    }
+    // Whatever was accepted round-trips.
+    let (again, errs) = PageState::parse(&state.to_query());
+    prop_assert!(errs.is_empty(), "{:?}", errs);
+    prop_assert_eq!(again, state);
+    Ok(())
+}
+
+#[test]
+fn fuzz_url_state() {
+    let seeds = corpus("url");
+    for s in &seeds {
+        check_url(s).unwrap();
+    }
+    let mut runner = TestRunner::new(Config {
+        cases: cases(2048),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner.run(&mutated(seeds), |q| check_url(&q)).unwrap();
+    let mut runner = TestRunner::new(Config {
+        cases: cases(512),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner.run(&"\\PC{0,300}", |q| check_url(&q)).unwrap();
+}
