@@ -148,31 +148,35 @@ fn check_request(text: &str) -> Result<(), TestCaseError> {
             Err(e) => prop_assert_eq!(e.to_string().lines().count(), 1),
         }
     }
-    if let Ok(r) = serde_json::from_value::<IntervalsRequest>(value.clone()) {
-        if r.links <= 4.0 && r.k_max <= 10.0 {
-            if let Ok(iv) = r.run() {
-                prop_assert!(
-                    iv.iter()
-                        .all(|[lo, hi]| lo.is_finite() && hi.is_finite() && lo <= hi)
-                );
-            }
+    if let Ok(r) = serde_json::from_value::<IntervalsRequest>(value.clone())
+        && r.links <= 4.0
+        && r.k_max <= 10.0
+    {
+        match r.run() {
+            Ok(iv) => prop_assert!(
+                iv.iter()
+                    .all(|[lo, hi]| lo.is_finite() && hi.is_finite() && lo <= hi)
+            ),
+            Err(e) => prop_assert_eq!(e.to_string().lines().count(), 1),
         }
     }
-    if let Ok(r) = serde_json::from_value::<MapRequest>(value.clone()) {
-        if let Ok((links, b, k)) = r.parts() {
-            if links <= 4 && b.count * k.count <= 64 {
-                let m = linkfish::map::stability_map(links, &b, &k).unwrap();
-                prop_assert!(finite(&m.growth_rate));
-            }
-        }
+    if let Ok(r) = serde_json::from_value::<MapRequest>(value.clone())
+        && let Ok((links, b, k)) = r.parts()
+        && links <= 4
+        && b.count * k.count <= 64
+    {
+        let m = linkfish::map::stability_map(links, &b, &k);
+        prop_assert!(m.is_ok(), "{text}: {:?}", m.err());
+        prop_assert!(finite(&m.unwrap().growth_rate));
     }
-    if let Ok(r) = serde_json::from_value::<SimulationRequest>(value) {
-        if let Ok(cfg) = r.config() {
-            if cfg.model.links() <= 4 && cfg.t_end <= 2.0 && cfg.samples <= 50 {
-                let tr = linkfish::simulate::simulate(&cfg);
-                prop_assert!(finite(&tr.kinetic_energy));
-            }
-        }
+    if let Ok(r) = serde_json::from_value::<SimulationRequest>(value)
+        && let Ok(cfg) = r.config()
+        && cfg.model.links() <= 4
+        && cfg.t_end <= 2.0
+        && cfg.samples <= 50
+    {
+        let tr = linkfish::simulate::simulate(&cfg);
+        prop_assert!(finite(&tr.kinetic_energy));
     }
     Ok(())
 }
