@@ -3,13 +3,23 @@
 //!
 //! A map is computed column by column: for each `b` one [`StiffnessFamily`] factorises the
 //! `k`-independent part of the linearisation, and every `k` of the column costs one assembly and
-//! one eigen-solve. Boundary curves are the ends of the stable intervals of
+//! one eigen-solve, except for N = 2 and N = 3 where the structure of the spectrum gives a
+//! closed form ([`PolynomialColumn`]): `det(lambda I - A'(k)) = q(lambda^2; k)` with
+//! `q(mu) = mu^N + e2 mu^(N-1) + e4 mu^(N-2) + ...`, whose coefficients follow from the even power
+//! sums `p_2m = tr(A'^2m)` by Newton's identities (the odd ones vanish), and `A'^2 = S0 + k S1 +
+//! k^2 S2` makes every `p_2m` an explicit polynomial in `k`, expanded once per column. A cell then
+//! costs a few dozen flops: stable iff the discriminant of `q` is >= 0 (all roots real) and all
+//! coefficients are >= 0 (then all roots are <= 0), to rounding. Boundary curves are the ends of the stable intervals of
 //! [`crate::boundary`] as functions of `b`, located by root-finding rather than read off the grid.
 
 use crate::boundary::KLine;
 use crate::error::{Error, Result};
+use crate::linearize::StiffnessFamily;
+use crate::params::Model;
 use crate::params::{check_count, check_range, limits};
+use crate::stability;
 use crate::stability::Verdict;
+use nalgebra::{Complex, DMatrix};
 
 /// An equally spaced axis `lo, ..., hi` with `count` points (`count = 1` means just `lo`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,6 +99,161 @@ pub fn check_cells(b: &Axis, k: &Axis) -> Result<()> {
     Ok(())
 }
 
+/// Relative rounding allowance of the closed-form test: the power sums carry errors of about
+/// `dim * eps` relative to their own size, amplified by the cancellations of Newton's
+/// identities; 1e3 leaves a wide margin while still resolving growth rates of ~1e-6 |A'|.
+pub const POLYNOMIAL_TOLERANCE_FACTOR: f64 = 1e3;
+
+/// The closed-form stability test of one map column (one `b`) for N = 2 or 3.
+#[derive(Debug, Clone)]
+pub struct PolynomialColumn {
+    /// `p2(k)` coefficients of `k^0..k^2`.
+    p2: [f64; 3],
+    /// `p4(k)` coefficients of `k^0..k^4`.
+    p4: [f64; 5],
+    /// `p6(k)` coefficients of `k^0..k^6` (N = 3 only).
+    p6: [f64; 7],
+    links: usize,
+}
+
+fn poly(c: &[f64], k: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, &x| acc * k + x)
+}
+
+impl PolynomialColumn {
+    /// The column of `links` (2 or 3) links of aspect ratio `b`; `None` for other `links`.
+    pub fn new(links: usize, b: f64) -> Result<Option<Self>> {
+        if !(2..=3).contains(&links) {
+            return Ok(None);
+        }
+        let fam = StiffnessFamily::new(&Model::uniform(links, b, 0.0)?)?;
+        let a0 = stability::reduce(&fam.jacobian_uniform(0.0));
+        let a1 = stability::reduce(&fam.jacobian_uniform(1.0)) - &a0;
+        let s = [&a0 * &a0, &a0 * &a1 + &a1 * &a0, &a1 * &a1];
+        let tr = |m: &DMatrix<f64>| m.trace();
+        let tr2 = |x: &DMatrix<f64>, y: &DMatrix<f64>| x.component_mul(&y.transpose()).sum();
+        let mut p2 = [0.0; 3];
+        let mut p4 = [0.0; 5];
+        let mut p6 = [0.0; 7];
+        for i in 0..3 {
+            p2[i] = tr(&s[i]);
+            for j in 0..3 {
+                p4[i + j] += tr2(&s[i], &s[j]);
+                if links == 3 {
+                    let sij = &s[i] * &s[j];
+                    for (l, sl) in s.iter().enumerate() {
+                        p6[i + j + l] += tr2(&sij, sl);
+                    }
+                }
+            }
+        }
+        Ok(Some(PolynomialColumn { p2, p4, p6, links }))
+    }
+
+    /// The verdict and growth rate at stiffness `k`.
+    pub fn judge(&self, k: f64) -> (Verdict, f64) {
+        let (p2, p4) = (poly(&self.p2, k), poly(&self.p4, k));
+        let e2 = -0.5 * p2;
+        let e4 = 0.25 * (0.5 * p2 * p2 - p4);
+        let tol = POLYNOMIAL_TOLERANCE_FACTOR * f64::EPSILON;
+        // Scales of the coefficients (magnitudes of the terms they were formed from).
+        let s2 = 0.5 * p2.abs();
+        let s4 = 0.25 * (0.5 * p2 * p2 + p4.abs());
+        let roots: Vec<Complex<f64>> = if self.links == 2 {
+            let disc = e2 * e2 - 4.0 * e4;
+            let disc_scale = e2 * e2 + 4.0 * s4;
+            let clean = |x: f64, scale: f64| if x.abs() <= tol * scale { 0.0 } else { x };
+            let (e2c, e4c, disc) = (clean(e2, s2), clean(e4, s4), clean(disc, disc_scale));
+            if disc >= 0.0 {
+                let r = disc.sqrt();
+                // Stable-sign formulas for the two real roots.
+                let q = -0.5 * (e2c + if e2c >= 0.0 { r } else { -r });
+                let (m1, m2) = if q != 0.0 {
+                    (q, e4c / q)
+                } else {
+                    (0.5 * r, -0.5 * r)
+                };
+                vec![Complex::new(m1, 0.0), Complex::new(m2, 0.0)]
+            } else {
+                let im = 0.5 * (-disc).sqrt();
+                vec![Complex::new(-0.5 * e2c, im), Complex::new(-0.5 * e2c, -im)]
+            }
+        } else {
+            let p6 = poly(&self.p6, k);
+            let e6 = -(e4 * p2 + e2 * p4 + p6) / 6.0;
+            let s6 = (s4 * p2.abs() + s2 * p4.abs() + p6.abs()) / 6.0;
+            cubic_roots(e2, e4, e6, [s4, s6], tol)
+        };
+        judge_mu(&roots, tol * (1.0 + s2))
+    }
+}
+
+/// Roots of `mu^3 + e2 mu^2 + e4 mu + e6`: real ones by the closed form polished with Newton's
+/// method, a complex pair by deflation. Complex pairs whose imaginary part is within rounding of
+/// zero (judged through the discriminant) are returned as real.
+fn cubic_roots(e2: f64, e4: f64, e6: f64, scales: [f64; 2], tol: f64) -> Vec<Complex<f64>> {
+    let f = |x: f64| ((x + e2) * x + e4) * x + e6;
+    let df = |x: f64| (3.0 * x + 2.0 * e2) * x + e4;
+    let polish = |mut x: f64| {
+        for _ in 0..3 {
+            let d = df(x);
+            if d == 0.0 {
+                break;
+            }
+            x -= f(x) / d;
+        }
+        x
+    };
+    let real: Vec<f64> = roots::find_roots_cubic(1.0, e2, e4, e6)
+        .as_ref()
+        .iter()
+        .map(|&x| polish(x))
+        .collect();
+    // The root of largest magnitude is the best conditioned for deflation.
+    let r = real
+        .iter()
+        .copied()
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .unwrap_or(0.0);
+    // mu^2 + (e2 + r) mu + (e4 + r (e2 + r)) = 0 holds the other two.
+    let b1 = e2 + r;
+    let c1 = if r.abs() > 1.0 { -e6 / r } else { e4 + r * b1 };
+    let disc = b1 * b1 - 4.0 * c1;
+    let disc_scale = b1 * b1 + 4.0 * (scales[0] + scales[1] / r.abs().max(1.0));
+    let mut out = vec![Complex::new(r, 0.0)];
+    if disc >= -tol * disc_scale {
+        let s = disc.max(0.0).sqrt();
+        out.push(Complex::new(0.5 * (-b1 + s), 0.0));
+        out.push(Complex::new(0.5 * (-b1 - s), 0.0));
+    } else {
+        let im = 0.5 * (-disc).sqrt();
+        out.push(Complex::new(-0.5 * b1, im));
+        out.push(Complex::new(-0.5 * b1, -im));
+    }
+    out
+}
+
+/// Verdict and growth rate from the roots `mu = lambda^2` of `q`: the growth rate is
+/// `max Re sqrt(mu)`; a real positive `mu` is a divergence, a complex one a flutter.
+fn judge_mu(mu: &[Complex<f64>], tol: f64) -> (Verdict, f64) {
+    let mut growth = 0.0;
+    let mut verdict = Verdict::Stable;
+    for z in mu {
+        // Re sqrt(mu) vanishes for real mu <= 0 (an imaginary pair).
+        let g = z.sqrt().re.abs();
+        let real = z.im == 0.0;
+        if g > tol && g > growth {
+            growth = g;
+            verdict = if real {
+                Verdict::Divergence
+            } else {
+                Verdict::Flutter
+            };
+        }
+    }
+    (verdict, growth)
+}
+
 /// Computes the stability map of `links` links with uniform stiffness.
 pub fn stability_map(links: usize, b: &Axis, k: &Axis) -> Result<StabilityMap> {
     check_cells(b, k)?;
@@ -96,11 +261,20 @@ pub fn stability_map(links: usize, b: &Axis, k: &Axis) -> Result<StabilityMap> {
     let mut growth_rate = vec![0.0; nb * nk];
     let mut verdict = vec![Verdict::Stable; nb * nk];
     for ib in 0..nb {
-        let line = KLine::new(links, b.value(ib))?;
-        for ik in 0..nk {
-            let (v, g) = line.judge(k.value(ik))?;
+        let bv = b.value(ib);
+        let mut store = |ik: usize, (v, g): (Verdict, f64)| {
             growth_rate[ik * nb + ib] = g;
             verdict[ik * nb + ib] = v;
+        };
+        if let Some(col) = PolynomialColumn::new(links, bv)? {
+            for ik in 0..nk {
+                store(ik, col.judge(k.value(ik)));
+            }
+        } else {
+            let line = KLine::new(links, bv)?;
+            for ik in 0..nk {
+                store(ik, line.judge(k.value(ik))?);
+            }
         }
     }
     Ok(StabilityMap {
@@ -163,6 +337,37 @@ mod tests {
                 assert!((s.growth_rate - m.growth_rate[ik * 3 + ib]).abs() < 1e-9);
             }
         }
+    }
+
+    #[test]
+    fn closed_form_agrees_with_the_eigensolver_away_from_boundaries() {
+        let mut compared = 0;
+        for links in [2, 3] {
+            for ib in 0..25 {
+                let b = 0.03 + 0.06 * ib as f64;
+                let col = PolynomialColumn::new(links, b).unwrap().unwrap();
+                let line = KLine::new(links, b).unwrap();
+                for ik in 0..60 {
+                    let k = 0.01 + 0.05 * ik as f64;
+                    let (v1, g1) = col.judge(k);
+                    let (v2, g2) = line.judge(k).unwrap();
+                    // Within 1e-4 of a boundary the two tests may legitimately disagree.
+                    let near = [k * (1.0 - 1e-4), k * (1.0 + 1e-4)]
+                        .iter()
+                        .any(|&kk| line.judge(kk).unwrap().0 != v2);
+                    if near {
+                        continue;
+                    }
+                    assert_eq!(v1, v2, "N={links} b={b} k={k}: {g1} vs {g2}");
+                    assert!(
+                        (g1 - g2).abs() < 1e-8 * (1.0 + g2),
+                        "N={links} b={b} k={k}: {g1} vs {g2}"
+                    );
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 2500, "{compared}");
     }
 
     #[test]
