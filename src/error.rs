@@ -40,18 +40,38 @@ pub enum Error {
 }
 
 impl Error {
-    /// Shorthand for [`Error::Input`].
+    /// Shorthand for [`Error::Input`]. The value is shown as text on one line: control
+    /// characters are escaped and anything past [`MAX_SHOWN_CHARS`] characters is cut.
     pub fn input(
         name: impl Into<String>,
         value: impl fmt::Display,
         allowed: impl Into<String>,
     ) -> Self {
         Error::Input {
-            name: name.into(),
-            value: value.to_string(),
+            name: one_line(&name.into()),
+            value: one_line(&value.to_string()),
             allowed: allowed.into(),
         }
     }
+}
+
+/// Longest excerpt of a user's value quoted in an error message.
+pub const MAX_SHOWN_CHARS: usize = 80;
+
+fn one_line(text: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == MAX_SHOWN_CHARS {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_unicode());
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 impl fmt::Display for Error {
@@ -83,3 +103,22 @@ impl std::error::Error for Error {}
 
 /// Result alias used throughout the core.
 pub type Result<T> = std::result::Result<T, Error>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn input_errors_stay_on_one_short_line() {
+        let e = Error::input("b", "1\n2\r\u{7}", "must be a number").to_string();
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.contains("\\u{a}"), "{e}");
+        let long = "x".repeat(1000);
+        assert!(
+            Error::input("b", &long, "must be a number")
+                .to_string()
+                .len()
+                < 200
+        );
+    }
+}

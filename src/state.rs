@@ -120,7 +120,18 @@ fn decode(s: &str) -> String {
 
 /// Shortens a value for an error message (a URL may carry anything, of any length).
 fn shown(value: &str) -> String {
-    let mut s: String = value.chars().take(40).collect();
+    // Control characters (newlines among them) are escaped so the message stays one line.
+    let mut s: String = value
+        .chars()
+        .take(40)
+        .flat_map(|c| {
+            if c.is_control() {
+                c.escape_unicode().collect::<Vec<_>>()
+            } else {
+                vec![c]
+            }
+        })
+        .collect();
     if value.chars().count() > 40 {
         s.push_str("...");
     }
@@ -256,7 +267,7 @@ impl PageState {
                     }
                     _ => {
                         return Err(field_error(
-                            if key.is_empty() { "query" } else { &key },
+                            "query",
                             Error::input(
                                 "query key",
                                 shown(&key),
@@ -424,7 +435,7 @@ mod tests {
         assert_eq!(s.k, vec![0.4]);
         assert_eq!(s.t_end, 50.0);
         let fields: Vec<&str> = e.iter().map(|f| f.field.as_str()).collect();
-        assert_eq!(fields, vec!["b", "t", "views", "zzz", "k"], "{e:?}");
+        assert_eq!(fields, vec!["b", "t", "views", "query", "k"], "{e:?}");
         assert!(
             e[0].message.contains("<script>"),
             "the message quotes the value as text"

@@ -41,7 +41,7 @@ fn corpus(target: &str) -> Vec<String> {
 fn mutated(seeds: Vec<String>) -> impl Strategy<Value = String> {
     let alphabet = prop::sample::select(vec![
         "0", "-1", "1e309", "nan", "inf", ",", ":", "=", "&", "%", "%3C", "--", " ", "\u{0}", "é",
-        "1.5", "64", "65", "[", "]", "{", "}", "\"", "null",
+        "1.5", "64", "65", "[", "]", "{", "}", "\"", "null", "\n", "\r",
     ]);
     (prop::sample::select(seeds), 0usize..200, alphabet, 0u8..4).prop_map(
         |(seed, at, token, op)| {
