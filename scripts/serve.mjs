@@ -116,8 +116,9 @@ export function startServer({ root = repoRoot, port = 0, host = '127.0.0.1' } = 
 }
 
 if (process.argv[1] && import.meta.url === pathToFileURL(resolve(process.argv[1])).href) {
-  const port = Number.parseInt(process.env.PORT ?? '8080', 10);
-  if (!Number.isInteger(port) || port < 0 || port > 65535) {
+  const portText = process.env.PORT || '8080';
+  const port = Number(portText);
+  if (!/^\d+$/.test(portText) || port > 65535) {
     console.error(`serve: PORT must be a port number, got ${JSON.stringify(process.env.PORT)}`);
     process.exit(2);
   }

@@ -124,10 +124,8 @@ if [ "$want_browser" = 1 ]; then
     else
       say "error: the browser tests need Debian's headless Chromium (/usr/bin/chromium) and its"
       say "       driver (/usr/bin/chromedriver), and only root can install them. Run:"
-      say ""
-      say "    sudo apt-get update && sudo apt-get install -y chromium chromium-driver"
-      say ""
-      say "       then run this command again."
+      printf '\n    sudo apt-get update && sudo apt-get install -y chromium chromium-driver\n\n' >&2
+      say "then run this command again."
       exit 1
     fi
   fi
