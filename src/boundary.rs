@@ -72,6 +72,11 @@ impl KLine {
         })
     }
 
+    /// The full spectrum (2N + 1 eigenvalues, the structural zero included) at uniform `k`.
+    pub fn spectrum(&self, k: f64) -> Result<stability::Spectrum> {
+        stability::analyze(&self.family.jacobian_uniform(k))
+    }
+
     /// The verdict and growth rate at uniform stiffness `k`.
     pub fn judge(&self, k: f64) -> Result<(Verdict, f64)> {
         let a = stability::reduce(&self.family.jacobian_uniform(k));

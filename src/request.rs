@@ -136,6 +136,42 @@ impl MapRequest {
     }
 }
 
+/// `eigenSweep({links, b, k: [lo, hi, count]})`: spectra along a line of uniform `k` (the
+/// paper's Fig. 2).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct SweepRequest {
+    /// Number of links (at least 2).
+    pub links: f64,
+    /// Aspect ratio.
+    pub b: f64,
+    /// The `k` axis.
+    pub k: AxisSpec,
+}
+
+impl SweepRequest {
+    /// The accepted field names, as JavaScript spells them.
+    pub const FIELDS: &'static [&'static str] = &["links", "b", "k"];
+
+    /// The spectra at every `k` of the axis.
+    pub fn run(&self) -> Result<(Axis, Vec<crate::stability::Spectrum>)> {
+        let links = links_from(self.links)?;
+        if links < 2 {
+            return Err(Error::input(
+                "links",
+                links,
+                "a sweep in k needs at least 2 links",
+            ));
+        }
+        let k = axis("k", self.k, 0.0, limits::K_MAX)?;
+        let line = crate::boundary::KLine::new(links, self.b)?;
+        let spectra = (0..k.count)
+            .map(|i| line.spectrum(k.value(i)))
+            .collect::<Result<Vec<_>>>()?;
+        Ok((k, spectra))
+    }
+}
+
 /// `stabilityBoundaries({links, b: [lo, hi, count], kMax})`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]

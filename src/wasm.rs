@@ -95,6 +95,32 @@ pub fn eigen(args: JsValue) -> Result<Object, JsError> {
     Ok(o)
 }
 
+/// `eigenSweep({links, b, k: [lo, hi, count]})`: the spectrum at every `k` of the axis in one
+/// call (the paper's Fig. 2).
+///
+/// Returns `{k: Float64Array, eigenvalues: Float64Array, growthRate: Float64Array, verdict:
+/// Uint8Array, perPoint}`: `perPoint = 2N + 1` eigenvalues per `k`, stored `(re, im)`
+/// interleaved, so point `i`'s eigenvalue `j` is at `2 * (i * perPoint + j)`.
+#[wasm_bindgen(js_name = eigenSweep)]
+pub fn eigen_sweep(args: JsValue) -> Result<Object, JsError> {
+    let req: SweepRequest = parse("eigenSweep", SweepRequest::FIELDS, args)?;
+    let (k, spectra) = req.run().map_err(js_error)?;
+    let per_point = spectra.first().map_or(0, |s| s.eigenvalues.len());
+    let ev: Vec<f64> = spectra
+        .iter()
+        .flat_map(|s| s.eigenvalues.iter().flat_map(|z| [z.re, z.im]))
+        .collect();
+    let growth: Vec<f64> = spectra.iter().map(|s| s.growth_rate).collect();
+    let codes: Vec<u8> = spectra.iter().map(|s| s.verdict.code()).collect();
+    let o = Object::new();
+    set(&o, "k", Float64Array::from(k.values().as_slice()));
+    set(&o, "eigenvalues", Float64Array::from(ev.as_slice()));
+    set(&o, "growthRate", Float64Array::from(growth.as_slice()));
+    set(&o, "verdict", Uint8Array::from(codes.as_slice()));
+    set(&o, "perPoint", per_point as f64);
+    Ok(o)
+}
+
 /// `stableIntervals({links, b, kMax})`: the stable intervals of uniform `k` in `(0, kMax]`, as a
 /// `Float64Array` `[lo0, hi0, lo1, hi1, ...]`.
 #[wasm_bindgen(js_name = stableIntervals)]

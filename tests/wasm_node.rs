@@ -216,3 +216,31 @@ fn url_state_parses_and_round_trips() {
     assert_eq!(get(&get(&again, "state"), "tEnd").as_f64(), Some(100.0));
     assert_eq!(get(&get(&again, "state"), "embed").as_bool(), Some(true));
 }
+
+#[wasm_bindgen_test]
+fn eigen_sweep_is_pointwise_eigen() {
+    let out = wasm::eigen_sweep(js(r#"{"links": 2, "b": 0.2, "k": [0.2, 0.6, 3]}"#))
+        .map_err(message)
+        .unwrap();
+    assert_eq!(get(&out, "perPoint").as_f64(), Some(5.0));
+    let ev = f64s(&get(&out, "eigenvalues"));
+    assert_eq!(ev.len(), 3 * 5 * 2);
+    let verdict = get(&out, "verdict")
+        .dyn_into::<Uint8Array>()
+        .unwrap()
+        .to_vec();
+    assert_eq!(verdict, vec![2, 0, 1]);
+    let single = wasm::eigen(js(r#"{"links": 2, "b": 0.2, "k": 0.4}"#))
+        .map_err(message)
+        .unwrap();
+    let one = f64s(&get(&single, "eigenvalues"));
+    for (x, y) in ev[10..20].iter().zip(&one) {
+        assert!(close(*x, *y, 1e-12), "{x} vs {y}");
+    }
+    let msg = message(
+        wasm::eigen_sweep(js(r#"{"links": 1, "b": 0.2, "k": [0, 1, 3]}"#))
+            .err()
+            .unwrap(),
+    );
+    assert!(msg.contains("at least 2 links"), "{msg}");
+}
