@@ -6,7 +6,7 @@
 
 use crate::error::Error;
 use crate::request::{
-    BoundariesRequest, EigenRequest, IntervalsRequest, MapRequest, SimulationRequest,
+    BoundariesRequest, EigenRequest, IntervalsRequest, MapRequest, SimulationRequest, SweepRequest,
 };
 use crate::simulate::{self, Trajectory};
 use crate::stability;
