@@ -21,6 +21,8 @@
 //! The `wasm` module (only on `wasm32`) exposes the same capabilities to JavaScript, and the
 //! `linkfish` binary is a thin command-line front end.
 
+#![warn(missing_docs)]
+
 pub mod boundary;
 pub mod contact;
 pub mod dynamics;
