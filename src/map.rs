@@ -99,6 +99,47 @@ pub fn check_cells(b: &Axis, k: &Axis) -> Result<()> {
     Ok(())
 }
 
+/// Largest accepted `eigen-solves * N^3` of one request (about a minute of native computation:
+/// one eigen-solve of N = 64 links takes ~7 ms). Maps of N <= 3 use the closed form and are
+/// bounded by [`limits::GRID_CELLS_MAX`] alone.
+pub const EIGEN_COST_BUDGET: f64 = 2.5e9;
+
+/// Eigen-solves per interval search (scan points plus root-finding), for cost estimates.
+pub const SOLVES_PER_INTERVAL_SEARCH: f64 = crate::boundary::SCAN_POINTS as f64 * 1.25;
+
+/// Refuses up front a request of `solves` eigen-solves of `links` links that would exceed
+/// [`EIGEN_COST_BUDGET`]; `what` names it in the message.
+pub fn check_cost(what: &str, links: usize, solves: f64) -> Result<()> {
+    let n3 = (links as f64).powi(3);
+    if solves * n3 > EIGEN_COST_BUDGET {
+        let max = (EIGEN_COST_BUDGET / n3).floor();
+        return Err(Error::input(
+            what,
+            format!("{solves:.0} eigen-solves for {links} links"),
+            format!("too costly: at most {max:.0} for {links} links (reduce the grid or N)"),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks the cost of a map of `links` links on the given grid.
+pub fn check_map_cost(links: usize, b: &Axis, k: &Axis) -> Result<()> {
+    check_cells(b, k)?;
+    if links > 3 {
+        check_cost("grid size", links, (b.count * k.count) as f64)?;
+    }
+    Ok(())
+}
+
+/// Checks the cost of boundary curves at `b_count` values of `b`.
+pub fn check_boundary_cost(links: usize, b_count: usize) -> Result<()> {
+    check_cost(
+        "b count",
+        links,
+        b_count as f64 * SOLVES_PER_INTERVAL_SEARCH,
+    )
+}
+
 /// Relative rounding allowance of the closed-form test: the power sums carry errors of about
 /// `dim * eps` relative to their own size, amplified by the cancellations of Newton's
 /// identities; 1e3 leaves a wide margin while still resolving growth rates of ~1e-6 |A'|.
@@ -256,7 +297,7 @@ fn judge_mu(mu: &[Complex<f64>], tol: f64) -> (Verdict, f64) {
 
 /// Computes the stability map of `links` links with uniform stiffness.
 pub fn stability_map(links: usize, b: &Axis, k: &Axis) -> Result<StabilityMap> {
-    check_cells(b, k)?;
+    check_map_cost(links, b, k)?;
     let (nb, nk) = (b.count, k.count);
     let mut growth_rate = vec![0.0; nb * nk];
     let mut verdict = vec![Verdict::Stable; nb * nk];
@@ -297,6 +338,7 @@ pub struct BoundaryColumn {
 /// Boundary curves: the stable intervals in `(0, k_max]` at every `b` of the axis.
 pub fn boundary_curves(links: usize, b: &Axis, k_max: f64) -> Result<Vec<BoundaryColumn>> {
     crate::params::check_positive("k_max", k_max, limits::K_MAX_SEARCH)?;
+    check_boundary_cost(links, b.count)?;
     (0..b.count)
         .map(|i| {
             let bv = b.value(i);
@@ -375,5 +417,16 @@ mod tests {
         let b = Axis::b(0.1, 1.0, 4096).unwrap();
         let k = Axis::k(0.0, 1.0, 4096).unwrap();
         assert!(stability_map(2, &b, &k).is_err());
+        // Within the cell limit but far too costly for 64 links.
+        let b = Axis::b(0.1, 1.0, 1000).unwrap();
+        let k = Axis::k(0.0, 1.0, 1000).unwrap();
+        let e = stability_map(64, &b, &k).unwrap_err().to_string();
+        assert!(e.contains("too costly"), "{e}");
+        assert!(
+            boundary_curves(64, &b, 10.0)
+                .unwrap_err()
+                .to_string()
+                .contains("too costly")
+        );
     }
 }

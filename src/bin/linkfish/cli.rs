@@ -28,6 +28,9 @@ enum Command {
     Map(MapArgs),
     /// Nonlinear simulation from the paper's initial state
     Simulate(SimulateArgs),
+    /// Every figure of the paper (SVG + CSV) and its Table 1 into a directory; prints a JSON
+    /// list of the files written
+    Figures(crate::figures::FiguresArgs),
 }
 
 #[derive(Args, Debug)]
@@ -277,6 +280,10 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 None => Ok(doc.to_string()),
             }
         }
+        Command::Figures(a) => crate::figures::run(&a).map_err(|e| Failure {
+            status: e.status(),
+            message: e.to_string(),
+        }),
     }
 }
 
@@ -299,7 +306,7 @@ pub fn main() -> ExitCode {
             }
             if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
                 eprintln!(
-                    "error: a subcommand is required (eig, intervals, map, simulate); see linkfish --help"
+                    "error: a subcommand is required (eig, intervals, map, simulate, figures); see linkfish --help"
                 );
                 return ExitCode::from(2);
             }
