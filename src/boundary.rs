@@ -97,37 +97,41 @@ impl KLine {
     /// function has no tolerance, so its zero is the boundary to rounding. Should the test
     /// function fail to change sign (a degenerate collision), the verdict bisection simply
     /// continues to [`RELATIVE_TOLERANCE`].
-    fn locate(&self, mut lo: f64, mut hi: f64, lo_stable: bool) -> Result<f64> {
-        let mut steps = 0;
-        while steps < MAX_BISECTIONS {
-            let mid = 0.5 * (lo + hi);
-            if hi - lo <= COARSE_WIDTH * mid.abs() || mid <= lo || mid >= hi {
-                break;
-            }
-            if self.stable(mid)? == lo_stable {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-            steps += 1;
-        }
-        let unstable_end = if lo_stable { hi } else { lo };
-        if let Some(k) = self.refine(lo, hi, unstable_end)? {
+    fn locate(&self, lo: f64, hi: f64, lo_stable: bool) -> Result<f64> {
+        let mut bracket = (lo, hi);
+        let mut budget = MAX_BISECTIONS;
+        self.bisect(&mut bracket, lo_stable, COARSE_WIDTH, &mut budget)?;
+        let unstable_end = if lo_stable { bracket.1 } else { bracket.0 };
+        if let Some(k) = self.refine(bracket.0, bracket.1, unstable_end)? {
             return Ok(k);
         }
-        while steps < MAX_BISECTIONS {
+        self.bisect(&mut bracket, lo_stable, RELATIVE_TOLERANCE, &mut budget)?;
+        Ok(0.5 * (bracket.0 + bracket.1))
+    }
+
+    /// Halves `bracket` on the verdict until it is narrower than `width` relative, spending at
+    /// most `budget` halvings (shared between calls).
+    fn bisect(
+        &self,
+        bracket: &mut (f64, f64),
+        lo_stable: bool,
+        width: f64,
+        budget: &mut usize,
+    ) -> Result<()> {
+        while *budget > 0 {
+            let (lo, hi) = *bracket;
             let mid = 0.5 * (lo + hi);
-            if hi - lo <= RELATIVE_TOLERANCE * mid.abs() || mid <= lo || mid >= hi {
+            if hi - lo <= width * mid.abs() || mid <= lo || mid >= hi {
                 break;
             }
             if self.stable(mid)? == lo_stable {
-                lo = mid;
+                bracket.0 = mid;
             } else {
-                hi = mid;
+                bracket.1 = mid;
             }
-            steps += 1;
+            *budget -= 1;
         }
-        Ok(0.5 * (lo + hi))
+        Ok(())
     }
 
     /// Brent's method on the smooth test function of the instability seen at `unstable_end`.
