@@ -22,7 +22,7 @@
 //! State layout: `x = (u, theta) = (Omega, v_x, v_y, theta_dot_1.., theta_1..)`.
 
 use crate::error::{Error, Result};
-use crate::kinematics::{Chain, OMEGA, Scalar, VX, VY};
+use crate::kinematics::{Chain, Headings, OMEGA, Scalar, VX, VY};
 use crate::params::{Inertia, Model};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
@@ -82,9 +82,20 @@ impl Dynamics {
 
     /// Kinetic energy `T(theta, u)` of bodies plus fluid, for any scalar type.
     pub fn kinetic_energy_generic<T: Scalar>(&self, theta: &[T], u: &[T]) -> T {
+        let mut v = vec![[T::zero(); 3]; self.links()];
+        self.kinetic_energy_with(&self.chain.headings(theta), u, &mut v)
+    }
+
+    /// Kinetic energy for precomputed headings, using `scratch` (length N) for the velocities.
+    fn kinetic_energy_with<T: Scalar>(
+        &self,
+        h: &Headings<T>,
+        u: &[T],
+        scratch: &mut [[T; 3]],
+    ) -> T {
         let Inertia { m1, m2, j } = self.inertia;
-        self.chain
-            .link_velocities(theta, u)
+        self.chain.link_velocities_into(h, u, scratch);
+        scratch
             .iter()
             .map(|v| (v[0] * v[0] * j + v[1] * v[1] * m1 + v[2] * v[2] * m2) * 0.5)
             .fold(T::zero(), |acc, t| acc + t)
@@ -92,22 +103,32 @@ impl Dynamics {
 
     /// The locked mass matrix `M(theta)`, row-major, for any scalar type.
     pub fn mass_matrix_generic<T: Scalar>(&self, theta: &[T]) -> Vec<T> {
+        self.mass_matrix_with(&self.chain.headings(theta))
+    }
+
+    /// The locked mass matrix for precomputed headings: `M = sum_i G_i^T diag(J, m1, m2) G_i`,
+    /// with column `c` of every `G_i` the link velocities for the unit reduced velocity `e_c`.
+    fn mass_matrix_with<T: Scalar>(&self, h: &Headings<T>) -> Vec<T> {
         let n = self.velocity_dim();
+        let links = self.links();
         let Inertia { m1, m2, j } = self.inertia;
-        // g[c][i] = G_i e_c, the body velocity of link i for a unit reduced velocity e_c.
+        // g[c * links + i] = G_i e_c.
+        let mut g = vec![[T::zero(); 3]; n * links];
         let mut unit = vec![T::zero(); n];
-        let g: Vec<Vec<[T; 3]>> = (0..n)
-            .map(|c| {
-                unit.iter_mut().for_each(|x| *x = T::zero());
-                unit[c] = T::one();
-                self.chain.link_velocities(theta, &unit)
-            })
-            .collect();
+        for c in 0..n {
+            unit[c] = T::one();
+            self.chain
+                .link_velocities_into(h, &unit, &mut g[c * links..(c + 1) * links]);
+            unit[c] = T::zero();
+        }
         let mut m = vec![T::zero(); n * n];
         for a in 0..n {
             for b in a..n {
                 let mut s = T::zero();
-                for (ga, gb) in g[a].iter().zip(&g[b]) {
+                for (ga, gb) in g[a * links..(a + 1) * links]
+                    .iter()
+                    .zip(&g[b * links..(b + 1) * links])
+                {
                     s += ga[0] * gb[0] * j + ga[1] * gb[1] * m1 + ga[2] * gb[2] * m2;
                 }
                 m[a * n + b] = s;
@@ -170,13 +191,10 @@ impl Dynamics {
         let joints = self.links() - 1;
         let (u, theta) = self.split(x);
         let theta_dot = &u[3..];
-        // M(theta + eps theta_dot) = M + eps M_dot: one dual evaluation gives both.
-        let th_dual: Vec<Dual64> = theta
-            .iter()
-            .zip(theta_dot)
-            .map(|(&t, &d)| Dual64::new(t, d))
-            .collect();
-        let md = self.mass_matrix_generic(&th_dual);
+        // The headings' sines and cosines once; every derivative below is exact arithmetic on
+        // them. M(theta + eps theta_dot) = M + eps M_dot: one dual evaluation gives both.
+        let h = self.chain.headings(theta);
+        let md = self.mass_matrix_with(&self.chain.headings_along(&h, theta_dot));
         let m = DMatrix::from_iterator(n, n, md.iter().map(|d| d.re));
         let m_dot = DMatrix::from_iterator(n, n, md.iter().map(|d| d.eps));
         let uv = DVector::from_column_slice(u);
@@ -188,11 +206,13 @@ impl Dynamics {
         rhs[VY] -= u[OMEGA] * pi_x;
         // dT/dtheta_j by a dual number along e_j.
         let u_dual: Vec<Dual64> = u.iter().map(|&v| Dual64::from(v)).collect();
-        let mut th = theta.iter().map(|&t| Dual64::from(t)).collect::<Vec<_>>();
+        let mut velocities = vec![[Dual64::from(0.0); 3]; self.links()];
+        let mut e_j = vec![0.0; joints];
         for jn in 0..joints {
-            th[jn] = Dual64::new(theta[jn], 1.0);
-            let dt = self.kinetic_energy_generic(&th, &u_dual).eps;
-            th[jn] = Dual64::from(theta[jn]);
+            e_j[jn] = 1.0;
+            let hj = self.chain.headings_along(&h, &e_j);
+            e_j[jn] = 0.0;
+            let dt = self.kinetic_energy_with(&hj, &u_dual, &mut velocities).eps;
             rhs[3 + jn] += dt - self.k[jn] * theta[jn];
         }
         let chol = m.cholesky().ok_or(Error::Singular {

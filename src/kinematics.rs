@@ -26,7 +26,7 @@
 //! give exact derivatives with respect to `theta` and `u`.
 
 use crate::error::{Error, Result};
-use num_dual::DualNum;
+use num_dual::{Dual64, DualNum};
 
 /// Scalars the kinematics can be evaluated with: `f64` and `num_dual`'s dual numbers.
 pub trait Scalar: DualNum<Primitive = f64> + Copy {}
@@ -44,6 +44,15 @@ pub const VY: usize = 2;
 /// Index of `theta_dot_j` (0-based joint `j`) in `u`.
 pub const fn theta_dot(j: usize) -> usize {
     3 + j
+}
+
+/// Sines and cosines of the relative headings `phi_i` of every link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Headings<T> {
+    /// `sin phi_i`.
+    pub sin: Vec<T>,
+    /// `cos phi_i`.
+    pub cos: Vec<T>,
 }
 
 /// The topology of a chain of N links with a chosen reference link.
@@ -132,43 +141,83 @@ impl Chain {
         d
     }
 
+    /// Sines and cosines of the relative headings `phi_i` for joint angles `theta`: the only
+    /// transcendental functions the kinematics needs, computed once per configuration.
+    pub fn headings<T: Scalar>(&self, theta: &[T]) -> Headings<T> {
+        let (sin, cos) = self
+            .relative_headings(theta)
+            .iter()
+            .map(|p| p.sin_cos())
+            .unzip();
+        Headings { sin, cos }
+    }
+
+    /// The headings of `h` as dual numbers carrying their derivative along the joint-angle
+    /// direction `dtheta`: `sin(phi + eps dphi) = sin phi + eps dphi cos phi`, exactly.
+    pub fn headings_along(&self, h: &Headings<f64>, dtheta: &[f64]) -> Headings<Dual64> {
+        let dphi = self.relative_headings(dtheta);
+        let sin = h
+            .sin
+            .iter()
+            .zip(&h.cos)
+            .zip(&dphi)
+            .map(|((&s, &c), &d)| Dual64::new(s, c * d))
+            .collect();
+        let cos = h
+            .sin
+            .iter()
+            .zip(&h.cos)
+            .zip(&dphi)
+            .map(|((&s, &c), &d)| Dual64::new(c, -s * d))
+            .collect();
+        Headings { sin, cos }
+    }
+
     /// Body velocities `V_i = (Omega_i, u_i, w_i)` of every link (angular velocity, and centre
     /// velocity along and across the link's own major axis) for joint angles `theta` and
     /// reduced velocity `u`.
     pub fn link_velocities<T: Scalar>(&self, theta: &[T], u: &[T]) -> Vec<[T; 3]> {
+        let mut out = vec![[T::zero(); 3]; self.links];
+        self.link_velocities_into(&self.headings(theta), u, &mut out);
+        out
+    }
+
+    /// [`Chain::link_velocities`] for precomputed headings, into `out` (length N), without
+    /// allocating: the hot path of the equations of motion.
+    pub fn link_velocities_into<T: Scalar>(&self, h: &Headings<T>, u: &[T], out: &mut [[T; 3]]) {
         let n = self.links;
-        debug_assert_eq!(u.len(), n + 2);
-        let phi = self.relative_headings(theta);
-        let phi_dot = self.relative_headings(&u[3..]);
-        let trig: Vec<(T, T)> = phi.iter().map(|p| p.sin_cos()).collect();
-        let omega: Vec<T> = phi_dot.iter().map(|&pd| u[OMEGA] + pd).collect();
-        let a = SEMI_MAJOR;
         let r = self.reference;
-        // Rigid transfer through a hinge: a Omega e_perp(phi).
-        let tip = |i: usize| {
-            let (s, c) = trig[i];
-            [-s * omega[i] * a, c * omega[i] * a]
-        };
-        let mut c = vec![[T::zero(); 2]; n];
-        c[r] = [u[VX], u[VY]];
+        debug_assert_eq!(u.len(), n + 2);
+        debug_assert_eq!(out.len(), n);
+        let a = SEMI_MAJOR;
+        // Angular velocities Omega_i = Omega + phi_dot_i.
+        out[r][0] = u[OMEGA];
         for i in r + 1..n {
-            let (t0, t1) = (tip(i - 1), tip(i));
-            c[i] = [c[i - 1][0] + t0[0] + t1[0], c[i - 1][1] + t0[1] + t1[1]];
+            out[i][0] = out[i - 1][0] + u[theta_dot(i - 1)];
         }
         for i in (0..r).rev() {
-            let (t0, t1) = (tip(i + 1), tip(i));
-            c[i] = [c[i + 1][0] - t0[0] - t1[0], c[i + 1][1] - t0[1] - t1[1]];
+            out[i][0] = out[i + 1][0] - u[theta_dot(i)];
         }
-        (0..n)
-            .map(|i| {
-                let (s, co) = trig[i];
-                [
-                    omega[i],
-                    c[i][0] * co + c[i][1] * s,
-                    c[i][1] * co - c[i][0] * s,
-                ]
-            })
-            .collect()
+        // Rigid transfer through a hinge: a Omega_i e_perp(phi_i).
+        let tip = |out: &[[T; 3]], i: usize| [-h.sin[i] * out[i][0] * a, h.cos[i] * out[i][0] * a];
+        out[r][1] = u[VX];
+        out[r][2] = u[VY];
+        for i in r + 1..n {
+            let (t0, t1) = (tip(out, i - 1), tip(out, i));
+            out[i][1] = out[i - 1][1] + t0[0] + t1[0];
+            out[i][2] = out[i - 1][2] + t0[1] + t1[1];
+        }
+        for i in (0..r).rev() {
+            let (t0, t1) = (tip(out, i + 1), tip(out, i));
+            out[i][1] = out[i + 1][1] - t0[0] - t1[0];
+            out[i][2] = out[i + 1][2] - t0[1] - t1[1];
+        }
+        // Centre velocities into each link's own frame.
+        for (v, (&s, &c)) in out.iter_mut().zip(h.sin.iter().zip(&h.cos)) {
+            let (cx, cy) = (v[1], v[2]);
+            v[1] = cx * c + cy * s;
+            v[2] = cy * c - cx * s;
+        }
     }
 
     /// Inertial poses `(x, y, heading)` of every link, given the reference link's inertial pose
