@@ -223,6 +223,21 @@ impl PolynomialColumn {
             let p6 = poly(&self.p6, k);
             let e6 = -(e4 * p2 + e2 * p4 + p6) / 6.0;
             let s6 = (s4 * p2.abs() + s2 * p4.abs() + p6.abs()) / 6.0;
+            // Clearly stable (all coefficients and the discriminant positive beyond rounding):
+            // no roots needed. Everything else goes through the roots.
+            let (b, c, d) = (e2, e4, e6);
+            let terms = [
+                18.0 * b * c * d,
+                -4.0 * b * b * b * d,
+                b * b * c * c,
+                -4.0 * c * c * c,
+                -27.0 * d * d,
+            ];
+            let disc: f64 = terms.iter().sum();
+            let disc_scale: f64 = terms.iter().map(|t| t.abs()).sum();
+            if b > tol * s2 && c > tol * s4 && d > tol * s6 && disc > tol * disc_scale {
+                return (Verdict::Stable, 0.0);
+            }
             cubic_roots(e2, e4, e6, [s4, s6], tol)
         };
         judge_mu(&roots, tol * (1.0 + s2))
