@@ -5,11 +5,14 @@
 //
 // Only GET and HEAD; no directory listings (a directory serves its index.html); dot-files and
 // paths escaping the root are refused; every response carries `Cache-Control: no-store` so a
-// rebuilt www/pkg is always picked up.
+// rebuilt www/pkg is always picked up, and the page's Content-Security-Policy (the same as the
+// meta tag of index.html: own scripts and wasm only, no other host). The single-file build
+// (a file named linkfish.html) carries its own, stricter policy with the hashes of its inline
+// scripts, so it gets no header that would forbid them.
 import { createServer } from 'node:http';
 import { createReadStream } from 'node:fs';
 import { stat } from 'node:fs/promises';
-import { extname, join, resolve, sep } from 'node:path';
+import { basename, extname, join, resolve, sep } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 
 export const repoRoot = resolve(fileURLToPath(new URL('..', import.meta.url)));
@@ -32,6 +35,20 @@ const MIME = {
   '.csv': 'text/csv; charset=utf-8',
   '.ts': 'text/plain; charset=utf-8',
 };
+
+/** The policy of the served page (index.html's meta tag says the same). */
+export const CONTENT_SECURITY_POLICY = [
+  "default-src 'self'",
+  "script-src 'self' 'wasm-unsafe-eval'",
+  "worker-src 'self' blob:",
+  "connect-src 'self'",
+  "img-src 'self' data: blob:",
+  "style-src 'self'",
+  "font-src 'self'",
+  "object-src 'none'",
+  "base-uri 'none'",
+  "form-action 'none'",
+].join('; ');
 
 function send(res, status, text) {
   res.writeHead(status, {
@@ -73,12 +90,15 @@ async function handle(root, req, res) {
   } catch {
     return send(res, 404, 'not found');
   }
-  res.writeHead(200, {
+  const headers = {
     'Content-Type': MIME[extname(file).toLowerCase()] ?? 'application/octet-stream',
     'Content-Length': info.size,
     'Cache-Control': 'no-store',
     'X-Content-Type-Options': 'nosniff',
-  });
+    'Referrer-Policy': 'no-referrer',
+  };
+  if (basename(file) !== 'linkfish.html') headers['Content-Security-Policy'] = CONTENT_SECURITY_POLICY;
+  res.writeHead(200, headers);
   if (req.method === 'HEAD') return res.end();
   createReadStream(file)
     .on('error', () => res.destroy())

@@ -1,59 +1,755 @@
-// The page's glue: loads the wasm core, asks it for a few results and shows them.
-// Every number comes from the wasm; this file only formats and places them.
-import init, { eigen, version } from './pkg/linkfish.js';
+// The explorer page: one current state (N, b, k or per-joint k, theta0, speed, t_end, the map's
+// ranges, the views shown) drives every view. The state travels in the URL query, parsed and
+// validated by the wasm core (parseState / stateToQuery): a value typed in an input is checked
+// the same way, by proposing a query to the core, so inputs, links and the CLI share one table
+// of accepted ranges and one set of messages. Text from the URL or an input is only ever put
+// on the page with textContent or as an input's value.
+import * as core from './pkg/linkfish.js';
+import { BUILD, wasmBytes } from './env.js';
+import { HUES } from './colors.js';
+import { EigenView } from './eigenview.js';
+import { downloadPng, downloadText } from './export.js';
+import { $, fmt, h, mean, messageOf, roundTo, uniform } from './format.js';
+import { MapView } from './mapview.js';
+import { Cancelled, Latest, Pool } from './pool.js';
+import { PRESETS } from './presets.js';
+import { SimView } from './simview.js';
 
-const byId = (id) => {
-  const el = document.getElementById(id);
-  if (!el) throw new Error(`the page has no element #${id}`);
-  return el;
+const VIEWS = ['map', 'eigen', 'animation', 'energy', 'snapshots'];
+/** Which control shows the errors of each URL key. */
+const ERROR_SLOT = {
+  n: 'err-n',
+  b: 'err-b',
+  k: 'err-k',
+  theta0: 'err-theta0',
+  speed: 'err-speed',
+  t: 'err-t',
+  bmin: 'err-brange',
+  bmax: 'err-brange',
+  kmin: 'err-krange',
+  kmax: 'err-krange',
+  views: 'err-views',
+};
+const INPUT_OF = { n: 'in-n', b: 'in-b', k: 'in-k', theta0: 'in-theta0', speed: 'in-speed', t: 'in-t', bmin: 'in-bmin', bmax: 'in-bmax', kmin: 'in-kmin', kmax: 'in-kmax' };
+const SAMPLES_PER_TIME = 40;
+const SLIDER_STEPS = 1000;
+
+let limits = null;
+let state = null;
+let lastK = 0.4;
+let mapView;
+let eigenView;
+let simView;
+let pool;
+let sweeper;
+let simulator;
+let simTimer = 0;
+let sweepTimer = 0;
+let lastSpectrum = null;
+let comparer;
+/** The runs of a Fig. 4 or 6 preset, drawn together while only k differs: {ks, key}. */
+let compare = null;
+const compareKey = (s) => JSON.stringify([s.links, s.b, s.theta0, s.speed, s.tEnd]);
+
+// ---------------------------------------------------------------------------------------------
+// State and URL
+
+function queryOf(s) {
+  return core.stateToQuery(s);
+}
+
+/**
+ * Proposes changes (URL keys to raw text; null deletes a key) on top of the current state.
+ * Returns {state, errors} as parseState does; the current state is never modified.
+ */
+function propose(changes) {
+  const params = new URLSearchParams(queryOf(state));
+  for (const [key, value] of Object.entries(changes)) {
+    if (value === null) params.delete(key);
+    else params.set(key, value);
+  }
+  return core.parseState(params.toString());
+}
+
+function sameList(a, b) {
+  return a.length === b.length && a.every((x, i) => x === b[i]);
+}
+
+/** The page's address for state `s` (stateToQuery's output is already safe in a URL). */
+function urlFor(s, extra = {}) {
+  const base = location.href.split(/[?#]/)[0];
+  return `${base}?${queryOf({ ...s, ...extra })}`;
+}
+
+function writeUrl() {
+  try {
+    history.replaceState(null, '', `?${queryOf(state)}`);
+  } catch {
+    // Some file:// contexts refuse history changes; the "Copy link" field still has the link.
+  }
+  updateShare();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Errors next to controls
+
+function clearErrors(keys) {
+  for (const key of keys) {
+    const slot = ERROR_SLOT[key];
+    if (slot) {
+      const el = $(slot);
+      el.textContent = '';
+      el.hidden = true;
+    }
+    const input = INPUT_OF[key] && document.getElementById(INPUT_OF[key]);
+    input?.removeAttribute('aria-invalid');
+  }
+}
+
+function showErrors(errors, { inputs = [] } = {}) {
+  const bySlot = new Map();
+  const general = [];
+  for (const e of errors) {
+    const slot = ERROR_SLOT[e.field];
+    if (!slot) {
+      general.push(e);
+      continue;
+    }
+    if (!bySlot.has(slot)) bySlot.set(slot, []);
+    bySlot.get(slot).push(e.message);
+    const input = INPUT_OF[e.field] && document.getElementById(INPUT_OF[e.field]);
+    input?.setAttribute('aria-invalid', 'true');
+  }
+  for (const [slot, messages] of bySlot) {
+    const el = $(slot);
+    el.textContent = messages.join(' ');
+    el.hidden = false;
+  }
+  for (const input of inputs) input.setAttribute('aria-invalid', 'true');
+  return general;
+}
+
+function showUrlErrors(errors, title = 'Some values in the link were not accepted; their defaults are shown instead:') {
+  const box = $('url-errors');
+  const list = $('url-error-list');
+  $('url-errors-title').textContent = title;
+  list.replaceChildren(...errors.map((e) => h('li', {}, h('code', {}, e.field), ': ', e.message)));
+  box.hidden = errors.length === 0;
+}
+
+function showLoadError(err) {
+  const box = $('load-error');
+  box.textContent = `Error: ${messageOf(err)}`;
+  box.hidden = false;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Committing a new state
+
+/** Applies a validated state: controls, URL, and the views that depend on what changed. */
+function commit(next, { source = null, url = true } = {}) {
+  const prev = state;
+  state = next;
+  if (state.k.length) lastK = state.k[0];
+  const changed = (keys) => !prev || keys.some((key) => JSON.stringify(prev[key]) !== JSON.stringify(state[key]));
+  syncControls(source);
+  if (url) writeUrl();
+  else updateShare();
+  applyLayout();
+  if (changed(['links', 'b', 'k'])) updateVerdict();
+  mapView.setState(state);
+  eigenView.setK(state.k.length ? mean(state.k) : NaN);
+  if (changed(['links', 'b', 'kRange'])) scheduleSweep();
+  if (changed(['links', 'b', 'k', 'theta0', 'speed', 'tEnd'])) scheduleSimulation();
+  document.body.dataset.state = queryOf(state);
+}
+
+/** Proposes changes from a control; shows the errors next to it or commits. */
+function apply(changes, { source = null, keys = Object.keys(changes), inputs = [] } = {}) {
+  let result;
+  try {
+    result = propose(changes);
+  } catch (err) {
+    showErrors(keys.map((field) => ({ field, message: messageOf(err) })), { inputs });
+    return false;
+  }
+  clearErrors(keys);
+  for (const input of inputs) input.removeAttribute('aria-invalid');
+  if (!result.errors.length) $('url-errors').hidden = true;
+  if (result.errors.length) {
+    const general = showErrors(result.errors, { inputs });
+    if (general.length) showUrlErrors(general, 'Not applied; the last good state stays on screen:');
+    return false;
+  }
+  commit(result.state, { source });
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Verdict, sweep and simulation
+
+function kArgs(s) {
+  return s.links > 1 ? { k: uniform(s.k) ? s.k[0] : s.k.slice() } : {};
+}
+
+function describeParams(s) {
+  const k = s.links > 1 ? (uniform(s.k) ? `k = ${fmt(s.k[0], 6)}` : `k = [${s.k.map((x) => fmt(x, 4)).join(', ')}]`) : 'no joint';
+  return `N = ${s.links}, b = ${fmt(s.b, 6)}, ${k}`;
+}
+
+const EXPLAIN = {
+  stable: 'small disturbances neither grow nor decay: every eigenvalue is on the imaginary axis.',
+  divergence: 'a disturbance grows without oscillating (a positive real eigenvalue).',
+  flutter: 'a disturbance grows while oscillating (complex eigenvalues with a positive real part).',
 };
 
-// Six significant digits, without trailing zeros.
-const fmt = (x) => (Number.isFinite(x) ? String(Number(x.toPrecision(6))) : String(x));
-
-function formatEigenvalues(pairs) {
-  const parts = [];
-  for (let i = 0; i + 1 < pairs.length; i += 2) {
-    const re = pairs[i];
-    const im = pairs[i + 1];
-    const sign = im < 0 ? '−' : '+';
-    if (im === 0) parts.push(fmt(re));
-    else if (re === 0) parts.push(`${im < 0 ? '−' : ''}${fmt(Math.abs(im))}i`);
-    else parts.push(`${fmt(re)} ${sign} ${fmt(Math.abs(im))}i`);
+function updateVerdict() {
+  const el = $('verdict');
+  let result;
+  try {
+    result = core.eigen({ links: state.links, b: state.b, ...kArgs(state) });
+  } catch (err) {
+    el.replaceChildren(h('strong', { class: 'verdict-word verdict-error' }, 'no verdict'), `: ${messageOf(err)}`);
+    el.dataset.verdict = 'error';
+    return;
   }
-  return parts.join(',  ');
+  lastSpectrum = result;
+  const word = result.verdict === 'stable' ? 'stable' : `${result.verdict}, growth rate ${fmt(result.growthRate, 3)}`;
+  el.replaceChildren(
+    h('strong', { class: `verdict-word verdict-${result.verdict}` }, word),
+    h('span', { class: 'verdict-params' }, ` — ${describeParams(state)}: `),
+    EXPLAIN[result.verdict] ?? '',
+  );
+  el.dataset.verdict = result.verdict;
+  el.dataset.growthRate = String(result.growthRate);
+  eigenView.setSpectrum(result);
 }
 
-function showVerdict(el, verdict) {
-  el.textContent = verdict;
-  el.className = `verdict-${verdict}`;
+function describePoint(b, k) {
+  if (state.links < 2) {
+    try {
+      const r = core.eigen({ links: 1, b });
+      return `b = ${fmt(b, 4)}: ${r.verdict === 'stable' ? 'stable' : `${r.verdict}, growth rate ${fmt(r.growthRate, 3)}`} (one link: no k)`;
+    } catch (err) {
+      return `b = ${fmt(b, 4)}: ${messageOf(err)}`;
+    }
+  }
+  try {
+    const r = core.eigen({ links: state.links, b, k });
+    const tail = r.verdict === 'stable' ? 'stable' : `${r.verdict}, growth rate ${fmt(r.growthRate, 3)}`;
+    return `b = ${fmt(b, 4)}, k = ${fmt(k, 4)}: ${tail}`;
+  } catch (err) {
+    return `b = ${fmt(b, 4)}, k = ${fmt(k, 4)}: ${messageOf(err)}`;
+  }
 }
 
-function showError(err) {
-  console.error(err);
-  const box = byId('error');
-  const message = err instanceof Error ? err.message : String(err);
-  box.textContent = `Error: ${message}`;
-  box.hidden = false;
-  byId('status').textContent = 'Failed to compute the results.';
-  document.body.dataset.ready = 'error';
+function scheduleSweep() {
+  clearTimeout(sweepTimer);
+  if (state.links < 2) {
+    sweeper.cancel();
+    eigenView.clearSweep('One rigid ellipse has no joint and no k: only its spectrum is shown.');
+    return;
+  }
+  sweepTimer = setTimeout(runSweep, 60);
 }
+
+async function runSweep() {
+  const s = state;
+  const [k0, k1] = s.kRange;
+  const count = 240;
+  const half = (k1 - k0) / (2 * count);
+  $('eigen-status').textContent = 'Computing the eigenvalues along k…';
+  try {
+    const sweep = await sweeper.run('sweep', {
+      sweep: { links: s.links, b: s.b, k: [k0 + half, k1 - half, count] },
+      intervals: { links: s.links, b: s.b, kMax: Math.min(k1, limits.kMaxSearch) },
+    });
+    if (s !== state) return;
+    eigenView.setSweep(sweep, s.kRange);
+    eigenView.setK(mean(s.k));
+    $('eigen-status').textContent = `N = ${s.links}, b = ${fmt(s.b, 6)}; the dashed line is the current k${uniform(s.k) ? '' : ' (mean of the joints: the sweep is for uniform k)'}.`;
+  } catch (err) {
+    if (err instanceof Cancelled) return;
+    $('eigen-status').textContent = `The eigenvalue sweep failed: ${messageOf(err)}`;
+  }
+}
+
+/** The other runs of the active Fig. 4 or 6 preset, for the energy plot. */
+async function runComparisons(s, args) {
+  if (!compare || compare.key !== compareKey(s) || !uniform(s.k)) {
+    compare = null;
+    comparer.cancel();
+    return;
+  }
+  const list = [];
+  try {
+    for (const k of compare.ks.filter((k) => k !== s.k[0])) {
+      const other = await comparer.run('simulate', { ...args, k });
+      if (s !== state) return;
+      const verdict = core.eigen({ links: s.links, b: s.b, k }).verdict;
+      list.push({ label: `k = ${fmt(k, 4)} (${verdict})`, k, t: other.t, kineticEnergy: other.kineticEnergy });
+    }
+  } catch (err) {
+    if (!(err instanceof Cancelled)) say(`The comparison runs failed: ${messageOf(err)}`);
+    return;
+  }
+  list.sort((a, b) => a.k - b.k);
+  simView.setComparisons(list);
+}
+
+/** Samples of a run: about SAMPLES_PER_TIME per time unit, 3m + 1 so that T/3 and 2T/3 are samples. */
+function samplesFor(tEnd, links) {
+  const cap = Math.max(4, Math.min(limits.samplesMax, Math.floor(3e6 / (3 * links))));
+  let m = Math.max(1, Math.ceil((SAMPLES_PER_TIME * tEnd) / 3));
+  if (3 * m + 1 > cap) m = Math.floor((cap - 1) / 3);
+  return 3 * m + 1;
+}
+
+function scheduleSimulation() {
+  clearTimeout(simTimer);
+  simTimer = setTimeout(runSimulation, 200);
+}
+
+async function runSimulation() {
+  const s = state;
+  const args = { links: s.links, b: s.b, tEnd: s.tEnd, speed: s.speed, samples: samplesFor(s.tEnd, s.links) };
+  if (s.links > 1) {
+    Object.assign(args, kArgs(s));
+    args.theta0 = s.theta0.slice();
+  }
+  $('sim-status').textContent = `Simulating ${describeParams(s)} up to t = ${fmt(s.tEnd, 6)}…`;
+  try {
+    const run = await simulator.run('simulate', args);
+    if (s !== state) return;
+    const verdict = lastSpectrum?.verdict;
+    simView.setRun(run, s.b, `${s.links > 1 ? (uniform(s.k) ? `k = ${fmt(s.k[0], 4)}` : 'per-joint k') : 'one link'}${verdict ? ` (${verdict})` : ''}`);
+    runComparisons(s, args);
+    const theta = s.links < 2 ? '' : uniform(s.theta0) ? `, θ₀ = ${fmt(s.theta0[0], 4)} at every joint` : `, θ₀ = [${s.theta0.map((x) => fmt(x, 4)).join(', ')}]`;
+    $('sim-status').textContent = `${describeParams(s)}${theta}, initial speed ${fmt(s.speed, 4)}.`;
+    document.body.dataset.simReady = '1';
+  } catch (err) {
+    if (err instanceof Cancelled) return;
+    $('sim-status').textContent = '';
+    simView.clear(`The simulation failed: ${messageOf(err)}`, true);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Controls
+
+function sliderToValue(slider, [lo, hi]) {
+  const x = lo + ((hi - lo) * Number(slider.value)) / SLIDER_STEPS;
+  return roundTo(x, (hi - lo) / SLIDER_STEPS);
+}
+
+function valueToSlider(value, [lo, hi]) {
+  return String(Math.round(Math.min(1, Math.max(0, (value - lo) / (hi - lo))) * SLIDER_STEPS));
+}
+
+/** Sets an input's text unless it already reads as the same value (keeps exact typing). */
+function setText(input, text, numeric = true) {
+  if (numeric && input.value.trim() !== '' && Number(input.value) === Number(text)) return;
+  if (input.value !== text) input.value = text;
+  input.removeAttribute('aria-invalid');
+}
+
+const list = (xs) => xs.map((x) => String(x)).join(', ');
+
+function syncControls(source) {
+  const s = state;
+  const skip = (el) => el === source;
+  const n = $('in-n');
+  if (!skip(n)) setText(n, String(s.links));
+  $('slider-n').value = String(s.links);
+  if (!skip($('in-b'))) setText($('in-b'), String(s.b));
+  $('slider-b').value = valueToSlider(s.b, s.bRange);
+  const kIn = $('in-k');
+  const joints = s.links - 1;
+  kIn.disabled = joints === 0;
+  $('slider-k').disabled = joints === 0;
+  $('in-theta0').disabled = joints === 0;
+  if (joints === 0) {
+    kIn.value = '';
+    kIn.placeholder = 'no joint';
+    $('in-theta0').value = '';
+    $('in-theta0').placeholder = 'no joint';
+  } else {
+    kIn.placeholder = '';
+    $('in-theta0').placeholder = '';
+    if (!skip(kIn)) setText(kIn, uniform(s.k) ? String(s.k[0]) : list(s.k), uniform(s.k));
+    $('slider-k').value = valueToSlider(mean(s.k), s.kRange);
+    const th = $('in-theta0');
+    if (!skip(th)) setText(th, uniform(s.theta0) ? String(s.theta0[0]) : list(s.theta0), uniform(s.theta0));
+  }
+  $('k-note').textContent =
+    joints === 0 ? 'One link: no joint, no stiffness.'
+      : !uniform(s.k) ? 'Per-joint stiffness: the map and the sweep are for uniform k, their markers show the mean.'
+        : joints === 1 ? 'One joint.' : `The same k at all ${joints} joints.`;
+  if (!skip($('in-speed'))) setText($('in-speed'), String(s.speed));
+  if (!skip($('in-t'))) setText($('in-t'), String(s.tEnd));
+  for (const [id, value] of [['in-bmin', s.bRange[0]], ['in-bmax', s.bRange[1]], ['in-kmin', s.kRange[0]], ['in-kmax', s.kRange[1]]]) {
+    if (!skip($(id))) setText($(id), String(value));
+  }
+  syncJointTable(source);
+  for (const box of document.querySelectorAll('input[name="view"]')) box.checked = s.views.includes(box.value);
+}
+
+function syncJointTable(source) {
+  const body = $('joint-rows');
+  const joints = state.links - 1;
+  if (body.children.length !== joints) {
+    const rows = [];
+    for (let j = 0; j < joints; j++) {
+      const kInput = h('input', { id: `in-kj-${j}`, type: 'text', inputmode: 'decimal', autocomplete: 'off', spellcheck: 'false', 'aria-label': `stiffness k of joint ${j + 1}`, class: 'joint-k' });
+      const tInput = h('input', { id: `in-thj-${j}`, type: 'text', inputmode: 'decimal', autocomplete: 'off', spellcheck: 'false', 'aria-label': `initial angle θ₀ of joint ${j + 1} (radians)`, class: 'joint-theta' });
+      kInput.addEventListener('change', () => applyJoints(kInput));
+      tInput.addEventListener('change', () => applyJoints(tInput));
+      for (const input of [kInput, tInput]) input.addEventListener('keydown', (e) => e.key === 'Enter' && (e.preventDefault(), applyJoints(input)));
+      rows.push(h('tr', {}, h('th', { scope: 'row' }, String(j + 1)), h('td', {}, kInput), h('td', {}, tInput)));
+    }
+    body.replaceChildren(...rows);
+  }
+  $('joints').hidden = joints === 0;
+  for (let j = 0; j < joints; j++) {
+    const kInput = $(`in-kj-${j}`);
+    const tInput = $(`in-thj-${j}`);
+    if (kInput !== source) setText(kInput, String(state.k[j]));
+    if (tInput !== source) setText(tInput, String(state.theta0[j]));
+  }
+}
+
+function applyJoints(source) {
+  const joints = state.links - 1;
+  const ks = [];
+  const ts = [];
+  for (let j = 0; j < joints; j++) {
+    ks.push($(`in-kj-${j}`).value.trim());
+    ts.push($(`in-thj-${j}`).value.trim());
+  }
+  apply({ k: ks.join(','), theta0: ts.join(',') }, { source, inputs: [source] });
+}
+
+/** Repeats a single value for every joint (the URL's theta0 wants one value per joint). */
+function perJoint(text, joints) {
+  const t = text.trim();
+  return !t.includes(',') && joints > 1 ? Array(joints).fill(t).join(',') : t;
+}
+
+function bindControls() {
+  const onCommit = (input, fn) => {
+    input.addEventListener('change', () => fn(input));
+    input.addEventListener('keydown', (event) => {
+      if (event.key === 'Enter') {
+        event.preventDefault();
+        fn(input);
+      }
+    });
+  };
+  onCommit($('in-n'), (input) => {
+    const raw = input.value.trim();
+    const n = Number(raw);
+    const changes = { n: raw, k: null, theta0: null };
+    if (Number.isInteger(n) && n >= 2) {
+      changes.k = String(state.k.length ? (uniform(state.k) ? state.k[0] : mean(state.k)) : lastK);
+      if (state.theta0.length && uniform(state.theta0)) changes.theta0 = Array(n - 1).fill(String(state.theta0[0])).join(',');
+    }
+    apply(changes, { source: input, keys: ['n', 'k', 'theta0'] });
+  });
+  $('slider-n').addEventListener('input', (event) => {
+    $('in-n').value = event.target.value;
+    $('in-n').dispatchEvent(new Event('change'));
+  });
+  onCommit($('in-b'), (input) => apply({ b: input.value.trim() }, { source: input }));
+  $('slider-b').addEventListener('input', (event) => apply({ b: String(sliderToValue(event.target, state.bRange)) }));
+  onCommit($('in-k'), (input) => apply({ k: input.value.trim() }, { source: input }));
+  $('slider-k').addEventListener('input', (event) => apply({ k: String(sliderToValue(event.target, state.kRange)) }));
+  onCommit($('in-theta0'), (input) => apply({ theta0: perJoint(input.value, state.links - 1) }, { source: input, keys: ['theta0'] }));
+  onCommit($('in-speed'), (input) => apply({ speed: input.value.trim() }, { source: input }));
+  onCommit($('in-t'), (input) => apply({ t: input.value.trim() }, { source: input }));
+  for (const key of ['bmin', 'bmax', 'kmin', 'kmax']) {
+    onCommit($(`in-${key}`), (input) => apply({ [key]: input.value.trim() }, { source: input, keys: [key] }));
+  }
+  $('reset-ranges').addEventListener('click', () => {
+    const kmax = state.links >= 3 ? '3' : '2';
+    apply({ bmin: '0.01', bmax: '1.5', kmin: '0', kmax }, { keys: ['bmin', 'bmax', 'kmin', 'kmax'] });
+  });
+  for (const box of document.querySelectorAll('input[name="view"]')) {
+    box.addEventListener('change', () => {
+      const views = [...document.querySelectorAll('input[name="view"]')].filter((b) => b.checked).map((b) => b.value);
+      if (!apply({ views: views.join(',') }, { keys: ['views'] })) box.checked = !box.checked;
+    });
+  }
+  $('controls').addEventListener('submit', (event) => event.preventDefault());
+
+  // Presets.
+  const presetList = $('preset-list');
+  presetList.replaceChildren(
+    ...PRESETS.map((p) => {
+      const button = h('button', { type: 'button', class: 'preset', dataset: { preset: p.id, expect: p.expect } }, h('span', { class: 'preset-fig' }, p.figure), ' ', h('span', { class: 'preset-label' }, p.label));
+      button.addEventListener('click', () => applyPreset(p));
+      return h('li', {}, button);
+    }),
+  );
+
+  // Animation controls.
+  $('play').addEventListener('click', () => simView.toggle());
+  $('step-back').addEventListener('click', () => simView.step(-1));
+  $('step').addEventListener('click', () => simView.step(1));
+  $('reset').addEventListener('click', () => simView.reset());
+  $('rate').addEventListener('change', (event) => simView.setRate(Number(event.target.value)));
+  $('anim-canvas').addEventListener('keydown', (event) => {
+    const actions = { ' ': () => simView.toggle(), ArrowRight: () => simView.step(1), ArrowLeft: () => simView.step(-1), Home: () => simView.reset() };
+    const action = actions[event.key];
+    if (action) {
+      event.preventDefault();
+      action();
+    }
+  });
+  document.querySelectorAll('.snap-time').forEach((input, j) => {
+    onCommit(input, () => {
+      const raw = input.value.trim();
+      const err = $('err-snap');
+      if (raw === '') {
+        simView.setSnapshotTime(j, null);
+        input.removeAttribute('aria-invalid');
+        err.hidden = true;
+        return;
+      }
+      const t = Number(raw);
+      if (!Number.isFinite(t) || t < 0 || t > state.tEnd) {
+        input.setAttribute('aria-invalid', 'true');
+        err.textContent = `snapshot ${j + 1}: '${raw.slice(0, 40)}' must be a time from 0 to ${fmt(state.tEnd, 6)} (empty for the default).`;
+        err.hidden = false;
+        return;
+      }
+      input.removeAttribute('aria-invalid');
+      err.hidden = true;
+      simView.setSnapshotTime(j, t);
+    });
+  });
+
+  // Map keyboard.
+  $('map-plot').addEventListener('keydown', (event) => {
+    if (mapView.key(event)) event.preventDefault();
+  });
+
+  // Share and export.
+  $('copy-link').addEventListener('click', () => copy(urlFor(state, { embed: false }), 'Link'));
+  $('copy-embed').addEventListener('click', () => copy(embedCode(), 'Embed code'));
+  $('export-json').addEventListener('click', exportJson);
+  $('export-map-csv').addEventListener('click', () => {
+    const csv = mapView.csv();
+    if (csv) downloadText(`linkfish-map-n${state.links}.csv`, csv, 'text/csv');
+    else say('No map to export yet.');
+  });
+  $('export-run-csv').addEventListener('click', () => {
+    const csv = simView.csv();
+    if (csv) downloadText(`linkfish-run-n${state.links}.csv`, csv, 'text/csv');
+    else say('No simulation to export yet.');
+  });
+  for (const button of document.querySelectorAll('[data-png]')) {
+    button.addEventListener('click', () => exportPng(button.dataset.png));
+  }
+}
+
+function applyPreset(p) {
+  const params = new URLSearchParams(p.query);
+  if (state.views.length !== VIEWS.length) params.set('views', state.views.join(','));
+  if (state.embed) params.set('embed', '');
+  const { state: next, errors } = core.parseState(params.toString());
+  if (errors.length) {
+    showUrlErrors(errors, 'The preset was not applied:');
+    return;
+  }
+  clearErrors(Object.keys(ERROR_SLOT));
+  $('url-errors').hidden = true;
+  compare = p.compare ? { ks: p.compare, key: compareKey(next) } : null;
+  commit(next);
+  if (compare) scheduleSimulation();
+  say(`${p.figure}: ${p.label}.`);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Share and export
+
+function embedCode() {
+  const src = urlFor(state, { embed: true });
+  return `<iframe src="${src.replace(/&/g, '&amp;').replace(/"/g, '&quot;')}" title="linkfish: stability of a passive swimmer" width="820" height="640" style="border:0" loading="lazy"></iframe>`;
+}
+
+function updateShare() {
+  const out = $('share-text');
+  if (!out.dataset.kind || out.dataset.kind === 'link') out.value = urlFor(state, { embed: false });
+  else out.value = embedCode();
+}
+
+async function copy(text, what) {
+  const out = $('share-text');
+  out.value = text;
+  out.dataset.kind = what === 'Link' ? 'link' : 'embed';
+  try {
+    await navigator.clipboard.writeText(text);
+    say(`${what} copied to the clipboard.`);
+  } catch {
+    out.focus();
+    out.select();
+    say(`${what} selected in the field below: press Ctrl+C (⌘C) to copy it.`);
+  }
+}
+
+function say(text) {
+  $('notice').textContent = text;
+}
+
+function exportJson() {
+  const data = {
+    generator: `linkfish ${core.version()}`,
+    query: queryOf(state),
+    state,
+    verdict: lastSpectrum ? { verdict: lastSpectrum.verdict, growthRate: lastSpectrum.growthRate, eigenvalues: Array.from(lastSpectrum.eigenvalues) } : null,
+  };
+  downloadText(`linkfish-state-n${state.links}.json`, JSON.stringify(data, null, 2) + '\n', 'application/json');
+}
+
+function exportPng(view) {
+  const title = `linkfish — ${describeParams(state)}`;
+  const canvases = {
+    map: () => [mapView.canvas()],
+    eigen: () => eigenView.canvases(),
+    animation: () => [$('anim-canvas')],
+    energy: () => [simView.energyPlot?.ctx.canvas],
+    snapshots: () => [$('snap-canvas')],
+  }[view]?.();
+  if (!canvases || !downloadPng(`linkfish-${view}-n${state.links}.png`, canvases, title)) say('Nothing to export yet.');
+}
+
+// ---------------------------------------------------------------------------------------------
+// Layout
+
+function applyLayout() {
+  document.body.classList.toggle('embed', Boolean(state.embed));
+  $('views').classList.toggle('views-all', state.views.length === VIEWS.length);
+  for (const view of VIEWS) {
+    const el = document.querySelector(`[data-view="${view}"]`);
+    if (el) el.hidden = !state.views.includes(view);
+  }
+  $('energy-hint').hidden = !state.views.includes('animation');
+  const full = $('open-full');
+  full.href = urlFor(state, { embed: false });
+}
+
+function resizeAll() {
+  mapView.resize();
+  eigenView.resize();
+  simView.resize();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Start
 
 async function main() {
-  await init({ module_or_path: new URL('./pkg/linkfish_bg.wasm', import.meta.url) });
-  byId('version').textContent = version();
+  const bytes = await wasmBytes();
+  const module = await WebAssembly.compile(bytes);
+  core.initSync({ module });
+  limits = core.limits();
+  $('version').textContent = `${core.version()} (${BUILD === 'site' ? 'static site' : 'single file'})`;
+  $('slider-n').max = String(Math.min(limits.maxLinks, 64));
+  $('n-hint').textContent = `1 to ${limits.maxLinks}`;
+  $('b-hint').textContent = `${limits.bMin} to ${limits.bMax}`;
 
-  const one = eigen({ links: 1, b: 0.2 });
-  byId('growth-rate').textContent = fmt(one.growthRate);
-  showVerdict(byId('verdict-1'), one.verdict);
+  const workers = Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
+  pool = new Pool(bytes, workers);
+  sweeper = new Latest(bytes);
+  simulator = new Latest(bytes);
+  comparer = new Latest(bytes);
 
-  const two = eigen({ links: 2, b: 0.2, k: 0.4 });
-  showVerdict(byId('verdict'), two.verdict);
-  byId('growth-rate-2').textContent = fmt(two.growthRate);
-  byId('eigenvalues-2').textContent = formatEigenvalues(two.eigenvalues);
+  mapView = new MapView({
+    plotEl: $('map-plot'),
+    hoverEl: $('map-hover'),
+    statusEl: $('map-status'),
+    legendEl: $('map-legend'),
+    pool,
+    describe: describePoint,
+    single: (b) => core.eigen({ links: 1, b }),
+    onPick: (b, k, bStep, kStep) =>
+      state.links < 2
+        ? apply({ b: String(roundTo(b, bStep)) }, { keys: ['b'] })
+        : apply({ b: String(roundTo(b, bStep)), k: String(roundTo(Math.max(0, k), kStep)) }, { keys: ['b', 'k'] }),
+    // data-map-ready: "1" once the first full map of the current N and ranges is drawn;
+    // removed while a new one is being computed.
+    onStart: () => {
+      delete document.body.dataset.mapReady;
+    },
+    onReady: () => {
+      document.body.dataset.mapReady = '1';
+    },
+  });
+  eigenView = new EigenView({ reEl: $('eigen-re'), imEl: $('eigen-im'), planeEl: $('eigen-plane'), noteEl: $('eigen-note') });
+  simView = new SimView({
+    canvas: $('anim-canvas'),
+    timeEl: $('anim-time'),
+    scrub: $('anim-scrub'),
+    playBtn: $('play'),
+    warnEl: $('overlap-warning'),
+    infoEl: $('sim-info'),
+    energyEl: $('energy-plot'),
+    energyNoteEl: $('energy-note'),
+    energyLegendEl: $('energy-legend'),
+    snapCanvas: $('snap-canvas'),
+    snapInputs: [...document.querySelectorAll('.snap-time')],
+  });
+  simView.setRate(Number($('rate').value));
 
-  byId('status').textContent = 'Ready.';
+  bindControls();
+
+  const { state: initial, errors } = core.parseState(location.search);
+  showUrlErrors(errors);
+  state = null;
+  commit(initial, { url: errors.length === 0 && location.search.length > 1 });
+  if (errors.length) {
+    for (const e of errors) {
+      const slot = ERROR_SLOT[e.field];
+      if (slot) {
+        $(slot).textContent = `From the link: ${e.message}`;
+        $(slot).hidden = false;
+      }
+    }
+  }
+
+  // Back and forward: the state of that history entry.
+  window.addEventListener('popstate', () => {
+    const { state: next, errors } = core.parseState(location.search);
+    showUrlErrors(errors);
+    commit(next, { url: false });
+  });
+
+  let resizeTimer = 0;
+  new ResizeObserver(() => {
+    clearTimeout(resizeTimer);
+    resizeTimer = setTimeout(resizeAll, 120);
+  }).observe($('views'));
+  matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => {
+    mapView.rebuild();
+    mapView.setState(state);
+    eigenView.rebuild();
+    simView.rebuild();
+  });
+
+  window.linkfishDebug = {
+    state: () => JSON.parse(JSON.stringify(state)),
+    query: () => queryOf(state),
+    palette: HUES.map((c) => c.slice()),
+    mapCanvas: () => mapView.canvas(),
+    mapPixel: (b, k) => mapView.pixelOf(b, k),
+    animation: () => ({ time: simView.time, index: simView.index, playing: simView.playing, sampleTime: simView.run ? simView.run.t[simView.index] : null, centre: simView.centre() }),
+    workers,
+    build: BUILD,
+  };
   document.body.dataset.ready = '1';
 }
 
-main().catch(showError);
+main().catch((err) => {
+  console.error(err);
+  showLoadError(err);
+  document.body.dataset.ready = 'error';
+});

@@ -1,14 +1,22 @@
-// Loads index.html in headless Chromium from a local static server (scripts/serve.mjs, the one
-// `npm start` uses) and checks that the wasm core initialises and shows its results.
-// Fails on any console error, page error, failed request, HTTP error status, or any request to
-// a host other than the test server. Needs `wasm-pack build --release --target web
-// --out-dir www/pkg --out-name linkfish` first (npm test does it).
+// The explorer page (index.html and www/) and its single-file build (dist/linkfish.html) in
+// headless Chromium. The served page comes from scripts/serve.mjs, the server `npm start`
+// uses. Every page load fails the test on any console error, page error, failed request, HTTP
+// error status, or request to a host other than the test server (the single file: to
+// anything but file:, blob: and data: URLs).
+//
+// Needs www/pkg from `wasm-pack build --release --target web --out-dir www/pkg --out-name
+// linkfish` (npm test does it); before() runs scripts/bundle.mjs to copy uPlot into
+// www/vendor and write dist/. Screenshots go to target/screenshots/ (full.png, embed.png,
+// narrow.png, page.png) and full.png is copied to docs/screenshot.png for the README.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, mkdirSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { copyFileSync, existsSync, mkdirSync } from 'node:fs';
 import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
 import { chromium } from 'playwright-core';
 import { repoRoot, startServer } from '../../scripts/serve.mjs';
+import { PRESETS } from '../../www/presets.js';
 
 const CHROMIUM = process.env.CHROMIUM_PATH || '/usr/bin/chromium';
 const CHROMIUM_ARGS = [
@@ -22,6 +30,7 @@ const CHROMIUM_ARGS = [
   '--disable-sync',
 ];
 const screenshotDir = join(repoRoot, 'target', 'screenshots');
+const singleFile = join(repoRoot, 'dist', 'linkfish.html');
 
 let server;
 let browser;
@@ -34,13 +43,11 @@ before(async () => {
     );
   }
   assert.ok(existsSync(CHROMIUM), `${CHROMIUM} is missing: run scripts/setup.sh --browser`);
+  execFileSync(process.execPath, [join(repoRoot, 'scripts', 'bundle.mjs')], { cwd: repoRoot, stdio: 'pipe' });
+  mkdirSync(screenshotDir, { recursive: true });
   server = await startServer({ port: 0 });
   // launch() gives the browser a fresh temporary profile of its own and removes it on close.
-  browser = await chromium.launch({
-    executablePath: CHROMIUM,
-    args: CHROMIUM_ARGS,
-    timeout: 60_000,
-  });
+  browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS, timeout: 60_000 });
 });
 
 after(async () => {
@@ -48,81 +55,428 @@ after(async () => {
   await server?.close();
 });
 
-test('index.html loads the wasm core and shows its results', async () => {
-  const origin = new URL(server.url).origin;
+/**
+ * A fresh context and page that records every problem. `allowed(url)` says which request
+ * URLs are the page's own. The page gets a trap: `alert`, `confirm` and `prompt` record their
+ * calls in `window.__trap`, so an injected script that runs is caught.
+ */
+async function open({ allowed, viewport = { width: 1280, height: 900 }, colorScheme = 'light' }) {
   const problems = [];
   const problem = (text) => {
     if (!problems.includes(text)) problems.push(text);
   };
-  const context = await browser.newContext({ viewport: { width: 1000, height: 800 } });
-  try {
-    // Nothing may leave the test server: record and abort any other request.
-    await context.route(
-      (url) => url.origin !== origin,
-      (route) => {
-        problem(`request to another host: ${route.request().url()}`);
-        return route.abort();
-      },
-    );
-    context.on('request', (req) => {
-      if (new URL(req.url()).origin !== origin) problem(`request to another host: ${req.url()}`);
-    });
-    context.on('requestfailed', (req) => {
-      problem(`request failed: ${req.url()} (${req.failure()?.errorText ?? 'unknown error'})`);
-    });
-    context.on('response', (res) => {
-      if (res.status() >= 400) problem(`HTTP ${res.status()} for ${res.url()}`);
-    });
-
-    const page = await context.newPage();
-    page.on('console', (msg) => {
-      if (msg.type() === 'error') problem(`console error: ${msg.text()}`);
-    });
-    page.on('pageerror', (err) => problem(`page error: ${err.message}`));
-
-    let wasmContentType;
-    page.on('response', (res) => {
-      if (res.url().endsWith('/www/pkg/linkfish_bg.wasm')) wasmContentType = res.headers()['content-type'];
-    });
-
-    const response = await page.goto(new URL('index.html', server.url).href);
-    assert.equal(response?.status(), 200, 'index.html should be served with status 200');
-
-    // Either the wasm initialised (data-ready="1") or the page reported an error.
-    try {
-      await page.waitForFunction(
-        () => document.body.dataset.ready !== undefined || !document.getElementById('error')?.hidden,
-        undefined,
-        { timeout: 30_000 },
-      );
-    } catch (err) {
-      mkdirSync(screenshotDir, { recursive: true });
-      await page.screenshot({ path: join(screenshotDir, 'page.png'), fullPage: true });
-      throw new Error(`the page never became ready (${err.message}); problems seen:\n  ${problems.join('\n  ') || '(none)'}`);
+  const context = await browser.newContext({ viewport, colorScheme, acceptDownloads: true });
+  await context.route((url) => !allowed(url.href), (route) => {
+    problem(`request outside the page's origin: ${route.request().url()}`);
+    return route.abort();
+  });
+  context.on('request', (req) => {
+    if (!allowed(req.url())) problem(`request outside the page's origin: ${req.url()}`);
+  });
+  context.on('requestfailed', (req) => problem(`request failed: ${req.url()} (${req.failure()?.errorText ?? '?'})`));
+  context.on('response', (res) => {
+    if (res.status() >= 400) problem(`HTTP ${res.status()} for ${res.url()}`);
+  });
+  await context.addInitScript(() => {
+    window.__trap = [];
+    for (const name of ['alert', 'confirm', 'prompt']) {
+      window[name] = (...args) => {
+        window.__trap.push([name, ...args.map(String)]);
+      };
     }
-    await page.waitForLoadState('networkidle');
+  });
+  const page = await context.newPage();
+  page.on('console', (msg) => {
+    if (msg.type() === 'error') problem(`console error: ${msg.text()}`);
+  });
+  page.on('pageerror', (err) => problem(`page error: ${err.message}`));
+  return { context, page, problems };
+}
 
-    mkdirSync(screenshotDir, { recursive: true });
-    await page.screenshot({ path: join(screenshotDir, 'page.png'), fullPage: true });
+const origin = () => new URL(server.url).origin;
+const sameOrigin = (href) => href.startsWith(origin() + '/') || href.startsWith('blob:') || href.startsWith('data:');
+const fromDisk = (href) => href.startsWith('file:') || href.startsWith('blob:') || href.startsWith('data:');
 
-    assert.deepEqual(problems, [], `the page had problems:\n  ${problems.join('\n  ')}`);
+const served = (query = '') => new URL(`index.html${query}`, server.url).href;
 
-    const errorText = await page.locator('#error').textContent();
-    assert.equal(await page.locator('#error').isVisible(), false, `the page shows an error: ${errorText}`);
-    assert.equal(await page.getAttribute('body', 'data-ready'), '1');
-    assert.equal(wasmContentType, 'application/wasm', 'the .wasm must be served as application/wasm');
+async function waitFor(page, fn, what, timeout = 30_000, arg = undefined) {
+  try {
+    await page.waitForFunction(fn, arg, { timeout });
+  } catch (err) {
+    const shot = join(screenshotDir, 'failure.png');
+    await page.screenshot({ path: shot, fullPage: true }).catch(() => {});
+    const status = await page.evaluate(() => ({
+      ready: document.body.dataset.ready,
+      map: document.getElementById('map-status')?.textContent,
+      error: document.getElementById('load-error')?.textContent,
+    })).catch(() => ({}));
+    throw new Error(`${what} did not happen (${err.message.split('\n')[0]}); page: ${JSON.stringify(status)}; screenshot ${shot}`);
+  }
+}
 
-    const growthText = (await page.locator('#growth-rate').textContent())?.trim() ?? '';
-    const growth = Number(growthText);
-    assert.ok(Number.isFinite(growth), `#growth-rate should be a finite number, got ${JSON.stringify(growthText)}`);
-    assert.ok(growth > 0, `one rigid ellipse at b = 0.2 should be unstable (growth rate > 0), got ${growth}`);
+const mapReady = (page) => waitFor(page, () => document.body.dataset.mapReady === '1' || document.body.dataset.ready === 'error', 'the first full map');
+const simReady = (page) => waitFor(page, () => document.body.dataset.simReady === '1', 'the first simulation');
 
-    const verdict = (await page.locator('#verdict').textContent())?.trim();
-    assert.equal(verdict, 'stable', 'two links at b = 0.2, k = 0.4 should be stable');
+async function expectReady(page, problems) {
+  await mapReady(page);
+  assert.equal(await page.getAttribute('body', 'data-ready'), '1', `the page failed: ${await page.locator('#load-error').textContent()}`);
+  assert.deepEqual(problems, [], `the page had problems:\n  ${problems.join('\n  ')}`);
+}
 
-    const version = (await page.locator('#version').textContent())?.trim() ?? '';
-    assert.match(version, /^\d+\.\d+\.\d+/, `#version should show the crate version, got ${JSON.stringify(version)}`);
+/** RGBA of the map canvas's pixel at (b, k), read through the page's own transform. */
+function mapPixel(page, b, k) {
+  return page.evaluate(([b, k]) => {
+    const canvas = window.linkfishDebug.mapCanvas();
+    const p = window.linkfishDebug.mapPixel(b, k);
+    const d = canvas.getContext('2d').getImageData(p.canvasX, p.canvasY, 1, 1).data;
+    return { rgb: [d[0], d[1], d[2]], palette: window.linkfishDebug.palette, ...p };
+  }, [b, k]);
+}
+
+const distance = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+
+/** Checks the map's colours at the paper's points for N = 2, b = 0.2. */
+async function checkMapColours(page) {
+  const stable = await mapPixel(page, 0.2, 0.35);
+  assert.ok(distance(stable.rgb, stable.palette[0]) < 10, `(0.2, 0.35) should be the stable colour ${stable.palette[0]}, got ${stable.rgb}`);
+  const divergence = await mapPixel(page, 0.2, 0.6);
+  const flutter = await mapPixel(page, 0.2, 0.1);
+  for (const [name, p] of [['divergence (0.2, 0.6)', divergence], ['flutter (0.2, 0.1)', flutter]]) {
+    assert.ok(distance(p.rgb, p.palette[0]) > 60, `${name} should not be the stable colour, got ${p.rgb}`);
+  }
+  // Orange family (r > g > b) for divergence, reddish purple (r > b > g) for flutter.
+  const [r1, g1, b1] = divergence.rgb;
+  assert.ok(r1 > g1 && g1 > b1, `(0.2, 0.6) should be in the divergence (orange) hue, got ${divergence.rgb}`);
+  const [r2, g2, b2] = flutter.rgb;
+  assert.ok(r2 > b2 && b2 > g2, `(0.2, 0.1) should be in the flutter (purple) hue, got ${flutter.rgb}`);
+}
+
+const verdictOf = (page) => page.getAttribute('#verdict', 'data-verdict');
+const stateOf = (page) => page.evaluate(() => window.linkfishDebug.state());
+
+test('loads with no console error and no foreign request; the N = 2 map shows the stable window', async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin });
+  try {
+    const wasmTypes = [];
+    page.on('response', (res) => {
+      if (res.url().endsWith('.wasm')) wasmTypes.push(res.headers()['content-type']);
+    });
+    const response = await page.goto(served('?n=2&b=1.2&k=1.5'));
+    assert.equal(response?.status(), 200);
+    const csp = response.headers()['content-security-policy'] ?? '';
+    assert.match(csp, /script-src 'self' 'wasm-unsafe-eval'/, 'serve.mjs sends the CSP header');
+    await expectReady(page, problems);
+    assert.deepEqual(wasmTypes, ['application/wasm']);
+    assert.equal(await verdictOf(page), 'stable', 'b = 1.2, k = 1.5 is stable (b > 1)');
+    await checkMapColours(page);
+    const dataset = await page.evaluate(() => ({ ...window.linkfishDebug.mapCanvas().dataset }));
+    assert.equal(Number(dataset.bMin), 0.01);
+    assert.equal(Number(dataset.kMax), 2);
+    assert.ok(Number(dataset.plotWidth) > 100, 'the map canvas exposes its plot area');
+    const status = await page.locator('#map-status').textContent();
+    assert.match(status, /^Map: \d+ × \d+ cells for N = 2/);
+    await simReady(page);
+    assert.deepEqual(await page.evaluate(() => window.__trap), []);
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
   } finally {
     await context.close();
   }
+});
+
+test('clicking the map moves the current point, the verdict and the URL; a reload restores them', async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin });
+  try {
+    await page.goto(served('?n=2&b=1.2&k=1.5'));
+    await expectReady(page, problems);
+    const at = await page.evaluate(() => window.linkfishDebug.mapPixel(0.2, 0.1));
+    await page.mouse.click(at.clientX, at.clientY);
+    await waitFor(page, () => document.getElementById('verdict').dataset.verdict === 'flutter', 'the flutter verdict after the click');
+    const s = await stateOf(page);
+    assert.ok(Math.abs(s.b - 0.2) < 0.005, `b should be near 0.2, got ${s.b}`);
+    assert.ok(Math.abs(s.k[0] - 0.1) < 0.005, `k should be near 0.1, got ${s.k}`);
+    assert.equal(Number(await page.inputValue('#in-b')), s.b);
+    assert.equal(Number(await page.inputValue('#in-k')), s.k[0]);
+    assert.match(await page.locator('#verdict').textContent(), /^flutter, growth rate \d/);
+    const url = new URL(page.url());
+    assert.equal(Number(url.searchParams.get('b')), s.b);
+    assert.equal(Number(url.searchParams.get('k')), s.k[0]);
+
+    await page.reload();
+    await expectReady(page, problems);
+    assert.deepEqual(await stateOf(page), s, 'the reloaded URL restores the state');
+    assert.equal(await verdictOf(page), 'flutter');
+    assert.equal(Number(await page.inputValue('#in-b')), s.b);
+
+    // Keyboard: the map moves the point by 1% of the range per arrow key.
+    await page.focus('#map-plot');
+    await page.keyboard.press('ArrowUp');
+    await waitFor(page, () => window.linkfishDebug.state().k[0] > 0.11, 'k to grow after ArrowUp');
+    const up = await stateOf(page);
+    assert.ok(Math.abs(up.k[0] - (s.k[0] + 0.02)) < 1e-3, `ArrowUp adds 1% of the k range, got ${up.k[0]}`);
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
+test('play advances the animation and the body moves; pause stops it', async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin });
+  try {
+    await page.goto(served());
+    await expectReady(page, problems);
+    await simReady(page);
+    const pixels = () => page.evaluate(() => document.getElementById('anim-canvas').toDataURL());
+    const start = await page.evaluate(() => window.linkfishDebug.animation());
+    assert.equal(start.time, 0);
+    assert.equal(start.playing, false);
+    const before = await pixels();
+    await page.click('#play');
+    await waitFor(page, () => window.linkfishDebug.animation().time > 0.5, 'the animation to advance', 10_000);
+    await page.click('#play');
+    const paused = await page.evaluate(() => window.linkfishDebug.animation());
+    assert.equal(paused.playing, false);
+    assert.ok(paused.centre[0] > start.centre[0] + 0.3, `the body should have swum forward: ${start.centre} -> ${paused.centre}`);
+    const afterPlay = await pixels();
+    assert.notEqual(afterPlay, before, 'the animation canvas should change while playing');
+    await page.waitForTimeout(400);
+    const later = await page.evaluate(() => window.linkfishDebug.animation());
+    assert.equal(later.time, paused.time, 'pause stops the clock');
+    assert.equal(await pixels(), afterPlay, 'pause stops the drawing');
+    assert.equal(await page.getAttribute('#anim-canvas', 'data-t'), String(paused.sampleTime), 'the frame drawn is a sample');
+    await page.click('#step');
+    assert.equal((await page.evaluate(() => window.linkfishDebug.animation())).index, paused.index + 1, 'step advances one sample');
+    await page.click('#reset');
+    assert.equal((await page.evaluate(() => window.linkfishDebug.animation())).time, 0);
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
+test("each preset gives the paper's verdict", async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin });
+  try {
+    await page.goto(served('?n=5&b=0.7&k=2'));
+    await expectReady(page, problems);
+    for (const preset of PRESETS) {
+      await page.click(`[data-preset="${preset.id}"]`);
+      const want = new URLSearchParams(preset.query);
+      await waitFor(
+        page,
+        (q) => {
+          const s = window.linkfishDebug.state();
+          const w = new URLSearchParams(q);
+          return s.links === Number(w.get('n')) && s.k[0] === Number(w.get('k')) && s.tEnd === Number(w.get('t'));
+        },
+        `preset ${preset.id} to apply`,
+        10_000,
+        preset.query,
+      );
+      const s = await stateOf(page);
+      assert.equal(s.links, Number(want.get('n')), preset.id);
+      assert.equal(s.k[0], Number(want.get('k')), preset.id);
+      assert.equal(s.tEnd, Number(want.get('t')), preset.id);
+      assert.deepEqual(s.theta0, want.get('theta0').split(',').map(Number), preset.id);
+      assert.equal(await verdictOf(page), preset.expect, `${preset.figure} ${preset.label}`);
+    }
+    // The last preset (Fig. 6) draws its three runs together, as the paper's Fig. 6a does.
+    await waitFor(page, () => document.getElementById('energy-legend').children.length === 3, 'the three runs of Fig. 6a');
+    const legend = await page.locator('#energy-legend').textContent();
+    for (const k of ['0.4 (flutter)', '0.8 (stable)', '1.2 (divergence)']) assert.ok(legend.includes(`k = ${k}`), legend);
+    await mapReady(page);
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
+test('per-joint stiffness, sharing and exports', async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin });
+  try {
+    await page.goto(served('?n=3&b=0.2&k=0.8&theta0=0.01,-0.02&t=20&kmax=3'));
+    await expectReady(page, problems);
+    await simReady(page);
+    assert.equal(await verdictOf(page), 'stable');
+    // The joint table: a different stiffness at joint 2.
+    await page.click('#joints summary');
+    await page.fill('#in-kj-1', '0.3');
+    await page.press('#in-kj-1', 'Enter');
+    await waitFor(page, () => window.linkfishDebug.state().k[1] === 0.3, 'the per-joint k to apply');
+    assert.deepEqual((await stateOf(page)).k, [0.8, 0.3]);
+    assert.equal(new URL(page.url()).searchParams.get('k'), '0.8,0.3');
+    assert.equal(await page.inputValue('#in-k'), '0.8, 0.3');
+    assert.notEqual(await verdictOf(page), null);
+
+    await page.click('#copy-link');
+    const link = await page.inputValue('#share-text');
+    assert.ok(link.includes('n=3') && link.includes('k=0.8,0.3') && !link.includes('embed'), link);
+    await page.click('#copy-embed');
+    const snippet = await page.inputValue('#share-text');
+    assert.match(snippet, /^<iframe src="[^"]*embed[^"]*" title="[^"]+" width="\d+" height="\d+"/);
+
+    const save = async (selector) => {
+      const [download] = await Promise.all([page.waitForEvent('download'), page.click(selector)]);
+      const { readFileSync } = await import('node:fs');
+      return { name: download.suggestedFilename(), bytes: readFileSync(await download.path()) };
+    };
+    const json = await save('#export-json');
+    const data = JSON.parse(json.bytes.toString('utf8'));
+    assert.equal(data.state.links, 3);
+    assert.deepEqual(data.state.k, [0.8, 0.3]);
+    assert.match(data.query, /^n=3&b=0\.2&k=0\.8,0\.3/);
+    const mapCsv = await save('#export-map-csv');
+    const mapLines = mapCsv.bytes.toString('utf8').trim().split('\n');
+    assert.equal(mapLines[0], 'b,k,verdict,growth_rate');
+    assert.ok(mapLines.length > 32 * 32, `${mapLines.length} map rows`);
+    assert.match(mapLines[1], /^[\d.e-]+,[\d.e-]+,(stable|divergence|flutter),[\d.e-]+$/);
+    await simReady(page);
+    const runCsv = await save('#export-run-csv');
+    const runLines = runCsv.bytes.toString('utf8').trim().split('\n');
+    assert.equal(runLines[0], 't,kinetic_energy,energy,theta_1,theta_2');
+    assert.ok(runLines.length > 100);
+    for (const view of ['map', 'eigen', 'animation', 'energy', 'snapshots']) {
+      const png = await save(`[data-png="${view}"]`);
+      assert.equal(png.name, `linkfish-${view}-n3.png`);
+      assert.deepEqual([...png.bytes.subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47], `${view} PNG signature`);
+    }
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
+test('embed mode shows the chosen views only', async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin, viewport: { width: 820, height: 900 } });
+  try {
+    await page.goto(served('?embed&views=map,energy&n=3&k=0.8&theta0=0.01,-0.02&t=100&kmax=3'));
+    await expectReady(page, problems);
+    await simReady(page);
+    assert.equal(await page.evaluate(() => document.body.classList.contains('embed')), true);
+    for (const [selector, visible] of [
+      ['.site-head', false], ['#controls', false], ['.site-foot', false],
+      ['[data-view="map"]', true], ['[data-view="energy"]', true],
+      ['[data-view="eigen"]', false], ['[data-view="animation"]', false], ['[data-view="snapshots"]', false],
+      ['#open-full', true], ['#verdict', true],
+    ]) {
+      assert.equal(await page.locator(selector).isVisible(), visible, `${selector} visible: ${visible}`);
+    }
+    assert.equal(await verdictOf(page), 'stable');
+    const full = new URL(await page.getAttribute('#open-full', 'href'));
+    assert.equal(full.searchParams.has('embed'), false, 'the link out leaves embed mode');
+    await page.screenshot({ path: join(screenshotDir, 'embed.png'), fullPage: true });
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
+test('dist/linkfish.html opened from disk computes and draws a map', async () => {
+  assert.ok(existsSync(singleFile), 'scripts/bundle.mjs writes dist/linkfish.html');
+  const { context, page, problems } = await open({ allowed: fromDisk });
+  try {
+    await page.goto(`${pathToFileURL(singleFile).href}?n=2&b=1.2&k=1.5`);
+    await expectReady(page, problems);
+    assert.equal(await page.evaluate(() => window.linkfishDebug.build), 'single-file');
+    await checkMapColours(page);
+    await simReady(page);
+    const csp = await page.getAttribute('meta[http-equiv="Content-Security-Policy"]', 'content');
+    assert.match(csp, /default-src 'none'/);
+    assert.doesNotMatch(csp, /https?:|\*/, 'the single file allows no remote host');
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
+const HOSTILE = [
+  ['b', `b=${encodeURIComponent('<script>alert(1)</script>')}`, '<script>'],
+  ['k', `k=${encodeURIComponent('<img src=x onerror=alert(1)>')}`, '<img'],
+  ['n', 'n=1e308&t=NaN&speed=Infinity', 'must be an integer'],
+  ['k', 'k=[[[[[[[[&theta0={{{{', "'[[[["],
+  ['query', `theta0=${'A'.repeat(5000)}`, 'at most 4096 characters'],
+  ['views', `views=${encodeURIComponent('<svg/onload=alert(1)>')}&embed=${encodeURIComponent('<b>x</b>')}`, '<svg'],
+  ['query', `${encodeURIComponent('<img src=x onerror=alert(1)>')}=1`, 'is not one of'],
+  ['kmax', 'b=1e-400&kmax=1e400&bmin=2&bmax=1', 'kmax'],
+];
+
+test('hostile URL values show an error, run no injected script and leave the page working', async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin });
+  try {
+    for (const [field, query, shown] of HOSTILE) {
+      await page.goto(served(`?${query}`));
+      await expectReady(page, problems);
+      const banner = page.locator('#url-errors');
+      assert.equal(await banner.isVisible(), true, `an error is shown for ${query.slice(0, 60)}`);
+      const text = await banner.textContent();
+      assert.ok(text.includes(field), `the error names ${field}: ${text}`);
+      assert.ok(text.includes(shown), `the error quotes ${shown} as text: ${text}`);
+      const dom = await page.evaluate(() => ({
+        trap: window.__trap,
+        imgs: document.querySelectorAll('img').length,
+        svgs: document.querySelectorAll('main svg, #url-errors svg, #url-errors b').length,
+        inlineScripts: document.querySelectorAll('script:not([src])').length,
+        verdict: document.getElementById('verdict').dataset.verdict,
+      }));
+      assert.deepEqual(dom, { trap: [], imgs: 0, svgs: 0, inlineScripts: 0, verdict: 'stable' }, query.slice(0, 60));
+    }
+    // The page keeps working after the last one: the defaults are on screen and usable.
+    assert.equal(await verdictOf(page), 'stable');
+
+    // Typed values: bad ones show an error next to their control and change nothing.
+    const before = await stateOf(page);
+    const url = page.url();
+    for (const [input, error, value] of [
+      ['#in-b', '#err-b', '<img src=x onerror=alert(1)>'],
+      ['#in-n', '#err-n', '1e999'],
+      ['#in-k', '#err-k', 'NaN'],
+      ['#in-theta0', '#err-theta0', '1,2,3'],
+      ['#in-kmin', '#err-krange', '5'],
+    ]) {
+      await page.fill(input, value);
+      await page.press(input, 'Enter');
+      assert.equal(await page.locator(error).isVisible(), true, `${error} shows the error for ${value}`);
+      assert.equal(await page.getAttribute(input, 'aria-invalid'), 'true');
+      assert.deepEqual(await stateOf(page), before, `a bad ${input} leaves the state alone`);
+      assert.equal(page.url(), url);
+    }
+    assert.ok((await page.locator('#err-b').textContent()).includes('<img src=x'), 'the message quotes the value as text');
+    await page.fill('#in-b', '0.3');
+    await page.press('#in-b', 'Enter');
+    await waitFor(page, () => window.linkfishDebug.state().b === 0.3, 'a good b to apply');
+    assert.equal(await page.locator('#err-b').isVisible(), false, 'a good value clears the error');
+    assert.equal(new URL(page.url()).searchParams.get('b'), '0.3');
+    assert.deepEqual(await page.evaluate(() => window.__trap), []);
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
+test('screenshots: the full page (wide, light), narrow and dark', async () => {
+  for (const [name, viewport, colorScheme] of [
+    ['full', { width: 1280, height: 900 }, 'light'],
+    ['narrow', { width: 360, height: 800 }, 'dark'],
+  ]) {
+    const { context, page, problems } = await open({ allowed: sameOrigin, viewport, colorScheme });
+    try {
+      await page.goto(served('?n=2&b=0.2&k=0.6&theta0=0.001&t=50'));
+      await expectReady(page, problems);
+      await simReady(page);
+      // Show a moment of the run, as a student would after pressing Play.
+      await page.evaluate(() => {
+        const scrub = document.getElementById('anim-scrub');
+        scrub.value = String(Math.round(Number(scrub.max) * 0.62));
+        scrub.dispatchEvent(new Event('input'));
+      });
+      const width = await page.evaluate(() => document.documentElement.scrollWidth);
+      assert.ok(width <= viewport.width, `no horizontal scrolling at ${viewport.width} px (content is ${width} px wide)`);
+      await page.screenshot({ path: join(screenshotDir, `${name}.png`), fullPage: true });
+      assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+    } finally {
+      await context.close();
+    }
+  }
+  copyFileSync(join(screenshotDir, 'full.png'), join(screenshotDir, 'page.png'));
+  mkdirSync(join(repoRoot, 'docs'), { recursive: true });
+  copyFileSync(join(screenshotDir, 'full.png'), join(repoRoot, 'docs', 'screenshot.png'));
 });

@@ -1,0 +1,56 @@
+// Colours: Okabe and Ito's palette (safe for the common colour-vision deficiencies), the same
+// hues as the figures of `linkfish figures`; the page's light and dark themes come from CSS
+// custom properties (style.css), read here for what is drawn on canvases.
+
+export const VERDICTS = ['stable', 'divergence', 'flutter'];
+
+/** Base hue of each verdict code (0 stable, 1 divergence, 2 flutter), as [r, g, b]. */
+export const HUES = [
+  [86, 180, 233], // sky blue: stable
+  [230, 159, 0], // orange: divergence
+  [204, 121, 167], // reddish purple: flutter
+];
+
+const mix = (a, b, t) => a.map((x, i) => Math.round(x + (b[i] - x) * t));
+const WHITE = [255, 255, 255];
+const BLACK = [0, 0, 0];
+
+/**
+ * The map colour of a cell: stable cells get the plain sky blue; unstable ones their hue,
+ * pale for slow growth and dark for fast growth (`t` in [0, 1], growth relative to the map's
+ * largest).
+ */
+export function cellColor(code, t) {
+  const base = HUES[code] ?? [128, 128, 128];
+  if (code === 0) return base;
+  const u = Math.min(1, Math.max(0, t));
+  return u < 0.5 ? mix(mix(base, WHITE, 0.78), base, u * 2) : mix(base, mix(base, BLACK, 0.5), (u - 0.5) * 2);
+}
+
+/** Growth rate to the ramp parameter of `cellColor` (square root: more room for slow growth). */
+export function growthShade(g, gMax) {
+  if (!(gMax > 0) || !(g > 0)) return 0;
+  return Math.sqrt(Math.min(1, g / gMax));
+}
+
+export const css = (rgb) => `rgb(${rgb[0]}, ${rgb[1]}, ${rgb[2]})`;
+
+/** The current theme's colours (from the CSS custom properties). */
+export function theme() {
+  const s = getComputedStyle(document.documentElement);
+  const v = (name, fallback) => s.getPropertyValue(name).trim() || fallback;
+  return {
+    bg: v('--bg', '#fff'),
+    fg: v('--fg', '#1b1f24'),
+    muted: v('--muted', '#5a6270'),
+    grid: v('--grid', 'rgba(0,0,0,0.1)'),
+    panel: v('--panel', '#f6f7f9'),
+    accent: v('--accent', '#0072b2'),
+    warn: v('--warn', '#d55e00'),
+    re: v('--series-re', '#0072b2'),
+    im: v('--series-im', '#d55e00'),
+    link: v('--link-fill', '#0072b2'),
+    linkAlt: v('--link-fill-alt', '#56b4e9'),
+    trail: v('--trail', '#009e73'),
+  };
+}

@@ -1,0 +1,274 @@
+// (b) Eigenvalues of the linearised motion: their real and imaginary parts against a uniform
+// stiffness k at the current b (the paper's Fig. 2), with the stable k shaded and a line at the
+// current k, and the current spectrum in the complex plane. uPlot draws every plot.
+/* global uPlot */
+import { HUES, theme } from './colors.js';
+import { fmt } from './format.js';
+
+const STABLE_BAND = `rgba(${HUES[0][0]}, ${HUES[0][1]}, ${HUES[0][2]}, 0.28)`;
+
+function axes(th, xLabel, yLabel) {
+  const common = {
+    stroke: th.fg,
+    grid: { stroke: th.grid, width: 1 },
+    ticks: { stroke: th.grid, width: 1, size: 5 },
+    font: '12px system-ui, sans-serif',
+    labelFont: '13px system-ui, sans-serif',
+  };
+  return [
+    { ...common, label: xLabel },
+    { ...common, label: yLabel, size: 56, space: 24 },
+  ];
+}
+
+/** Splits one sweep into the Re and Im series of its non-zero eigenvalues. */
+export function sweepSeries(sweep) {
+  const n = sweep.k.length;
+  const per = sweep.perPoint;
+  const keep = Math.max(0, per - 1);
+  const re = Array.from({ length: keep }, () => new Array(n));
+  const im = Array.from({ length: keep }, () => new Array(n));
+  for (let i = 0; i < n; i++) {
+    const list = [];
+    for (let j = 0; j < per; j++) {
+      const p = 2 * (i * per + j);
+      list.push([sweep.eigenvalues[p], sweep.eigenvalues[p + 1]]);
+    }
+    // One eigenvalue is identically zero (translation along the body): drop the smallest.
+    let zero = 0;
+    for (let j = 1; j < list.length; j++) {
+      if (Math.hypot(...list[j]) < Math.hypot(...list[zero])) zero = j;
+    }
+    list.splice(zero, 1);
+    list.sort((a, b) => a[0] - b[0] || a[1] - b[1]);
+    list.forEach(([r, m], j) => {
+      re[j][i] = r;
+      im[j][i] = m;
+    });
+  }
+  return { k: Array.from(sweep.k), re, im };
+}
+
+export class EigenView {
+  constructor({ reEl, imEl, planeEl, noteEl }) {
+    this.reEl = reEl;
+    this.imEl = imEl;
+    this.planeEl = planeEl;
+    this.noteEl = noteEl;
+    this.sweep = null;
+    this.series = null;
+    this.k = NaN;
+    this.spectrum = null;
+    this.plots = {};
+    this.bands = [];
+  }
+
+  width(el) {
+    return Math.max(240, Math.floor(el.clientWidth || 400));
+  }
+
+  /** A sweep result from the worker ({k, eigenvalues, verdict, perPoint, intervals}). */
+  setSweep(sweep, kRange) {
+    this.sweep = sweep;
+    this.kRange = kRange.slice();
+    this.series = sweep ? sweepSeries(sweep) : null;
+    this.bands = [];
+    if (sweep) {
+      if (sweep.intervals && sweep.intervals.length) {
+        for (let i = 0; i + 1 < sweep.intervals.length; i += 2) this.bands.push([sweep.intervals[i], sweep.intervals[i + 1]]);
+      } else {
+        const dk = sweep.k.length > 1 ? sweep.k[1] - sweep.k[0] : 0;
+        let start = null;
+        for (let i = 0; i <= sweep.k.length; i++) {
+          const stable = i < sweep.k.length && sweep.verdict[i] === 0;
+          if (stable && start === null) start = i;
+          if (!stable && start !== null) {
+            this.bands.push([sweep.k[start] - dk / 2, sweep.k[i - 1] + dk / 2]);
+            start = null;
+          }
+        }
+      }
+    }
+    this.buildSweepPlots();
+  }
+
+  clearSweep(note) {
+    this.sweep = null;
+    this.series = null;
+    for (const key of ['re', 'im']) {
+      this.plots[key]?.destroy();
+      delete this.plots[key];
+    }
+    this.reEl.hidden = true;
+    this.imEl.hidden = true;
+    this.noteEl.textContent = note;
+  }
+
+  buildSweepPlots() {
+    const th = theme();
+    for (const key of ['re', 'im']) {
+      this.plots[key]?.destroy();
+      delete this.plots[key];
+    }
+    if (!this.series) return;
+    this.reEl.hidden = false;
+    this.imEl.hidden = false;
+    const s = this.series;
+    const make = (el, key, label, color) => {
+      const values = s[key];
+      const opts = {
+        width: this.width(el),
+        height: 190,
+        legend: { show: false },
+        cursor: { drag: { x: false, y: false, setScale: false }, points: { show: false } },
+        scales: {
+          x: { time: false, auto: false, range: () => this.kRange },
+          y: {
+            range: (u, lo, hi) => {
+              const m = Math.max(Math.abs(lo ?? 0), Math.abs(hi ?? 0));
+              const r = m > 1e-9 ? m * 1.08 : 1;
+              return [-r, r];
+            },
+          },
+        },
+        axes: axes(th, 'stiffness k (uniform)', label),
+        series: [
+          {},
+          ...values.map(() => ({
+            stroke: color,
+            width: 0,
+            paths: () => null,
+            points: { show: true, size: 3.5, stroke: color, fill: color, width: 0 },
+          })),
+        ],
+        hooks: {
+          drawClear: [(u) => this.drawBands(u)],
+          draw: [(u) => this.drawMarker(u)],
+        },
+      };
+      const plot = new uPlot(opts, [s.k, ...values], el);
+      plot.root.setAttribute('aria-hidden', 'true');
+      return plot;
+    };
+    this.plots.re = make(this.reEl, 're', 'Re λ', th.re);
+    this.plots.im = make(this.imEl, 'im', 'Im λ', th.im);
+    const bands = this.bands.map(([a, b]) => `[${fmt(a, 4)}, ${fmt(b, 4)}]`).join(', ');
+    this.noteEl.textContent = bands
+      ? `Shaded: stable k (all real parts zero): ${bands}.`
+      : 'No stable k in this range (some real part is positive everywhere).';
+  }
+
+  drawBands(u) {
+    const { ctx } = u;
+    const { top, height } = u.bbox;
+    ctx.save();
+    ctx.fillStyle = STABLE_BAND;
+    for (const [a, b] of this.bands) {
+      const x0 = u.valToPos(Math.max(a, this.kRange[0]), 'x', true);
+      const x1 = u.valToPos(Math.min(b, this.kRange[1]), 'x', true);
+      if (x1 > x0) ctx.fillRect(x0, top, Math.max(1, x1 - x0), height);
+    }
+    ctx.restore();
+  }
+
+  drawMarker(u) {
+    if (!Number.isFinite(this.k)) return;
+    const th = theme();
+    const { ctx } = u;
+    const { top, height } = u.bbox;
+    const x = u.valToPos(this.k, 'x', true);
+    ctx.save();
+    ctx.strokeStyle = th.fg;
+    ctx.lineWidth = 1.5 * (uPlot.pxRatio ?? 1);
+    ctx.setLineDash([5, 4]);
+    ctx.beginPath();
+    ctx.moveTo(x, top);
+    ctx.lineTo(x, top + height);
+    ctx.stroke();
+    ctx.restore();
+  }
+
+  /** The current k (mean of the joints' stiffnesses) for the marker line. */
+  setK(k) {
+    this.k = k;
+    this.plots.re?.redraw(false, false);
+    this.plots.im?.redraw(false, false);
+  }
+
+  /** The current spectrum (eigen() result). */
+  setSpectrum(result) {
+    this.spectrum = result;
+    this.buildPlane();
+  }
+
+  buildPlane() {
+    const th = theme();
+    this.plots.plane?.destroy();
+    const ev = this.spectrum?.eigenvalues ?? [];
+    const pts = [];
+    for (let i = 0; i + 1 < ev.length; i += 2) pts.push([ev[i], ev[i + 1]]);
+    pts.sort((a, b) => a[0] - b[0] || a[1] - b[1]);
+    let reMax = 0;
+    let imMax = 0;
+    for (const [r, m] of pts) {
+      reMax = Math.max(reMax, Math.abs(r));
+      imMax = Math.max(imMax, Math.abs(m));
+    }
+    const xr = Math.max(reMax * 1.25, imMax * 0.3, 0.05);
+    const yr = Math.max(imMax * 1.2, reMax * 0.3, 0.05);
+    const opts = {
+      width: this.width(this.planeEl),
+      height: 230,
+      legend: { show: false },
+      cursor: { drag: { x: false, y: false, setScale: false } },
+      scales: { x: { time: false, auto: false, range: [-xr, xr] }, y: { auto: false, range: [-yr, yr] } },
+      axes: axes(th, 'Re λ', 'Im λ'),
+      series: [
+        {},
+        {
+          stroke: th.accent,
+          paths: () => null,
+          points: { show: true, size: 8, stroke: th.fg, fill: th.accent, width: 1 },
+        },
+      ],
+      hooks: {
+        drawClear: [
+          (u) => {
+            const { ctx } = u;
+            const { left, top, width, height } = u.bbox;
+            const x0 = u.valToPos(0, 'x', true);
+            ctx.save();
+            ctx.fillStyle = 'rgba(213, 94, 0, 0.08)';
+            ctx.fillRect(x0, top, left + width - x0, height);
+            ctx.strokeStyle = th.fg;
+            ctx.lineWidth = 1.2 * (uPlot.pxRatio ?? 1);
+            ctx.beginPath();
+            ctx.moveTo(x0, top);
+            ctx.lineTo(x0, top + height);
+            ctx.stroke();
+            ctx.restore();
+          },
+        ],
+      },
+    };
+    this.plots.plane = new uPlot(opts, [pts.map((p) => p[0]), pts.map((p) => p[1])], this.planeEl);
+    this.plots.plane.root.setAttribute('aria-hidden', 'true');
+  }
+
+  rebuild() {
+    this.buildSweepPlots();
+    if (Number.isFinite(this.k)) this.setK(this.k);
+    this.buildPlane();
+  }
+
+  resize() {
+    for (const [key, el] of [['re', this.reEl], ['im', this.imEl], ['plane', this.planeEl]]) {
+      const p = this.plots[key];
+      if (p && p.width !== this.width(el)) p.setSize({ width: this.width(el), height: p.height });
+    }
+  }
+
+  canvases() {
+    return ['re', 'im', 'plane'].map((key) => this.plots[key]?.ctx.canvas).filter(Boolean);
+  }
+}

@@ -1,0 +1,67 @@
+// Number formatting and small DOM helpers shared by the views. Text only: nothing here ever
+// builds markup from strings.
+
+/** `x` with `digits` significant digits, without trailing zeros ("0.257", "1e-15"). */
+export function fmt(x, digits = 4) {
+  if (typeof x !== 'number' || Number.isNaN(x)) return String(x);
+  if (!Number.isFinite(x)) return x > 0 ? '∞' : '−∞';
+  if (x === 0) return '0';
+  const a = Math.abs(x);
+  if (a < 1e-4 || a >= 1e6) {
+    const [m, e] = x.toExponential(Math.max(0, digits - 2)).split('e');
+    return `${Number(m)}e${Number(e)}`;
+  }
+  return String(Number(x.toPrecision(digits)));
+}
+
+/** Rounds `x` to the decimals that resolve `step` (for values picked on a slider or a map). */
+export function roundTo(x, step) {
+  if (!(step > 0)) return x;
+  const decimals = Math.max(0, Math.min(12, Math.ceil(-Math.log10(step)) + 1));
+  return Number(x.toFixed(decimals));
+}
+
+/** `document.getElementById` that fails loudly. */
+export function $(id) {
+  const el = document.getElementById(id);
+  if (!el) throw new Error(`the page has no element #${id}`);
+  return el;
+}
+
+/** Creates an element with properties and children (strings become text nodes). */
+export function h(tag, props = {}, ...children) {
+  const el = document.createElement(tag);
+  for (const [key, value] of Object.entries(props)) {
+    if (value === undefined || value === null || value === false) continue;
+    if (key === 'class') el.className = value;
+    else if (key === 'text') el.textContent = value;
+    else if (key === 'dataset') Object.assign(el.dataset, value);
+    else if (key.startsWith('on') && typeof value === 'function') el.addEventListener(key.slice(2), value);
+    else if (key in el && typeof value !== 'string') el[key] = value;
+    else el.setAttribute(key, value === true ? '' : String(value));
+  }
+  for (const child of children.flat()) {
+    if (child === null || child === undefined || child === false) continue;
+    el.append(child instanceof Node ? child : document.createTextNode(String(child)));
+  }
+  return el;
+}
+
+/** The message of anything thrown. */
+export function messageOf(err) {
+  if (err instanceof Error) return err.message;
+  return String(err);
+}
+
+/** The arithmetic mean of a non-empty list (NaN for an empty one). */
+export function mean(values) {
+  if (!values.length) return NaN;
+  let s = 0;
+  for (const v of values) s += v;
+  return s / values.length;
+}
+
+/** Whether every value of the list equals the first. */
+export function uniform(values) {
+  return values.every((v) => v === values[0]);
+}

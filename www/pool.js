@@ -1,0 +1,141 @@
+// Workers running wasm calls: one handle per worker, a pool that splits a list of tasks over
+// several, and a "latest wins" runner. Cancelling terminates a busy worker (a new one starts on
+// the next call), so a long map or simulation never delays the work that replaced it.
+import { newWorker } from './env.js';
+
+/** Thrown (as a rejection) for work that was cancelled; callers ignore it. */
+export class Cancelled extends Error {
+  constructor() {
+    super('cancelled');
+    this.name = 'Cancelled';
+  }
+}
+
+export class WorkerHandle {
+  /** `wasm`: the module's bytes (an ArrayBuffer; each worker gets its own copy). */
+  constructor(wasm) {
+    this.wasm = wasm;
+    this.worker = null;
+    this.pending = new Map();
+    this.nextId = 1;
+  }
+
+  get busy() {
+    return this.pending.size > 0;
+  }
+
+  start() {
+    const worker = newWorker();
+    worker.onmessage = (event) => this.receive(event.data);
+    worker.onerror = (event) => {
+      event.preventDefault();
+      this.failAll(new Error(`a compute worker failed: ${event.message || 'it could not start'}`));
+      this.worker?.terminate();
+      this.worker = null;
+    };
+    worker.postMessage({ type: 'init', wasm: this.wasm.slice(0) });
+    this.worker = worker;
+  }
+
+  receive(msg) {
+    if (msg?.type === 'init-error') {
+      this.failAll(new Error(`the worker's WebAssembly did not start: ${msg.message}`));
+      return;
+    }
+    const entry = this.pending.get(msg?.id);
+    if (!entry) return;
+    this.pending.delete(msg.id);
+    if (msg.ok) entry.resolve(msg.result);
+    else entry.reject(new Error(msg.message));
+  }
+
+  failAll(err) {
+    for (const entry of this.pending.values()) entry.reject(err);
+    this.pending.clear();
+  }
+
+  /** Runs `op` with `args` in the worker; resolves to its result. */
+  call(op, args) {
+    if (!this.worker) this.start();
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.pending.set(id, { resolve, reject });
+      this.worker.postMessage({ id, op, args });
+    });
+  }
+
+  /** Stops the work in flight (terminating the worker); its callers get `Cancelled`. */
+  cancel() {
+    if (!this.worker) return;
+    this.worker.terminate();
+    this.worker = null;
+    this.failAll(new Cancelled());
+  }
+}
+
+/** Several workers sharing lists of tasks, with a generation counter for cancellation. */
+export class Pool {
+  constructor(wasm, size) {
+    this.handles = Array.from({ length: Math.max(1, size) }, () => new WorkerHandle(wasm));
+    this.generation = 0;
+  }
+
+  get size() {
+    return this.handles.length;
+  }
+
+  /** Cancels every list in flight: their `runAll` rejects with `Cancelled`. */
+  cancel() {
+    this.generation++;
+    for (const h of this.handles) if (h.busy) h.cancel();
+  }
+
+  /**
+   * Runs the tasks (`{op, args}`), each on the next free worker, calling `onResult(task,
+   * result)` as each finishes. Resolves when all are done; rejects with `Cancelled` if
+   * `cancel()` was called meanwhile, or with the first task's error.
+   */
+  async runAll(tasks, onResult) {
+    const generation = this.generation;
+    let next = 0;
+    let failure = null;
+    const lane = async (handle) => {
+      while (next < tasks.length && failure === null && generation === this.generation) {
+        const task = tasks[next++];
+        let result;
+        try {
+          result = await handle.call(task.op, task.args);
+        } catch (err) {
+          if (failure === null) failure = err;
+          return;
+        }
+        if (generation !== this.generation) return;
+        onResult(task, result);
+      }
+    };
+    await Promise.all(this.handles.map(lane));
+    if (generation !== this.generation) throw new Cancelled();
+    if (failure) throw failure;
+  }
+}
+
+/** One worker where each new call cancels the previous one if it is still running. */
+export class Latest {
+  constructor(wasm) {
+    this.handle = new WorkerHandle(wasm);
+    this.seq = 0;
+  }
+
+  async run(op, args) {
+    const seq = ++this.seq;
+    if (this.handle.busy) this.handle.cancel();
+    const result = await this.handle.call(op, args);
+    if (seq !== this.seq) throw new Cancelled();
+    return result;
+  }
+
+  cancel() {
+    this.seq++;
+    this.handle.cancel();
+  }
+}

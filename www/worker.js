@@ -1,0 +1,97 @@
+// The compute worker: runs the long wasm calls (stability maps, boundary curves, eigenvalue
+// sweeps, simulations) off the page's thread. Protocol:
+//   page -> worker  {type: 'init', wasm: ArrayBuffer}            once, first
+//   page -> worker  {id, op, args}                               one call
+//   worker -> page  {id, ok: true, result} | {id, ok: false, message}
+//   worker -> page  {type: 'init-error', message}                if the wasm cannot start
+// Typed arrays of results are transferred, not copied.
+import {
+  initSync,
+  eigenSweep,
+  stabilityBoundaries,
+  stabilityMap,
+  stableIntervals,
+  Simulation,
+} from './pkg/linkfish.js';
+
+let ready = false;
+let initError = null;
+
+function runSimulation(args) {
+  const sim = new Simulation(args);
+  try {
+    return {
+      links: sim.links(),
+      samples: sim.samples(),
+      t: sim.t(),
+      kineticEnergy: sim.kineticEnergy(),
+      energy: sim.energy(),
+      theta: sim.theta(),
+      poses: sim.poses(),
+      energyDrift: sim.energyDrift(),
+      momentumDrift: sim.momentumDrift(),
+      selfIntersectionTime: sim.selfIntersectionTime() ?? null,
+      error: sim.error() ?? null,
+      steps: sim.steps(),
+    };
+  } finally {
+    sim.free();
+  }
+}
+
+const OPS = {
+  map: (args) => stabilityMap(args),
+  boundaries: (args) => stabilityBoundaries(args),
+  sweep: (args) => {
+    const sweep = eigenSweep(args.sweep);
+    let intervals = null;
+    let intervalsError = null;
+    try {
+      intervals = stableIntervals(args.intervals);
+    } catch (err) {
+      intervalsError = err instanceof Error ? err.message : String(err);
+    }
+    return { ...sweep, intervals, intervalsError };
+  },
+  simulate: runSimulation,
+};
+
+function transferables(result) {
+  const list = [];
+  for (const value of Object.values(result)) {
+    if (ArrayBuffer.isView(value) && !list.includes(value.buffer)) list.push(value.buffer);
+  }
+  return list;
+}
+
+self.onmessage = (event) => {
+  const msg = event.data;
+  if (msg && msg.type === 'init') {
+    try {
+      initSync({ module: msg.wasm });
+      ready = true;
+    } catch (err) {
+      initError = err instanceof Error ? err.message : String(err);
+      self.postMessage({ type: 'init-error', message: initError });
+    }
+    return;
+  }
+  const { id, op, args } = msg ?? {};
+  if (!ready) {
+    self.postMessage({ id, ok: false, message: `the worker's WebAssembly did not start: ${initError ?? 'no init message'}` });
+    return;
+  }
+  const fn = OPS[op];
+  if (!fn) {
+    self.postMessage({ id, ok: false, message: `unknown worker operation ${String(op)}` });
+    return;
+  }
+  try {
+    const started = performance.now();
+    const result = fn(args);
+    result.elapsed = performance.now() - started;
+    self.postMessage({ id, ok: true, result }, transferables(result));
+  } catch (err) {
+    self.postMessage({ id, ok: false, message: err instanceof Error ? err.message : String(err) });
+  }
+};
