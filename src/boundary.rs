@@ -16,8 +16,11 @@
 //! 3. If the first scan point is stable the search continues towards `k = 0` by halving; an
 //!    interval stable down to `k_max * 2^-MAX_BISECTIONS` starts at 0.
 //!
-//! Intervals narrower than the scan spacing can be missed; refine with a larger `n` via
-//! [`stable_intervals_with`]. An interval still stable at `k_max` ends at `k_max`.
+//! A window narrower than the scan spacing is found where the growth rate dips between
+//! unstable scan points (a golden-section search of each interior local minimum of the growth
+//! rate); windows narrower than ~1e-6 of the spacing, or without a dip at the scan points, can
+//! still be missed: refine with a larger `n` via [`stable_intervals_with`]. An interval still
+//! stable at `k_max` ends at `k_max`.
 
 use crate::error::Result;
 use crate::linearize::StiffnessFamily;
@@ -36,6 +39,9 @@ pub const MAX_BISECTIONS: usize = 200;
 /// bracket is this narrow (relative). The verdict's own bias is ~1e-9 relative at worst, far
 /// inside such a bracket, so the bracket holds the test function's zero.
 pub const COARSE_WIDTH: f64 = 1e-6;
+/// Golden-section steps searching a dip of the growth rate for a hidden stable window (each
+/// shrinks the bracket by 0.618: 30 steps resolve windows ~1e-6 of the scan spacing wide).
+pub const WINDOW_SEARCH_ITERATIONS: usize = 30;
 /// Brent's method stops when successive iterates agree to this relative accuracy.
 pub const BRENT_RELATIVE_TOLERANCE: f64 = 1e-14;
 /// Iteration cap of Brent's method.
@@ -174,11 +180,67 @@ impl KLine {
             .filter(|k| k.is_finite()))
     }
 
+    /// Golden-section search of the growth rate on `[lo, hi]` for a stable point (growth 0);
+    /// `None` if the minimum found is unstable.
+    fn find_stable_point(&self, mut lo: f64, mut hi: f64) -> Result<Option<f64>> {
+        let golden = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut x1, mut x2) = (hi - golden * (hi - lo), lo + golden * (hi - lo));
+        let (mut f1, mut f2) = (self.judge(x1)?, self.judge(x2)?);
+        for _ in 0..WINDOW_SEARCH_ITERATIONS {
+            for (x, f) in [(x1, f1), (x2, f2)] {
+                if f.0.is_stable() {
+                    return Ok(Some(x));
+                }
+            }
+            if hi - lo <= RELATIVE_TOLERANCE * hi {
+                break;
+            }
+            if f1.1 < f2.1 {
+                hi = x2;
+                (x2, f2) = (x1, f1);
+                x1 = hi - golden * (hi - lo);
+                f1 = self.judge(x1)?;
+            } else {
+                lo = x1;
+                (x1, f1) = (x2, f2);
+                x2 = lo + golden * (hi - lo);
+                f2 = self.judge(x2)?;
+            }
+        }
+        Ok(None)
+    }
+
     /// Stable intervals in `(0, k_max]` with `n` scan points.
     pub fn stable_intervals(&self, k_max: f64, n: usize) -> Result<Vec<[f64; 2]>> {
         let n = n.max(2);
-        let ks: Vec<f64> = (1..=n).map(|i| k_max * i as f64 / n as f64).collect();
-        let stable: Vec<bool> = ks.iter().map(|&k| self.stable(k)).collect::<Result<_>>()?;
+        let mut points: Vec<(f64, bool)> = Vec::with_capacity(n + 8);
+        let mut growth = Vec::with_capacity(n);
+        for i in 1..=n {
+            let k = k_max * i as f64 / n as f64;
+            let (v, g) = self.judge(k)?;
+            points.push((k, v.is_stable()));
+            growth.push(g);
+        }
+        // A stable window narrower than the scan spacing hides between unstable points, where
+        // the growth rate dips towards 0 (it vanishes like sqrt(distance) at both ends of a
+        // window). Every interior local minimum of the growth rate among unstable points is
+        // searched by golden section for a stable point, which then splits the bracket.
+        let mut extra = Vec::new();
+        for i in 1..n - 1 {
+            let unstable = !points[i - 1].1 && !points[i].1 && !points[i + 1].1;
+            if unstable
+                && growth[i] <= growth[i - 1]
+                && growth[i] <= growth[i + 1]
+                && let Some(k) = self.find_stable_point(points[i - 1].0, points[i + 1].0)?
+            {
+                extra.push((k, true));
+            }
+        }
+        points.extend(extra);
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let ks: Vec<f64> = points.iter().map(|p| p.0).collect();
+        let stable: Vec<bool> = points.iter().map(|p| p.1).collect();
+        let n = ks.len();
         let mut intervals = Vec::new();
         let mut start = None;
         if stable[0] {
@@ -278,6 +340,18 @@ mod tests {
             let (dm, dp) = (det(end * (1.0 - 1e-11)), det(end * (1.0 + 1e-11)));
             assert!(dm * dp < 0.0, "N={links}: det {dm} / {dp} around {end}");
         }
+    }
+
+    #[test]
+    fn windows_narrower_than_the_scan_spacing_are_found() {
+        // Near the tip of the two-link region (b = 0.83) the stable window is ~6e-6 wide,
+        // a thousandth of the default scan spacing (0.005 for k_max = 2).
+        let iv = stable_intervals(2, 0.83, 2.0).unwrap();
+        assert_eq!(iv.len(), 1, "{iv:?}");
+        let width = iv[0][1] - iv[0][0];
+        assert!(width > 1e-6 && width < 1e-5, "{iv:?}");
+        let fine = stable_intervals_with(2, 0.83, 2.0, 40_000).unwrap();
+        assert!((fine[0][0] - iv[0][0]).abs() < 1e-12 && (fine[0][1] - iv[0][1]).abs() < 1e-11);
     }
 
     #[test]

@@ -18,8 +18,7 @@
 //!
 //! Plots use Okabe and Ito's colour-blind-safe palette; every map region also has its own
 //! legend entry, and boundary curves (ends of stable intervals located by root-finding,
-//! [`linkfish::map::boundary_curves`], with columns `b < 1` where its scan finds no interval
-//! scanned again more finely) are drawn over the grid of verdicts.
+//! [`linkfish::map::boundary_curves`]) are drawn over the grid of verdicts.
 
 use clap::Args;
 use linkfish::boundary;
@@ -117,9 +116,6 @@ const MAP_B_CELLS: usize = 120;
 const MAP_K_CELLS: usize = 100;
 /// Boundary curves: this many `b` values over `(0, MAP_B_MAX]` (cell centres, as for the map).
 const BOUNDARY_POINTS: usize = 300;
-/// Boundary columns with `b < 1` where the default scan finds no stable interval are scanned
-/// again with this many points on `(0, k_max]`.
-const REFINED_SCAN_POINTS: usize = 8000;
 /// Table 1: stable intervals at this many `b` values from `B_MIN` to `1 - B_MIN`.
 const TABLE_B_POINTS: usize = 400;
 /// Snapshots at `t = 0, T/3, 2T/3, T` must be samples: `3 SNAPSHOT_STRIDE + 1` samples.
@@ -483,17 +479,7 @@ fn stability_figure(
     let k_axis = Axis::k(klo, khi, MAP_K_CELLS)?;
     let m = map::stability_map(links, &b_axis, &k_axis)?;
     let (clo, chi) = centred(MAP_B_MAX, BOUNDARY_POINTS);
-    let mut curves = map::boundary_curves(links, &Axis::b(clo, chi, BOUNDARY_POINTS)?, k_max)?;
-    // Near its tip (b ~ 0.8) the region for b < 1 is narrower than the default scan spacing
-    // k_max / SCAN_POINTS, so columns there come back empty; scan those columns finer.
-    let mut refined = 0;
-    for c in curves
-        .iter_mut()
-        .filter(|c| c.b < 1.0 && c.intervals.is_empty())
-    {
-        c.intervals = boundary::stable_intervals_with(links, c.b, k_max, REFINED_SCAN_POINTS)?;
-        refined += usize::from(!c.intervals.is_empty());
-    }
+    let curves = map::boundary_curves(links, &Axis::b(clo, chi, BOUNDARY_POINTS)?, k_max)?;
     let tip = curves
         .iter()
         .filter(|c| c.b < 1.0 && !c.intervals.is_empty())
@@ -571,7 +557,7 @@ fn stability_figure(
         &bcsv,
         format!(
             "stable k-intervals (b, lo, hi) at {} values of b, ends by root-finding \
-             ({refined} found only by the {REFINED_SCAN_POINTS}-point scan); {at}; \
+             (windows narrower than the scan spacing found by the growth-rate dip search); {at}; \
              largest b < 1 with one: {}",
             curves.len(),
             num(tip)
@@ -1108,8 +1094,8 @@ fn table_1(out: &mut Output, regions: &[Region]) -> Result<(), FiguresError> {
          N = 3) come from `linkfish::boundary::stable_intervals` ({} scan points, ends located \
          by root-finding). The area is the trapezoidal integral of the total width of the stable \
          intervals over {TABLE_B_POINTS} equally spaced b from {bmin} to {}; the mean k is the \
-         k-centroid of that region. Intervals narrower than the scan spacing (the region's tip, \
-         b near 0.8) are missed, which lowers the areas slightly.\n",
+         k-centroid of that region. Windows narrower than the scan spacing (the region's tip, \
+         b near 0.8) are found by a search of the dips of the growth rate.\n",
         boundary::SCAN_POINTS,
         1.0 - bmin
     );
