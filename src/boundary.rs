@@ -170,14 +170,41 @@ impl KLine {
             let half = (near[0] - near[1]) * 0.5;
             (half * half).re
         };
-        let (glo, ghi) = (g(lo), g(hi));
-        if !(glo.is_finite() && ghi.is_finite()) || glo * ghi > 0.0 {
-            return Ok(None);
+        // The verdict's dead band can leave the stable end of the bracket on the zero itself
+        // (a scan point exactly at a boundary, say), where the test function's sign is
+        // rounding: push the stable end outwards, a bracket width at a time, until it is not.
+        let (mut lo, mut hi) = (lo, hi);
+        let width = hi - lo;
+        let stable_is_lo = unstable_end == hi;
+        let g_unstable = g(unstable_end);
+        for push in [0.0, 1.0, 2.0, 4.0, 8.0] {
+            if stable_is_lo {
+                lo = (unstable_end - width * (1.0 + push)).max(0.0);
+            } else {
+                hi = unstable_end + width * (1.0 + push);
+            }
+            let g_stable = g(if stable_is_lo { lo } else { hi });
+            if !(g_stable.is_finite() && g_unstable.is_finite()) {
+                return Ok(None);
+            }
+            if g_stable * g_unstable < 0.0 {
+                // `roots`' Brent may return its previous iterate on convergence; the evaluated
+                // point of smallest |g| is the better estimate of the zero.
+                let best = std::cell::Cell::new((f64::INFINITY, f64::NAN));
+                let tracked = |k: f64| {
+                    let v = g(k);
+                    if v.abs() < best.get().0 {
+                        best.set((v.abs(), k));
+                    }
+                    v
+                };
+                let mut conv = RelativeConvergency;
+                let found = roots::find_root_brent(lo, hi, tracked, &mut conv).ok();
+                let (_, k) = best.get();
+                return Ok(found.and(Some(k)).filter(|k| k.is_finite()));
+            }
         }
-        let mut conv = RelativeConvergency;
-        Ok(roots::find_root_brent(lo, hi, g, &mut conv)
-            .ok()
-            .filter(|k| k.is_finite()))
+        Ok(None)
     }
 
     /// Golden-section search of the growth rate on `[lo, hi]` for a stable point (growth 0);

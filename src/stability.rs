@@ -37,14 +37,19 @@ use nalgebra::{Complex, DMatrix};
 pub const EIGEN_ITERATIONS_PER_ROW: usize = 100;
 
 /// Eigenvalues closer than this, relative to `|A'|_F`, are judged together as a cluster.
-/// With it, an unclustered eigenvalue has condition at most ~`1 / CLUSTER_RADIUS`, so its
-/// rounding error is at most ~`eps / CLUSTER_RADIUS` = 2e-12 relative, well below
-/// [`LINEAR_TOLERANCE`].
-pub const CLUSTER_RADIUS: f64 = 1e-4;
+///
+/// Rounding splits a defective double eigenvalue by about `sqrt(eps |A'| |coupling|)`, at most
+/// ~`sqrt(eps) |A'|` = 1.5e-8 `|A'|`; the radius leaves a factor of ~70 above that. It must not be
+/// much larger: for long chains `|A'|_F` is in the thousands while the slow modes that decide
+/// stability are ~1e-2 apart, and a radius of 1e-4 `|A'|_F` once chained a divergent pair with
+/// its neighbours into one cluster and called it stable. With this radius an unclustered
+/// eigenvalue has condition at most ~`1 / CLUSTER_RADIUS`, so its rounding error is at most
+/// ~`eps / CLUSTER_RADIUS` = 2.2e-10 relative, below [`LINEAR_TOLERANCE`].
+pub const CLUSTER_RADIUS: f64 = 1e-6;
 
-/// Largest `|Re lambda| / |A'|_F` of a simple eigenvalue still counted as on the axis (50 times
+/// Largest `|Re lambda| / |A'|_F` of a simple eigenvalue still counted as on the axis (4.5 times
 /// the worst rounding error of an unclustered eigenvalue, see [`CLUSTER_RADIUS`]).
-pub const LINEAR_TOLERANCE: f64 = 1e-10;
+pub const LINEAR_TOLERANCE: f64 = 1e-9;
 
 /// `d^2` of a pair counts as zero when `|d^2| <= factor * dim * eps * |A'|_F^2`: `dim * eps * s^2`
 /// bounds the backward error of the Schur form, and the factor absorbs the balancing and the

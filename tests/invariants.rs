@@ -147,6 +147,43 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// `det A' = prod lambda` and the spectrum is symmetric under `lambda -> -lambda`, so a
+    /// negative determinant (with no eigenvalue near 0 to make its sign doubtful) proves a real
+    /// eigenvalue > 0: the verdict must then be unstable. This caught long chains being called
+    /// stable when a too-wide clustering radius merged a divergent pair with its neighbours.
+    #[test]
+    fn negative_determinant_is_never_called_stable(
+        links in 2usize..25, b in 0.01f64..1.2, k in 0.01f64..40.0,
+    ) {
+        let m = Model::uniform(links, b, k).unwrap();
+        let a = stability::reduce(&linkfish::linearize::jacobian(&m).unwrap());
+        let ev = stability::eigenvalues(&a).unwrap();
+        let smallest = ev.iter().map(|z| z.norm()).fold(f64::INFINITY, f64::min);
+        let det = a.determinant();
+        if det < 0.0 && smallest > 1e-6 * a.norm() {
+            let s = stability::analyze_reduced(&a).unwrap();
+            prop_assert!(s.verdict != stability::Verdict::Stable, "N={} b={} k={}: det {} yet stable", links, b, k, det);
+        }
+    }
+}
+
+#[test]
+fn long_chains_with_a_divergent_pair_among_slow_modes_are_unstable() {
+    // Regression: with a clustering radius of 1e-4 |A'|_F these were judged stable.
+    for (links, b, k) in [(16, 0.01, 6.3), (32, 0.2, 20.0)] {
+        let s = stability::spectrum(&Model::uniform(links, b, k).unwrap()).unwrap();
+        assert_eq!(
+            s.verdict,
+            stability::Verdict::Divergence,
+            "N={links} b={b} k={k}"
+        );
+        assert!(s.growth_rate > 0.02, "N={links}: {}", s.growth_rate);
+    }
+}
+
 #[test]
 fn hyper_dual_second_derivatives_match_the_closed_form() {
     // u_e^T M_{,jl}(0) u_e = 2 (m2 - m1) sum_i s_ij s_il, from M_vxvx = sum_i m1 cos^2 phi_i +

@@ -202,3 +202,22 @@ fn stable_windows_at_b_0_2_contain_the_papers_stable_stiffness() {
             .any(|[lo, hi]| (*lo < 0.4 && 0.4 < *hi) || (*lo < 1.2 && 1.2 < *hi))
     );
 }
+
+#[test]
+fn divergence_edges_are_located_to_1e_12() {
+    // The upper (divergence) edge of the slender stable window sits where the springs balance
+    // the destabilising Munk moment of the straight chain: k = (m2 - m1)/2 for two links and
+    // k = m2 - m1 for three (m2 - m1 = 1 - b^2), a closed form that the root-finding must hit.
+    for i in 1..14 {
+        let b = 0.05 * i as f64;
+        let munk = 1.0 - b * b;
+        for (links, k_max, edge) in [(2, 2.0, 0.5 * munk), (3, 3.0, munk)] {
+            let iv = boundary::stable_intervals(links, b, k_max).unwrap();
+            let top = iv.iter().map(|p| p[1]).fold(0.0, f64::max);
+            assert!(
+                (top - edge).abs() <= 1e-12 * edge,
+                "N = {links}, b = {b}: {top} vs {edge}"
+            );
+        }
+    }
+}
