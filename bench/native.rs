@@ -1,0 +1,583 @@
+//! Native figures of the benchmark suite (`npm run bench`, driven by `bench/run.sh`).
+//!
+//! Prints one JSON document per case on stdout (or into `--out FILE`); it measures and never
+//! asserts anything about time. Cases:
+//!
+//! * `maps`: `linkfish::map::stability_map` on the benchmark grids, points per second;
+//! * `export --dir DIR`: for the numpy baselines, `A0(b)` and `A1(b)` (the reduced `2N x 2N`
+//!   Jacobians, `A(k) = A0 + k A1`) per `b` column of each numpy grid as `.npy`, and
+//!   linkfish's own verdicts on the same grids (to count agreeing cells);
+//! * `boundaries`: `linkfish::boundary::stable_intervals` at 200 values of `b`;
+//! * `sim --dir DIR`: the N = 3 run to `t = 100`, and the data the Python model is checked
+//!   against (right-hand sides at fixed states, the kinetic-energy series);
+//! * `scaling`: one Jacobian, one eigen-solve, one spectrum and one interval search against N.
+//!
+//! `--quick` shrinks every grid and repetition count (a smoke test of the suite, not figures);
+//! `--links N` runs only the rows of that chain length (to rerun or profile one of them).
+//! Cargo passes `--bench` to a `harness = false` target; it is ignored.
+
+use linkfish::Model;
+use linkfish::boundary::stable_intervals;
+use linkfish::dynamics::Dynamics;
+use linkfish::linearize::{self, StiffnessFamily};
+use linkfish::map::{Axis, stability_map};
+use linkfish::simulate::{DEFAULT_RTOL, DEFAULT_SAMPLES, SimulationConfig, simulate};
+use linkfish::stability;
+use serde_json::{Value, json};
+use std::hint::black_box;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The map grid of the suite: `b` in `[B_LO, B_HI]`.
+const B_LO: f64 = 0.01;
+const B_HI: f64 = 1.5;
+
+/// `(links, grid side, k_hi)` of the map case; `k` runs over `[0, k_hi]`.
+const MAP_CASES: [(usize, usize, f64); 4] = [
+    (2, 1000, 3.0),
+    (3, 1000, 3.0),
+    (8, 256, 8.0),
+    (16, 256, 30.0),
+];
+
+/// `(links, numpy grid side)`: the numpy baselines use smaller grids where the full one would
+/// take minutes; the comparison is in points per second.
+const NUMPY_GRIDS: [(usize, usize); 4] = [(2, 500), (3, 250), (8, 128), (16, 96)];
+
+/// `(links, k_max, stride)` of the boundary case: `stride` > 1 measures every `stride`-th of
+/// the 200 values of `b` only (the full sweep would exceed the suite's time budget).
+const BOUNDARY_CASES: [(usize, f64, usize); 6] = [
+    (2, 3.0, 1),
+    (3, 3.0, 1),
+    (8, 10.0, 1),
+    (16, 30.0, 1),
+    (32, 120.0, 10),
+    (64, 480.0, 25),
+];
+const BOUNDARY_B_COUNT: usize = 200;
+
+/// Chain lengths of the scaling case.
+const SCALING_N: [usize; 7] = [2, 3, 4, 8, 16, 32, 64];
+
+struct Options {
+    case: String,
+    out: Option<PathBuf>,
+    dir: PathBuf,
+    quick: bool,
+    /// Only this chain length (`--links N`), to rerun or profile one row.
+    links: Option<usize>,
+}
+
+impl Options {
+    fn wants(&self, links: usize) -> bool {
+        self.links.is_none_or(|n| n == links)
+    }
+}
+
+fn parse_args() -> Options {
+    let mut args = std::env::args().skip(1);
+    let mut o = Options {
+        case: String::new(),
+        out: None,
+        dir: PathBuf::from("target/bench-results"),
+        quick: false,
+        links: None,
+    };
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--bench" => {}
+            "--quick" => o.quick = true,
+            "--out" => o.out = args.next().map(PathBuf::from),
+            "--dir" => o.dir = args.next().map(PathBuf::from).unwrap_or(o.dir),
+            "--links" => o.links = args.next().and_then(|v| v.parse().ok()),
+            c if !c.starts_with('-') && o.case.is_empty() => o.case = c.to_string(),
+            other => die(&format!("unknown argument {other}")),
+        }
+    }
+    if o.case.is_empty() {
+        die(
+            "usage: native maps|export|boundaries|sim|scaling [--dir DIR] [--out FILE] [--quick] [--links N]",
+        );
+    }
+    o
+}
+
+fn die(msg: &str) -> ! {
+    eprintln!("bench native: {msg}");
+    std::process::exit(2)
+}
+
+fn must<T, E: std::fmt::Display>(r: Result<T, E>, what: &str) -> T {
+    r.unwrap_or_else(|e| die(&format!("{what}: {e}")))
+}
+
+/// Repetition policy: one untimed warm-up run unless the first run took over a second (then it
+/// counts), then runs until at least `min_reps` and either `min_total` seconds or `max_reps`.
+#[derive(Clone, Copy)]
+struct Reps {
+    min_reps: usize,
+    max_reps: usize,
+    min_total: f64,
+}
+
+impl Reps {
+    const FAST: Reps = Reps {
+        min_reps: 5,
+        max_reps: 30,
+        min_total: 2.0,
+    };
+    const SLOW: Reps = Reps {
+        min_reps: 3,
+        max_reps: 5,
+        min_total: 0.0,
+    };
+    const QUICK: Reps = Reps {
+        min_reps: 1,
+        max_reps: 1,
+        min_total: 0.0,
+    };
+}
+
+fn time_it<T>(reps: Reps, mut f: impl FnMut() -> T) -> Vec<f64> {
+    let once = |f: &mut dyn FnMut() -> T| {
+        let t0 = Instant::now();
+        black_box(f());
+        t0.elapsed().as_secs_f64()
+    };
+    let mut samples = Vec::new();
+    let first = once(&mut f);
+    if first > 1.0 {
+        samples.push(first);
+    }
+    while samples.len() < reps.min_reps
+        || (samples.iter().sum::<f64>() < reps.min_total && samples.len() < reps.max_reps)
+    {
+        samples.push(once(&mut f));
+    }
+    samples
+}
+
+/// Seconds per call of a cheap `f`, from repetitions of an inner loop of ~`target` seconds.
+fn time_per_call<T>(reps: Reps, target: f64, mut f: impl FnMut() -> T) -> Vec<f64> {
+    let t0 = Instant::now();
+    let mut calls = 0usize;
+    while t0.elapsed().as_secs_f64() < target.min(0.05) || calls == 0 {
+        black_box(f());
+        calls += 1;
+    }
+    let per = t0.elapsed().as_secs_f64() / calls as f64;
+    let inner = ((target / per).ceil() as usize).max(1);
+    time_it(reps, || {
+        for _ in 0..inner {
+            black_box(f());
+        }
+    })
+    .into_iter()
+    .map(|t| t / inner as f64)
+    .collect()
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    }
+}
+
+fn stats(samples: &[f64]) -> Value {
+    json!({
+        "median": median(samples),
+        "min": samples.iter().copied().fold(f64::INFINITY, f64::min),
+        "max": samples.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        "reps": samples.len(),
+        "samples": samples,
+    })
+}
+
+fn grid(side: usize, k_hi: f64) -> (Axis, Axis) {
+    (
+        must(Axis::b(B_LO, B_HI, side), "b axis"),
+        must(Axis::k(0.0, k_hi, side), "k axis"),
+    )
+}
+
+fn k_hi_of(links: usize) -> f64 {
+    MAP_CASES
+        .iter()
+        .find(|c| c.0 == links)
+        .map(|c| c.2)
+        .unwrap_or(3.0)
+}
+
+fn case_maps(o: &Options) -> Value {
+    let mut rows = Vec::new();
+    for &(links, side, k_hi) in MAP_CASES.iter().filter(|c| o.wants(c.0)) {
+        let side = if o.quick { side / 8 } else { side };
+        let (b, k) = grid(side, k_hi);
+        let reps = if o.quick {
+            Reps::QUICK
+        } else if links <= 3 {
+            Reps::FAST
+        } else {
+            Reps::SLOW
+        };
+        let m = must(stability_map(links, &b, &k), "stability_map");
+        let stable = m.verdict.iter().filter(|v| v.is_stable()).count();
+        let samples = time_it(reps, || {
+            stability_map(links, &b, &k).map(|m| m.verdict.len())
+        });
+        let points = (side * side) as f64;
+        eprintln!(
+            "bench native: map N = {links} {side} x {side}: {:.4} s median, {:.3e} points/s",
+            median(&samples),
+            points / median(&samples)
+        );
+        rows.push(json!({
+            "links": links, "b": [B_LO, B_HI, side], "k": [0.0, k_hi, side],
+            "points": points, "stable_cells": stable, "time": stats(&samples),
+            "points_per_s": points / median(&samples),
+        }));
+    }
+    json!({ "maps": rows })
+}
+
+/// Writes a little-endian `.npy` file (format version 1.0).
+fn write_npy(path: &Path, descr: &str, shape: &[usize], bytes: &[u8]) {
+    let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
+    let shape_txt = if dims.len() == 1 {
+        format!("({},)", dims[0])
+    } else {
+        format!("({})", dims.join(", "))
+    };
+    let mut header =
+        format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape_txt}, }}");
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut f = must(std::fs::File::create(path), "create .npy");
+    let mut out = Vec::with_capacity(10 + header.len() + bytes.len());
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    out.extend_from_slice(bytes);
+    must(f.write_all(&out), "write .npy");
+}
+
+fn f64_bytes(v: &[f64]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+fn case_export(o: &Options) -> Value {
+    let dir = o.dir.join("npy");
+    must(std::fs::create_dir_all(&dir), "create export dir");
+    let mut rows = Vec::new();
+    for &(links, side) in NUMPY_GRIDS.iter().filter(|c| o.wants(c.0)) {
+        let side = if o.quick { side / 4 } else { side };
+        let k_hi = k_hi_of(links);
+        let (b, k) = grid(side, k_hi);
+        // A0(b), A1(b) per column, row-major (b, row, col), as linkfish's map builds them.
+        let t0 = Instant::now();
+        let dim = 2 * links;
+        let mut a0 = Vec::with_capacity(side * dim * dim);
+        let mut a1 = Vec::with_capacity(side * dim * dim);
+        for bv in b.values() {
+            let fam = must(
+                StiffnessFamily::new(&must(Model::uniform(links, bv, 0.0), "model")),
+                "family",
+            );
+            let m0 = stability::reduce(&fam.jacobian_uniform(0.0));
+            let m1 = stability::reduce(&fam.jacobian_uniform(1.0)) - &m0;
+            for r in 0..dim {
+                for c in 0..dim {
+                    a0.push(m0[(r, c)]);
+                    a1.push(m1[(r, c)]);
+                }
+            }
+        }
+        let build_s = t0.elapsed().as_secs_f64();
+        write_npy(
+            &dir.join(format!("A0_N{links}.npy")),
+            "<f8",
+            &[side, dim, dim],
+            &f64_bytes(&a0),
+        );
+        write_npy(
+            &dir.join(format!("A1_N{links}.npy")),
+            "<f8",
+            &[side, dim, dim],
+            &f64_bytes(&a1),
+        );
+        let t1 = Instant::now();
+        let m = must(stability_map(links, &b, &k), "stability_map");
+        let same_grid_s = t1.elapsed().as_secs_f64();
+        let codes: Vec<u8> = m.verdict.iter().map(|v| v.code()).collect();
+        write_npy(
+            &dir.join(format!("verdict_N{links}.npy")),
+            "|u1",
+            &[side, side],
+            &codes,
+        );
+        rows.push(json!({
+            "links": links, "b": [B_LO, B_HI, side], "k": [0.0, k_hi, side],
+            "a0_a1_build_s": build_s, "linkfish_same_grid_s": same_grid_s,
+            "files": [format!("A0_N{links}.npy"), format!("A1_N{links}.npy"),
+                      format!("verdict_N{links}.npy")],
+        }));
+    }
+    // Spot checks of the verdict for long chains, against LAPACK in bench/baseline.py: the
+    // reduced Jacobians and linkfish's verdicts at a few (b, k).
+    let mut spots = Vec::new();
+    for links in [32usize, 64].into_iter().filter(|&n| o.wants(n)) {
+        let n2 = (links * links) as f64;
+        let mut mats = Vec::new();
+        let mut points = Vec::new();
+        for b in [0.2, 0.5] {
+            let fam = must(
+                StiffnessFamily::new(&must(Model::uniform(links, b, 0.0), "model")),
+                "family",
+            );
+            for k in [n2 / 50.0, n2 / 10.0, n2 / 5.0] {
+                let a = stability::reduce(&fam.jacobian_uniform(k));
+                let s = must(stability::analyze_reduced(&a), "analyze_reduced");
+                for r in 0..a.nrows() {
+                    for c in 0..a.ncols() {
+                        mats.push(a[(r, c)]);
+                    }
+                }
+                points.push(json!({
+                    "b": b, "k": k, "verdict": s.verdict.as_str(), "growth_rate": s.growth_rate,
+                    "scale": s.scale,
+                }));
+            }
+        }
+        let dim = 2 * links;
+        let file = format!("A_spot_N{links}.npy");
+        write_npy(
+            &dir.join(&file),
+            "<f8",
+            &[points.len(), dim, dim],
+            &f64_bytes(&mats),
+        );
+        spots.push(json!({ "links": links, "file": file, "points": points }));
+    }
+    json!({ "export": rows, "spots": spots, "dir": dir })
+}
+
+fn boundary_bs(stride: usize) -> Vec<f64> {
+    let all = must(Axis::b(B_LO, B_HI, BOUNDARY_B_COUNT), "b axis").values();
+    all.into_iter().skip(stride / 2).step_by(stride).collect()
+}
+
+fn case_boundaries(o: &Options) -> Value {
+    let mut rows = Vec::new();
+    for &(links, k_max, stride) in BOUNDARY_CASES.iter().filter(|c| o.wants(c.0)) {
+        let stride = if o.quick {
+            (stride * 20).min(BOUNDARY_B_COUNT)
+        } else {
+            stride
+        };
+        let bs = boundary_bs(stride);
+        let reps = if o.quick { Reps::QUICK } else { Reps::SLOW };
+        let mut intervals = 0usize;
+        let samples = time_it(reps, || {
+            intervals = 0;
+            for &b in &bs {
+                intervals += must(stable_intervals(links, b, k_max), "stable_intervals").len();
+            }
+        });
+        let per_b = median(&samples) / bs.len() as f64;
+        eprintln!(
+            "bench native: boundaries N = {links}: {} values of b, {:.4} s median ({:.2} ms per b)",
+            bs.len(),
+            median(&samples),
+            1e3 * per_b
+        );
+        rows.push(json!({
+            "links": links, "k_max": k_max, "b_count": bs.len(), "stride": stride,
+            "intervals": intervals, "time": stats(&samples), "per_b_s": per_b,
+            "projected_200_s": per_b * BOUNDARY_B_COUNT as f64,
+        }));
+    }
+    json!({ "boundaries": rows, "b": [B_LO, B_HI, BOUNDARY_B_COUNT] })
+}
+
+/// The simulation case of the suite.
+fn sim_config() -> SimulationConfig {
+    let model = must(Model::uniform(3, 0.2, 0.8), "model");
+    must(
+        SimulationConfig::new(
+            model,
+            vec![0.01, -0.02],
+            1.0,
+            100.0,
+            DEFAULT_SAMPLES,
+            DEFAULT_RTOL,
+        ),
+        "simulation config",
+    )
+}
+
+fn case_sim(o: &Options) -> Value {
+    let cfg = sim_config();
+    let tr = simulate(&cfg);
+    if let Some(e) = &tr.error {
+        die(&format!("simulation failed: {e}"));
+    }
+    let reps = if o.quick { Reps::QUICK } else { Reps::FAST };
+    let samples = time_it(reps, || simulate(&cfg).steps);
+    // For reference only: the same run at solve_ivp's rtol (and atol = rtol, as linkfish has).
+    let loose_cfg = SimulationConfig {
+        rtol: 1e-10,
+        ..cfg.clone()
+    };
+    let loose = simulate(&loose_cfg);
+    let loose_samples = time_it(reps, || simulate(&loose_cfg).steps);
+    eprintln!(
+        "bench native: simulation N = 3 to t = 100: {:.4} s median, energy error {:.2e}",
+        median(&samples),
+        tr.energy_drift
+    );
+    // Data the Python model is checked against: right-hand sides at fixed states.
+    let dynamics = Dynamics::with_default_reference(&cfg.model);
+    let states: Vec<Vec<f64>> = vec![
+        vec![0.0, 1.0, 0.0, 0.0, 0.0, 0.01, -0.02],
+        vec![0.13, 0.97, -0.21, 0.35, -0.4, 0.3, -0.7],
+        vec![-0.5, 1.2, 0.4, -0.9, 0.6, 1.1, 0.8],
+        vec![0.02, 0.8, 0.05, 0.07, -0.03, -2.0, 2.5],
+    ];
+    let checks: Vec<Value> = states
+        .iter()
+        .map(|x| {
+            let mut f = vec![0.0; x.len()];
+            must(dynamics.rhs(x, &mut f), "rhs");
+            json!({ "x": x, "rhs": f, "kinetic_energy": dynamics.kinetic_energy(x) })
+        })
+        .collect();
+    let check = json!({
+        "links": 3, "b": 0.2, "k": 0.8, "theta0": [0.01, -0.02], "t_end": 100.0,
+        "samples": DEFAULT_SAMPLES, "rtol": DEFAULT_RTOL,
+        "t": tr.t, "kinetic_energy": tr.kinetic_energy, "energy": tr.energy,
+        "rhs_checks": checks,
+    });
+    must(std::fs::create_dir_all(&o.dir), "create dir");
+    must(
+        std::fs::write(o.dir.join("sim_check.json"), check.to_string()),
+        "write sim_check.json",
+    );
+    json!({ "sim": {
+        "links": 3, "b": 0.2, "k": 0.8, "theta0": [0.01, -0.02], "t_end": 100.0,
+        "samples": DEFAULT_SAMPLES, "rtol": DEFAULT_RTOL, "atol": DEFAULT_RTOL,
+        "time": stats(&samples), "energy_drift": tr.energy_drift, "steps": tr.steps,
+        "loose": { "rtol": 1e-10, "atol": 1e-10, "time": stats(&loose_samples),
+                   "energy_drift": loose.energy_drift, "steps": loose.steps },
+    }})
+}
+
+/// Least-squares slope of `ln y` against `ln x`.
+fn loglog_slope(x: &[f64], y: &[f64]) -> f64 {
+    let lx: Vec<f64> = x.iter().map(|v| v.ln()).collect();
+    let ly: Vec<f64> = y.iter().map(|v| v.ln()).collect();
+    let n = lx.len() as f64;
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = lx.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+fn scaling_k(links: usize) -> f64 {
+    0.1 * (links * links) as f64
+}
+
+fn scaling_kmax(links: usize) -> f64 {
+    (0.12 * (links * links) as f64).max(3.0)
+}
+
+fn case_scaling(o: &Options) -> Value {
+    let b = 0.2;
+    let (reps, target) = if o.quick {
+        (Reps::QUICK, 0.01)
+    } else {
+        (
+            Reps {
+                min_reps: 5,
+                max_reps: 5,
+                min_total: 0.0,
+            },
+            0.2,
+        )
+    };
+    let mut rows = Vec::new();
+    let mut cols: [Vec<f64>; 4] = Default::default();
+    let ns: Vec<usize> = if o.quick {
+        SCALING_N[..5].to_vec()
+    } else {
+        SCALING_N.iter().copied().filter(|&n| o.wants(n)).collect()
+    };
+    for &links in &ns {
+        let model = must(Model::uniform(links, b, scaling_k(links)), "model");
+        let jac = time_per_call(reps, target, || linearize::jacobian(&model));
+        let reduced = stability::reduce(&must(linearize::jacobian(&model), "jacobian"));
+        let eig = time_per_call(reps, target, || stability::eigenvalues(&reduced));
+        let spec = time_per_call(reps, target, || stability::spectrum(&model));
+        let k_max = scaling_kmax(links);
+        let iv_reps = if o.quick { Reps::QUICK } else { Reps::SLOW };
+        let iv = time_it(iv_reps, || stable_intervals(links, b, k_max));
+        let meds = [median(&jac), median(&eig), median(&spec), median(&iv)];
+        for (c, m) in cols.iter_mut().zip(meds) {
+            c.push(m);
+        }
+        eprintln!(
+            "bench native: scaling N = {links}: jacobian {:.3e} s, eigen {:.3e} s, spectrum {:.3e} s, intervals {:.3e} s",
+            meds[0], meds[1], meds[2], meds[3]
+        );
+        rows.push(json!({
+            "links": links, "b": b, "k": scaling_k(links), "k_max": k_max,
+            "jacobian": stats(&jac), "eigenvalues": stats(&eig),
+            "spectrum": stats(&spec), "intervals": stats(&iv),
+        }));
+    }
+    let nsf: Vec<f64> = ns.iter().map(|&n| n as f64).collect();
+    let big: Vec<usize> = (0..ns.len()).filter(|&i| ns[i] >= 8).collect();
+    let fit = |c: &Vec<f64>, idx: &[usize]| {
+        let x: Vec<f64> = idx.iter().map(|&i| nsf[i]).collect();
+        let y: Vec<f64> = idx.iter().map(|&i| c[i]).collect();
+        if x.len() >= 2 {
+            loglog_slope(&x, &y)
+        } else {
+            f64::NAN
+        }
+    };
+    let all: Vec<usize> = (0..ns.len()).collect();
+    let names = ["jacobian", "eigenvalues", "spectrum", "intervals"];
+    let mut exps = serde_json::Map::new();
+    for (name, c) in names.iter().zip(&cols) {
+        exps.insert(
+            name.to_string(),
+            json!({ "all": fit(c, &all), "n_ge_8": fit(c, &big) }),
+        );
+    }
+    json!({ "scaling": { "rows": rows, "exponents": exps } })
+}
+
+fn main() {
+    let o = parse_args();
+    let v = match o.case.as_str() {
+        "maps" => case_maps(&o),
+        "export" => case_export(&o),
+        "boundaries" => case_boundaries(&o),
+        "sim" => case_sim(&o),
+        "scaling" => case_scaling(&o),
+        other => die(&format!("unknown case {other}")),
+    };
+    let text = serde_json::to_string_pretty(&v).unwrap_or_default();
+    match &o.out {
+        Some(p) => must(std::fs::write(p, text + "\n"), "write --out"),
+        None => println!("{text}"),
+    }
+}

@@ -1,0 +1,552 @@
+// Writes BENCHMARKS.md from the raw results of one `npm run bench` (bench/run.sh).
+//
+//   node bench/report.mjs [--dir target/bench-results] [--out BENCHMARKS.md]
+//
+// Every figure in the report comes from the JSON files of that one run; a missing file shows as
+// "not measured". The prose of "What we did and why" describes the core's structure; "What
+// limits it" is written only for the targets the run did not meet.
+import { execSync } from 'node:child_process';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+
+const args = process.argv.slice(2);
+const opt = (name, dflt) => {
+  const i = args.indexOf(name);
+  return i >= 0 ? args[i + 1] : dflt;
+};
+const dir = opt('--dir', 'target/bench-results');
+const outFile = opt('--out', 'BENCHMARKS.md');
+
+const load = (name) => {
+  const p = join(dir, `${name}.json`);
+  return existsSync(p) ? JSON.parse(readFileSync(p, 'utf8')) : null;
+};
+const sh = (cmd) => {
+  try {
+    return execSync(cmd, { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] }).trim();
+  } catch {
+    return 'unknown';
+  }
+};
+
+const R = {
+  run: load('run'),
+  nMaps: load('native_maps'),
+  nExport: load('native_export'),
+  nBound: load('native_boundaries'),
+  nSim: load('native_sim'),
+  nScale: load('native_scaling'),
+  wMaps: load('wasm_maps'),
+  wBound: load('wasm_boundaries'),
+  wSim: load('wasm_sim'),
+  pyEnv: load('py_env'),
+  pyMaps: load('py_maps'),
+  pySim: load('py_sim'),
+  page: load('page'),
+};
+
+// ---- formatting -------------------------------------------------------------------------
+const NM = 'not measured';
+const sig = (x, n = 3) => {
+  if (x == null || !Number.isFinite(x)) return NM;
+  if (x === 0) return '0';
+  const a = Math.abs(x);
+  if (a >= 1e-3 && a < 1e6) return String(Number(x.toPrecision(n)));
+  return x.toExponential(n - 1).replace('e+', 'e');
+};
+const secs = (s) => {
+  if (s == null || !Number.isFinite(s)) return NM;
+  if (s >= 1) return `${sig(s)} s`;
+  if (s >= 1e-3) return `${sig(s * 1e3)} ms`;
+  if (s >= 1e-6) return `${sig(s * 1e6)} µs`;
+  return `${sig(s * 1e9)} ns`;
+};
+const rate = (x) => {
+  if (x == null || !Number.isFinite(x)) return NM;
+  if (x >= 1e6) return `${sig(x / 1e6)} M/s`;
+  if (x >= 1e3) return `${sig(x / 1e3)} k/s`;
+  return `${sig(x)} /s`;
+};
+const times = (x) => (x == null || !Number.isFinite(x) ? NM : `${sig(x, 3)}×`);
+const sci = (x) => (x == null || !Number.isFinite(x) ? NM : x === 0 ? '0' : x.toExponential(1).replace('e+', 'e'));
+const med = (t) => (t ? t.median : null);
+const reps = (t) => (t ? `${t.reps} rep${t.reps === 1 ? '' : 's'}` : '–');
+const table = (head, rows) =>
+  [`| ${head.join(' | ')} |`, `|${head.map(() => '---').join('|')}|`, ...rows.map((r) => `| ${r.join(' | ')} |`)].join('\n');
+const byLinks = (list, n) => (list || []).find((r) => r.links === n) || null;
+
+// ---- machine ------------------------------------------------------------------------------
+const run = R.run || {};
+const quick = !!run.quick;
+const when = run.started ? new Date(run.started * 1000) : new Date();
+const elapsed = run.started && run.ended ? run.ended - run.started : null;
+const cpu = sh("lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -n1");
+const cores = sh('nproc');
+const commit = sh('git rev-parse --short HEAD');
+const dirty = sh('git status --porcelain -- src Cargo.toml Cargo.lock') ? ' (with uncommitted changes to src/ or Cargo.*)' : '';
+const py = R.pyEnv ? R.pyEnv.env : null;
+const blas = py && py.threadpools ? py.threadpools.filter((p) => p.user_api === 'blas') : [];
+const blasText = blas.length
+  ? blas.map((p) => `${p.internal_api} ${p.version}, kernel ${p.architecture}, ${p.num_threads} threads (${p.prefix})`).join('; ')
+  : NM;
+const wasmPackV = sh('wasm-pack --version');
+const bindgenV = sh('wasm-bindgen --version');
+
+// ---- case 1: maps -------------------------------------------------------------------------
+const mapRows = [];
+const mapRatio = {};
+for (const n of [2, 3, 8, 16]) {
+  const na = byLinks(R.nMaps?.maps, n);
+  const wa = byLinks(R.wMaps?.maps, n);
+  const pa = byLinks(R.pyMaps?.maps, n);
+  const grid = (r) => (r ? `${r.b[2]} × ${r.k[2]}` : NM);
+  const kRange = na ? `[${na.k[0]}, ${na.k[1]}]` : NM;
+  const wr = wa && pa ? wa.points_per_s / pa.points_per_s : null;
+  const best = (r) => (r ? r.points / r.time.min : null);
+  const wrBest = wa && pa ? best(wa) / best(pa) : null;
+  const nr = na && pa ? na.points_per_s / pa.points_per_s : null;
+  mapRatio[n] = { wasm: wr, wasmBest: wrBest, native: nr, wa, na, pa };
+  mapRows.push([
+    `${n}`,
+    kRange,
+    grid(na),
+    na ? `${secs(med(na.time))} (${rate(na.points_per_s)}, ${reps(na.time)})` : NM,
+    wa ? `${secs(med(wa.time))} (${rate(wa.points_per_s)}, ${reps(wa.time)})` : NM,
+    grid(pa),
+    pa ? `${secs(med(pa.time))} (${rate(pa.points_per_s)}, ${reps(pa.time)})` : NM,
+    `**${times(wr)}**`,
+    times(wrBest),
+    times(nr),
+    pa ? `${(100 * pa.agreement).toFixed(2)} %` : NM,
+  ]);
+}
+const mapNotes = [];
+for (const n of [2, 3, 8, 16]) {
+  const { wa, na, pa } = mapRatio[n];
+  if (na && wa) {
+    mapNotes.push(
+      `N = ${n}: stable cells ${na.stable_cells} native, ${wa.stable_cells} wasm (of ${na.points})` +
+        (pa ? `; on numpy's grid linkfish native takes ${secs(pa.linkfish_same_grid_s)} (one run)` : '') +
+        (pa && pa.excluded_a0_a1_build_s != null
+          ? `; building A0, A1 for numpy's ${pa.b[2]} columns took linkfish ${secs(pa.excluded_a0_a1_build_s)}, not in numpy's time`
+          : ''),
+    );
+  }
+}
+
+// ---- verdict cross-check ----------------------------------------------------------------
+// Every cell where numpy's naive verdict differs from linkfish's is re-examined with LAPACK's
+// max Re(lambda) and the sign of det A' (det A' < 0 proves a real eigenvalue > 0, see
+// bench/baseline.py); plus spot checks of long chains, which the map case does not cover.
+const ccRows = [];
+for (const n of [2, 3, 8, 16]) {
+  const pa = byLinks(R.pyMaps?.maps, n);
+  if (!pa || !pa.cross_check) continue;
+  const c = pa.cross_check;
+  const ex = c.examples[0];
+  ccRows.push([
+    `${n}`,
+    `${pa.b[2]} × ${pa.k[2]}`,
+    `${c.differ}`,
+    `${c.linkfish_stable_lapack_clearly_unstable}`,
+    `${c.linkfish_stable_det_negative}`,
+    ex ? `b = ${sig(ex.b, 3)}, k = ${sig(ex.k, 4)}: LAPACK max Re λ = ${sci(ex.lapack_growth)} (${sci(ex.rel)} ‖A'‖_F)` : '–',
+  ]);
+}
+const spots = R.pyMaps?.spots || [];
+const badCells = (R.pyMaps?.maps || []).reduce((a, m) => a + (m.cross_check?.linkfish_stable_lapack_clearly_unstable ?? 0), 0);
+const badSpots = spots.filter((p) => p.clear_disagreement).length;
+const crossText = !R.pyMaps
+  ? 'not measured.'
+  : `Where the two verdicts differ, LAPACK's spectrum and the sign of det A' are checked. Since the
+spectrum of A' is symmetric under λ → −λ, det A' = Π(−μ_i) over μ = λ², so **det A' < 0 proves a
+real eigenvalue > 0** whatever the rounding of the eigenvalues. "clearly unstable" means
+LAPACK's max Re λ exceeds 1e-6 ‖A'‖_F, far beyond rounding, while linkfish says stable.
+
+${table(['N', 'grid', 'cells that differ', 'linkfish stable, LAPACK clearly unstable', "… of which det A' < 0", 'largest example'], ccRows)}
+
+Spot checks of long chains (\`bench/native.rs export\` writes A' and linkfish's verdict at these
+points; not timed):
+
+${table(['N', 'b', 'k', 'linkfish', 'LAPACK max Re λ', "relative to ‖A'‖_F", "sign det A'", ''], spots.map((p) => [
+  `${p.links}`, `${p.b}`, sig(p.k, 4), `${p.linkfish_verdict} (growth ${sci(p.linkfish_growth)})`, sci(p.lapack_growth), sci(p.lapack_rel), p.det_sign < 0 ? '−' : '+', p.clear_disagreement ? '**disagree**' : 'agree',
+]))}
+${badCells + badSpots > 0 ? `
+**${badCells} map cells and ${badSpots} of ${spots.length} spot checks are stable for linkfish but clearly unstable for
+LAPACK** (most with det A' < 0). Seen in the run's matrices: near zero, several eigenvalues
+(the real pair ±g and small imaginary pairs) lie within \`CLUSTER_RADIUS\` × ‖A'‖_F of each other, the
+union-find of \`stability::analyze_reduced\` chains them into one cluster of m ≥ 3, and that
+cluster is judged with the tolerance (1e3 · dim · ε)^(1/m) · ‖A'‖_F, which grows towards ‖A'‖_F as m
+grows (for N = 32, b = 0.2, k = 20: ‖A'‖_F ≈ 1.1e3, radius ≈ 0.11; ±0.033, ±0.029i and ±0.070i
+chain into one cluster of 6, judged with a tolerance of ≈ 17 against a growth rate of 0.033).
+So for N ≥ 16 near boundaries, and for N = 32 and 64 broadly, the verdicts, and with them the
+stable intervals of case 2, are wrong. Case 2's timings measure the code as it is; with right
+verdicts the number of boundaries, and so the refinement work, would differ.` : ''}`;
+
+// ---- case 2: boundaries -------------------------------------------------------------------
+const bRows = [];
+for (const n of [2, 3, 8, 16, 32, 64]) {
+  const nb = byLinks(R.nBound?.boundaries, n);
+  const wb = byLinks(R.wBound?.boundaries, n);
+  if (!nb && !wb) continue;
+  const r = nb || wb;
+  const full = r.b_count === 200;
+  const total = (x) =>
+    !x ? NM : full ? `${secs(med(x.time))} (${reps(x.time)})` : `${secs(x.projected_200_s)} projected (${secs(med(x.time))} for ${x.b_count}, ${reps(x.time)})`;
+  bRows.push([
+    `${n}`,
+    `${r.k_max}`,
+    full ? '200' : `${r.b_count} (every ${r.stride}th)`,
+    total(nb),
+    nb ? secs(nb.per_b_s) : NM,
+    wb ? total(wb) : 'not run',
+    wb ? secs(wb.per_b_s) : '–',
+    nb && wb ? times(wb.per_b_s / nb.per_b_s) : '–',
+    `${nb ? nb.intervals : '–'} / ${wb ? wb.intervals : '–'}`,
+  ]);
+}
+
+// ---- case 3: simulation -------------------------------------------------------------------
+const ns = R.nSim?.sim;
+const ws = R.wSim?.sim;
+const ps = R.pySim?.sim;
+const simRows = [];
+if (ns) simRows.push(['linkfish native', `DOP853, rtol = atol = ${ns.rtol}`, `${secs(med(ns.time))} (${reps(ns.time)})`, sci(ns.energy_drift), `${ns.steps} steps`, ps ? times(med(ps.time) / med(ns.time)) : NM]);
+if (ns?.loose) simRows.push(['linkfish native, for reference', `rtol = atol = ${ns.loose.rtol}`, `${secs(med(ns.loose.time))} (${reps(ns.loose.time)})`, sci(ns.loose.energy_drift), `${ns.loose.steps} steps`, ps ? times(med(ps.time) / med(ns.loose.time)) : NM]);
+if (ws) simRows.push(['linkfish wasm (Node)', 'the same (defaults of `new Simulation`)', `${secs(med(ws.time))} (${reps(ws.time)})`, sci(ws.energy_drift), `${ws.steps} steps`, ps ? `**${times(med(ps.time) / med(ws.time))}**` : NM]);
+if (ps) simRows.push(['scipy solve_ivp + numpy model', `DOP853, rtol = ${ps.rtol}, atol = ${ps.atol}`, `${secs(med(ps.time))} (${reps(ps.time)})`, sci(ps.energy_drift), `${ps.nfev} right-hand sides (≈ ${ps.steps_estimate} steps)`, '1×']);
+
+// ---- case 4: page -------------------------------------------------------------------------
+const pg = R.page?.summary;
+const firstMap = pg?.first_map_ms ?? null;
+const fps = pg?.fps_during_recompute ?? null;
+
+// ---- case 5: scaling ----------------------------------------------------------------------
+const sc = R.nScale?.scaling;
+const scRows = (sc?.rows || []).map((r) => [
+  `${r.links}`,
+  `${2 * r.links} × ${2 * r.links}`,
+  secs(med(r.jacobian)),
+  secs(med(r.eigenvalues)),
+  secs(med(r.spectrum)),
+  secs(med(r.intervals)),
+]);
+const ex = sc?.exponents;
+const exRow = (key) => (ex ? [sig(ex.jacobian[key], 3), sig(ex.eigenvalues[key], 3), sig(ex.spectrum[key], 3), sig(ex.intervals[key], 3)] : [NM, NM, NM, NM]);
+const scaleOf = (n) => (sc?.rows || []).find((r) => r.links === n);
+
+// ---- targets ------------------------------------------------------------------------------
+const verdict = (ok) => (ok == null ? 'not measured' : ok ? '**met**' : '**not met**');
+const wb16 = byLinks(R.wBound?.boundaries, 16);
+const nb16 = byLinks(R.nBound?.boundaries, 16);
+const w2 = mapRatio[2].wa;
+const simRatio = ws && ps ? med(ps.time) / med(ws.time) : null;
+const targets = [
+  { id: 'map2', text: 'wasm map throughput ≥ 50× numpy, N = 2', value: `${times(mapRatio[2].wasm)} (fastest runs ${times(mapRatio[2].wasmBest)})`, ok: mapRatio[2].wasm == null ? null : mapRatio[2].wasm >= 50 },
+  { id: 'map3', text: 'wasm map throughput ≥ 50× numpy, N = 3', value: `${times(mapRatio[3].wasm)} (fastest runs ${times(mapRatio[3].wasmBest)})`, ok: mapRatio[3].wasm == null ? null : mapRatio[3].wasm >= 50 },
+  { id: 'map16', text: 'wasm map throughput ≥ 5× numpy, N = 16', value: `${times(mapRatio[16].wasm)} (fastest runs ${times(mapRatio[16].wasmBest)})`, ok: mapRatio[16].wasm == null ? null : mapRatio[16].wasm >= 5 },
+  { id: 'map1000', text: '1000 × 1000 N = 2 map < 0.1 s in wasm (one core)', value: w2 ? secs(med(w2.time)) : NM, ok: w2 && w2.b[2] === 1000 ? med(w2.time) < 0.1 : null },
+  { id: 'bound16', text: 'all 200 boundary intervals for N = 16 < 1 s in wasm', value: wb16 ? secs(med(wb16.time)) : NM, ok: wb16 && wb16.b_count === 200 ? med(wb16.time) < 1 : null },
+  { id: 'sim50', text: 'N = 3 run to t = 100 < 50 ms in wasm', value: ws ? secs(med(ws.time)) : NM, ok: ws ? med(ws.time) < 0.05 : null },
+  { id: 'sim100', text: 'that run ≥ 100× faster than solve_ivp', value: times(simRatio), ok: simRatio == null ? null : simRatio >= 100 },
+  { id: 'simerr', text: '… with a smaller energy error', value: ws && ps ? `${sci(ws.energy_drift)} vs ${sci(ps.energy_drift)}` : NM, ok: ws && ps ? ws.energy_drift < ps.energy_drift : null },
+  { id: 'page', text: 'first N = 2 map on screen < 1 s', value: firstMap != null ? secs(firstMap / 1000) : pg?.first_map_note ?? NM, ok: firstMap != null ? firstMap < 1000 : null },
+  { id: 'fps', text: 'animation ≥ 55 fps while a map is recomputed', value: fps != null ? `${sig(fps, 3)} fps` : pg?.fps_note ?? NM, ok: fps != null ? fps >= 55 : null },
+];
+// Consistency of the run: the same sources throughout, native and wasm doing the same work.
+const warnings = [];
+if (run.src_before && run.src_after && run.src_before !== run.src_after) {
+  warnings.push(`the sources (src/, Cargo.*) changed while the suite ran (fingerprint ${run.src_before} → ${run.src_after}): builds and runs may not all be of the same code`);
+}
+for (const n of [2, 3, 8, 16]) {
+  const na = byLinks(R.nMaps?.maps, n);
+  const wa = byLinks(R.wMaps?.maps, n);
+  if (na && wa && na.stable_cells !== wa.stable_cells) warnings.push(`N = ${n} map: ${na.stable_cells} stable cells native but ${wa.stable_cells} in wasm`);
+  const nb = byLinks(R.nBound?.boundaries, n);
+  const wb = byLinks(R.wBound?.boundaries, n);
+  if (nb && wb && nb.intervals !== wb.intervals) warnings.push(`N = ${n} boundaries: ${nb.intervals} intervals native but ${wb.intervals} in wasm`);
+}
+const notMet = new Set(targets.filter((t) => t.ok === false).map((t) => t.id));
+const notMeasured = targets.filter((t) => t.ok == null);
+
+// ---- "What limits it" ---------------------------------------------------------------------
+// The attributions below come from profiling the native build (perf, release profile with debug
+// info) and timing nalgebra's pieces separately; the figures are this run's.
+const limits = [];
+const eig16 = scaleOf(16);
+const perCell = (r) => (r ? 1 / r.points_per_s : null);
+if (notMet.has('map2')) {
+  const r = mapRatio[2];
+  limits.push(`### Map throughput against numpy, N = 2 (${times(r.wasm)}, target 50×)
+
+numpy needs ${secs(perCell(r.pa))} per cell (LAPACK \`dgeev\` on a 5 × 5 matrix in a compiled loop). linkfish needs no
+eigen-solve here (closed form, \`map::PolynomialColumn\`) and spends ${secs(perCell(r.wa))} per cell in wasm (${secs(perCell(r.na))} native), all
+in \`PolynomialColumn::judge\`: in the native profile ~60 % in its own arithmetic, ~18 % in
+\`malloc\`/\`free\` (a \`Vec<Complex<f64>>\` of the roots allocated for every cell) and ~9 % in the
+\`hypot\`/\`atan2\`/\`cos\` of the complex square roots of \`judge_mu\` (every flutter cell). Deciding the
+verdict from the signs of the discriminant and coefficients without forming the roots (and
+the roots only for the growth rate of unstable cells), without the allocation, is the lever.`);
+}
+if (notMet.has('map3')) {
+  const r = mapRatio[3];
+  limits.push(`### Map throughput against numpy, N = 3 (${times(r.wasm)}, target 50×)
+
+numpy needs ${secs(perCell(r.pa))} per cell (LAPACK \`dgeev\`, 6 × 6). linkfish's closed form costs ${secs(perCell(r.wa))} per cell in wasm
+(${secs(perCell(r.na))} native), ${r.na && mapRatio[2].na ? sig(mapRatio[2].na.points_per_s / r.na.points_per_s, 2) : NM}× the N = 2 cell. \`PolynomialColumn::judge\` already returns early for clearly
+stable cells (all coefficients of the cubic and its discriminant positive beyond rounding:
+no roots needed). What remains is the unstable cells (${r.na ? sig(100 * (1 - r.na.stable_cells / r.na.points), 2) : NM} % of this grid), which still go through
+\`cubic_roots\` for their growth rate. Native profile of the N = 3 map: \`PolynomialColumn::judge\`
+~48 % (with \`cubic_roots\` inlined: three Newton polishes of each real root, a division each),
+libm's \`cos\` and \`acos\` ~22 % (\`roots::find_roots_cubic\`, trigonometric solution when the three
+roots are real, i.e. the divergence cells), allocation ~8 % (the \`Vec\`s of \`cubic_roots\` and
+\`judge\`) and \`roots::Roots::add_new_root\` ~3 %. In wasm \`cos\`/\`acos\` are software libm. The
+growth rate of an unstable cell needs only the largest real root (or the complex pair): found
+by Newton's method from a root bound, without trigonometry or allocation, it would cut the
+unstable cells' cost by about the share above.`);
+}
+if (notMet.has('map16')) {
+  const r = mapRatio[16];
+  limits.push(`### Map throughput against numpy, N = 16 (${times(r.wasm)}, target 5×)
+
+For N ≥ 4 every cell is one dense 32 × 32 eigen-solve in both programs: numpy ${secs(perCell(r.pa))} per cell
+(LAPACK \`dgeev\`, OpenBLAS ${blas[0]?.architecture ?? ''} kernel, eigenvalues only), linkfish ${secs(perCell(r.na))} native and ${secs(perCell(r.wa))} in wasm.
+The native profile of the N = 16 map is ~81 % \`stability::eigenvalues\`, and within it nalgebra's
+\`Schur::try_new\` (Hessenberg reduction ~20 %, Francis double-shift QR sweeps the rest); the
+assembly (\`StiffnessFamily::jacobian_uniform\`, 0.2 µs), \`reduce\` (0.4 µs), the fallback copies
+and the balancing (3 µs) are small beside a ${secs(med(eig16?.eigenvalues))} solve (case 5). nalgebra's Schur form is
+already about as fast as LAPACK's at this size, so no tuning of it gives 5×: it takes fewer or
+smaller eigen-problems. The spectrum is symmetric under λ → −λ, so the 2N eigenvalues are the
+square roots of N values μ = λ²: a structure-preserving reduction to an N × N problem (Van
+Loan's square-reduced method, as \`map\` already does in closed form for N ≤ 3) would cut the QR
+work ~8× (it loses accuracy in eigenvalues small against ‖A'‖, which the boundary test
+needs; a Hamiltonian-structured solver keeps it); and along a column the verdict changes only at the few boundaries, which \`boundary\`
+locates, so the cells between them need their growth rates only where those are asked for.`);
+}
+if (notMet.has('map1000')) {
+  limits.push(`### 1000 × 1000 N = 2 map in wasm (${w2 ? secs(med(w2.time)) : NM}, target 0.1 s)
+
+10^6 × the per-cell cost of \`map::PolynomialColumn::judge\` (see N = 2 above).`);
+}
+if (notMet.has('bound16')) {
+  const per = wb16 ? wb16.per_b_s : null;
+  const eigN = med(eig16?.eigenvalues);
+  limits.push(`### 200 boundary intervals for N = 16 in wasm (${wb16 ? secs(med(wb16.time)) : NM}, target 1 s)
+
+One interval search costs ${secs(per)} in wasm (${secs(nb16 ? nb16.per_b_s : null)} native); the target allows 5 ms. The search
+(\`boundary::KLine::stable_intervals\`) judges 400 scan points (\`SCAN_POINTS\`), runs a
+golden-section search (up to 30 judgements) in each interior dip of the growth rate, then
+bisects every bracket on the verdict to 1e-6 relative (~20 judgements per end) before Brent's
+method: some 450 or more calls of \`KLine::judge\`, each one 32 × 32 eigen-solve. At ${secs(eigN)} per solve natively (case 5),
+400 scan solves are ${secs(eigN != null ? 400 * eigN : null)} of the ${secs(nb16 ? nb16.per_b_s : null)} per column, and the native profile of this case is ~92 %
+\`stability::eigenvalues\` (nalgebra's \`Schur::try_new\`). Meeting 1 s means ~${sig(per ? per / 0.005 : null, 2)}× fewer solves per column,
+not faster ones. The 200 columns are neighbours in b, and each boundary moves smoothly with
+b: continuing each end from the previous column (secant predictor, then Brent on the same
+smooth test functions, a handful of solves per end) instead of a fresh 400-point scan per
+column would do it, with a coarse scan kept every few columns to catch intervals that appear.`);
+}
+if (notMet.has('sim50') || notMet.has('sim100')) {
+  const perStepW = ws ? med(ws.time) / ws.steps : null;
+  const perStepN = ns ? med(ns.time) / ns.steps : null;
+  const loose = ns?.loose;
+  const head = [notMet.has('sim50') ? `wasm ${ws ? secs(med(ws.time)) : NM}, target 50 ms` : null, notMet.has('sim100') ? `${times(simRatio)} faster than solve_ivp, target 100×` : null].filter(Boolean).join('; ');
+  limits.push(`### The N = 3 run to t = 100 (${head})
+
+linkfish takes ${ws ? ws.steps : NM} DOP853 steps at its default rtol = atol = 1e-12, against solve_ivp's ≈ ${ps ? ps.steps_estimate : NM} at the
+looser rtol = 1e-10: ${secs(perStepW)} per step in wasm and ${secs(perStepN)} natively, 12 right-hand sides per step, i.e.
+${secs(perStepW ? perStepW / 12 : null)} per right-hand side in wasm against ${secs(ps ? med(ps.time) / ps.nfev : null)} for the numpy one. 100× needs ~${simRatio ? sig(100 / simRatio, 2) : NM}× less time in wasm.${
+    loose ? ` Part of it is the tolerance: at rtol = atol = 1e-10 linkfish natively takes ${loose.steps} steps and ${secs(med(loose.time))}, with an energy error (${sci(loose.energy_drift)}) still below solve_ivp's.` : ''
+  }
+The rest is the right-hand side. Native profile: \`dynamics::Dynamics::rhs\` ~36 % (with the
+dual-number mass matrix inlined: M and M_dot from one evaluation along θ_dot), \`kinematics::
+Chain::link_velocities_into\` ~13 % (∂T/∂θ_j, one dual evaluation per joint), the allocator ~23 %
+(each call still allocates some fifteen heap blocks: the headings and their dual copies, the
+\`DMatrix\` M and M_dot, the \`DVector\`s, the Cholesky factor and its solution), the integrator
+loop and sampling (\`simulate\`) ~8 %, \`sincos\` ~4 %. In wasm the allocator costs more, hence
+~${ws && ns ? sig(med(ws.time) / med(ns.time), 2) : NM}× native. Fixed-size storage (\`SMatrix\` / stack arrays for small N) in \`Dynamics::rhs\` removes the
+allocator's share; the energy error is already ${ws && ps ? sig(ps.energy_drift / ws.energy_drift, 2) : NM}× smaller than solve_ivp's.`);
+}
+if (notMet.has('page')) {
+  const ready = pg?.page_ready_ms;
+  limits.push(`### First N = 2 map on screen (${secs(firstMap / 1000)}, target 1 s)
+
+The page reported itself ready (\`data-ready\`, the wasm module compiled and started) at
+${ready != null ? `${sig(ready, 3)} ms` : NM} and its first complete map at ${sig(firstMap, 3)} ms (medians). The core's part is small: a whole
+1000 × 1000 N = 2 map costs ${w2 ? secs(med(w2.time)) : NM} in wasm under Node. What remains is the page's own
+pipeline between the two (its staged refinement and boundary passes before it declares the
+map complete, the round trips to its workers and the drawing), which this suite does not
+break down.`);
+}
+if (notMet.has('fps')) {
+  limits.push(`### Animation while a map is recomputed (${sig(fps, 3)} fps, target 55)
+
+The longest frame gap during the recompute was ${sig(pg?.longest_gap_ms, 3)} ms (median over runs): whatever work the
+page does on its main thread while the map is recomputed (computing, or drawing partial
+results) delays frames by that much.`);
+}
+
+// ---- the document -------------------------------------------------------------------------
+const md = [];
+md.push(`# Benchmarks
+
+Written by \`npm run bench\` (\`bench/run.sh\`) on ${when.toISOString().replace('T', ' ').replace(/\.\d+Z$/, ' UTC')}${elapsed != null ? `, in ${Math.floor(elapsed / 60)} min ${elapsed % 60} s` : ''}.
+Every figure below is from that one run, all programs measured one after another on the same
+machine. Figures are medians over the repetitions shown (one untimed warm-up run first, unless a
+run takes over a second). Nothing in the suite asserts a time. Do not edit by hand: rerun
+\`npm run bench\`.${quick ? '\n\n**This is a `--quick` smoke run (tiny grids, one repetition): not figures to quote.**' : ''}
+
+${warnings.length ? `**Warning, this run is not consistent:** ${warnings.join('; ')}. Rerun \`npm run bench\` on a quiet tree.\n\n` : ''}## Machine and versions
+
+${table(['', ''], [
+  ['cores (`nproc`)', cores],
+  ['CPU', cpu],
+  ['load average (1, 5, 15 min) before / after the run', `${run.load_before ?? NM} / ${run.load_after ?? NM}`],
+  ['linkfish', `${R.wMaps?.linkfish ?? '0.1.0'}, commit ${commit}${dirty}`],
+  ['Rust', sh('rustc --version')],
+  ['native build', '`cargo bench --bench native` (release profile: opt-level 3, LTO, 1 codegen unit), one thread'],
+  ['wasm build', `\`wasm-pack build --release --target nodejs\` (${wasmPackV}, ${bindgenV}; no wasm-opt), run in Node ${R.wMaps?.node ?? sh('node --version')}, one thread`],
+  ['Python', py ? `${py.python}, numpy ${py.numpy}, scipy ${py.scipy}, threadpoolctl ${py.threadpoolctl} (pinned in \`bench/requirements.txt\`, venv \`target/bench-venv\`)` : NM],
+  ['BLAS / LAPACK used by numpy (threadpoolctl)', blasText],
+  ['OpenBLAS environment', py ? `OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE unset for the Python runs (seen: ${JSON.stringify(py.openblas_env)})` : NM],
+  ['Chromium', R.page?.chromium ? `${R.page.chromium} (headless, \`/usr/bin/chromium\` via playwright-core)` : NM],
+])}
+
+## Targets
+
+${table(['target', 'measured', ''], targets.map((t) => [t.text, t.value, verdict(t.ok)]))}
+
+## 1. Map throughput
+
+Stability maps over b ∈ [0.01, 1.5] × k ∈ [k_lo, k_hi] (equally spaced, ends included), in points
+per second. linkfish: \`linkfish::map::stability_map(links, &Axis::b(..), &Axis::k(..))\` natively
+and \`stabilityMap({links, b: [lo, hi, count], k: [lo, hi, count]})\` of the wasm package in Node;
+both times include everything (building the linearisation of each column, the verdict and the
+growth rate of every cell). numpy (\`bench/baseline.py\`): batched \`numpy.linalg.eigvals\`, stable iff
+max Re λ ≤ 1e-9 ‖A‖_F, on a smaller grid where the full one would take minutes. For N = 2 it
+builds the paper's two-link matrices C and D (Eqn. (14) with the corrected entry C[1][4] = m2 a,
+as in \`tests/two_link_oracle.rs\`) for the whole grid and solves C⁻¹D, all inside its time. For
+N ≥ 3 it broadcasts A(k) = A0(b) + k A1(b) over the grid from linkfish's reduced 2N × 2N Jacobians
+at k = 0 and 1 (exported to .npy by \`bench/native.rs export\`); **building and loading A0 and A1 is
+excluded from numpy's time**, i.e. numpy gets that part free. "wasm / numpy" is the ratio of the
+medians (the targets use it); "same, fastest runs" the ratio of each side's fastest repetition,
+less sensitive to other load on the machine. "agree" is the fraction of numpy's cells whose
+stable/unstable verdict equals linkfish's on the same grid (see the cross-check below).
+
+${table(['N', 'k range', 'grid', 'linkfish native', 'linkfish wasm', 'numpy grid', 'numpy', 'wasm / numpy', 'same, fastest runs', 'native / numpy', 'agree'], mapRows)}
+
+${mapNotes.map((s) => `- ${s}.`).join('\n')}
+
+### Cross-check of linkfish's verdicts against LAPACK
+
+${crossText}
+
+## 2. Stability boundaries
+
+\`linkfish::boundary::stable_intervals(n, b, k_max)\` (natively) and \`stableIntervals({links, b,
+kMax})\` (wasm in Node) at the 200 values of b of \`Axis::b(0.01, 1.5, 200)\`, one after another.
+For N = 32 and 64 the full sweep would take about ${secs((byLinks(R.nBound?.boundaries, 32)?.projected_200_s ?? 0) + (byLinks(R.nBound?.boundaries, 64)?.projected_200_s ?? 0))} natively, beyond the suite's time budget, so every
+stride-th b is measured and the 200-value time is projected from it (marked). The last column
+counts the intervals found (native / wasm) as a check that both did the same work.${badCells + badSpots > 0 ? `
+For N ≥ 16 those intervals are not all right: see the cross-check of the verdicts in case 1.` : ''}
+
+${table(['N', 'k_max', 'b values', 'native, 200 values', 'native per b', 'wasm, 200 values', 'wasm per b', 'wasm / native', 'intervals'], bRows)}
+
+## 3. Simulation
+
+N = 3, b = 0.2, k = 0.8, θ0 = (0.01, −0.02), from t = 0 to 100, ${ns?.samples ?? 1001} samples. linkfish:
+\`simulate(&SimulationConfig::new(model, theta0, 1.0, 100.0, DEFAULT_SAMPLES, DEFAULT_RTOL))\` and
+\`new Simulation({links: 3, b: 0.2, k: 0.8, theta0: [0.01, -0.02], tEnd: 100})\` then \`.energyDrift()\`.
+Baseline: \`scipy.integrate.solve_ivp(method="DOP853", rtol=1e-10, atol=1e-12, t_eval=the same
+samples)\` on \`bench/chain_model.py\`, a numpy port of \`src/kinematics.rs\` and \`src/dynamics.rs\`
+(hinge recursion for the body velocities, M(θ) = Σ G_iᵀ diag(J, m1, m2) G_i, Kirchhoff and
+Lagrange equations, M_dot u and ∂T/∂θ by the complex-step method), integrating the same state
+(u, θ, x_r, y_r, α_r). Energy error = max |E − E0| / E0 over the samples.
+
+${table(['run', 'integrator', 'time to t = 100', 'energy error', 'work', 'speed-up over solve_ivp'], simRows)}
+
+${ps ? `Check of the Python model before timing it: its right-hand side and kinetic energy at ${R.nSim ? 4 : ''} fixed
+states agree with linkfish's \`Dynamics::rhs\` to ${sci(ps.model_check_rel)} (relative), and its kinetic-energy series
+from solve_ivp agrees with linkfish's at t = ${ps.ke_check.map((c) => sig(c.t, 3)).join(', ')} to at worst ${sci(ps.ke_check_worst)}
+(required ~1e-8): **${ps.check_passed ? 'passed' : 'FAILED'}**.
+
+${table(['t', 'T, numpy + solve_ivp', 'T, linkfish', 'relative difference'], ps.ke_check.map((c) => [sig(c.t, 4), c.python.toFixed(15), c.linkfish.toFixed(15), sci(c.rel_diff)]))}` : 'The Python baseline was not measured.'}
+
+## 4. Page
+
+${
+  pg
+    ? `Headless Chromium ${R.page.chromium} (\`--headless --no-sandbox --disable-gpu --disable-quic --no-first-run
+--disable-background-networking --disable-component-update --disable-sync\`, a fresh profile
+per run) opens \`index.html\` from \`scripts/serve.mjs\` on a loopback port. The first map is
+complete when the page sets \`data-map-ready\` on \`<body>\`; its time is measured from navigation
+start. The frame rate counts the page's own \`requestAnimationFrame\` callbacks while a recompute
+(requested through the page's controls) runs, over at least one second.
+
+${table(['measure', 'median', 'runs', 'note'], [
+  ['navigation → page ready (`data-ready`)', pg.page_ready_ms != null ? `${sig(pg.page_ready_ms, 3)} ms` : NM, `${R.page.runs.length}`, ''],
+  ['navigation → first complete N = 2 map (`data-map-ready`)', firstMap != null ? `${sig(firstMap, 3)} ms` : NM, `${pg.first_map_reps}`, pg.first_map_note ?? ''],
+  ['frame rate while a map is recomputed', fps != null ? `${sig(fps, 3)} fps` : NM, `${pg.fps_reps}`, pg.fps_note ?? `idle ${sig(pg.fps_idle, 3)} fps; recompute ${sig(pg.recompute_ms, 3)} ms; longest frame gap ${sig(pg.longest_gap_ms, 3)} ms; ${R.page.runs.find((r) => r.recompute_request)?.recompute_request ?? ''}`],
+])}`
+    : 'not measured: the page case did not run.'
+}
+
+## 5. Scaling with N
+
+Native, b = 0.2, k = 0.1 N² (near the stable window), per call: one Jacobian
+(\`linearize::jacobian(&Model)\`, size 2N + 1), one eigen-solve (\`stability::eigenvalues\` on the
+reduced 2N × 2N matrix), the whole \`stability::spectrum\` (Jacobian, eigen-solve, verdict) and one
+interval search (\`boundary::stable_intervals(N, 0.2, max(3, 0.12 N²))\`). Fitted exponent p of
+time ∝ N^p by least squares on log-log, over all N and over N ≥ 8 only (small N is dominated by
+fixed costs).
+
+${table(['N', 'reduced matrix', 'Jacobian', 'eigen-solve', 'spectrum', 'interval search'], scRows)}
+| exponent p, all N | | ${exRow('all').join(' | ')} |
+| exponent p, N ≥ 8 | | ${exRow('n_ge_8').join(' | ')} |
+
+## What we did and why
+
+- **Conservative spectrum** (\`src/stability.rs\`). The decoupled v_x row and column (the
+  structural zero eigenvalue) are removed analytically, leaving the 2N × 2N matrix A'. The
+  system is conservative, so its spectrum is symmetric under λ → −λ and "stable" means every
+  eigenvalue on the imaginary axis. Near boundaries the colliding eigenvalues are defective and
+  move by O(√ε) under rounding, so instead of a bare Re λ > tol test, close eigenvalues are
+  grouped and each pair is judged by its smooth symmetric functions (centre and d² =
+  ((λ1 − λ2)/2)²): crisp boundaries, accurate to O(ε) in the parameter. This is also why numpy's
+  naive test disagrees with linkfish on some cells above.
+- **Closed-form characteristic polynomial for N = 2 and 3** (\`src/map.rs\`, \`PolynomialColumn\`).
+  det(λI − A'(k)) = q(λ²; k); its coefficients follow from the even power sums tr(A'^2m) by
+  Newton's identities, and A'² = S0 + k S1 + k² S2 makes each power sum a polynomial in k expanded
+  once per map column. A cell then costs a few dozen flops instead of an eigen-solve: stable iff
+  q's roots (in μ = λ²) are real and ≤ 0, judged to rounding; for N = 3 a clearly stable cell
+  (coefficients and discriminant positive) is decided from their signs without any root.
+- **The k-affine \`StiffnessFamily\`** (\`src/linearize.rs\`). C does not depend on k and D is affine
+  in k, so A(k) = C⁻¹D(0) − Σ k_j C⁻¹ e_{p_j} e_{θ_j}ᵀ: one factorisation (and one exact
+  hyper-dual linearisation) per b column; every k of the column or of an interval search costs
+  only an assembly.
+- **Brent refinement of boundaries** (\`src/boundary.rs\`). A scan of 400 points brackets every
+  change of verdict; the bracket is bisected on the verdict to 1e-6 relative, then the end is the
+  zero of a smooth test function (det A'(k) for a divergence, Re d² of the colliding pair for a
+  flutter) found by Brent's method, accurate to well below 1e-10 relative. Windows narrower
+  than the scan spacing are caught by a golden-section search of each dip of the growth rate.
+- **Simulation** (\`src/simulate.rs\`): DOP853 with steps that land exactly on the sample times
+  (no dense-output error in the reported samples), exact derivatives by dual numbers in the
+  right-hand side on the headings' sines and cosines computed once per state, default
+  rtol = atol = 1e-12.
+- **Measuring**: one thread everywhere for linkfish (wasm in Node is single-threaded, the native
+  bench too); numpy keeps its default OpenBLAS threading (threads shown above; per-matrix LAPACK
+  calls on such small matrices do not use them). Raw results of the run are in
+  \`target/bench-results/*.json\`.
+
+## What limits it
+
+The profile shares quoted below are from \`perf\` on the native build (release profile with
+debug info) at commit b2dfc18, when this section was written; every figure is this run's.
+
+${limits.length ? limits.join('\n\n') : 'Every measured target is met.'}${
+  notMeasured.length
+    ? `\n\n### Not measured\n\n${notMeasured.map((t) => `- ${t.text}: ${t.value}.`).join('\n')}`
+    : ''
+}
+`);
+
+writeFileSync(outFile, md.join('\n'));
+process.stderr.write(`bench report: wrote ${outFile}\n`);
