@@ -143,7 +143,7 @@ impl KLine {
     /// Brent's method on the smooth test function of the instability seen at `unstable_end`.
     fn refine(&self, lo: f64, hi: f64, unstable_end: f64) -> Result<Option<f64>> {
         let a = stability::reduce(&self.family.jacobian_uniform(unstable_end));
-        let ev = stability::eigenvalues(&a)?;
+        let (ev, scale) = stability::eigenvalues_and_scale(&a)?;
         // The fastest-growing eigenvalue (upper half plane for a complex one).
         let Some(worst) = ev
             .iter()
@@ -153,7 +153,6 @@ impl KLine {
         else {
             return Ok(None);
         };
-        let scale = a.norm();
         let divergence = worst.im.abs() <= stability::CLUSTER_RADIUS * scale;
         let centre = Complex::new(0.0, worst.im);
         let g = |k: f64| -> f64 {

@@ -21,7 +21,8 @@
 //! `c = 0`). So the test `d^2 > tol_quad` is as sharp as the arithmetic allows, and a boundary
 //! located with it is accurate to `O(eps)` relative in the parameter.
 //!
-//! Tolerances (all scaled by `s = |A'|_F`): simple eigenvalues are on the axis when
+//! Tolerances (all scaled by `s`, the Frobenius norm of `A'` after Parlett-Reinsch balancing,
+//! which bounds the backward error of the Schur form computed from it): simple eigenvalues are on the axis when
 //! `|Re lambda| <= `[`LINEAR_TOLERANCE`]` * s`; pairs when additionally
 //! `Re d^2 <= `[`QUADRATIC_TOLERANCE_FACTOR`]` * dim * eps * s^2`. Clusters of three or more (only
 //! at degenerate points such as `k = 0`) use `(factor * dim * eps)^(1/m) * s`.
@@ -100,7 +101,7 @@ pub struct Spectrum {
     pub growth_rate: f64,
     /// The verdict.
     pub verdict: Verdict,
-    /// `|A'|_F`, the scale of the tolerances.
+    /// `|A'|_F` after balancing, the scale of the tolerances.
     pub scale: f64,
 }
 
@@ -113,9 +114,16 @@ pub fn reduce(a: &DMatrix<f64>) -> DMatrix<f64> {
 /// form with an iteration cap ([`EIGEN_ITERATIONS_PER_ROW`] per row): non-convergence (or a
 /// non-finite input) is an error, never a hang or a NaN.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
+    Ok(eigenvalues_and_scale(a)?.0)
+}
+
+/// [`eigenvalues`] and the Frobenius norm of the balanced matrix the Schur form was computed
+/// from: the backward error is `eps` times that norm, which for stiff chains (large `k`) is
+/// tens of times smaller than `|A'|_F`, so it is the scale the verdict's tolerances use.
+pub fn eigenvalues_and_scale(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, f64)> {
     let n = a.nrows();
     if n == 0 {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), 0.0));
     }
     let max_iterations = EIGEN_ITERATIONS_PER_ROW * n;
     let fail = Error::EigenNoConvergence {
@@ -131,6 +139,7 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     // stagnate is it an error.
     let mut balanced = a.clone();
     nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+    let scale = balanced.norm();
     let attempts = [
         balanced.clone(),
         a.clone(),
@@ -141,7 +150,7 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
         if let Some(schur) = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, max_iterations) {
             let ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
             if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
-                return Ok(ev);
+                return Ok((ev, scale));
             }
         }
     }
@@ -163,9 +172,9 @@ fn sort_eigenvalues(ev: &mut [Complex<f64>]) {
 
 /// Analyses the reduced `2N x 2N` matrix `A'` (the structural zero removed).
 pub fn analyze_reduced(a: &DMatrix<f64>) -> Result<Spectrum> {
-    let mut ev = eigenvalues(a)?;
+    let (mut ev, scale) = eigenvalues_and_scale(a)?;
     let n = ev.len();
-    let scale = a.norm().max(f64::MIN_POSITIVE);
+    let scale = scale.max(f64::MIN_POSITIVE);
     let tol_lin = LINEAR_TOLERANCE * scale;
     let rounding = QUADRATIC_TOLERANCE_FACTOR * (n.max(1) as f64) * f64::EPSILON;
     let tol_quad = rounding * scale * scale;
