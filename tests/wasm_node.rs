@@ -1,5 +1,5 @@
 //! The wasm API in Node (`wasm-pack test --node -- --test wasm_node`): real wasm, real
-//! JavaScript values. Not marked `run_in_browser`, so Node runs it. Checks the golden cases of
+//! JavaScript values. It is not configured for a browser, so Node runs it. Checks the golden cases of
 //! `tests/golden/golden.json` (the same file the native tests check, so native and wasm agree)
 //! and the error path of every entry point.
 #![cfg(target_arch = "wasm32")]
