@@ -54,3 +54,14 @@ export function theme() {
     trail: v('--trail', '#009e73'),
   };
 }
+
+/** The axis style shared by every uPlot plot, in the theme `th`. */
+export function axisStyle(th) {
+  return {
+    stroke: th.fg,
+    grid: { stroke: th.grid, width: 1 },
+    ticks: { stroke: th.grid, width: 1, size: 5 },
+    font: '12px system-ui, sans-serif',
+    labelFont: '13px system-ui, sans-serif',
+  };
+}

@@ -2,19 +2,13 @@
 // stiffness k at the current b (the paper's Fig. 2), with the stable k shaded and a line at the
 // current k, and the current spectrum in the complex plane. uPlot draws every plot.
 /* global uPlot */
-import { HUES, theme } from './colors.js';
+import { HUES, axisStyle, theme } from './colors.js';
 import { fmt } from './format.js';
 
 const STABLE_BAND = `rgba(${HUES[0][0]}, ${HUES[0][1]}, ${HUES[0][2]}, 0.28)`;
 
 function axes(th, xLabel, yLabel) {
-  const common = {
-    stroke: th.fg,
-    grid: { stroke: th.grid, width: 1 },
-    ticks: { stroke: th.grid, width: 1, size: 5 },
-    font: '12px system-ui, sans-serif',
-    labelFont: '13px system-ui, sans-serif',
-  };
+  const common = axisStyle(th);
   return [
     { ...common, label: xLabel },
     { ...common, label: yLabel, size: 56, space: 24 },

@@ -2,7 +2,7 @@
 // against time with a cursor synced to the animation, and snapshots at four chosen times.
 // Every drawn pose is a sample returned by the wasm simulation: nothing is interpolated.
 /* global uPlot */
-import { theme } from './colors.js';
+import { axisStyle, theme } from './colors.js';
 import { fmt } from './format.js';
 
 /** Index of the last sample at or before time `t` (samples sorted by time). */
@@ -400,13 +400,7 @@ export class SimView {
         ...this.comparisons.map((c, j) => item(colours[j % colours.length], c.label, true)),
       );
     }
-    const common = {
-      stroke: th.fg,
-      grid: { stroke: th.grid, width: 1 },
-      ticks: { stroke: th.grid, width: 1, size: 5 },
-      font: '12px system-ui, sans-serif',
-      labelFont: '13px system-ui, sans-serif',
-    };
+    const common = axisStyle(th);
     const opts = {
       width: Math.max(240, Math.floor(this.energyEl.clientWidth || 400)),
       height: 220,
