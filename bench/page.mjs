@@ -22,6 +22,7 @@ import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { startServer } from '../scripts/serve.mjs';
+import { CHROMIUM, CHROMIUM_ARGS } from '../scripts/chromium.mjs';
 
 const args = process.argv.slice(2);
 const opt = (name, dflt) => {
@@ -33,17 +34,6 @@ const reps = Number(opt('--reps', quick ? 1 : 5));
 const out = opt('--out');
 const log = (msg) => process.stderr.write(`bench page: ${msg}\n`);
 
-const CHROMIUM = '/usr/bin/chromium';
-const LAUNCH_ARGS = [
-  '--headless',
-  '--no-sandbox',
-  '--disable-gpu',
-  '--disable-quic',
-  '--no-first-run',
-  '--disable-background-networking',
-  '--disable-component-update',
-  '--disable-sync',
-];
 const FIRST_MAP_TIMEOUT_MS = 20000;
 const RECOMPUTE_TIMEOUT_MS = 20000;
 
@@ -158,7 +148,7 @@ async function oneRun(url, withRecompute) {
   const ctx = await chromium.launchPersistentContext(profile, {
     executablePath: CHROMIUM,
     headless: true,
-    args: LAUNCH_ARGS,
+    args: CHROMIUM_ARGS,
     viewport: { width: 1280, height: 900 },
   });
   const result = {};
@@ -275,7 +265,7 @@ const median = (v) => {
 const server = await startServer({ port: 0, ...(opt('--root') ? { root: opt('--root') } : {}) });
 const result = { chromium: null, url: server.url, runs: [] };
 try {
-  const probe = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: LAUNCH_ARGS });
+  const probe = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS });
   result.chromium = probe.version();
   await probe.close();
   for (let i = 0; i < reps; i++) {

@@ -33,8 +33,9 @@ enum Command {
     Figures(crate::figures::FiguresArgs),
 }
 
+/// The body as every subcommand that takes one names it: N, b and the stiffness.
 #[derive(Args, Debug)]
-struct EigArgs {
+struct BodyArgs {
     /// Number of links N (1 to 64)
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     links: String,
@@ -44,6 +45,23 @@ struct EigArgs {
     /// Joint stiffness: one value for every joint, or N-1 comma-separated values (not for N = 1)
     #[arg(long, value_name = "K|K1,K2,...", allow_hyphen_values = true)]
     k: Option<String>,
+}
+
+impl BodyArgs {
+    /// `(links, b, k)` as the core's requests take them.
+    fn parse(&self) -> Result<(f64, f64, Option<KValue>), Failure> {
+        Ok((
+            number("links", &self.links)?,
+            number("b", &self.b)?,
+            stiffness(self.k.as_deref())?,
+        ))
+    }
+}
+
+#[derive(Args, Debug)]
+struct EigArgs {
+    #[command(flatten)]
+    body: BodyArgs,
 }
 
 #[derive(Args, Debug)]
@@ -83,15 +101,8 @@ struct MapArgs {
 
 #[derive(Args, Debug)]
 struct SimulateArgs {
-    /// Number of links N (1 to 64)
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
-    links: String,
-    /// Aspect ratio b/a
-    #[arg(long, value_name = "B", allow_hyphen_values = true)]
-    b: String,
-    /// Joint stiffness: one value or N-1 comma-separated values (not for N = 1)
-    #[arg(long, value_name = "K|K1,K2,...", allow_hyphen_values = true)]
-    k: Option<String>,
+    #[command(flatten)]
+    body: BodyArgs,
     /// Initial joint angles in radians, N-1 comma-separated values (default all 0)
     #[arg(long, value_name = "T1[,T2,...]", allow_hyphen_values = true)]
     theta0: Option<String>,
@@ -178,11 +189,8 @@ fn finite_or_null(v: f64) -> Value {
 fn run(cli: Cli) -> Result<String, Failure> {
     match cli.command {
         Command::Eig(a) => {
-            let req = EigenRequest {
-                links: number("links", &a.links)?,
-                b: number("b", &a.b)?,
-                k: stiffness(a.k.as_deref())?,
-            };
+            let (links, b, k) = a.body.parse()?;
+            let req = EigenRequest { links, b, k };
             let model = req.model()?;
             let s = stability::spectrum(&model)?;
             let ev: Vec<[f64; 2]> = s.eigenvalues.iter().map(|z| [z.re, z.im]).collect();
@@ -249,10 +257,11 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 None => None,
             };
             let opt = |name: &str, v: Option<&str>| v.map(|t| number(name, t)).transpose();
+            let (links, b, k) = a.body.parse()?;
             let req = SimulationRequest {
-                links: number("links", &a.links)?,
-                b: number("b", &a.b)?,
-                k: stiffness(a.k.as_deref())?,
+                links,
+                b,
+                k,
                 theta0,
                 t_end: number("t_end", &a.t_end)?,
                 samples: opt("samples", a.samples.as_deref())?,
