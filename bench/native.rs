@@ -14,7 +14,10 @@
 //! * `rhs`: one right-hand side of the equations of motion against N, by the articulated-body
 //!   algorithm (what simulations use) and by the dense mass matrix (the oracle);
 //! * `long`: the N = 64 run (b = 0.2, k = 330 in its stable window, t = 50) with both
-//!   integrators.
+//!   integrators;
+//! * `coupled`: the coupled hydrodynamics (`hydro = coupled`): one added-mass evaluation for
+//!   N = 2 and 3 with its accuracy, one map column (the linearisation's solves) against b, the
+//!   256 x 256 maps for N = 2 and 3, and the coupled runs of Figs. 4 and 6.
 //!
 //! `--quick` shrinks every grid and repetition count (a smoke test of the suite, not figures);
 //! `--links N` runs only the rows of that chain length (to rerun or profile one of them).
@@ -24,8 +27,11 @@ use linkfish::Model;
 use linkfish::articulated::Articulated;
 use linkfish::boundary::stable_intervals;
 use linkfish::dynamics::Dynamics;
+use linkfish::hydro::{CoupledAddedMass, Resolution};
 use linkfish::linearize::{self, StiffnessFamily};
 use linkfish::map::{Axis, stability_map, stability_map_with_stats};
+use linkfish::map::{PolynomialColumn, stability_map_in};
+use linkfish::params::{Fluid, Hydro};
 use linkfish::simulate::{DEFAULT_RTOL, DEFAULT_SAMPLES, Method, SimulationConfig, simulate};
 use linkfish::stability;
 use serde_json::{Value, json};
@@ -107,7 +113,7 @@ fn parse_args() -> Options {
     }
     if o.case.is_empty() {
         die(
-            "usage: native maps|export|boundaries|sim|scaling|rhs|long [--dir DIR] [--out FILE] [--quick] [--links N]",
+            "usage: native maps|export|boundaries|sim|scaling|rhs|long|coupled [--dir DIR] [--out FILE] [--quick] [--links N]",
         );
     }
     o
@@ -684,6 +690,166 @@ fn case_long(o: &Options) -> Value {
                       "samples": 2001, "rtol": DEFAULT_RTOL, "rows": rows } })
 }
 
+/// The coupled model's gap in every case below (the page's default when coupled is chosen).
+const COUPLED_GAP: f64 = 0.1;
+/// The map's b range for the coupled maps (the page's when coupled is chosen).
+const COUPLED_B: (f64, f64) = (0.1, 1.5);
+
+fn coupled_fluid(gap: f64) -> Fluid {
+    Fluid {
+        hydro: Hydro::Coupled,
+        gap,
+    }
+}
+
+fn case_coupled(o: &Options) -> Value {
+    let reps = if o.quick { Reps::QUICK } else { Reps::SLOW };
+    // 1. One added-mass evaluation at a bent configuration (a new LU each call: the two angle
+    //    sets alternate, so the solver's cache of the last factorisation never hits).
+    let mut evals = Vec::new();
+    for (links, theta) in [(2, vec![0.1]), (3, vec![0.1, -0.2])] {
+        if !o.wants(links) {
+            continue;
+        }
+        let (b, gap) = (0.2, COUPLED_GAP);
+        let build = time_it(reps, || {
+            must(CoupledAddedMass::new(links, b, gap), "solver")
+        });
+        let solver = must(CoupledAddedMass::new(links, b, gap), "solver");
+        let res = solver.resolution();
+        let other: Vec<f64> = theta.iter().map(|t| t + 1e-3).collect();
+        let mut flip = false;
+        let t = time_per_call(reps, if o.quick { 0.01 } else { 0.3 }, || {
+            flip = !flip;
+            must(
+                solver.added_mass_at(if flip { &theta } else { &other }),
+                "added mass",
+            )
+        });
+        let fine_points = (res.points * 3 / 2).div_ceil(2) * 2;
+        let fine = must(
+            CoupledAddedMass::with_resolution(
+                links,
+                b,
+                gap,
+                must(Resolution::new(fine_points, res.beta), "resolution"),
+            ),
+            "fine solver",
+        );
+        let exact = must(fine.added_mass_at(&theta), "fine added mass");
+        let m = must(solver.added_mass_at(&theta), "added mass");
+        let error = (&m - &exact).amax() / exact.amax();
+        eprintln!(
+            "bench native: coupled added mass N = {links}: {:.3e} s per evaluation (P = {}), error {error:.1e}",
+            median(&t),
+            res.points
+        );
+        evals.push(json!({ "links": links, "b": b, "gap": gap, "theta": theta,
+            "points": res.points, "beta": res.beta, "time": stats(&t), "build": stats(&build),
+            "error": error, "reference_points": fine_points }));
+    }
+    // 2. One map column: the linearisation at theta = 0 (one mesh, one LU split by the
+    //    reflection, (N - 1) N / 2 hyper-dual solves), against b.
+    let mut columns = Vec::new();
+    for links in [2, 3].into_iter().filter(|&n| o.wants(n)) {
+        for b in [0.05, 0.1, 0.2, 0.5, 1.0, 1.5] {
+            let t = time_it(reps, || {
+                must(
+                    PolynomialColumn::with_fluid(links, b, coupled_fluid(COUPLED_GAP)),
+                    "column",
+                )
+            });
+            let points = Resolution::auto(b, COUPLED_GAP).points;
+            eprintln!(
+                "bench native: coupled column N = {links}, b = {b}: {:.3e} s (P = {points})",
+                median(&t)
+            );
+            columns.push(json!({ "links": links, "b": b, "points": points, "time": stats(&t) }));
+        }
+    }
+    // 3. The 256 x 256 maps of the targets.
+    let side = if o.quick { 32 } else { 256 };
+    let mut maps = Vec::new();
+    for (links, k_hi) in [(2, 2.0), (3, 3.0)] {
+        if !o.wants(links) {
+            continue;
+        }
+        let b = must(Axis::b(COUPLED_B.0, COUPLED_B.1, side), "b axis");
+        let k = must(Axis::k(0.0, k_hi, side), "k axis");
+        let t = time_it(reps, || {
+            must(
+                stability_map_in(links, &b, &k, coupled_fluid(COUPLED_GAP)),
+                "coupled map",
+            )
+        });
+        let m = must(
+            stability_map_in(links, &b, &k, coupled_fluid(COUPLED_GAP)),
+            "coupled map",
+        );
+        let stable = m.verdict.iter().filter(|v| v.is_stable()).count();
+        eprintln!(
+            "bench native: coupled map N = {links}, {side} x {side}: {:.3} s median, {stable} stable cells",
+            median(&t)
+        );
+        maps.push(
+            json!({ "links": links, "side": side, "b": [COUPLED_B.0, COUPLED_B.1],
+            "k": [0.0, k_hi], "gap": COUPLED_GAP, "time": stats(&t), "stable": stable }),
+        );
+    }
+    // 4. The coupled runs of Figs. 4 and 6 (the interpolant's construction included).
+    let mut runs = Vec::new();
+    for (links, k, theta0, t_end) in [
+        (2, 0.3, vec![0.001], 50.0),
+        (3, 0.8, vec![0.01, -0.02], 100.0),
+    ] {
+        if !o.wants(links) {
+            continue;
+        }
+        let model = must(
+            must(Model::uniform(links, 0.2, k), "model").with_fluid(coupled_fluid(COUPLED_GAP)),
+            "coupled model",
+        );
+        let t_end = if o.quick { t_end / 10.0 } else { t_end };
+        let cfg = must(
+            SimulationConfig::new(
+                model,
+                theta0.clone(),
+                1.0,
+                t_end,
+                DEFAULT_SAMPLES,
+                DEFAULT_RTOL,
+            ),
+            "coupled run",
+        );
+        let one = Reps {
+            min_reps: 1,
+            max_reps: 1,
+            min_total: 0.0,
+        };
+        let mut tr = None;
+        let t = time_it(one, || tr = Some(simulate(&cfg)));
+        let tr = tr.unwrap_or_else(|| simulate(&cfg));
+        let theta_max = tr
+            .theta
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        eprintln!(
+            "bench native: coupled run N = {links}, k = {k} to t = {t_end}: {:.3} s, {} steps, energy error {:.1e}",
+            median(&t),
+            tr.steps,
+            tr.energy_drift
+        );
+        runs.push(
+            json!({ "links": links, "b": 0.2, "k": k, "theta0": theta0, "t_end": t_end,
+            "gap": COUPLED_GAP, "time": stats(&t), "steps": tr.steps,
+            "energy_drift": tr.energy_drift, "theta_max": theta_max,
+            "error": tr.error.as_ref().map(|e| e.to_string()) }),
+        );
+    }
+    json!({ "coupled": { "evaluations": evals, "columns": columns, "maps": maps, "runs": runs } })
+}
+
 fn main() {
     let o = parse_args();
     let v = match o.case.as_str() {
@@ -694,6 +860,7 @@ fn main() {
         "scaling" => case_scaling(&o),
         "rhs" => case_rhs(&o),
         "long" => case_long(&o),
+        "coupled" => case_coupled(&o),
         other => die(&format!("unknown case {other}")),
     };
     let text = serde_json::to_string_pretty(&v).unwrap_or_default();

@@ -30,7 +30,8 @@
 //! The reference link `r` is the root. Link `i > r` hangs from `i - 1` through joint `i - 1`,
 //! link `i < r` from `i + 1` through joint `i`. With `sigma = +1` on the first branch and `-1`
 //! on the second, the hinge sits at `(sigma a, 0)` in the parent's frame and at `(-sigma a, 0)`
-//! in the child's, the child's frame is turned by `beta = sigma theta_j` from the parent's, and
+//! in the child's (`a` here the arm `1 + gap / 2` of [`Chain::arm`]: the semi-major axis when the
+//! tips touch), the child's frame is turned by `beta = sigma theta_j` from the parent's, and
 //!
 //! ```text
 //! V_i = X_i V_p + S_i theta_dot_j,     S_i = (sigma, 0, a),
@@ -58,7 +59,7 @@
 //! [`Workspace`] created once per run, so no evaluation allocates.
 
 use crate::error::{Error, Result};
-use crate::kinematics::{Chain, SEMI_MAJOR};
+use crate::kinematics::Chain;
 use crate::params::{Inertia, Model};
 
 type V3 = [f64; 3];
@@ -139,8 +140,8 @@ fn mat_vec(m: &M3, v: V3) -> V3 {
 
 /// `X_i` of the module documentation.
 #[inline]
-fn transform(sigma: f64, [s, c]: [f64; 2]) -> M3 {
-    let sa = sigma * SEMI_MAJOR;
+fn transform(sigma: f64, arm: f64, [s, c]: [f64; 2]) -> M3 {
+    let sa = sigma * arm;
     [[1.0, 0.0, 0.0], [sa * s, c, s], [sa * (1.0 + c), -s, c]]
 }
 
@@ -202,10 +203,13 @@ fn solve_spd(m: &M3, b: V3) -> Option<V3> {
 }
 
 impl Articulated {
-    /// Equations of motion for `model`, with link `reference` as the floating base.
+    /// Equations of motion for `model`, with link `reference` as the floating base, with the
+    /// model's gap (hinges `a + gap / 2` from the centres) and the decoupled added mass of its
+    /// [`Model::inertia`] (a coupled model's added mass couples the links: use
+    /// [`crate::dynamics::Dynamics`]).
     pub fn new(model: &Model, reference: usize) -> Result<Self> {
         Ok(Articulated {
-            chain: Chain::new(model.links(), reference)?,
+            chain: Chain::new(model.links(), reference)?.with_gap(model.gap()),
             inertia: model.inertia(),
             k: model.stiffness().to_vec(),
         })
@@ -251,6 +255,7 @@ impl Articulated {
     /// The outward sweep: rotations, headings and body velocities `V_i` of every link, from a
     /// state `x = (u, theta)`.
     fn velocities(&self, x: &[f64], ws: &mut Workspace) {
+        let arm = self.chain.arm();
         let r = self.chain.reference();
         let nv = self.velocity_dim();
         let (u, theta) = x.split_at(nv);
@@ -263,10 +268,10 @@ impl Articulated {
             ws.rot[i] = [s, c];
             let [sp, cp] = ws.heading[p];
             ws.heading[i] = [sp * c + cp * s, cp * c - sp * s];
-            let x_i = transform(sigma, [s, c]);
+            let x_i = transform(sigma, arm, [s, c]);
             let qd = u[3 + j];
             let vp = apply(&x_i, ws.vel[p]);
-            ws.vel[i] = [vp[0] + sigma * qd, vp[1], vp[2] + SEMI_MAJOR * qd];
+            ws.vel[i] = [vp[0] + sigma * qd, vp[1], vp[2] + arm * qd];
         }
     }
 
@@ -312,6 +317,7 @@ impl Articulated {
     ///
     /// Fails only if an articulated inertia is not positive definite (a non-finite state).
     pub fn rhs(&self, x: &[f64], x_dot: &mut [f64], ws: &mut Workspace) -> Result<()> {
+        let arm = self.chain.arm();
         let singular = Error::Singular {
             what: "an articulated inertia",
         };
@@ -330,13 +336,13 @@ impl Articulated {
         for i in self.outward() {
             let (_, jn, sigma) = parent(i, r);
             let qd = u[3 + jn];
-            ws.bias[i] = motion_cross(ws.vel[i], [sigma * qd, 0.0, SEMI_MAJOR * qd]);
+            ws.bias[i] = motion_cross(ws.vel[i], [sigma * qd, 0.0, arm * qd]);
         }
         // Sweep 2: articulated inertias and bias forces, tips to root.
         let n = self.links();
         let sweep2 = |i: usize, ws: &mut Workspace| -> Result<()> {
             let (p, jn, sigma) = parent(i, r);
-            let s_i: V3 = [sigma, 0.0, SEMI_MAJOR];
+            let s_i: V3 = [sigma, 0.0, arm];
             let ia = ws.ia[i];
             let uv = mat_vec(&ia, s_i);
             let d = dot(s_i, uv);
@@ -357,7 +363,7 @@ impl Articulated {
                 ws.pa[i][1] + ic[1] + uv[1] * utau * dinv,
                 ws.pa[i][2] + ic[2] + uv[2] * utau * dinv,
             ];
-            let x_i = transform(sigma, ws.rot[i]);
+            let x_i = transform(sigma, arm, ws.rot[i]);
             let mut acc = ws.ia[p];
             add_congruence(&mut acc, &x_i, &iaa);
             ws.ia[p] = acc;
@@ -383,7 +389,7 @@ impl Articulated {
         x_dot[..3].copy_from_slice(&ar);
         for i in self.outward() {
             let (p, jn, sigma) = parent(i, r);
-            let x_i = transform(sigma, ws.rot[i]);
+            let x_i = transform(sigma, arm, ws.rot[i]);
             let ap = apply(&x_i, ws.acc[p]);
             let a1 = [
                 ap[0] + ws.bias[i][0],
@@ -391,7 +397,7 @@ impl Articulated {
                 ap[2] + ws.bias[i][2],
             ];
             let qdd = (ws.utau[i] - dot(ws.uvec[i], a1)) * ws.dinv[i];
-            ws.acc[i] = [a1[0] + sigma * qdd, a1[1], a1[2] + SEMI_MAJOR * qdd];
+            ws.acc[i] = [a1[0] + sigma * qdd, a1[1], a1[2] + arm * qdd];
             x_dot[3 + jn] = qdd;
         }
         x_dot[nv..].copy_from_slice(&u[3..]);

@@ -284,7 +284,111 @@ impl Parts for HyperDual64 {
     }
 }
 
-type Factor = Arc<LU<f64, Dyn, Dyn>>;
+/// The factorisation of the system matrix `A0 = 1/2 I - K` at one configuration.
+///
+/// When every body is symmetric about the common `x` axis (the straight chain: centres on the
+/// axis, headings zero), the reflection `y -> -y` maps the boundary onto itself and node `j` of
+/// each ellipse onto node `P - j` (`t -> -t`, since `w(s)` is odd), and `A0` commutes with that
+/// permutation `R`. The system then splits into its even part (`u_{Rj} = u_j`, nodes
+/// `0 ..= P/2` of each body, the tips included) and its odd part (`u_{Rj} = -u_j`, nodes
+/// `1 .. P/2`, zero at the tips): `E = A0[r, r] + A0[r, R r]` and `O = A0[r, r] - A0[r, R r]`
+/// on the representatives `r`, of sizes `N (P/2 + 1)` and `N (P/2 - 1)`, whose LUs cost a
+/// quarter of the full one (the equations are exactly those of the full system, split).
+#[derive(Debug)]
+enum Factorization {
+    Full(LU<f64, Dyn, Dyn>),
+    Reflected {
+        /// Nodes per body, `P`.
+        points: usize,
+        even: LU<f64, Dyn, Dyn>,
+        odd: LU<f64, Dyn, Dyn>,
+    },
+}
+
+impl Factorization {
+    /// Factorises `a0` (`bodies * points` square), split by the reflection if `reflected`.
+    fn new(a0: &DMatrix<f64>, bodies: usize, points: usize, reflected: bool) -> Option<Self> {
+        if !reflected {
+            let lu = a0.clone().lu();
+            return lu.is_invertible().then_some(Factorization::Full(lu));
+        }
+        let half = points / 2;
+        let mirror = |j: usize| (points - j) % points;
+        let (ne, no) = (half + 1, half - 1);
+        let mut e = DMatrix::zeros(bodies * ne, bodies * ne);
+        let mut o = DMatrix::zeros(bodies * no, bodies * no);
+        for i in 0..bodies {
+            for ri in 0..=half {
+                let row = i * points + ri;
+                for k in 0..bodies {
+                    for rk in 0..=half {
+                        let col = k * points + rk;
+                        let direct = a0[(row, col)];
+                        if rk == 0 || rk == half {
+                            e[(i * ne + ri, k * ne + rk)] = direct;
+                        } else {
+                            let image = a0[(row, k * points + mirror(rk))];
+                            e[(i * ne + ri, k * ne + rk)] = direct + image;
+                            if ri != 0 && ri != half {
+                                o[(i * no + ri - 1, k * no + rk - 1)] = direct - image;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let (even, odd) = (e.lu(), o.lu());
+        (even.is_invertible() && odd.is_invertible()).then_some(Factorization::Reflected {
+            points,
+            even,
+            odd,
+        })
+    }
+
+    /// Solves `A0 X = rhs` in place; false if a solve failed.
+    fn solve_mut(&self, rhs: &mut DMatrix<f64>) -> bool {
+        match self {
+            Factorization::Full(lu) => lu.solve_mut(rhs),
+            Factorization::Reflected { points, even, odd } => {
+                let (p, half) = (*points, *points / 2);
+                let bodies = rhs.nrows() / p;
+                let (ne, no) = (half + 1, half - 1);
+                let cols = rhs.ncols();
+                let mut e = DMatrix::zeros(bodies * ne, cols);
+                let mut o = DMatrix::zeros(bodies * no, cols);
+                for c in 0..cols {
+                    for i in 0..bodies {
+                        for r in 0..=half {
+                            let u = rhs[(i * p + r, c)];
+                            let v = rhs[(i * p + (p - r) % p, c)];
+                            e[(i * ne + r, c)] = 0.5 * (u + v);
+                            if r != 0 && r != half {
+                                o[(i * no + r - 1, c)] = 0.5 * (u - v);
+                            }
+                        }
+                    }
+                }
+                if !(even.solve_mut(&mut e) && odd.solve_mut(&mut o)) {
+                    return false;
+                }
+                for c in 0..cols {
+                    for i in 0..bodies {
+                        rhs[(i * p, c)] = e[(i * ne, c)];
+                        rhs[(i * p + half, c)] = e[(i * ne + half, c)];
+                        for r in 1..half {
+                            let (u, v) = (e[(i * ne + r, c)], o[(i * no + r - 1, c)]);
+                            rhs[(i * p + r, c)] = u + v;
+                            rhs[(i * p + p - r, c)] = u - v;
+                        }
+                    }
+                }
+                true
+            }
+        }
+    }
+}
+
+type Factor = Arc<Factorization>;
 
 /// The coupled added mass of a chain of N ellipses of aspect ratio `b` whose neighbouring tips
 /// are `gap` apart in the straight chain.
@@ -302,6 +406,10 @@ pub struct CoupledAddedMass {
     taylor: Mutex<Option<Arc<Taylor>>>,
     /// How many dense factorisations this solver has made (each a full solve).
     factorizations: std::sync::atomic::AtomicUsize,
+    /// Whether symmetric configurations use the split factorisation ([`Factorization`]).
+    reflection: bool,
+    /// How many of the factorisations were split by the reflection.
+    reflected: std::sync::atomic::AtomicUsize,
 }
 
 /// `M_f(theta) = M0 + sum_j M_j theta_j + 1/2 sum_jl M_jl theta_j theta_l` about the straight
@@ -353,7 +461,16 @@ impl CoupledAddedMass {
             cache: Mutex::new(None),
             taylor: Mutex::new(None),
             factorizations: std::sync::atomic::AtomicUsize::new(0),
+            reflection: true,
+            reflected: std::sync::atomic::AtomicUsize::new(0),
         })
+    }
+
+    /// The same solver without the reflection splitting of symmetric configurations: every
+    /// system is factorised whole (the slow reference the split solve is tested against).
+    pub fn without_reflection(mut self) -> Self {
+        self.reflection = false;
+        self
     }
 
     /// Number of bodies.
@@ -375,6 +492,12 @@ impl CoupledAddedMass {
     pub fn factorizations(&self) -> usize {
         self.factorizations
             .load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// How many of [`CoupledAddedMass::factorizations`] were split by the reflection symmetry
+    /// of a straight chain (two half-size LUs instead of one).
+    pub fn reflected_factorizations(&self) -> usize {
+        self.reflected.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// The mesh resolution in use.
@@ -632,12 +755,20 @@ impl CoupledAddedMass {
         }
         self.factorizations
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let lu = Arc::new(a0.clone().lu());
-        if !lu.is_invertible() {
-            return Err(Error::Singular {
-                what: "the boundary integral system",
-            });
+        // Symmetric about the x axis: every centre on it, every heading zero (exactly).
+        let reflected = self.reflection
+            && key
+                .chunks(4)
+                .all(|q| q[1] == 0.0 && q[2] == 1.0 && q[3] == 0.0);
+        if reflected {
+            self.reflected
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
+        let lu = Factorization::new(a0, self.links, self.mesh.points, reflected)
+            .map(Arc::new)
+            .ok_or(Error::Singular {
+                what: "the boundary integral system",
+            })?;
         *cache = Some((key.to_vec(), lu.clone()));
         Ok(lu)
     }

@@ -519,11 +519,11 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
     let fast = Articulated::with_default_reference(&config.model);
     let equ = Equ {
         dense: &dynamics,
-        // The articulated-body recursion knows the paper's geometry and decoupled added mass
-        // only: a gap or the coupled added mass take the dense path.
+        // The articulated-body recursion takes any gap but only the decoupled added mass: the
+        // coupled added mass takes the dense path.
         fast: (config.equations == Equations::Articulated
-            && config.model.fluid() == crate::params::Fluid::default())
-        .then_some(&fast),
+            && config.model.hydro() == crate::params::Hydro::Decoupled)
+            .then_some(&fast),
         ws: RefCell::new(fast.workspace()),
     };
     let system = System {

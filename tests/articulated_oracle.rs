@@ -1,6 +1,7 @@
 //! The O(N) articulated-body right-hand side (`Articulated::rhs`) against the dense
 //! locked-mass-matrix oracle (`Dynamics::rhs`) on random states: N = 1..=64, any reference
-//! link, per-joint k, b over its whole accepted range, bent and nearly straight chains.
+//! link, per-joint k, b over its whole accepted range, gaps between the tips from 0 to 4, bent
+//! and nearly straight chains.
 //!
 //! What can be compared, and why. Both solve the same linear system `M(theta) u_dot = F`.
 //! The dense oracle factorises `M`, whose condition number reaches ~1e8 for long, nearly
@@ -19,7 +20,7 @@
 
 use linkfish::articulated::Articulated;
 use linkfish::dynamics::Dynamics;
-use linkfish::{Model, Stiffness};
+use linkfish::{Hydro, Model, Stiffness};
 use nalgebra::DVector;
 use proptest::prelude::*;
 
@@ -81,9 +82,11 @@ proptest! {
         rates in prop::collection::vec(-2.0f64..2.0, 63),
         angles in prop::collection::vec(-1.0f64..1.0, 63),
         bend in prop::sample::select(vec![0.02, 0.3, 1.2]),
+        gap in prop::sample::select(vec![0.0, 0.0, 0.05, 0.7, 4.0]),
     ) {
         let r = r % links;
-        let m = model(links, b, &ks);
+        // Any gap between the tips (hinges a + gap / 2 from the centres), decoupled added mass.
+        let m = model(links, b, &ks).with_hydro(Hydro::Decoupled, gap).unwrap();
         let dense = Dynamics::new(&m, r).unwrap();
         let fast = Articulated::new(&m, r).unwrap();
         let x = state(links, &xi, &rates, &angles, bend);

@@ -457,3 +457,62 @@ fn coupled_windows_move_from_the_decoupled_ones() {
             .is_stable()
     );
 }
+
+#[test]
+fn reflection_split_solve_equals_the_whole_solve() {
+    // The straight chain's system split by the reflection y -> -y (two LUs of half size)
+    // against the whole system's LU: the added mass and its exact first and second
+    // derivatives (the hyper-dual Taylor expansion the linearisation uses).
+    use num_dual::HyperDual64;
+    for (n, b, gap) in [
+        (1, 0.3, 0.0),
+        (2, 0.2, 0.1),
+        (3, 0.1, 0.05),
+        (3, 0.5, 0.3),
+        (4, 1.0, 0.1),
+    ] {
+        let split = CoupledAddedMass::new(n, b, gap).unwrap();
+        let whole = CoupledAddedMass::new(n, b, gap)
+            .unwrap()
+            .without_reflection();
+        let chain = Chain::new(n, 0).unwrap().with_gap(gap);
+        let (ms, mw) = (
+            split.added_mass_at(&vec![0.0; n - 1]).unwrap(),
+            whole.added_mass_at(&vec![0.0; n - 1]).unwrap(),
+        );
+        let scale = mw.amax();
+        assert!(
+            (&ms - &mw).amax() < 1e-13 * scale,
+            "N = {n}, b = {b}: {ms}\n{mw}"
+        );
+        for i in 0..n.saturating_sub(1) {
+            for l in i..n - 1 {
+                let th: Vec<HyperDual64> = (0..n - 1)
+                    .map(|q| HyperDual64::new(0.0, f64::from(q == i), f64::from(q == l), 0.0))
+                    .collect();
+                let hs = split.added_mass(&chain, &chain.headings(&th)).unwrap();
+                let hw = whole.added_mass(&chain, &chain.headings(&th)).unwrap();
+                for (s, w) in hs.iter().zip(&hw) {
+                    for (a, c) in [(s.eps1, w.eps1), (s.eps2, w.eps2), (s.eps1eps2, w.eps1eps2)] {
+                        assert!(
+                            (a - c).abs() < 1e-12 * scale,
+                            "N = {n}, b = {b}, joints {i} {l}: {a} vs {c}"
+                        );
+                    }
+                }
+            }
+        }
+        assert_eq!(split.reflected_factorizations(), 1);
+        assert_eq!(whole.reflected_factorizations(), 0);
+        // A bent chain is not symmetric: both take the whole system.
+        if n > 1 {
+            let theta: Vec<f64> = (0..n - 1).map(|j| 0.1 * (j as f64 + 1.0)).collect();
+            let (bs, bw) = (
+                split.added_mass_at(&theta).unwrap(),
+                whole.added_mass_at(&theta).unwrap(),
+            );
+            assert_eq!(bs, bw);
+            assert_eq!(split.reflected_factorizations(), 1);
+        }
+    }
+}

@@ -94,7 +94,8 @@ fn a_run_that_fails_keeps_its_samples_and_says_when() {
 fn articulated_and_dense_runs_agree() {
     use linkfish::simulate::Equations;
     // A bent, unevenly stiff chain of 8 links: the default (articulated-body) run and the
-    // dense-mass-matrix run follow the same trajectory to the integrator's tolerance.
+    // dense-mass-matrix run follow the same trajectory to the integrator's tolerance, with the
+    // tips touching and with a gap between them (hinges a + gap / 2 from the centres).
     let model = Model::new(
         8,
         0.3,
@@ -104,26 +105,38 @@ fn articulated_and_dense_runs_agree() {
     )
     .unwrap();
     let theta0 = vec![0.3, -0.2, 0.5, 0.1, -0.4, 0.2, 0.6];
-    let cfg = SimulationConfig::new(model, theta0, 1.0, 5.0, 11, 1e-12).unwrap();
-    assert_eq!(cfg.equations, Equations::Articulated);
-    let fast = simulate(&cfg);
-    let dense = simulate(&cfg.clone().with_equations(Equations::Dense));
-    assert!(fast.error.is_none() && dense.error.is_none());
-    assert_eq!(fast.t.len(), dense.t.len());
-    for (a, b) in fast
-        .poses
-        .iter()
-        .flatten()
-        .zip(dense.poses.iter().flatten())
-    {
-        for c in 0..3 {
-            assert!((a[c] - b[c]).abs() < 1e-8, "{a:?} vs {b:?}");
+    let mut last_poses: Option<Vec<Vec<[f64; 3]>>> = None;
+    for gap in [0.0, 0.3] {
+        let model = model
+            .clone()
+            .with_hydro(linkfish::Hydro::Decoupled, gap)
+            .unwrap();
+        let cfg = SimulationConfig::new(model, theta0.clone(), 1.0, 5.0, 11, 1e-12).unwrap();
+        assert_eq!(cfg.equations, Equations::Articulated);
+        let fast = simulate(&cfg);
+        let dense = simulate(&cfg.clone().with_equations(Equations::Dense));
+        assert!(fast.error.is_none() && dense.error.is_none());
+        assert_eq!(fast.t.len(), dense.t.len());
+        for (a, b) in fast
+            .poses
+            .iter()
+            .flatten()
+            .zip(dense.poses.iter().flatten())
+        {
+            for c in 0..3 {
+                assert!((a[c] - b[c]).abs() < 1e-8, "{a:?} vs {b:?}");
+            }
         }
+        for (a, b) in fast.kinetic_energy.iter().zip(&dense.kinetic_energy) {
+            assert!((a - b).abs() < 1e-10 * b.abs(), "{a} vs {b}");
+        }
+        assert!(fast.energy_drift < 1e-10 && dense.energy_drift < 1e-10);
+        // The gap changes the motion.
+        if let Some(prev) = &last_poses {
+            assert!((prev[10][7][0] - fast.poses[10][7][0]).abs() > 1e-3);
+        }
+        last_poses = Some(fast.poses);
     }
-    for (a, b) in fast.kinetic_energy.iter().zip(&dense.kinetic_energy) {
-        assert!((a - b).abs() < 1e-10 * b.abs(), "{a} vs {b}");
-    }
-    assert!(fast.energy_drift < 1e-10 && dense.energy_drift < 1e-10);
 }
 
 fn paper_run(method: linkfish::simulate::Method, t_end: f64) -> linkfish::simulate::Trajectory {
