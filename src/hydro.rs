@@ -83,8 +83,11 @@ use std::sync::{Arc, Mutex};
 pub const B_MIN_COUPLED: f64 = 0.05;
 /// Largest aspect ratio of the coupled model (its mesh rule was calibrated up to it).
 pub const B_MAX_COUPLED: f64 = 2.0;
-/// Most boundary points per ellipse.
+/// Most boundary points per ellipse of the automatic resolution ([`Resolution::auto`]).
 pub const MAX_POINTS: usize = 768;
+/// Most boundary points per ellipse of an explicit resolution ([`Resolution::new`]: refinement
+/// studies, whose references need more points than the automatic resolution uses).
+pub const MAX_POINTS_EXPLICIT: usize = 1152;
 
 /// The mesh of one ellipse: `points` nodes (even) and the tip-clustering parameter `beta` in
 /// `[0, 1)`.
@@ -99,11 +102,11 @@ pub struct Resolution {
 impl Resolution {
     /// A checked resolution.
     pub fn new(points: usize, beta: f64) -> Result<Self> {
-        if points < 8 || !points.is_multiple_of(2) || points > MAX_POINTS {
+        if points < 8 || !points.is_multiple_of(2) || points > MAX_POINTS_EXPLICIT {
             return Err(Error::input(
                 "points",
                 points,
-                format!("must be an even integer in [8, {MAX_POINTS}]"),
+                format!("must be an even integer in [8, {MAX_POINTS_EXPLICIT}]"),
             ));
         }
         if !(beta.is_finite() && (0.0..0.95).contains(&beta)) {
@@ -117,23 +120,64 @@ impl Resolution {
     }
 
     /// The resolution that meets the accuracy target (about 1e-10 relative in every entry of
-    /// the added mass) for aspect ratio `b` and gap `gap`, calibrated by the refinement study
-    /// of `docs/hydrodynamics.md` (the `hydro` unit tests check it).
+    /// the added mass of a straight chain) for aspect ratio `b` and gap `gap`, calibrated by the
+    /// refinement study of `docs/hydrodynamics.md` (the `hydro` tests check it), capped at
+    /// [`MAX_POINTS`] (see [`Resolution::required_points`] and [`min_gap`]).
     pub fn auto(b: f64, gap: f64) -> Self {
-        // Tip clustering: moderate, stronger when tips are close.
-        let beta = if gap >= 0.1 { 0.5 } else { 0.8 };
-        // The sides of a slender ellipse are 2 min(b, 1/b) apart relative to its size, and the
-        // mesh spacing must resolve that; sparser sides under stronger clustering.
-        let thin = b.min(1.0 / b);
-        let side = 24.0 / thin * (1.0 + beta) / 1.5;
-        // Near a tip the neighbour is `gap` away and the flow varies on ~ sqrt(gap b).
-        let tip = 40.0 * b.sqrt() / gap.max(1e-6).sqrt();
-        let points = (side.max(tip).max(64.0).ceil() as usize).div_ceil(16) * 16;
         Resolution {
-            points: points.min(MAX_POINTS),
-            beta,
+            points: Self::required_points(b, gap).min(MAX_POINTS),
+            beta: Self::clustering(gap),
         }
     }
+
+    /// Tip clustering of the automatic resolution: moderate, stronger when tips are close.
+    fn clustering(gap: f64) -> f64 {
+        if gap >= 0.1 { 0.5 } else { 0.8 }
+    }
+
+    /// Points per ellipse the accuracy target needs at aspect ratio `b` and gap `gap`
+    /// (a multiple of 16, at least 64; may exceed [`MAX_POINTS`]):
+    ///
+    /// * the sides: the two long sides of a slender ellipse are `2 min(b, 1/b)` apart and the
+    ///   mesh spacing must resolve that, `24 / min(b, 1/b)`, sparser under stronger clustering;
+    /// * the tips: near a tip the neighbour is `gap` away and the flow varies on the scale of
+    ///   the gap over a stretch `~ sqrt(gap rho)` of the boundary (`rho = b^2` the tip's radius
+    ///   of curvature): `40 sqrt(b / gap)`, and below gap 0.1 at least `32 b gap^-0.63`, the
+    ///   power fitted to the points that reach 1e-11 as the gap halves from 0.1 to 0.00625 for
+    ///   b = 0.2 ... 2 (each halving needs ~1.55 times the points).
+    pub fn required_points(b: f64, gap: f64) -> usize {
+        let beta = Self::clustering(gap);
+        let thin = b.min(1.0 / b);
+        let side = 24.0 / thin * (1.0 + beta) / 1.5;
+        let g = gap.max(1e-6);
+        let mut tip = 40.0 * (b / g).sqrt();
+        if gap < 0.1 {
+            tip = tip.max(32.0 * b * g.powf(-TIP_POWER));
+        }
+        (side.max(tip).max(64.0).ceil() as usize).div_ceil(16) * 16
+    }
+}
+
+/// Exponent of the tip rule of [`Resolution::required_points`] below gap 0.1.
+const TIP_POWER: f64 = 0.63;
+
+/// Smallest gap between neighbouring tips at which the coupled model meets its accuracy target
+/// for aspect ratio `b` within [`MAX_POINTS`] points per ellipse, and never below
+/// [`crate::params::limits::GAP_MIN_COUPLED`]: the tip rule of
+/// [`Resolution::required_points`] solved for the gap, `max((b / 24)^(1 / 0.63), b / 368.64)`,
+/// rounded up to three significant digits (so that the value printed in an error is accepted).
+pub fn min_gap(b: f64) -> f64 {
+    let cap = MAX_POINTS as f64;
+    let g = (32.0 * b / cap)
+        .powf(1.0 / TIP_POWER)
+        .max(b * (40.0 / cap).powi(2));
+    let g = if g > 0.0 {
+        let scale = 10f64.powi(g.log10().floor() as i32 - 2);
+        (g / scale * (1.0 + 1e-12)).ceil() * scale
+    } else {
+        0.0
+    };
+    g.max(crate::params::limits::GAP_MIN_COUPLED)
 }
 
 /// One ellipse's mesh in its own frame and its configuration-independent blocks.
@@ -427,7 +471,22 @@ struct Taylor {
 impl CoupledAddedMass {
     /// The solver for `links` ellipses of aspect ratio `b`, tips `gap` apart, at the resolution
     /// [`Resolution::auto`].
+    ///
+    /// Fails for a gap below [`min_gap`]`(b)` between separate links (the mesh would need more
+    /// than [`MAX_POINTS`] points per ellipse).
     pub fn new(links: usize, b: f64, gap: f64) -> Result<Self> {
+        if links > 1 && gap.is_finite() && b.is_finite() && gap < min_gap(b) {
+            return Err(Error::input(
+                "gap",
+                crate::params::fmt_value(gap),
+                format!(
+                    "the coupled added mass at b = {} needs gap >= {} (a thinner gap needs more \
+                     than {MAX_POINTS} boundary points per ellipse)",
+                    crate::params::fmt_value(b),
+                    crate::params::fmt_value(min_gap(b))
+                ),
+            ));
+        }
         Self::with_resolution(links, b, gap, Resolution::auto(b, gap))
     }
 

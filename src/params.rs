@@ -73,10 +73,11 @@ pub mod limits {
     pub const GRID_CELLS_MAX: usize = 4_194_304;
     /// Largest gap between neighbouring tips, in units of `a`.
     pub const GAP_MAX: f64 = 10.0;
-    /// Smallest gap the coupled added mass resolves (below it the fluid between two tips is
-    /// too thin for the boundary mesh; `gap = 0` with `hydro = coupled` is defined as the limit
-    /// gap -> 0, see `docs/hydrodynamics.md`).
-    pub const GAP_MIN_COUPLED: f64 = 0.05;
+    /// Smallest gap the coupled added mass accepts at any `b` (below it the fluid between two
+    /// tips is too thin for the boundary mesh; `gap = 0` with `hydro = coupled` is defined as
+    /// the limit gap -> 0, see `docs/hydrodynamics.md`). Thick links need more:
+    /// [`crate::hydro::min_gap`] (0.005 up to b = 0.8, 0.00645 at b = 1, 0.0194 at b = 2).
+    pub const GAP_MIN_COUPLED: f64 = 0.005;
 }
 
 /// Checks that `value` is finite and in `[lo, hi]`; the error names the input.
@@ -317,7 +318,7 @@ impl Model {
     /// between them, centres `2 + gap` apart) and the added mass `hydro`.
     ///
     /// `gap` must be finite and in `[0, GAP_MAX]`. The coupled model needs separate tips,
-    /// `gap >= GAP_MIN_COUPLED` (touching tips pinch the fluid region; the touching chain is
+    /// `gap >= crate::hydro::min_gap(b)` (touching tips pinch the fluid region; the touching chain is
     /// the limit gap -> 0, studied in `docs/hydrodynamics.md`), and
     /// `b` in `[B_MIN_COUPLED, B_MAX_COUPLED]` of [`crate::hydro`].
     pub fn with_hydro(mut self, hydro: Hydro, gap: f64) -> Result<Self> {
@@ -332,17 +333,17 @@ impl Model {
                     format!("hydro = coupled needs b in [{B_MIN_COUPLED}, {B_MAX_COUPLED}]"),
                 ));
             }
-            if self.links > 1
-                && gap.partial_cmp(&limits::GAP_MIN_COUPLED) == Some(std::cmp::Ordering::Less)
-            {
+            let min_gap = crate::hydro::min_gap(self.b);
+            if self.links > 1 && gap.partial_cmp(&min_gap) == Some(std::cmp::Ordering::Less) {
                 return Err(Error::input(
                     "gap",
                     fmt_value(gap),
                     format!(
-                        "hydro = coupled needs gap in [{}, {}]: touching tips pinch the fluid, \
-                         and the touching chain is the limit gap -> 0 (docs/hydrodynamics.md)",
-                        limits::GAP_MIN_COUPLED,
-                        limits::GAP_MAX
+                        "hydro = coupled needs gap in [{}, {}] at b = {}: touching tips pinch the \
+                         fluid, and the touching chain is the limit gap -> 0 (docs/hydrodynamics.md)",
+                        fmt_value(min_gap),
+                        limits::GAP_MAX,
+                        fmt_value(self.b)
                     ),
                 ));
             }

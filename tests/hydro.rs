@@ -362,8 +362,8 @@ fn bad_hydro_and_gap_values_are_refused_with_one_line() {
         (Hydro::Decoupled, -0.1, "invalid gap = -0.1"),
         (Hydro::Decoupled, f64::NAN, "invalid gap = NaN"),
         (Hydro::Decoupled, 11.0, "[0, 10]"),
-        (Hydro::Coupled, 0.0, "needs gap in [0.05, 10]"),
-        (Hydro::Coupled, 0.01, "needs gap in [0.05, 10]"),
+        (Hydro::Coupled, 0.0, "needs gap in [0.005, 10] at b = 0.2"),
+        (Hydro::Coupled, 0.004, "needs gap in [0.005, 10] at b = 0.2"),
     ] {
         let e = base.clone().with_hydro(hydro, gap).unwrap_err().to_string();
         assert!(e.contains(needle) && e.lines().count() == 1, "{e}");
@@ -377,6 +377,17 @@ fn bad_hydro_and_gap_values_are_refused_with_one_line() {
         e.contains("invalid b = 0.01") && e.contains("coupled"),
         "{e}"
     );
+    // Thick links need a wider gap (the tip rule of the mesh), with the limit in the message.
+    let thick = Model::uniform(2, 2.0, 0.4).unwrap();
+    let e = thick
+        .clone()
+        .with_hydro(Hydro::Coupled, 0.01)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("needs gap in [0.0194, 10] at b = 2"), "{e}");
+    assert!(thick.with_hydro(Hydro::Coupled, 0.0194).is_ok());
+    assert!(CoupledAddedMass::new(2, 2.0, 0.0193).is_err());
+    assert!(CoupledAddedMass::new(2, 2.0, 0.0194).is_ok());
     assert!(Hydro::parse("Coupled").is_err());
     // Overlapping links cannot be solved for: an error, not a NaN.
     let s = CoupledAddedMass::new(2, 0.5, 0.1).unwrap();
@@ -514,5 +525,51 @@ fn reflection_split_solve_equals_the_whole_solve() {
             assert_eq!(bs, bw);
             assert_eq!(split.reflected_factorizations(), 1);
         }
+    }
+}
+
+#[test]
+fn automatic_resolution_meets_the_target_down_to_the_smallest_gap() {
+    // Straight chains (what the linearisation, maps and windows use) at small gaps, down to
+    // hydro::min_gap(b): the automatic mesh against 1.5 times its points.
+    use linkfish::hydro::min_gap;
+    for (n, b, gap) in [
+        (2, 0.1, 0.005),
+        (2, 0.2, min_gap(0.2)),
+        (3, 0.5, 0.0125),
+        (2, 0.5, min_gap(0.5)),
+        (2, 1.0, 0.025),
+        (2, 1.0, min_gap(1.0)),
+        (2, 2.0, 0.05),
+        (2, 2.0, min_gap(2.0)),
+    ] {
+        let solver = CoupledAddedMass::new(n, b, gap).unwrap();
+        let res = solver.resolution();
+        let fine_points = (res.points * 3 / 2).div_ceil(2) * 2;
+        let fine = CoupledAddedMass::with_resolution(
+            n,
+            b,
+            gap,
+            Resolution::new(fine_points, res.beta).unwrap(),
+        )
+        .unwrap()
+        .added_mass_at(&vec![0.0; n - 1])
+        .unwrap();
+        let auto = solver.added_mass_at(&vec![0.0; n - 1]).unwrap();
+        let err = (&auto - &fine).amax() / fine.amax();
+        assert!(
+            err < TARGET,
+            "N = {n}, b = {b}, gap = {gap}: P = {}: error {err:e}",
+            res.points
+        );
+    }
+    // Below min_gap(b) the automatic mesh would need more points than it may use: refused.
+    for b in [0.2, 1.0, 2.0] {
+        let g = min_gap(b);
+        assert!(Resolution::required_points(b, g) <= linkfish::hydro::MAX_POINTS);
+        if g > linkfish::params::limits::GAP_MIN_COUPLED {
+            assert!(Resolution::required_points(b, 0.98 * g) > linkfish::hydro::MAX_POINTS);
+        }
+        assert!(CoupledAddedMass::new(2, b, 0.98 * g).is_err());
     }
 }

@@ -537,7 +537,7 @@ test('coupled hydrodynamics: the toggle recomputes the verdict and the map and t
     assert.ok(distance(inside.rgb, inside.palette[0]) < 10, `coupled (0.2, 0.3) should be stable, got ${inside.rgb}`);
 
     // A gap the coupled model cannot resolve: an error next to the control, nothing applied.
-    await page.fill('#in-gap', '0.01');
+    await page.fill('#in-gap', '0.001');
     await page.press('#in-gap', 'Enter');
     await waitFor(page, () => !document.getElementById('err-hydro').hidden || !document.getElementById('err-gap').hidden, 'the gap error');
     assert.equal((await stateOf(page)).gap, 0.1);
