@@ -126,13 +126,14 @@ impl Resolution {
     pub fn auto(b: f64, gap: f64) -> Self {
         Resolution {
             points: Self::required_points(b, gap).min(MAX_POINTS),
-            beta: Self::clustering(gap),
+            beta: Self::clustering(b, gap),
         }
     }
 
-    /// Tip clustering of the automatic resolution: moderate, stronger when tips are close.
-    fn clustering(gap: f64) -> f64 {
-        if gap >= 0.1 { 0.5 } else { 0.8 }
+    /// Tip clustering of the automatic resolution: moderate, stronger when tips are close or
+    /// flat (thick links, `b > 1`).
+    fn clustering(b: f64, gap: f64) -> f64 {
+        if gap >= 0.1 && b <= 1.0 { 0.5 } else { 0.8 }
     }
 
     /// Points per ellipse the accuracy target needs at aspect ratio `b` and gap `gap`
@@ -142,16 +143,17 @@ impl Resolution {
     ///   mesh spacing must resolve that, `24 / min(b, 1/b)`, sparser under stronger clustering;
     /// * the tips: near a tip the neighbour is `gap` away and the flow varies on the scale of
     ///   the gap over a stretch `~ sqrt(gap rho)` of the boundary (`rho = b^2` the tip's radius
-    ///   of curvature): `40 sqrt(b / gap)`, and below gap 0.1 at least `32 b gap^-0.63`, the
+    ///   of curvature): `40 sqrt(b / gap)`, and below gap 0.1 (or for `b > 1`, whose tips are
+    ///   flat) at least `32 b gap^-0.63`, the
     ///   power fitted to the points that reach 1e-11 as the gap halves from 0.1 to 0.00625 for
     ///   b = 0.2 ... 2 (each halving needs ~1.55 times the points).
     pub fn required_points(b: f64, gap: f64) -> usize {
-        let beta = Self::clustering(gap);
+        let beta = Self::clustering(b, gap);
         let thin = b.min(1.0 / b);
         let side = 24.0 / thin * (1.0 + beta) / 1.5;
         let g = gap.max(1e-6);
         let mut tip = 40.0 * (b / g).sqrt();
-        if gap < 0.1 {
+        if gap < 0.1 || b > 1.0 {
             tip = tip.max(32.0 * b * g.powf(-TIP_POWER));
         }
         (side.max(tip).max(64.0).ceil() as usize).div_ceil(16) * 16

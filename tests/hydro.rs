@@ -542,6 +542,9 @@ fn automatic_resolution_meets_the_target_down_to_the_smallest_gap() {
         (2, 1.0, min_gap(1.0)),
         (2, 2.0, 0.05),
         (2, 2.0, min_gap(2.0)),
+        (2, 1.5, 0.1),
+        (2, 2.0, 0.1),
+        (3, 2.0, 0.3),
     ] {
         let solver = CoupledAddedMass::new(n, b, gap).unwrap();
         let res = solver.resolution();
