@@ -20,7 +20,10 @@
 // * long chains as a new user would open them: ?n=16, ?n=32 and ?n=64 (one fresh profile each),
 //   time from navigation to the first complete map (`data-map-ready`), the grid it shows
 //   (`data-map-grid` on the map's plot, "NBxNK"), when the progress bar (a `<progress>` in
-//   the map view) first became visible, and the finest grid reached within LONG_WATCH_MS.
+//   the map view) first became visible, and the finest grid reached within LONG_WATCH_MS;
+// * the coupled hydrodynamics as a researcher would open it: N = 2 and 3 with
+//   `hydro=coupled&gap=0.1&bmin=0.1` (the page's b range when coupled is chosen), measured as
+//   the long chains are.
 import { chromium } from 'playwright-core';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -264,7 +267,15 @@ async function oneRun(url, withRecompute) {
   }
 }
 
-async function longRun(base, links) {
+/** The coupled maps timed like the long chains: [links, query]. */
+const COUPLED = quick
+  ? [[2, 'n=2&hydro=coupled&gap=0.1&bmin=0.1']]
+  : [
+      [2, 'n=2&hydro=coupled&gap=0.1&bmin=0.1'],
+      [3, 'n=3&hydro=coupled&gap=0.1&bmin=0.1&kmax=3'],
+    ];
+
+async function longRun(base, links, query = `n=${links}`) {
   const profile = mkdtempSync(join(tmpdir(), 'linkfish-bench-chromium-'));
   const ctx = await chromium.launchPersistentContext(profile, {
     executablePath: CHROMIUM,
@@ -272,13 +283,13 @@ async function longRun(base, links) {
     args: CHROMIUM_ARGS,
     viewport: { width: 1280, height: 900 },
   });
-  const result = { links };
+  const result = { links, query };
   try {
     await ctx.addInitScript(instrument);
     const page = ctx.pages()[0] ?? (await ctx.newPage());
     const errors = [];
     page.on('pageerror', (e) => errors.push(String(e)));
-    await page.goto(`${base}?n=${links}`, { waitUntil: 'commit' });
+    await page.goto(`${base}?${query}`, { waitUntil: 'commit' });
     const probe = () => {
       const plot = document.getElementById('map-plot');
       const bar = document.querySelector('progress.map-progress');
@@ -347,6 +358,13 @@ try {
     result.long.push(r);
     log(`N = ${links}: first complete map ${r.first_map_ms != null ? `${r.first_map_ms.toFixed(0)} ms, ${r.first_grid}` : 'not seen'}` +
       `, progress bar from ${r.progress_shown_ms != null ? `${r.progress_shown_ms.toFixed(0)} ms` : 'never'}` +
+      `, finest ${r.finest_grid ?? '-'} at ${r.finest_ms != null ? `${r.finest_ms.toFixed(0)} ms` : '-'}`);
+  }
+  result.coupled = [];
+  for (const [links, query] of COUPLED) {
+    const r = await longRun(server.url, links, query);
+    result.coupled.push(r);
+    log(`coupled N = ${links} (?${query}): first complete map ${r.first_map_ms != null ? `${r.first_map_ms.toFixed(0)} ms, ${r.first_grid}` : 'not seen'}` +
       `, finest ${r.finest_grid ?? '-'} at ${r.finest_ms != null ? `${r.finest_ms.toFixed(0)} ms` : '-'}`);
   }
 } catch (err) {

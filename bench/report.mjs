@@ -46,6 +46,8 @@ const R = {
   pyMaps: load('py_maps'),
   pySim: load('py_sim'),
   page: load('page'),
+  nCoupled: load('native_coupled'),
+  wCoupled: load('wasm_coupled'),
 };
 
 // ---- formatting -------------------------------------------------------------------------
@@ -257,6 +259,57 @@ const pageLongRows = longRuns.map((r) => [
   r.page_errors?.length ? r.page_errors.join('; ') : 'none',
 ]);
 
+// ---- case 7: coupled hydrodynamics --------------------------------------------------------
+const nc = R.nCoupled?.coupled;
+const wc = R.wCoupled?.coupled;
+const cEval = (n) => (nc?.evaluations || []).find((r) => r.links === n) || null;
+const cMap = (list, n) => (list || []).find((r) => r.links === n) || null;
+const cPage = (n) => (R.page?.coupled || []).find((r) => r.links === n) || null;
+const cEvalRows = (nc?.evaluations || []).map((r) => [
+  `${r.links}`, `${r.b}`, `${r.gap}`, `(${r.theta.join(', ')})`, `${r.points} (beta ${r.beta})`,
+  `${secs(med(r.time))} (${reps(r.time)})`, `${secs(med(r.build))}`, sci(r.error), `${r.reference_points}`,
+]);
+const cColRows = [2, 3].map((n) => {
+  const rows = (nc?.columns || []).filter((r) => r.links === n);
+  return rows.length ? [`${n}`, ...rows.map((r) => `${secs(med(r.time))} (P = ${r.points})`)] : null;
+}).filter(Boolean);
+const cColB = [...new Set((nc?.columns || []).map((r) => r.b))];
+const cMapRows = [2, 3].map((n) => {
+  const na = cMap(nc?.maps, n);
+  const wa = cMap(wc?.maps, n);
+  const pa = cPage(n);
+  if (!na && !wa && !pa) return null;
+  return [
+    `${n}`, na ? `${na.side} × ${na.side}, b ∈ [${na.b.join(', ')}], k ∈ [${na.k.join(', ')}]` : '–',
+    na ? `${secs(med(na.time))} (${reps(na.time)})` : NM,
+    wa ? `${secs(med(wa.time))} (${reps(wa.time)})` : NM,
+    pa ? (pa.first_map_ms != null ? `${secs(pa.first_map_ms / 1000)}, ${(pa.first_grid ?? '–').replace('x', ' × ')}` : 'not seen') : NM,
+    pa?.finest_grid ? `${pa.finest_grid.replace('x', ' × ')} at ${secs((pa.finest_ms ?? 0) / 1000)}` : '–',
+    na && wa ? (na.stable === wa.stable_cells ? `${na.stable} / ${wa.stable_cells}` : `**${na.stable} / ${wa.stable_cells}**`) : '–',
+  ];
+}).filter(Boolean);
+const cRunRows = (nc?.runs || []).map((r) => [
+  `${r.links}`, `${r.k}`, `(${r.theta0.join(', ')})`, `${r.t_end}`, `${secs(med(r.time))}`, `${r.steps}`,
+  sci(r.energy_drift), sig(r.theta_max, 3), r.error ?? 'none',
+]);
+// A coupled map in the page: met if the first complete map (every cell, at the page's own
+// grid of at least 256 × 256) is on screen within the limit.
+const pageMapOk = (n, limitMs) => {
+  const pa = cPage(n);
+  if (!pa || pa.first_map_ms == null) return null;
+  return pa.first_map_ms < limitMs && cellsOf(pa.first_grid) >= 256 * 256;
+};
+const pageMapValue = (n) => {
+  const pa = cPage(n);
+  const na = cMap(nc?.maps, n);
+  const wa = cMap(wc?.maps, n);
+  const parts = [];
+  if (pa) parts.push(pa.first_map_ms != null ? `page ${secs(pa.first_map_ms / 1000)} to a first complete map of ${(pa.first_grid ?? '–').replace('x', ' × ')} cells` : 'page: not seen');
+  if (wa) parts.push(`wasm one thread ${secs(med(wa.time))}`);
+  if (na) parts.push(`native ${secs(med(na.time))}`);
+  return parts.length ? parts.join('; ') : NM;
+};
+
 // ---- case 5: scaling ----------------------------------------------------------------------
 const sc = R.nScale?.scaling;
 const scRows = (sc?.rows || []).map((r) => [
@@ -296,6 +349,10 @@ const targets = [
   { id: 'page', text: 'first N = 2 map on screen < 1 s', value: firstMap != null ? secs(firstMap / 1000) : pg?.first_map_note ?? NM, ok: firstMap != null ? firstMap < 1000 : null },
   { id: 'page64', text: 'N = 64 page: first complete map of ≥ 128 × 128 cells < 10 s', value: long64 ? `${long64.first_map_ms != null ? secs(long64.first_map_ms / 1000) : 'not seen'}, ${long64.first_grid ?? '–'} cells` : NM, ok: long64?.first_map_ms == null ? null : long64.first_map_ms < 10000 && cellsOf(long64.first_grid) >= 128 * 128 },
   { id: 'progress', text: 'a progress bar while the map takes over 0.5 s (N = 64 page)', value: long64 ? (long64.progress_shown_ms != null ? `shown at ${secs(long64.progress_shown_ms / 1000)}` : long64.progress_supported ? 'never shown' : 'page has none') : NM, ok: long64 ? long64.progress_shown_ms != null : null },
+  { id: 'cEval', text: 'one coupled added-mass evaluation, N = 3, to 1e-10, < 10 ms natively', value: cEval(3) ? `${secs(med(cEval(3).time))} (error ${sci(cEval(3).error)})` : NM, ok: cEval(3) ? med(cEval(3).time) < 0.01 && cEval(3).error < 1e-10 : null },
+  { id: 'cMap2', text: 'coupled N = 2 map of 256 × 256 cells in the page < 5 s', value: pageMapValue(2), ok: pageMapOk(2, 5000) },
+  { id: 'cMap3', text: 'coupled N = 3 map of 256 × 256 cells in the page < 20 s', value: pageMapValue(3), ok: pageMapOk(3, 20000) },
+  { id: 'cRun3', text: 'coupled N = 3 run to t = 100 < 10 s', value: (nc?.runs || []).find((r) => r.links === 3) ? secs(med((nc.runs.find((r) => r.links === 3)).time)) : NM, ok: (() => { const r = (nc?.runs || []).find((x) => x.links === 3); return r ? med(r.time) < 10 && !r.error && r.t_end === 100 : null; })() },
   { id: 'fps', text: 'animation ≥ 55 fps while a map is recomputed', value: fps != null ? `${sig(fps, 3)} fps` : pg?.fps_note ?? NM, ok: fps != null ? fps >= 55 : null },
 ];
 // Consistency of the run: the same sources throughout, native and wasm doing the same work.
@@ -607,6 +664,34 @@ ${rh ? `${table(['N', 'state', 'articulated', 'dense', 'dense / articulated'], r
 | exponent p, all N | | ${rhEx('all').join(' | ')} | |
 | exponent p, N ≥ 8 | | ${rhEx('n_ge_8').join(' | ')} | |` : 'not measured'}
 
+## 6. Coupled hydrodynamics
+
+\`hydro = coupled\`, gap 0.1 (\`docs/hydrodynamics.md\`): \`cargo bench --bench native -- coupled\`
+and \`node bench/wasm.mjs coupled\` (one thread each), and the page as a researcher opens it
+(\`?n=N&hydro=coupled&gap=0.1&bmin=0.1\`, N = 3 with \`kmax=3\`), timed as the long chains above.
+
+One added-mass evaluation at a bent configuration (a new dense LU each call; the mesh and its
+self blocks, built once per solver, separately), with its error against a mesh of 1.5x the
+points:
+
+${nc ? table(['N', 'b', 'gap', 'theta', 'points per ellipse', 'one evaluation', 'solver set-up', 'error', 'reference points'], cEvalRows) : 'not measured'}
+
+One map column (the linearisation at theta = 0: one mesh, one LU split by the reflection
+symmetry, (N − 1) N / 2 hyper-dual solves), against b:
+
+${nc ? table(['N', ...cColB.map((b) => `b = ${b}`)], cColRows) : 'not measured'}
+
+The 256 × 256 maps (native and wasm: every cell, one thread; the page: time from navigation to
+its first complete map, at the page's own grid, and the finest grid it reached), and the
+stable cells counted natively / in wasm:
+
+${nc || wc || R.page?.coupled ? table(['N', 'grid', 'native', 'wasm (Node)', 'page: first complete map', 'page: finest', 'stable cells'], cMapRows) : 'not measured'}
+
+The coupled runs of the paper's Figs. 4 and 6 (b = 0.2, gap 0.1; the added-mass interpolant's
+construction included):
+
+${nc ? table(['N', 'k', 'theta0', 't_end', 'time', 'steps', 'energy error', 'max abs theta', 'error'], cRunRows) : 'not measured'}
+
 ## What we did and why
 
 - **Conservative spectrum** (\`src/stability.rs\`). The decoupled v_x row and column (the
@@ -644,6 +729,10 @@ ${rh ? `${table(['N', 'state', 'articulated', 'dense', 'dense / articulated'], r
   (no dense-output error in the reported samples), exact derivatives by dual numbers in the
   right-hand side on the headings' sines and cosines computed once per state, default
   rtol = atol = 1e-12.
+- **Coupled added mass** (\`src/hydro.rs\`): a Nyström boundary-integral solve, one dense LU
+  of N·P unknowns (P points per ellipse) for all 3N modes at once; at the straight chain (every
+  map column and window end) the system is split by the chain's reflection symmetry into two
+  half-size LUs, a quarter of the flops; the mesh follows the accuracy target (1e-10).
 - **Measuring**: one thread everywhere for linkfish (wasm in Node is single-threaded, the native
   bench too); numpy keeps its default OpenBLAS threading (threads shown above; per-matrix LAPACK
   calls on such small matrices do not use them). Raw results of the run are in

@@ -16,7 +16,8 @@
 #   5. wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish (the page)
 #   6. the Python environment target/bench-venv: created with python3 -m venv if missing, then
 #      pip install -r bench/requirements.txt whenever the pins differ from the installed ones
-#   7. the cases: native (bench/native.rs), wasm in Node (bench/wasm.mjs), numpy and scipy
+#   7. the cases (the coupled hydrodynamics among them): native (bench/native.rs), wasm in
+#      Node (bench/wasm.mjs), numpy and scipy
 #      (bench/baseline.py; OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE unset for it, so that
 #      OpenBLAS picks its kernel itself), the page in headless Chromium (bench/page.mjs)
 #   8. node bench/report.mjs writes the report from target/bench-results/*.json
@@ -132,6 +133,9 @@ step "case 6, the equations of motion against N and the N = 64 run: native"
 native rhs
 native long
 timed_cli
+step "case 7, coupled hydrodynamics: native and wasm in Node"
+native coupled
+wasm coupled
 
 ended=$(date +%s)
 cat >"$out/run.json" <<EOF

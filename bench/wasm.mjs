@@ -1,6 +1,6 @@
 // linkfish's WebAssembly build under Node, for `npm run bench` (driven by bench/run.sh).
 //
-//   node bench/wasm.mjs maps|boundaries|sim [--pkg target/bench-pkg] [--out FILE] [--quick]
+//   node bench/wasm.mjs maps|boundaries|sim|coupled [--pkg target/bench-pkg] [--out FILE] [--quick]
 //
 // Loads the package that `wasm-pack build --release --target nodejs --out-dir
 // target/bench-pkg` writes and calls the public API exactly as a page or a notebook would:
@@ -167,9 +167,32 @@ function runCase(req, reps) {
   return { ...result, time: stats(samples) };
 }
 
-const cases = { maps, boundaries, sim };
+// The coupled hydrodynamics (case_coupled in bench/native.rs): one added-mass call and the
+// 256 x 256 maps, gap 0.1, b in [0.1, 1.5], on one thread (the page shares a map's columns
+// among its workers).
+function coupled() {
+  const side = quick ? 32 : 256;
+  const maps = [];
+  for (const [links, kHi] of [[2, 2.0], [3, 3.0]]) {
+    const req = { links, b: [0.1, 1.5, side], k: [0, kHi, side], hydro: 'coupled', gap: 0.1 };
+    let stable = 0;
+    const samples = timeIt(quick ? QUICK : { minReps: 1, maxReps: 1, minTotal: 0 }, () => {
+      const m = wasm.stabilityMap(req);
+      stable = 0;
+      for (const v of m.verdict) stable += v === 0 ? 1 : 0;
+    });
+    log(`coupled map N = ${links} ${side} x ${side}: ${median(samples).toFixed(3)} s, ${stable} stable cells`);
+    maps.push({ links, side, b: req.b, k: req.k, gap: req.gap, stable_cells: stable, time: stats(samples) });
+  }
+  const req = { links: 3, b: 0.2, theta: [0.1, -0.2], hydro: 'coupled', gap: 0.1 };
+  const samples = timeIt(quick ? QUICK : SLOW, () => wasm.addedMass(req));
+  log(`coupled added mass N = 3 (mesh included): ${(1e3 * median(samples)).toFixed(2)} ms`);
+  return { coupled: { maps, added_mass: { request: req, time: stats(samples) } } };
+}
+
+const cases = { maps, boundaries, sim, coupled };
 if (!cases[cas]) {
-  log('usage: node bench/wasm.mjs maps|boundaries|sim [--pkg DIR] [--out FILE] [--quick]');
+  log('usage: node bench/wasm.mjs maps|boundaries|sim|coupled [--pkg DIR] [--out FILE] [--quick]');
   process.exit(2);
 }
 const result = { ...cases[cas](), node: process.version, linkfish: wasm.version() };
