@@ -1,5 +1,5 @@
 """The N-link swimmer's equations of motion in numpy, written the way a scientist would for
-scipy.integrate.solve_ivp: an independent port of src/kinematics.rs and src/dynamics.rs.
+scipy.integrate.solve_ivp: an independent port of src/model/kinematics.rs and src/model/dynamics.rs.
 
 Kinematics (links 0..N-1, reference link r = (N - 1) // 2, semi-major axis a = 1): relative
 headings phi_{i+1} = phi_i + theta_i; centre velocities in the reference frame by the hinge
@@ -14,7 +14,7 @@ M u_dot = F(u, theta) - M_dot u. M_dot u and dT/dtheta use the complex-step meth
 (f(x + i h v).imag / h, exact to rounding for h = 1e-30), so every evaluation needs one
 vectorised kinematics call with N + 2 + (N - 1) columns.
 
-The integrated state is (u, theta, x_r, y_r, alpha_r), as in src/simulate.rs.
+The integrated state is (u, theta, x_r, y_r, alpha_r), as in src/analysis/simulate.rs.
 """
 
 import numpy as np

@@ -534,7 +534,7 @@ N = 3, b = 0.2, k = 0.8, θ0 = (0.01, −0.02), from t = 0 to 100, ${ns?.samples
 \`simulate(&SimulationConfig::new(model, theta0, 1.0, 100.0, DEFAULT_SAMPLES, DEFAULT_RTOL))\` and
 \`new Simulation({links: 3, b: 0.2, k: 0.8, theta0: [0.01, -0.02], tEnd: 100})\` then \`.energyDrift()\`.
 Baseline: \`scipy.integrate.solve_ivp(method="DOP853", rtol=1e-10, atol=1e-12, t_eval=the same
-samples)\` on \`bench/chain_model.py\`, a numpy port of \`src/kinematics.rs\` and \`src/dynamics.rs\`
+samples)\` on \`bench/chain_model.py\`, a numpy port of \`src/model/kinematics.rs\` and \`src/model/dynamics.rs\`
 (hinge recursion for the body velocities, M(θ) = Σ G_iᵀ diag(J, m1, m2) G_i, Kirchhoff and
 Lagrange equations, M_dot u and ∂T/∂θ by the complex-step method), integrating the same state
 (u, θ, x_r, y_r, α_r). Energy error = max |E − E0| / E0 over the samples.
@@ -609,7 +609,7 @@ ${rh ? `${table(['N', 'state', 'articulated', 'dense', 'dense / articulated'], r
 
 ## What we did and why
 
-- **Conservative spectrum** (\`src/stability.rs\`). The decoupled v_x row and column (the
+- **Conservative spectrum** (\`src/analysis/stability.rs\`). The decoupled v_x row and column (the
   structural zero eigenvalue) are removed analytically, leaving the 2N × 2N matrix A'. The
   system is conservative, so its spectrum is symmetric under λ → −λ and "stable" means every
   eigenvalue on the imaginary axis. Near boundaries the colliding eigenvalues are defective and
@@ -617,30 +617,30 @@ ${rh ? `${table(['N', 'state', 'articulated', 'dense', 'dense / articulated'], r
   grouped and each pair is judged by its smooth symmetric functions (centre and d² =
   ((λ1 − λ2)/2)²): crisp boundaries, accurate to O(ε) in the parameter. This is also why numpy's
   naive test disagrees with linkfish on some cells above.
-- **Closed-form characteristic polynomial for N = 2 and 3** (\`src/map.rs\`, \`PolynomialColumn\`).
+- **Closed-form characteristic polynomial for N = 2 and 3** (\`src/analysis/map.rs\`, \`PolynomialColumn\`).
   det(λI − A'(k)) = q(λ²; k); its coefficients follow from the even power sums tr(A'^2m) by
   Newton's identities, and A'² = S0 + k S1 + k² S2 makes each power sum a polynomial in k expanded
   once per map column. A cell then costs a few dozen flops instead of an eigen-solve: stable iff
   q's roots (in μ = λ²) are real and ≤ 0, judged to rounding; for N = 3 a clearly stable cell
   (coefficients and discriminant positive) is decided from their signs without any root.
-- **The k-affine \`StiffnessFamily\`** (\`src/linearize.rs\`). C does not depend on k and D is affine
+- **The k-affine \`StiffnessFamily\`** (\`src/analysis/linearize.rs\`). C does not depend on k and D is affine
   in k, so A(k) = C⁻¹D(0) − Σ k_j C⁻¹ e_{p_j} e_{θ_j}ᵀ: one factorisation (and one exact
   hyper-dual linearisation) per b column; every k of the column or of an interval search costs
   only an assembly.
-- **Brent refinement of boundaries** (\`src/boundary.rs\`). A scan of 400 points brackets every
+- **Brent refinement of boundaries** (\`src/analysis/boundary.rs\`). A scan of 400 points brackets every
   change of verdict; the bracket is bisected on the verdict to 1e-6 relative, then the end is the
   zero of a smooth test function (det A'(k) for a divergence, Re d² of the colliding pair for a
   flutter) found by Brent's method, accurate to well below 1e-10 relative. Windows narrower
   than the scan spacing are caught by a golden-section search of each dip of the growth rate.
-- **O(N) equations of motion** (\`src/articulated.rs\`): Featherstone's articulated-body
+- **O(N) equations of motion** (\`src/model/articulated.rs\`): Featherstone's articulated-body
   algorithm with the reference link as a floating base and each link's body-plus-added inertia
   diag(J, m1, m2) at its centre; no heap allocation per evaluation. The dense locked mass matrix
-  (\`src/dynamics.rs\`) is its oracle (\`tests/articulated_oracle.rs\`) and the path of coupled
+  (\`src/model/dynamics.rs\`) is its oracle (\`tests/articulated_oracle.rs\`) and the path of coupled
   added mass.
 - **Two integrators**: DOP853 (default) and Gauss-Legendre collocation of order 6
   (\`method: gauss\`), fixed steps per sample interval, stage equations iterated to rounding and
   compensated summation, whose energy error stays at rounding level however long the run.
-- **Simulation** (\`src/simulate.rs\`): DOP853 with steps that land exactly on the sample times
+- **Simulation** (\`src/analysis/simulate.rs\`): DOP853 with steps that land exactly on the sample times
   (no dense-output error in the reported samples), exact derivatives by dual numbers in the
   right-hand side on the headings' sines and cosines computed once per state, default
   rtol = atol = 1e-12.

@@ -4,51 +4,36 @@
 //! `b`) joined by hinges with torsional springs `k_j`, in ideal fluid with decoupled added mass,
 //! after F. Jing and E. Kanso, "Stability of a submerged deformable body", ASME DETC2009-86911.
 //!
-//! The numerical core knows nothing of the web. One concept per module:
+//! Three layers, dependencies one way (each uses only the layers above it in this list):
 //!
-//! * [`params`]: the model's parameters, paper units and the table of accepted ranges;
-//! * [`kinematics`]: chain kinematics, link velocities and inertial poses;
-//! * [`dynamics`]: locked mass matrix, equations of motion, energy and momentum;
-//! * [`articulated`]: the same equations of motion in O(N) by the articulated-body algorithm;
-//! * [`linearize`]: the exact Jacobian at the relative equilibrium of steady swimming;
-//! * [`stability`]: eigenvalues with an iteration cap, verdict and growth rate;
-//! * [`boundary`]: stable `k`-intervals located by root-finding;
-//! * [`map`]: stability maps over a `(b, k)` grid and boundary curves;
-//! * [`simulate`]: nonlinear simulation with an adaptive 8th-order integrator;
-//! * [`hydro`]: the coupled added mass of N ellipses in potential flow (boundary integrals);
-//! * [`contact`]: overlap of two links (the model has no contact; runs report it).
-//! * [`limit`]: the stable region as `N -> infinity`: `k_ref(N)`, the ladder of chains and its
-//!   extrapolation;
-//! * [`continuum`]: the continuum limit as a free Euler-Bernoulli beam (Legendre Galerkin).
-//! * [`request`]: requests from the CLI, JavaScript or a URL, validated into core types.
-//! * [`state`]: the explorer page's state in a URL query, parsed and validated.
-//! * [`embed`]: one embedded view (`<linkfish-view>`, `linkfish snapshot`): a page state and a view.
+//! * [`model`]: the chain and its motion ([`params`], [`kinematics`], [`dynamics`],
+//!   [`articulated`], [`hydro`], [`contact`]);
+//! * [`analysis`]: what is computed from the model ([`linearize`], [`stability`],
+//!   [`boundary`], [`map`], [`simulate`], [`limit`], [`continuum`]);
+//! * [`api`]: the adapters' contract ([`request`], [`state`], [`embed`], and the `wasm`
+//!   binding on `wasm32`), which the `linkfish` binary (a thin command-line front end) and the
+//!   page use.
 //!
-//! The `wasm` module (only on `wasm32`) exposes the same capabilities to JavaScript, and the
-//! `linkfish` binary is a thin command-line front end.
+//! [`error`] holds the one error type of every layer.
+//!
+//! Every module is also re-exported at the crate root (`linkfish::params`,
+//! `linkfish::boundary`, ...): those short paths are the stable public paths, used by the tests,
+//! the benchmarks and the binary; the layered paths (`linkfish::model::params`, ...) name the
+//! same modules.
 
 #![warn(missing_docs)]
 
-pub mod articulated;
-pub mod boundary;
-pub mod contact;
-pub mod continuum;
-pub mod dynamics;
-pub mod embed;
+pub mod analysis;
+pub mod api;
 pub mod error;
-pub mod hydro;
-pub mod kinematics;
-pub mod limit;
-pub mod linearize;
-pub mod map;
-pub mod params;
-pub mod request;
-pub mod simulate;
-pub mod stability;
-pub mod state;
+pub mod model;
+
+pub use analysis::{boundary, continuum, limit, linearize, map, simulate, stability};
+pub use api::{embed, request, state};
+pub use model::{articulated, contact, dynamics, hydro, kinematics, params};
 
 #[cfg(target_arch = "wasm32")]
-pub mod wasm;
+pub use api::wasm;
 
 pub use error::{Error, Result};
 pub use params::{Hydro, Model, Stiffness};

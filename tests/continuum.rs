@@ -1,4 +1,4 @@
-//! The continuum limit (`src/limit.rs`, `src/continuum.rs`): the closed form of `k_ref(N)`
+//! The continuum limit (`src/analysis/limit.rs`, `src/analysis/continuum.rs`): the closed form of `k_ref(N)`
 //! and of every divergence point against determinant zeros found without eigenvalues; the
 //! ladder's ends; the beam's own convergence under refinement; the beam against the
 //! Richardson extrapolation of the chains; where the region closes.

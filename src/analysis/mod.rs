@@ -1,0 +1,19 @@
+//! The analyses of the model: linearisation, stability, maps, boundaries, simulation and the
+//! limit of long chains. They depend on [`crate::model`] only, never on the adapters.
+//!
+//! * [`linearize`]: the exact Jacobian at the relative equilibrium of steady swimming;
+//! * [`stability`]: eigenvalues with an iteration cap, verdict and growth rate;
+//! * [`boundary`]: stable `k`-intervals located by root-finding;
+//! * [`map`]: stability maps over a `(b, k)` grid and boundary curves;
+//! * [`simulate`]: nonlinear simulation with an adaptive 8th-order integrator;
+//! * [`limit`]: the stable region as `N -> infinity`: `k_ref(N)`, the ladder of chains and its
+//!   extrapolation;
+//! * [`continuum`]: the continuum limit as a free Euler-Bernoulli beam (Legendre Galerkin).
+
+pub mod boundary;
+pub mod continuum;
+pub mod limit;
+pub mod linearize;
+pub mod map;
+pub mod simulate;
+pub mod stability;
