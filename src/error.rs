@@ -58,10 +58,24 @@ impl Error {
 /// Longest excerpt of a user's value quoted in an error message.
 pub const MAX_SHOWN_CHARS: usize = 80;
 
+/// Longest excerpt of a text input (a URL value, a command-line argument) in [`quoted`].
+pub const MAX_QUOTED_CHARS: usize = 40;
+
+/// A text input as an error message shows it: in quotes, on one line (control characters
+/// escaped), cut to [`MAX_QUOTED_CHARS`] characters. Text from a URL may hold anything, of any
+/// length; it is only ever shown as text.
+pub fn quoted(text: &str) -> String {
+    format!("'{}'", excerpt(text, MAX_QUOTED_CHARS))
+}
+
 fn one_line(text: &str) -> String {
+    excerpt(text, MAX_SHOWN_CHARS)
+}
+
+fn excerpt(text: &str, max_chars: usize) -> String {
     let mut out = String::new();
     for (i, c) in text.chars().enumerate() {
-        if i == MAX_SHOWN_CHARS {
+        if i == max_chars {
             out.push_str("...");
             break;
         }

@@ -9,7 +9,7 @@
 //! * [`model`]: the chain and its motion ([`params`], [`kinematics`], [`dynamics`],
 //!   [`articulated`], [`hydro`], [`contact`]);
 //! * [`analysis`]: what is computed from the model ([`linearize`], [`stability`],
-//!   [`boundary`], [`map`], [`simulate`], [`limit`], [`continuum`]);
+//!   [`boundary`], [`map`], [`simulate`], [`limit`], [`continuum`], [`paper`]);
 //! * [`api`]: the adapters' contract ([`request`], [`state`], [`embed`], and the `wasm`
 //!   binding on `wasm32`), which the `linkfish` binary (a thin command-line front end) and the
 //!   page use.
@@ -28,7 +28,7 @@ pub mod api;
 pub mod error;
 pub mod model;
 
-pub use analysis::{boundary, continuum, limit, linearize, map, simulate, stability};
+pub use analysis::{boundary, continuum, limit, linearize, map, paper, simulate, stability};
 pub use api::{embed, request, state};
 pub use model::{articulated, contact, dynamics, hydro, kinematics, params};
 

@@ -107,6 +107,46 @@ fn intervals_map_simulate_contracts() {
 }
 
 #[test]
+fn one_value_stands_for_every_joint_as_in_the_url_and_javascript() {
+    // The scalar-or-per-joint forms of k and theta0, by the one rule of the core
+    // (`JointValues::for_links`), exactly as the page's URL accepts them.
+    let v = json(&[
+        "simulate",
+        "--links",
+        "16",
+        "--b",
+        "0.2",
+        "--k",
+        "20",
+        "--theta0",
+        "0.001",
+        "--t-end",
+        "0.5",
+        "--samples",
+        "3",
+    ]);
+    let theta = v["theta"].as_array().unwrap();
+    assert_eq!(theta.len(), 3);
+    let first: Vec<f64> = serde_json::from_value(theta[0].clone()).unwrap();
+    assert_eq!(first, vec![0.001; 15]);
+    let (state, errors) = linkfish::state::PageState::parse("n=16&b=0.2&k=20&theta0=0.001");
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(state.theta0, first);
+    assert_eq!(state.k, vec![20.0; 15]);
+    // The same wrong count gets the same message from the CLI and the URL.
+    let (code, _, err) = linkfish(&[
+        "simulate", "--links", "4", "--b", "0.2", "--k", "1", "--theta0", "0.1,0.2", "--t-end", "1",
+    ]);
+    assert_eq!(code, 2);
+    let (_, errors) = linkfish::state::PageState::parse("n=4&theta0=0.1,0.2");
+    assert_eq!(err.trim_end(), format!("error: {}", errors[0].message));
+    assert_eq!(
+        errors[0].message,
+        "invalid theta0 = 2 values: 4 links need one value or exactly 3 values"
+    );
+}
+
+#[test]
 fn every_subcommand_has_help() {
     for sub in ["eig", "intervals", "map", "simulate", "limit"] {
         let (code, out, _) = linkfish(&[sub, "--help"]);

@@ -12,7 +12,7 @@ use linkfish::request::{EigenRequest, IntervalsRequest, MapRequest, SimulationRe
 use linkfish::state::PageState;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
-use serde_json::Value;
+use serde_json::{Value, json};
 use std::process::Command;
 
 fn cases(default: u32) -> u32 {
@@ -125,13 +125,23 @@ fn finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-/// Feeds one JSON value to every request type, as the wasm API would after conversion, and
-/// runs the accepted ones when they are cheap.
+/// Feeds one JSON text to every request type, as the wasm API would after conversion, and
+/// runs the accepted ones when they are cheap (text that is not JSON stops at the parser).
 fn check_request(text: &str) -> Result<(), TestCaseError> {
-    let Ok(value) = serde_json::from_str::<Value>(text) else {
-        return Ok(());
-    };
+    match serde_json::from_str::<Value>(text) {
+        Ok(value) => check_value(&value).map(|_| ()),
+        Err(_) => Ok(()),
+    }
+}
+
+/// Feeds one JSON value to every request type and runs the accepted ones when they are cheap.
+/// Returns whether any request type accepted its shape (so that the caller can check how many
+/// cases went past the parser).
+fn check_value(value: &Value) -> Result<bool, TestCaseError> {
+    let text = value.to_string();
+    let mut parsed = false;
     if let Ok(r) = serde_json::from_value::<EigenRequest>(value.clone()) {
+        parsed = true;
         match r.model() {
             Ok(m) if m.links() <= 8 => {
                 let s = linkfish::stability::spectrum(&m);
@@ -148,7 +158,9 @@ fn check_request(text: &str) -> Result<(), TestCaseError> {
             Err(e) => prop_assert_eq!(e.to_string().lines().count(), 1),
         }
     }
-    if let Ok(r) = serde_json::from_value::<IntervalsRequest>(value.clone())
+    let intervals = serde_json::from_value::<IntervalsRequest>(value.clone());
+    parsed |= intervals.is_ok();
+    if let Ok(r) = intervals
         && r.links <= 4.0
         && r.k_max <= 10.0
     {
@@ -160,7 +172,9 @@ fn check_request(text: &str) -> Result<(), TestCaseError> {
             Err(e) => prop_assert_eq!(e.to_string().lines().count(), 1),
         }
     }
-    if let Ok(r) = serde_json::from_value::<MapRequest>(value.clone())
+    let map = serde_json::from_value::<MapRequest>(value.clone());
+    parsed |= map.is_ok();
+    if let Ok(r) = map
         && let Ok((links, b, k)) = r.parts()
         && links <= 4
         && b.count * k.count <= 64
@@ -169,7 +183,9 @@ fn check_request(text: &str) -> Result<(), TestCaseError> {
         prop_assert!(m.is_ok(), "{text}: {:?}", m.err());
         prop_assert!(finite(&m.unwrap().growth_rate));
     }
-    if let Ok(r) = serde_json::from_value::<SimulationRequest>(value)
+    let simulation = serde_json::from_value::<SimulationRequest>(value.clone());
+    parsed |= simulation.is_ok();
+    if let Ok(r) = simulation
         && let Ok(cfg) = r.config()
         && cfg.model.links() <= 4
         && cfg.t_end <= 2.0
@@ -178,7 +194,69 @@ fn check_request(text: &str) -> Result<(), TestCaseError> {
         let tr = linkfish::simulate::simulate(&cfg);
         prop_assert!(finite(&tr.kinetic_energy));
     }
-    Ok(())
+    Ok(parsed)
+}
+
+/// Mutations of a request at the value level: one key set to a hostile value (an edge of a
+/// range, a wrong type, a list of the wrong length, an unknown key) or removed, so that most
+/// cases parse and reach the core's validation and computation.
+fn mutated_requests(seeds: Vec<Value>) -> impl Strategy<Value = Value> {
+    let keys = prop::sample::select(vec![
+        "links", "b", "k", "kMax", "theta0", "tEnd", "samples", "rtol", "speed", "hydro", "gap",
+        "method", "kk",
+    ]);
+    let hostile = prop::sample::select(vec![
+        json!(0),
+        json!(-1),
+        json!(1),
+        json!(2.5),
+        json!(4),
+        json!(65),
+        json!(129),
+        json!(1e-3),
+        json!(1e300),
+        json!(-1e-300),
+        json!(1e6),
+        json!(1e7),
+        json!(null),
+        json!("0.2"),
+        json!("exact"),
+        json!("gauss"),
+        json!([]),
+        json!([0.4]),
+        json!([0.01, -0.02]),
+        json!([0.1, 0.3, 3]),
+        json!([0.1, 0.3, 2.5]),
+        json!([0.3, 0.1, 3]),
+        json!([0, 1e6, 4096]),
+        json!([4.0, -4.0, 0.5]),
+        json!({"a": 1}),
+        json!(true),
+    ]);
+    (
+        prop::sample::select(seeds),
+        any::<usize>(),
+        keys,
+        hostile,
+        0u8..4,
+    )
+        .prop_map(|(mut seed, at, key, value, op)| {
+            let obj = seed.as_object_mut().expect("object seeds");
+            let own = obj.keys().nth(at % obj.len().max(1)).cloned();
+            match (op, own) {
+                // Most often a value of one of the seed's own keys is replaced, keeping its shape.
+                (0 | 1, Some(own)) => {
+                    obj.insert(own, value);
+                }
+                (2, Some(own)) => {
+                    obj.remove(&own);
+                }
+                _ => {
+                    obj.insert(key.to_string(), value);
+                }
+            }
+            seed
+        })
 }
 
 #[test]
@@ -193,8 +271,37 @@ fn fuzz_wasm_argument_conversion() {
         ..Config::default()
     });
     runner
-        .run(&mutated(seeds), |text| check_request(&text))
+        .run(&mutated(seeds.clone()), |text| check_request(&text))
         .unwrap();
+    // Value-level mutants of the seeds that are requests: at least a quarter must still parse
+    // (about 38% do), so that the checks past the parser run; the text mutants above mostly
+    // stop at the parser.
+    let objects: Vec<Value> = seeds
+        .iter()
+        .filter_map(|s| serde_json::from_str::<Value>(s).ok())
+        .filter(|v| v.is_object() && check_value(v).unwrap())
+        .collect();
+    assert!(objects.len() >= 5, "too few seeds are valid requests");
+    let runs = std::cell::Cell::new(0u32);
+    let accepted = std::cell::Cell::new(0u32);
+    let mut runner = TestRunner::new(Config {
+        cases: cases(512),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&mutated_requests(objects), |value| {
+            runs.set(runs.get() + 1);
+            accepted.set(accepted.get() + u32::from(check_value(&value)?));
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        accepted.get() * 4 >= runs.get(),
+        "only {} of {} value-level mutants parsed as a request",
+        accepted.get(),
+        runs.get()
+    );
 }
 
 fn check_url(query: &str) -> Result<(), TestCaseError> {

@@ -1,8 +1,9 @@
 //! Golden cases shared with the wasm tests (`tests/wasm_node.rs` reads the same file), so that
 //! native and wasm builds are checked against the same numbers. The file is produced by this
-//! crate itself (`LINKFISH_BLESS=1 cargo test --test golden` rewrites it); it guards against
-//! regressions and against native/wasm divergence, while the physics is checked independently
-//! by the other tests.
+//! crate itself, only by the explicit, ignored `bless` test
+//! (`cargo test --test golden -- --ignored bless`, after a deliberate change of the numbers);
+//! the check never writes it. It guards against regressions and against native/wasm
+//! divergence, while the physics is checked independently by the other tests.
 #![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::simulate::{SimulationConfig, simulate};
@@ -75,12 +76,16 @@ fn compare(path: &str, got: &Value, want: &Value, tol: f64) {
     }
 }
 
+/// Rewrites the golden file from this build: run only on purpose, never by `cargo test`.
+#[test]
+#[ignore = "rewrites tests/golden/golden.json; run on purpose with -- --ignored bless"]
+fn bless() {
+    std::fs::write(PATH, serde_json::to_string_pretty(&compute()).unwrap()).unwrap();
+}
+
 #[test]
 fn native_matches_golden_file() {
     let got = compute();
-    if std::env::var_os("LINKFISH_BLESS").is_some() {
-        std::fs::write(PATH, serde_json::to_string_pretty(&got).unwrap()).unwrap();
-    }
     let want: Value = serde_json::from_str(&std::fs::read_to_string(PATH).unwrap()).unwrap();
     // Eigenvalues and interval ends to 1e-10 relative; the simulation samples to 1e-9 (an
     // integrator run at rtol 1e-12 over 20 time units).

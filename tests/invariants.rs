@@ -213,29 +213,43 @@ fn hyper_dual_second_derivatives_match_the_closed_form() {
 }
 
 #[test]
-fn request_field_lists_match_what_serde_accepts() {
+fn requests_take_their_documented_fields_and_reject_any_other() {
     use linkfish::request::*;
     use serde_json::json;
-    let eig: EigenRequest =
-        serde_json::from_value(json!({"links": 2, "b": 0.2, "k": 0.4})).unwrap();
-    assert_eq!(EigenRequest::FIELDS.len(), 5);
+    let eig: EigenRequest = serde_json::from_value(
+        json!({"links": 2, "b": 0.2, "k": 0.4, "hydro": "decoupled", "gap": 0}),
+    )
+    .unwrap();
     assert!(eig.model().is_ok());
     let full = json!({"links": 3, "b": 0.2, "k": [0.8, 0.8], "theta0": [0.01, -0.02], "tEnd": 1.0,
                       "samples": 3, "rtol": 1e-10, "speed": 1.0, "method": "gauss", "hydro": "decoupled", "gap": 0.0});
-    assert_eq!(
-        full.as_object().unwrap().len(),
-        SimulationRequest::FIELDS.len()
-    );
-    for key in SimulationRequest::FIELDS {
-        assert!(full.get(key).is_some(), "{key}");
-    }
-    let sim: SimulationRequest = serde_json::from_value(full).unwrap();
+    let sim: SimulationRequest = serde_json::from_value(full.clone()).unwrap();
     assert!(sim.config().is_ok());
+    // One value stands for every joint, for theta0 as for k.
+    let uniform: SimulationRequest = serde_json::from_value(
+        json!({"links": 16, "b": 0.2, "k": 20, "theta0": 0.001, "tEnd": 1.0}),
+    )
+    .unwrap();
+    assert_eq!(uniform.config().unwrap().theta0, vec![0.001; 15]);
     assert!(
         serde_json::from_value::<IntervalsRequest>(json!({"links": 2, "b": 0.2, "kMax": 1.0}))
             .is_ok()
     );
+    // A misspelt key is an error, whatever the request.
+    let mut misspelt = full;
+    misspelt["tend"] = json!(1.0);
+    let e = serde_json::from_value::<SimulationRequest>(misspelt)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("unknown field `tend`"), "{e}");
     assert!(
         serde_json::from_value::<EigenRequest>(json!({"links": 2, "b": 0.2, "kk": 1.0})).is_err()
+    );
+    assert!(serde_json::from_value::<LimitRequest>(json!({"b": 0.2, "nmax": 8})).is_err());
+    assert!(
+        serde_json::from_value::<MapRequest>(
+            json!({"links": 2, "b": [0.1, 1, 2], "k": [0, 1, 2], "gaps": 0})
+        )
+        .is_err()
     );
 }

@@ -2,6 +2,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::map::{Axis, boundary_curves, stability_map};
+use linkfish::paper::{self, FIG4, FIG6, RunSet};
 use linkfish::simulate::{DEFAULT_RTOL, SimulationConfig, simulate};
 use linkfish::stability::{Verdict, rigid_ellipse_growth_rate, spectrum};
 use linkfish::{Model, boundary};
@@ -50,11 +51,19 @@ fn three_links_at_b_0_2_figure_5() {
     assert_ne!(verdict(3, 0.2, 1.2), Verdict::Stable);
 }
 
+/// The relative variation of the kinetic energy of each run of one of the paper's sets.
+fn ke_variations(set: &RunSet) -> Vec<f64> {
+    set.ks
+        .iter()
+        .map(|&k| ke_variation(set.links, k, set.theta0.to_vec(), set.t_end))
+        .collect()
+}
+
 fn ke_variation(links: usize, k: f64, theta0: Vec<f64>, t_end: f64) -> f64 {
     let cfg = SimulationConfig::new(
-        Model::uniform(links, 0.2, k).unwrap(),
+        Model::uniform(links, paper::B, k).unwrap(),
         theta0,
-        1.0,
+        paper::SPEED,
         t_end,
         501,
         DEFAULT_RTOL,
@@ -70,11 +79,12 @@ fn ke_variation(links: usize, k: f64, theta0: Vec<f64>, t_end: f64) -> f64 {
 
 #[test]
 fn kinetic_energy_figure_4a() {
-    // q0 = [1, 0, 0, 0.001, 0], t in [0, 50].
-    let v: Vec<f64> = [0.2, 0.4, 0.6]
-        .iter()
-        .map(|&k| ke_variation(2, k, vec![0.001], 50.0))
-        .collect();
+    // q0 = [1, 0, 0, 0.001, 0], t in [0, 50], k = 0.2, 0.4, 0.6.
+    assert_eq!(
+        (FIG4.links, FIG4.ks, FIG4.t_end),
+        (2, [0.2, 0.4, 0.6], 50.0)
+    );
+    let v = ke_variations(&FIG4);
     assert!(v[1] < 1e-3, "stable run varies by {}", v[1]);
     assert!(v[0] > 0.1 && v[2] > 0.05, "unstable runs vary by {v:?}");
     assert!(v[0] > 50.0 * v[1] && v[2] > 50.0 * v[1], "{v:?}");
@@ -82,11 +92,13 @@ fn kinetic_energy_figure_4a() {
 
 #[test]
 fn kinetic_energy_figure_6a() {
-    // q0 = [1, 0, 0, 0.01, 0, -0.02, 0], t in [0, 100].
-    let v: Vec<f64> = [0.4, 0.8, 1.2]
-        .iter()
-        .map(|&k| ke_variation(3, k, vec![0.01, -0.02], 100.0))
-        .collect();
+    // q0 = [1, 0, 0, 0.01, 0, -0.02, 0], t in [0, 100], k = 0.4, 0.8, 1.2.
+    assert_eq!(
+        (FIG6.links, FIG6.ks, FIG6.t_end),
+        (3, [0.4, 0.8, 1.2], 100.0)
+    );
+    assert_eq!(FIG6.theta0, [0.01, -0.02]);
+    let v = ke_variations(&FIG6);
     assert!(v[1] < 0.03, "stable run varies by {}", v[1]);
     assert!(v[0] > 0.1 && v[2] > 0.08, "unstable runs vary by {v:?}");
     assert!(v[0] > 4.0 * v[1] && v[2] > 4.0 * v[1], "{v:?}");

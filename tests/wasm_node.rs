@@ -405,3 +405,57 @@ fn coupled_hydrodynamics_through_wasm() {
     let e = verdict(r#"{"links": 2, "b": 0.2, "k": 0.43, "hydro": "exact"}"#).unwrap_err();
     assert!(e.contains("invalid hydro = exact"), "{e}");
 }
+
+#[wasm_bindgen_test]
+fn one_value_stands_for_every_joint_and_misspelt_keys_are_errors() {
+    // theta0 as one number for 15 joints, as the CLI and the URL take it.
+    let sim = wasm::Simulation::new(js(
+        r#"{"links": 16, "b": 0.2, "k": 20, "theta0": 0.001, "tEnd": 0.5, "samples": 3}"#,
+    ))
+    .map_err(message)
+    .unwrap();
+    let theta = f64s(&sim.theta().into());
+    assert_eq!(theta.len(), 3 * 15);
+    assert!(theta[..15].iter().all(|&t| t == 0.001), "{theta:?}");
+    // A misspelt key is refused by the request's own field list (serde), for every request.
+    for (call, args) in [
+        (
+            "Simulation",
+            r#"{"links": 2, "b": 0.2, "k": 0.4, "tend": 1}"#,
+        ),
+        (
+            "stabilityMap",
+            r#"{"links": 2, "b": [0.1, 1, 2], "k": [0, 1, 2], "gaps": 0}"#,
+        ),
+        ("addedMass", r#"{"links": 2, "b": 0.2, "theta0": 0.1}"#),
+    ] {
+        let e = match call {
+            "Simulation" => wasm::Simulation::new(js(args)).map(|_| ()),
+            "stabilityMap" => wasm::stability_map(js(args)).map(|_| ()),
+            _ => wasm::added_mass(js(args)).map(|_| ()),
+        };
+        let msg = message(e.expect_err(args));
+        assert!(msg.contains("unknown field"), "{call}: {msg}");
+    }
+}
+
+#[wasm_bindgen_test]
+fn presets_and_defaults_come_from_the_core() {
+    let presets = wasm::presets().map_err(message).unwrap();
+    let list: js_sys::Array = presets.dyn_into().unwrap();
+    assert_eq!(list.length(), 9);
+    let fig6 = list.get(7);
+    assert_eq!(get(&fig6, "id").as_string().unwrap(), "fig6-k0.8");
+    assert_eq!(get(&fig6, "expect").as_string().unwrap(), "stable");
+    let query = get(&fig6, "query").as_string().unwrap();
+    let parsed = wasm::parse_state(&query).map_err(message).unwrap();
+    let state = get(&parsed, "state");
+    assert_eq!(get(&state, "links").as_f64(), Some(3.0));
+    assert_eq!(get(&state, "tEnd").as_f64(), Some(100.0));
+    let defaults = wasm::defaults().map_err(message).unwrap();
+    let state = get(&defaults, "state");
+    assert_eq!(get(&state, "links").as_f64(), Some(2.0));
+    assert_eq!(get(&state, "b").as_f64(), Some(0.2));
+    let views: js_sys::Array = get(&defaults, "views").dyn_into().unwrap();
+    assert_eq!(views.length(), 6);
+}

@@ -14,12 +14,8 @@ import { downloadPng, downloadText } from './export.js';
 import { $, fmt, h, mean, messageOf, roundTo, uniform } from './format.js';
 import { MapView } from './mapview.js';
 import { Cancelled, Latest, Pool } from './pool.js';
-import { PRESETS } from './presets.js';
 import { SimView } from './simview.js';
 
-const VIEWS = ['map', 'eigen', 'animation', 'energy', 'snapshots', 'limit'];
-// Shown when the URL names no view (state.rs DEFAULT_VIEWS): the long-chains view is asked for.
-const DEFAULT_VIEWS = ['map', 'eigen', 'animation', 'energy', 'snapshots'];
 /** Which control shows the errors of each URL key. */
 const ERROR_SLOT = {
   hydro: 'err-hydro',
@@ -44,8 +40,11 @@ const COUPLED_GAP = 0.1;
 const COUPLED_VIEW_B_MIN = 0.1;
 
 let limits = null;
+/** The core's defaults (`defaults()`: {state, views, defaultViews}) and the paper's presets. */
+let defaults = null;
+let presets = [];
 let state = null;
-let lastK = 0.4;
+let lastK = null;
 let mapView;
 let eigenView;
 let limitView;
@@ -451,7 +450,7 @@ function bindControls() {
   // Presets.
   const presetList = $('preset-list');
   presetList.replaceChildren(
-    ...PRESETS.map((p) => {
+    ...presets.map((p) => {
       const button = h('button', { type: 'button', class: 'preset', dataset: { preset: p.id, expect: p.expect } }, h('span', { class: 'preset-fig' }, p.figure), ' ', h('span', { class: 'preset-label' }, p.label));
       button.addEventListener('click', () => applyPreset(p));
       return h('li', {}, button);
@@ -516,7 +515,7 @@ function bindControls() {
 
 function applyPreset(p) {
   const params = new URLSearchParams(p.query);
-  if (!sameList(state.views, DEFAULT_VIEWS)) params.set('views', state.views.join(','));
+  if (!sameList(state.views, defaults.defaultViews)) params.set('views', state.views.join(','));
   if (state.embed) params.set('embed', '');
   const { state: next, errors } = core.parseState(params.toString());
   if (errors.length) {
@@ -591,8 +590,8 @@ function exportPng(view) {
 
 function applyLayout() {
   document.body.classList.toggle('embed', Boolean(state.embed));
-  $('views').classList.toggle('views-all', DEFAULT_VIEWS.every((v) => state.views.includes(v)));
-  for (const view of VIEWS) {
+  $('views').classList.toggle('views-all', defaults.defaultViews.every((v) => state.views.includes(v)));
+  for (const view of defaults.views) {
     const el = document.querySelector(`[data-view="${view}"]`);
     if (el) el.hidden = !state.views.includes(view);
   }
@@ -617,6 +616,9 @@ async function main() {
   const module = await WebAssembly.compile(bytes);
   core.initSync({ module });
   limits = core.limits();
+  defaults = core.defaults();
+  presets = core.presets();
+  lastK = defaults.state.k[0];
   $('version').textContent = `${core.version()} (${BUILD === 'site' ? 'static site' : 'single file'})`;
   $('slider-n').max = String(limits.maxLinksPage);
   $('n-hint').textContent = `1 to ${limits.maxLinksPage}`;
@@ -720,6 +722,7 @@ async function main() {
 
   window.linkfishDebug = {
     state: () => JSON.parse(JSON.stringify(state)),
+    presets: () => JSON.parse(JSON.stringify(presets)),
     query: () => queryOf(state),
     palette: HUES.map((c) => c.slice()),
     mapCanvas: () => mapView.canvas(),

@@ -8,12 +8,15 @@
 //! * [`simulate`]: nonlinear simulation with an adaptive 8th-order integrator;
 //! * [`limit`]: the stable region as `N -> infinity`: `k_ref(N)`, the ladder of chains and its
 //!   extrapolation;
-//! * [`continuum`]: the continuum limit as a free Euler-Bernoulli beam (Legendre Galerkin).
+//! * [`continuum`]: the continuum limit as a free Euler-Bernoulli beam (Legendre Galerkin);
+//! * [`paper`]: the paper's parameter sets and stated verdicts, the page's presets and default
+//!   state.
 
 pub mod boundary;
 pub mod continuum;
 pub mod limit;
 pub mod linearize;
 pub mod map;
+pub mod paper;
 pub mod simulate;
 pub mod stability;

@@ -28,7 +28,7 @@ use crate::contact;
 use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
 use crate::kinematics::{OMEGA, VX, VY};
-use crate::params::{Model, check_count, check_positive, check_range, limits};
+use crate::params::{JointValues, Model, check_count, check_positive, check_range, limits};
 use differential_equations::ode::{ODE, OrdinaryNumericalMethod};
 use differential_equations::prelude::{ExplicitRungeKutta, Interpolation};
 use differential_equations::status::Status;
@@ -171,35 +171,22 @@ pub fn gauss_step(config: &SimulationConfig) -> f64 {
 }
 
 impl SimulationConfig {
-    /// A validated configuration; see [`crate::params::limits`] for the ranges.
+    /// A validated configuration; see [`crate::params::limits`] for the ranges. `theta0` is one
+    /// angle for every joint or one per joint ([`JointValues::for_links`]).
     pub fn new(
         model: Model,
-        theta0: Vec<f64>,
+        theta0: impl Into<JointValues>,
         speed: f64,
         t_end: f64,
         samples: usize,
         rtol: f64,
     ) -> Result<Self> {
-        let joints = model.joints();
-        if theta0.len() != joints {
-            return Err(Error::input(
-                "theta0",
-                format!("{} values", theta0.len()),
-                format!(
-                    "{} links need exactly {} (one initial angle per joint)",
-                    model.links(),
-                    crate::params::values(joints)
-                ),
-            ));
-        }
-        for (i, &t) in theta0.iter().enumerate() {
-            let name = if joints == 1 {
-                "theta0".to_string()
-            } else {
-                format!("theta0[{}]", i + 1)
-            };
-            check_range(&name, t, -limits::THETA_MAX, limits::THETA_MAX)?;
-        }
+        let theta0 = theta0.into().for_links(
+            "theta0",
+            model.links(),
+            -limits::THETA_MAX,
+            limits::THETA_MAX,
+        )?;
         check_positive("speed", speed, limits::SPEED_MAX)?;
         check_positive("t_end", t_end, limits::T_END_MAX)?;
         check_count("samples", samples, 2, limits::SAMPLES_MAX)?;

@@ -173,7 +173,7 @@ mod tests {
         let (_, errors) = EmbedState::parse("n=1&theta0=0.1");
         assert_eq!(
             errors[0].message,
-            "invalid theta0 = 1 values: 1 link has no joint, so no value"
+            "invalid theta0 = 1 value: 1 link has no joint, so no value"
         );
         let (_, errors) = EmbedState::parse("n=2&k=0.1,0.2");
         assert_eq!(
@@ -183,7 +183,7 @@ mod tests {
         let (_, errors) = EmbedState::parse("n=4&theta0=0.1,0.2");
         assert_eq!(
             errors[0].message,
-            "invalid theta0 = 2 values: 4 links need one value or 3 values"
+            "invalid theta0 = 2 values: 4 links need one value or exactly 3 values"
         );
     }
 

@@ -4,29 +4,44 @@
 //!
 //! Numbers arrive as `f64` (JavaScript has no integers); counts are checked to be integral.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, quoted};
 use crate::map::Axis;
-use crate::params::{Fluid, Model, Stiffness, check_count, fmt_value, limits};
+use crate::params::{Fluid, JointValues, Model, check_count, fmt_value, limits, values};
 use crate::simulate::{DEFAULT_RTOL, DEFAULT_SAMPLES, Method, SimulationConfig};
 use serde::Deserialize;
 
-/// A stiffness as given: one number (uniform) or one per joint.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(untagged)]
-pub enum KValue {
-    /// The same stiffness at every joint.
-    Uniform(f64),
-    /// One stiffness per joint.
-    PerJoint(Vec<f64>),
+/// The one number parser of text inputs (command-line arguments, URL values): trims the text
+/// and parses it; Rust's parser also accepts `inf` and `nan`, which are passed on for the range
+/// checks to reject with the common message.
+pub fn number(name: &str, text: &str) -> Result<f64> {
+    text.trim()
+        .parse::<f64>()
+        .map_err(|_| Error::input(name, quoted(text), "must be a number"))
 }
 
-impl From<KValue> for Stiffness {
-    fn from(k: KValue) -> Self {
-        match k {
-            KValue::Uniform(k) => Stiffness::Uniform(k),
-            KValue::PerJoint(ks) => Stiffness::PerJoint(ks),
-        }
+/// Per-joint values as text: `0.4` (one value for every joint) or `0.4,0.5,...` (one per
+/// joint); the empty text is the empty list (one link, no joint). At most
+/// [`limits::MAX_LINKS`] values are read.
+pub fn joint_values(name: &str, text: &str) -> Result<JointValues> {
+    if text.trim().is_empty() {
+        return Ok(JointValues::PerJoint(Vec::new()));
     }
+    let count = text.split(',').count();
+    if count > limits::MAX_LINKS {
+        return Err(Error::input(
+            name,
+            values(count),
+            format!("at most {}", values(limits::MAX_LINKS)),
+        ));
+    }
+    let v = text
+        .split(',')
+        .map(|p| number(name, p))
+        .collect::<Result<Vec<f64>>>()?;
+    Ok(match v.as_slice() {
+        [one] => JointValues::Uniform(*one),
+        _ => JointValues::PerJoint(v),
+    })
 }
 
 /// Converts a count given as a number to an integer in `[lo, hi]`.
@@ -67,7 +82,7 @@ pub struct EigenRequest {
     pub b: f64,
     /// Stiffness (absent for one link).
     #[serde(default)]
-    pub k: Option<KValue>,
+    pub k: Option<JointValues>,
     /// Added-mass model, `decoupled` (default) or `coupled`.
     #[serde(default)]
     pub hydro: Option<String>,
@@ -77,18 +92,10 @@ pub struct EigenRequest {
 }
 
 impl EigenRequest {
-    /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links", "b", "k", "hydro", "gap"];
-
     /// The validated model.
     pub fn model(&self) -> Result<Model> {
         let fluid = fluid_from(&self.hydro, self.gap)?;
-        Model::new(
-            links_from(self.links)?,
-            self.b,
-            self.k.clone().map(Into::into),
-        )?
-        .with_fluid(fluid)
+        Model::new(links_from(self.links)?, self.b, self.k.clone())?.with_fluid(fluid)
     }
 }
 
@@ -111,9 +118,6 @@ pub struct IntervalsRequest {
 }
 
 impl IntervalsRequest {
-    /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links", "b", "kMax", "hydro", "gap"];
-
     /// Runs the search (its cost checked first, as one column of boundary curves).
     pub fn run(&self) -> Result<Vec<[f64; 2]>> {
         let fluid = fluid_from(&self.hydro, self.gap)?;
@@ -150,9 +154,6 @@ pub struct MapRequest {
 }
 
 impl MapRequest {
-    /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links", "b", "k", "hydro", "gap"];
-
     /// The validated number of links and axes.
     pub fn parts(&self) -> Result<(usize, Axis, Axis)> {
         let links = links_from_page(self.links)?;
@@ -195,9 +196,6 @@ pub struct SweepRequest {
 }
 
 impl SweepRequest {
-    /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links", "b", "k", "hydro", "gap"];
-
     /// The spectra at every `k` of the axis.
     pub fn run(&self) -> Result<(Axis, Vec<crate::stability::Spectrum>)> {
         let links = links_from_page(self.links)?;
@@ -237,9 +235,6 @@ pub struct BoundariesRequest {
 }
 
 impl BoundariesRequest {
-    /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links", "b", "kMax", "hydro", "gap"];
-
     /// The validated number of links and `b` axis.
     pub fn parts(&self) -> Result<(usize, Axis, f64)> {
         let links = links_from_page(self.links)?;
@@ -272,10 +267,10 @@ pub struct SimulationRequest {
     pub b: f64,
     /// Stiffness (absent for one link).
     #[serde(default)]
-    pub k: Option<KValue>,
-    /// Initial joint angles (default: all zero).
+    pub k: Option<JointValues>,
+    /// Initial joint angles, one for every joint or one per joint (default: all zero).
     #[serde(default)]
-    pub theta0: Option<Vec<f64>>,
+    pub theta0: Option<JointValues>,
     /// Final time.
     pub t_end: f64,
     /// Number of samples (default [`DEFAULT_SAMPLES`]).
@@ -299,24 +294,15 @@ pub struct SimulationRequest {
 }
 
 impl SimulationRequest {
-    /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &[
-        "links", "b", "k", "theta0", "tEnd", "samples", "rtol", "speed", "method", "hydro", "gap",
-    ];
-
     /// The validated configuration.
     pub fn config(&self) -> Result<SimulationConfig> {
         let fluid = fluid_from(&self.hydro, self.gap)?;
-        let model = Model::new(
-            links_from(self.links)?,
-            self.b,
-            self.k.clone().map(Into::into),
-        )?
-        .with_fluid(fluid)?;
+        let model =
+            Model::new(links_from(self.links)?, self.b, self.k.clone())?.with_fluid(fluid)?;
         let theta0 = self
             .theta0
             .clone()
-            .unwrap_or_else(|| vec![0.0; model.joints()]);
+            .unwrap_or_else(|| vec![0.0; model.joints()].into());
         let samples = match self.samples {
             Some(s) => count_from("samples", s, 2, limits::SAMPLES_MAX)?,
             None => DEFAULT_SAMPLES,
@@ -346,9 +332,9 @@ pub struct AddedMassRequest {
     pub links: f64,
     /// Aspect ratio.
     pub b: f64,
-    /// Joint angles (default: the straight chain).
+    /// Joint angles, one for every joint or one per joint (default: the straight chain).
     #[serde(default)]
-    pub theta: Option<Vec<f64>>,
+    pub theta: Option<JointValues>,
     /// Added-mass model, `decoupled` (default) or `coupled`.
     #[serde(default)]
     pub hydro: Option<String>,
@@ -358,33 +344,16 @@ pub struct AddedMassRequest {
 }
 
 impl AddedMassRequest {
-    /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links", "b", "theta", "hydro", "gap"];
-
     /// The validated model (no stiffness) and joint angles.
     pub fn parts(&self) -> Result<(Model, Vec<f64>)> {
         let fluid = fluid_from(&self.hydro, self.gap)?;
         let links = links_from(self.links)?;
         let model = Model::uniform(links, self.b, 0.0)?.with_fluid(fluid)?;
-        let theta = self.theta.clone().unwrap_or_else(|| vec![0.0; links - 1]);
-        if theta.len() != links - 1 {
-            return Err(Error::input(
-                "theta",
-                format!("{} values", theta.len()),
-                format!(
-                    "{links} links need exactly {} (one angle per joint)",
-                    crate::params::values(links - 1)
-                ),
-            ));
-        }
-        for (i, &t) in theta.iter().enumerate() {
-            let name = if links == 2 {
-                "theta".to_string()
-            } else {
-                format!("theta[{}]", i + 1)
-            };
-            crate::params::check_range(&name, t, -limits::THETA_MAX, limits::THETA_MAX)?;
-        }
+        let theta = self
+            .theta
+            .clone()
+            .unwrap_or_else(|| vec![0.0; links - 1].into())
+            .for_links("theta", links, -limits::THETA_MAX, limits::THETA_MAX)?;
         Ok((model, theta))
     }
 
@@ -460,9 +429,6 @@ pub struct LimitRequest {
 }
 
 impl LimitRequest {
-    /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["b", "nMax"];
-
     /// The validated `(b, n_max)`.
     pub fn parts(&self) -> Result<(f64, usize)> {
         let b = crate::params::check_range("b", self.b, limits::B_MIN, limits::B_MAX)?;
@@ -494,9 +460,6 @@ pub struct ContinuumBoundariesRequest {
 }
 
 impl ContinuumBoundariesRequest {
-    /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["b"];
-
     /// Runs the beam's interval search at every `b`: `(b, intervals)` per column.
     pub fn run(&self) -> Result<Vec<(f64, Vec<[f64; 2]>)>> {
         let count = count_from("b count", self.b[2], 1, CONTINUUM_COLUMNS_MAX)?;
@@ -524,9 +487,6 @@ pub struct KRefRequest {
 }
 
 impl KRefRequest {
-    /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links"];
-
     /// `k_ref(links)`.
     pub fn run(&self) -> Result<f64> {
         let links = count_from("links", self.links, 2, limits::MAX_LINKS)?;

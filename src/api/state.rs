@@ -23,9 +23,10 @@
 //! value and the accepted range, and that key keeps its default, so the page can show every
 //! error next to its control and go on with the last good state.
 
-use crate::error::Error;
+use crate::error::{Error, quoted};
+use crate::paper;
 use crate::params::{Hydro, check_gap, check_positive, check_range, fmt_value, limits};
-use crate::request::links_from_page;
+use crate::request::{self, links_from_page};
 
 /// Longest query string accepted; longer ones are rejected whole.
 pub const MAX_QUERY_LENGTH: usize = 4096;
@@ -76,17 +77,23 @@ pub struct PageState {
     pub gap: f64,
 }
 
+/// The default stiffness at every joint: the stable run of the paper's Fig. 4.
+pub const DEFAULT_K: f64 = paper::FIG4.ks[1];
+/// The default initial angle at every joint: the paper's Fig. 4.
+pub const DEFAULT_THETA0: f64 = paper::FIG4.theta0[0];
+
 impl Default for PageState {
+    /// The stable run of the paper's Fig. 4 over the map of its Fig. 3 ([`crate::paper`]).
     fn default() -> Self {
         PageState {
-            links: 2,
-            b: 0.2,
-            k: vec![0.4],
-            theta0: vec![0.001],
-            speed: 1.0,
-            t_end: 50.0,
-            b_range: [0.01, 1.5],
-            k_range: [0.0, 2.0],
+            links: paper::FIG4.links,
+            b: paper::B,
+            k: vec![DEFAULT_K],
+            theta0: vec![DEFAULT_THETA0],
+            speed: paper::SPEED,
+            t_end: paper::FIG4.t_end,
+            b_range: paper::MAP_B_RANGE,
+            k_range: paper::MAP_K_RANGE,
             embed: false,
             views: DEFAULT_VIEWS.iter().map(|s| s.to_string()).collect(),
             hydro: Hydro::Decoupled,
@@ -139,61 +146,22 @@ pub(crate) fn decode(s: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
-/// Shortens a value for an error message (a URL may carry anything, of any length).
-fn shown(value: &str) -> String {
-    // Control characters (newlines among them) are escaped so the message stays one line.
-    let mut s: String = value
-        .chars()
-        .take(40)
-        .flat_map(|c| {
-            if c.is_control() {
-                c.escape_unicode().collect::<Vec<_>>()
-            } else {
-                vec![c]
-            }
-        })
-        .collect();
-    if value.chars().count() > 40 {
-        s.push_str("...");
-    }
-    format!("'{s}'")
-}
-
+/// A number from the query, its error filed under `field`.
 fn number(field: &str, value: &str) -> Result<f64, FieldError> {
-    value
-        .trim()
-        .parse::<f64>()
-        .map_err(|_| field_error(field, Error::input(field, shown(value), "must be a number")))
+    request::number(field, value).map_err(|e| field_error(field, e))
 }
 
-fn numbers(field: &str, value: &str) -> Result<Vec<f64>, FieldError> {
-    if value.is_empty() {
-        return Ok(Vec::new());
-    }
-    let parts: Vec<&str> = value.split(',').collect();
-    if parts.len() > limits::MAX_LINKS_PAGE {
-        return Err(field_error(
-            field,
-            Error::input(
-                field,
-                format!("{} values", parts.len()),
-                format!("at most {} values", limits::MAX_LINKS_PAGE),
-            ),
-        ));
-    }
-    parts.iter().map(|p| number(field, p)).collect()
-}
-
-/// What a per-joint list (k, theta0) must hold for `links` links.
-fn per_joint_rule(links: usize) -> String {
-    match links - 1 {
-        0 => format!("{links} link has no joint, so no value"),
-        1 => format!("{links} links have one joint: one value"),
-        joints => format!(
-            "{links} links need one value or {}",
-            crate::params::values(joints)
-        ),
-    }
+/// Per-joint values from the query (`k`, `theta0`), by the core's rule for `links` links.
+fn per_joint(
+    field: &str,
+    text: &str,
+    links: usize,
+    lo: f64,
+    hi: f64,
+) -> Result<Vec<f64>, FieldError> {
+    request::joint_values(field, text)
+        .and_then(|v| v.for_links(field, links, lo, hi))
+        .map_err(|e| field_error(field, e))
 }
 
 impl PageState {
@@ -258,7 +226,11 @@ impl PageState {
                     "hydro" => {
                         state.hydro = Hydro::parse(&value)
                             .map_err(|_| {
-                                Error::input("hydro", shown(&value), "must be decoupled or coupled")
+                                Error::input(
+                                    "hydro",
+                                    quoted(&value),
+                                    "must be decoupled or coupled",
+                                )
                             })
                             .map_err(|e| field_error("hydro", e))?;
                     }
@@ -275,7 +247,7 @@ impl PageState {
                                     "embed",
                                     Error::input(
                                         "embed",
-                                        shown(&value),
+                                        quoted(&value),
                                         "must be empty, 1, true, 0 or false",
                                     ),
                                 ));
@@ -290,7 +262,7 @@ impl PageState {
                                     "views",
                                     Error::input(
                                         "views",
-                                        shown(v),
+                                        quoted(v),
                                         format!("must be among {}", VIEWS.join(", ")),
                                     ),
                                 ));
@@ -314,7 +286,7 @@ impl PageState {
                             "query",
                             Error::input(
                                 "query key",
-                                shown(&key),
+                                quoted(&key),
                                 format!("is not one of {}", KEYS.join(", ")),
                             ),
                         ));
@@ -327,58 +299,22 @@ impl PageState {
             }
         }
         let joints = state.links - 1;
-        state.k = vec![0.4; joints];
-        state.theta0 = vec![0.001; joints];
+        state.k = vec![DEFAULT_K; joints];
+        state.theta0 = vec![DEFAULT_THETA0; joints];
         if let Some(text) = k_text {
-            match numbers("k", &text).and_then(|ks| {
-                let ks = if ks.len() == 1 && joints > 1 {
-                    vec![ks[0]; joints]
-                } else {
-                    ks
-                };
-                if ks.len() != joints {
-                    return Err(field_error(
-                        "k",
-                        Error::input(
-                            "k",
-                            format!("{} values", ks.len()),
-                            per_joint_rule(state.links),
-                        ),
-                    ));
-                }
-                for &k in &ks {
-                    check_range("k", k, 0.0, limits::K_MAX).map_err(|e| field_error("k", e))?;
-                }
-                Ok(ks)
-            }) {
+            match per_joint("k", &text, state.links, 0.0, limits::K_MAX) {
                 Ok(ks) => state.k = ks,
                 Err(e) => errors.push(e),
             }
         }
         if let Some(text) = theta_text {
-            match numbers("theta0", &text).and_then(|ts| {
-                // One value stands for every joint, as for k.
-                let ts = if ts.len() == 1 && joints > 1 {
-                    vec![ts[0]; joints]
-                } else {
-                    ts
-                };
-                if ts.len() != joints {
-                    return Err(field_error(
-                        "theta0",
-                        Error::input(
-                            "theta0",
-                            format!("{} values", ts.len()),
-                            per_joint_rule(state.links),
-                        ),
-                    ));
-                }
-                for &t in &ts {
-                    check_range("theta0", t, -limits::THETA_MAX, limits::THETA_MAX)
-                        .map_err(|e| field_error("theta0", e))?;
-                }
-                Ok(ts)
-            }) {
+            match per_joint(
+                "theta0",
+                &text,
+                state.links,
+                -limits::THETA_MAX,
+                limits::THETA_MAX,
+            ) {
                 Ok(ts) => state.theta0 = ts,
                 Err(e) => errors.push(e),
             }
@@ -421,6 +357,19 @@ impl PageState {
             }
         }
         (state, errors)
+    }
+
+    /// The state of one of the paper's presets: its body, run and map `k` range, every other
+    /// key at its default.
+    pub fn of_preset(p: &paper::Preset) -> PageState {
+        PageState {
+            links: p.links,
+            k: vec![p.k; p.links - 1],
+            theta0: p.theta0.to_vec(),
+            t_end: p.t_end,
+            k_range: [paper::MAP_K_RANGE[0], p.k_max],
+            ..PageState::default()
+        }
     }
 
     /// The query string that [`PageState::parse`] turns back into this state (without `?`).
@@ -473,6 +422,22 @@ impl PageState {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn presets_are_states_of_the_paper() {
+        let presets = paper::presets();
+        let fig6 = presets.iter().find(|p| p.id == "fig6-k0.8").unwrap();
+        let query = PageState::of_preset(fig6).to_query();
+        assert_eq!(
+            query,
+            "n=3&b=0.2&k=0.8&theta0=0.01,-0.02&speed=1&t=100&bmin=0.01&bmax=1.5&kmin=0&kmax=3"
+        );
+        for p in &presets {
+            let (state, errors) = PageState::parse(&PageState::of_preset(p).to_query());
+            assert!(errors.is_empty(), "{}: {errors:?}", p.id);
+            assert_eq!(state, PageState::of_preset(p), "{}", p.id);
+        }
+    }
 
     #[test]
     fn round_trip() {

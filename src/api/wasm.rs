@@ -13,7 +13,6 @@ use crate::simulate::{self, Trajectory};
 use crate::stability;
 use js_sys::{Float64Array, Object, Reflect, Uint8Array, Uint32Array};
 use serde::de::DeserializeOwned;
-use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
 
 /// Installs the panic hook (runs once when the module is instantiated).
@@ -26,22 +25,42 @@ fn js_error(e: Error) -> JsError {
     JsError::new(&e.to_string())
 }
 
-fn parse<T: DeserializeOwned>(what: &str, fields: &[&str], value: JsValue) -> Result<T, JsError> {
+/// The top level of a request object read as a map, so that the request's
+/// `deny_unknown_fields` sees every key (serde-wasm-bindgen reads a struct by looking up its
+/// known fields only, which would ignore a misspelt key); the values are read as
+/// serde-wasm-bindgen reads them.
+struct Request(serde_wasm_bindgen::Deserializer);
+
+impl<'de> serde::Deserializer<'de> for Request {
+    type Error = serde_wasm_bindgen::Error;
+
+    fn deserialize_any<V: serde::de::Visitor<'de>>(self, v: V) -> Result<V::Value, Self::Error> {
+        self.0.deserialize_any(v)
+    }
+
+    fn deserialize_struct<V: serde::de::Visitor<'de>>(
+        self,
+        _name: &'static str,
+        _fields: &'static [&'static str],
+        v: V,
+    ) -> Result<V::Value, Self::Error> {
+        self.0.deserialize_map(v)
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+        option unit unit_struct newtype_struct seq tuple tuple_struct map enum identifier
+        ignored_any
+    }
+}
+
+fn parse<T: DeserializeOwned>(what: &str, value: JsValue) -> Result<T, JsError> {
     let bad = |msg: String| JsError::new(&format!("invalid {what} arguments: {msg}"));
     if !value.is_object() || value.is_array() {
         return Err(bad("expected one plain object".into()));
     }
-    // Misspelt keys are errors, not silently ignored defaults.
-    for key in Object::keys(value.unchecked_ref::<Object>()).iter() {
-        let key = key.as_string().unwrap_or_default();
-        if !fields.contains(&key.as_str()) {
-            return Err(bad(format!(
-                "unknown field `{key}`, expected one of {}",
-                fields.join(", ")
-            )));
-        }
-    }
-    serde_wasm_bindgen::from_value(value).map_err(|e| bad(e.to_string()))
+    T::deserialize(Request(serde_wasm_bindgen::Deserializer::from(value)))
+        .map_err(|e| bad(e.to_string()))
 }
 
 fn set(obj: &Object, key: &str, value: impl Into<JsValue>) {
@@ -87,7 +106,7 @@ pub fn limits() -> Object {
 /// values), growthRate, verdict: "stable" | "divergence" | "flutter"}`.
 #[wasm_bindgen]
 pub fn eigen(args: JsValue) -> Result<Object, JsError> {
-    let req: EigenRequest = parse("eigen", EigenRequest::FIELDS, args)?;
+    let req: EigenRequest = parse("eigen", args)?;
     let model = req.model().map_err(js_error)?;
     let s = stability::spectrum(&model).map_err(js_error)?;
     let ev: Vec<f64> = s.eigenvalues.iter().flat_map(|z| [z.re, z.im]).collect();
@@ -111,7 +130,7 @@ pub fn eigen(args: JsValue) -> Result<Object, JsError> {
 /// interleaved, so point `i`'s eigenvalue `j` is at `2 * (i * perPoint + j)`.
 #[wasm_bindgen(js_name = eigenSweep)]
 pub fn eigen_sweep(args: JsValue) -> Result<Object, JsError> {
-    let req: SweepRequest = parse("eigenSweep", SweepRequest::FIELDS, args)?;
+    let req: SweepRequest = parse("eigenSweep", args)?;
     let (k, spectra) = req.run().map_err(js_error)?;
     let per_point = spectra.first().map_or(0, |s| s.eigenvalues.len());
     let ev: Vec<f64> = spectra
@@ -133,7 +152,7 @@ pub fn eigen_sweep(args: JsValue) -> Result<Object, JsError> {
 /// `Float64Array` `[lo0, hi0, lo1, hi1, ...]`.
 #[wasm_bindgen(js_name = stableIntervals)]
 pub fn stable_intervals(args: JsValue) -> Result<Float64Array, JsError> {
-    let req: IntervalsRequest = parse("stableIntervals", IntervalsRequest::FIELDS, args)?;
+    let req: IntervalsRequest = parse("stableIntervals", args)?;
     let iv = req.run().map_err(js_error)?;
     let flat: Vec<f64> = iv.iter().flatten().copied().collect();
     Ok(Float64Array::from(flat.as_slice()))
@@ -146,7 +165,7 @@ pub fn stable_intervals(args: JsValue) -> Result<Float64Array, JsError> {
 /// 0 stable, 1 divergence, 2 flutter.
 #[wasm_bindgen(js_name = stabilityMap)]
 pub fn stability_map(args: JsValue) -> Result<Object, JsError> {
-    let req: MapRequest = parse("stabilityMap", MapRequest::FIELDS, args)?;
+    let req: MapRequest = parse("stabilityMap", args)?;
     let (links, b, k) = req.parts().map_err(js_error)?;
     let fluid = req.fluid().map_err(js_error)?;
     let m = crate::map::stability_map_in(links, &b, &k, fluid).map_err(js_error)?;
@@ -169,7 +188,7 @@ pub fn stability_map(args: JsValue) -> Result<Object, JsError> {
 /// `counts[i]` intervals, stored in order as `[lo, hi]` pairs in `intervals`.
 #[wasm_bindgen(js_name = stabilityBoundaries)]
 pub fn stability_boundaries(args: JsValue) -> Result<Object, JsError> {
-    let req: BoundariesRequest = parse("stabilityBoundaries", BoundariesRequest::FIELDS, args)?;
+    let req: BoundariesRequest = parse("stabilityBoundaries", args)?;
     let (links, b, k_max) = req.parts().map_err(js_error)?;
     let fluid = req.fluid().map_err(js_error)?;
     let cols = crate::map::boundary_curves_in(links, &b, k_max, fluid).map_err(js_error)?;
@@ -193,8 +212,7 @@ pub fn stability_boundaries(args: JsValue) -> Result<Object, JsError> {
 /// Returns `{links, b, gap, hydro, theta: Float64Array, addedMass: Float64Array}` (row-major).
 #[wasm_bindgen(js_name = addedMass)]
 pub fn added_mass(args: JsValue) -> Result<Object, JsError> {
-    let req: crate::request::AddedMassRequest =
-        parse("addedMass", crate::request::AddedMassRequest::FIELDS, args)?;
+    let req: crate::request::AddedMassRequest = parse("addedMass", args)?;
     let (model, theta, m) = req.run().map_err(js_error)?;
     let rows: Vec<f64> = m.transpose().iter().copied().collect();
     let o = Object::new();
@@ -215,7 +233,7 @@ pub fn added_mass(args: JsValue) -> Result<Object, JsError> {
 /// (`kappaLimitError` holds the error estimate of each end of `kappaLimit`).
 #[wasm_bindgen(js_name = continuumLimit)]
 pub fn continuum_limit(args: JsValue) -> Result<Object, JsError> {
-    let req: LimitRequest = parse("continuumLimit", LimitRequest::FIELDS, args)?;
+    let req: LimitRequest = parse("continuumLimit", args)?;
     let l = req.run().map_err(js_error)?;
     let flat = |iv: &[[f64; 2]]| {
         let v: Vec<f64> = iv.iter().flatten().copied().collect();
@@ -245,11 +263,7 @@ pub fn continuum_limit(args: JsValue) -> Result<Object, JsError> {
 /// `stabilityBoundaries` does.
 #[wasm_bindgen(js_name = continuumBoundaries)]
 pub fn continuum_boundaries(args: JsValue) -> Result<Object, JsError> {
-    let req: ContinuumBoundariesRequest = parse(
-        "continuumBoundaries",
-        ContinuumBoundariesRequest::FIELDS,
-        args,
-    )?;
+    let req: ContinuumBoundariesRequest = parse("continuumBoundaries", args)?;
     let cols = req.run().map_err(js_error)?;
     let bs: Vec<f64> = cols.iter().map(|c| c.0).collect();
     let counts: Vec<u32> = cols.iter().map(|c| c.1.len() as u32).collect();
@@ -268,7 +282,7 @@ pub fn continuum_boundaries(args: JsValue) -> Result<Object, JsError> {
 /// `kappa = k / k_ref(N)`.
 #[wasm_bindgen(js_name = kRef)]
 pub fn k_ref(args: JsValue) -> Result<f64, JsError> {
-    let req: KRefRequest = parse("kRef", KRefRequest::FIELDS, args)?;
+    let req: KRefRequest = parse("kRef", args)?;
     req.run().map_err(js_error)
 }
 
@@ -325,6 +339,68 @@ pub fn embed_views() -> js_sys::Array {
         .collect()
 }
 
+/// `presets()`: the page's one-click presets of the paper's Figs. 2 to 6
+/// ([`crate::paper::presets`]), in order: `[{id, figure, label, query, expect, compare}]`, with
+/// `query` the preset's page state as a URL query, `expect` the verdict the paper states and
+/// `compare` the stiffnesses whose runs its figure draws together (Figs. 4a and 6a), if any.
+#[wasm_bindgen]
+pub fn presets() -> Result<JsValue, JsError> {
+    #[derive(serde::Serialize)]
+    struct Preset {
+        id: String,
+        figure: String,
+        label: String,
+        query: String,
+        expect: &'static str,
+        compare: Option<[f64; 3]>,
+    }
+    let list: Vec<Preset> = crate::paper::presets()
+        .into_iter()
+        .map(|p| Preset {
+            query: crate::state::PageState::of_preset(&p).to_query(),
+            expect: p.expect.as_str(),
+            compare: p.compare,
+            id: p.id,
+            figure: p.figure,
+            label: p.label,
+        })
+        .collect();
+    serde_wasm_bindgen::to_value(&list).map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// `defaults()`: the page's default state (as `parseState` returns it), the views it can show
+/// and those shown when the URL names none: `{state, views, defaultViews}`.
+#[wasm_bindgen]
+pub fn defaults() -> Result<JsValue, JsError> {
+    use crate::state::{DEFAULT_VIEWS, PageState, VIEWS};
+    let o = Object::new();
+    set(
+        &o,
+        "state",
+        serde_wasm_bindgen::to_value(&PageState::default())
+            .map_err(|e| JsError::new(&e.to_string()))?,
+    );
+    set(
+        &o,
+        "views",
+        VIEWS
+            .iter()
+            .copied()
+            .map(JsValue::from_str)
+            .collect::<js_sys::Array>(),
+    );
+    set(
+        &o,
+        "defaultViews",
+        DEFAULT_VIEWS
+            .iter()
+            .copied()
+            .map(JsValue::from_str)
+            .collect::<js_sys::Array>(),
+    );
+    Ok(o.into())
+}
+
 /// `stateToQuery(state)`: the query string (without `?`) for a state object as returned by
 /// `parseState`; the state is validated by parsing the result again.
 #[wasm_bindgen(js_name = stateToQuery)]
@@ -354,7 +430,7 @@ impl Simulation {
     /// Validates the arguments and runs the simulation.
     #[wasm_bindgen(constructor)]
     pub fn new(args: JsValue) -> Result<Simulation, JsError> {
-        let req: SimulationRequest = parse("Simulation", SimulationRequest::FIELDS, args)?;
+        let req: SimulationRequest = parse("Simulation", args)?;
         let config = req.config().map_err(js_error)?;
         let links = config.model.links();
         Ok(Simulation {

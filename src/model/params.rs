@@ -231,13 +231,71 @@ pub fn check_gap(gap: f64) -> Result<f64> {
     check_range("gap", gap, 0.0, limits::GAP_MAX)
 }
 
-/// Joint stiffness as given by a user: one value for every joint, or one per joint.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Stiffness {
-    /// The same `k` at every joint.
+/// Values given per joint (the stiffness `k`, the joint angles `theta0` or `theta`): one value
+/// for every joint, or one per joint. The CLI, JavaScript (a number or an array) and the URL
+/// (`0.4` or `0.4,0.5`) all give this form, and [`JointValues::for_links`] holds the one rule
+/// they are all checked by.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(untagged)]
+pub enum JointValues {
+    /// The same value at every joint.
     Uniform(f64),
-    /// `k_1, ..., k_{N-1}`, joint `i` joining links `i` and `i + 1`.
+    /// `x_1, ..., x_{N-1}`, joint `i` joining links `i` and `i + 1`.
     PerJoint(Vec<f64>),
+}
+
+/// Joint stiffness as given by a user: one value for every joint, or one per joint.
+pub type Stiffness = JointValues;
+
+impl From<Vec<f64>> for JointValues {
+    fn from(values: Vec<f64>) -> Self {
+        JointValues::PerJoint(values)
+    }
+}
+
+impl From<f64> for JointValues {
+    fn from(value: f64) -> Self {
+        JointValues::Uniform(value)
+    }
+}
+
+/// What a per-joint input must hold for `links` links (the one message of the rule).
+pub fn joint_rule(links: usize) -> String {
+    match links.saturating_sub(1) {
+        0 => format!("{links} link has no joint, so no value"),
+        1 => format!("{links} links have one joint: one value"),
+        joints => format!("{links} links need one value or exactly {}", values(joints)),
+    }
+}
+
+impl JointValues {
+    /// The `links - 1` values, each checked to be finite and in `[lo, hi]`: a uniform value
+    /// stands for every joint, a list must have one value per joint (one link takes none). The
+    /// error names the input as `name` (one value) or `name[i]` (joint `i` of a list).
+    pub fn for_links(self, name: &str, links: usize, lo: f64, hi: f64) -> Result<Vec<f64>> {
+        let joints = links.saturating_sub(1);
+        let (given, list) = match self {
+            JointValues::Uniform(v) if joints > 0 => {
+                check_range(name, v, lo, hi)?;
+                return Ok(vec![v; joints]);
+            }
+            JointValues::Uniform(_) => (1, None),
+            JointValues::PerJoint(v) => (v.len(), Some(v)),
+        };
+        match list {
+            Some(v) if given == joints => {
+                for (i, &x) in v.iter().enumerate() {
+                    if joints == 1 {
+                        check_range(name, x, lo, hi)?;
+                    } else {
+                        check_range(&format!("{name}[{}]", i + 1), x, lo, hi)?;
+                    }
+                }
+                Ok(v)
+            }
+            _ => Err(Error::input(name, values(given), joint_rule(links))),
+        }
+    }
 }
 
 /// A validated articulated body: N identical ellipses of aspect ratio `b` and the joint
@@ -256,53 +314,16 @@ impl Model {
     /// Builds a model, checking every input against [`limits`].
     ///
     /// For `links = 1` the stiffness must be `None` (there is no joint). For `links >= 2` it
-    /// must be given: a uniform value or exactly `links - 1` values, each in `[0, K_MAX]`.
+    /// must be given, by the rule of [`JointValues::for_links`]: a uniform value or exactly
+    /// `links - 1` values, each in `[0, K_MAX]`.
     pub fn new(links: usize, b: f64, k: Option<Stiffness>) -> Result<Self> {
         check_count("links", links, 1, limits::MAX_LINKS)?;
         check_range("b", b, limits::B_MIN, limits::B_MAX)?;
-        let joints = links - 1;
-        let k = match (joints, k) {
-            (0, None) => Vec::new(),
-            (0, Some(_)) => {
-                return Err(Error::input(
-                    "k",
-                    "(given)",
-                    "a single rigid link (links = 1) has no joint and takes no stiffness",
-                ));
-            }
-            (_, None) => {
-                return Err(Error::input(
-                    "k",
-                    "(missing)",
-                    format!(
-                        "{links} links need one uniform stiffness or {}",
-                        values(joints)
-                    ),
-                ));
-            }
-            (_, Some(Stiffness::Uniform(k))) => vec![k; joints],
-            (_, Some(Stiffness::PerJoint(ks))) => {
-                if ks.len() != joints {
-                    return Err(Error::input(
-                        "k",
-                        format!("{} values", ks.len()),
-                        format!(
-                            "{links} links need one uniform stiffness or exactly {}",
-                            values(joints)
-                        ),
-                    ));
-                }
-                ks
-            }
+        let k = match k {
+            Some(k) => k.for_links("k", links, 0.0, limits::K_MAX)?,
+            None if links == 1 => Vec::new(),
+            None => return Err(Error::input("k", "(missing)", joint_rule(links))),
         };
-        for (i, &ki) in k.iter().enumerate() {
-            let name = if k.len() == 1 {
-                "k".to_string()
-            } else {
-                format!("k[{}]", i + 1)
-            };
-            check_range(&name, ki, 0.0, limits::K_MAX)?;
-        }
         Ok(Model {
             links,
             b,

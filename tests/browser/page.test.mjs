@@ -7,7 +7,8 @@
 // Needs www/pkg from `wasm-pack build --release --target web --out-dir www/pkg --out-name
 // linkfish` (npm test does it); before() runs scripts/bundle.mjs to copy uPlot into
 // www/vendor and write dist/. Screenshots go to target/screenshots/ (full.png, embed.png,
-// narrow.png, page.png) and full.png is copied to docs/screenshot.png for the README.
+// narrow.png, page.png); `npm run screenshot` also copies full.png to docs/screenshot.png for the
+// README (LINKFISH_SCREENSHOT names the file), which a test run never touches.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -17,7 +18,6 @@ import { pathToFileURL } from 'node:url';
 import { chromium } from 'playwright-core';
 import { CHROMIUM, CHROMIUM_ARGS } from '../../scripts/chromium.mjs';
 import { repoRoot, startServer } from '../../scripts/serve.mjs';
-import { PRESETS } from '../../www/presets.js';
 
 const screenshotDir = join(repoRoot, 'target', 'screenshots');
 const singleFile = join(repoRoot, 'dist', 'linkfish.html');
@@ -251,7 +251,10 @@ test("each preset gives the paper's verdict", async () => {
   try {
     await page.goto(served('?n=5&b=0.7&k=2'));
     await expectReady(page, problems);
-    for (const preset of PRESETS) {
+    // The presets and the verdicts the paper states for them, as the core holds them.
+    const presets = await page.evaluate(() => window.linkfishDebug.presets());
+    assert.equal(presets.length, 9);
+    for (const preset of presets) {
       await page.click(`[data-preset="${preset.id}"]`);
       const want = new URLSearchParams(preset.query);
       await waitFor(
@@ -505,8 +508,8 @@ test('screenshots: the full page (wide, light), narrow and dark', async () => {
     }
   }
   copyFileSync(join(screenshotDir, 'full.png'), join(screenshotDir, 'page.png'));
-  mkdirSync(join(repoRoot, 'docs'), { recursive: true });
-  copyFileSync(join(screenshotDir, 'full.png'), join(repoRoot, 'docs', 'screenshot.png'));
+  // The README's picture is replaced only on purpose, by `npm run screenshot`.
+  if (process.env.LINKFISH_SCREENSHOT) copyFileSync(join(screenshotDir, 'full.png'), join(repoRoot, process.env.LINKFISH_SCREENSHOT));
 });
 
 test('coupled hydrodynamics: the toggle recomputes the verdict and the map and the URL keeps it', async () => {

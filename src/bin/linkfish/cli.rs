@@ -2,9 +2,10 @@
 //! the core (`linkfish::request`), so the CLI and the wasm API accept the same inputs.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use linkfish::params::JointValues;
 use linkfish::request::{
-    AddedMassRequest, EigenRequest, IntervalsRequest, KValue, LimitRequest, MapRequest,
-    SimulationRequest,
+    AddedMassRequest, EigenRequest, IntervalsRequest, LimitRequest, MapRequest, SimulationRequest,
+    joint_values, number,
 };
 use linkfish::{Error, map, simulate, stability};
 use serde_json::{Value, json};
@@ -61,11 +62,14 @@ struct BodyArgs {
 
 impl BodyArgs {
     /// `(links, b, k)` as the core's requests take them.
-    fn parse(&self) -> Result<(f64, f64, Option<KValue>), Failure> {
+    fn parse(&self) -> Result<(f64, f64, Option<JointValues>), Failure> {
         Ok((
             number("links", &self.links)?,
             number("b", &self.b)?,
-            stiffness(self.k.as_deref())?,
+            self.k
+                .as_deref()
+                .map(|k| joint_values("k", k))
+                .transpose()?,
         ))
     }
 }
@@ -106,8 +110,9 @@ struct AddedMassArgs {
     /// Aspect ratio b/a of each ellipse
     #[arg(long, value_name = "B", allow_hyphen_values = true)]
     b: String,
-    /// Joint angles in radians, N-1 comma-separated values (default all 0)
-    #[arg(long, value_name = "T1[,T2,...]", allow_hyphen_values = true)]
+    /// Joint angles in radians: one value for every joint, or N-1 comma-separated values
+    /// (default all 0)
+    #[arg(long, value_name = "T|T1,T2,...", allow_hyphen_values = true)]
     theta: Option<String>,
     #[command(flatten)]
     fluid: FluidArgs,
@@ -167,8 +172,9 @@ struct MapArgs {
 struct SimulateArgs {
     #[command(flatten)]
     body: BodyArgs,
-    /// Initial joint angles in radians, N-1 comma-separated values (default all 0)
-    #[arg(long, value_name = "T1[,T2,...]", allow_hyphen_values = true)]
+    /// Initial joint angles in radians: one value for every joint, or N-1 comma-separated
+    /// values (default all 0)
+    #[arg(long, value_name = "T|T1,T2,...", allow_hyphen_values = true)]
     theta0: Option<String>,
     /// Final time (0 < t_end <= 100000)
     #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
@@ -208,31 +214,6 @@ impl From<Error> for Failure {
             message: e.to_string(),
         }
     }
-}
-
-fn number(name: &str, text: &str) -> Result<f64, Failure> {
-    let t = text.trim();
-    // Rust's parser also accepts "inf" and "nan"; those are passed on so that the range checks
-    // reject them with the common message.
-    t.parse::<f64>()
-        .map_err(|_| Failure::from(Error::input(name, format!("'{text}'"), "must be a number")))
-}
-
-fn numbers(name: &str, text: &str) -> Result<Vec<f64>, Failure> {
-    if text.trim().is_empty() {
-        return Err(Error::input(name, "''", "must be one or more comma-separated numbers").into());
-    }
-    text.split(',').map(|p| number(name, p)).collect()
-}
-
-fn stiffness(text: Option<&str>) -> Result<Option<KValue>, Failure> {
-    let Some(text) = text else { return Ok(None) };
-    let values = numbers("k", text)?;
-    Ok(Some(if values.len() == 1 && !text.contains(',') {
-        KValue::Uniform(values[0])
-    } else {
-        KValue::PerJoint(values)
-    }))
 }
 
 fn axis(name: &str, text: &str) -> Result<[f64; 3], Failure> {
@@ -342,10 +323,11 @@ fn run(cli: Cli) -> Result<String, Failure> {
             }
         }
         Command::Simulate(a) => {
-            let theta0 = match a.theta0.as_deref() {
-                Some(t) => Some(numbers("theta0", t)?),
-                None => None,
-            };
+            let theta0 = a
+                .theta0
+                .as_deref()
+                .map(|t| joint_values("theta0", t))
+                .transpose()?;
             let opt = |name: &str, v: Option<&str>| v.map(|t| number(name, t)).transpose();
             let (links, b, k) = a.body.parse()?;
             let req = SimulationRequest {
@@ -384,10 +366,11 @@ fn run(cli: Cli) -> Result<String, Failure> {
         }
         Command::AddedMass(a) => {
             let (hydro, gap) = a.fluid.parse()?;
-            let theta = match a.theta.as_deref() {
-                Some(t) => Some(numbers("theta", t)?),
-                None => None,
-            };
+            let theta = a
+                .theta
+                .as_deref()
+                .map(|t| joint_values("theta", t))
+                .transpose()?;
             let req = AddedMassRequest {
                 links: number("links", &a.links)?,
                 b: number("b", &a.b)?,

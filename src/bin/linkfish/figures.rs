@@ -29,6 +29,7 @@ use clap::Args;
 use linkfish::boundary;
 use linkfish::kinematics::SEMI_MAJOR;
 use linkfish::map::{self, Axis, BoundaryColumn, StabilityMap};
+use linkfish::paper::{self, FIG4, FIG6, RunSet};
 use linkfish::simulate::{self, DEFAULT_RTOL, SimulationConfig, Trajectory};
 use linkfish::stability::{self, Verdict};
 use linkfish::{Error, Model};
@@ -121,7 +122,7 @@ pub(crate) const LABEL_SIZE: u32 = 16;
 pub(crate) const TICK_SIZE: u32 = 13;
 
 /// Aspect ratio of the paper's eigenvalue plot and runs.
-const PAPER_B: f64 = 0.2;
+const PAPER_B: f64 = paper::B;
 /// Fig. 2: `k = i / FIG2_DIVISIONS` for `i = FIG2_FIRST..=FIG2_DIVISIONS` (0.01 to 1).
 const FIG2_DIVISIONS: usize = 300;
 const FIG2_FIRST: usize = 3;
@@ -138,35 +139,6 @@ const TABLE_B_POINTS: usize = 400;
 pub(crate) const SNAPSHOT_STRIDE: usize = 400;
 /// Points of each ellipse outline polygon.
 pub(crate) const ELLIPSE_POINTS: usize = 72;
-
-/// One of the paper's sets of three nonlinear runs (Figs. 4 and 6).
-struct RunSet {
-    figure: &'static str,
-    links: usize,
-    ks: [f64; 3],
-    theta0: &'static [f64],
-    t_end: f64,
-    /// The paper's labels of the snapshot times.
-    times: [&'static str; 4],
-}
-
-const FIG4: RunSet = RunSet {
-    figure: "fig4",
-    links: 2,
-    ks: [0.2, 0.4, 0.6],
-    theta0: &[0.001],
-    t_end: 50.0,
-    times: ["0", "50/3", "100/3", "50"],
-};
-
-const FIG6: RunSet = RunSet {
-    figure: "fig6",
-    links: 3,
-    ks: [0.4, 0.8, 1.2],
-    theta0: &[0.01, -0.02],
-    t_end: 100.0,
-    times: ["0", "100/3", "200/3", "100"],
-};
 
 /// Line colours of the three runs of a set (low, middle, high `k`).
 const RUN_COLOURS: [RGBColor; 3] = [VERMILLION, BLUE, BLUISH_GREEN];
@@ -216,9 +188,9 @@ pub fn run(args: &FiguresArgs) -> Result<String, FiguresError> {
         files: Vec::new(),
     };
     figure_2(&mut out)?;
-    let two = stability_figure(&mut out, "fig3", 2, 2.0, &FIG4)?;
+    let two = stability_figure(&mut out, "fig3", 2, paper::MAP_K_RANGE[1], &FIG4)?;
     run_figures(&mut out, &FIG4)?;
-    let three = stability_figure(&mut out, "fig5", 3, 3.0, &FIG6)?;
+    let three = stability_figure(&mut out, "fig5", 3, paper::MAP_K_MAX_THREE, &FIG6)?;
     run_figures(&mut out, &FIG6)?;
     table_1(&mut out, &[two, three])?;
     limit::limit_figures(&mut out)?;
@@ -778,7 +750,7 @@ fn simulate_set(set: &RunSet) -> Result<Vec<Run>, FiguresError> {
             let cfg = SimulationConfig::new(
                 model,
                 set.theta0.to_vec(),
-                1.0,
+                paper::SPEED,
                 set.t_end,
                 3 * SNAPSHOT_STRIDE + 1,
                 DEFAULT_RTOL,
@@ -799,9 +771,20 @@ fn simulate_set(set: &RunSet) -> Result<Vec<Run>, FiguresError> {
         .collect()
 }
 
+/// The paper's labels of the snapshot times `0, T/3, 2T/3, T` (`"50/3"`, ...).
+fn snapshot_labels(t_end: f64) -> [String; 4] {
+    [
+        "0".into(),
+        format!("{t_end}/3"),
+        format!("{}/3", 2.0 * t_end),
+        format!("{t_end}"),
+    ]
+}
+
 fn run_figures(out: &mut Output, set: &RunSet) -> Result<(), FiguresError> {
     let runs = simulate_set(set)?;
-    let number = &set.figure[3..];
+    let number = set.figure;
+    let times = snapshot_labels(set.t_end);
     let links_word = if set.links == 2 { "two" } else { "three" };
     let theta0 = set
         .theta0
@@ -842,9 +825,9 @@ fn run_figures(out: &mut Output, set: &RunSet) -> Result<(), FiguresError> {
         })
         .collect::<Vec<_>>()
         .join("; ");
-    out.write(&format!("{}a.svg", set.figure), &doc, variations)?;
+    out.write(&format!("fig{number}a.svg"), &doc, variations)?;
     out.write(
-        &format!("{}a.csv", set.figure),
+        &format!("fig{number}a.csv"),
         &csv,
         format!(
             "kinetic energy at {} samples, t = 0 to {}, one column per k",
@@ -874,7 +857,7 @@ fn run_figures(out: &mut Output, set: &RunSet) -> Result<(), FiguresError> {
     }
     let title = format!(
         "Fig. {number}(b): {links_word} links, b = 0.2: the body at t = {}",
-        set.times.join(", ")
+        times.join(", ")
     );
     let doc = svg((1000, 860), |root| {
         draw_snapshots(root, &title, &runs, set, &idx)
@@ -893,13 +876,13 @@ fn run_figures(out: &mut Output, set: &RunSet) -> Result<(), FiguresError> {
         })
         .collect::<Vec<_>>()
         .join("; ");
-    out.write(&format!("{}b.svg", set.figure), &doc, contact)?;
+    out.write(&format!("fig{number}b.svg"), &doc, contact)?;
     out.write(
-        &format!("{}b.csv", set.figure),
+        &format!("fig{number}b.csv"),
         &csv,
         format!(
             "poses (x, y, heading) of every link at t = {}",
-            set.times.join(", ")
+            times.join(", ")
         ),
     )
 }
@@ -996,7 +979,7 @@ fn draw_snapshots(root: &Area, title: &str, runs: &[Run], set: &RunSet, idx: &[u
         for (col, &i) in idx.iter().enumerate() {
             let area = &panels[row * idx.len() + col];
             let area = area.titled(
-                &format!("{}, t = {}", r.label(), set.times[col]),
+                &format!("{}, t = {}", r.label(), snapshot_labels(set.t_end)[col]),
                 font(TICK_SIZE + 1),
             )?;
             let poses = &r.trajectory.poses[i];
