@@ -7,7 +7,8 @@
 //! * `export --dir DIR`: for the numpy baselines, `A0(b)` and `A1(b)` (the reduced `2N x 2N`
 //!   Jacobians, `A(k) = A0 + k A1`) per `b` column of each numpy grid as `.npy`, and
 //!   linkfish's own verdicts on the same grids (to count agreeing cells);
-//! * `boundaries`: `linkfish::boundary::stable_intervals` at 200 values of `b`;
+//! * `boundaries`: `linkfish::boundary::stable_intervals` at 200 values of `b` (one column at a
+//!   time), and `linkfish::map::boundary_curves` (continuation in `b`) over the same 200;
 //! * `sim --dir DIR`: the N = 3 run to `t = 100`, and the data the Python model is checked
 //!   against (right-hand sides at fixed states, the kinetic-energy series);
 //! * `scaling`: one Jacobian, one eigen-solve, one spectrum and one interval search against N.
@@ -20,7 +21,7 @@ use linkfish::Model;
 use linkfish::boundary::stable_intervals;
 use linkfish::dynamics::Dynamics;
 use linkfish::linearize::{self, StiffnessFamily};
-use linkfish::map::{Axis, stability_map};
+use linkfish::map::{Axis, boundary_curves, stability_map};
 use linkfish::simulate::{DEFAULT_RTOL, DEFAULT_SAMPLES, SimulationConfig, simulate};
 use linkfish::stability;
 use serde_json::{Value, json};
@@ -385,10 +386,14 @@ fn case_boundaries(o: &Options) -> Value {
         let bs = boundary_bs(stride);
         let reps = if o.quick { Reps::QUICK } else { Reps::SLOW };
         let mut intervals = 0usize;
+        let mut per_column: Vec<Vec<[f64; 2]>> = Vec::new();
         let samples = time_it(reps, || {
             intervals = 0;
+            per_column.clear();
             for &b in &bs {
-                intervals += must(stable_intervals(links, b, k_max), "stable_intervals").len();
+                let iv = must(stable_intervals(links, b, k_max), "stable_intervals");
+                intervals += iv.len();
+                per_column.push(iv);
             }
         });
         let per_b = median(&samples) / bs.len() as f64;
@@ -398,10 +403,47 @@ fn case_boundaries(o: &Options) -> Value {
             median(&samples),
             1e3 * per_b
         );
+        // The same 200 values by continuation in b (one call), compared with the per-column
+        // search at the columns measured above.
+        let count = if o.quick { 20 } else { BOUNDARY_B_COUNT };
+        let axis = must(Axis::b(B_LO, B_HI, count), "b axis");
+        let creps = if o.quick || links >= 32 {
+            Reps::QUICK
+        } else {
+            Reps::SLOW
+        };
+        let mut curves = Vec::new();
+        let csamples = time_it(creps, || {
+            curves = must(boundary_curves(links, &axis, k_max), "boundary_curves");
+        });
+        let mut worst = 0.0f64;
+        let mut mismatched = 0usize;
+        for (b, iv) in bs.iter().zip(&per_column) {
+            let Some(col) = curves.iter().find(|c| c.b == *b) else {
+                continue;
+            };
+            if col.intervals.len() != iv.len() {
+                mismatched += 1;
+                continue;
+            }
+            for (x, y) in col.intervals.iter().flatten().zip(iv.iter().flatten()) {
+                if *y > 0.0 {
+                    worst = worst.max((x - y).abs() / y);
+                }
+            }
+        }
+        let c_intervals: usize = curves.iter().map(|c| c.intervals.len()).sum();
+        eprintln!(
+            "bench native: boundary curves N = {links}: {count} values of b by continuation, {:.4} s; \
+             largest relative difference from the per-column search {worst:.1e}, {mismatched} columns differ in count",
+            median(&csamples)
+        );
         rows.push(json!({
             "links": links, "k_max": k_max, "b_count": bs.len(), "stride": stride,
             "intervals": intervals, "time": stats(&samples), "per_b_s": per_b,
             "projected_200_s": per_b * BOUNDARY_B_COUNT as f64,
+            "continued": { "b_count": count, "time": stats(&csamples), "intervals": c_intervals,
+                           "max_rel_diff": worst, "count_mismatches": mismatched },
         }));
     }
     json!({ "boundaries": rows, "b": [B_LO, B_HI, BOUNDARY_B_COUNT] })

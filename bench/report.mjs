@@ -185,6 +185,7 @@ verdicts the number of boundaries, and so the refinement work, would differ.` : 
 
 // ---- case 2: boundaries -------------------------------------------------------------------
 const bRows = [];
+const cRows = [];
 for (const n of [2, 3, 8, 16, 32, 64]) {
   const nb = byLinks(R.nBound?.boundaries, n);
   const wb = byLinks(R.wBound?.boundaries, n);
@@ -204,6 +205,21 @@ for (const n of [2, 3, 8, 16, 32, 64]) {
     nb && wb ? times(wb.per_b_s / nb.per_b_s) : '–',
     `${nb ? nb.intervals : '–'} / ${wb ? wb.intervals : '–'}`,
   ]);
+  const nc = nb?.continued;
+  const wc = wb?.continued;
+  if (nc || wc) {
+    const ct = (c) => (c ? `${secs(med(c.time))} (${reps(c.time)})` : 'not run');
+    cRows.push([
+      `${n}`,
+      `${(nc || wc).b_count}`,
+      ct(nc),
+      nb ? times(nb.projected_200_s / med(nc.time)) : '–',
+      ct(wc),
+      wb && wc ? times(wb.projected_200_s / med(wc.time)) : '–',
+      nc ? `${sci(nc.max_rel_diff)} (${nc.count_mismatches} of ${nb.b_count} columns differ in count)` : '–',
+      `${nc ? nc.intervals : '–'} / ${wc ? wc.intervals : '–'}`,
+    ]);
+  }
 }
 
 // ---- case 3: simulation -------------------------------------------------------------------
@@ -239,6 +255,8 @@ const scaleOf = (n) => (sc?.rows || []).find((r) => r.links === n);
 const verdict = (ok) => (ok == null ? 'not measured' : ok ? '**met**' : '**not met**');
 const wb16 = byLinks(R.wBound?.boundaries, 16);
 const nb16 = byLinks(R.nBound?.boundaries, 16);
+const wc16 = wb16?.continued;
+const nc64 = byLinks(R.nBound?.boundaries, 64)?.continued;
 const w2 = mapRatio[2].wa;
 const simRatio = ws && ps ? med(ps.time) / med(ws.time) : null;
 const targets = [
@@ -246,7 +264,8 @@ const targets = [
   { id: 'map3', text: 'wasm map throughput ≥ 50× numpy, N = 3', value: `${times(mapRatio[3].wasm)} (fastest runs ${times(mapRatio[3].wasmBest)})`, ok: mapRatio[3].wasm == null ? null : mapRatio[3].wasm >= 50 },
   { id: 'map16', text: 'wasm map throughput ≥ 5× numpy, N = 16', value: `${times(mapRatio[16].wasm)} (fastest runs ${times(mapRatio[16].wasmBest)})`, ok: mapRatio[16].wasm == null ? null : mapRatio[16].wasm >= 5 },
   { id: 'map1000', text: '1000 × 1000 N = 2 map < 0.1 s in wasm (one core)', value: w2 ? secs(med(w2.time)) : NM, ok: w2 && w2.b[2] === 1000 ? med(w2.time) < 0.1 : null },
-  { id: 'bound16', text: 'all 200 boundary intervals for N = 16 < 1 s in wasm', value: wb16 ? secs(med(wb16.time)) : NM, ok: wb16 && wb16.b_count === 200 ? med(wb16.time) < 1 : null },
+  { id: 'bound16', text: 'all 200 boundary intervals for N = 16 < 1 s in wasm (continuation in b)', value: wc16 ? secs(med(wc16.time)) : NM, ok: wc16 && wc16.b_count === 200 ? med(wc16.time) < 1 : null },
+  { id: 'bound64', text: 'all 200 boundary intervals for N = 64 < 30 s natively, one thread (continuation in b)', value: nc64 ? secs(med(nc64.time)) : NM, ok: nc64 && nc64.b_count === 200 ? med(nc64.time) < 30 : null },
   { id: 'sim50', text: 'N = 3 run to t = 100 < 50 ms in wasm', value: ws ? secs(med(ws.time)) : NM, ok: ws ? med(ws.time) < 0.05 : null },
   { id: 'sim100', text: 'that run ≥ 100× faster than solve_ivp', value: times(simRatio), ok: simRatio == null ? null : simRatio >= 100 },
   { id: 'simerr', text: '… with a smaller energy error', value: ws && ps ? `${sci(ws.energy_drift)} vs ${sci(ps.energy_drift)}` : NM, ok: ws && ps ? ws.energy_drift < ps.energy_drift : null },
@@ -327,22 +346,20 @@ if (notMet.has('map1000')) {
 
 10^6 × the per-cell cost of \`map::PolynomialColumn::judge\` (see N = 2 above).`);
 }
-if (notMet.has('bound16')) {
-  const per = wb16 ? wb16.per_b_s : null;
+if (notMet.has('bound16') || notMet.has('bound64')) {
+  const per = wc16 ? med(wc16.time) / wc16.b_count : null;
   const eigN = med(eig16?.eigenvalues);
-  limits.push(`### 200 boundary intervals for N = 16 in wasm (${wb16 ? secs(med(wb16.time)) : NM}, target 1 s)
+  limits.push(`### 200 boundary intervals by continuation (N = 16 in wasm ${wc16 ? secs(med(wc16.time)) : NM}, target 1 s; N = 64 natively ${nc64 ? secs(med(nc64.time)) : NM}, target 30 s)
 
-One interval search costs ${secs(per)} in wasm (${secs(nb16 ? nb16.per_b_s : null)} native); the target allows 5 ms. The search
-(\`boundary::KLine::stable_intervals\`) judges 400 scan points (\`SCAN_POINTS\`), runs a
-golden-section search (up to 30 judgements) in each interior dip of the growth rate, then
-bisects every bracket on the verdict to 1e-6 relative (~20 judgements per end) before Brent's
-method: some 450 or more calls of \`KLine::judge\`, each one 32 × 32 eigen-solve. At ${secs(eigN)} per solve natively (case 5),
-400 scan solves are ${secs(eigN != null ? 400 * eigN : null)} of the ${secs(nb16 ? nb16.per_b_s : null)} per column, and the native profile of this case is ~92 %
-\`stability::eigenvalues\` (nalgebra's \`Schur::try_new\`). Meeting 1 s means ~${sig(per ? per / 0.005 : null, 2)}× fewer solves per column,
-not faster ones. The 200 columns are neighbours in b, and each boundary moves smoothly with
-b: continuing each end from the previous column (secant predictor, then Brent on the same
-smooth test functions, a handful of solves per end) instead of a fresh 400-point scan per
-column would do it, with a coarse scan kept every few columns to catch intervals that appear.`);
+A continued column costs ${secs(per)} in wasm at N = 16. Each column builds its linearisation
+twice (\`StiffnessFamily::new\` and \`StaticStiffness::new\`, each one hyper-dual Jacobian), then
+follows each end with a handful of eigen-solves (${secs(eigN)} each natively at N = 16, case 5):
+a divergence end costs two verdicts (the confirmation on either side), a flutter end two to four
+discriminant evaluations to bracket it, four to eight in the root-finder, two verdicts and one
+more solve for the pair's frequency; every ${8}th column adds a coarse scan of 40 verdicts. What
+remains is one linearisation per column (sharing it between the two constructors) and the
+confirmation verdicts, which a cheaper certificate (the sign of det A' for divergence ends is
+already free) could replace.`);
 }
 if (notMet.has('sim50') || notMet.has('sim100')) {
   const perStepW = ws ? med(ws.time) / ws.steps : null;
@@ -442,13 +459,22 @@ ${crossText}
 ## 2. Stability boundaries
 
 \`linkfish::boundary::stable_intervals(n, b, k_max)\` (natively) and \`stableIntervals({links, b,
-kMax})\` (wasm in Node) at the 200 values of b of \`Axis::b(0.01, 1.5, 200)\`, one after another.
+kMax})\` (wasm in Node) at the 200 values of b of \`Axis::b(0.01, 1.5, 200)\`, one column at a time.
 For N = 32 and 64 the full sweep would take about ${secs((byLinks(R.nBound?.boundaries, 32)?.projected_200_s ?? 0) + (byLinks(R.nBound?.boundaries, 64)?.projected_200_s ?? 0))} natively, beyond the suite's time budget, so every
 stride-th b is measured and the 200-value time is projected from it (marked). The last column
 counts the intervals found (native / wasm) as a check that both did the same work.${badCells + badSpots > 0 ? `
 For N ≥ 16 those intervals are not all right: see the cross-check of the verdicts in case 1.` : ''}
 
 ${table(['N', 'k_max', 'b values', 'native, 200 values', 'native per b', 'wasm, 200 values', 'wasm per b', 'wasm / native', 'intervals'], bRows)}
+
+The same 200 values in one call by continuation in b: \`linkfish::map::boundary_curves(n, &Axis::b(0.01,
+1.5, 200), k_max)\` natively and \`stabilityBoundaries({links, b: [0.01, 1.5, 200], kMax})\` in wasm
+(N ≤ 16), each end predicted from the previous columns and corrected by the same smooth test
+functions, with a coarse verdict scan every 8 columns (\`boundary::continued_intervals\`).
+"Difference" is the largest relative difference of an end from the per-column search above, over
+the columns both computed.
+
+${table(['N', 'b values', 'native', 'speed-up over per-column', 'wasm', 'speed-up over per-column', 'difference from per-column', 'intervals (native / wasm)'], cRows)}
 
 ## 3. Simulation
 

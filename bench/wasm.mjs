@@ -118,10 +118,23 @@ function boundaries() {
     const perB = median(samples) / bs.length;
     log(`boundaries N = ${links}: ${bs.length} values of b, ${median(samples).toFixed(4)} s median ` +
       `(${(1e3 * perB).toFixed(2)} ms per b)`);
-    rows.push({
+    const row = {
       links, k_max: kMax, b_count: bs.length, stride, intervals, time: stats(samples),
       per_b_s: perB, projected_200_s: perB * BOUNDARY_B_COUNT,
-    });
+    };
+    // All 200 values by continuation in b, one call (N <= 16: N = 32 and 64 would take minutes).
+    if (links <= 16) {
+      const count = quick ? 20 : BOUNDARY_B_COUNT;
+      let cIntervals = 0;
+      const cSamples = timeIt(quick ? QUICK : SLOW, () => {
+        const r = wasm.stabilityBoundaries({ links, b: [B_LO, B_HI, count], kMax });
+        cIntervals = r.intervals.length / 2;
+      });
+      log(`boundary curves N = ${links}: ${count} values of b by continuation, ` +
+        `${median(cSamples).toFixed(4)} s median`);
+      row.continued = { b_count: count, time: stats(cSamples), intervals: cIntervals };
+    }
+    rows.push(row);
   }
   return { boundaries: rows };
 }

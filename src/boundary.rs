@@ -29,8 +29,9 @@
 //! still be missed: refine with a larger `n` via [`stable_intervals_with`]. An interval still
 //! stable at `k_max` ends at `k_max`.
 
+use crate::dynamics::Dynamics;
 use crate::error::Result;
-use crate::linearize::StiffnessFamily;
+use crate::linearize::{Linearization, StiffnessFamily};
 use crate::params::{Model, check_positive, limits};
 use crate::stability::{self, StaticStiffness, Verdict};
 
@@ -106,9 +107,12 @@ impl KLine {
     /// The `k`-line of `links` links of aspect ratio `b` (validated).
     pub fn new(links: usize, b: f64) -> Result<Self> {
         let model = Model::uniform(links, b, 0.0)?;
+        // One linearisation (zero stiffness) serves both the k-affine family and the static
+        // stiffness.
+        let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
         Ok(KLine {
-            family: StiffnessFamily::new(&model)?,
-            statics: StaticStiffness::new(&model)?,
+            family: StiffnessFamily::from_linearization(&lin)?,
+            statics: StaticStiffness::from_linearization(&lin, &[]),
         })
     }
 
@@ -367,6 +371,308 @@ impl KLine {
         }
         Ok(intervals)
     }
+}
+
+/// Columns between two coarse verdict scans of the continuation ([`continued_intervals`]).
+pub const CONTINUATION_CHECK_EVERY: usize = 10;
+/// Points of a coarse verdict scan on `(0, k_max]`.
+pub const CONTINUATION_CHECK_POINTS: usize = 24;
+/// A continued flutter end is confirmed by the verdict this far (relative) on either side,
+/// outside the verdict's uncertain band (at most ~3e-9 up to N = 64, `RELIABILITY.md`).
+pub const FLUTTER_CONFIRM_OFFSET: f64 = 1e-7;
+/// The largest relative move of an end from its prediction that the continuation accepts;
+/// beyond it the column gets a full search.
+pub const CONTINUATION_MAX_STEP: f64 = 0.25;
+
+/// How an interval end is followed from one column to the next.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum EndKind {
+    /// `k = 0` or `k = k_max`: not a boundary.
+    Fixed,
+    /// A zero of `det A'`, one of [`KLine::divergence_stiffnesses`].
+    Divergence,
+    /// A Krein collision near `i omega`.
+    Flutter { omega: f64 },
+}
+
+/// An interval end as the continuation tracks it: its last two positions and its kind.
+#[derive(Debug, Clone, Copy)]
+struct TrackedEnd {
+    k: f64,
+    previous: Option<(f64, f64)>,
+    b: f64,
+    kind: EndKind,
+    /// How far the last prediction was from where the end was found (relative).
+    error: Option<f64>,
+}
+
+impl TrackedEnd {
+    /// Linear extrapolation in `b` from the last two columns (the last value if only one).
+    fn predict(&self, b: f64) -> f64 {
+        match self.previous {
+            Some((b0, k0)) if b0 != self.b => {
+                let p = self.k + (self.k - k0) * (b - self.b) / (self.b - b0);
+                if p > 0.0 { p } else { self.k }
+            }
+            _ => self.k,
+        }
+    }
+}
+
+impl KLine {
+    /// The kind of the interval end `k`; `lower` when it is the lower end (unstable below).
+    fn end_kind(&self, k: f64, lower: bool, k_max: f64) -> Result<EndKind> {
+        if k == 0.0 || k == k_max {
+            return Ok(EndKind::Fixed);
+        }
+        if self.divergence_stiffnesses().contains(&k) {
+            return Ok(EndKind::Divergence);
+        }
+        // The colliding pair, seen just on the unstable side.
+        for offset in [1e-6, 1e-5, 1e-4] {
+            let probe = if lower {
+                k * (1.0 - offset)
+            } else {
+                k * (1.0 + offset)
+            };
+            let s = self.reduced_spectrum(probe)?;
+            if s.verdict == Verdict::Flutter {
+                let worst = s
+                    .eigenvalues
+                    .iter()
+                    .copied()
+                    .filter(|z| z.im > 0.0)
+                    .max_by(|x, y| x.re.total_cmp(&y.re));
+                if let Some(w) = worst {
+                    return Ok(EndKind::Flutter { omega: w.im });
+                }
+            }
+        }
+        Ok(EndKind::Fixed)
+    }
+
+    /// Whether the verdict is stable just inside the end `k` and unstable just outside it.
+    fn confirms(&self, k: f64, lower: bool, offset: f64) -> Result<bool> {
+        let d = offset * k;
+        let (inside, outside) = if lower {
+            (k + d, k - d)
+        } else {
+            (k - d, k + d)
+        };
+        Ok(self.stable(inside)? && !self.stable(outside)?)
+    }
+
+    /// Follows one end from its prediction `pred`: `None` if it cannot be found near it.
+    fn continue_end(
+        &self,
+        end: &TrackedEnd,
+        pred: f64,
+        lower: bool,
+    ) -> Result<Option<(f64, EndKind)>> {
+        let near = |k: f64| (k - pred).abs() <= CONTINUATION_MAX_STEP * pred;
+        match end.kind {
+            EndKind::Fixed => Ok(Some((end.k, EndKind::Fixed))),
+            EndKind::Divergence => {
+                let Some(k) = self
+                    .divergence_stiffnesses()
+                    .iter()
+                    .copied()
+                    .min_by(|x, y| (x - pred).abs().total_cmp(&(y - pred).abs()))
+                else {
+                    return Ok(None);
+                };
+                Ok((near(k) && self.confirms(k, lower, CONFIRM_OFFSET)?)
+                    .then_some((k, EndKind::Divergence)))
+            }
+            EndKind::Flutter { omega } => {
+                // The pair's frequency at the evaluated point nearest the zero, to follow it.
+                let last = std::cell::Cell::new((f64::INFINITY, omega));
+                let g = |k: f64| match stability::flutter_pair(&self.reduced_jacobian(k), omega) {
+                    Some((d2, w)) => {
+                        if d2.abs() < last.get().0 {
+                            last.set((d2.abs(), w));
+                        }
+                        d2
+                    }
+                    None => f64::NAN,
+                };
+                // A bracket about the prediction, four times the last prediction's error (or
+                // 1e-3 relative without one), widened until the discriminant changes sign.
+                let mut width = match end.error {
+                    Some(e) => (4.0 * e).max(1e-7) * pred,
+                    None => 1e-3 * pred,
+                };
+                for _ in 0..12 {
+                    let (lo, hi) = ((pred - width).max(0.0), pred + width);
+                    let (glo, ghi) = (g(lo), g(hi));
+                    if !(glo.is_finite() && ghi.is_finite()) {
+                        return Ok(None);
+                    }
+                    if glo * ghi < 0.0 {
+                        let k = bracketed_zero(g, lo, hi, glo, ghi);
+                        if !(k.is_finite() && near(k)) {
+                            return Ok(None);
+                        }
+                        if !self.confirms(k, lower, FLUTTER_CONFIRM_OFFSET)? {
+                            return Ok(None);
+                        }
+                        let omega = last.get().1;
+                        return Ok(Some((k, EndKind::Flutter { omega })));
+                    }
+                    if width >= CONTINUATION_MAX_STEP * pred {
+                        break;
+                    }
+                    width = (4.0 * width).min(CONTINUATION_MAX_STEP * pred);
+                }
+                Ok(None)
+            }
+        }
+    }
+
+    /// Whether a coarse verdict scan agrees with `intervals` (points within 1e-6 relative of
+    /// an end are skipped).
+    fn coarse_scan_agrees(&self, intervals: &[[f64; 2]], k_max: f64) -> Result<bool> {
+        for i in 1..=CONTINUATION_CHECK_POINTS {
+            let k = k_max * i as f64 / CONTINUATION_CHECK_POINTS as f64;
+            if intervals
+                .iter()
+                .flatten()
+                .any(|&e| (k - e).abs() <= 1e-6 * k.max(e))
+            {
+                continue;
+            }
+            let expected = intervals.iter().any(|[lo, hi]| *lo <= k && k <= *hi);
+            if self.stable(k)? != expected {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    fn track(&self, intervals: &[[f64; 2]], b: f64, k_max: f64) -> Result<Vec<[TrackedEnd; 2]>> {
+        intervals
+            .iter()
+            .map(|&[lo, hi]| {
+                let end = |k: f64, lower: bool| -> Result<TrackedEnd> {
+                    Ok(TrackedEnd {
+                        k,
+                        previous: None,
+                        b,
+                        kind: self.end_kind(k, lower, k_max)?,
+                        error: None,
+                    })
+                };
+                Ok([end(lo, true)?, end(hi, false)?])
+            })
+            .collect()
+    }
+}
+
+/// A column of the continuation: its stable intervals and their tracked ends.
+type Column = (Vec<[f64; 2]>, Vec<[TrackedEnd; 2]>);
+
+/// One column of the continuation: the intervals and their tracked ends, or `None` if an end
+/// could not be followed.
+fn continue_column(line: &KLine, tracked: &[[TrackedEnd; 2]], b: f64) -> Result<Option<Column>> {
+    let mut intervals = Vec::with_capacity(tracked.len());
+    let mut next = Vec::with_capacity(tracked.len());
+    for pair in tracked {
+        let mut ends = [0.0; 2];
+        let mut new_pair = *pair;
+        for (slot, (end, lower)) in pair.iter().zip([true, false]).enumerate() {
+            let pred = end.predict(b);
+            let Some((k, kind)) = line.continue_end(end, pred, lower)? else {
+                return Ok(None);
+            };
+            ends[slot] = k;
+            new_pair[slot] = TrackedEnd {
+                k,
+                previous: Some((end.b, end.k)),
+                b,
+                kind,
+                error: (end.previous.is_some() && k > 0.0).then(|| (k - pred).abs() / k),
+            };
+        }
+        if ends[0] >= ends[1] {
+            return Ok(None);
+        }
+        intervals.push(ends);
+        next.push(new_pair);
+    }
+    if intervals.windows(2).any(|w| w[0][1] >= w[1][0]) {
+        return Ok(None);
+    }
+    Ok(Some((intervals, next)))
+}
+
+/// Stable intervals in `(0, k_max]` at every `b` of `bs` (in order), by continuation in `b`.
+///
+/// Neighbouring columns share their boundaries. Each end of the previous column is predicted
+/// by linear extrapolation in `b` from the last two columns and corrected with the same smooth
+/// test functions as the per-column search ([`KLine::stable_intervals`]): a divergence end is
+/// the eigenvalue of `W` nearest the prediction ([`KLine::divergence_stiffnesses`]), a flutter
+/// end the zero of the colliding pair's discriminant ([`stability::flutter_discriminant`],
+/// the pair followed by its frequency) by the same bracketing root-finder, and each is
+/// confirmed by the verdict flipping across it. Where an end cannot be followed (it moves by
+/// more than [`CONTINUATION_MAX_STEP`], changes kind, or meets another) the column gets the
+/// full per-column search. Every [`CONTINUATION_CHECK_EVERY`] columns (and at the last) a
+/// coarse verdict scan of [`CONTINUATION_CHECK_POINTS`] points checks that no window opened or
+/// closed; if it disagrees, that column is searched afresh, and so are the columns before it
+/// back to the last check, stopping at the first whose fresh search agrees with what the
+/// continuation gave it. The first column is always a full search. A window that opens and
+/// closes again between two checks, or narrower than the coarse scan's spacing when it opens,
+/// can be missed where the per-column search would find it. The ends agree with the
+/// per-column search to the accuracy of their root-finding (measured: at most 1.3e-11
+/// relative at N = 2..32 over 200 values of b; `tests/continuation.rs` checks 1e-9).
+pub fn continued_intervals(links: usize, bs: &[f64], k_max: f64) -> Result<Vec<Vec<[f64; 2]>>> {
+    check_positive("k_max", k_max, limits::K_MAX_SEARCH)?;
+    let mut out: Vec<Vec<[f64; 2]>> = Vec::with_capacity(bs.len());
+    let mut tracked: Option<Vec<[TrackedEnd; 2]>> = None;
+    let mut verified = 0usize;
+    let full = |line: &KLine, b: f64| -> Result<Column> {
+        let iv = line.stable_intervals(k_max, SCAN_POINTS)?;
+        let t = line.track(&iv, b, k_max)?;
+        Ok((iv, t))
+    };
+    for (i, &b) in bs.iter().enumerate() {
+        let line = KLine::new(links, b)?;
+        let continued = match &tracked {
+            Some(t) => continue_column(&line, t, b)?,
+            None => None,
+        };
+        let Some((iv, t)) = continued else {
+            let (iv, t) = full(&line, b)?;
+            out.push(iv);
+            tracked = Some(t);
+            verified = i;
+            continue;
+        };
+        if i - verified >= CONTINUATION_CHECK_EVERY || i + 1 == bs.len() {
+            if !line.coarse_scan_agrees(&iv, k_max)? {
+                // A window opened or closed since the last check: search this column afresh,
+                // then the earlier ones back to the last check, stopping at the first whose
+                // fresh search agrees with what the continuation gave it (the change lies
+                // after it).
+                let (iv, t) = full(&line, b)?;
+                for j in (verified + 1..i).rev() {
+                    let fresh = full(&KLine::new(links, bs[j])?, bs[j])?.0;
+                    let same = fresh == out[j];
+                    out[j] = fresh;
+                    if same {
+                        break;
+                    }
+                }
+                out.push(iv);
+                tracked = Some(t);
+                verified = i;
+                continue;
+            }
+            verified = i;
+        }
+        out.push(iv);
+        tracked = Some(t);
+    }
+    Ok(out)
 }
 
 /// Stable intervals of uniform `k` in `(0, k_max]` for `links` links of aspect ratio `b`.

@@ -143,15 +143,22 @@ impl StiffnessFamily {
         let zero_k = (model.links() > 1).then_some(crate::params::Stiffness::Uniform(0.0));
         let bare = model.with_stiffness(zero_k)?;
         let dynamics = Dynamics::with_default_reference(&bare);
-        let lin = Linearization::at_equilibrium(&dynamics);
-        let joints = model.links() - 1;
-        let nu = dynamics.velocity_dim();
+        Self::from_linearization(&Linearization::at_equilibrium(&dynamics))
+    }
+
+    /// Builds the family from the linearisation `lin` of a chain with zero stiffness (so that
+    /// one linearisation can serve other uses too, such as `stability::StaticStiffness`).
+    pub fn from_linearization(lin: &Linearization) -> Result<Self> {
+        let dim = lin.c.nrows();
+        let links = (dim - 1) / 2;
+        let joints = links - 1;
+        let nu = links + 2;
         let lu = lin.c.clone().lu();
         let singular = || Error::Singular {
             what: "the linearised mass matrix C",
         };
         let a0 = lu.solve(&lin.d).ok_or_else(singular)?;
-        let mut rhs = DMatrix::zeros(lin.c.nrows(), joints);
+        let mut rhs = DMatrix::zeros(dim, joints);
         for j in 0..joints {
             rhs[(theta_dot(j), j)] = 1.0;
         }

@@ -131,13 +131,17 @@ pub fn check_map_cost(links: usize, b: &Axis, k: &Axis) -> Result<()> {
     Ok(())
 }
 
-/// Checks the cost of boundary curves at `b_count` values of `b`.
+/// Eigen-solves per column of a boundary computation by continuation (each end followed by a
+/// few solves, a coarse scan every few columns), for cost estimates: the first column is a
+/// full interval search.
+pub const SOLVES_PER_CONTINUED_COLUMN: f64 = 40.0;
+
+/// Checks the cost of boundary curves at `b_count` values of `b` (by continuation: one full
+/// interval search, then [`SOLVES_PER_CONTINUED_COLUMN`] per column).
 pub fn check_boundary_cost(links: usize, b_count: usize) -> Result<()> {
-    check_cost(
-        "b count",
-        links,
-        b_count as f64 * SOLVES_PER_INTERVAL_SEARCH,
-    )
+    let solves =
+        SOLVES_PER_INTERVAL_SEARCH + b_count.saturating_sub(1) as f64 * SOLVES_PER_CONTINUED_COLUMN;
+    check_cost("b count", links, solves)
 }
 
 /// Relative rounding allowance of the closed-form test: the power sums carry errors of about
@@ -350,20 +354,19 @@ pub struct BoundaryColumn {
     pub intervals: Vec<[f64; 2]>,
 }
 
-/// Boundary curves: the stable intervals in `(0, k_max]` at every `b` of the axis.
+/// Boundary curves: the stable intervals in `(0, k_max]` at every `b` of the axis, by
+/// continuation in `b` ([`crate::boundary::continued_intervals`]): every end equals the
+/// per-column search of [`KLine::stable_intervals`] to its root-finding accuracy.
 pub fn boundary_curves(links: usize, b: &Axis, k_max: f64) -> Result<Vec<BoundaryColumn>> {
     crate::params::check_positive("k_max", k_max, limits::K_MAX_SEARCH)?;
     check_boundary_cost(links, b.count)?;
-    (0..b.count)
-        .map(|i| {
-            let bv = b.value(i);
-            Ok(BoundaryColumn {
-                b: bv,
-                intervals: KLine::new(links, bv)?
-                    .stable_intervals(k_max, crate::boundary::SCAN_POINTS)?,
-            })
-        })
-        .collect()
+    let bs = b.values();
+    let columns = crate::boundary::continued_intervals(links, &bs, k_max)?;
+    Ok(bs
+        .into_iter()
+        .zip(columns)
+        .map(|(b, intervals)| BoundaryColumn { b, intervals })
+        .collect())
 }
 
 #[cfg(test)]

@@ -616,6 +616,12 @@ pub fn spectrum(model: &Model) -> Result<Spectrum> {
 /// `sqrt(eps) |A'|`: negative while both pairs are on the axis, positive once they form a
 /// complex quartet (flutter). `None` if the eigenvalues cannot be computed.
 pub fn flutter_discriminant(a: &DMatrix<f64>, omega: f64) -> Option<f64> {
+    flutter_pair(a, omega).map(|(d2, _)| d2)
+}
+
+/// [`flutter_discriminant`] and the imaginary part of the pair's centre `(l1 + l2) / 2` (the
+/// collision frequency, to follow the pair as parameters change).
+pub fn flutter_pair(a: &DMatrix<f64>, omega: f64) -> Option<(f64, f64)> {
     let mut ev = eigenvalues(a).ok()?;
     let centre = Complex::new(0.0, omega);
     ev.sort_by(|x, y| (x - centre).norm().total_cmp(&(y - centre).norm()));
@@ -623,7 +629,7 @@ pub fn flutter_discriminant(a: &DMatrix<f64>, omega: f64) -> Option<f64> {
         return None;
     };
     let half = (l1 - l2) * 0.5;
-    Some((half * half).re)
+    Some(((half * half).re, 0.5 * (l1.im + l2.im)))
 }
 
 /// The growth rate of a single rigid ellipse moving along its major axis, from the closed form
