@@ -106,7 +106,12 @@ pub struct KLine {
 impl KLine {
     /// The `k`-line of `links` links of aspect ratio `b` (validated).
     pub fn new(links: usize, b: f64) -> Result<Self> {
-        let model = Model::uniform(links, b, 0.0)?;
+        Self::with_fluid(links, b, crate::params::Fluid::default())
+    }
+
+    /// The `k`-line of `links` links of aspect ratio `b` in the fluid model `fluid`.
+    pub fn with_fluid(links: usize, b: f64, fluid: crate::params::Fluid) -> Result<Self> {
+        let model = Model::uniform(links, b, 0.0)?.with_fluid(fluid)?;
         // One linearisation (zero stiffness) serves both the k-affine family and the static
         // stiffness.
         let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
@@ -625,6 +630,16 @@ fn continue_column(line: &KLine, tracked: &[[TrackedEnd; 2]], b: f64) -> Result<
 /// per-column search to the accuracy of their root-finding (measured: at most 1.3e-11
 /// relative at N = 2..32 over 200 values of b; `tests/continuation.rs` checks 1e-9).
 pub fn continued_intervals(links: usize, bs: &[f64], k_max: f64) -> Result<Vec<Vec<[f64; 2]>>> {
+    continued_intervals_in(links, bs, k_max, crate::params::Fluid::default())
+}
+
+/// [`continued_intervals`] in the fluid model `fluid`.
+pub fn continued_intervals_in(
+    links: usize,
+    bs: &[f64],
+    k_max: f64,
+    fluid: crate::params::Fluid,
+) -> Result<Vec<Vec<[f64; 2]>>> {
     check_positive("k_max", k_max, limits::K_MAX_SEARCH)?;
     let mut out: Vec<Vec<[f64; 2]>> = Vec::with_capacity(bs.len());
     let mut tracked: Option<Vec<[TrackedEnd; 2]>> = None;
@@ -635,7 +650,7 @@ pub fn continued_intervals(links: usize, bs: &[f64], k_max: f64) -> Result<Vec<V
         Ok((iv, t))
     };
     for (i, &b) in bs.iter().enumerate() {
-        let line = KLine::new(links, b)?;
+        let line = KLine::with_fluid(links, b, fluid)?;
         let continued = match &tracked {
             Some(t) => continue_column(&line, t, b)?,
             None => None,
@@ -655,7 +670,7 @@ pub fn continued_intervals(links: usize, bs: &[f64], k_max: f64) -> Result<Vec<V
                 // after it).
                 let (iv, t) = full(&line, b)?;
                 for j in (verified + 1..i).rev() {
-                    let fresh = full(&KLine::new(links, bs[j])?, bs[j])?.0;
+                    let fresh = full(&KLine::with_fluid(links, bs[j], fluid)?, bs[j])?.0;
                     let same = fresh == out[j];
                     out[j] = fresh;
                     if same {
@@ -690,6 +705,17 @@ pub fn stable_intervals_with(
     check_positive("k_max", k_max, limits::K_MAX_SEARCH)?;
     crate::params::check_count("scan points", scan_points, 2, 1_000_000)?;
     KLine::new(links, b)?.stable_intervals(k_max, scan_points)
+}
+
+/// As [`stable_intervals`] in the fluid model `fluid`.
+pub fn stable_intervals_in(
+    links: usize,
+    b: f64,
+    k_max: f64,
+    fluid: crate::params::Fluid,
+) -> Result<Vec<[f64; 2]>> {
+    check_positive("k_max", k_max, limits::K_MAX_SEARCH)?;
+    KLine::with_fluid(links, b, fluid)?.stable_intervals(k_max, SCAN_POINTS)
 }
 
 #[cfg(test)]

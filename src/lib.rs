@@ -15,7 +15,11 @@
 //! * [`boundary`]: stable `k`-intervals located by root-finding;
 //! * [`map`]: stability maps over a `(b, k)` grid and boundary curves;
 //! * [`simulate`]: nonlinear simulation with an adaptive 8th-order integrator;
+//! * [`hydro`]: the coupled added mass of N ellipses in potential flow (boundary integrals);
 //! * [`contact`]: overlap of two links (the model has no contact; runs report it).
+//! * [`limit`]: the stable region as `N -> infinity`: `k_ref(N)`, the ladder of chains and its
+//!   extrapolation;
+//! * [`continuum`]: the continuum limit as a free Euler-Bernoulli beam (Legendre Galerkin).
 //! * [`request`]: requests from the CLI, JavaScript or a URL, validated into core types.
 //! * [`state`]: the explorer page's state in a URL query, parsed and validated.
 //! * [`embed`]: one embedded view (`<linkfish-view>`, `linkfish snapshot`): a page state and a view.
@@ -28,10 +32,13 @@
 pub mod articulated;
 pub mod boundary;
 pub mod contact;
+pub mod continuum;
 pub mod dynamics;
 pub mod embed;
 pub mod error;
+pub mod hydro;
 pub mod kinematics;
+pub mod limit;
 pub mod linearize;
 pub mod map;
 pub mod params;
@@ -44,4 +51,4 @@ pub mod state;
 pub mod wasm;
 
 pub use error::{Error, Result};
-pub use params::{Model, Stiffness};
+pub use params::{Hydro, Model, Stiffness};

@@ -175,10 +175,15 @@ fn poly(c: &[f64], k: f64) -> f64 {
 impl PolynomialColumn {
     /// The column of `links` (2 or 3) links of aspect ratio `b`; `None` for other `links`.
     pub fn new(links: usize, b: f64) -> Result<Option<Self>> {
+        Self::with_fluid(links, b, crate::params::Fluid::default())
+    }
+
+    /// The column of `links` (2 or 3) links of aspect ratio `b` in the fluid model `fluid`.
+    pub fn with_fluid(links: usize, b: f64, fluid: crate::params::Fluid) -> Result<Option<Self>> {
         if !(2..=3).contains(&links) {
             return Ok(None);
         }
-        let fam = StiffnessFamily::new(&Model::uniform(links, b, 0.0)?)?;
+        let fam = StiffnessFamily::new(&Model::uniform(links, b, 0.0)?.with_fluid(fluid)?)?;
         let a0 = stability::reduce(&fam.jacobian_uniform(0.0));
         let a1 = stability::reduce(&fam.jacobian_uniform(1.0)) - &a0;
         let s = [&a0 * &a0, &a0 * &a1 + &a1 * &a0, &a1 * &a1];
@@ -417,6 +422,36 @@ pub fn stability_map_with_stats(
             Ok(())
         }
     })
+}
+
+/// [`stability_map`] in the fluid model `fluid`. The paper's model takes the fast paths above;
+/// any other fluid model judges N = 2, 3 by the closed form of its own [`PolynomialColumn`] and
+/// longer chains by the dense test in every cell.
+pub fn stability_map_in(
+    links: usize,
+    b: &Axis,
+    k: &Axis,
+    fluid: crate::params::Fluid,
+) -> Result<StabilityMap> {
+    if fluid == crate::params::Fluid::default() {
+        return stability_map(links, b, k);
+    }
+    Ok(map_by(links, b, k, |bv, ks, out, stats| {
+        if let Some(col) = PolynomialColumn::with_fluid(links, bv, fluid)? {
+            for (o, &kv) in out.iter_mut().zip(ks) {
+                *o = col.judge(kv);
+            }
+            stats.closed_form += ks.len();
+        } else {
+            let line = KLine::with_fluid(links, bv, fluid)?;
+            for (o, &kv) in out.iter_mut().zip(ks) {
+                *o = line.judge(kv)?;
+            }
+            stats.dense += ks.len();
+        }
+        Ok(())
+    })?
+    .0)
 }
 
 /// The reference map: every cell judged by the dense test ([`KLine::judge`]), whatever N.
@@ -887,10 +922,20 @@ pub struct BoundaryColumn {
 /// continuation in `b` ([`crate::boundary::continued_intervals`]): every end equals the
 /// per-column search of [`KLine::stable_intervals`] to its root-finding accuracy.
 pub fn boundary_curves(links: usize, b: &Axis, k_max: f64) -> Result<Vec<BoundaryColumn>> {
+    boundary_curves_in(links, b, k_max, crate::params::Fluid::default())
+}
+
+/// [`boundary_curves`] in the fluid model `fluid`.
+pub fn boundary_curves_in(
+    links: usize,
+    b: &Axis,
+    k_max: f64,
+    fluid: crate::params::Fluid,
+) -> Result<Vec<BoundaryColumn>> {
     crate::params::check_positive("k_max", k_max, limits::K_MAX_SEARCH)?;
     check_boundary_cost(links, b.count)?;
     let bs = b.values();
-    let columns = crate::boundary::continued_intervals(links, &bs, k_max)?;
+    let columns = crate::boundary::continued_intervals_in(links, &bs, k_max, fluid)?;
     Ok(bs
         .into_iter()
         .zip(columns)

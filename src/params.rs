@@ -71,6 +71,12 @@ pub mod limits {
     pub const GRID_AXIS_MAX: usize = 4096;
     /// Most cells of one stability map (a 2048 x 2048 grid).
     pub const GRID_CELLS_MAX: usize = 4_194_304;
+    /// Largest gap between neighbouring tips, in units of `a`.
+    pub const GAP_MAX: f64 = 10.0;
+    /// Smallest gap the coupled added mass resolves (below it the fluid between two tips is
+    /// too thin for the boundary mesh; `gap = 0` with `hydro = coupled` is defined as the limit
+    /// gap -> 0, see `docs/hydrodynamics.md`).
+    pub const GAP_MIN_COUPLED: f64 = 0.05;
 }
 
 /// Checks that `value` is finite and in `[lo, hi]`; the error names the input.
@@ -144,6 +150,16 @@ pub struct Inertia {
 }
 
 impl Inertia {
+    /// The body's own mass and inertia without any added mass: `m^B = b`, `J^B = b (1 + b^2) / 4`
+    /// (the coupled model adds the fluid's separately, [`crate::hydro`]).
+    pub fn of_body(b: f64) -> Self {
+        Inertia {
+            m1: b,
+            m2: b,
+            j: b * (1.0 + b * b) / 4.0,
+        }
+    }
+
     /// The inertia of an ellipse of aspect ratio `b` (semi-axes 1 and `b`) in paper units.
     pub fn of_ellipse(b: f64) -> Self {
         let b2 = b * b;
@@ -153,6 +169,66 @@ impl Inertia {
             j: b * (1.0 + b2) / 4.0 + (1.0 - b2) * (1.0 - b2) / 8.0,
         }
     }
+}
+
+/// How the fluid's added mass couples the links.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Hydro {
+    /// Each ellipse carries the added mass of an ellipse alone (the paper's assumption,
+    /// Eqns. (3)-(5)).
+    #[default]
+    Decoupled,
+    /// The exact added mass of the N ellipses together in potential flow
+    /// ([`crate::hydro`]).
+    Coupled,
+}
+
+impl Hydro {
+    /// The option's spelling on the command line, in JavaScript and in URLs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Hydro::Decoupled => "decoupled",
+            Hydro::Coupled => "coupled",
+        }
+    }
+
+    /// Parses `decoupled` or `coupled`.
+    pub fn parse(text: &str) -> Result<Self> {
+        match text {
+            "decoupled" => Ok(Hydro::Decoupled),
+            "coupled" => Ok(Hydro::Coupled),
+            _ => Err(Error::input("hydro", text, "must be decoupled or coupled")),
+        }
+    }
+}
+
+/// The fluid model and the geometry it needs: the added-mass model and the gap between
+/// neighbouring tips. `Fluid::default()` is the paper's (decoupled, touching tips).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Fluid {
+    /// The added-mass model.
+    pub hydro: Hydro,
+    /// Gap between neighbouring tips in the straight chain.
+    pub gap: f64,
+}
+
+impl Fluid {
+    /// A fluid model from optional user inputs (defaults: decoupled, gap 0); validated when a
+    /// model is built with it ([`Model::with_fluid`]).
+    pub fn from_options(hydro: Option<&str>, gap: Option<f64>) -> Result<Self> {
+        let hydro = match hydro {
+            Some(h) => Hydro::parse(h)?,
+            None => Hydro::Decoupled,
+        };
+        let gap = check_gap(gap.unwrap_or(0.0))?;
+        Ok(Fluid { hydro, gap })
+    }
+}
+
+/// Checks a gap between neighbouring tips: finite, in `[0, GAP_MAX]`.
+pub fn check_gap(gap: f64) -> Result<f64> {
+    check_range("gap", gap, 0.0, limits::GAP_MAX)
 }
 
 /// Joint stiffness as given by a user: one value for every joint, or one per joint.
@@ -172,6 +248,8 @@ pub struct Model {
     b: f64,
     k: Vec<f64>,
     inertia: Inertia,
+    gap: f64,
+    hydro: Hydro,
 }
 
 impl Model {
@@ -230,7 +308,69 @@ impl Model {
             b,
             k,
             inertia: Inertia::of_ellipse(b),
+            gap: 0.0,
+            hydro: Hydro::Decoupled,
         })
+    }
+
+    /// The same body with neighbouring tips `gap` apart in the straight chain (hinges midway
+    /// between them, centres `2 + gap` apart) and the added mass `hydro`.
+    ///
+    /// `gap` must be finite and in `[0, GAP_MAX]`. The coupled model needs separate tips,
+    /// `gap >= GAP_MIN_COUPLED` (touching tips pinch the fluid region; the touching chain is
+    /// the limit gap -> 0, studied in `docs/hydrodynamics.md`), and
+    /// `b` in `[B_MIN_COUPLED, B_MAX_COUPLED]` of [`crate::hydro`].
+    pub fn with_hydro(mut self, hydro: Hydro, gap: f64) -> Result<Self> {
+        self.gap = check_gap(gap)?;
+        self.hydro = hydro;
+        if hydro == Hydro::Coupled {
+            use crate::hydro::{B_MAX_COUPLED, B_MIN_COUPLED};
+            if !(B_MIN_COUPLED..=B_MAX_COUPLED).contains(&self.b) {
+                return Err(Error::input(
+                    "b",
+                    fmt_value(self.b),
+                    format!("hydro = coupled needs b in [{B_MIN_COUPLED}, {B_MAX_COUPLED}]"),
+                ));
+            }
+            if self.links > 1
+                && gap.partial_cmp(&limits::GAP_MIN_COUPLED) == Some(std::cmp::Ordering::Less)
+            {
+                return Err(Error::input(
+                    "gap",
+                    fmt_value(gap),
+                    format!(
+                        "hydro = coupled needs gap in [{}, {}]: touching tips pinch the fluid, \
+                         and the touching chain is the limit gap -> 0 (docs/hydrodynamics.md)",
+                        limits::GAP_MIN_COUPLED,
+                        limits::GAP_MAX
+                    ),
+                ));
+            }
+        }
+        Ok(self)
+    }
+
+    /// [`Model::with_hydro`] with both parts of `fluid`.
+    pub fn with_fluid(self, fluid: Fluid) -> Result<Self> {
+        self.with_hydro(fluid.hydro, fluid.gap)
+    }
+
+    /// The fluid model and gap.
+    pub fn fluid(&self) -> Fluid {
+        Fluid {
+            hydro: self.hydro,
+            gap: self.gap,
+        }
+    }
+
+    /// Gap between neighbouring tips in the straight chain.
+    pub fn gap(&self) -> f64 {
+        self.gap
+    }
+
+    /// The added-mass model.
+    pub fn hydro(&self) -> Hydro {
+        self.hydro
     }
 
     /// Builds a model with the same stiffness `k` at every joint (ignored for one link).
@@ -294,7 +434,7 @@ impl Model {
 
     /// The same body with other stiffnesses (validated).
     pub fn with_stiffness(&self, k: Option<Stiffness>) -> Result<Self> {
-        Model::new(self.links, self.b, k)
+        Model::new(self.links, self.b, k)?.with_hydro(self.hydro, self.gap)
     }
 }
 

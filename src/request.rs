@@ -6,7 +6,7 @@
 
 use crate::error::{Error, Result};
 use crate::map::Axis;
-use crate::params::{Model, Stiffness, check_count, fmt_value, limits};
+use crate::params::{Fluid, Model, Stiffness, check_count, fmt_value, limits};
 use crate::simulate::{DEFAULT_RTOL, DEFAULT_SAMPLES, Method, SimulationConfig};
 use serde::Deserialize;
 
@@ -46,6 +46,11 @@ pub fn links_from(value: f64) -> Result<usize> {
     count_from("links", value, 1, limits::MAX_LINKS)
 }
 
+/// The fluid model of a request's `hydro` and `gap` fields.
+pub fn fluid_from(hydro: &Option<String>, gap: Option<f64>) -> Result<Fluid> {
+    Fluid::from_options(hydro.as_deref(), gap)
+}
+
 /// Converts a number of links of a map, a k-sweep, boundary curves or the page's state
 /// (at most [`limits::MAX_LINKS_PAGE`]).
 pub fn links_from_page(value: f64) -> Result<usize> {
@@ -63,19 +68,27 @@ pub struct EigenRequest {
     /// Stiffness (absent for one link).
     #[serde(default)]
     pub k: Option<KValue>,
+    /// Added-mass model, `decoupled` (default) or `coupled`.
+    #[serde(default)]
+    pub hydro: Option<String>,
+    /// Gap between neighbouring tips (default 0).
+    #[serde(default)]
+    pub gap: Option<f64>,
 }
 
 impl EigenRequest {
     /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links", "b", "k"];
+    pub const FIELDS: &'static [&'static str] = &["links", "b", "k", "hydro", "gap"];
 
     /// The validated model.
     pub fn model(&self) -> Result<Model> {
+        let fluid = fluid_from(&self.hydro, self.gap)?;
         Model::new(
             links_from(self.links)?,
             self.b,
             self.k.clone().map(Into::into),
-        )
+        )?
+        .with_fluid(fluid)
     }
 }
 
@@ -89,17 +102,24 @@ pub struct IntervalsRequest {
     pub b: f64,
     /// Upper end of the search.
     pub k_max: f64,
+    /// Added-mass model, `decoupled` (default) or `coupled`.
+    #[serde(default)]
+    pub hydro: Option<String>,
+    /// Gap between neighbouring tips (default 0).
+    #[serde(default)]
+    pub gap: Option<f64>,
 }
 
 impl IntervalsRequest {
     /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links", "b", "kMax"];
+    pub const FIELDS: &'static [&'static str] = &["links", "b", "kMax", "hydro", "gap"];
 
     /// Runs the search (its cost checked first, as one column of boundary curves).
     pub fn run(&self) -> Result<Vec<[f64; 2]>> {
+        let fluid = fluid_from(&self.hydro, self.gap)?;
         let links = links_from(self.links)?;
         crate::map::check_boundary_cost(links, 1)?;
-        crate::boundary::stable_intervals(links, self.b, self.k_max)
+        crate::boundary::stable_intervals_in(links, self.b, self.k_max, fluid)
     }
 }
 
@@ -121,11 +141,17 @@ pub struct MapRequest {
     pub b: AxisSpec,
     /// The `k` axis.
     pub k: AxisSpec,
+    /// Added-mass model, `decoupled` (default) or `coupled`.
+    #[serde(default)]
+    pub hydro: Option<String>,
+    /// Gap between neighbouring tips (default 0).
+    #[serde(default)]
+    pub gap: Option<f64>,
 }
 
 impl MapRequest {
     /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links", "b", "k"];
+    pub const FIELDS: &'static [&'static str] = &["links", "b", "k", "hydro", "gap"];
 
     /// The validated number of links and axes.
     pub fn parts(&self) -> Result<(usize, Axis, Axis)> {
@@ -142,6 +168,11 @@ impl MapRequest {
         crate::map::check_map_cost(links, &b, &k)?;
         Ok((links, b, k))
     }
+
+    /// The validated fluid model.
+    pub fn fluid(&self) -> Result<Fluid> {
+        fluid_from(&self.hydro, self.gap)
+    }
 }
 
 /// `eigenSweep({links, b, k: [lo, hi, count]})`: spectra along a line of uniform `k` (the
@@ -155,11 +186,17 @@ pub struct SweepRequest {
     pub b: f64,
     /// The `k` axis.
     pub k: AxisSpec,
+    /// Added-mass model, `decoupled` (default) or `coupled`.
+    #[serde(default)]
+    pub hydro: Option<String>,
+    /// Gap between neighbouring tips (default 0).
+    #[serde(default)]
+    pub gap: Option<f64>,
 }
 
 impl SweepRequest {
     /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links", "b", "k"];
+    pub const FIELDS: &'static [&'static str] = &["links", "b", "k", "hydro", "gap"];
 
     /// The spectra at every `k` of the axis.
     pub fn run(&self) -> Result<(Axis, Vec<crate::stability::Spectrum>)> {
@@ -172,7 +209,8 @@ impl SweepRequest {
             ));
         }
         let k = axis("k", self.k, 0.0, limits::K_MAX)?;
-        let line = crate::boundary::KLine::new(links, self.b)?;
+        let fluid = fluid_from(&self.hydro, self.gap)?;
+        let line = crate::boundary::KLine::with_fluid(links, self.b, fluid)?;
         let spectra = (0..k.count)
             .map(|i| line.spectrum(k.value(i)))
             .collect::<Result<Vec<_>>>()?;
@@ -190,11 +228,17 @@ pub struct BoundariesRequest {
     pub b: AxisSpec,
     /// Upper end of each interval search.
     pub k_max: f64,
+    /// Added-mass model, `decoupled` (default) or `coupled`.
+    #[serde(default)]
+    pub hydro: Option<String>,
+    /// Gap between neighbouring tips (default 0).
+    #[serde(default)]
+    pub gap: Option<f64>,
 }
 
 impl BoundariesRequest {
     /// The accepted field names, as JavaScript spells them.
-    pub const FIELDS: &'static [&'static str] = &["links", "b", "kMax"];
+    pub const FIELDS: &'static [&'static str] = &["links", "b", "kMax", "hydro", "gap"];
 
     /// The validated number of links and `b` axis.
     pub fn parts(&self) -> Result<(usize, Axis, f64)> {
@@ -210,6 +254,11 @@ impl BoundariesRequest {
         crate::params::check_positive("k_max", self.k_max, limits::K_MAX_SEARCH)?;
         crate::map::check_boundary_cost(links, b.count)?;
         Ok((links, b, self.k_max))
+    }
+
+    /// The validated fluid model.
+    pub fn fluid(&self) -> Result<Fluid> {
+        fluid_from(&self.hydro, self.gap)
     }
 }
 
@@ -238,6 +287,12 @@ pub struct SimulationRequest {
     /// Initial speed (default 1).
     #[serde(default)]
     pub speed: Option<f64>,
+    /// Added-mass model, `decoupled` (default) or `coupled`.
+    #[serde(default)]
+    pub hydro: Option<String>,
+    /// Gap between neighbouring tips (default 0).
+    #[serde(default)]
+    pub gap: Option<f64>,
     /// Time integrator, `"dop853"` (the default) or `"gauss"` (see [`Method`]).
     #[serde(default)]
     pub method: Option<String>,
@@ -246,16 +301,18 @@ pub struct SimulationRequest {
 impl SimulationRequest {
     /// The accepted field names, as JavaScript spells them.
     pub const FIELDS: &'static [&'static str] = &[
-        "links", "b", "k", "theta0", "tEnd", "samples", "rtol", "speed", "method",
+        "links", "b", "k", "theta0", "tEnd", "samples", "rtol", "speed", "method", "hydro", "gap",
     ];
 
     /// The validated configuration.
     pub fn config(&self) -> Result<SimulationConfig> {
+        let fluid = fluid_from(&self.hydro, self.gap)?;
         let model = Model::new(
             links_from(self.links)?,
             self.b,
             self.k.clone().map(Into::into),
-        )?;
+        )?
+        .with_fluid(fluid)?;
         let theta0 = self
             .theta0
             .clone()
@@ -277,6 +334,67 @@ impl SimulationRequest {
             self.rtol.unwrap_or(DEFAULT_RTOL),
         )?
         .with_method(method)
+    }
+}
+
+/// `addedMass({links, b, theta, gap, hydro})` / `linkfish added-mass`: the 3N x 3N fluid added
+/// mass at joint angles `theta`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct AddedMassRequest {
+    /// Number of links.
+    pub links: f64,
+    /// Aspect ratio.
+    pub b: f64,
+    /// Joint angles (default: the straight chain).
+    #[serde(default)]
+    pub theta: Option<Vec<f64>>,
+    /// Added-mass model, `decoupled` (default) or `coupled`.
+    #[serde(default)]
+    pub hydro: Option<String>,
+    /// Gap between neighbouring tips (default 0).
+    #[serde(default)]
+    pub gap: Option<f64>,
+}
+
+impl AddedMassRequest {
+    /// The accepted field names, as JavaScript spells them.
+    pub const FIELDS: &'static [&'static str] = &["links", "b", "theta", "hydro", "gap"];
+
+    /// The validated model (no stiffness) and joint angles.
+    pub fn parts(&self) -> Result<(Model, Vec<f64>)> {
+        let fluid = fluid_from(&self.hydro, self.gap)?;
+        let links = links_from(self.links)?;
+        let model = Model::uniform(links, self.b, 0.0)?.with_fluid(fluid)?;
+        let theta = self.theta.clone().unwrap_or_else(|| vec![0.0; links - 1]);
+        if theta.len() != links - 1 {
+            return Err(Error::input(
+                "theta",
+                format!("{} values", theta.len()),
+                format!(
+                    "{links} links need exactly {} (one angle per joint)",
+                    crate::params::values(links - 1)
+                ),
+            ));
+        }
+        for (i, &t) in theta.iter().enumerate() {
+            let name = if links == 2 {
+                "theta".to_string()
+            } else {
+                format!("theta[{}]", i + 1)
+            };
+            crate::params::check_range(&name, t, -limits::THETA_MAX, limits::THETA_MAX)?;
+        }
+        Ok((model, theta))
+    }
+
+    /// The 3N x 3N fluid added mass, body by body `(Omega, v_x, v_y)` in each body's frame at
+    /// its centre, paper units.
+    pub fn run(&self) -> Result<(Model, Vec<f64>, nalgebra::DMatrix<f64>)> {
+        let (model, theta) = self.parts()?;
+        let dynamics = crate::dynamics::Dynamics::with_default_reference(&model);
+        let m = dynamics.fluid_added_mass(&theta)?;
+        Ok((model, theta, m))
     }
 }
 
@@ -306,19 +424,112 @@ mod tests {
             links: 2.0,
             b: [0.1, 1.0, 10.0],
             k: [0.0, 1.0, 10.0],
+            hydro: None,
+            gap: None,
         };
         assert!(ok.parts().is_ok());
         let bad = MapRequest {
             links: 2.0,
             b: [0.1, 1.0, 10.5],
             k: [0.0, 1.0, 10.0],
+            hydro: None,
+            gap: None,
         };
         assert!(bad.parts().unwrap_err().to_string().contains("b count"));
         let huge = MapRequest {
             links: 2.0,
             b: [0.1, 1.0, 4096.0],
             k: [0.0, 1.0, 4096.0],
+            hydro: None,
+            gap: None,
         };
         assert!(huge.parts().unwrap_err().to_string().contains("cells"));
+    }
+}
+
+/// `continuumLimit({b, nMax})` / `linkfish limit`: the ladder of chains up to `nMax` links
+/// ([`crate::limit::DEFAULT_N_MAX`] if absent), its extrapolation and the continuum model.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct LimitRequest {
+    /// Aspect ratio.
+    pub b: f64,
+    /// Largest N of the ladder.
+    #[serde(default)]
+    pub n_max: Option<f64>,
+}
+
+impl LimitRequest {
+    /// The accepted field names, as JavaScript spells them.
+    pub const FIELDS: &'static [&'static str] = &["b", "nMax"];
+
+    /// The validated `(b, n_max)`.
+    pub fn parts(&self) -> Result<(f64, usize)> {
+        let b = crate::params::check_range("b", self.b, limits::B_MIN, limits::B_MAX)?;
+        let n_max = match self.n_max {
+            Some(n) => count_from("n_max", n, crate::limit::MIN_N_MAX, limits::MAX_LINKS)?,
+            None => crate::limit::DEFAULT_N_MAX.min(limits::MAX_LINKS),
+        };
+        Ok((b, n_max))
+    }
+
+    /// Runs the ladder, the extrapolation and the continuum model.
+    pub fn run(&self) -> Result<crate::limit::Limit> {
+        let (b, n_max) = self.parts()?;
+        crate::limit::continuum_limit(b, n_max)
+    }
+}
+
+/// Most `b` columns of one `continuumBoundaries` request (each costs one beam interval search,
+/// ~0.2 s in wasm).
+pub const CONTINUUM_COLUMNS_MAX: usize = 512;
+
+/// `continuumBoundaries({b: [lo, hi, count]})`: the limit beam's stable `kappa`-intervals at
+/// every `b` of the axis (the continuum curve of the page's "long chains" view).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct ContinuumBoundariesRequest {
+    /// The `b` axis.
+    pub b: AxisSpec,
+}
+
+impl ContinuumBoundariesRequest {
+    /// The accepted field names, as JavaScript spells them.
+    pub const FIELDS: &'static [&'static str] = &["b"];
+
+    /// Runs the beam's interval search at every `b`: `(b, intervals)` per column.
+    pub fn run(&self) -> Result<Vec<(f64, Vec<[f64; 2]>)>> {
+        let count = count_from("b count", self.b[2], 1, CONTINUUM_COLUMNS_MAX)?;
+        let b = Axis::new(
+            "b",
+            self.b[0],
+            self.b[1],
+            count,
+            limits::B_MIN,
+            limits::B_MAX,
+        )?;
+        b.values()
+            .into_iter()
+            .map(|bv| Ok((bv, crate::continuum::limit_intervals(bv)?)))
+            .collect()
+    }
+}
+
+/// `kRef({links})`: the reference stiffness of `links` links ([`crate::limit::k_ref`]).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct KRefRequest {
+    /// Number of links (2 or more).
+    pub links: f64,
+}
+
+impl KRefRequest {
+    /// The accepted field names, as JavaScript spells them.
+    pub const FIELDS: &'static [&'static str] = &["links"];
+
+    /// `k_ref(links)`.
+    pub fn run(&self) -> Result<f64> {
+        let links = count_from("links", self.links, 2, limits::MAX_LINKS)?;
+        Ok(crate::limit::k_ref(links))
     }
 }

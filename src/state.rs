@@ -15,26 +15,34 @@
 //! | `bmin`, `bmax` | map's b range | 0.01, 1.5 |
 //! | `kmin`, `kmax` | map's k range | 0, 2 |
 //! | `embed` | compact layout for embedding (`embed`, `embed=1`) | off |
-//! | `views` | comma-separated subset of `map,eigen,animation,energy,snapshots` | all |
+//! | `views` | comma-separated subset of `map,eigen,animation,energy,snapshots,limit` | all but `limit` |
+//! | `hydro` | added mass: `decoupled` or `coupled` | decoupled |
+//! | `gap` | gap between neighbouring tips | 0 |
 //!
 //! Parsing never fails as a whole: each bad value yields a [`FieldError`] naming the key, the
 //! value and the accepted range, and that key keeps its default, so the page can show every
 //! error next to its control and go on with the last good state.
 
 use crate::error::Error;
-use crate::params::{check_positive, check_range, fmt_value, limits};
+use crate::params::{Hydro, check_gap, check_positive, check_range, fmt_value, limits};
 use crate::request::links_from_page;
 
 /// Longest query string accepted; longer ones are rejected whole.
 pub const MAX_QUERY_LENGTH: usize = 4096;
 
 /// The query keys, in the order of the table above.
-pub const KEYS: [&str; 12] = [
+pub const KEYS: [&str; 14] = [
     "n", "b", "k", "theta0", "speed", "t", "bmin", "bmax", "kmin", "kmax", "embed", "views",
+    "hydro", "gap",
 ];
 
 /// The views the page can show.
-pub const VIEWS: [&str; 5] = ["map", "eigen", "animation", "energy", "snapshots"];
+pub const VIEWS: [&str; 6] = ["map", "eigen", "animation", "energy", "snapshots", "limit"];
+
+/// The views shown when the URL names none: all but `limit` (the long-chains view computes
+/// chains up to 32 links and the continuum model, seconds of work, so it is asked for by name
+/// or by its checkbox).
+pub const DEFAULT_VIEWS: [&str; 5] = ["map", "eigen", "animation", "energy", "snapshots"];
 
 /// The explorer's state.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -60,6 +68,12 @@ pub struct PageState {
     pub embed: bool,
     /// The views shown, in [`VIEWS`] order.
     pub views: Vec<String>,
+    /// The added-mass model.
+    #[serde(default)]
+    pub hydro: Hydro,
+    /// Gap between neighbouring tips.
+    #[serde(default)]
+    pub gap: f64,
 }
 
 impl Default for PageState {
@@ -74,7 +88,9 @@ impl Default for PageState {
             b_range: [0.01, 1.5],
             k_range: [0.0, 2.0],
             embed: false,
-            views: VIEWS.iter().map(|s| s.to_string()).collect(),
+            views: DEFAULT_VIEWS.iter().map(|s| s.to_string()).collect(),
+            hydro: Hydro::Decoupled,
+            gap: 0.0,
         }
     }
 }
@@ -168,6 +184,18 @@ fn numbers(field: &str, value: &str) -> Result<Vec<f64>, FieldError> {
     parts.iter().map(|p| number(field, p)).collect()
 }
 
+/// What a per-joint list (k, theta0) must hold for `links` links.
+fn per_joint_rule(links: usize) -> String {
+    match links - 1 {
+        0 => format!("{links} link has no joint, so no value"),
+        1 => format!("{links} links have one joint: one value"),
+        joints => format!(
+            "{links} links need one value or {}",
+            crate::params::values(joints)
+        ),
+    }
+}
+
 impl PageState {
     /// Parses a query string (with or without a leading `?` or `#`), starting from the
     /// defaults. Returns the state with every valid value applied, and the errors.
@@ -226,6 +254,17 @@ impl PageState {
                         let v = check_range(&key, number(&key, &value)?, 0.0, limits::K_MAX)
                             .map_err(|e| field_error(&key, e))?;
                         ranges.1[usize::from(key == "kmax")] = v;
+                    }
+                    "hydro" => {
+                        state.hydro = Hydro::parse(&value)
+                            .map_err(|_| {
+                                Error::input("hydro", shown(&value), "must be decoupled or coupled")
+                            })
+                            .map_err(|e| field_error("hydro", e))?;
+                    }
+                    "gap" => {
+                        state.gap =
+                            check_gap(number("gap", &value)?).map_err(|e| field_error("gap", e))?;
                     }
                     "embed" => {
                         state.embed = match value.as_str() {
@@ -303,11 +342,7 @@ impl PageState {
                         Error::input(
                             "k",
                             format!("{} values", ks.len()),
-                            format!(
-                                "{} links need one value or {}",
-                                state.links,
-                                crate::params::values(joints)
-                            ),
+                            per_joint_rule(state.links),
                         ),
                     ));
                 }
@@ -334,11 +369,7 @@ impl PageState {
                         Error::input(
                             "theta0",
                             format!("{} values", ts.len()),
-                            format!(
-                                "{} links need one value or {}",
-                                state.links,
-                                crate::params::values(joints)
-                            ),
+                            per_joint_rule(state.links),
                         ),
                     ));
                 }
@@ -375,6 +406,20 @@ impl PageState {
         }
         state.b_range = ranges.0;
         state.k_range = ranges.1;
+        if state.hydro == Hydro::Coupled {
+            // The coupled model's own ranges (b and gap), for the point and the map's b range.
+            let check = |b: f64| {
+                crate::params::Model::uniform(state.links, b, 0.0)
+                    .and_then(|m| m.with_hydro(Hydro::Coupled, state.gap))
+            };
+            let bad = [state.b, state.b_range[0], state.b_range[1]]
+                .into_iter()
+                .find_map(|b| check(b).err());
+            if let Some(e) = bad {
+                errors.push(field_error("hydro", e));
+                state.hydro = Hydro::Decoupled;
+            }
+        }
         (state, errors)
     }
 
@@ -407,9 +452,16 @@ impl PageState {
             self.k_range[0],
             self.k_range[1]
         );
-        if self.views.len() != VIEWS.len() {
+        if self.views.iter().map(String::as_str).ne(DEFAULT_VIEWS) {
             q.push_str("&views=");
             q.push_str(&self.views.join(","));
+        }
+        if self.hydro != Hydro::Decoupled {
+            q.push_str("&hydro=");
+            q.push_str(self.hydro.as_str());
+        }
+        if self.gap != 0.0 {
+            q.push_str(&format!("&gap={}", self.gap));
         }
         if self.embed {
             q.push_str("&embed");
@@ -453,6 +505,42 @@ mod tests {
         );
         let (_, e) = PageState::parse(&"n=2&".repeat(2000));
         assert_eq!(e[0].field, "query");
+    }
+
+    #[test]
+    fn hydro_and_gap_round_trip_and_are_checked() {
+        let (s, e) = PageState::parse("n=3&b=0.2&hydro=coupled&gap=0.1&bmin=0.1");
+        assert!(e.is_empty(), "{e:?}");
+        assert_eq!((s.hydro, s.gap), (Hydro::Coupled, 0.1));
+        let (again, e) = PageState::parse(&s.to_query());
+        assert!(e.is_empty(), "{e:?}");
+        assert_eq!(again, s);
+        // The coupled model needs a gap and b >= 0.05 over the map: reported, not applied.
+        let (s, e) = PageState::parse("hydro=coupled");
+        assert_eq!(s.hydro, Hydro::Decoupled);
+        assert_eq!(e[0].field, "hydro");
+        assert!(e[0].message.contains("gap"), "{e:?}");
+        let (s, e) = PageState::parse("hydro=coupled&gap=0.2");
+        assert_eq!(s.hydro, Hydro::Decoupled);
+        assert!(e[0].message.contains("invalid b = 0.01"), "{e:?}");
+        let (_, e) = PageState::parse("hydro=exact&gap=-1");
+        let fields: Vec<&str> = e.iter().map(|f| f.field.as_str()).collect();
+        assert_eq!(fields, vec!["hydro", "gap"], "{e:?}");
+    }
+
+    #[test]
+    fn the_limit_view_is_named_not_default() {
+        let (s, e) = PageState::parse("");
+        assert!(e.is_empty());
+        assert_eq!(s.views, DEFAULT_VIEWS);
+        assert!(!s.to_query().contains("views"));
+        let (s, e) = PageState::parse("n=16&views=limit&embed");
+        assert!(e.is_empty(), "{e:?}");
+        assert_eq!(s.views, vec!["limit"]);
+        assert!(s.to_query().contains("views=limit"));
+        let (s, _) = PageState::parse(&format!("views={}", VIEWS.join(",")));
+        assert_eq!(s.views, VIEWS);
+        assert_eq!(PageState::parse(&s.to_query()).0, s);
     }
 
     #[test]

@@ -16,10 +16,11 @@
 // This module is only used bundled (scripts/bundle.mjs writes linkfish-view.js and
 // linkfish-view.inline.js): './env.js' is then www/env-embed.js, and uPlot is inside the bundle.
 import * as core from './pkg/linkfish.js';
-import { BUILD, newWorker, stylesheet, wasmBytes } from './env.js';
+import { BUILD, stylesheet, wasmBytes } from './env.js';
 import { LIGHT, useFixedTheme } from './colors.js';
 import { describePoint, describeRun, kArgs, runLabel, simulationArgs, sweepArgs, sweepStatus, verdictNodes } from './describe.js';
 import { EigenView } from './eigenview.js';
+import { LimitView } from './limitview.js';
 import { h, mean, messageOf, roundTo } from './format.js';
 import { MapView } from './mapview.js';
 import { Cancelled } from './pool.js';
@@ -64,7 +65,7 @@ function startRuntime() {
       const module = await WebAssembly.compile(bytes);
       core.initSync({ module });
       const size = Math.max(1, Math.min(MAX_WORKERS, navigator.hardwareConcurrency || 2));
-      return { core, limits: core.limits(), pool: new SharedPool(bytes, size), newWorker };
+      return { core, limits: core.limits(), pool: new SharedPool(module, size) };
     })();
   }
   return runtime;
@@ -262,16 +263,46 @@ function verdictRenderer(host, root, rt) {
   };
 }
 
-/**
- * The renderers by view name. `limit` (the long-chain view) joins here once the page has it:
- * the core already accepts every view of the page's list (embed::views).
- */
+function limitRenderer(host, root, rt) {
+  const plotEl = h('div', { class: 'plot', role: 'group', 'aria-label': 'Stable region in the (b, kappa) plane for several N: click to set b and k.' });
+  const hoverEl = h('p', { class: 'readout' });
+  const legendEl = h('div', { class: 'legend' });
+  const statusEl = h('p', { class: 'status-line' });
+  root.append(plotEl, hoverEl, legendEl, statusEl);
+  let state = null;
+  const kRef = (links) => rt.core.kRef({ links });
+  const view = new LimitView({
+    plotEl,
+    statusEl,
+    legendEl,
+    readoutEl: hoverEl,
+    runner: rt.pool.client(),
+    kRef,
+    // A click sets b and the uniform k = kappa k_ref(N) of the current N (b alone for N = 1).
+    onPick: (b, kappa) => host.pick(b, state && state.links >= 2 ? kappa * kRef(state.links) : NaN, 1e-4, 1e-5),
+    onStart: () => host.busy(),
+    onReady: () => host.drawn(),
+  });
+  view.setActive(true);
+  return {
+    update(s) {
+      state = s;
+      view.setState(s);
+    },
+    resize: () => view.resize(),
+    destroy: () => view.setActive(false),
+    probe: { limit: () => view.summary() },
+  };
+}
+
+/** The renderers by view name (every view of the page's list, embed::views, and verdict). */
 export const RENDERERS = {
   map: mapRenderer,
   eigen: eigenRenderer,
   animation: runRenderer('animation'),
   energy: runRenderer('energy'),
   snapshots: runRenderer('snapshots'),
+  limit: limitRenderer,
   verdict: verdictRenderer,
 };
 
@@ -305,7 +336,9 @@ export class LinkfishView extends HTMLElement {
     this.errorsEl = h('ul', { class: 'errors', role: 'alert', hidden: true, part: 'errors' });
     this.loadingEl = h('p', { class: 'loading' }, 'Loading linkfish…');
     this.body = h('div', { class: 'body' });
-    this.fallback = h('div', { class: 'fallback', hidden: true }, h('slot'));
+    // The light DOM: fallback pictures (img, picture, figure, noscript) stay hidden while the
+    // element draws; anything else (text swallowed by a self-closed <linkfish-view/>) shows.
+    this.fallback = h('div', { class: 'light' }, h('slot'));
     shadow.append(h('div', { class: 'frame', part: 'frame' }, this.errorsEl, this.loadingEl, this.body, this.fallback));
     this.renderer = null;
     this.viewName = null;
@@ -420,7 +453,7 @@ export class LinkfishView extends HTMLElement {
       const doc = new DOMParser().parseFromString(ns.textContent, 'text/html');
       ns.replaceWith(...[...doc.body.childNodes].map((node) => document.importNode(node, true)));
     }
-    this.fallback.hidden = false;
+    this.fallback.classList.add('fallback-shown');
   }
 
   showErrors(errors) {

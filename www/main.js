@@ -9,6 +9,7 @@ import { BUILD, wasmBytes } from './env.js';
 import { describeParams, describePoint, describeRun, kArgs, runLabel, simulationArgs, sweepArgs, sweepStatus, verdictNodes } from './describe.js';
 import { HUES } from './colors.js';
 import { EigenView } from './eigenview.js';
+import { LimitView } from './limitview.js';
 import { downloadPng, downloadText } from './export.js';
 import { $, fmt, h, mean, messageOf, roundTo, uniform } from './format.js';
 import { MapView } from './mapview.js';
@@ -16,9 +17,13 @@ import { Cancelled, Latest, Pool } from './pool.js';
 import { PRESETS } from './presets.js';
 import { SimView } from './simview.js';
 
-const VIEWS = ['map', 'eigen', 'animation', 'energy', 'snapshots'];
+const VIEWS = ['map', 'eigen', 'animation', 'energy', 'snapshots', 'limit'];
+// Shown when the URL names no view (state.rs DEFAULT_VIEWS): the long-chains view is asked for.
+const DEFAULT_VIEWS = ['map', 'eigen', 'animation', 'energy', 'snapshots'];
 /** Which control shows the errors of each URL key. */
 const ERROR_SLOT = {
+  hydro: 'err-hydro',
+  gap: 'err-gap',
   n: 'err-n',
   b: 'err-b',
   k: 'err-k',
@@ -31,14 +36,20 @@ const ERROR_SLOT = {
   kmax: 'err-krange',
   views: 'err-views',
 };
-const INPUT_OF = { n: 'in-n', b: 'in-b', k: 'in-k', theta0: 'in-theta0', speed: 'in-speed', t: 'in-t', bmin: 'in-bmin', bmax: 'in-bmax', kmin: 'in-kmin', kmax: 'in-kmax' };
+const INPUT_OF = { hydro: 'in-hydro', gap: 'in-gap', n: 'in-n', b: 'in-b', k: 'in-k', theta0: 'in-theta0', speed: 'in-speed', t: 'in-t', bmin: 'in-bmin', bmax: 'in-bmax', kmin: 'in-kmin', kmax: 'in-kmax' };
 const SLIDER_STEPS = 1000;
+/** The gap the coupled toggle sets when the tips touch (the coupled model needs a gap). */
+const COUPLED_GAP = 0.1;
+/** The smallest b of the map's range the coupled toggle sets (smaller b: slow columns). */
+const COUPLED_VIEW_B_MIN = 0.1;
 
 let limits = null;
 let state = null;
 let lastK = 0.4;
 let mapView;
 let eigenView;
+let limitView;
+let limiter;
 let simView;
 let pool;
 let sweeper;
@@ -156,11 +167,12 @@ function commit(next, { source = null, url = true } = {}) {
   if (url) writeUrl();
   else updateShare();
   applyLayout();
-  if (changed(['links', 'b', 'k'])) updateVerdict();
+  if (changed(['links', 'b', 'k', 'hydro', 'gap'])) updateVerdict();
   mapView.setState(state);
+  limitView.setState(state);
   eigenView.setK(state.k.length ? mean(state.k) : NaN);
-  if (changed(['links', 'b', 'kRange'])) scheduleSweep();
-  if (changed(['links', 'b', 'k', 'theta0', 'speed', 'tEnd'])) scheduleSimulation();
+  if (changed(['links', 'b', 'kRange', 'hydro', 'gap'])) scheduleSweep();
+  if (changed(['links', 'b', 'k', 'theta0', 'speed', 'tEnd', 'hydro', 'gap'])) scheduleSimulation();
   document.body.dataset.state = queryOf(state);
 }
 
@@ -328,6 +340,8 @@ function syncControls(source) {
     joints === 0 ? 'One link: no joint, no stiffness.'
       : !uniform(s.k) ? 'Per-joint stiffness: the map and the sweep are for uniform k, their markers show the mean.'
         : joints === 1 ? 'One joint.' : `The same k at all ${joints} joints.`;
+  $('in-hydro').value = s.hydro;
+  if (!skip($('in-gap'))) setText($('in-gap'), String(s.gap));
   if (!skip($('in-speed'))) setText($('in-speed'), String(s.speed));
   if (!skip($('in-t'))) setText($('in-t'), String(s.tEnd));
   for (const [id, value] of [['in-bmin', s.bRange[0]], ['in-bmax', s.bRange[1]], ['in-kmin', s.kRange[0]], ['in-kmax', s.kRange[1]]]) {
@@ -397,6 +411,22 @@ function bindControls() {
     $('in-n').dispatchEvent(new Event('change'));
   });
   onCommit($('in-b'), (input) => apply({ b: input.value.trim() }, { source: input }));
+  $('in-hydro').addEventListener('change', (event) => {
+    const hydro = event.target.value;
+    const changes = { hydro };
+    if (hydro === 'coupled') {
+      // Into the coupled model's ranges (the core's limits): a gap if the tips touch, and b and
+      // the map's b range from COUPLED_VIEW_B_MIN (below it the columns get slow) to bMaxCoupled.
+      if (state.gap < limits.gapMinCoupled) changes.gap = String(COUPLED_GAP);
+      const lo = Math.max(limits.bMinCoupled, COUPLED_VIEW_B_MIN);
+      if (state.bRange[0] < lo) changes.bmin = String(lo);
+      if (state.bRange[1] > limits.bMaxCoupled) changes.bmax = String(limits.bMaxCoupled);
+      if (state.b < limits.bMinCoupled) changes.b = String(lo);
+      if (state.b > limits.bMaxCoupled) changes.b = String(limits.bMaxCoupled);
+    }
+    if (!apply(changes, { source: event.target, keys: Object.keys(changes) })) event.target.value = state.hydro;
+  });
+  onCommit($('in-gap'), (input) => apply({ gap: input.value.trim() }, { source: input, keys: ['gap', 'hydro'], inputs: [input] }));
   $('slider-b').addEventListener('input', (event) => apply({ b: String(sliderToValue(event.target, state.bRange)) }));
   onCommit($('in-k'), (input) => apply({ k: input.value.trim() }, { source: input }));
   $('slider-k').addEventListener('input', (event) => apply({ k: String(sliderToValue(event.target, state.kRange)) }));
@@ -486,7 +516,7 @@ function bindControls() {
 
 function applyPreset(p) {
   const params = new URLSearchParams(p.query);
-  if (state.views.length !== VIEWS.length) params.set('views', state.views.join(','));
+  if (!sameList(state.views, DEFAULT_VIEWS)) params.set('views', state.views.join(','));
   if (state.embed) params.set('embed', '');
   const { state: next, errors } = core.parseState(params.toString());
   if (errors.length) {
@@ -551,6 +581,7 @@ function exportPng(view) {
     animation: () => [$('anim-canvas')],
     energy: () => [simView.energyPlot?.ctx.canvas],
     snapshots: () => [$('snap-canvas')],
+    limit: () => [limitView.u?.ctx.canvas],
   }[view]?.();
   if (!canvases || !downloadPng(`linkfish-${view}-n${state.links}.png`, canvases, title)) say('Nothing to export yet.');
 }
@@ -560,12 +591,13 @@ function exportPng(view) {
 
 function applyLayout() {
   document.body.classList.toggle('embed', Boolean(state.embed));
-  $('views').classList.toggle('views-all', state.views.length === VIEWS.length);
+  $('views').classList.toggle('views-all', DEFAULT_VIEWS.every((v) => state.views.includes(v)));
   for (const view of VIEWS) {
     const el = document.querySelector(`[data-view="${view}"]`);
     if (el) el.hidden = !state.views.includes(view);
   }
   $('energy-hint').hidden = !state.views.includes('animation');
+  limitView.setActive(state.views.includes('limit'));
   const full = $('open-full');
   full.href = urlFor(state, { embed: false });
 }
@@ -574,6 +606,7 @@ function resizeAll() {
   mapView.resize();
   eigenView.resize();
   simView.resize();
+  limitView.resize();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -595,6 +628,7 @@ async function main() {
   sweeper = new Latest(module);
   simulator = new Latest(module);
   comparer = new Latest(module);
+  limiter = new Latest(module);
 
   mapView = new MapView({
     plotEl: $('map-plot'),
@@ -617,6 +651,19 @@ async function main() {
     onReady: () => {
       document.body.dataset.mapReady = '1';
     },
+  });
+  limitView = new LimitView({
+    plotEl: $('limit-plot'),
+    statusEl: $('limit-status'),
+    legendEl: $('limit-legend'),
+    readoutEl: $('limit-hover'),
+    runner: limiter,
+    kRef: (links) => core.kRef({ links }),
+    // A click sets b and the uniform k = kappa k_ref(N) of the current N.
+    onPick: (b, kappa) =>
+      state.links < 2
+        ? apply({ b: String(roundTo(b, 1e-4)) }, { keys: ['b'] })
+        : apply({ b: String(roundTo(b, 1e-4)), k: String(roundTo(kappa * core.kRef({ links: state.links }), 1e-5)) }, { keys: ['b', 'k'] }),
   });
   eigenView = new EigenView({ reEl: $('eigen-re'), imEl: $('eigen-im'), planeEl: $('eigen-plane'), noteEl: $('eigen-note') });
   simView = new SimView({
@@ -667,6 +714,8 @@ async function main() {
     mapView.setState(state);
     eigenView.rebuild();
     simView.rebuild();
+    limitView.rebuild();
+    limitView.setState(state);
   });
 
   window.linkfishDebug = {
@@ -675,6 +724,8 @@ async function main() {
     palette: HUES.map((c) => c.slice()),
     mapCanvas: () => mapView.canvas(),
     mapPixel: (b, k) => mapView.pixelOf(b, k),
+    limit: () => limitView.summary(),
+    limitPixel: (b, kappa) => { const u = limitView.u; const r = u.over.getBoundingClientRect(); return { x: r.left + u.valToPos(b, 'x'), y: r.top + u.valToPos(kappa, 'y') }; },
     animation: () => ({ time: simView.time, index: simView.index, playing: simView.playing, sampleTime: simView.run ? simView.run.t[simView.index] : null, centre: simView.centre() }),
     workers,
     build: BUILD,

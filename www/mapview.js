@@ -13,6 +13,7 @@
 // takes longer than half a second; a new N or new ranges cancel the work in flight.
 /* global uPlot */
 import { cellColor, css, growthShade, theme, VERDICTS } from './colors.js';
+import { fluidArgs } from './describe.js';
 import { fmt, h } from './format.js';
 import { Cancelled } from './pool.js';
 import { boundaryColumns } from './edges.js';
@@ -204,6 +205,11 @@ export class MapView {
       state.kRange[0] !== this.kRange[0] || state.kRange[1] !== this.kRange[1];
     const linksChanged = state.links !== this.links;
     this.links = state.links;
+    // The fluid model (hydro, gap) changes every cell: a new computation.
+    this.fluid = state.links > 1 ? fluidArgs(state) : {};
+    const fluidKey = JSON.stringify(this.fluid);
+    const fluidChanged = fluidKey !== this.fluidKey;
+    this.fluidKey = fluidKey;
     this.bRange = state.bRange.slice();
     this.kRange = state.kRange.slice();
     const ks = state.k;
@@ -213,7 +219,7 @@ export class MapView {
       this.u.setScale('x', { min: this.bRange[0], max: this.bRange[1] });
       this.u.setScale('k', { min: this.kRange[0], max: this.kRange[1] });
     }
-    if (rangesChanged || linksChanged || this.computed === null) this.compute();
+    if (rangesChanged || linksChanged || fluidChanged || this.computed === null) this.compute();
     else this.u.redraw(false, false);
   }
 
@@ -231,7 +237,7 @@ export class MapView {
   }
 
   async compute(force = false) {
-    const key = JSON.stringify([this.links, this.bRange, this.kRange]);
+    const key = JSON.stringify([this.links, this.bRange, this.kRange, this.fluidKey]);
     if (!force && key === this.computed) return;
     this.computed = key;
     this.pool.cancel();
@@ -275,12 +281,16 @@ export class MapView {
     this.contour = null;
     try {
       if (links <= 3) {
-        // The closed form costs well under a microsecond a cell: the plot's size at once (on
-        // this thread when the page offers it: no worker round trip before the map is on
-        // screen), with the edges of its cells, which at this size are within a pixel of the
+        // The closed form costs well under a microsecond a cell: the plot's size at once (the
+        // first map on this thread when the page offers it: no worker round trip before the
+        // map is on screen), with the edges of its cells, which at this size are within a pixel of the
         // true ones; then the edges located by root-finding (stabilityBoundaries) in the
         // workers, a coarse set (the map is then complete) and a fine one.
-        const full = this.direct
+        // Only the page's first map: later ones go to the workers, so that an animation
+        // running meanwhile keeps its frame rate.
+        const direct = this.direct && !this.directUsed;
+        this.directUsed = true;
+        const full = direct
           ? this.levelDirect(links, want.nb, want.nk)
           : await this.runLevel(links, want.nb, want.nk, workers);
         this.setContour(full);
@@ -412,7 +422,7 @@ export class MapView {
     const bs = centres(b0, b1, nb);
     const kc = centres(k0, k1, nk);
     const started = performance.now();
-    const res = this.direct.map({ links, b: [bs[0], bs[nb - 1], nb], k: [kc[0], kc[nk - 1], nk] });
+    const res = this.direct.map({ links, b: [bs[0], bs[nb - 1], nb], k: [kc[0], kc[nk - 1], nk], ...this.fluid });
     return { nb, nk, b: bs, k: kc, growth: res.growthRate, verdict: res.verdict, cpu: performance.now() - started, range: [this.bRange.slice(), this.kRange.slice()] };
   }
 
@@ -430,7 +440,7 @@ export class MapView {
       op: 'map',
       i0,
       i1,
-      args: { links, b: [bs[i0], bs[i1 - 1], i1 - i0], k: [kc[0], kc[nk - 1], nk] },
+      args: { links, b: [bs[i0], bs[i1 - 1], i1 - i0], k: [kc[0], kc[nk - 1], nk], ...this.fluid },
     }));
     const quiet = this.plotEl.dataset.mapStatus === 'ready';
     if (!quiet) this.status(`Computing the map, ${nb} × ${nk} cells…`);
@@ -458,7 +468,7 @@ export class MapView {
     const tasks = chunks(count, workers * 3).map(([i0, i1]) => ({
       op: 'boundaries',
       i0,
-      args: { links, b: [bs[i0], bs[i1 - 1], i1 - i0], kMax },
+      args: { links, b: [bs[i0], bs[i1 - 1], i1 - i0], kMax, ...this.fluid },
     }));
     if (this.plotEl.dataset.mapStatus !== 'ready') this.status(`Locating the edges of the stable region (${count} values of b)…`);
     let finished = 0;

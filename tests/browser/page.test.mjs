@@ -191,6 +191,9 @@ test('clicking the map moves the current point, the verdict and the URL; a reloa
     assert.equal(Number(url.searchParams.get('b')), s.b);
     assert.equal(Number(url.searchParams.get('k')), s.k[0]);
 
+    // Chromium fetches the icon lazily after load; a reload while that fetch is in flight
+    // aborts it (net::ERR_ABORTED), which is the test's doing, not the page's.
+    await page.waitForLoadState('networkidle');
     await page.reload();
     await expectReady(page, problems);
     assert.deepEqual(await stateOf(page), s, 'the reloaded URL restores the state');
@@ -362,6 +365,39 @@ test('embed mode shows the chosen views only', async () => {
   }
 });
 
+test('the long-chains view (views=limit, embedded): N overlaid, the continuum and the limit; a click sets b and k', async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin, viewport: { width: 900, height: 900 } });
+  try {
+    await page.goto(served('?embed&views=limit&n=4&b=0.3&k=1.2&bmin=0.05&bmax=0.9'));
+    await waitFor(page, () => document.body.dataset.limitReady === '1' || document.body.dataset.ready === 'error', 'the long-chains view', 240_000);
+    assert.equal(await page.getAttribute('body', 'data-ready'), '1');
+    for (const [selector, visible] of [['[data-view="limit"]', true], ['[data-view="map"]', false], ['#controls', false]]) {
+      assert.equal(await page.locator(selector).isVisible(), visible, `${selector} visible: ${visible}`);
+    }
+    const info = await page.evaluate(() => window.linkfishDebug.limit());
+    assert.deepEqual(info.ns, [2, 3, 4, 8, 16]);
+    assert.ok(info.continuum, 'the continuum curve is drawn');
+    // At b = 0.3: the window [0.699, 0.91] of the beam, and the ladder's extrapolation near it.
+    assert.equal(info.continuumIntervals.length, 2);
+    assert.ok(Math.abs(info.continuumIntervals[1] - 0.91) < 1e-9, `${info.continuumIntervals}`);
+    assert.ok(Math.abs(info.kappaLimit[0] - info.continuumIntervals[0]) < 5e-3, `${info.kappaLimit} vs ${info.continuumIntervals}`);
+    const legend = await page.locator('#limit-legend').textContent();
+    assert.match(legend, /N = 4 \(current\)/);
+    assert.match(legend, /continuum/);
+    // A click at (b, kappa) = (0.5, 0.72) sets b and k = 0.72 k_ref(4) for the current N.
+    const p = await page.evaluate(() => window.linkfishDebug.limitPixel(0.5, 0.72));
+    await page.mouse.click(p.x, p.y);
+    await waitFor(page, () => Math.abs(window.linkfishDebug.state().b - 0.5) < 0.01, 'b set by the click');
+    const s = await stateOf(page);
+    const kRef4 = 1 / (4 * Math.sin(Math.PI / 8) ** 2);
+    assert.ok(Math.abs(s.k[0] / kRef4 - 0.72) < 0.01, `k = ${s.k} (kappa ${s.k[0] / kRef4})`);
+    assert.equal(new URL(page.url()).searchParams.get('views'), 'limit');
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
 test('dist/linkfish.html opened from disk computes and draws a map', async () => {
   assert.ok(existsSync(singleFile), 'scripts/bundle.mjs writes dist/linkfish.html');
   const { context, page, problems } = await open({ allowed: fromDisk });
@@ -471,4 +507,48 @@ test('screenshots: the full page (wide, light), narrow and dark', async () => {
   copyFileSync(join(screenshotDir, 'full.png'), join(screenshotDir, 'page.png'));
   mkdirSync(join(repoRoot, 'docs'), { recursive: true });
   copyFileSync(join(screenshotDir, 'full.png'), join(repoRoot, 'docs', 'screenshot.png'));
+});
+
+test('coupled hydrodynamics: the toggle recomputes the verdict and the map and the URL keeps it', async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin });
+  try {
+    // k = 0.43 is inside the decoupled window of b = 0.2 ([0.257, 0.48]) and outside the
+    // coupled one at gap 0.1 ([0.212, 0.379], docs/hydrodynamics.md); so is the map cell
+    // (0.14, 0.43), read away from the ring of the current point.
+    await page.goto(served('?n=2&b=0.2&k=0.43'));
+    await expectReady(page, problems);
+    assert.equal(await verdictOf(page), 'stable');
+    const before = await mapPixel(page, 0.14, 0.43);
+    assert.ok(distance(before.rgb, before.palette[0]) < 10, `decoupled (0.14, 0.43) should be stable, got ${before.rgb}`);
+
+    await page.selectOption('#in-hydro', 'coupled');
+    await waitFor(page, () => document.getElementById('verdict').dataset.verdict === 'divergence', 'the coupled verdict');
+    const s = await stateOf(page);
+    assert.equal(s.hydro, 'coupled');
+    assert.equal(s.gap, 0.1, 'touching tips get a gap');
+    assert.equal(s.bRange[0], 0.1);
+    const url = new URL(page.url());
+    assert.equal(url.searchParams.get('hydro'), 'coupled');
+    assert.equal(Number(url.searchParams.get('gap')), 0.1);
+    await waitFor(page, () => document.body.dataset.mapReady === '1', 'the coupled map', 180_000);
+    const after = await mapPixel(page, 0.14, 0.43);
+    assert.ok(distance(after.rgb, after.palette[0]) > 60, `coupled (0.14, 0.43) should be unstable, got ${after.rgb}`);
+    const inside = await mapPixel(page, 0.2, 0.3);
+    assert.ok(distance(inside.rgb, inside.palette[0]) < 10, `coupled (0.2, 0.3) should be stable, got ${inside.rgb}`);
+
+    // A gap the coupled model cannot resolve: an error next to the control, nothing applied.
+    await page.fill('#in-gap', '0.01');
+    await page.press('#in-gap', 'Enter');
+    await waitFor(page, () => !document.getElementById('err-hydro').hidden || !document.getElementById('err-gap').hidden, 'the gap error');
+    assert.equal((await stateOf(page)).gap, 0.1);
+    assert.equal(await verdictOf(page), 'divergence');
+
+    // Back to the paper's model: the same gap, decoupled, stable again.
+    await page.selectOption('#in-hydro', 'decoupled');
+    await waitFor(page, () => document.getElementById('verdict').dataset.verdict === 'stable', 'the decoupled verdict');
+    assert.equal(new URL(page.url()).searchParams.get('hydro'), null);
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
 });
