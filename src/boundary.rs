@@ -385,6 +385,10 @@ pub const CONTINUATION_CHECK_POINTS: usize = 24;
 /// A continued flutter end is confirmed by the verdict this far (relative) on either side,
 /// outside the verdict's uncertain band (at most ~3e-9 up to N = 64, `RELIABILITY.md`).
 pub const FLUTTER_CONFIRM_OFFSET: f64 = 1e-7;
+/// An interval end this close (relative) to an eigenvalue of `W` is a divergence end: the
+/// per-column search's verdict bisection ([`RELATIVE_TOLERANCE`]) is the loosest way it
+/// reaches one.
+const DIVERGENCE_MATCH: f64 = 1e-9;
 /// The largest relative move of an end from its prediction that the continuation accepts;
 /// beyond it the column gets a full search.
 pub const CONTINUATION_MAX_STEP: f64 = 0.25;
@@ -398,6 +402,9 @@ enum EndKind {
     Divergence,
     /// A Krein collision near `i omega`.
     Flutter { omega: f64 },
+    /// Neither of the above could be recognised: the end is not followed, and the next column
+    /// gets the full per-column search.
+    Unknown,
 }
 
 /// An interval end as the continuation tracks it: its last two positions and its kind.
@@ -430,7 +437,14 @@ impl KLine {
         if k == 0.0 || k == k_max {
             return Ok(EndKind::Fixed);
         }
-        if self.divergence_stiffnesses().contains(&k) {
+        // The per-column search takes a divergence end from the eigenvalues of `W`, or (in a
+        // degenerate bracket) bisects the verdict to it: either way within
+        // `DIVERGENCE_MATCH` of one of them.
+        if self
+            .divergence_stiffnesses()
+            .iter()
+            .any(|&d| (d - k).abs() <= DIVERGENCE_MATCH * k)
+        {
             return Ok(EndKind::Divergence);
         }
         // The colliding pair, seen just on the unstable side.
@@ -453,7 +467,7 @@ impl KLine {
                 }
             }
         }
-        Ok(EndKind::Fixed)
+        Ok(EndKind::Unknown)
     }
 
     /// Whether the verdict is stable just inside the end `k` and unstable just outside it.
@@ -477,6 +491,7 @@ impl KLine {
         let near = |k: f64| (k - pred).abs() <= CONTINUATION_MAX_STEP * pred;
         match end.kind {
             EndKind::Fixed => Ok(Some((end.k, EndKind::Fixed))),
+            EndKind::Unknown => Ok(None),
             EndKind::Divergence => {
                 let Some(k) = self
                     .divergence_stiffnesses()
