@@ -13,7 +13,7 @@
 #      (all cargo builds of the suite go to target/bench-build, its own CARGO_TARGET_DIR)
 #   3. cargo bench --bench native --no-run              bench/native.rs, release settings
 #   4. wasm-pack build --release --target nodejs --out-dir target/bench-pkg
-#   5. wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish (the page)
+#   5. scripts/wasm-build.sh (the page's wasm package)
 #   6. the Python environment target/bench-venv: created with python3 -m venv if missing, then
 #      pip install -r bench/requirements.txt whenever the pins differ from the installed ones
 #   7. the cases: native (bench/native.rs), wasm in Node (bench/wasm.mjs), numpy and scipy
@@ -68,8 +68,8 @@ cargo bench --bench native --no-run
 step "building the wasm package for Node (wasm-pack build --release --target nodejs --out-dir target/bench-pkg)"
 wasm-pack build --release --target nodejs --out-dir target/bench-pkg
 
-step "building the page's wasm package (wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish)"
-wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish
+step "building the page's wasm package (scripts/wasm-build.sh)"
+bash scripts/wasm-build.sh
 
 if [ ! -x "$venv/bin/python" ]; then
   step "creating the Python environment $venv (python3 -m venv $venv)"

@@ -13,7 +13,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 
 bash scripts/setup.sh "$@"
-echo "build: wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish" >&2
-wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish
+echo "build: scripts/wasm-build.sh" >&2
+bash scripts/wasm-build.sh
 echo "build: node scripts/bundle.mjs" >&2
 node scripts/bundle.mjs

@@ -1,6 +1,5 @@
 // Assembles the page's two shipped forms from index.html, www/ and the wasm-pack output in
-// www/pkg (run `wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish`
-// first; `npm run build` does both):
+// www/pkg (run `bash scripts/wasm-build.sh` first; `npm run build` does both):
 //
 //   www/vendor/        uPlot's files, copied from node_modules (the page never loads a CDN)
 //   dist/              a static site any host can serve: index.html, www/*.js, www/style.css,
@@ -13,10 +12,8 @@
 //   dist/embed/, dist/examples/, dist/npm/   the <linkfish-view> element, the sample notes and
 //                      the npm package (see "The <linkfish-view> element" below)
 //
-// No bundler: the page's ES modules follow a few conventions (imports only at the top level,
-// from relative paths; `export function|class|const` or `export { ... }`), and each module is
-// wrapped in a function whose returned object stands for its exports. The build fails loudly
-// on anything else, rather than emitting a page that breaks at run time.
+// The page's ES modules are bundled by esbuild (an npm devDependency): one script per entry
+// (the page, the worker, the element), `env.js` swapped for the build's own environment.
 //
 //   node scripts/bundle.mjs            writes www/vendor/ and dist/
 //   node scripts/bundle.mjs --vendor   only copies uPlot into www/vendor/
@@ -24,6 +21,7 @@ import { createHash } from 'node:crypto';
 import { copyFileSync, existsSync, mkdirSync, readFileSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
 import { dirname, join, posix, relative, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import * as esbuild from 'esbuild';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const www = join(root, 'www');
@@ -55,87 +53,34 @@ export function copyVendor() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Modules to function-wrapped scripts
+// Bundles
 
-const IMPORT = /^import\s+([\s\S]*?)\s+from\s+'([^']+)';[ \t]*$/gm;
-
-/** Module id (path relative to www/, posix) of `spec` imported from module `from`. */
-function resolveId(from, spec) {
-  if (!spec.startsWith('./') && !spec.startsWith('../')) fail(`${from}: only relative imports are supported, found '${spec}'`);
-  return posix.normalize(posix.join(posix.dirname(from), spec));
-}
-
-function bindingsOf(clause, id, where) {
-  const ns = clause.match(/^\*\s+as\s+([A-Za-z_$][\w$]*)$/);
-  if (ns) return `const ${ns[1]} = __modules[${JSON.stringify(id)}];`;
-  const def = clause.match(/^([A-Za-z_$][\w$]*)$/);
-  if (def) return `const ${def[1]} = __modules[${JSON.stringify(id)}].default;`;
-  const named = clause.match(/^\{([\s\S]*)\}$/);
-  if (named) {
-    const parts = named[1].split(',').map((s) => s.trim()).filter(Boolean).map((s) => {
-      const m = s.match(/^([A-Za-z_$][\w$]*)(?:\s+as\s+([A-Za-z_$][\w$]*))?$/);
-      if (!m) fail(`${where}: cannot read the import binding '${s}'`);
-      return m[2] ? `${m[1]}: ${m[2]}` : m[1];
-    });
-    return `const { ${parts.join(', ')} } = __modules[${JSON.stringify(id)}];`;
-  }
-  fail(`${where}: unsupported import form 'import ${clause} from ...'`);
-  return '';
-}
-
-/** Turns one ES module into `__modules[id] = (function () { ...; return {exports}; })();`. */
-function wrapModule(id, source) {
-  const deps = [];
-  let body = source.replace(IMPORT, (_, clause, spec) => {
-    const dep = resolveId(id, spec);
-    deps.push(dep);
-    return bindingsOf(clause.trim(), dep, id);
-  });
-  const exports = [];
-  body = body.replace(/^export\s+((?:async\s+)?function\*?|class|const|let|var)\s+([A-Za-z_$][\w$]*)/gm, (_, kind, name) => {
-    exports.push([name, name]);
-    return `${kind} ${name}`;
-  });
-  body = body.replace(/^export\s*\{([^}]*)\};?[ \t]*$/gm, (_, list) => {
-    for (const part of list.split(',').map((s) => s.trim()).filter(Boolean)) {
-      const m = part.match(/^([A-Za-z_$][\w$]*)(?:\s+as\s+([A-Za-z_$][\w$]*))?$/);
-      if (!m) fail(`${id}: cannot read the export '${part}'`);
-      exports.push([m[2] ?? m[1], m[1]]);
-    }
-    return '';
-  });
-  body = body.replace(/\bimport\.meta\.url\b/g, 'self.location.href');
-  for (const [pattern, what] of [
-    [/^\s*import[\s{*'"]/m, 'an import this build does not understand'],
-    [/^\s*export\s/m, 'an export this build does not understand'],
-    [/\bimport\s*\(/, 'a dynamic import'],
-    [/\bimport\.meta\b/, 'import.meta'],
-  ]) {
-    if (pattern.test(body)) fail(`${id}: ${what} (see the conventions at the top of scripts/bundle.mjs)`);
-  }
-  const ret = exports.map(([as, local]) => (as === local ? local : `${JSON.stringify(as)}: ${local}`)).join(', ');
-  const code = `__modules[${JSON.stringify(id)}] = (function () {\n'use strict';\n${body}\nreturn Object.freeze({ ${ret} });\n})();\n`;
-  return { deps, code };
-}
-
-/** Every module reachable from `entry`, dependencies first, wrapped. `swap` renames ids. */
-function bundle(entry, swap = {}) {
-  const done = new Map();
-  const visiting = new Set();
-  const order = [];
-  const visit = (id) => {
-    if (done.has(id)) return;
-    if (visiting.has(id)) fail(`import cycle through ${id}`);
-    visiting.add(id);
-    const file = swap[id] ?? id;
-    const { deps, code } = wrapModule(id, read(posix.join('www', file)));
-    for (const dep of deps) visit(dep);
-    visiting.delete(id);
-    done.set(id, code);
-    order.push(id);
+/**
+ * Everything reachable from www/`entry` as one script (`format` 'iife', or 'esm' keeping the
+ * entry's exports), with `env.js` replaced by www/`env` and `import.meta.url` by the script's
+ * location. Returns `{ code, order }`, `order` the modules bundled.
+ */
+async function bundle(entry, { env, format = 'iife' } = {}) {
+  const swapEnv = {
+    name: 'env',
+    setup(build) {
+      build.onResolve({ filter: /^\.\/env\.js$/ }, () => ({ path: join(www, env) }));
+    },
   };
-  visit(entry);
-  return { order, code: `const __modules = Object.create(null);\n${order.map((id) => done.get(id)).join('\n')}` };
+  const result = await esbuild.build({
+    entryPoints: [join(www, entry)],
+    absWorkingDir: root,
+    bundle: true,
+    format,
+    write: false,
+    metafile: true,
+    charset: 'utf8',
+    logLevel: 'silent',
+    define: format === 'iife' ? { 'import.meta.url': 'self.location.href' } : {},
+    plugins: env ? [swapEnv] : [],
+  }).catch((err) => fail(`esbuild: ${entry}: ${err.message}`));
+  const order = Object.keys(result.metafile.inputs).map((file) => posix.relative('www', file));
+  return { code: result.outputFiles[0].text, order };
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -156,11 +101,11 @@ function replaceOnce(html, pattern, replacement, what) {
   return html.replace(pattern, () => replacement);
 }
 
-function singleFile() {
+async function singleFile() {
   const wasm = readFileSync(join(www, 'pkg', 'linkfish_bg.wasm'));
-  const worker = bundle('worker.js');
+  const worker = await bundle('worker.js');
   const workerCode = `(function () {\n'use strict';\n${worker.code}\n})();\n`;
-  const app = bundle('main.js', { 'env.js': 'env-inline.js' });
+  const app = await bundle('main.js', { env: 'env-inline.js' });
   const inline = `const LINKFISH_INLINE = { wasm: ${JSON.stringify(wasm.toString('base64'))}, worker: ${JSON.stringify(workerCode).replace(/</g, '\\u003c')} };\n`;
   const appScript = checkInline('the page bundle', `(function () {\n'use strict';\n${inline}${app.code}\n})();\n`);
   const uplotScript = checkInline('uPlot', read('www/vendor/uPlot.iife.min.js'));
@@ -233,10 +178,10 @@ function site() {
 //   dist/npm/                           the npm package (npm pack dist/npm)
 
 /** The element's two scripts: `{ module, inline, modules }`. */
-function elementScripts() {
-  const worker = bundle('worker.js');
-  const workerCode = `(function () {\n'use strict';\n${worker.code}\n})();\n`;
-  const app = bundle('element.js', { 'env.js': 'env-embed.js' });
+async function elementScripts() {
+  const workerCode = `(function () {\n'use strict';\n${(await bundle('worker.js')).code}\n})();\n`;
+  const app = await bundle('element.js', { env: 'env-embed.js', format: 'esm' });
+  const classic = await bundle('element.js', { env: 'env-embed.js' });
   const uplot = read('www/vendor/uPlot.iife.min.js');
   const css = `${read('www/vendor/uPlot.min.css')}\n${read('www/element.css')}`;
   const wasm = readFileSync(join(www, 'pkg', 'linkfish_bg.wasm')).toString('base64');
@@ -246,15 +191,13 @@ function elementScripts() {
     ` * Contains uPlot 1.6.32 (https://github.com/leeoniya/uPlot, MIT) and the linkfish wasm bindings. */\n`;
   const env = (scriptUrl, inlineWasm) =>
     `const LINKFISH_EMBED = { scriptUrl: ${scriptUrl}, wasm: ${inlineWasm}, worker: ${JSON.stringify(workerCode)}, css: ${JSON.stringify(css)} };\n`;
-  const exported = ['LinkfishView', 'ready', 'RENDERERS', 'STATE_ATTRIBUTES'];
   const module =
     head('ES module; fetches linkfish_bg.wasm from next to itself') +
-    `${env('import.meta.url', 'null')}${uplot}\n${app.code}\n` +
-    `export const { ${exported.join(', ')} } = __modules["element.js"];\n`;
+    `${env('import.meta.url', 'null')}${uplot}\n${app.code}`;
   const inline =
     head('classic script with the wasm inside') +
     `(function () {\n${uplot}\n(function () {\n'use strict';\n` +
-    `${env("(document.currentScript && document.currentScript.src) || location.href", JSON.stringify(wasm))}${app.code}\n` +
+    `${env("(document.currentScript && document.currentScript.src) || location.href", JSON.stringify(wasm))}${classic.code}\n` +
     `})();\n})();\n`;
   return { module, inline, modules: app.order };
 }
@@ -266,8 +209,8 @@ function write(rel, content) {
   return Buffer.byteLength(content);
 }
 
-function elementBuild() {
-  const { module, inline, modules } = elementScripts();
+async function elementBuild() {
+  const { module, inline, modules } = await elementScripts();
   const wasm = readFileSync(join(www, 'pkg', 'linkfish_bg.wasm'));
   const sizes = {
     module: write('dist/embed/linkfish-view.js', module),
@@ -360,13 +303,13 @@ if (isMain) {
     process.exit(0);
   }
   for (const f of ['www/pkg/linkfish.js', 'www/pkg/linkfish_bg.wasm']) {
-    if (!existsSync(join(root, f))) fail(`${f} is missing: run wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish first`);
+    if (!existsSync(join(root, f))) fail(`${f} is missing: run bash scripts/wasm-build.sh first`);
   }
   site();
-  const single = singleFile();
+  const single = await singleFile();
   writeFileSync(join(dist, 'linkfish.html'), single.html);
   console.log(`bundle: wrote ${relative(root, dist)}/ (static site) and ${relative(root, join(dist, 'linkfish.html'))} (${(single.bytes / 1024).toFixed(0)} KiB; modules ${single.modules.join(', ')}; worker ${single.workerModules.join(', ')})`);
-  const element = elementBuild();
+  const element = await elementBuild();
   const kib = (n) => `${(n / 1024).toFixed(0)} KiB`;
   console.log(`bundle: wrote dist/embed/ (linkfish-view.js ${kib(element.sizes.module)} + linkfish_bg.wasm ${kib(element.sizes.wasm)}; linkfish-view.inline.js ${kib(element.sizes.inline)}; modules ${element.modules.join(', ')}) and dist/examples/ (${element.pages.join(', ')})`);
   console.log(`bundle: wrote ${npmPackage()}/ (the npm package: npm pack dist/npm)`);

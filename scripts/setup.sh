@@ -65,25 +65,17 @@ if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
   rustup target add wasm32-unknown-unknown
 fi
 
-# 3. wasm-bindgen-cli, exactly the version pinned in Cargo.toml. Accepted forms, in any
-#    dependency table (including [target.'cfg(target_arch = "wasm32")'.dependencies]):
-#      wasm-bindgen = "=0.2.130"
-#      wasm-bindgen = { version = "=0.2.130", ... }
-bindgen_version=$(sed -n -E \
-  -e 's/^[[:space:]]*wasm-bindgen[[:space:]]*=[[:space:]]*"=[[:space:]]*([0-9]+\.[0-9]+\.[0-9]+)".*/\1/p' \
-  -e 's/^[[:space:]]*wasm-bindgen[[:space:]]*=[[:space:]]*\{.*version[[:space:]]*=[[:space:]]*"=[[:space:]]*([0-9]+\.[0-9]+\.[0-9]+)".*/\1/p' \
-  Cargo.toml | head -n1)
+# 3. wasm-bindgen-cli, exactly the version Cargo.toml pins for wasm-bindgen (with `=`, in any
+#    dependency table), as `cargo metadata` reads it (no resolution, no network).
+bindgen_version=$(cargo metadata --format-version 1 --no-deps | node -e '
+  const pkg = JSON.parse(require("fs").readFileSync(0, "utf8")).packages.find((p) => p.name === "linkfish");
+  const dep = pkg.dependencies.find((d) => d.name === "wasm-bindgen");
+  const pin = dep && /^=\s*(\d+\.\d+\.\d+)$/.exec(dep.req);
+  console.log(pin ? pin[1] : "");')
 if [ -z "$bindgen_version" ]; then
   say "error: Cargo.toml must pin wasm-bindgen with '=' (for example wasm-bindgen = \"=0.2.130\"),"
   say "       so that the wasm-bindgen-cli installed here matches Cargo.lock exactly."
   exit 1
-fi
-if [ -f Cargo.lock ]; then
-  locked_version=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/^version = "|"$/, ""); print; exit }' Cargo.lock)
-  if [ -n "$locked_version" ] && [ "$locked_version" != "$bindgen_version" ]; then
-    say "warning: Cargo.lock has wasm-bindgen $locked_version but Cargo.toml pins $bindgen_version;"
-    say "         the next cargo command will update Cargo.lock to $bindgen_version."
-  fi
 fi
 have_bindgen=$(wasm-bindgen --version 2>/dev/null | awk '{print $2}' || true)
 have_runner=$(wasm-bindgen-test-runner --version 2>/dev/null | awk '{print $2}' || true)

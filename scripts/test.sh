@@ -7,7 +7,7 @@
 #   4. cargo test                                    (fails if no test at all was executed)
 #   5. wasm-pack test --node -- --test wasm_node     (fails unless at least one test passed:
 #      wasm-pack silently skips run_in_browser files and still exits 0)
-#   6. wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish
+#   6. scripts/wasm-build.sh                          (the page's wasm package, www/pkg)
 #   7. node --test tests/browser/                    (headless Chromium against the built page and
 #      the sample notes; one file at a time: each rebuilds dist/ in its before())
 # Each step's output is also kept in target/test-logs/.
@@ -93,8 +93,8 @@ echo "test.sh: wasm tests under Node: $wasm_passed passed, $wasm_failed failed"
 [ "$wasm_passed" -ge 1 ] || fail "wasm-pack test --node ran no test (a file marked run_in_browser is skipped silently under --node; tests/wasm_node.rs must not call wasm_bindgen_test_configure!(run_in_browser))"
 [ "$wasm_failed" = 0 ] || fail "wasm tests under Node: $wasm_failed failed"
 
-header "wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish"
-run 06-wasm-build wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish
+header "scripts/wasm-build.sh (wasm-pack build into www/pkg)"
+run 06-wasm-build bash scripts/wasm-build.sh
 for f in www/pkg/linkfish.js www/pkg/linkfish_bg.wasm; do
   [ -s "$f" ] || fail "wasm-pack build did not produce $f"
 done

@@ -380,8 +380,8 @@ fn limit_contract() {
 /// state is read as the page's URL is, with its messages.
 #[test]
 fn snapshot_contract() {
-    let dir = std::env::temp_dir().join(format!("linkfish-snapshot-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let state = "n=3&b=0.2&k=0.8&theta0=0.01,-0.02&t=20&kmax=3";
     for view in [
         "map",
@@ -439,5 +439,4 @@ fn snapshot_contract() {
         );
         assert!(!out.exists(), "{args:?}: nothing is written on bad input");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }

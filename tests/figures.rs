@@ -47,11 +47,12 @@ struct Generated {
 fn generated() -> &'static Generated {
     static GENERATED: OnceLock<Generated> = OnceLock::new();
     GENERATED.get_or_init(|| {
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_nanos());
-        let dir =
-            std::env::temp_dir().join(format!("linkfish-figures-{}-{nanos}", std::process::id()));
+        // Kept past the static's life; the last reader removes it.
+        let dir = tempfile::Builder::new()
+            .prefix("linkfish-figures-")
+            .tempdir()
+            .expect("a temporary directory")
+            .keep();
         let out = Command::new(env!("CARGO_BIN_EXE_linkfish"))
             .args(["figures", "--out"])
             .arg(&dir)

@@ -51,15 +51,14 @@ fn compute() -> Value {
     json!({"eigen": eig, "intervals": iv, "simulation": sim})
 }
 
-fn close(a: f64, b: f64, tol: f64) -> bool {
-    (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
-}
-
 fn compare(path: &str, got: &Value, want: &Value, tol: f64) {
     match (got, want) {
         (Value::Number(g), Value::Number(w)) => {
             let (g, w) = (g.as_f64().unwrap(), w.as_f64().unwrap());
-            assert!(close(g, w, tol), "{path}: {g} vs golden {w}");
+            assert!(
+                approx::relative_eq!(g, w, epsilon = tol, max_relative = tol),
+                "{path}: {g} vs golden {w}"
+            );
         }
         (Value::Array(g), Value::Array(w)) => {
             assert_eq!(g.len(), w.len(), "{path}: length");

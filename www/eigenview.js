@@ -28,12 +28,9 @@ export function sweepSeries(sweep) {
       const p = 2 * (i * per + j);
       list.push([sweep.eigenvalues[p], sweep.eigenvalues[p + 1]]);
     }
-    // One eigenvalue is identically zero (translation along the body): drop the smallest.
-    let zero = 0;
-    for (let j = 1; j < list.length; j++) {
-      if (Math.hypot(...list[j]) < Math.hypot(...list[zero])) zero = j;
-    }
-    list.splice(zero, 1);
+    // The structural zero (the family of equilibria parametrised by the speed), as the core
+    // marks it.
+    if (sweep.zeroIndex[i] >= 0) list.splice(sweep.zeroIndex[i], 1);
     list.sort((a, b) => a[0] - b[0] || a[1] - b[1]);
     list.forEach(([r, m], j) => {
       re[j][i] = r;

@@ -99,6 +99,7 @@ function mapRenderer(host, root, rt) {
     describe: (b, k) => describePoint(rt.core, state.links, b, k),
     single: (b) => rt.core.eigen({ links: 1, b }),
     direct: { map: (args) => rt.core.stabilityMap(args) },
+    kMaxSearch: rt.limits.kMaxSearch,
     onPick: (b, k, bStep, kStep) => host.pick(b, k, bStep, kStep),
     onStart: () => host.busy(),
     onReady: () => host.drawn(),

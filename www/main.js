@@ -640,6 +640,7 @@ async function main() {
     pool,
     describe: (b, k) => describePoint(core, state.links, b, k),
     single: (b) => core.eigen({ links: 1, b }),
+    kMaxSearch: limits.kMaxSearch,
     direct: { map: (args) => core.stabilityMap(args) },
     onPick: (b, k, bStep, kStep) =>
       state.links < 2

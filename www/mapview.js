@@ -86,7 +86,9 @@ export class MapView {
    * for the maps of N <= 3 only (closed form: milliseconds, and no worker round trip before
    * the first map).
    */
-  constructor({ plotEl, hoverEl, statusEl, legendEl, pool, onPick, describe, onReady, onStart, single, direct }) {
+  constructor({ plotEl, hoverEl, statusEl, legendEl, pool, onPick, describe, onReady, onStart, single, direct, kMaxSearch }) {
+    /** The largest upper end of an interval search (the core's limits().kMaxSearch). */
+    this.kMaxSearch = kMaxSearch;
     this.onStart = onStart;
     this.direct = direct;
     this.single = single;
@@ -272,7 +274,7 @@ export class MapView {
     this.plotEl.dataset.mapStatus = 'computing';
     this.progressStart();
     const links = this.links;
-    const kMax = Math.min(this.kRange[1], 1e4);
+    const kMax = Math.min(this.kRange[1], this.kMaxSearch);
     const workers = this.pool.size;
     const started = performance.now();
     const want = this.wantedFullSize();

@@ -49,15 +49,13 @@ function drawBody(ctx, run, i, b, { ox, oy, cx, cy, s, th, overlap }) {
     ctx.strokeStyle = overlap ? th.warn : th.fg;
     ctx.stroke();
   }
-  // Hinges: midway between the front tip of link j and the rear tip of link j + 1.
+  // Hinges, as the core places them.
   ctx.fillStyle = th.fg;
+  const H = run.hinges;
   for (let j = 0; j + 1 < n; j++) {
-    const a = base + 3 * j;
-    const c = base + 3 * (j + 1);
-    const hx = (P[a] + Math.cos(P[a + 2]) + P[c] - Math.cos(P[c + 2])) / 2;
-    const hy = (P[a + 1] + Math.sin(P[a + 2]) + P[c + 1] - Math.sin(P[c + 2])) / 2;
+    const p = 2 * (i * (n - 1) + j);
     ctx.beginPath();
-    ctx.arc(X(hx), Y(hy), Math.max(2, s * 0.09), 0, 2 * Math.PI);
+    ctx.arc(X(H[p]), Y(H[p + 1]), Math.max(2, s * 0.09), 0, 2 * Math.PI);
     ctx.fill();
   }
   // The head: a dot near the front of the last link.
@@ -70,31 +68,12 @@ function drawBody(ctx, run, i, b, { ox, oy, cx, cy, s, th, overlap }) {
   ctx.fill();
 }
 
-/** Centroid of the link centres at sample `i`. */
-function centroid(run, i) {
-  const n = run.links;
-  const base = i * n * 3;
-  let x = 0;
-  let y = 0;
-  for (let j = 0; j < n; j++) {
-    x += run.poses[base + 3 * j];
-    y += run.poses[base + 3 * j + 1];
-  }
-  return [x / n, y / n];
-}
-
-/** Front tip of the head link at sample `i`. */
-function headTip(run, i) {
-  const n = run.links;
-  const a = (i * n + n - 1) * 3;
-  return [run.poses[a] + Math.cos(run.poses[a + 2]), run.poses[a + 1] + Math.sin(run.poses[a + 2])];
-}
-
-/** Rear tip of the tail link at sample `i`. */
-function tailTip(run, i) {
-  const a = i * run.links * 3;
-  return [run.poses[a] - Math.cos(run.poses[a + 2]), run.poses[a + 1] - Math.sin(run.poses[a + 2])];
-}
+/** Point `i` of one of the run's `samples x 2` series (the core's landmarks). */
+const pointOf = (series) => (run, i) => [run[series][2 * i], run[series][2 * i + 1]];
+/** Centroid of the link centres, front tip of the head link, rear tip of the tail link. */
+const centroid = pointOf('centroids');
+const headTip = pointOf('headTips');
+const tailTip = pointOf('tailTips');
 
 export class SimView {
   /**

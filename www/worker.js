@@ -12,37 +12,15 @@ import {
   continuumLimit,
   eigen,
   eigenSweep,
+  simulate,
   stabilityBoundaries,
   stabilityMap,
   stableIntervals,
-  Simulation,
 } from './pkg/linkfish.js';
 import { edgeInB } from './edges.js';
 
 let ready = false;
 let initError = null;
-
-function runSimulation(args) {
-  const sim = new Simulation(args);
-  try {
-    return {
-      links: sim.links(),
-      samples: sim.samples(),
-      t: sim.t(),
-      kineticEnergy: sim.kineticEnergy(),
-      energy: sim.energy(),
-      theta: sim.theta(),
-      poses: sim.poses(),
-      energyDrift: sim.energyDrift(),
-      momentumDrift: sim.momentumDrift(),
-      selfIntersectionTime: sim.selfIntersectionTime() ?? null,
-      error: sim.error() ?? null,
-      steps: sim.steps(),
-    };
-  } finally {
-    sim.free();
-  }
-}
 
 const OPS = {
   map: (args) => stabilityMap(args),
@@ -58,7 +36,8 @@ const OPS = {
     }
     return { ...sweep, intervals, intervalsError };
   },
-  simulate: runSimulation,
+  // The core's trajectory object, landmarks of the drawing included.
+  simulate: (args) => simulate(args),
   continuumBoundaries: (args) => continuumBoundaries(args),
   continuumLimit: (args) => continuumLimit(args),
   // The end of a stable region between two values of b at a fixed k (see edges.js).

@@ -4,6 +4,7 @@
 //! state and map ranges. The figures (`linkfish figures`), the tests and the page (through the
 //! wasm `presets()` and `defaults()`) all read them here.
 
+use crate::error::Result;
 use crate::stability::Verdict;
 
 /// Aspect ratio of the paper's eigenvalue plot (Fig. 2) and of all its runs (Figs. 4 and 6).
@@ -141,6 +142,55 @@ fn run(set: &RunSet, i: usize, k_max: f64) -> Preset {
     }
 }
 
+/// Number of equally spaced `b` of the trapezoidal rule of [`region_stats`] (the paper's
+/// Table 1 as `linkfish figures` recomputes it).
+pub const TABLE_B_POINTS: usize = 400;
+
+/// The statistics of the stable region of uniform `k` for `b < 1` that the paper's Table 1
+/// summarises, with `b` from `B_MIN` to `1 - B_MIN` and `k` in `(0, k_max]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RegionStats {
+    /// Whether some `b < 1` has a stable `k` (for one link: whether it is stable at all).
+    pub can_be_stable: bool,
+    /// Area of the stable region in the `(b, k)` plane: the trapezoidal integral over `b` of
+    /// the total width of the stable intervals.
+    pub area: f64,
+    /// The `k`-centroid of that region, `None` if it is empty.
+    pub mean_k: Option<f64>,
+}
+
+/// [`RegionStats`] of `links` links from the stable intervals
+/// ([`crate::boundary::stable_intervals`]) at `points` equally spaced `b` (at least 2).
+pub fn region_stats(links: usize, k_max: f64, points: usize) -> Result<RegionStats> {
+    let b_min = crate::params::limits::B_MIN;
+    let bs = crate::map::Axis::b(b_min, 1.0 - b_min, points.max(2))?;
+    let h = (bs.hi - bs.lo) / (bs.count - 1) as f64;
+    let trapezoid = |v: &[f64]| h * (v.iter().sum::<f64>() - 0.5 * (v[0] + v[v.len() - 1]));
+    let columns = bs
+        .values()
+        .iter()
+        .map(|&b| crate::boundary::stable_intervals(links, b, k_max))
+        .collect::<Result<Vec<_>>>()?;
+    let widths: Vec<f64> = columns
+        .iter()
+        .map(|c| c.iter().map(|iv| iv[1] - iv[0]).sum())
+        .collect();
+    let moments: Vec<f64> = columns
+        .iter()
+        .map(|c| {
+            c.iter()
+                .map(|iv| 0.5 * (iv[1] * iv[1] - iv[0] * iv[0]))
+                .sum()
+        })
+        .collect();
+    let area = trapezoid(&widths);
+    Ok(RegionStats {
+        can_be_stable: columns.iter().any(|c| !c.is_empty()),
+        area,
+        mean_k: (area > 0.0).then(|| trapezoid(&moments) / area),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -170,5 +220,20 @@ mod tests {
                 "fig6-k1.2"
             ]
         );
+    }
+
+    #[test]
+    fn region_stats_of_table_1() {
+        // One rigid ellipse is never stable for b < 1; two links have a region of positive
+        // area whose k-centroid lies inside the searched range.
+        let one = region_stats(1, 2.0, 21).unwrap();
+        assert_eq!(
+            (one.can_be_stable, one.area, one.mean_k),
+            (false, 0.0, None)
+        );
+        let two = region_stats(2, 2.0, 21).unwrap();
+        assert!(two.can_be_stable && two.area > 0.01, "{two:?}");
+        let mean = two.mean_k.unwrap();
+        assert!(mean > 0.0 && mean < 2.0, "{two:?}");
     }
 }

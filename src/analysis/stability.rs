@@ -158,6 +158,25 @@ pub struct Spectrum {
     pub scale: f64,
 }
 
+impl Spectrum {
+    /// Index in [`Spectrum::eigenvalues`] of the structural zero (the family of equilibria
+    /// parametrised by the speed, always an eigenvalue), stored as an exact 0.
+    pub fn structural_zero(&self) -> Option<usize> {
+        self.eigenvalues
+            .iter()
+            .position(|z| z.re == 0.0 && z.im == 0.0)
+    }
+
+    /// The eigenvalues without the structural zero, `[re, im]`.
+    pub fn nonzero_eigenvalues(&self) -> Vec<[f64; 2]> {
+        let zero = self.structural_zero();
+        (0..self.eigenvalues.len())
+            .filter(|&i| Some(i) != zero)
+            .map(|i| [self.eigenvalues[i].re, self.eigenvalues[i].im])
+            .collect()
+    }
+}
+
 /// Removes the decoupled `v_x` row and column from the full Jacobian.
 pub fn reduce(a: &DMatrix<f64>) -> DMatrix<f64> {
     a.clone().remove_row(VX).remove_column(VX)
@@ -181,11 +200,18 @@ pub fn eigenvalues_and_scale(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, f64
 /// The eigenvalues in the order of the diagonal of the real Schur form `T` (a 2 x 2 block
 /// gives two consecutive ones), the balanced norm, and `T` itself.
 fn schur_eigenvalues(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, f64, DMatrix<f64>)> {
+    schur_eigenvalues_capped(a, EIGEN_ITERATIONS_PER_ROW * a.nrows())
+}
+
+/// [`schur_eigenvalues`] with the iteration cap `max_iterations` of every attempt.
+fn schur_eigenvalues_capped(
+    a: &DMatrix<f64>,
+    max_iterations: usize,
+) -> Result<(Vec<Complex<f64>>, f64, DMatrix<f64>)> {
     let n = a.nrows();
     if n == 0 {
         return Ok((Vec::new(), 0.0, DMatrix::zeros(0, 0)));
     }
-    let max_iterations = EIGEN_ITERATIONS_PER_ROW * n;
     let fail = Error::EigenNoConvergence {
         size: n,
         max_iterations,
@@ -663,7 +689,28 @@ mod tests {
     fn nonconvergence_and_nan_are_errors() {
         let mut a = DMatrix::<f64>::identity(4, 4);
         a[(0, 1)] = f64::NAN;
-        assert!(eigenvalues(&a).is_err());
+        assert!(matches!(
+            eigenvalues(&a),
+            Err(Error::EigenNoConvergence { size: 4, .. })
+        ));
+        // Non-convergence: the Jacobian of the three-link run needs several Francis sweeps, so
+        // a cap of one iteration stops every attempt; the error names the cap, and the same
+        // matrix converges under the real cap.
+        let model = Model::uniform(3, 0.2, 0.8).unwrap();
+        let a = reduce(&linearize::jacobian(&model).unwrap());
+        let e = schur_eigenvalues_capped(&a, 1).unwrap_err();
+        assert_eq!(
+            e,
+            Error::EigenNoConvergence {
+                size: 6,
+                max_iterations: 1
+            }
+        );
+        assert!(
+            e.to_string().contains("did not converge in 1 iterations"),
+            "{e}"
+        );
+        assert_eq!(eigenvalues(&a).unwrap().len(), 6);
     }
 
     #[test]

@@ -279,7 +279,7 @@ pub struct SimulationRequest {
     /// Relative tolerance (default [`DEFAULT_RTOL`]).
     #[serde(default)]
     pub rtol: Option<f64>,
-    /// Initial speed (default 1).
+    /// Initial speed (default [`crate::paper::SPEED`], 1).
     #[serde(default)]
     pub speed: Option<f64>,
     /// Added-mass model, `decoupled` (default) or `coupled`.
@@ -314,7 +314,7 @@ impl SimulationRequest {
         SimulationConfig::new(
             model,
             theta0,
-            self.speed.unwrap_or(1.0),
+            self.speed.unwrap_or(crate::paper::SPEED),
             self.t_end,
             samples,
             self.rtol.unwrap_or(DEFAULT_RTOL),

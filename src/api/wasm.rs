@@ -68,6 +68,11 @@ fn set(obj: &Object, key: &str, value: impl Into<JsValue>) {
     let _ = Reflect::set(obj, &JsValue::from_str(key), &value.into());
 }
 
+/// The index of the structural zero in a spectrum's eigenvalues (-1 if absent).
+fn zero_index(s: &stability::Spectrum) -> f64 {
+    s.structural_zero().map_or(-1.0, |i| i as f64)
+}
+
 /// The crate version.
 #[wasm_bindgen]
 pub fn version() -> String {
@@ -103,7 +108,8 @@ pub fn limits() -> Object {
 /// `eigen({links, b, k})`: the spectrum of steady swimming.
 ///
 /// Returns `{links, b, k: Float64Array, eigenvalues: Float64Array (re, im interleaved, 2N + 1
-/// values), growthRate, verdict: "stable" | "divergence" | "flutter"}`.
+/// values), growthRate, verdict: "stable" | "divergence" | "flutter", zeroIndex}` (`zeroIndex`:
+/// the index of the structural zero among the eigenvalues).
 #[wasm_bindgen]
 pub fn eigen(args: JsValue) -> Result<Object, JsError> {
     let req: EigenRequest = parse("eigen", args)?;
@@ -119,6 +125,7 @@ pub fn eigen(args: JsValue) -> Result<Object, JsError> {
     set(&o, "eigenvalues", Float64Array::from(ev.as_slice()));
     set(&o, "growthRate", s.growth_rate);
     set(&o, "verdict", s.verdict.as_str());
+    set(&o, "zeroIndex", zero_index(&s));
     Ok(o)
 }
 
@@ -126,8 +133,9 @@ pub fn eigen(args: JsValue) -> Result<Object, JsError> {
 /// call (the paper's Fig. 2).
 ///
 /// Returns `{k: Float64Array, eigenvalues: Float64Array, growthRate: Float64Array, verdict:
-/// Uint8Array, perPoint}`: `perPoint = 2N + 1` eigenvalues per `k`, stored `(re, im)`
-/// interleaved, so point `i`'s eigenvalue `j` is at `2 * (i * perPoint + j)`.
+/// Uint8Array, perPoint, zeroIndex: Float64Array}`: `perPoint = 2N + 1` eigenvalues per `k`,
+/// stored `(re, im)` interleaved, so point `i`'s eigenvalue `j` is at
+/// `2 * (i * perPoint + j)`; `zeroIndex[i]` is the index `j` of point `i`'s structural zero.
 #[wasm_bindgen(js_name = eigenSweep)]
 pub fn eigen_sweep(args: JsValue) -> Result<Object, JsError> {
     let req: SweepRequest = parse("eigenSweep", args)?;
@@ -139,12 +147,14 @@ pub fn eigen_sweep(args: JsValue) -> Result<Object, JsError> {
         .collect();
     let growth: Vec<f64> = spectra.iter().map(|s| s.growth_rate).collect();
     let codes: Vec<u8> = spectra.iter().map(|s| s.verdict.code()).collect();
+    let zeros: Vec<f64> = spectra.iter().map(zero_index).collect();
     let o = Object::new();
     set(&o, "k", Float64Array::from(k.values().as_slice()));
     set(&o, "eigenvalues", Float64Array::from(ev.as_slice()));
     set(&o, "growthRate", Float64Array::from(growth.as_slice()));
     set(&o, "verdict", Uint8Array::from(codes.as_slice()));
     set(&o, "perPoint", per_point as f64);
+    set(&o, "zeroIndex", Float64Array::from(zeros.as_slice()));
     Ok(o)
 }
 
@@ -422,6 +432,7 @@ pub fn state_to_query(state: JsValue) -> Result<String, JsError> {
 #[wasm_bindgen]
 pub struct Simulation {
     links: usize,
+    gap: f64,
     trajectory: Trajectory,
 }
 
@@ -435,6 +446,7 @@ impl Simulation {
         let links = config.model.links();
         Ok(Simulation {
             links,
+            gap: config.model.gap(),
             trajectory: simulate::simulate(&config),
         })
     }
@@ -484,6 +496,29 @@ impl Simulation {
         Float64Array::from(flat.as_slice())
     }
 
+    /// The hinges of every sample, `samples x (N - 1) x 2` (`x, y`), row-major
+    /// ([`crate::kinematics::Landmarks`]).
+    pub fn hinges(&self) -> Float64Array {
+        self.landmarks(|l| l.hinges.iter().flatten().copied().collect())
+    }
+
+    /// The front tip of the head link at every sample, `samples x 2`.
+    #[wasm_bindgen(js_name = headTips)]
+    pub fn head_tips(&self) -> Float64Array {
+        self.landmarks(|l| l.head_tip.to_vec())
+    }
+
+    /// The rear tip of the tail link at every sample, `samples x 2`.
+    #[wasm_bindgen(js_name = tailTips)]
+    pub fn tail_tips(&self) -> Float64Array {
+        self.landmarks(|l| l.tail_tip.to_vec())
+    }
+
+    /// The centroid of the link centres at every sample, `samples x 2`.
+    pub fn centroids(&self) -> Float64Array {
+        self.landmarks(|l| l.centroid.to_vec())
+    }
+
     /// Relative energy drift `max |E - E0| / |E0|`.
     #[wasm_bindgen(js_name = energyDrift)]
     pub fn energy_drift(&self) -> f64 {
@@ -513,19 +548,38 @@ impl Simulation {
     }
 }
 
-/// Convenience for course notes: all sample series of a run in one plain object
-/// (`{t, kineticEnergy, energy, theta, poses, energyDrift, momentumDrift, selfIntersectionTime,
-/// error}`).
+impl Simulation {
+    fn landmarks(&self, part: impl Fn(&crate::kinematics::Landmarks) -> Vec<f64>) -> Float64Array {
+        let flat: Vec<f64> = self
+            .trajectory
+            .poses
+            .iter()
+            .flat_map(|p| part(&crate::kinematics::Landmarks::of(p, self.gap)))
+            .collect();
+        Float64Array::from(flat.as_slice())
+    }
+}
+
+/// All sample series of a run in one plain object, the one trajectory result of JavaScript
+/// (the page's workers hand it on as it is): `{links, samples, steps, t, kineticEnergy, energy,
+/// theta, poses, hinges, headTips, tailTips, centroids, energyDrift, momentumDrift,
+/// selfIntersectionTime, error}` (`null` for no overlap and no error).
 #[wasm_bindgen]
 pub fn simulate(args: JsValue) -> Result<Object, JsError> {
     let sim = Simulation::new(args)?;
     let o = Object::new();
     set(&o, "links", sim.links as f64);
+    set(&o, "samples", sim.samples() as f64);
+    set(&o, "steps", sim.steps() as f64);
     set(&o, "t", sim.t());
     set(&o, "kineticEnergy", sim.kinetic_energy());
     set(&o, "energy", sim.energy());
     set(&o, "theta", sim.theta());
     set(&o, "poses", sim.poses());
+    set(&o, "hinges", sim.hinges());
+    set(&o, "headTips", sim.head_tips());
+    set(&o, "tailTips", sim.tail_tips());
+    set(&o, "centroids", sim.centroids());
     set(&o, "energyDrift", sim.energy_drift());
     set(&o, "momentumDrift", sim.momentum_drift());
     set(

@@ -280,9 +280,73 @@ impl Chain {
     }
 }
 
+/// What a drawing of the chain marks at one sample, from the link poses and the gap between
+/// neighbouring tips: the hinges, `a + gap / 2` ahead of the centre of link `j` along its
+/// heading (the same point as `a + gap / 2` behind the centre of link `j + 1`; for `gap > 0`
+/// not the midpoint of the two tips once the chain bends), the front tip of the head link (link
+/// N), the rear tip of the tail link (link 1), tips [`SEMI_MAJOR`] from the centre, and the
+/// centroid of the link centres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Landmarks {
+    /// The N - 1 hinges, `[x, y]`.
+    pub hinges: Vec<[f64; 2]>,
+    /// The front tip of the head link.
+    pub head_tip: [f64; 2],
+    /// The rear tip of the tail link.
+    pub tail_tip: [f64; 2],
+    /// The mean of the link centres.
+    pub centroid: [f64; 2],
+}
+
+impl Landmarks {
+    /// The landmarks of the chain with link poses `(x, y, heading)` (at least one link) and
+    /// `gap` between neighbouring tips.
+    pub fn of(poses: &[[f64; 3]], gap: f64) -> Self {
+        let along = |p: &[f64; 3], reach: f64| {
+            let (s, c) = p[2].sin_cos();
+            [p[0] + reach * c, p[1] + reach * s]
+        };
+        let n = poses.len() as f64;
+        Landmarks {
+            hinges: poses[..poses.len() - 1]
+                .iter()
+                .map(|p| along(p, SEMI_MAJOR + 0.5 * gap))
+                .collect(),
+            head_tip: along(&poses[poses.len() - 1], SEMI_MAJOR),
+            tail_tip: along(&poses[0], -SEMI_MAJOR),
+            centroid: [
+                poses.iter().map(|p| p[0]).sum::<f64>() / n,
+                poses.iter().map(|p| p[1]).sum::<f64>() / n,
+            ],
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn landmarks_are_the_hinges_and_tips_of_the_poses() {
+        // A straight chain with gap 0.2 along x: centres 2.2 apart, hinges midway, tips at the
+        // ends; bent, every hinge is where both neighbours' arms end.
+        let chain = Chain::new(3, 1).unwrap().with_gap(0.2);
+        let l = Landmarks::of(&chain.poses([0.0, 0.0, 0.0], &[0.0, 0.0]), 0.2);
+        assert_eq!(l.hinges.len(), 2);
+        assert!((l.hinges[0][0] + 1.1).abs() < 1e-12 && (l.hinges[1][0] - 1.1).abs() < 1e-12);
+        assert!((l.tail_tip[0] + 3.2).abs() < 1e-12 && (l.head_tip[0] - 3.2).abs() < 1e-12);
+        assert!(l.centroid[0].abs() < 1e-12 && l.centroid[1].abs() < 1e-12);
+        let poses = chain.poses([0.3, -0.2, 0.4], &[0.5, -0.7]);
+        for (j, h) in Landmarks::of(&poses, 0.2).hinges.iter().enumerate() {
+            let (p, q) = (poses[j], poses[j + 1]);
+            let arm = chain.arm();
+            // Both neighbours' arms end at the hinge.
+            let front = [p[0] + arm * p[2].cos(), p[1] + arm * p[2].sin()];
+            let rear = [q[0] - arm * q[2].cos(), q[1] - arm * q[2].sin()];
+            assert!((h[0] - front[0]).hypot(h[1] - front[1]) < 1e-12);
+            assert!((h[0] - rear[0]).hypot(h[1] - rear[1]) < 1e-12);
+        }
+    }
 
     #[test]
     fn straight_chain_translating_moves_every_link_alike() {

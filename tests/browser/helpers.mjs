@@ -1,5 +1,4 @@
-// Shared by the browser tests that load pages other than the explorer (embed.test.mjs,
-// package.test.mjs): a Chromium context that records every problem (console error, page
+// Shared by every browser test: a Chromium context that records every problem (console error, page
 // error, failed request, HTTP error status, request outside the allowed URLs) and the bytes
 // each response transferred.
 import { chromium } from 'playwright-core';
@@ -9,14 +8,18 @@ export function launch() {
   return chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS, timeout: 60_000 });
 }
 
-/** A fresh context and page; `allowed(url)` says which URLs are the page's own. */
-export async function openPage(browser, { allowed, viewport = { width: 1100, height: 900 }, javaScriptEnabled = true }) {
+/**
+ * A fresh context and page that records every problem; `allowed(url)` says which URLs are the
+ * page's own. The page gets a trap: `alert`, `confirm` and `prompt` record their calls in
+ * `window.__trap`, so an injected script that runs is caught.
+ */
+export async function openPage(browser, { allowed, viewport = { width: 1100, height: 900 }, javaScriptEnabled = true, colorScheme = 'light', acceptDownloads = true }) {
   const problems = [];
   const problem = (text) => {
     if (!problems.includes(text)) problems.push(text);
   };
   const transfers = [];
-  const context = await browser.newContext({ viewport, javaScriptEnabled });
+  const context = await browser.newContext({ viewport, javaScriptEnabled, colorScheme, acceptDownloads });
   await context.route((url) => !allowed(url.href), (route) => {
     problem(`request outside the page's origin: ${route.request().url()}`);
     return route.abort();

@@ -4,8 +4,7 @@
 // error status, or request to a host other than the test server (the single file: to
 // anything but file:, blob: and data: URLs).
 //
-// Needs www/pkg from `wasm-pack build --release --target web --out-dir www/pkg --out-name
-// linkfish` (npm test does it); before() runs scripts/bundle.mjs to copy uPlot into
+// Needs www/pkg from `bash scripts/wasm-build.sh` (npm test does it); before() runs scripts/bundle.mjs to copy uPlot into
 // www/vendor and write dist/. Screenshots go to target/screenshots/ (full.png, embed.png,
 // narrow.png, page.png); `npm run screenshot` also copies full.png to docs/screenshot.png for the
 // README (LINKFISH_SCREENSHOT names the file), which a test run never touches.
@@ -15,8 +14,8 @@ import { execFileSync } from 'node:child_process';
 import { copyFileSync, existsSync, mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { chromium } from 'playwright-core';
-import { CHROMIUM, CHROMIUM_ARGS } from '../../scripts/chromium.mjs';
+import { CHROMIUM } from '../../scripts/chromium.mjs';
+import { launch, openPage } from './helpers.mjs';
 import { repoRoot, startServer } from '../../scripts/serve.mjs';
 
 const screenshotDir = join(repoRoot, 'target', 'screenshots');
@@ -29,7 +28,7 @@ before(async () => {
   for (const f of ['www/pkg/linkfish.js', 'www/pkg/linkfish_bg.wasm']) {
     assert.ok(
       existsSync(join(repoRoot, f)),
-      `${f} is missing: run wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish`,
+      `${f} is missing: run bash scripts/wasm-build.sh`,
     );
   }
   assert.ok(existsSync(CHROMIUM), `${CHROMIUM} is missing: run scripts/setup.sh --browser`);
@@ -37,7 +36,7 @@ before(async () => {
   mkdirSync(screenshotDir, { recursive: true });
   server = await startServer({ port: 0 });
   // launch() gives the browser a fresh temporary profile of its own and removes it on close.
-  browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS, timeout: 60_000 });
+  browser = await launch();
 });
 
 after(async () => {
@@ -45,43 +44,9 @@ after(async () => {
   await server?.close();
 });
 
-/**
- * A fresh context and page that records every problem. `allowed(url)` says which request
- * URLs are the page's own. The page gets a trap: `alert`, `confirm` and `prompt` record their
- * calls in `window.__trap`, so an injected script that runs is caught.
- */
-async function open({ allowed, viewport = { width: 1280, height: 900 }, colorScheme = 'light' }) {
-  const problems = [];
-  const problem = (text) => {
-    if (!problems.includes(text)) problems.push(text);
-  };
-  const context = await browser.newContext({ viewport, colorScheme, acceptDownloads: true });
-  await context.route((url) => !allowed(url.href), (route) => {
-    problem(`request outside the page's origin: ${route.request().url()}`);
-    return route.abort();
-  });
-  context.on('request', (req) => {
-    if (!allowed(req.url())) problem(`request outside the page's origin: ${req.url()}`);
-  });
-  context.on('requestfailed', (req) => problem(`request failed: ${req.url()} (${req.failure()?.errorText ?? '?'})`));
-  context.on('response', (res) => {
-    if (res.status() >= 400) problem(`HTTP ${res.status()} for ${res.url()}`);
-  });
-  await context.addInitScript(() => {
-    window.__trap = [];
-    for (const name of ['alert', 'confirm', 'prompt']) {
-      window[name] = (...args) => {
-        window.__trap.push([name, ...args.map(String)]);
-      };
-    }
-  });
-  const page = await context.newPage();
-  page.on('console', (msg) => {
-    if (msg.type() === 'error') problem(`console error: ${msg.text()}`);
-  });
-  page.on('pageerror', (err) => problem(`page error: ${err.message}`));
-  return { context, page, problems };
-}
+/** The explorer in a fresh context that records every problem (helpers.mjs). */
+const open = ({ allowed, viewport = { width: 1280, height: 900 }, colorScheme = 'light' }) =>
+  openPage(browser, { allowed, viewport, colorScheme });
 
 const origin = () => new URL(server.url).origin;
 const sameOrigin = (href) => href.startsWith(origin() + '/') || href.startsWith('blob:') || href.startsWith('data:');

@@ -2,11 +2,12 @@
 //! the core (`linkfish::request`), so the CLI and the wasm API accept the same inputs.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use linkfish::params::JointValues;
+use linkfish::params::{JointValues, limits};
 use linkfish::request::{
     AddedMassRequest, EigenRequest, IntervalsRequest, LimitRequest, MapRequest, SimulationRequest,
     joint_values, number,
 };
+use linkfish::simulate::DEFAULT_RTOL;
 use linkfish::{Error, map, simulate, stability};
 use serde_json::{Value, json};
 use std::io::Write;
@@ -49,11 +50,11 @@ enum Command {
 /// The body as every subcommand that takes one names it: N, b and the stiffness.
 #[derive(Args, Debug)]
 struct BodyArgs {
-    /// Number of links N (1 to 128)
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true,
+          help = format!("Number of links N (1 to {})", limits::MAX_LINKS))]
     links: String,
-    /// Aspect ratio b/a of each ellipse (0.001 to 100)
-    #[arg(long, value_name = "B", allow_hyphen_values = true)]
+    #[arg(long, value_name = "B", allow_hyphen_values = true,
+          help = format!("Aspect ratio b/a of each ellipse ({} to {})", limits::B_MIN, limits::B_MAX))]
     b: String,
     /// Joint stiffness: one value for every joint, or N-1 comma-separated values (not for N = 1)
     #[arg(long, value_name = "K|K1,K2,...", allow_hyphen_values = true)]
@@ -81,9 +82,9 @@ struct FluidArgs {
     /// potential flow around all the ellipses)
     #[arg(long, value_name = "decoupled|coupled", allow_hyphen_values = true)]
     hydro: Option<String>,
-    /// Gap between neighbouring tips in the straight chain, hinges midway (default 0; the
-    /// coupled model needs at least 0.05)
-    #[arg(long, value_name = "G", allow_hyphen_values = true)]
+    #[arg(long, value_name = "G", allow_hyphen_values = true, help = format!(
+        "Gap between neighbouring tips in the straight chain, hinges midway (0 to {}, default 0; \
+         the coupled model needs at least {})", limits::GAP_MAX, limits::GAP_MIN_COUPLED))]
     gap: Option<String>,
 }
 
@@ -104,8 +105,8 @@ struct EigArgs {
 
 #[derive(Args, Debug)]
 struct AddedMassArgs {
-    /// Number of links N (1 to 64)
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true,
+          help = format!("Number of links N (1 to {})", limits::MAX_LINKS))]
     links: String,
     /// Aspect ratio b/a of each ellipse
     #[arg(long, value_name = "B", allow_hyphen_values = true)]
@@ -120,13 +121,13 @@ struct AddedMassArgs {
 
 #[derive(Args, Debug)]
 struct IntervalsArgs {
-    /// Number of links N (1 to 128)
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true,
+          help = format!("Number of links N (1 to {})", limits::MAX_LINKS))]
     links: String,
     /// Aspect ratio b/a
     #[arg(long, value_name = "B", allow_hyphen_values = true)]
     b: String,
-    /// Upper end of the search (0 < k_max <= 10000)
+    #[arg(help = format!("Upper end of the search (0 < k_max <= {})", limits::K_MAX_SEARCH))]
     #[arg(long = "k-max", value_name = "KMAX", allow_hyphen_values = true)]
     k_max: String,
     #[command(flatten)]
@@ -138,8 +139,9 @@ struct LimitArgs {
     /// Aspect ratio b/a
     #[arg(long, value_name = "B", allow_hyphen_values = true)]
     b: String,
-    /// Largest N of the ladder 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, ... (8 to the largest N
-    /// accepted; default 64)
+    #[arg(help = format!(
+        "Largest N of the ladder 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, ... ({} to {}; default {})",
+        linkfish::limit::MIN_N_MAX, limits::MAX_LINKS, linkfish::limit::DEFAULT_N_MAX))]
     #[arg(long = "n-max", value_name = "N", allow_hyphen_values = true)]
     n_max: Option<String>,
 }
@@ -152,8 +154,8 @@ enum Format {
 
 #[derive(Args, Debug)]
 struct MapArgs {
-    /// Number of links N (2 to 64)
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true,
+          help = format!("Number of links N (2 to {})", limits::MAX_LINKS_PAGE))]
     links: String,
     /// b axis as LO:HI:COUNT
     #[arg(long, value_name = "LO:HI:COUNT", allow_hyphen_values = true)]
@@ -176,16 +178,21 @@ struct SimulateArgs {
     /// values (default all 0)
     #[arg(long, value_name = "T|T1,T2,...", allow_hyphen_values = true)]
     theta0: Option<String>,
-    /// Final time (0 < t_end <= 100000)
+    #[arg(help = format!("Final time (0 < t_end <= {})", limits::T_END_MAX))]
     #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
     t_end: String,
-    /// Number of equally spaced samples from 0 to t_end inclusive (2 to 200000)
+    #[arg(help = format!(
+        "Number of equally spaced samples from 0 to t_end inclusive (2 to {}; default {})",
+        limits::SAMPLES_MAX, linkfish::simulate::DEFAULT_SAMPLES))]
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     samples: Option<String>,
-    /// Relative tolerance of the integrator (1e-14 to 1e-3; default 1e-12)
+    #[arg(help = format!("Relative tolerance of the integrator ({:e} to {:e}; default {:e})",
+        limits::RTOL_MIN, limits::RTOL_MAX, DEFAULT_RTOL))]
     #[arg(long, value_name = "R", allow_hyphen_values = true)]
     rtol: Option<String>,
-    /// Initial speed of every link along link ceil(N/2)'s axis (default 1)
+    #[arg(help = format!(
+        "Initial speed of every link along link ceil(N/2)'s axis (0 < U <= {}; default {})",
+        limits::SPEED_MAX, linkfish::paper::SPEED))]
     #[arg(long, value_name = "U", allow_hyphen_values = true)]
     speed: Option<String>,
     #[command(flatten)]

@@ -19,7 +19,7 @@
 
 use crate::figures::{
     self, BLUE, FiguresError, GREY, Mark, Plot, Run, SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION,
-    draw_map, ellipse_outline, equal_aspect, font, min_max, nonzero_eigenvalues, svg, tick,
+    draw_map, ellipse_outline, equal_aspect, font, min_max, svg, tick,
 };
 use clap::Args;
 use linkfish::embed::EmbedState;
@@ -204,7 +204,7 @@ fn eigen_view(s: &PageState) -> Result<(String, String), FiguresError> {
     let mut rows = Vec::with_capacity(ks.len());
     for &k in &ks {
         let sp = stability::spectrum(&Model::uniform(s.links, s.b, k)?)?;
-        rows.push(nonzero_eigenvalues(&sp));
+        rows.push(sp.nonzero_eigenvalues());
     }
     let window =
         boundary::stable_intervals(s.links, s.b, k1.min(linkfish::params::limits::K_MAX_SEARCH))?;
@@ -334,11 +334,8 @@ fn run_view(s: &PageState, view: &str) -> Result<(String, String), FiguresError>
 }
 
 fn centroid(poses: &[[f64; 3]]) -> (f64, f64) {
-    let n = poses.len() as f64;
-    (
-        poses.iter().map(|p| p[0]).sum::<f64>() / n,
-        poses.iter().map(|p| p[1]).sum::<f64>() / n,
-    )
+    let [x, y] = linkfish::kinematics::Landmarks::of(poses, 0.0).centroid;
+    (x, y)
 }
 
 fn draw_body(

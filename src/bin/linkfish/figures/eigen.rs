@@ -1,0 +1,158 @@
+//! Fig. 2: the eigenvalues of steady swimming against a uniform `k`, two links, `b = 0.2`.
+
+use super::*;
+
+/// Fig. 2: `k = i / FIG2_DIVISIONS` for `i = FIG2_FIRST..=FIG2_DIVISIONS` (0.01 to 1).
+pub(crate) const FIG2_DIVISIONS: usize = 300;
+
+pub(crate) const FIG2_FIRST: usize = 3;
+
+pub(crate) fn figure_2(out: &mut Output) -> Result<(), FiguresError> {
+    let links = 2;
+    let ks: Vec<f64> = (FIG2_FIRST..=FIG2_DIVISIONS)
+        .map(|i| i as f64 / FIG2_DIVISIONS as f64)
+        .collect();
+    let mut rows = Vec::with_capacity(ks.len());
+    for &k in &ks {
+        let s = stability::spectrum(&Model::uniform(links, PAPER_B, k)?)?;
+        rows.push((k, s.verdict, s.growth_rate, s.nonzero_eigenvalues()));
+    }
+    let k_max = ks[ks.len() - 1];
+    let window = boundary::stable_intervals(links, PAPER_B, k_max)?;
+
+    let count = rows[0].3.len();
+    let mut csv = String::from("k,verdict,growth_rate");
+    for j in 1..=count {
+        let _ = write!(csv, ",re{j},im{j}");
+    }
+    csv.push('\n');
+    for (k, v, g, ev) in &rows {
+        let _ = write!(csv, "{},{},{}", num(*k), v.as_str(), num(*g));
+        for z in ev {
+            let _ = write!(csv, ",{},{}", num(z[0]), num(z[1]));
+        }
+        csv.push('\n');
+    }
+
+    // Sorted real (and imaginary) parts are continuous in k (order statistics of continuous
+    // functions), so each rank is drawn as one line.
+    let ranked = |part: usize| -> Vec<Vec<(f64, f64)>> {
+        let mut lines = vec![Vec::with_capacity(rows.len()); count];
+        for (k, _, _, ev) in &rows {
+            let mut vals: Vec<f64> = ev.iter().map(|z| z[part]).collect();
+            vals.sort_by(|a, b| b.total_cmp(a));
+            for (line, v) in lines.iter_mut().zip(vals) {
+                line.push((*k, v));
+            }
+        }
+        lines
+    };
+    let (re_lines, im_lines) = (ranked(0), ranked(1));
+    let window_label = format!("stable window {}", intervals_text(&window));
+    let doc = svg((900, 760), |root| {
+        let root = root.titled(
+            "Fig. 2: two links, b = 0.2: non-zero eigenvalues of the linearisation",
+            font(TITLE_SIZE),
+        )?;
+        let (top, bottom) = root.split_vertically(355);
+        for (area, lines, name, colour, xdesc, legend_at) in [
+            (
+                &top,
+                &re_lines,
+                "Re(λ)",
+                BLUE,
+                "",
+                SeriesLabelPosition::UpperRight,
+            ),
+            (
+                &bottom,
+                &im_lines,
+                "Im(λ)",
+                VERMILLION,
+                "k (joint stiffness, paper units)",
+                SeriesLabelPosition::UpperLeft,
+            ),
+        ] {
+            let (_, hi) = min_max(lines.iter().flatten().map(|p| p.1.abs()));
+            let y = 1.1 * hi.max(1e-3);
+            let mut chart = ChartBuilder::on(area)
+                .margin(12)
+                .x_label_area_size(if xdesc.is_empty() { 30 } else { 48 })
+                .y_label_area_size(70)
+                .build_cartesian_2d(0.0..1.0, -y..y)?;
+            chart
+                .configure_mesh()
+                .x_desc(xdesc)
+                .y_desc(name)
+                .label_style(font(TICK_SIZE))
+                .axis_desc_style(font(LABEL_SIZE))
+                .x_label_formatter(&|v| tick(*v, 1))
+                .y_label_formatter(&|v| tick(*v, 1))
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(BLACK.mix(0.08))
+                .draw()?;
+            for iv in &window {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(iv[0], -y), (iv[1], y)],
+                        SKY_BLUE.mix(0.25).filled(),
+                    )))?
+                    .label(window_label.clone())
+                    .legend(|(x, y)| {
+                        Rectangle::new([(x, y - 6), (x + 18, y + 6)], SKY_BLUE.mix(0.25).filled())
+                    });
+            }
+            for (i, line) in lines.iter().enumerate() {
+                let s = chart.draw_series(LineSeries::new(
+                    line.iter().copied(),
+                    colour.stroke_width(2),
+                ))?;
+                if i == 0 {
+                    s.label(format!("{name} of the {count} non-zero eigenvalues"))
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                        });
+                }
+            }
+            let marks = FIG4
+                .ks
+                .map(|k| DashedPathElement::new(vec![(k, -y), (k, y)], 5, 4, GREY.stroke_width(1)));
+            chart
+                .draw_series(marks)?
+                .label("k = 0.2, 0.4, 0.6 (the paper's runs)")
+                .legend(|(x, y)| {
+                    DashedPathElement::new(vec![(x, y), (x + 18, y)], 5, 4, GREY.stroke_width(1))
+                });
+            chart
+                .configure_series_labels()
+                .position(legend_at)
+                .label_font(font(TICK_SIZE))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .draw()?;
+        }
+        Ok(())
+    })?;
+    let at = |k: f64| {
+        rows.iter()
+            .find(|r| (r.0 - k).abs() < 1e-12)
+            .map(|r| format!("{} at k = {k}", r.1.as_str()))
+            .unwrap_or_default()
+    };
+    let verdicts = [at(0.2), at(0.4), at(0.6)].join(", ");
+    out.write(
+        "fig2.svg",
+        &doc,
+        format!("eigenvalues against k, N = 2, b = 0.2: {window_label}; {verdicts}"),
+    )?;
+    out.write(
+        "fig2.csv",
+        &csv,
+        format!(
+            "{} k values from {} to {}: k, verdict, growth rate, re/im of the {count} non-zero eigenvalues",
+            rows.len(),
+            ks[0],
+            k_max
+        ),
+    )
+}

@@ -1,0 +1,306 @@
+//! Figs. 3 and 5: stability maps in the `(b, k)` plane with the boundaries of the stable region.
+
+use super::*;
+
+/// Maps: `b` in `(0, MAP_B_MAX]`, cells centred on an even grid (so `b = 1`, the circle,
+/// is never a cell centre).
+pub(crate) const MAP_B_MAX: f64 = 1.5;
+
+pub(crate) const MAP_B_CELLS: usize = 120;
+
+pub(crate) const MAP_K_CELLS: usize = 100;
+
+/// Boundary curves: this many `b` values over `(0, MAP_B_MAX]` (cell centres, as for the map).
+pub(crate) const BOUNDARY_POINTS: usize = 300;
+
+/// An axis of `count` cell centres over `(0, hi]`.
+pub(crate) fn centred(hi: f64, count: usize) -> (f64, f64) {
+    let h = hi / count as f64;
+    (0.5 * h, hi - 0.5 * h)
+}
+
+/// What a stability figure found, for Table 1.
+pub(crate) struct Region {
+    pub(crate) links: usize,
+    pub(crate) k_max: f64,
+}
+
+pub(crate) fn stability_figure(
+    out: &mut Output,
+    name: &str,
+    links: usize,
+    k_max: f64,
+    runs: &RunSet,
+) -> Result<Region, FiguresError> {
+    let (blo, bhi) = centred(MAP_B_MAX, MAP_B_CELLS);
+    let (klo, khi) = centred(k_max, MAP_K_CELLS);
+    let b_axis = Axis::b(blo, bhi, MAP_B_CELLS)?;
+    let k_axis = Axis::k(klo, khi, MAP_K_CELLS)?;
+    let m = map::stability_map(links, &b_axis, &k_axis)?;
+    let (clo, chi) = centred(MAP_B_MAX, BOUNDARY_POINTS);
+    let curves = map::boundary_curves(links, &Axis::b(clo, chi, BOUNDARY_POINTS)?, k_max)?;
+    let tip = curves
+        .iter()
+        .filter(|c| c.b < 1.0 && !c.intervals.is_empty())
+        .map(|c| c.b)
+        .fold(0.0, f64::max);
+
+    let nb = m.b.len();
+    let mut csv = String::from("b,k,verdict,growth_rate\n");
+    for (ik, k) in m.k.iter().enumerate() {
+        for (ib, b) in m.b.iter().enumerate() {
+            let i = ik * nb + ib;
+            let _ = writeln!(
+                csv,
+                "{},{},{},{}",
+                num(*b),
+                num(*k),
+                m.verdict[i].as_str(),
+                num(m.growth_rate[i])
+            );
+        }
+    }
+    let mut bcsv = String::from("b,lo,hi\n");
+    for c in &curves {
+        for iv in &c.intervals {
+            let _ = writeln!(bcsv, "{},{},{}", num(c.b), num(iv[0]), num(iv[1]));
+        }
+    }
+    let counts = [Verdict::Stable, Verdict::Divergence, Verdict::Flutter]
+        .map(|v| m.verdict.iter().filter(|&&x| x == v).count());
+    let paper_verdicts: Vec<String> = runs
+        .ks
+        .iter()
+        .map(|&k| {
+            stability::spectrum(&Model::uniform(links, PAPER_B, k)?)
+                .map(|s| format!("k = {k}: {}", s.verdict.as_str()))
+        })
+        .collect::<Result<_, _>>()?;
+
+    let number = if name == "fig3" { 3 } else { 5 };
+    let title = format!(
+        "Fig. {number}: {} links: linear stability of steady swimming in the (b, k) plane",
+        if links == 2 { "two" } else { "three" }
+    );
+    let marks = runs
+        .ks
+        .iter()
+        .map(|&k| {
+            let v = Model::uniform(runs.links, PAPER_B, k)
+                .and_then(|m| stability::spectrum(&m))?
+                .verdict;
+            Ok(Mark {
+                b: PAPER_B,
+                k,
+                filled: v.is_stable(),
+                text: format!("k = {k}"),
+            })
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
+    let doc = svg((900, 680), |root| {
+        draw_map(
+            root,
+            &title,
+            &m,
+            &curves,
+            [0.0, MAP_B_MAX],
+            [0.0, k_max],
+            &marks,
+            "the paper's runs at b = 0.2 (filled: stable)",
+        )
+    })?;
+    out.write(
+        &format!("{name}.svg"),
+        &doc,
+        format!(
+            "stability map, N = {links}, {} x {} cells over b in (0, {MAP_B_MAX}], k in (0, {k_max}]: {} stable, {} divergence, {} flutter; at b = 0.2 {}",
+            m.b.len(),
+            m.k.len(),
+            counts[0],
+            counts[1],
+            counts[2],
+            paper_verdicts.join(", ")
+        ),
+    )?;
+    out.write(
+        &format!("{name}.csv"),
+        &csv,
+        format!(
+            "map cells: b, k, verdict, growth_rate ({} rows)",
+            m.verdict.len()
+        ),
+    )?;
+    let at = curves
+        .iter()
+        .min_by(|x, y| (x.b - PAPER_B).abs().total_cmp(&(y.b - PAPER_B).abs()))
+        .map(|c| format!("at b = {}: {}", num(c.b), intervals_text(&c.intervals)))
+        .unwrap_or_default();
+    out.write(
+        &format!("{name}_boundaries.csv"),
+        &bcsv,
+        format!(
+            "stable k-intervals (b, lo, hi) at {} values of b, ends by root-finding \
+             (windows narrower than the scan spacing found by the growth-rate dip search); {at}; \
+             largest b < 1 with one: {}",
+            curves.len(),
+            num(tip)
+        ),
+    )?;
+    Ok(Region { links, k_max })
+}
+
+/// A marked point of a map: filled when `(b, k)` is stable, with a text beside it.
+pub(crate) struct Mark {
+    pub(crate) b: f64,
+    pub(crate) k: f64,
+    pub(crate) filled: bool,
+    pub(crate) text: String,
+}
+
+/// Draws a stability map of cells over `b_range` x `k_range` (the map's axes are their cell
+/// centres), the boundary curves and the marks (one legend entry, `marks_label`).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn draw_map(
+    root: &Area,
+    title: &str,
+    m: &StabilityMap,
+    curves: &[BoundaryColumn],
+    b_range: [f64; 2],
+    k_range: [f64; 2],
+    marks: &[Mark],
+    marks_label: &str,
+) -> Plot {
+    let [b0, b1] = b_range;
+    let [k0, k_max] = k_range;
+    let root = root.titled(title, font(TITLE_SIZE))?;
+    let mut chart = ChartBuilder::on(&root)
+        .margin(14)
+        .x_label_area_size(50)
+        .y_label_area_size(60)
+        .build_cartesian_2d(b0..b1, k0..k_max)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("b (aspect ratio b/a of each link)")
+        .y_desc("k (uniform joint stiffness)")
+        .x_label_formatter(&|v| tick(*v, 1))
+        .y_label_formatter(&|v| tick(*v, 1))
+        .label_style(font(TICK_SIZE))
+        .axis_desc_style(font(LABEL_SIZE))
+        .draw()?;
+
+    // Cells, merged into vertical runs of equal verdict (one rectangle per run).
+    let nb = m.b.len();
+    let nk = m.k.len();
+    let hb = (b1 - b0) / nb as f64;
+    let hk = (k_max - k0) / nk as f64;
+    let mut rects = Vec::new();
+    for ib in 0..nb {
+        let mut start = 0;
+        for ik in 1..=nk {
+            let v = m.verdict[start * nb + ib];
+            if ik == nk || m.verdict[ik * nb + ib] != v {
+                // Overlap the next column a little so no hairline seams show between cells.
+                let x0 = b0 + ib as f64 * hb;
+                let x1 = (b0 + (ib + 1) as f64 * hb + 0.3 * hb).min(b1);
+                rects.push((v, [(x0, k0 + start as f64 * hk), (x1, k0 + ik as f64 * hk)]));
+                start = ik;
+            }
+        }
+    }
+    for v in [Verdict::Stable, Verdict::Divergence, Verdict::Flutter] {
+        let style = verdict_colour(v).filled();
+        chart
+            .draw_series(
+                rects
+                    .iter()
+                    .filter(|r| r.0 == v)
+                    .map(|r| Rectangle::new(r.1, style)),
+            )?
+            .label(match v {
+                Verdict::Stable => "stable (all eigenvalues imaginary)",
+                Verdict::Divergence => "divergence (real eigenvalue > 0)",
+                Verdict::Flutter => "flutter (complex eigenvalues, Re > 0)",
+            })
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], style));
+    }
+
+    // b = 1: a circle, where the single ellipse changes stability.
+    chart
+        .draw_series(std::iter::once(DashedPathElement::new(
+            vec![(1.0, k0), (1.0, k_max)],
+            6,
+            4,
+            GREY.stroke_width(1),
+        )))?
+        .label("b = 1 (circular links)")
+        .legend(|(x, y)| {
+            DashedPathElement::new(vec![(x, y), (x + 18, y)], 6, 4, GREY.stroke_width(1))
+        });
+
+    // Boundary curves: interval ends strictly inside (0, k_max), joined between neighbouring
+    // b values with the same number of intervals.
+    let inner = |k: f64| k > k0.max(0.0) && k < k_max;
+    let mut polylines: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut open: Vec<Option<usize>> = Vec::new();
+    for (i, c) in curves.iter().enumerate() {
+        let ends: Vec<f64> = c.intervals.iter().flat_map(|iv| [iv[0], iv[1]]).collect();
+        let same = i > 0 && curves[i - 1].intervals.len() == c.intervals.len();
+        if !same {
+            open = vec![None; ends.len()];
+        }
+        for (j, &e) in ends.iter().enumerate() {
+            if !inner(e) {
+                open[j] = None;
+                continue;
+            }
+            match open[j] {
+                Some(p) => polylines[p].push((c.b, e)),
+                None => {
+                    polylines.push(vec![(c.b, e)]);
+                    open[j] = Some(polylines.len() - 1);
+                }
+            }
+        }
+    }
+    for (i, line) in polylines.iter().enumerate() {
+        let s = chart.draw_series(std::iter::once(PathElement::new(
+            line.clone(),
+            BLACK.stroke_width(2),
+        )))?;
+        if i == 0 {
+            s.label("boundary (interval ends by root-finding)")
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2))
+                });
+        }
+    }
+
+    // The marked points.
+    for mark in marks {
+        let style = if mark.filled {
+            BLACK.filled()
+        } else {
+            BLACK.stroke_width(2)
+        };
+        chart.draw_series(std::iter::once(Circle::new((mark.b, mark.k), 5, style)))?;
+        chart.draw_series(std::iter::once(Text::new(
+            mark.text.clone(),
+            (mark.b + 0.02 * (b1 - b0), mark.k + 0.012 * (k_max - k0)),
+            font(TICK_SIZE),
+        )))?;
+    }
+    chart
+        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
+        .label(marks_label)
+        .legend(|(x, y)| Circle::new((x + 9, y), 5, BLACK.filled()));
+
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font(font(TICK_SIZE))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}

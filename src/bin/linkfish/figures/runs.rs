@@ -1,0 +1,294 @@
+//! Figs. 4 and 6: the paper's nonlinear runs, kinetic energy (a) and snapshots (b).
+
+use super::*;
+
+pub(crate) fn simulate_set(set: &RunSet) -> Result<Vec<Run>, FiguresError> {
+    set.ks
+        .iter()
+        .map(|&k| {
+            let model = Model::uniform(set.links, PAPER_B, k)?;
+            let verdict = stability::spectrum(&model)?.verdict;
+            let cfg = SimulationConfig::new(
+                model,
+                set.theta0.to_vec(),
+                paper::SPEED,
+                set.t_end,
+                3 * SNAPSHOT_STRIDE + 1,
+                DEFAULT_RTOL,
+            )?;
+            let trajectory = simulate::simulate(&cfg);
+            if let Some(e) = &trajectory.error {
+                return Err(FiguresError::internal(format!(
+                    "{} links, k = {k}: {e}",
+                    set.links
+                )));
+            }
+            Ok(Run {
+                k,
+                verdict,
+                trajectory,
+            })
+        })
+        .collect()
+}
+
+/// The paper's labels of the snapshot times `0, T/3, 2T/3, T` (`"50/3"`, ...).
+pub(crate) fn snapshot_labels(t_end: f64) -> [String; 4] {
+    [
+        "0".into(),
+        format!("{t_end}/3"),
+        format!("{}/3", 2.0 * t_end),
+        format!("{t_end}"),
+    ]
+}
+
+pub(crate) fn run_figures(out: &mut Output, set: &RunSet) -> Result<(), FiguresError> {
+    let runs = simulate_set(set)?;
+    let number = set.figure;
+    let times = snapshot_labels(set.t_end);
+    let links_word = if set.links == 2 { "two" } else { "three" };
+    let theta0 = set
+        .theta0
+        .iter()
+        .map(|t| t.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+
+    // (a) kinetic energy.
+    let mut csv = String::from("t");
+    for r in &runs {
+        let _ = write!(csv, ",ke_k{}", r.k);
+    }
+    csv.push('\n');
+    let t = &runs[0].trajectory.t;
+    for (i, &ti) in t.iter().enumerate() {
+        let _ = write!(csv, "{}", num(ti));
+        for r in &runs {
+            let _ = write!(csv, ",{}", num(r.trajectory.kinetic_energy[i]));
+        }
+        csv.push('\n');
+    }
+    let title = format!(
+        "Fig. {number}(a): {links_word} links, b = 0.2, theta0 = [{theta0}]: kinetic energy"
+    );
+    let doc = svg((900, 520), |root| {
+        draw_energy(root, &title, &runs, set.t_end)
+    })?;
+    let variations = runs
+        .iter()
+        .map(|r| {
+            format!(
+                "{}: KE varies by {:.3e} of KE(0) (energy drift {:.1e})",
+                r.label(),
+                r.ke_variation(),
+                r.trajectory.energy_drift
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    out.write(&format!("fig{number}a.svg"), &doc, variations)?;
+    out.write(
+        &format!("fig{number}a.csv"),
+        &csv,
+        format!(
+            "kinetic energy at {} samples, t = 0 to {}, one column per k",
+            t.len(),
+            set.t_end
+        ),
+    )?;
+
+    // (b) snapshots.
+    let idx = [0, SNAPSHOT_STRIDE, 2 * SNAPSHOT_STRIDE, 3 * SNAPSHOT_STRIDE];
+    let mut csv = String::from("k,t,link,x,y,heading\n");
+    for r in &runs {
+        for &i in &idx {
+            for (l, p) in r.trajectory.poses[i].iter().enumerate() {
+                let _ = writeln!(
+                    csv,
+                    "{},{},{},{},{},{}",
+                    r.k,
+                    num(r.trajectory.t[i]),
+                    l + 1,
+                    num(p[0]),
+                    num(p[1]),
+                    num(p[2])
+                );
+            }
+        }
+    }
+    let title = format!(
+        "Fig. {number}(b): {links_word} links, b = 0.2: the body at t = {}",
+        times.join(", ")
+    );
+    let doc = svg((1000, 860), |root| {
+        draw_snapshots(root, &title, &runs, set, &idx)
+    })?;
+    let contact = runs
+        .iter()
+        .map(|r| {
+            // Two links hinged tip to tip always touch at the hinge, so the core reports
+            // overlaps of non-neighbouring links only (N >= 3).
+            let overlap = match r.trajectory.self_intersection_time {
+                Some(t) => format!(", non-neighbouring links overlap from t = {t:.2}"),
+                None if set.links >= 3 => ", no overlap of non-neighbouring links".into(),
+                None => String::new(),
+            };
+            format!("k = {}: max |theta| {:.3}{overlap}", r.k, max_abs_theta(r))
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    out.write(&format!("fig{number}b.svg"), &doc, contact)?;
+    out.write(
+        &format!("fig{number}b.csv"),
+        &csv,
+        format!(
+            "poses (x, y, heading) of every link at t = {}",
+            times.join(", ")
+        ),
+    )
+}
+
+pub(crate) fn max_abs_theta(r: &Run) -> f64 {
+    r.trajectory
+        .theta
+        .iter()
+        .flatten()
+        .fold(0.0, |m: f64, t| m.max(t.abs()))
+}
+
+pub(crate) fn draw_energy(root: &Area, title: &str, runs: &[Run], t_end: f64) -> Plot {
+    let root = root.titled(title, font(TITLE_SIZE))?;
+    let (lo, hi) = min_max(
+        runs.iter()
+            .flat_map(|r| r.trajectory.kinetic_energy.iter().copied()),
+    );
+    // Head room above the curves for the legend.
+    let span = (hi - lo).max(1e-6);
+    // Enough decimals to tell the ticks apart (3 for the paper's runs).
+    let decimals = (3.0f64).max((-span.log10()).ceil() + 1.0) as usize;
+    let mut chart = ChartBuilder::on(&root)
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..t_end, (lo - 0.05 * span)..(hi + 0.3 * span))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (paper units, a/U)")
+        .y_desc("kinetic energy T (bodies and fluid)")
+        .label_style(font(TICK_SIZE))
+        .axis_desc_style(font(LABEL_SIZE))
+        .x_label_formatter(&|v| tick(*v, 1))
+        .y_label_formatter(&|v| tick(*v, decimals))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.08))
+        .draw()?;
+    for (r, &colour) in runs.iter().zip(&RUN_COLOURS) {
+        let tr = &r.trajectory;
+        chart
+            .draw_series(LineSeries::new(
+                tr.t.iter().copied().zip(tr.kinetic_energy.iter().copied()),
+                colour.stroke_width(2),
+            ))?
+            .label(format!(
+                "{}: (max - min)/T(0) = {:.2e}",
+                r.label(),
+                r.ke_variation()
+            ))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(font(TICK_SIZE))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+pub(crate) fn draw_snapshots(
+    root: &Area,
+    title: &str,
+    runs: &[Run],
+    set: &RunSet,
+    idx: &[usize; 4],
+) -> Plot {
+    let root = root.titled(title, font(TITLE_SIZE))?;
+    let b = PAPER_B;
+    // Half-width of each panel's window: the body's half-length plus a margin.
+    let half = set.links as f64 * SEMI_MAJOR + 0.6;
+    let panels = root.split_evenly((runs.len(), idx.len()));
+    for (row, (r, &colour)) in runs.iter().zip(&RUN_COLOURS).enumerate() {
+        for (col, &i) in idx.iter().enumerate() {
+            let area = &panels[row * idx.len() + col];
+            let area = area.titled(
+                &format!("{}, t = {}", r.label(), snapshot_labels(set.t_end)[col]),
+                font(TICK_SIZE + 1),
+            )?;
+            let poses = &r.trajectory.poses[i];
+            let n = poses.len() as f64;
+            let centre = (
+                poses.iter().map(|p| p[0]).sum::<f64>() / n,
+                poses.iter().map(|p| p[1]).sum::<f64>() / n,
+            );
+            let builder = |ranges: (Range<f64>, Range<f64>)| {
+                ChartBuilder::on(&area)
+                    .margin(6)
+                    .x_label_area_size(34)
+                    .y_label_area_size(44)
+                    .build_cartesian_2d(ranges.0, ranges.1)
+            };
+            // Build once to learn the plotting area's size, then with equal scales.
+            let px = builder((0.0..1.0, 0.0..1.0))?
+                .plotting_area()
+                .dim_in_pixel();
+            let mut chart = builder(equal_aspect(centre, half, px))?;
+            chart
+                .configure_mesh()
+                .x_labels(5)
+                .y_labels(5)
+                .x_desc("x")
+                .y_desc("y")
+                .label_style(font(TICK_SIZE - 2))
+                .axis_desc_style(font(TICK_SIZE))
+                .x_label_formatter(&|v| tick(*v, 1))
+                .y_label_formatter(&|v| tick(*v, 1))
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(BLACK.mix(0.08))
+                .draw()?;
+            // The path of the body's centre so far (within the window).
+            let path: Vec<(f64, f64)> = r.trajectory.poses[..=i]
+                .iter()
+                .map(|ps| {
+                    (
+                        ps.iter().map(|p| p[0]).sum::<f64>() / n,
+                        ps.iter().map(|p| p[1]).sum::<f64>() / n,
+                    )
+                })
+                .filter(|p| (p.0 - centre.0).abs() < half * 1.6 && (p.1 - centre.1).abs() < half)
+                .collect();
+            if path.len() > 1 {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    path,
+                    GREY.mix(0.7).stroke_width(1),
+                )))?;
+            }
+            for p in poses {
+                let outline = ellipse_outline(b, *p);
+                chart.draw_series(std::iter::once(Polygon::new(
+                    outline.clone(),
+                    colour.mix(0.35).filled(),
+                )))?;
+                let mut closed = outline;
+                closed.push(closed[0]);
+                chart.draw_series(std::iter::once(PathElement::new(
+                    closed,
+                    colour.stroke_width(2),
+                )))?;
+            }
+        }
+    }
+    Ok(())
+}

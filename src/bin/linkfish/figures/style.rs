@@ -1,0 +1,112 @@
+//! The figures' common style: Okabe and Ito's palette, fonts, the SVG canvas, the verdict
+//! colours and the drawing of a link.
+
+use super::*;
+
+/// The result of drawing one plot.
+pub(crate) type Plot = Result<(), Box<dyn std::error::Error>>;
+
+/// A drawing area of the SVG backend.
+pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+// Okabe and Ito's palette, safe for the common colour-vision deficiencies.
+pub(crate) const BLUE: RGBColor = RGBColor(0, 114, 178);
+
+pub(crate) const ORANGE: RGBColor = RGBColor(230, 159, 0);
+
+pub(crate) const VERMILLION: RGBColor = RGBColor(213, 94, 0);
+
+pub(crate) const BLUISH_GREEN: RGBColor = RGBColor(0, 158, 115);
+
+pub(crate) const SKY_BLUE: RGBColor = RGBColor(86, 180, 233);
+
+pub(crate) const REDDISH_PURPLE: RGBColor = RGBColor(204, 121, 167);
+
+pub(crate) const GREY: RGBColor = RGBColor(120, 120, 120);
+
+pub(crate) const FONT: &str = "sans-serif";
+
+pub(crate) const TITLE_SIZE: u32 = 20;
+
+pub(crate) const LABEL_SIZE: u32 = 16;
+
+pub(crate) const TICK_SIZE: u32 = 13;
+
+/// Points of each ellipse outline polygon.
+pub(crate) const ELLIPSE_POINTS: usize = 72;
+
+/// Line colours of the three runs of a set (low, middle, high `k`).
+pub(crate) const RUN_COLOURS: [RGBColor; 3] = [VERMILLION, BLUE, BLUISH_GREEN];
+
+pub(crate) fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    })
+}
+
+/// A tick label with `decimals` decimals, never `-0.0`.
+pub(crate) fn tick(v: f64, decimals: usize) -> String {
+    let text = format!("{v:.decimals$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
+}
+
+/// Renders an SVG of `size` pixels on a white background.
+pub(crate) fn svg(
+    size: (u32, u32),
+    draw: impl FnOnce(&Area) -> Plot,
+) -> Result<String, FiguresError> {
+    let mut buf = String::new();
+    let result: Plot = (|| {
+        let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        draw(&root)?;
+        root.present()?;
+        Ok(())
+    })();
+    result.map_err(|e| FiguresError::internal(format!("drawing failed: {e}")))?;
+    Ok(buf)
+}
+
+pub(crate) fn font(size: u32) -> TextStyle<'static> {
+    (FONT, size).into_font().into()
+}
+
+/// `c` mixed with white: `alpha` of `c` (opaque, so overlapping cells show no seams).
+pub(crate) fn tint(c: RGBColor, alpha: f64) -> RGBColor {
+    let mix = |v: u8| (255.0 - alpha * (255.0 - v as f64)).round() as u8;
+    RGBColor(mix(c.0), mix(c.1), mix(c.2))
+}
+
+pub(crate) fn verdict_colour(v: Verdict) -> RGBColor {
+    let c = match v {
+        Verdict::Stable => SKY_BLUE,
+        Verdict::Divergence => ORANGE,
+        Verdict::Flutter => REDDISH_PURPLE,
+    };
+    tint(c, 0.6)
+}
+
+/// The outline of a link at pose `(x, y, heading)`: an ellipse with semi-axes 1 and `b`.
+pub(crate) fn ellipse_outline(b: f64, [x, y, h]: [f64; 3]) -> Vec<(f64, f64)> {
+    let (sh, ch) = h.sin_cos();
+    (0..ELLIPSE_POINTS)
+        .map(|i| {
+            let s = std::f64::consts::TAU * i as f64 / ELLIPSE_POINTS as f64;
+            let (ss, cs) = s.sin_cos();
+            let (px, py) = (SEMI_MAJOR * cs, b * ss);
+            (x + ch * px - sh * py, y + sh * px + ch * py)
+        })
+        .collect()
+}
+
+/// Ranges centred on `c` covering at least `half` either way, with equal scales on both axes
+/// for a plotting area of `px` pixels.
+pub(crate) fn equal_aspect(c: (f64, f64), half: f64, px: (u32, u32)) -> (Range<f64>, Range<f64>) {
+    let (w, h) = (px.0.max(1) as f64, px.1.max(1) as f64);
+    let scale = 2.0 * half / w.min(h);
+    let (hx, hy) = (0.5 * scale * w, 0.5 * scale * h);
+    ((c.0 - hx)..(c.0 + hx), (c.1 - hy)..(c.1 + hy))
+}
