@@ -12,7 +12,7 @@ use linkfish::request::{EigenRequest, IntervalsRequest, MapRequest, SimulationRe
 use linkfish::state::PageState;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
-use serde_json::{Value, json};
+use serde_json::Value;
 use std::process::Command;
 
 fn cases(default: u32) -> u32 {
@@ -205,34 +205,14 @@ fn mutated_requests(seeds: Vec<Value>) -> impl Strategy<Value = Value> {
         "links", "b", "k", "kMax", "theta0", "tEnd", "samples", "rtol", "speed", "hydro", "gap",
         "method", "kk",
     ]);
-    let hostile = prop::sample::select(vec![
-        json!(0),
-        json!(-1),
-        json!(1),
-        json!(2.5),
-        json!(4),
-        json!(65),
-        json!(129),
-        json!(1e-3),
-        json!(1e300),
-        json!(-1e-300),
-        json!(1e6),
-        json!(1e7),
-        json!(null),
-        json!("0.2"),
-        json!("exact"),
-        json!("gauss"),
-        json!([]),
-        json!([0.4]),
-        json!([0.01, -0.02]),
-        json!([0.1, 0.3, 3]),
-        json!([0.1, 0.3, 2.5]),
-        json!([0.3, 0.1, 3]),
-        json!([0, 1e6, 4096]),
-        json!([4.0, -4.0, 0.5]),
-        json!({"a": 1}),
-        json!(true),
-    ]);
+    // Edges of ranges, wrong types, lists of the wrong length or order.
+    let hostile: Vec<Value> = serde_json::from_str(
+        r#"[0, -1, 1, 2.5, 4, 65, 129, 1e-3, 1e300, -1e-300, 1e6, 1e7, null, "0.2", "exact",
+            "gauss", [], [0.4], [0.01, -0.02], [0.1, 0.3, 3], [0.1, 0.3, 2.5], [0.3, 0.1, 3],
+            [0, 1e6, 4096], [4.0, -4.0, 0.5], {"a": 1}, true]"#,
+    )
+    .unwrap();
+    let hostile = prop::sample::select(hostile);
     (
         prop::sample::select(seeds),
         any::<usize>(),

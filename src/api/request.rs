@@ -72,6 +72,19 @@ pub fn links_from_page(value: f64) -> Result<usize> {
     count_from("links", value, 1, limits::MAX_LINKS_PAGE)
 }
 
+/// [`links_from_page`] for what varies `k` (`what` needs a joint): at least 2 links.
+fn links_with_joint(value: f64, what: &str) -> Result<usize> {
+    let links = links_from_page(value)?;
+    if links < 2 {
+        return Err(Error::input(
+            "links",
+            links,
+            format!("{what} at least 2 links"),
+        ));
+    }
+    Ok(links)
+}
+
 /// `eigen({links, b, k})` / `linkfish eig`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
@@ -156,14 +169,7 @@ pub struct MapRequest {
 impl MapRequest {
     /// The validated number of links and axes.
     pub fn parts(&self) -> Result<(usize, Axis, Axis)> {
-        let links = links_from_page(self.links)?;
-        if links < 2 {
-            return Err(Error::input(
-                "links",
-                links,
-                "a (b, k) map needs at least 2 links",
-            ));
-        }
+        let links = links_with_joint(self.links, "a (b, k) map needs")?;
         let b = axis("b", self.b, limits::B_MIN, limits::B_MAX)?;
         let k = axis("k", self.k, 0.0, limits::K_MAX)?;
         crate::map::check_map_cost(links, &b, &k)?;
@@ -198,14 +204,7 @@ pub struct SweepRequest {
 impl SweepRequest {
     /// The spectra at every `k` of the axis.
     pub fn run(&self) -> Result<(Axis, Vec<crate::stability::Spectrum>)> {
-        let links = links_from_page(self.links)?;
-        if links < 2 {
-            return Err(Error::input(
-                "links",
-                links,
-                "a sweep in k needs at least 2 links",
-            ));
-        }
+        let links = links_with_joint(self.links, "a sweep in k needs")?;
         let k = axis("k", self.k, 0.0, limits::K_MAX)?;
         let fluid = fluid_from(&self.hydro, self.gap)?;
         let line = crate::boundary::KLine::with_fluid(links, self.b, fluid)?;
@@ -237,14 +236,7 @@ pub struct BoundariesRequest {
 impl BoundariesRequest {
     /// The validated number of links and `b` axis.
     pub fn parts(&self) -> Result<(usize, Axis, f64)> {
-        let links = links_from_page(self.links)?;
-        if links < 2 {
-            return Err(Error::input(
-                "links",
-                links,
-                "boundaries in (b, k) need at least 2 links",
-            ));
-        }
+        let links = links_with_joint(self.links, "boundaries in (b, k) need")?;
         let b = axis("b", self.b, limits::B_MIN, limits::B_MAX)?;
         crate::params::check_positive("k_max", self.k_max, limits::K_MAX_SEARCH)?;
         crate::map::check_boundary_cost(links, b.count)?;

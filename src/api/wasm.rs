@@ -63,6 +63,26 @@ fn parse<T: DeserializeOwned>(what: &str, value: JsValue) -> Result<T, JsError> 
         .map_err(|e| bad(e.to_string()))
 }
 
+/// A serde value as a JavaScript value (plain objects and arrays).
+fn to_js(value: &impl serde::Serialize) -> Result<JsValue, JsError> {
+    serde_wasm_bindgen::to_value(value).map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// Columns of stable intervals as `{b: Float64Array, counts: Uint32Array, intervals:
+/// Float64Array}`: column `i` has `counts[i]` `[lo, hi]` pairs, stored in order in `intervals`.
+fn columns_object<'a>(columns: impl Iterator<Item = (f64, &'a [[f64; 2]])> + Clone) -> Object {
+    let bs: Vec<f64> = columns.clone().map(|c| c.0).collect();
+    let counts: Vec<u32> = columns.clone().map(|c| c.1.len() as u32).collect();
+    let flat: Vec<f64> = columns
+        .flat_map(|c| c.1.iter().flatten().copied())
+        .collect();
+    let o = Object::new();
+    set(&o, "b", Float64Array::from(bs.as_slice()));
+    set(&o, "counts", Uint32Array::from(counts.as_slice()));
+    set(&o, "intervals", Float64Array::from(flat.as_slice()));
+    o
+}
+
 fn set(obj: &Object, key: &str, value: impl Into<JsValue>) {
     // Setting a property on a fresh plain object cannot fail.
     let _ = Reflect::set(obj, &JsValue::from_str(key), &value.into());
@@ -202,17 +222,9 @@ pub fn stability_boundaries(args: JsValue) -> Result<Object, JsError> {
     let (links, b, k_max) = req.parts().map_err(js_error)?;
     let fluid = req.fluid().map_err(js_error)?;
     let cols = crate::map::boundary_curves_in(links, &b, k_max, fluid).map_err(js_error)?;
-    let bs: Vec<f64> = cols.iter().map(|c| c.b).collect();
-    let counts: Vec<u32> = cols.iter().map(|c| c.intervals.len() as u32).collect();
-    let flat: Vec<f64> = cols
-        .iter()
-        .flat_map(|c| c.intervals.iter().flatten().copied())
-        .collect();
-    let o = Object::new();
-    set(&o, "b", Float64Array::from(bs.as_slice()));
-    set(&o, "counts", Uint32Array::from(counts.as_slice()));
-    set(&o, "intervals", Float64Array::from(flat.as_slice()));
-    Ok(o)
+    Ok(columns_object(
+        cols.iter().map(|c| (c.b, c.intervals.as_slice())),
+    ))
 }
 
 /// `addedMass({links, b, theta, hydro, gap})`: the 3N x 3N fluid added mass at joint angles
@@ -275,17 +287,7 @@ pub fn continuum_limit(args: JsValue) -> Result<Object, JsError> {
 pub fn continuum_boundaries(args: JsValue) -> Result<Object, JsError> {
     let req: ContinuumBoundariesRequest = parse("continuumBoundaries", args)?;
     let cols = req.run().map_err(js_error)?;
-    let bs: Vec<f64> = cols.iter().map(|c| c.0).collect();
-    let counts: Vec<u32> = cols.iter().map(|c| c.1.len() as u32).collect();
-    let flat: Vec<f64> = cols
-        .iter()
-        .flat_map(|c| c.1.iter().flatten().copied())
-        .collect();
-    let o = Object::new();
-    set(&o, "b", Float64Array::from(bs.as_slice()));
-    set(&o, "counts", Uint32Array::from(counts.as_slice()));
-    set(&o, "intervals", Float64Array::from(flat.as_slice()));
-    Ok(o)
+    Ok(columns_object(cols.iter().map(|c| (c.0, c.1.as_slice()))))
 }
 
 /// `kRef({links})`: the reference stiffness `k_ref(N) = 1 / (4 sin^2(pi / 2N))`, so that
@@ -304,16 +306,8 @@ pub fn k_ref(args: JsValue) -> Result<f64, JsError> {
 pub fn parse_state(query: &str) -> Result<JsValue, JsError> {
     let (state, errors) = crate::state::PageState::parse(query);
     let o = Object::new();
-    set(
-        &o,
-        "state",
-        serde_wasm_bindgen::to_value(&state).map_err(|e| JsError::new(&e.to_string()))?,
-    );
-    set(
-        &o,
-        "errors",
-        serde_wasm_bindgen::to_value(&errors).map_err(|e| JsError::new(&e.to_string()))?,
-    );
+    set(&o, "state", to_js(&state)?);
+    set(&o, "errors", to_js(&errors)?);
     Ok(o.into())
 }
 
@@ -326,17 +320,9 @@ pub fn parse_state(query: &str) -> Result<JsValue, JsError> {
 pub fn parse_embed(query: &str) -> Result<JsValue, JsError> {
     let (embed, errors) = crate::embed::EmbedState::parse(query);
     let o = Object::new();
-    set(
-        &o,
-        "state",
-        serde_wasm_bindgen::to_value(&embed.state).map_err(|e| JsError::new(&e.to_string()))?,
-    );
+    set(&o, "state", to_js(&embed.state)?);
     set(&o, "view", embed.view);
-    set(
-        &o,
-        "errors",
-        serde_wasm_bindgen::to_value(&errors).map_err(|e| JsError::new(&e.to_string()))?,
-    );
+    set(&o, "errors", to_js(&errors)?);
     Ok(o.into())
 }
 
@@ -375,7 +361,7 @@ pub fn presets() -> Result<JsValue, JsError> {
             label: p.label,
         })
         .collect();
-    serde_wasm_bindgen::to_value(&list).map_err(|e| JsError::new(&e.to_string()))
+    to_js(&list)
 }
 
 /// `defaults()`: the page's default state (as `parseState` returns it), the views it can show
@@ -384,12 +370,7 @@ pub fn presets() -> Result<JsValue, JsError> {
 pub fn defaults() -> Result<JsValue, JsError> {
     use crate::state::{DEFAULT_VIEWS, PageState, VIEWS};
     let o = Object::new();
-    set(
-        &o,
-        "state",
-        serde_wasm_bindgen::to_value(&PageState::default())
-            .map_err(|e| JsError::new(&e.to_string()))?,
-    );
+    set(&o, "state", to_js(&PageState::default())?);
     set(
         &o,
         "views",
