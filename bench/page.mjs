@@ -23,7 +23,8 @@
 //   the map view) first became visible, and the finest grid reached within LONG_WATCH_MS;
 // * the coupled hydrodynamics as a researcher would open it: N = 2 and 3 with
 //   `hydro=coupled&gap=0.1&bmin=0.1` (the page's b range when coupled is chosen), measured as
-//   the long chains are.
+//   the long chains are, in a 400 x 900 viewport, where the page's map is about 283 x 265
+//   cells (the targets' 256 x 256; at 1280 x 900 it computes 512 x 464).
 import { chromium } from 'playwright-core';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -275,15 +276,18 @@ const COUPLED = quick
       [3, 'n=3&hydro=coupled&gap=0.1&bmin=0.1&kmax=3'],
     ];
 
-async function longRun(base, links, query = `n=${links}`) {
+/** Viewport of the coupled runs (a map of at least 256 x 256 cells). */
+const COUPLED_VIEWPORT = { width: 400, height: 900 };
+
+async function longRun(base, links, query = `n=${links}`, viewport = { width: 1280, height: 900 }) {
   const profile = mkdtempSync(join(tmpdir(), 'linkfish-bench-chromium-'));
   const ctx = await chromium.launchPersistentContext(profile, {
     executablePath: CHROMIUM,
     headless: true,
     args: CHROMIUM_ARGS,
-    viewport: { width: 1280, height: 900 },
+    viewport,
   });
-  const result = { links, query };
+  const result = { links, query, viewport };
   try {
     await ctx.addInitScript(instrument);
     const page = ctx.pages()[0] ?? (await ctx.newPage());
@@ -362,7 +366,7 @@ try {
   }
   result.coupled = [];
   for (const [links, query] of COUPLED) {
-    const r = await longRun(server.url, links, query);
+    const r = await longRun(server.url, links, query, COUPLED_VIEWPORT);
     result.coupled.push(r);
     log(`coupled N = ${links} (?${query}): first complete map ${r.first_map_ms != null ? `${r.first_map_ms.toFixed(0)} ms, ${r.first_grid}` : 'not seen'}` +
       `, finest ${r.finest_grid ?? '-'} at ${r.finest_ms != null ? `${r.finest_ms.toFixed(0)} ms` : '-'}`);
