@@ -207,15 +207,202 @@ fn schur_eigenvalues(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, f64, DMatri
         a.transpose(),
     ];
     for m in attempts {
-        if let Some(schur) = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, max_iterations) {
-            let ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+        if let Some(t) = schur_form(m, f64::EPSILON, max_iterations) {
+            let ev = quasi_triangular_eigenvalues(&t);
             if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
-                let (_, t) = schur.unpack();
                 return Ok((ev, scale, t));
             }
         }
     }
     Err(fail)
+}
+
+/// The real Schur form `T` of `m` (upper quasi-triangular, `m = Q T Q^T` with `Q` orthogonal)
+/// by nalgebra's implicit double-shift (Francis) QR iteration, with its iteration cap
+/// `max_niter`, but without accumulating the Schur vectors `Q`, which the verdict never uses.
+///
+/// This is the algorithm of `nalgebra::linalg::Schur::try_new` step for step (the same
+/// scaling, Hessenberg reduction, shifts, reflections, deflation test and standardisation of
+/// 2 x 2 blocks), so `T` is the one `Schur::try_new(m, eps, max_niter)` returns, bit for bit
+/// (`tests::schur_form_is_nalgebras`); `Q` costs about half of the work of the QR sweeps plus
+/// the explicit Hessenberg factor, and nalgebra offers no capped decomposition without it
+/// (`complex_eigenvalues` has no iteration cap). `None` when the cap is reached.
+fn schur_form(mut m: DMatrix<f64>, eps: f64, max_niter: usize) -> Option<DMatrix<f64>> {
+    use nalgebra::linalg::givens::GivensRotation;
+    use nalgebra::{Const, Dyn, Reflection, Unit, Vector2, Vector3};
+    let dim = m.nrows();
+    if dim <= 2 {
+        return nalgebra::linalg::Schur::try_new(m, eps, max_niter).map(|s| s.unpack().1);
+    }
+    let amax = m.camax();
+    if amax != 0.0 {
+        m.unscale_mut(amax);
+    }
+    let mut work = nalgebra::DVector::<f64>::zeros(dim);
+    let mut t = nalgebra::linalg::Hessenberg::new_with_workspace(m, &mut work).unpack_h();
+    let mut niter = 0;
+    let (mut start, mut end) = delimit_subproblem(&mut t, eps, dim - 1);
+    while end != start {
+        let subdim = end - start + 1;
+        if subdim > 2 {
+            let m = end - 1;
+            let n = end;
+            let h11 = t[(start, start)];
+            let h12 = t[(start, start + 1)];
+            let h21 = t[(start + 1, start)];
+            let h22 = t[(start + 1, start + 1)];
+            let h32 = t[(start + 2, start + 1)];
+            let hnn = t[(n, n)];
+            let hmm = t[(m, m)];
+            let hnm = t[(n, m)];
+            let hmn = t[(m, n)];
+            let tra = hnn + hmm;
+            let det = hnn * hmm - hnm * hmn;
+            let mut axis = Vector3::new(
+                h11 * h11 + h12 * h21 - tra * h11 + det,
+                h21 * (h11 + h22 - tra),
+                h21 * h32,
+            );
+            for k in start..n - 1 {
+                let (norm, not_zero) =
+                    nalgebra::linalg::householder::reflection_axis_mut(&mut axis);
+                if not_zero {
+                    if k > start {
+                        t[(k, k - 1)] = norm;
+                        t[(k + 1, k - 1)] = 0.0;
+                        t[(k + 2, k - 1)] = 0.0;
+                    }
+                    let refl = Reflection::new(Unit::new_unchecked(axis), 0.0);
+                    let krows = (k + 4).min(end + 1);
+                    let mut work = work.rows_mut(0, krows);
+                    refl.reflect(&mut t.generic_view_mut((k, k), (Const::<3>, Dyn(dim - k))));
+                    refl.reflect_rows(
+                        &mut t.generic_view_mut((0, k), (Dyn(krows), Const::<3>)),
+                        &mut work,
+                    );
+                }
+                axis.x = t[(k + 1, k)];
+                axis.y = t[(k + 2, k)];
+                if k < n - 2 {
+                    axis.z = t[(k + 3, k)];
+                }
+            }
+            let mut axis = Vector2::new(axis.x, axis.y);
+            let (norm, not_zero) = nalgebra::linalg::householder::reflection_axis_mut(&mut axis);
+            if not_zero {
+                let refl = Reflection::new(Unit::new_unchecked(axis), 0.0);
+                t[(m, m - 1)] = norm;
+                t[(n, m - 1)] = 0.0;
+                let mut work = work.rows_mut(0, end + 1);
+                refl.reflect(&mut t.generic_view_mut((m, m), (Const::<2>, Dyn(dim - m))));
+                refl.reflect_rows(
+                    &mut t.generic_view_mut((0, m), (Dyn(end + 1), Const::<2>)),
+                    &mut work,
+                );
+            }
+        } else {
+            // Decouple the 2 x 2 block if it has real eigenvalues.
+            let h10 = t[(start + 1, start)];
+            if h10 != 0.0 {
+                let (h00, h01, h11) = (
+                    t[(start, start)],
+                    t[(start, start + 1)],
+                    t[(start + 1, start + 1)],
+                );
+                let val = (h00 - h11) * 0.5;
+                let discr = h10 * h01 + val * val;
+                if discr >= 0.0 {
+                    let sqrt_discr = discr.sqrt();
+                    let half_tra = (h00 + h11) * 0.5;
+                    let (x1, x2) = (half_tra + sqrt_discr - h11, half_tra - sqrt_discr - h11);
+                    let x = if x1.abs() > x2.abs() { x1 } else { x2 };
+                    let rot = GivensRotation::new(x, h10).0;
+                    rot.inverse().rotate(
+                        &mut t.generic_view_mut((start, start), (Const::<2>, Dyn(dim - start))),
+                    );
+                    rot.rotate_rows(
+                        &mut t.generic_view_mut((0, start), (Dyn(end + 1), Const::<2>)),
+                    );
+                    t[(end, start)] = 0.0;
+                }
+            }
+            if end > 2 {
+                end -= 2;
+            } else {
+                break;
+            }
+        }
+        (start, end) = delimit_subproblem(&mut t, eps, end);
+        niter += 1;
+        if niter == max_niter {
+            return None;
+        }
+    }
+    t.scale_mut(amax);
+    Some(t)
+}
+
+/// nalgebra's deflation test of [`schur_form`]: sets negligible subdiagonal entries to zero
+/// and returns the last unreduced block `(start, end)` ending at or before `end`.
+fn delimit_subproblem(t: &mut DMatrix<f64>, eps: f64, end: usize) -> (usize, usize) {
+    let mut n = end;
+    let absolute_threshold = eps * eps;
+    while n > 0 {
+        let m = n - 1;
+        let off = t[(n, m)].abs();
+        if off <= absolute_threshold || off <= eps * (t[(n, n)].abs() + t[(m, m)].abs()) {
+            t[(n, m)] = 0.0;
+        } else {
+            break;
+        }
+        n -= 1;
+    }
+    if n == 0 {
+        return (0, 0);
+    }
+    let mut new_start = n - 1;
+    while new_start > 0 {
+        let m = new_start - 1;
+        let off_diag = t[(new_start, m)];
+        let off = off_diag.abs();
+        if off_diag == 0.0
+            || off <= absolute_threshold
+            || off <= eps * (t[(new_start, new_start)].abs() + t[(m, m)].abs())
+        {
+            t[(new_start, m)] = 0.0;
+            break;
+        }
+        new_start -= 1;
+    }
+    (new_start, n)
+}
+
+/// The eigenvalues of an upper quasi-triangular `t` (a real Schur form), in the order of its
+/// diagonal, as nalgebra's `Schur::complex_eigenvalues` computes them.
+fn quasi_triangular_eigenvalues(t: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    let dim = t.nrows();
+    let mut out = Vec::with_capacity(dim);
+    let mut m = 0;
+    while m + 1 < dim {
+        let n = m + 1;
+        if t[(n, m)] == 0.0 {
+            out.push(Complex::new(t[(m, m)], 0.0));
+            m += 1;
+        } else {
+            let (hmm, hnm, hmn, hnn) = (t[(m, m)], t[(n, m)], t[(m, n)], t[(n, n)]);
+            let val = (hmm - hnn) * 0.5;
+            let discr = hnm * hmn + val * val;
+            let sqrt_discr = Complex::new(0.0, (-discr).sqrt());
+            let half_tra = (hnn + hmm) * 0.5;
+            out.push(Complex::new(half_tra, 0.0) + sqrt_discr);
+            out.push(Complex::new(half_tra, 0.0) - sqrt_discr);
+            m += 2;
+        }
+    }
+    if m + 1 == dim {
+        out.push(Complex::new(t[(m, m)], 0.0));
+    }
+    out
 }
 
 /// The amended-potential stiffness of steady swimming: the symmetric `N x N` matrix whose
@@ -726,6 +913,67 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn schur_form_is_nalgebras() {
+        // The Q-free Schur form is nalgebra's T bit for bit, and so are its eigenvalues, on
+        // reduced Jacobians of N = 2..32 (balanced and not, across the stable window, b = 1
+        // and the small-k flutter region) and on random matrices.
+        let mut compared = 0;
+        let mut check = |m: DMatrix<f64>| {
+            let cap = EIGEN_ITERATIONS_PER_ROW * m.nrows();
+            let ours = schur_form(m.clone(), f64::EPSILON, cap);
+            let theirs = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, cap);
+            match (ours, theirs) {
+                (Some(t), Some(s)) => {
+                    let ev: Vec<Complex<f64>> = s.complex_eigenvalues().iter().copied().collect();
+                    let (_, t2) = s.unpack();
+                    assert!(
+                        t.iter()
+                            .zip(t2.iter())
+                            .all(|(x, y)| x.to_bits() == y.to_bits())
+                    );
+                    assert_eq!(quasi_triangular_eigenvalues(&t), ev);
+                }
+                (None, None) => {}
+                (a, b) => panic!(
+                    "one converged, the other not: {:?} {:?}",
+                    a.is_some(),
+                    b.is_some()
+                ),
+            }
+            compared += 1;
+        };
+        for (links, b, k) in [
+            (2, 0.2, 0.4),
+            (3, 0.2, 0.8),
+            (3, 0.81, 0.31),
+            (4, 0.5, 1.2),
+            (8, 0.2, 0.5),
+            (8, 1.0, 3.0),
+            (16, 0.2, 20.0),
+            (16, 0.6, 2.0),
+            (32, 0.3, 80.0),
+        ] {
+            let a = reduce(&linearize::jacobian(&Model::uniform(links, b, k).unwrap()).unwrap());
+            let mut balanced = a.clone();
+            nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+            check(a.transpose());
+            check(a);
+            check(balanced);
+        }
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for n in [3, 5, 9, 20, 41] {
+            check(DMatrix::from_fn(n, n, |_, _| next()));
+        }
+        assert_eq!(compared, 32);
     }
 
     #[test]
