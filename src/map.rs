@@ -563,9 +563,10 @@ struct Anchor {
 ///    eigenvalues, at most [`MAX_TRACKED`], each clearly unstable ([`CLEAR_MARGIN`]); (b) every
 ///    eigenvalue moves between the anchors by at most [`SPECTRAL_MATCH_FRACTION`] of its
 ///    distance to the others, so that eigenvalues are matched one to one, none can collide
-///    and none can leave or reach the axis; (c) `det A'(k)`, computed at every cell between by
-///    an LU factorisation, has the anchors' sign (`det A' = prod(-mu)` over `mu = lambda^2`:
-///    a sign change is a root `mu` crossing 0, a divergence appearing or vanishing); and (d)
+///    and none can leave or reach the axis; (c) the certified sign of `det A'(k)`
+///    ([`KLine::determinant_sign`], `O(N)` a cell from the eigenvalues of the symmetric `W`)
+///    is the anchors' at every cell between (`det A' = prod(-mu)` over `mu = lambda^2`: a sign
+///    change is a root `mu` crossing 0, a divergence appearing or vanishing); and (d)
 ///    each unstable eigenvalue, refined at every cell between by inverse iteration from its
 ///    value interpolated between the anchors, converges ([`REFINE_RESIDUAL`]) to a point
 ///    within the same neighbourhood and stays clearly off the axis. Then the cells between are
@@ -580,7 +581,6 @@ struct Anchor {
 #[derive(Debug, Clone)]
 pub struct ColumnSweep {
     line: KLine,
-    family: StiffnessFamily,
 }
 
 impl ColumnSweep {
@@ -588,12 +588,11 @@ impl ColumnSweep {
     pub fn new(links: usize, b: f64) -> Result<Self> {
         Ok(ColumnSweep {
             line: KLine::new(links, b)?,
-            family: StiffnessFamily::new(&Model::uniform(links, b, 0.0)?)?,
         })
     }
 
     fn reduced(&self, k: f64) -> DMatrix<f64> {
-        stability::reduce(&self.family.jacobian_uniform(k))
+        self.line.reduced_jacobian(k)
     }
 
     fn anchor(&self, k: f64) -> Result<Anchor> {
@@ -608,14 +607,13 @@ impl ColumnSweep {
             .copied()
             .filter(|z| z.re > 0.0 && z.im >= 0.0)
             .collect();
-        let det = self.reduced(k).lu().determinant();
         Ok(Anchor {
             verdict: s.verdict,
             growth: s.growth_rate,
             scale: s.scale,
             unstable,
             all,
-            det_sign: det.signum(),
+            det_sign: self.line.determinant_sign(k).unwrap_or(0.0),
         })
     }
 
@@ -713,15 +711,14 @@ impl ColumnSweep {
         let mut cells = Vec::with_capacity(between.len());
         let mut vectors: Vec<Option<DVector<Complex<f64>>>> = vec![None; n_unstable];
         for &k in between {
-            let a_k = self.reduced(k);
-            let det = a_k.clone().lu().determinant();
-            if det.signum() != a.det_sign || !det.is_finite() {
+            if self.line.determinant_sign(k) != Some(a.det_sign) {
                 return Ok(None);
             }
             if tracks.is_empty() {
                 cells.push((Verdict::Stable, 0.0));
                 continue;
             }
+            let a_k = self.reduced(k);
             let t = (k - ka) / (kb - ka);
             let mut best: Option<(f64, bool)> = None;
             let mut rates: Vec<(f64, bool)> = Vec::with_capacity(n_unstable);
@@ -1039,6 +1036,8 @@ mod tests {
             (8, (0.05, 1.4, 10), (0.0, 10.0, 97)),
             (16, (0.05, 1.4, 4), (0.0, 40.0, 161)),
             (32, (0.1, 1.2, 3), (20.0, 140.0, 97)),
+            // The page's default k range at N = 64 (state::default_k_range), window included.
+            (64, (0.2, 0.9, 2), (0.0, 1700.0, 65)),
         ] {
             let stats = sweep_equals_dense(links, b, k);
             let cells = b.2 * k.2;
