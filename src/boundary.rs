@@ -147,6 +147,18 @@ impl KLine {
         stability::reduce(&self.family.jacobian_uniform(k))
     }
 
+    /// The certified sign of `det A'(k)` at uniform stiffness `k` (`1.0` or `-1.0`), `O(N)` from
+    /// the eigenvalues of `W` ([`StaticStiffness::determinant_sign_uniform`]); `None` within the
+    /// rounding band of a zero.
+    pub fn determinant_sign(&self, k: f64) -> Option<f64> {
+        self.statics.determinant_sign_uniform(k)
+    }
+
+    /// The `k`-affine family `A(k)` of this geometry.
+    pub fn family(&self) -> &StiffnessFamily {
+        &self.family
+    }
+
     /// The uniform stiffnesses where `det A'(k) = 0` (ascending): the only places a divergence
     /// boundary can lie ([`StaticStiffness::divergence_stiffnesses`]). Empty when `m1 ~ m2`.
     pub fn divergence_stiffnesses(&self) -> &[f64] {
@@ -398,7 +410,15 @@ enum EndKind {
     Divergence,
     /// A Krein collision near `i omega`.
     Flutter { omega: f64 },
+    /// An interior end of neither kind recognised: not followed (the next column is searched
+    /// afresh).
+    Unknown,
 }
+
+/// An interior end within this relative distance of a zero of `det A'` (an eigenvalue of `W`)
+/// is a divergence end: the root-finders locate such ends to ~1e-12 relative when they do
+/// not return the eigenvalue itself.
+pub const DIVERGENCE_MATCH: f64 = 1e-9;
 
 /// An interval end as the continuation tracks it: its last two positions and its kind.
 #[derive(Debug, Clone, Copy)]
@@ -430,7 +450,11 @@ impl KLine {
         if k == 0.0 || k == k_max {
             return Ok(EndKind::Fixed);
         }
-        if self.divergence_stiffnesses().contains(&k) {
+        if self
+            .divergence_stiffnesses()
+            .iter()
+            .any(|&w| (w - k).abs() <= DIVERGENCE_MATCH * k)
+        {
             return Ok(EndKind::Divergence);
         }
         // The colliding pair, seen just on the unstable side.
@@ -453,7 +477,7 @@ impl KLine {
                 }
             }
         }
-        Ok(EndKind::Fixed)
+        Ok(EndKind::Unknown)
     }
 
     /// Whether the verdict is stable just inside the end `k` and unstable just outside it.
@@ -477,6 +501,7 @@ impl KLine {
         let near = |k: f64| (k - pred).abs() <= CONTINUATION_MAX_STEP * pred;
         match end.kind {
             EndKind::Fixed => Ok(Some((end.k, EndKind::Fixed))),
+            EndKind::Unknown => Ok(None),
             EndKind::Divergence => {
                 let Some(k) = self
                     .divergence_stiffnesses()
@@ -622,9 +647,11 @@ fn continue_column(line: &KLine, tracked: &[[TrackedEnd; 2]], b: f64) -> Result<
 /// more than [`CONTINUATION_MAX_STEP`], changes kind, or meets another) the column gets the
 /// full per-column search. Every [`CONTINUATION_CHECK_EVERY`] columns (and at the last) a
 /// coarse verdict scan of [`CONTINUATION_CHECK_POINTS`] points checks that no window opened or
-/// closed; if it disagrees, that column is searched afresh, and so are the columns before it
-/// back to the last check, stopping at the first whose fresh search agrees with what the
-/// continuation gave it. The first column is always a full search. A window that opens and
+/// closed; if it disagrees, the first column since the last check whose continued intervals
+/// differ from a fresh per-column search ([`SAME_END_TOLERANCE`]) is located by bisection
+/// (fresh searches at about `log2(CONTINUATION_CHECK_EVERY)` columns), and the continuation
+/// starts again from that column's fresh search (columns searched meanwhile keep their fresh
+/// intervals). The first column is always a full search. A window that opens and
 /// closes again between two checks, or narrower than the coarse scan's spacing when it opens,
 /// can be missed where the per-column search would find it. The ends agree with the
 /// per-column search to the accuracy of their root-finding (measured: at most 1.3e-11
@@ -643,51 +670,97 @@ pub fn continued_intervals_in(
     check_positive("k_max", k_max, limits::K_MAX_SEARCH)?;
     let mut out: Vec<Vec<[f64; 2]>> = Vec::with_capacity(bs.len());
     let mut tracked: Option<Vec<[TrackedEnd; 2]>> = None;
+    // The last column whose intervals are known to be the per-column search's (searched, or
+    // confirmed by a coarse scan).
     let mut verified = 0usize;
-    let full = |line: &KLine, b: f64| -> Result<Column> {
+    // Per-column searches already made (while locating a change), reused when reached.
+    let mut fresh: std::collections::HashMap<usize, Column> = std::collections::HashMap::new();
+    let mut full = |j: usize| -> Result<Column> {
+        if let Some(c) = fresh.get(&j) {
+            return Ok(c.clone());
+        }
+        let line = KLine::with_fluid(links, bs[j], fluid)?;
         let iv = line.stable_intervals(k_max, SCAN_POINTS)?;
-        let t = line.track(&iv, b, k_max)?;
+        let t = line.track(&iv, bs[j], k_max)?;
+        fresh.insert(j, (iv.clone(), t.clone()));
         Ok((iv, t))
     };
-    for (i, &b) in bs.iter().enumerate() {
-        let line = KLine::with_fluid(links, b, fluid)?;
-        let continued = match &tracked {
-            Some(t) => continue_column(&line, t, b)?,
-            None => None,
-        };
-        let Some((iv, t)) = continued else {
-            let (iv, t) = full(&line, b)?;
+    // Columns searched afresh while locating a change: reached again, they are taken as they
+    // are rather than continued.
+    let mut searched = vec![false; bs.len()];
+    let mut i = 0;
+    while i < bs.len() {
+        let b = bs[i];
+        if searched[i] {
+            let (iv, t) = full(i)?;
             out.push(iv);
             tracked = Some(t);
             verified = i;
+            i += 1;
+            continue;
+        }
+        let line = KLine::with_fluid(links, b, fluid)?;
+        let continued = match &tracked {
+            Some(t) if i > 0 => continue_column(&line, t, b)?,
+            _ => None,
+        };
+        let Some((iv, t)) = continued else {
+            let (iv, t) = full(i)?;
+            out.push(iv);
+            tracked = Some(t);
+            verified = i;
+            i += 1;
             continue;
         };
-        if i - verified >= CONTINUATION_CHECK_EVERY || i + 1 == bs.len() {
-            if !line.coarse_scan_agrees(&iv, k_max)? {
-                // A window opened or closed since the last check: search this column afresh,
-                // then the earlier ones back to the last check, stopping at the first whose
-                // fresh search agrees with what the continuation gave it (the change lies
-                // after it).
-                let (iv, t) = full(&line, b)?;
-                for j in (verified + 1..i).rev() {
-                    let fresh = full(&KLine::with_fluid(links, bs[j], fluid)?, bs[j])?.0;
-                    let same = fresh == out[j];
-                    out[j] = fresh;
-                    if same {
-                        break;
-                    }
+        if (i - verified >= CONTINUATION_CHECK_EVERY || i + 1 == bs.len())
+            && !line.coarse_scan_agrees(&iv, k_max)?
+        {
+            // A window opened or closed since the last check. The continued columns agree
+            // with the per-column search up to some column and not after it: find the first
+            // that disagrees by bisection on fresh searches (the verified column agrees, this
+            // one does not), then continue again from its fresh search.
+            let (mut good, mut bad) = (verified, i);
+            while bad - good > 1 {
+                let mid = (good + bad) / 2;
+                searched[mid] = true;
+                if same_intervals(&full(mid)?.0, &out[mid]) {
+                    good = mid;
+                } else {
+                    bad = mid;
                 }
-                out.push(iv);
-                tracked = Some(t);
-                verified = i;
-                continue;
             }
+            searched[i] = true;
+            let (iv, t) = full(bad)?;
+            out.truncate(bad);
+            out.push(iv);
+            tracked = Some(t);
+            verified = bad;
+            i = bad + 1;
+            continue;
+        }
+        if i - verified >= CONTINUATION_CHECK_EVERY || i + 1 == bs.len() {
             verified = i;
         }
         out.push(iv);
         tracked = Some(t);
+        i += 1;
     }
     Ok(out)
+}
+
+/// Two ends count as the same when they differ by at most this (relative): the continuation
+/// and the per-column search locate each end to ~1e-11 relative (`tests/continuation.rs`
+/// checks 1e-9), while a window that opened or closed changes the number of intervals or moves
+/// an end by far more.
+pub const SAME_END_TOLERANCE: f64 = 1e-8;
+
+/// Whether two lists of intervals are the same up to [`SAME_END_TOLERANCE`].
+fn same_intervals(x: &[[f64; 2]], y: &[[f64; 2]]) -> bool {
+    x.len() == y.len()
+        && x.iter()
+            .flatten()
+            .zip(y.iter().flatten())
+            .all(|(p, q)| (p - q).abs() <= SAME_END_TOLERANCE * p.abs().max(q.abs()))
 }
 
 /// Stable intervals of uniform `k` in `(0, k_max]` for `links` links of aspect ratio `b`.
