@@ -13,7 +13,7 @@
 //! | `speed` | initial speed | 1 |
 //! | `t` | simulation length | 50 |
 //! | `bmin`, `bmax` | map's b range | 0.01, 1.5 |
-//! | `kmin`, `kmax` | map's k range | 0, 2 |
+//! | `kmin`, `kmax` | map's k range | 0 and [`default_k_range`]`(n)`: 2 for N <= 2, 3 for N = 3, `4 k_ref(N)` beyond |
 //! | `embed` | compact layout for embedding (`embed`, `embed=1`) | off |
 //! | `views` | comma-separated subset of `map,eigen,animation,energy,snapshots,limit` | all but `limit` |
 //! | `hydro` | added mass: `decoupled` or `coupled` | decoupled |
@@ -43,6 +43,24 @@ pub const VIEWS: [&str; 6] = ["map", "eigen", "animation", "energy", "snapshots"
 /// chains up to 32 links and the continuum model, seconds of work, so it is asked for by name
 /// or by its checkbox).
 pub const DEFAULT_VIEWS: [&str; 5] = ["map", "eigen", "animation", "energy", "snapshots"];
+
+/// The map's default `k` range for `links` links: `[0, 2]` up to two links and `[0, 3]` for
+/// three (the paper's Figs. 3 and 5), and `[0, 4 k_ref(N)]` beyond, rounded up to two
+/// significant digits, with `k_ref(N) = 1 / (4 sin^2(pi / 2N))` ([`crate::limit::k_ref`], the
+/// stable window's upper end as `b -> 0`). In `kappa = k / k_ref(N)` the window then sits where
+/// it sits for two links (`[0, 2] = [0, 4 k_ref(2)]`), so the map follows it as N grows
+/// (N = 16: `[0, 110]`; N = 64: `[0, 1700]`, the window near `k ~ 260..400` at `b = 0.2`).
+pub fn default_k_range(links: usize) -> [f64; 2] {
+    match links {
+        0..=2 => [0.0, 2.0],
+        3 => [0.0, 3.0],
+        n => {
+            let k = 4.0 * crate::limit::k_ref(n);
+            let unit = 10f64.powf(k.log10().floor() - 1.0);
+            [0.0, ((k / unit).ceil() * unit).min(limits::K_MAX)]
+        }
+    }
+}
 
 /// The explorer's state.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -217,6 +235,7 @@ impl PageState {
         let mut k_text: Option<String> = None;
         let mut theta_text: Option<String> = None;
         let mut ranges = (state.b_range, state.k_range);
+        let mut kmax_given = false;
         for pair in query.split('&').filter(|p| !p.is_empty()) {
             let (key, value) = match pair.split_once('=') {
                 Some((k, v)) => (decode(k), decode(v)),
@@ -251,6 +270,7 @@ impl PageState {
                         ranges.0[usize::from(key == "bmax")] = v;
                     }
                     "kmin" | "kmax" => {
+                        kmax_given |= key == "kmax";
                         let v = check_range(&key, number(&key, &value)?, 0.0, limits::K_MAX)
                             .map_err(|e| field_error(&key, e))?;
                         ranges.1[usize::from(key == "kmax")] = v;
@@ -383,9 +403,14 @@ impl PageState {
                 Err(e) => errors.push(e),
             }
         }
+        if !kmax_given {
+            // The default upper end follows the window as N grows.
+            ranges.1[1] = default_k_range(state.links)[1];
+        }
+        let default_k = [state.k_range[0], default_k_range(state.links)[1]];
         for (name, range, default) in [
             ("b range", &mut ranges.0, state.b_range),
-            ("k range", &mut ranges.1, state.k_range),
+            ("k range", &mut ranges.1, default_k),
         ] {
             if range[0] >= range[1] {
                 errors.push(FieldError {
@@ -541,6 +566,28 @@ mod tests {
         let (s, _) = PageState::parse(&format!("views={}", VIEWS.join(",")));
         assert_eq!(s.views, VIEWS);
         assert_eq!(PageState::parse(&s.to_query()).0, s);
+    }
+
+    #[test]
+    fn the_default_k_range_follows_the_window() {
+        assert_eq!(default_k_range(2), [0.0, 2.0]);
+        assert_eq!(default_k_range(3), [0.0, 3.0]);
+        assert_eq!(default_k_range(16), [0.0, 110.0]);
+        assert_eq!(default_k_range(64), [0.0, 1700.0]);
+        for n in 4..=limits::MAX_LINKS_PAGE {
+            let [_, hi] = default_k_range(n);
+            let k = 4.0 * crate::limit::k_ref(n);
+            assert!(hi >= k && hi <= 1.1 * k, "N={n}: {hi} vs {k}");
+        }
+        let (s, e) = PageState::parse("n=64&b=0.2&k=330");
+        assert!(e.is_empty(), "{e:?}");
+        assert_eq!(s.k_range, [0.0, 1700.0]);
+        // A range in the URL wins, and survives the round trip.
+        let (s, e) = PageState::parse("n=64&kmin=200&kmax=500");
+        assert!(e.is_empty(), "{e:?}");
+        assert_eq!(s.k_range, [200.0, 500.0]);
+        assert_eq!(PageState::parse(&s.to_query()).0, s);
+        assert_eq!(PageState::parse("n=2").0.k_range, [0.0, 2.0]);
     }
 
     #[test]

@@ -400,11 +400,26 @@ function bindControls() {
     const raw = input.value.trim();
     const n = Number(raw);
     const changes = { n: raw, k: null, theta0: null };
+    const keys = ['n', 'k', 'theta0'];
     if (Number.isInteger(n) && n >= 2) {
-      changes.k = String(state.k.length ? (uniform(state.k) ? state.k[0] : mean(state.k)) : lastK);
+      let k = state.k.length ? (uniform(state.k) ? state.k[0] : mean(state.k)) : lastK;
+      // While the map shows the default k range of the current N (the core's default_k_range,
+      // as parseState gives it), the range follows the stable window to the new N, and a
+      // uniform k keeps its kappa = k / k_ref(N).
+      const kRange = (links) => core.parseState(`n=${links}`).state.kRange;
+      const [lo, hi] = kRange(state.links);
+      if (n <= limits.maxLinksPage && state.links >= 2 && state.kRange[0] === lo && state.kRange[1] === hi) {
+        changes.kmax = String(kRange(n)[1]);
+        keys.push('kmax');
+        if (state.k.length && uniform(state.k)) {
+          const scaled = (k * core.kRef({ links: n })) / core.kRef({ links: state.links });
+          k = Number(scaled.toPrecision(4));
+        }
+      }
+      changes.k = String(k);
       if (state.theta0.length && uniform(state.theta0)) changes.theta0 = Array(n - 1).fill(String(state.theta0[0])).join(',');
     }
-    apply(changes, { source: input, keys: ['n', 'k', 'theta0'] });
+    apply(changes, { source: input, keys });
   });
   $('slider-n').addEventListener('input', (event) => {
     $('in-n').value = event.target.value;
@@ -437,7 +452,7 @@ function bindControls() {
     onCommit($(`in-${key}`), (input) => apply({ [key]: input.value.trim() }, { source: input, keys: [key] }));
   }
   $('reset-ranges').addEventListener('click', () => {
-    const kmax = state.links >= 3 ? '3' : '2';
+    const kmax = String(core.parseState(`n=${state.links}`).state.kRange[1]);
     apply({ bmin: '0.01', bmax: '1.5', kmin: '0', kmax }, { keys: ['bmin', 'bmax', 'kmin', 'kmax'] });
   });
   for (const box of document.querySelectorAll('input[name="view"]')) {

@@ -72,6 +72,12 @@ const REFINE_BUDGET_MS = 30000;
 const PROGRESS_DELAY_MS = 500;
 /** Dense eigen-solves of one interval search (scan points and root-finding), for its cost. */
 const SOLVES_PER_SEARCH = 500;
+/**
+ * Dense eigen-solves per column of the boundaries by continuation in b after the first column
+ * of each worker's share (a full search), as the core's cost estimate
+ * (map::SOLVES_PER_CONTINUED_COLUMN).
+ */
+const SOLVES_PER_CONTINUED_COLUMN = 40;
 /** Shade steps of the cell colours (precomputed per verdict). */
 const SHADES = 1024;
 /** Bisection steps locating the end of an edge in b (2^-30 of the column spacing). */
@@ -324,11 +330,16 @@ export class MapView {
       if (size.nb * size.nk >= 1.5 * 32 * 32) {
         full = await this.runLevel(links, size.nb, size.nk, workers);
       }
-      // The edges: interval searches where affordable (about SOLVES_PER_SEARCH dense solves a
-      // column, a dense solve costing at most about twice a swept cell), else the computed cells'.
-      const perColumn = 2 * perCell * SOLVES_PER_SEARCH;
-      const cols = Math.max(16, Math.min(Math.round(this.u.bbox.width / 2), 320));
-      if (cols * perColumn <= 0.5 * FIRST_MAP_BUDGET_MS * workers) {
+      // The edges: boundaries by continuation in b where affordable (one full interval search
+      // per worker's share of the columns, SOLVES_PER_CONTINUED_COLUMN dense solves for each
+      // further column, a dense solve costing at most about twice a swept cell) at as many
+      // columns as half the budget allows, else the computed cells'.
+      const solve = 2 * perCell;
+      const affordable = Math.floor(
+        ((0.5 * FIRST_MAP_BUDGET_MS * workers) / solve - workers * SOLVES_PER_SEARCH) / SOLVES_PER_CONTINUED_COLUMN,
+      );
+      const cols = Math.min(Math.max(16, Math.min(Math.round(this.u.bbox.width / 2), 320)), affordable);
+      if (cols >= 16) {
         const bnd = await this.runBoundaries(links, cols, kMax, workers);
         this.setBoundaries(bnd.columns, kMax);
         await this.locateTrackEnds(links);
@@ -465,7 +476,9 @@ export class MapView {
     const bs = centres(b0, b1, count);
     const columns = new Array(count);
     let cpu = 0;
-    const tasks = chunks(count, workers * 3).map(([i0, i1]) => ({
+    // One share of consecutive columns per worker: each share starts with a full interval
+    // search and continues in b from there.
+    const tasks = chunks(count, workers).map(([i0, i1]) => ({
       op: 'boundaries',
       i0,
       args: { links, b: [bs[i0], bs[i1 - 1], i1 - i0], kMax, ...this.fluid },
