@@ -506,7 +506,7 @@ fn map_by(
 /// Dense anchors of [`ColumnSweep`]: every `ANCHOR_SPACING`-th cell of a column (and its last)
 /// is judged by the dense test; the cells between are inferred when the two anchors allow it,
 /// otherwise the gap is bisected with further dense cells.
-pub const ANCHOR_SPACING: usize = 8;
+pub const ANCHOR_SPACING: usize = 16;
 
 /// An eigenvalue may move between two anchors by at most this fraction of its distance to
 /// every other eigenvalue (at either anchor) for the gap to be inferred.
