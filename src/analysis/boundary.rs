@@ -397,6 +397,10 @@ pub const CONTINUATION_CHECK_POINTS: usize = 24;
 /// A continued flutter end is confirmed by the verdict this far (relative) on either side,
 /// outside the verdict's uncertain band (at most ~3e-9 up to N = 64, `RELIABILITY.md`).
 pub const FLUTTER_CONFIRM_OFFSET: f64 = 1e-7;
+/// An interval end this close (relative) to an eigenvalue of `W` is a divergence end: the
+/// per-column search's verdict bisection ([`RELATIVE_TOLERANCE`]) is the loosest way it
+/// reaches one.
+const DIVERGENCE_MATCH: f64 = 1e-9;
 /// The largest relative move of an end from its prediction that the continuation accepts;
 /// beyond it the column gets a full search.
 pub const CONTINUATION_MAX_STEP: f64 = 0.25;
@@ -410,15 +414,10 @@ enum EndKind {
     Divergence,
     /// A Krein collision near `i omega`.
     Flutter { omega: f64 },
-    /// An interior end of neither kind recognised: not followed (the next column is searched
-    /// afresh).
+    /// Neither of the above could be recognised: the end is not followed, and the next column
+    /// gets the full per-column search.
     Unknown,
 }
-
-/// An interior end within this relative distance of a zero of `det A'` (an eigenvalue of `W`)
-/// is a divergence end: the root-finders locate such ends to ~1e-12 relative when they do
-/// not return the eigenvalue itself.
-pub const DIVERGENCE_MATCH: f64 = 1e-9;
 
 /// An interval end as the continuation tracks it: its last two positions and its kind.
 #[derive(Debug, Clone, Copy)]
@@ -450,10 +449,13 @@ impl KLine {
         if k == 0.0 || k == k_max {
             return Ok(EndKind::Fixed);
         }
+        // The per-column search takes a divergence end from the eigenvalues of `W`, or (in a
+        // degenerate bracket) bisects the verdict to it: either way within
+        // `DIVERGENCE_MATCH` of one of them.
         if self
             .divergence_stiffnesses()
             .iter()
-            .any(|&w| (w - k).abs() <= DIVERGENCE_MATCH * k)
+            .any(|&d| (d - k).abs() <= DIVERGENCE_MATCH * k)
         {
             return Ok(EndKind::Divergence);
         }
