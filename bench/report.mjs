@@ -374,18 +374,23 @@ for (const [id, n, goal] of [['map16', 16, 5], ['map64', 64, 10]]) {
 
 numpy needs ${secs(perCell(r.pa))} per cell (one dense LAPACK \`dgeev\` of ${2 * n} × ${2 * n}, OpenBLAS ${blas[0]?.architecture ?? ''} kernel,
 eigenvalues only); linkfish ${secs(perCell(r.na))} native and ${secs(perCell(r.wa))} in wasm, on average over the grid. linkfish sweeps each column
-(\`map::ColumnSweep\`): dense anchors every ${8} cells, gaps between two anchors inferred when their
+(\`map::ColumnSweep\`): dense anchors every ${16} cells, gaps between two anchors inferred when their
 spectra match one to one (stable: no cell solved; unstable: each unstable eigenvalue refined by
 inverse iteration, one LU factorisation), bisected with more dense cells otherwise. On this grid
 ${dense != null ? `${dense} of ${na.points} cells (${sig((100 * dense) / na.points, 3)} %) still needed the dense solve` : 'the share of dense cells was not recorded'}, each one
-${secs(med(eig?.spectrum))} natively (case 5; nalgebra's \`Schur::try_new\` with its Schur vectors, ~85 % of it the
-QR sweeps at N = 64), and they dominate the time: the anchors themselves, the bisection down to
-single cells at each boundary of the column, and the low-k flutter rows, where more than
-\`MAX_TRACKED\` = 4 eigenvalues are unstable or the spectrum moves by more than half its gaps
-between anchors. The levers left: an eigenvalues-only QR on the active window (no Schur
-vectors: about 2× per dense solve), a structure-preserving reduction to an N × N problem in
-μ = λ² (Van Loan's square-reduced method or a Hamiltonian Schur form, ~8× on the QR), and
-wider anchor spacing where the spectrum moves slowly.`);
+${secs(med(eig?.eigenvalues))} natively (case 5, the eigen-solve alone: nalgebra's Hessenberg reduction and Francis QR sweeps, now without
+accumulating the Schur vectors, \`stability::schur_form\`, the same T bit for bit at 1.3-1.7× less
+work per solve at N = 64), and they dominate the time (native perf profile of an N = 64 map,
+4 × 128 cells, k ∈ [0, 480], commit 7bed780: the QR sweeps ~52 %, the Hessenberg reduction
+~18 %, the inverse iterations of the tracked gaps ~13 %, the per-column linearisation ~8 %):
+the anchors themselves, the bisection down to single cells at each boundary of the column,
+and the low-k flutter rows, where more than \`MAX_TRACKED\` = 4 eigenvalues are unstable or
+the spectrum moves by more than half its gaps between anchors. Stable gaps cost O(N) a cell
+(the certified sign of det A' from the eigenvalues of \`W\`, no factorisation). The lever left
+is the eigen-solve itself: a structure-preserving reduction to an N × N problem in μ = λ²
+(Van Loan's square-reduced method or a Hamiltonian Schur form, ~8× on the QR; it loses
+accuracy in eigenvalues small against |A'|, so it could serve the growth rates of clearly
+unstable cells, not the anchors).`);
 }
 if (notMet.has('map1000')) {
   limits.push(`### 1000 × 1000 N = 2 map in wasm (${w2 ? secs(med(w2.time)) : NM}, target 0.1 s)
@@ -397,15 +402,19 @@ if (notMet.has('bound16') || notMet.has('bound64')) {
   const eigN = med(eig16?.eigenvalues);
   limits.push(`### 200 boundary intervals by continuation (N = 16 in wasm ${wc16 ? secs(med(wc16.time)) : NM}, target 1 s; N = 64 natively ${nc64 ? secs(med(nc64.time)) : NM}, target 30 s)
 
-A continued column costs ${secs(per)} in wasm at N = 16. Each column builds its linearisation
-twice (\`StiffnessFamily::new\` and \`StaticStiffness::new\`, each one hyper-dual Jacobian), then
-follows each end with a handful of eigen-solves (${secs(eigN)} each natively at N = 16, case 5):
-a divergence end costs two verdicts (the confirmation on either side), a flutter end two to four
-discriminant evaluations to bracket it, four to eight in the root-finder, two verdicts and one
-more solve for the pair's frequency; every ${8}th column adds a coarse scan of 40 verdicts. What
-remains is one linearisation per column (sharing it between the two constructors) and the
-confirmation verdicts, which a cheaper certificate (the sign of det A' for divergence ends is
-already free) could replace.`);
+A column costs ${secs(per)} in wasm at N = 16 on average, and most of it is not the continuation:
+at N = 16 over these 200 values of b about 9 columns get a full interval search (some 450
+eigen-solves each: the first column, three near b = 0.02 where a second narrow window comes and
+goes, the tip of the region near b = 0.77, and about four located by bisection where the b > 1
+region opens), some 4,000 of the ~7,700 eigen-solves of the sweep (counted natively at commit
+7bed780; before, a window opening between two checks cost a full search of every column back to
+the last check: ~11,300). A continued column follows each end with a handful of eigen-solves
+(${secs(eigN)} each natively at N = 16, case 5): a divergence end costs two verdicts (the
+confirmation on either side), a flutter end two to four discriminant evaluations to bracket it,
+four to eight in the root-finder and two verdicts; every 10th column adds a coarse scan of 24
+verdicts. What remains: cheaper full searches where windows open or close (fewer scan points,
+with a guarantee that no window is missed) and a cheaper eigen-solve (see the map throughput
+above).`);
 }
 if (notMet.has('sim50') || notMet.has('sim100')) {
   const perStepW = ws ? med(ws.time) / ws.steps : null;
@@ -458,13 +467,15 @@ if (notMet.has('page64')) {
   limits.push(`### N = 64 in the page (${long64?.first_map_ms != null ? secs(long64.first_map_ms / 1000) : NM} to a first complete map of ${long64?.first_grid ?? NM} cells, target ≥ 128 × 128 in 10 s)
 
 The page sizes its first complete map of a long chain to a time budget of about 7 s, from the
-cost per cell of its 32 × 32 first pass, and refines it afterwards. In the default ranges
-(k ∈ [0, 2]) a 64-link chain with b < 1 has up to 64 unstable eigenvalues (the stable window lies
-near k ≈ 300), so \`map::ColumnSweep\` can infer only the stable columns (b > 1): every other cell
-is one dense 128 × 128 eigen-solve, ${secs(med(scaleOf(64)?.spectrum))} natively (case 5) and about twice that in wasm, on the
-two cores of this machine. 128 × 128 cells need about 16,000 of them: the eigen-solve itself
-must become several times cheaper (see the N = 64 map throughput above for the levers), or the
-page's default k range follow the window as N grows.${r64?.wa ? ` On the benchmark grid near the window (k ∈ [0, 480]) the wasm map runs at ${rate(r64.wa.points_per_s)}.` : ''}`);
+cost per cell of its 32 × 32 first pass, and refines it afterwards. Its default k range now
+follows the window (\`state::default_k_range\`: [0, 1700] at N = 64, the window near
+k ≈ 260..400), and \`map::ColumnSweep\` infers the stable stretches and the cleanly tracked
+unstable ones, but ${r64?.na?.cells_dense != null ? `${sig((100 * r64.na.cells_dense) / r64.na.points, 2)} %` : 'a large share'} of the cells of the benchmark's N = 64 grid (the anchors, the bisection at each
+boundary, the low-k rows with many unstable eigenvalues) are still one dense 128 × 128
+eigen-solve each, ${secs(med(scaleOf(64)?.eigenvalues))} natively (case 5, with the per-column linearisation of ${secs(med(scaleOf(64)?.jacobian))} on top) and
+about 1.5× that in wasm, on the two cores of this machine: a quarter of 128 × 128 cells alone is
+some 4,000 of them, ${secs(4000 * 1.5 * (med(scaleOf(64)?.eigenvalues) ?? NaN))} of one core in wasm. The eigen-solve itself must become several
+times cheaper (see the N = 64 map throughput above).${r64?.wa ? ` On the benchmark grid near the window (k ∈ [0, 480]) the wasm map runs at ${rate(r64.wa.points_per_s)}.` : ''}`);
 }
 if (notMet.has('progress')) {
   limits.push(`### Progress bar
@@ -548,7 +559,9 @@ ${table(['N', 'k_max', 'b values', 'native, 200 values', 'native per b', 'wasm, 
 The same 200 values in one call by continuation in b: \`linkfish::map::boundary_curves(n, &Axis::b(0.01,
 1.5, 200), k_max)\` natively and \`stabilityBoundaries({links, b: [0.01, 1.5, 200], kMax})\` in wasm
 (N ≤ 16), each end predicted from the previous columns and corrected by the same smooth test
-functions, with a coarse verdict scan every 8 columns (\`boundary::continued_intervals\`).
+functions, with a coarse verdict scan every 10 columns and, where it disagrees, the column
+where a window opened or closed located by bisection on fresh per-column searches
+(\`boundary::continued_intervals\`).
 "Difference" is the largest relative difference of an end from the per-column search above, over
 the columns both computed.
 
@@ -603,8 +616,8 @@ ${table(['measure', 'median', 'runs', 'note'], [
   ['frame rate while a map is recomputed', fps != null ? `${sig(fps, 3)} fps` : NM, `${pg.fps_reps}`, pg.fps_note ?? `idle ${sig(pg.fps_idle, 3)} fps; recompute ${sig(pg.recompute_ms, 3)} ms; longest frame gap ${sig(pg.longest_gap_ms, 3)} ms; ${R.page.runs.find((r) => r.recompute_request)?.recompute_request ?? ''}`],
 ])}
 
-Long chains opened as a new user would (\`?n=16\`, \`?n=32\`, \`?n=64\`, default ranges b ∈ [0.01, 1.5],
-k ∈ [0, 2], one run each, a fresh profile): the first complete map (\`data-map-ready\`) and its
+Long chains opened as a new user would (\`?n=16\`, \`?n=32\`, \`?n=64\`, default ranges b ∈ [0.01, 1.5]
+and k ∈ [0, 110], [0, 420], [0, 1700], the default k range of each N, one run each, a fresh profile): the first complete map (\`data-map-ready\`) and its
 grid (\`data-map-grid\`), when the map's progress bar first showed, and the finest grid the page
 refined to within ${60} s after its first map.
 
@@ -653,6 +666,18 @@ ${rh ? `${table(['N', 'state', 'articulated', 'dense', 'dense / articulated'], r
   in k, so A(k) = C⁻¹D(0) − Σ k_j C⁻¹ e_{p_j} e_{θ_j}ᵀ: one factorisation (and one exact
   hyper-dual linearisation) per b column; every k of the column or of an interval search costs
   only an assembly.
+- **Eigen-solves without Schur vectors** (\`src/analysis/stability.rs\`, \`schur_form\`): nalgebra's
+  capped Francis QR step for step, the same T bit for bit (tested), but the orthogonal factor
+  is never formed (the verdict needs only T): 1.3-1.7× less work per dense solve at N = 64.
+- **Map columns of long chains** (\`src/analysis/map.rs\`, \`ColumnSweep\`): dense anchors every 16
+  cells; a gap between two anchors is inferred when their spectra match one to one and the
+  certified sign of det A' (from the eigenvalues of the symmetric W, O(N) a cell) stays the
+  anchors' at every cell; unstable eigenvalues followed by inverse iteration; every cell's
+  verdict equal to the dense test's (tested on full grids, N = 4 to 64).
+- **Boundaries by continuation in b** (\`boundary::continued_intervals\`): each end predicted from
+  the previous columns and corrected by the same test functions; a coarse verdict scan every 10
+  columns, and where it disagrees the column where a window opened or closed is found by
+  bisection on fresh per-column searches.
 - **Brent refinement of boundaries** (\`src/analysis/boundary.rs\`). A scan of 400 points brackets every
   change of verdict; the bracket is bisected on the verdict to 1e-6 relative, then the end is the
   zero of a smooth test function (det A'(k) for a divergence, Re d² of the colliding pair for a
@@ -678,7 +703,8 @@ ${rh ? `${table(['N', 'state', 'articulated', 'dense', 'dense / articulated'], r
 ## What limits it
 
 The profile shares quoted below are from \`perf\` on the native build (release profile with
-debug info) at commit b2dfc18, when this section was written; every figure is this run's.
+debug info) at commit b2dfc18 when this section was written, and at 7bed780 for the long-chain
+maps and boundaries; every figure is this run's.
 
 ${limits.length ? limits.join('\n\n') : 'Every measured target is met.'}${
   notMeasured.length

@@ -13,7 +13,9 @@
 #      (all cargo builds of the suite go to target/bench-build, its own CARGO_TARGET_DIR)
 #   3. cargo bench --bench native --no-run              bench/native.rs, release settings
 #   4. wasm-pack build --release --target nodejs --out-dir target/bench-pkg
-#   5. wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish (the page)
+#   5. wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish (the page),
+#      and uPlot copied into www/vendor (node scripts/bundle.mjs --vendor; without it the page
+#      of a fresh clone has no plots and the page case measures nothing)
 #   6. the Python environment target/bench-venv: created with python3 -m venv if missing, then
 #      pip install -r bench/requirements.txt whenever the pins differ from the installed ones
 #   7. the cases: native (bench/native.rs), wasm in Node (bench/wasm.mjs), numpy and scipy
@@ -70,6 +72,8 @@ wasm-pack build --release --target nodejs --out-dir target/bench-pkg
 
 step "building the page's wasm package (wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish)"
 wasm-pack build --release --target web --out-dir www/pkg --out-name linkfish
+step "copying uPlot into www/vendor for the page (node scripts/bundle.mjs --vendor)"
+node scripts/bundle.mjs --vendor
 
 if [ ! -x "$venv/bin/python" ]; then
   step "creating the Python environment $venv (python3 -m venv $venv)"

@@ -45,20 +45,24 @@ pub const VIEWS: [&str; 6] = ["map", "eigen", "animation", "energy", "snapshots"
 /// or by its checkbox).
 pub const DEFAULT_VIEWS: [&str; 5] = ["map", "eigen", "animation", "energy", "snapshots"];
 
-/// The map's default `k` range for `links` links: `[0, 2]` up to two links and `[0, 3]` for
-/// three (the paper's Figs. 3 and 5), and `[0, 4 k_ref(N)]` beyond, rounded up to two
+/// The map's default `k` range for `links` links: [`paper::MAP_K_RANGE`] (`[0, 2]`) up to two
+/// links and `[0, 3]` ([`paper::MAP_K_MAX_THREE`]) for three (the paper's Figs. 3 and 5), and
+/// `[0, 4 k_ref(N)]` beyond, rounded up to two
 /// significant digits, with `k_ref(N) = 1 / (4 sin^2(pi / 2N))` ([`crate::limit::k_ref`], the
 /// stable window's upper end as `b -> 0`). In `kappa = k / k_ref(N)` the window then sits where
 /// it sits for two links (`[0, 2] = [0, 4 k_ref(2)]`), so the map follows it as N grows
 /// (N = 16: `[0, 110]`; N = 64: `[0, 1700]`, the window near `k ~ 260..400` at `b = 0.2`).
 pub fn default_k_range(links: usize) -> [f64; 2] {
     match links {
-        0..=2 => [0.0, 2.0],
-        3 => [0.0, 3.0],
+        0..=2 => paper::MAP_K_RANGE,
+        3 => [paper::MAP_K_RANGE[0], paper::MAP_K_MAX_THREE],
         n => {
             let k = 4.0 * crate::limit::k_ref(n);
             let unit = 10f64.powf(k.log10().floor() - 1.0);
-            [0.0, ((k / unit).ceil() * unit).min(limits::K_MAX)]
+            [
+                paper::MAP_K_RANGE[0],
+                ((k / unit).ceil() * unit).min(limits::K_MAX),
+            ]
         }
     }
 }
