@@ -63,9 +63,34 @@ fn parse<T: DeserializeOwned>(what: &str, value: JsValue) -> Result<T, JsError> 
         .map_err(|e| bad(e.to_string()))
 }
 
+/// A serde value as a JavaScript value (plain objects and arrays).
+fn to_js(value: &impl serde::Serialize) -> Result<JsValue, JsError> {
+    serde_wasm_bindgen::to_value(value).map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// Columns of stable intervals as `{b: Float64Array, counts: Uint32Array, intervals:
+/// Float64Array}`: column `i` has `counts[i]` `[lo, hi]` pairs, stored in order in `intervals`.
+fn columns_object<'a>(columns: impl Iterator<Item = (f64, &'a [[f64; 2]])> + Clone) -> Object {
+    let bs: Vec<f64> = columns.clone().map(|c| c.0).collect();
+    let counts: Vec<u32> = columns.clone().map(|c| c.1.len() as u32).collect();
+    let flat: Vec<f64> = columns
+        .flat_map(|c| c.1.iter().flatten().copied())
+        .collect();
+    let o = Object::new();
+    set(&o, "b", Float64Array::from(bs.as_slice()));
+    set(&o, "counts", Uint32Array::from(counts.as_slice()));
+    set(&o, "intervals", Float64Array::from(flat.as_slice()));
+    o
+}
+
 fn set(obj: &Object, key: &str, value: impl Into<JsValue>) {
     // Setting a property on a fresh plain object cannot fail.
     let _ = Reflect::set(obj, &JsValue::from_str(key), &value.into());
+}
+
+/// The index of the structural zero in a spectrum's eigenvalues (-1 if absent).
+fn zero_index(s: &stability::Spectrum) -> f64 {
+    s.structural_zero().map_or(-1.0, |i| i as f64)
 }
 
 /// The crate version.
@@ -103,7 +128,8 @@ pub fn limits() -> Object {
 /// `eigen({links, b, k})`: the spectrum of steady swimming.
 ///
 /// Returns `{links, b, k: Float64Array, eigenvalues: Float64Array (re, im interleaved, 2N + 1
-/// values), growthRate, verdict: "stable" | "divergence" | "flutter"}`.
+/// values), growthRate, verdict: "stable" | "divergence" | "flutter", zeroIndex}` (`zeroIndex`:
+/// the index of the structural zero among the eigenvalues).
 #[wasm_bindgen]
 pub fn eigen(args: JsValue) -> Result<Object, JsError> {
     let req: EigenRequest = parse("eigen", args)?;
@@ -119,6 +145,7 @@ pub fn eigen(args: JsValue) -> Result<Object, JsError> {
     set(&o, "eigenvalues", Float64Array::from(ev.as_slice()));
     set(&o, "growthRate", s.growth_rate);
     set(&o, "verdict", s.verdict.as_str());
+    set(&o, "zeroIndex", zero_index(&s));
     Ok(o)
 }
 
@@ -126,8 +153,9 @@ pub fn eigen(args: JsValue) -> Result<Object, JsError> {
 /// call (the paper's Fig. 2).
 ///
 /// Returns `{k: Float64Array, eigenvalues: Float64Array, growthRate: Float64Array, verdict:
-/// Uint8Array, perPoint}`: `perPoint = 2N + 1` eigenvalues per `k`, stored `(re, im)`
-/// interleaved, so point `i`'s eigenvalue `j` is at `2 * (i * perPoint + j)`.
+/// Uint8Array, perPoint, zeroIndex: Float64Array}`: `perPoint = 2N + 1` eigenvalues per `k`,
+/// stored `(re, im)` interleaved, so point `i`'s eigenvalue `j` is at
+/// `2 * (i * perPoint + j)`; `zeroIndex[i]` is the index `j` of point `i`'s structural zero.
 #[wasm_bindgen(js_name = eigenSweep)]
 pub fn eigen_sweep(args: JsValue) -> Result<Object, JsError> {
     let req: SweepRequest = parse("eigenSweep", args)?;
@@ -139,12 +167,14 @@ pub fn eigen_sweep(args: JsValue) -> Result<Object, JsError> {
         .collect();
     let growth: Vec<f64> = spectra.iter().map(|s| s.growth_rate).collect();
     let codes: Vec<u8> = spectra.iter().map(|s| s.verdict.code()).collect();
+    let zeros: Vec<f64> = spectra.iter().map(zero_index).collect();
     let o = Object::new();
     set(&o, "k", Float64Array::from(k.values().as_slice()));
     set(&o, "eigenvalues", Float64Array::from(ev.as_slice()));
     set(&o, "growthRate", Float64Array::from(growth.as_slice()));
     set(&o, "verdict", Uint8Array::from(codes.as_slice()));
     set(&o, "perPoint", per_point as f64);
+    set(&o, "zeroIndex", Float64Array::from(zeros.as_slice()));
     Ok(o)
 }
 
@@ -192,17 +222,9 @@ pub fn stability_boundaries(args: JsValue) -> Result<Object, JsError> {
     let (links, b, k_max) = req.parts().map_err(js_error)?;
     let fluid = req.fluid().map_err(js_error)?;
     let cols = crate::map::boundary_curves_in(links, &b, k_max, fluid).map_err(js_error)?;
-    let bs: Vec<f64> = cols.iter().map(|c| c.b).collect();
-    let counts: Vec<u32> = cols.iter().map(|c| c.intervals.len() as u32).collect();
-    let flat: Vec<f64> = cols
-        .iter()
-        .flat_map(|c| c.intervals.iter().flatten().copied())
-        .collect();
-    let o = Object::new();
-    set(&o, "b", Float64Array::from(bs.as_slice()));
-    set(&o, "counts", Uint32Array::from(counts.as_slice()));
-    set(&o, "intervals", Float64Array::from(flat.as_slice()));
-    Ok(o)
+    Ok(columns_object(
+        cols.iter().map(|c| (c.b, c.intervals.as_slice())),
+    ))
 }
 
 /// `addedMass({links, b, theta, hydro, gap})`: the 3N x 3N fluid added mass at joint angles
@@ -265,17 +287,7 @@ pub fn continuum_limit(args: JsValue) -> Result<Object, JsError> {
 pub fn continuum_boundaries(args: JsValue) -> Result<Object, JsError> {
     let req: ContinuumBoundariesRequest = parse("continuumBoundaries", args)?;
     let cols = req.run().map_err(js_error)?;
-    let bs: Vec<f64> = cols.iter().map(|c| c.0).collect();
-    let counts: Vec<u32> = cols.iter().map(|c| c.1.len() as u32).collect();
-    let flat: Vec<f64> = cols
-        .iter()
-        .flat_map(|c| c.1.iter().flatten().copied())
-        .collect();
-    let o = Object::new();
-    set(&o, "b", Float64Array::from(bs.as_slice()));
-    set(&o, "counts", Uint32Array::from(counts.as_slice()));
-    set(&o, "intervals", Float64Array::from(flat.as_slice()));
-    Ok(o)
+    Ok(columns_object(cols.iter().map(|c| (c.0, c.1.as_slice()))))
 }
 
 /// `kRef({links})`: the reference stiffness `k_ref(N) = 1 / (4 sin^2(pi / 2N))`, so that
@@ -294,16 +306,8 @@ pub fn k_ref(args: JsValue) -> Result<f64, JsError> {
 pub fn parse_state(query: &str) -> Result<JsValue, JsError> {
     let (state, errors) = crate::state::PageState::parse(query);
     let o = Object::new();
-    set(
-        &o,
-        "state",
-        serde_wasm_bindgen::to_value(&state).map_err(|e| JsError::new(&e.to_string()))?,
-    );
-    set(
-        &o,
-        "errors",
-        serde_wasm_bindgen::to_value(&errors).map_err(|e| JsError::new(&e.to_string()))?,
-    );
+    set(&o, "state", to_js(&state)?);
+    set(&o, "errors", to_js(&errors)?);
     Ok(o.into())
 }
 
@@ -316,17 +320,9 @@ pub fn parse_state(query: &str) -> Result<JsValue, JsError> {
 pub fn parse_embed(query: &str) -> Result<JsValue, JsError> {
     let (embed, errors) = crate::embed::EmbedState::parse(query);
     let o = Object::new();
-    set(
-        &o,
-        "state",
-        serde_wasm_bindgen::to_value(&embed.state).map_err(|e| JsError::new(&e.to_string()))?,
-    );
+    set(&o, "state", to_js(&embed.state)?);
     set(&o, "view", embed.view);
-    set(
-        &o,
-        "errors",
-        serde_wasm_bindgen::to_value(&errors).map_err(|e| JsError::new(&e.to_string()))?,
-    );
+    set(&o, "errors", to_js(&errors)?);
     Ok(o.into())
 }
 
@@ -365,7 +361,7 @@ pub fn presets() -> Result<JsValue, JsError> {
             label: p.label,
         })
         .collect();
-    serde_wasm_bindgen::to_value(&list).map_err(|e| JsError::new(&e.to_string()))
+    to_js(&list)
 }
 
 /// `defaults()`: the page's default state (as `parseState` returns it), the views it can show
@@ -374,12 +370,7 @@ pub fn presets() -> Result<JsValue, JsError> {
 pub fn defaults() -> Result<JsValue, JsError> {
     use crate::state::{DEFAULT_VIEWS, PageState, VIEWS};
     let o = Object::new();
-    set(
-        &o,
-        "state",
-        serde_wasm_bindgen::to_value(&PageState::default())
-            .map_err(|e| JsError::new(&e.to_string()))?,
-    );
+    set(&o, "state", to_js(&PageState::default())?);
     set(
         &o,
         "views",
@@ -422,6 +413,7 @@ pub fn state_to_query(state: JsValue) -> Result<String, JsError> {
 #[wasm_bindgen]
 pub struct Simulation {
     links: usize,
+    gap: f64,
     trajectory: Trajectory,
 }
 
@@ -435,6 +427,7 @@ impl Simulation {
         let links = config.model.links();
         Ok(Simulation {
             links,
+            gap: config.model.gap(),
             trajectory: simulate::simulate(&config),
         })
     }
@@ -484,6 +477,29 @@ impl Simulation {
         Float64Array::from(flat.as_slice())
     }
 
+    /// The hinges of every sample, `samples x (N - 1) x 2` (`x, y`), row-major
+    /// ([`crate::kinematics::Landmarks`]).
+    pub fn hinges(&self) -> Float64Array {
+        self.landmarks(|l| l.hinges.iter().flatten().copied().collect())
+    }
+
+    /// The front tip of the head link at every sample, `samples x 2`.
+    #[wasm_bindgen(js_name = headTips)]
+    pub fn head_tips(&self) -> Float64Array {
+        self.landmarks(|l| l.head_tip.to_vec())
+    }
+
+    /// The rear tip of the tail link at every sample, `samples x 2`.
+    #[wasm_bindgen(js_name = tailTips)]
+    pub fn tail_tips(&self) -> Float64Array {
+        self.landmarks(|l| l.tail_tip.to_vec())
+    }
+
+    /// The centroid of the link centres at every sample, `samples x 2`.
+    pub fn centroids(&self) -> Float64Array {
+        self.landmarks(|l| l.centroid.to_vec())
+    }
+
     /// Relative energy drift `max |E - E0| / |E0|`.
     #[wasm_bindgen(js_name = energyDrift)]
     pub fn energy_drift(&self) -> f64 {
@@ -513,19 +529,38 @@ impl Simulation {
     }
 }
 
-/// Convenience for course notes: all sample series of a run in one plain object
-/// (`{t, kineticEnergy, energy, theta, poses, energyDrift, momentumDrift, selfIntersectionTime,
-/// error}`).
+impl Simulation {
+    fn landmarks(&self, part: impl Fn(&crate::kinematics::Landmarks) -> Vec<f64>) -> Float64Array {
+        let flat: Vec<f64> = self
+            .trajectory
+            .poses
+            .iter()
+            .flat_map(|p| part(&crate::kinematics::Landmarks::of(p, self.gap)))
+            .collect();
+        Float64Array::from(flat.as_slice())
+    }
+}
+
+/// All sample series of a run in one plain object, the one trajectory result of JavaScript
+/// (the page's workers hand it on as it is): `{links, samples, steps, t, kineticEnergy, energy,
+/// theta, poses, hinges, headTips, tailTips, centroids, energyDrift, momentumDrift,
+/// selfIntersectionTime, error}` (`null` for no overlap and no error).
 #[wasm_bindgen]
 pub fn simulate(args: JsValue) -> Result<Object, JsError> {
     let sim = Simulation::new(args)?;
     let o = Object::new();
     set(&o, "links", sim.links as f64);
+    set(&o, "samples", sim.samples() as f64);
+    set(&o, "steps", sim.steps() as f64);
     set(&o, "t", sim.t());
     set(&o, "kineticEnergy", sim.kinetic_energy());
     set(&o, "energy", sim.energy());
     set(&o, "theta", sim.theta());
     set(&o, "poses", sim.poses());
+    set(&o, "hinges", sim.hinges());
+    set(&o, "headTips", sim.head_tips());
+    set(&o, "tailTips", sim.tail_tips());
+    set(&o, "centroids", sim.centroids());
     set(&o, "energyDrift", sim.energy_drift());
     set(&o, "momentumDrift", sim.momentum_drift());
     set(
