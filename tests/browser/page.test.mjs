@@ -399,8 +399,8 @@ test('hostile URL values show an error, run no injected script and leave the pag
   const { context, page, problems } = await open({ allowed: sameOrigin });
   try {
     for (const [field, query, shown] of HOSTILE) {
-      // The next navigation must not abort a fetch of this page still in flight (the compute
-      // workers' scripts, the lazy icon): that would be the test's doing, not the page's.
+      // A navigation while the previous page still loads its workers aborts those requests
+      // (net::ERR_ABORTED), which is the test's doing, not the page's.
       await page.waitForLoadState('networkidle');
       await page.goto(served(`?${query}`));
       await expectReady(page, problems);
