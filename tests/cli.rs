@@ -349,6 +349,7 @@ fn snapshot_contract() {
         "animation",
         "energy",
         "snapshots",
+        "limit",
         "verdict",
     ] {
         let file = dir.join(format!("{view}.svg"));
@@ -367,6 +368,12 @@ fn snapshot_contract() {
         assert!(svg.trim_start().starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
         if view == "verdict" {
             assert!(svg.contains("stable — N = 3, b = 0.2, k = 0.8"), "{svg}");
+        }
+        if view == "limit" {
+            // k_ref(3) = 1 / (4 sin^2(pi / 6)) = 1, so kappa = k; the current N is marked.
+            let summary = v["summary"].as_str().unwrap();
+            assert!(summary.contains("kappa = 0.800000"), "{summary}");
+            assert!(svg.contains("N = 3 (current)") && svg.contains("N = 16"), "{svg}");
         }
         if view == "eigen" {
             // The three-link window at b = 0.2 (README: [0.611, 0.96]).

@@ -52,6 +52,34 @@ pub fn k_ref(links: usize) -> f64 {
     1.0 / (4.0 * s * s)
 }
 
+/// The chains the long-chains view overlays in the `(b, kappa)` plane (the page's
+/// `views=limit`, `linkfish snapshot --view limit`); the current `N` is drawn too.
+pub const VIEW_LINKS: [usize; 4] = [2, 3, 8, 16];
+
+/// The `b` columns the long-chains view computes for a chain of `links` links: the cost of a
+/// column grows like `N^3`, so longer chains get fewer.
+pub fn view_columns(links: usize) -> usize {
+    match links {
+        0..=16 => 33,
+        17..=32 => 17,
+        _ => 9,
+    }
+}
+
+/// The stable region of `links` links in the `(b, kappa)` plane: at every `b` of `b`, the
+/// stable `kappa`-intervals on `(0, KAPPA_MAX]` (the boundary curves of `k` on
+/// `(0, KAPPA_MAX k_ref(N)]`, divided by `k_ref(N)`).
+pub fn kappa_region(links: usize, b: &crate::map::Axis) -> Result<Vec<crate::map::BoundaryColumn>> {
+    let kr = k_ref(links);
+    let mut cols = crate::map::boundary_curves(links, b, KAPPA_MAX * kr)?;
+    for c in &mut cols {
+        for iv in &mut c.intervals {
+            *iv = [iv[0] / kr, iv[1] / kr];
+        }
+    }
+    Ok(cols)
+}
+
 /// Every divergence point `k_j = (1 - b^2) / (4 sin^2(j pi / 2N))`, `j = 1..N-1`, in
 /// decreasing order (empty for `b >= 1`, where the Munk moment is not destabilising).
 pub fn divergence_points(links: usize, b: f64) -> Vec<f64> {

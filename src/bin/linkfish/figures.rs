@@ -23,7 +23,7 @@
 //! legend entry, and boundary curves (ends of stable intervals located by root-finding,
 //! [`linkfish::map::boundary_curves`]) are drawn over the grid of verdicts.
 
-mod limit;
+pub(crate) mod limit;
 
 use clap::Args;
 use linkfish::boundary;

@@ -13,6 +13,7 @@
 //! | `animation` | the body at eight times of the run, in the inertial frame, with the head's path |
 //! | `energy` | kinetic energy against time |
 //! | `snapshots` | the body at `t = 0, T/3, 2T/3, T`, each centred on itself |
+//! | `limit` | the stable regions in the `(b, kappa)` plane of the long-chains view's chains and the state's `N` over the state's `b` range, the continuum (beam) model, the state's point |
 //! | `verdict` | the verdict and growth rate in words |
 //!
 //! On success stdout carries one JSON object `{"file", "bytes", "view", "state", "summary"}`.
@@ -43,7 +44,7 @@ Output: on success, stdout carries one JSON object {\"file\", \"bytes\", \"view\
 \"summary\"}. Bad input exits with status 2 and one error line on stderr."
 )]
 pub struct SnapshotArgs {
-    /// The view: map, eigen, animation, energy, snapshots or verdict
+    /// The view: map, eigen, animation, energy, snapshots, limit or verdict
     #[arg(long, value_name = "VIEW", default_value = "map")]
     pub view: String,
     /// The state as a URL query (the element's attributes), e.g. 'n=2&b=0.2&k=0.4'
@@ -81,6 +82,7 @@ pub fn run(args: &SnapshotArgs) -> Result<String, FiguresError> {
         "map" => map_view(s)?,
         "eigen" => eigen_view(s)?,
         "animation" | "energy" | "snapshots" => run_view(s, &embed.view)?,
+        "limit" => figures::limit::view(s.links, s.b, mean(&s.k), s.b_range)?,
         "verdict" => verdict_view(s)?,
         other => {
             return Err(FiguresError::input(format!(

@@ -9,7 +9,7 @@ use super::{
 };
 use linkfish::continuum;
 use linkfish::limit::{self, Body, k_ref};
-use linkfish::map::{self, Axis};
+use linkfish::map::Axis;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::fmt::Write as _;
@@ -57,25 +57,10 @@ pub(super) fn limit_figures(out: &mut Output) -> Result<(), FiguresError> {
     let axis = Axis::b(lo, hi, count)?;
     let mut chains = Vec::new();
     for &n in &REGION_NS {
-        let kr = k_ref(n);
-        let cols = map::boundary_curves(n, &axis, 2.0 * kr)?;
-        let cols: Columns = cols
-            .into_iter()
-            .map(|c| {
-                (
-                    c.b,
-                    c.intervals.iter().map(|[a, b]| [a / kr, b / kr]).collect(),
-                )
-            })
-            .collect();
-        chains.push((n, cols));
+        chains.push((n, columns(limit::kappa_region(n, &axis)?)));
     }
     let (clo, chi, ccount) = CONTINUUM_B;
-    let beam_cols: Columns = Axis::b(clo, chi, ccount)?
-        .values()
-        .into_iter()
-        .map(|b| Ok((b, continuum::limit_intervals(b)?)))
-        .collect::<Result<_, linkfish::Error>>()?;
+    let beam_cols = beam_columns(&Axis::b(clo, chi, ccount)?)?;
     let (blo, bhi, btol) = CLOSING_BRACKET;
     let mut tips = Vec::new();
     for &n in &CLOSING_NS {
@@ -100,9 +85,14 @@ pub(super) fn limit_figures(out: &mut Output) -> Result<(), FiguresError> {
         }
     }
     let title = "The stable region as N grows, in kappa = k / k_ref(N)";
-    let doc = svg((900, 640), |root| {
-        draw(root, title, &chains, &beam_cols, &tips, beam_tip)
-    })?;
+    let frame = Frame {
+        b: (0.0, 0.9),
+        highlight: None,
+        point: None,
+        tips: &tips,
+        beam_tip: Some(beam_tip),
+    };
+    let doc = svg((900, 640), |root| draw(root, title, &chains, &beam_cols, &frame))?;
     out.write(
         "limit.svg",
         &doc,
@@ -232,20 +222,90 @@ pub(super) fn limit_figures(out: &mut Output) -> Result<(), FiguresError> {
     out.write("table2.md", &md, summary.join("; "))
 }
 
+/// A region's columns as `(b, kappa-intervals)` pairs.
+fn columns(cols: Vec<linkfish::map::BoundaryColumn>) -> Columns {
+    cols.into_iter().map(|c| (c.b, c.intervals)).collect()
+}
+
+/// The beam's stable `kappa`-intervals at every `b` of `axis`.
+fn beam_columns(axis: &Axis) -> Result<Columns, FiguresError> {
+    Ok(axis
+        .values()
+        .into_iter()
+        .map(|b| Ok((b, continuum::limit_intervals(b)?)))
+        .collect::<Result<_, linkfish::Error>>()?)
+}
+
+/// What a region plot shows besides the regions: its `b` range, the chain drawn bold, the
+/// state's point `(b, kappa)`, the regions' tips.
+pub(crate) struct Frame<'a> {
+    pub b: (f64, f64),
+    pub highlight: Option<usize>,
+    pub point: Option<(f64, f64)>,
+    pub tips: &'a [(usize, f64)],
+    pub beam_tip: Option<f64>,
+}
+
+/// The long-chains view of one state (`linkfish snapshot --view limit`): the stable regions
+/// of [`limit::VIEW_LINKS`] and of the state's `N` over the state's `b` range, the beam's
+/// region, the state's point `(b, kappa = mean k / k_ref(N))`; returns the SVG and a summary.
+pub(crate) fn view(
+    links: usize,
+    b: f64,
+    k_mean: f64,
+    b_range: [f64; 2],
+) -> Result<(String, String), FiguresError> {
+    let mut ns = limit::VIEW_LINKS.to_vec();
+    if links >= 2 && !ns.contains(&links) {
+        ns.push(links);
+        ns.sort_unstable();
+    }
+    let mut chains = Vec::new();
+    for &n in &ns {
+        let axis = Axis::b(b_range[0], b_range[1], limit::view_columns(n))?;
+        chains.push((n, columns(limit::kappa_region(n, &axis)?)));
+    }
+    let beam = beam_columns(&Axis::b(b_range[0], b_range[1], limit::view_columns(2))?)?;
+    let point = (links >= 2).then(|| (b, k_mean / k_ref(links)));
+    let frame = Frame {
+        b: (b_range[0], b_range[1]),
+        highlight: (links >= 2).then_some(links),
+        point,
+        tips: &[],
+        beam_tip: None,
+    };
+    let title = "The stable region as N grows, in kappa = k / k_ref(N)";
+    let doc = svg((900, 640), |root| draw(root, title, &chains, &beam, &frame))?;
+    let beam_here = continuum::limit_intervals(b)?;
+    let summary = match point {
+        Some((_, kappa)) => format!(
+            "N = {}: b = {b}, kappa = {kappa:.6} (k = {k_mean}, k_ref = {:.6}); the beam's stable kappa at this b: {}",
+            links,
+            k_ref(links),
+            ladder_text(&beam_here)
+        ),
+        None => format!(
+            "one rigid ellipse has no k; the beam's stable kappa at b = {b}: {}",
+            ladder_text(&beam_here)
+        ),
+    };
+    Ok((doc, summary))
+}
+
 fn draw(
     root: &Area,
     title: &str,
     chains: &[(usize, Columns)],
     beam: &Columns,
-    tips: &[(usize, f64)],
-    beam_tip: f64,
+    frame: &Frame,
 ) -> Plot {
+    let tips = frame.tips;
     let root = root.titled(title, font(TITLE_SIZE))?;
     let mut chart = ChartBuilder::on(&root)
         .margin(14)
         .x_label_area_size(50)
         .y_label_area_size(60)
-        .build_cartesian_2d(0.0..0.9, 0.0..1.05)?;
+        .build_cartesian_2d(frame.b.0..frame.b.1, 0.0..1.05)?;
     chart
         .configure_mesh()
         .light_line_style(WHITE)
@@ -277,15 +337,17 @@ fn draw(
     };
     for ((n, cols), colour) in chains.iter().zip(REGION_COLOURS) {
         let tip = tips.iter().find(|t| t.0 == *n).map(|t| t.1);
+        let width = if frame.highlight == Some(*n) { 4 } else { 2 };
         for e in 0..2 {
             for (i, line) in lines(cols, e).into_iter().enumerate() {
                 let s = chart.draw_series(std::iter::once(PathElement::new(
                     line,
-                    colour.stroke_width(2),
+                    colour.stroke_width(width),
                 )))?;
                 if e == 0 && i == 0 {
-                    s.label(format!("N = {n}")).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                    let current = if frame.highlight == Some(*n) { " (current)" } else { "" };
+                    s.label(format!("N = {n}{current}")).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(width))
                     });
                 }
             }
@@ -316,14 +378,26 @@ fn draw(
             }
         }
     }
-    chart
-        .draw_series(std::iter::once(Circle::new(
-            (beam_tip, 1.0 - beam_tip * beam_tip),
-            5,
-            BLACK.filled(),
-        )))?
-        .label("tips of the regions (beam: black)")
-        .legend(|(x, y)| Circle::new((x + 9, y), 4, BLACK.filled()));
+    if let Some(beam_tip) = frame.beam_tip {
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (beam_tip, 1.0 - beam_tip * beam_tip),
+                5,
+                BLACK.filled(),
+            )))?
+            .label("tips of the regions (beam: black)")
+            .legend(|(x, y)| Circle::new((x + 9, y), 4, BLACK.filled()));
+    }
+    if let Some((b, kappa)) = frame.point {
+        chart
+            .draw_series(std::iter::once(Cross::new(
+                (b, kappa.min(1.05)),
+                7,
+                BLACK.stroke_width(2),
+            )))?
+            .label(format!("the state: b = {b}, kappa = {kappa:.4}"))
+            .legend(|(x, y)| Cross::new((x + 9, y), 5, BLACK.stroke_width(2)));
+    }
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
