@@ -373,7 +373,10 @@ fn snapshot_contract() {
             // k_ref(3) = 1 / (4 sin^2(pi / 6)) = 1, so kappa = k; the current N is marked.
             let summary = v["summary"].as_str().unwrap();
             assert!(summary.contains("kappa = 0.800000"), "{summary}");
-            assert!(svg.contains("N = 3 (current)") && svg.contains("N = 16"), "{svg}");
+            assert!(
+                svg.contains("N = 3 (current)") && svg.contains("N = 16"),
+                "{svg}"
+            );
         }
         if view == "eigen" {
             // The three-link window at b = 0.2 (README: [0.611, 0.96]).

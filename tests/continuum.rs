@@ -45,9 +45,9 @@ fn divergence_points_are_the_closed_form_for_every_n() {
 #[test]
 fn k_ref_is_the_b_to_0_limit_of_the_window_end() {
     // The window's upper end, from the interval search, is (1 - b^2) k_ref(N) to 1e-10
-    // relative, so k_ref(N) is its limit b -> 0. (N <= 16: beyond, and below b ~ 0.05, the
-    // verdict's dead band moves the searched end, as the long-chain verdict issue reports.)
-    for &n in &[2, 3, 4, 6, 8, 12, 16] {
+    // relative, so k_ref(N) is its limit b -> 0. With k_max = 2 k_ref(N) these ends fall on
+    // scan points (200 (1 - b^2) is an integer), which the search must handle.
+    for &n in &[2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64] {
         for b in [0.1, 0.2, 0.4] {
             let kr = k_ref(n);
             let iv = boundary::stable_intervals(n, b, 2.0 * kr).unwrap();
@@ -89,11 +89,10 @@ fn beam_converges_under_refinement() {
 
 #[test]
 fn beam_agrees_with_the_extrapolated_ladder() {
-    // Ladder up to N = 16 (beyond it wait for long-chain verdicts to be certified), each end
-    // extrapolated in its measured order; the beam must agree to 1e-3 and within the
-    // extrapolation's own error estimate.
+    // The whole ladder, N = 2 ... 64, each end extrapolated in its measured order; the beam
+    // must agree to 1e-3 and within the extrapolation's own error estimate.
     for b in [0.2, 0.45] {
-        let l = limit::continuum_limit(b, 16).unwrap();
+        let l = limit::continuum_limit(b, 64).unwrap();
         assert_eq!(l.kappa_limit.len(), 1, "{l:?}");
         assert_eq!(l.continuum_intervals.len(), 1, "{l:?}");
         for e in 0..2 {

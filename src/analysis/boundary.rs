@@ -46,8 +46,13 @@ pub const MAX_BISECTIONS: usize = 200;
 /// inside such a bracket, so the bracket holds the test function's zero.
 pub const COARSE_WIDTH: f64 = 1e-6;
 /// A divergence zero of `det A'` is taken as the end of an interval once the verdict is seen
-/// to flip across it this far (relative) on either side.
-pub const CONFIRM_OFFSET: f64 = 1e-9;
+/// to flip across it this far (relative) on either side. It must lie outside the verdict's
+/// uncertain band about a divergence end (measured at b = 0.2: 5.6e-12 at N = 32, 5.6e-10 at
+/// N = 64, `RELIABILITY.md`, and growing with N); 1e-7 leaves room for N = 128.
+pub const CONFIRM_OFFSET: f64 = 1e-7;
+/// Relative slack of a bracket when looking for the eigenvalue of `W` inside it: far above
+/// the eigenvalues' rounding (`eps |W|`, ~1e-15 relative) and far below any spacing of ends.
+pub const BRACKET_SLACK: f64 = 1e-12;
 /// Golden-section steps searching a dip of the growth rate for a hidden stable window (each
 /// shrinks the bracket by 0.618: 30 steps resolve windows ~1e-6 of the scan spacing wide).
 pub const WINDOW_SEARCH_ITERATIONS: usize = 30;
@@ -185,11 +190,16 @@ impl KLine {
     /// The divergence zero in `[lo, hi]` if there is exactly one and the verdict flips across
     /// it the right way.
     fn divergence_end(&self, lo: f64, hi: f64, lo_stable: bool) -> Result<Option<f64>> {
+        // A scan point can fall on the zero itself (with `k_max = 2 k_ref(N)` the window's
+        // upper end `(1 - b^2) k_ref(N)` is a scan point whenever 200 (1 - b^2) is an
+        // integer), where the verdict may go either way: the bracket is widened by
+        // `BRACKET_SLACK` so that the eigenvalue of `W` rounded just outside it still counts.
+        let (lo_w, hi_w) = (lo * (1.0 - BRACKET_SLACK), hi * (1.0 + BRACKET_SLACK));
         let inside: Vec<f64> = self
             .divergence_stiffnesses()
             .iter()
             .copied()
-            .filter(|&k| k >= lo && k <= hi)
+            .filter(|&k| k >= lo_w && k <= hi_w)
             .collect();
         let [k] = inside.as_slice() else {
             return Ok(None);

@@ -92,7 +92,9 @@ pub(super) fn limit_figures(out: &mut Output) -> Result<(), FiguresError> {
         tips: &tips,
         beam_tip: Some(beam_tip),
     };
-    let doc = svg((900, 640), |root| draw(root, title, &chains, &beam_cols, &frame))?;
+    let doc = svg((900, 640), |root| {
+        draw(root, title, &chains, &beam_cols, &frame)
+    })?;
     out.write(
         "limit.svg",
         &doc,
@@ -345,7 +347,11 @@ fn draw(
                     colour.stroke_width(width),
                 )))?;
                 if e == 0 && i == 0 {
-                    let current = if frame.highlight == Some(*n) { " (current)" } else { "" };
+                    let current = if frame.highlight == Some(*n) {
+                        " (current)"
+                    } else {
+                        ""
+                    };
                     s.label(format!("N = {n}{current}")).legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(width))
                     });
