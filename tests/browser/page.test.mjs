@@ -399,6 +399,9 @@ test('hostile URL values show an error, run no injected script and leave the pag
   const { context, page, problems } = await open({ allowed: sameOrigin });
   try {
     for (const [field, query, shown] of HOSTILE) {
+      // A navigation while the previous page still loads its workers aborts those requests
+      // (net::ERR_ABORTED), which is the test's doing, not the page's.
+      await page.waitForLoadState('networkidle');
       await page.goto(served(`?${query}`));
       await expectReady(page, problems);
       const banner = page.locator('#url-errors');
