@@ -362,8 +362,8 @@ fn bad_hydro_and_gap_values_are_refused_with_one_line() {
         (Hydro::Decoupled, -0.1, "invalid gap = -0.1"),
         (Hydro::Decoupled, f64::NAN, "invalid gap = NaN"),
         (Hydro::Decoupled, 11.0, "[0, 10]"),
-        (Hydro::Coupled, 0.0, "needs gap in [0.05, 10]"),
-        (Hydro::Coupled, 0.01, "needs gap in [0.05, 10]"),
+        (Hydro::Coupled, 0.0, "needs gap in [0.005, 10] at b = 0.2"),
+        (Hydro::Coupled, 0.004, "needs gap in [0.005, 10] at b = 0.2"),
     ] {
         let e = base.clone().with_hydro(hydro, gap).unwrap_err().to_string();
         assert!(e.contains(needle) && e.lines().count() == 1, "{e}");
@@ -377,6 +377,17 @@ fn bad_hydro_and_gap_values_are_refused_with_one_line() {
         e.contains("invalid b = 0.01") && e.contains("coupled"),
         "{e}"
     );
+    // Thick links need a wider gap (the tip rule of the mesh), with the limit in the message.
+    let thick = Model::uniform(2, 2.0, 0.4).unwrap();
+    let e = thick
+        .clone()
+        .with_hydro(Hydro::Coupled, 0.01)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("needs gap in [0.0194, 10] at b = 2"), "{e}");
+    assert!(thick.with_hydro(Hydro::Coupled, 0.0194).is_ok());
+    assert!(CoupledAddedMass::new(2, 2.0, 0.0193).is_err());
+    assert!(CoupledAddedMass::new(2, 2.0, 0.0194).is_ok());
     assert!(Hydro::parse("Coupled").is_err());
     // Overlapping links cannot be solved for: an error, not a NaN.
     let s = CoupledAddedMass::new(2, 0.5, 0.1).unwrap();
@@ -456,4 +467,112 @@ fn coupled_windows_move_from_the_decoupled_ones() {
             .verdict
             .is_stable()
     );
+}
+
+#[test]
+fn reflection_split_solve_equals_the_whole_solve() {
+    // The straight chain's system split by the reflection y -> -y (two LUs of half size)
+    // against the whole system's LU: the added mass and its exact first and second
+    // derivatives (the hyper-dual Taylor expansion the linearisation uses).
+    use num_dual::HyperDual64;
+    for (n, b, gap) in [
+        (1, 0.3, 0.0),
+        (2, 0.2, 0.1),
+        (3, 0.1, 0.05),
+        (3, 0.5, 0.3),
+        (4, 1.0, 0.1),
+    ] {
+        let split = CoupledAddedMass::new(n, b, gap).unwrap();
+        let whole = CoupledAddedMass::new(n, b, gap)
+            .unwrap()
+            .without_reflection();
+        let chain = Chain::new(n, 0).unwrap().with_gap(gap);
+        let (ms, mw) = (
+            split.added_mass_at(&vec![0.0; n - 1]).unwrap(),
+            whole.added_mass_at(&vec![0.0; n - 1]).unwrap(),
+        );
+        let scale = mw.amax();
+        assert!(
+            (&ms - &mw).amax() < 1e-13 * scale,
+            "N = {n}, b = {b}: {ms}\n{mw}"
+        );
+        for i in 0..n.saturating_sub(1) {
+            for l in i..n - 1 {
+                let th: Vec<HyperDual64> = (0..n - 1)
+                    .map(|q| HyperDual64::new(0.0, f64::from(q == i), f64::from(q == l), 0.0))
+                    .collect();
+                let hs = split.added_mass(&chain, &chain.headings(&th)).unwrap();
+                let hw = whole.added_mass(&chain, &chain.headings(&th)).unwrap();
+                for (s, w) in hs.iter().zip(&hw) {
+                    for (a, c) in [(s.eps1, w.eps1), (s.eps2, w.eps2), (s.eps1eps2, w.eps1eps2)] {
+                        assert!(
+                            (a - c).abs() < 1e-12 * scale,
+                            "N = {n}, b = {b}, joints {i} {l}: {a} vs {c}"
+                        );
+                    }
+                }
+            }
+        }
+        assert_eq!(split.reflected_factorizations(), 1);
+        assert_eq!(whole.reflected_factorizations(), 0);
+        // A bent chain is not symmetric: both take the whole system.
+        if n > 1 {
+            let theta: Vec<f64> = (0..n - 1).map(|j| 0.1 * (j as f64 + 1.0)).collect();
+            let (bs, bw) = (
+                split.added_mass_at(&theta).unwrap(),
+                whole.added_mass_at(&theta).unwrap(),
+            );
+            assert_eq!(bs, bw);
+            assert_eq!(split.reflected_factorizations(), 1);
+        }
+    }
+}
+
+#[test]
+fn automatic_resolution_meets_the_target_down_to_the_smallest_gap() {
+    // Straight chains (what the linearisation, maps and windows use) at small gaps, down to
+    // hydro::min_gap(b): the automatic mesh against 1.5 times its points.
+    use linkfish::hydro::min_gap;
+    for (n, b, gap) in [
+        (2, 0.1, 0.005),
+        (2, 0.2, min_gap(0.2)),
+        (3, 0.5, 0.0125),
+        (2, 0.5, min_gap(0.5)),
+        (2, 1.0, 0.025),
+        (2, 1.0, min_gap(1.0)),
+        (2, 2.0, 0.05),
+        (2, 2.0, min_gap(2.0)),
+        (2, 1.5, 0.1),
+        (2, 2.0, 0.1),
+        (3, 2.0, 0.3),
+    ] {
+        let solver = CoupledAddedMass::new(n, b, gap).unwrap();
+        let res = solver.resolution();
+        let fine_points = (res.points * 3 / 2).div_ceil(2) * 2;
+        let fine = CoupledAddedMass::with_resolution(
+            n,
+            b,
+            gap,
+            Resolution::new(fine_points, res.beta).unwrap(),
+        )
+        .unwrap()
+        .added_mass_at(&vec![0.0; n - 1])
+        .unwrap();
+        let auto = solver.added_mass_at(&vec![0.0; n - 1]).unwrap();
+        let err = (&auto - &fine).amax() / fine.amax();
+        assert!(
+            err < TARGET,
+            "N = {n}, b = {b}, gap = {gap}: P = {}: error {err:e}",
+            res.points
+        );
+    }
+    // Below min_gap(b) the automatic mesh would need more points than it may use: refused.
+    for b in [0.2, 1.0, 2.0] {
+        let g = min_gap(b);
+        assert!(Resolution::required_points(b, g) <= linkfish::hydro::MAX_POINTS);
+        if g > linkfish::params::limits::GAP_MIN_COUPLED {
+            assert!(Resolution::required_points(b, 0.98 * g) > linkfish::hydro::MAX_POINTS);
+        }
+        assert!(CoupledAddedMass::new(2, b, 0.98 * g).is_err());
+    }
 }

@@ -83,8 +83,11 @@ use std::sync::{Arc, Mutex};
 pub const B_MIN_COUPLED: f64 = 0.05;
 /// Largest aspect ratio of the coupled model (its mesh rule was calibrated up to it).
 pub const B_MAX_COUPLED: f64 = 2.0;
-/// Most boundary points per ellipse.
+/// Most boundary points per ellipse of the automatic resolution ([`Resolution::auto`]).
 pub const MAX_POINTS: usize = 768;
+/// Most boundary points per ellipse of an explicit resolution ([`Resolution::new`]: refinement
+/// studies, whose references need more points than the automatic resolution uses).
+pub const MAX_POINTS_EXPLICIT: usize = 1152;
 
 /// The mesh of one ellipse: `points` nodes (even) and the tip-clustering parameter `beta` in
 /// `[0, 1)`.
@@ -99,11 +102,11 @@ pub struct Resolution {
 impl Resolution {
     /// A checked resolution.
     pub fn new(points: usize, beta: f64) -> Result<Self> {
-        if points < 8 || !points.is_multiple_of(2) || points > MAX_POINTS {
+        if points < 8 || !points.is_multiple_of(2) || points > MAX_POINTS_EXPLICIT {
             return Err(Error::input(
                 "points",
                 points,
-                format!("must be an even integer in [8, {MAX_POINTS}]"),
+                format!("must be an even integer in [8, {MAX_POINTS_EXPLICIT}]"),
             ));
         }
         if !(beta.is_finite() && (0.0..0.95).contains(&beta)) {
@@ -117,23 +120,66 @@ impl Resolution {
     }
 
     /// The resolution that meets the accuracy target (about 1e-10 relative in every entry of
-    /// the added mass) for aspect ratio `b` and gap `gap`, calibrated by the refinement study
-    /// of `docs/hydrodynamics.md` (the `hydro` unit tests check it).
+    /// the added mass of a straight chain) for aspect ratio `b` and gap `gap`, calibrated by the
+    /// refinement study of `docs/hydrodynamics.md` (the `hydro` tests check it), capped at
+    /// [`MAX_POINTS`] (see [`Resolution::required_points`] and [`min_gap`]).
     pub fn auto(b: f64, gap: f64) -> Self {
-        // Tip clustering: moderate, stronger when tips are close.
-        let beta = if gap >= 0.1 { 0.5 } else { 0.8 };
-        // The sides of a slender ellipse are 2 min(b, 1/b) apart relative to its size, and the
-        // mesh spacing must resolve that; sparser sides under stronger clustering.
-        let thin = b.min(1.0 / b);
-        let side = 24.0 / thin * (1.0 + beta) / 1.5;
-        // Near a tip the neighbour is `gap` away and the flow varies on ~ sqrt(gap b).
-        let tip = 40.0 * b.sqrt() / gap.max(1e-6).sqrt();
-        let points = (side.max(tip).max(64.0).ceil() as usize).div_ceil(16) * 16;
         Resolution {
-            points: points.min(MAX_POINTS),
-            beta,
+            points: Self::required_points(b, gap).min(MAX_POINTS),
+            beta: Self::clustering(b, gap),
         }
     }
+
+    /// Tip clustering of the automatic resolution: moderate, stronger when tips are close or
+    /// flat (thick links, `b > 1`).
+    fn clustering(b: f64, gap: f64) -> f64 {
+        if gap >= 0.1 && b <= 1.0 { 0.5 } else { 0.8 }
+    }
+
+    /// Points per ellipse the accuracy target needs at aspect ratio `b` and gap `gap`
+    /// (a multiple of 16, at least 64; may exceed [`MAX_POINTS`]):
+    ///
+    /// * the sides: the two long sides of a slender ellipse are `2 min(b, 1/b)` apart and the
+    ///   mesh spacing must resolve that, `24 / min(b, 1/b)`, sparser under stronger clustering;
+    /// * the tips: near a tip the neighbour is `gap` away and the flow varies on the scale of
+    ///   the gap over a stretch `~ sqrt(gap rho)` of the boundary (`rho = b^2` the tip's radius
+    ///   of curvature): `40 sqrt(b / gap)`, and below gap 0.1 (or for `b > 1`, whose tips are
+    ///   flat) at least `32 b gap^-0.63`, the
+    ///   power fitted to the points that reach 1e-11 as the gap halves from 0.1 to 0.00625 for
+    ///   b = 0.2 ... 2 (each halving needs ~1.55 times the points).
+    pub fn required_points(b: f64, gap: f64) -> usize {
+        let beta = Self::clustering(b, gap);
+        let thin = b.min(1.0 / b);
+        let side = 24.0 / thin * (1.0 + beta) / 1.5;
+        let g = gap.max(1e-6);
+        let mut tip = 40.0 * (b / g).sqrt();
+        if gap < 0.1 || b > 1.0 {
+            tip = tip.max(32.0 * b * g.powf(-TIP_POWER));
+        }
+        (side.max(tip).max(64.0).ceil() as usize).div_ceil(16) * 16
+    }
+}
+
+/// Exponent of the tip rule of [`Resolution::required_points`] below gap 0.1.
+const TIP_POWER: f64 = 0.63;
+
+/// Smallest gap between neighbouring tips at which the coupled model meets its accuracy target
+/// for aspect ratio `b` within [`MAX_POINTS`] points per ellipse, and never below
+/// [`crate::params::limits::GAP_MIN_COUPLED`]: the tip rule of
+/// [`Resolution::required_points`] solved for the gap, `max((b / 24)^(1 / 0.63), b / 368.64)`,
+/// rounded up to three significant digits (so that the value printed in an error is accepted).
+pub fn min_gap(b: f64) -> f64 {
+    let cap = MAX_POINTS as f64;
+    let g = (32.0 * b / cap)
+        .powf(1.0 / TIP_POWER)
+        .max(b * (40.0 / cap).powi(2));
+    let g = if g > 0.0 {
+        let scale = 10f64.powi(g.log10().floor() as i32 - 2);
+        (g / scale * (1.0 + 1e-12)).ceil() * scale
+    } else {
+        0.0
+    };
+    g.max(crate::params::limits::GAP_MIN_COUPLED)
 }
 
 /// One ellipse's mesh in its own frame and its configuration-independent blocks.
@@ -284,7 +330,111 @@ impl Parts for HyperDual64 {
     }
 }
 
-type Factor = Arc<LU<f64, Dyn, Dyn>>;
+/// The factorisation of the system matrix `A0 = 1/2 I - K` at one configuration.
+///
+/// When every body is symmetric about the common `x` axis (the straight chain: centres on the
+/// axis, headings zero), the reflection `y -> -y` maps the boundary onto itself and node `j` of
+/// each ellipse onto node `P - j` (`t -> -t`, since `w(s)` is odd), and `A0` commutes with that
+/// permutation `R`. The system then splits into its even part (`u_{Rj} = u_j`, nodes
+/// `0 ..= P/2` of each body, the tips included) and its odd part (`u_{Rj} = -u_j`, nodes
+/// `1 .. P/2`, zero at the tips): `E = A0[r, r] + A0[r, R r]` and `O = A0[r, r] - A0[r, R r]`
+/// on the representatives `r`, of sizes `N (P/2 + 1)` and `N (P/2 - 1)`, whose LUs cost a
+/// quarter of the full one (the equations are exactly those of the full system, split).
+#[derive(Debug)]
+enum Factorization {
+    Full(LU<f64, Dyn, Dyn>),
+    Reflected {
+        /// Nodes per body, `P`.
+        points: usize,
+        even: LU<f64, Dyn, Dyn>,
+        odd: LU<f64, Dyn, Dyn>,
+    },
+}
+
+impl Factorization {
+    /// Factorises `a0` (`bodies * points` square), split by the reflection if `reflected`.
+    fn new(a0: &DMatrix<f64>, bodies: usize, points: usize, reflected: bool) -> Option<Self> {
+        if !reflected {
+            let lu = a0.clone().lu();
+            return lu.is_invertible().then_some(Factorization::Full(lu));
+        }
+        let half = points / 2;
+        let mirror = |j: usize| (points - j) % points;
+        let (ne, no) = (half + 1, half - 1);
+        let mut e = DMatrix::zeros(bodies * ne, bodies * ne);
+        let mut o = DMatrix::zeros(bodies * no, bodies * no);
+        for i in 0..bodies {
+            for ri in 0..=half {
+                let row = i * points + ri;
+                for k in 0..bodies {
+                    for rk in 0..=half {
+                        let col = k * points + rk;
+                        let direct = a0[(row, col)];
+                        if rk == 0 || rk == half {
+                            e[(i * ne + ri, k * ne + rk)] = direct;
+                        } else {
+                            let image = a0[(row, k * points + mirror(rk))];
+                            e[(i * ne + ri, k * ne + rk)] = direct + image;
+                            if ri != 0 && ri != half {
+                                o[(i * no + ri - 1, k * no + rk - 1)] = direct - image;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let (even, odd) = (e.lu(), o.lu());
+        (even.is_invertible() && odd.is_invertible()).then_some(Factorization::Reflected {
+            points,
+            even,
+            odd,
+        })
+    }
+
+    /// Solves `A0 X = rhs` in place; false if a solve failed.
+    fn solve_mut(&self, rhs: &mut DMatrix<f64>) -> bool {
+        match self {
+            Factorization::Full(lu) => lu.solve_mut(rhs),
+            Factorization::Reflected { points, even, odd } => {
+                let (p, half) = (*points, *points / 2);
+                let bodies = rhs.nrows() / p;
+                let (ne, no) = (half + 1, half - 1);
+                let cols = rhs.ncols();
+                let mut e = DMatrix::zeros(bodies * ne, cols);
+                let mut o = DMatrix::zeros(bodies * no, cols);
+                for c in 0..cols {
+                    for i in 0..bodies {
+                        for r in 0..=half {
+                            let u = rhs[(i * p + r, c)];
+                            let v = rhs[(i * p + (p - r) % p, c)];
+                            e[(i * ne + r, c)] = 0.5 * (u + v);
+                            if r != 0 && r != half {
+                                o[(i * no + r - 1, c)] = 0.5 * (u - v);
+                            }
+                        }
+                    }
+                }
+                if !(even.solve_mut(&mut e) && odd.solve_mut(&mut o)) {
+                    return false;
+                }
+                for c in 0..cols {
+                    for i in 0..bodies {
+                        rhs[(i * p, c)] = e[(i * ne, c)];
+                        rhs[(i * p + half, c)] = e[(i * ne + half, c)];
+                        for r in 1..half {
+                            let (u, v) = (e[(i * ne + r, c)], o[(i * no + r - 1, c)]);
+                            rhs[(i * p + r, c)] = u + v;
+                            rhs[(i * p + p - r, c)] = u - v;
+                        }
+                    }
+                }
+                true
+            }
+        }
+    }
+}
+
+type Factor = Arc<Factorization>;
 
 /// The coupled added mass of a chain of N ellipses of aspect ratio `b` whose neighbouring tips
 /// are `gap` apart in the straight chain.
@@ -302,6 +452,10 @@ pub struct CoupledAddedMass {
     taylor: Mutex<Option<Arc<Taylor>>>,
     /// How many dense factorisations this solver has made (each a full solve).
     factorizations: std::sync::atomic::AtomicUsize,
+    /// Whether symmetric configurations use the split factorisation ([`Factorization`]).
+    reflection: bool,
+    /// How many of the factorisations were split by the reflection.
+    reflected: std::sync::atomic::AtomicUsize,
 }
 
 /// `M_f(theta) = M0 + sum_j M_j theta_j + 1/2 sum_jl M_jl theta_j theta_l` about the straight
@@ -319,7 +473,22 @@ struct Taylor {
 impl CoupledAddedMass {
     /// The solver for `links` ellipses of aspect ratio `b`, tips `gap` apart, at the resolution
     /// [`Resolution::auto`].
+    ///
+    /// Fails for a gap below [`min_gap`]`(b)` between separate links (the mesh would need more
+    /// than [`MAX_POINTS`] points per ellipse).
     pub fn new(links: usize, b: f64, gap: f64) -> Result<Self> {
+        if links > 1 && gap.is_finite() && b.is_finite() && gap < min_gap(b) {
+            return Err(Error::input(
+                "gap",
+                crate::params::fmt_value(gap),
+                format!(
+                    "the coupled added mass at b = {} needs gap >= {} (a thinner gap needs more \
+                     than {MAX_POINTS} boundary points per ellipse)",
+                    crate::params::fmt_value(b),
+                    crate::params::fmt_value(min_gap(b))
+                ),
+            ));
+        }
         Self::with_resolution(links, b, gap, Resolution::auto(b, gap))
     }
 
@@ -353,7 +522,16 @@ impl CoupledAddedMass {
             cache: Mutex::new(None),
             taylor: Mutex::new(None),
             factorizations: std::sync::atomic::AtomicUsize::new(0),
+            reflection: true,
+            reflected: std::sync::atomic::AtomicUsize::new(0),
         })
+    }
+
+    /// The same solver without the reflection splitting of symmetric configurations: every
+    /// system is factorised whole (the slow reference the split solve is tested against).
+    pub fn without_reflection(mut self) -> Self {
+        self.reflection = false;
+        self
     }
 
     /// Number of bodies.
@@ -375,6 +553,12 @@ impl CoupledAddedMass {
     pub fn factorizations(&self) -> usize {
         self.factorizations
             .load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// How many of [`CoupledAddedMass::factorizations`] were split by the reflection symmetry
+    /// of a straight chain (two half-size LUs instead of one).
+    pub fn reflected_factorizations(&self) -> usize {
+        self.reflected.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// The mesh resolution in use.
@@ -632,12 +816,20 @@ impl CoupledAddedMass {
         }
         self.factorizations
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let lu = Arc::new(a0.clone().lu());
-        if !lu.is_invertible() {
-            return Err(Error::Singular {
-                what: "the boundary integral system",
-            });
+        // Symmetric about the x axis: every centre on it, every heading zero (exactly).
+        let reflected = self.reflection
+            && key
+                .chunks(4)
+                .all(|q| q[1] == 0.0 && q[2] == 1.0 && q[3] == 0.0);
+        if reflected {
+            self.reflected
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
+        let lu = Factorization::new(a0, self.links, self.mesh.points, reflected)
+            .map(Arc::new)
+            .ok_or(Error::Singular {
+                what: "the boundary integral system",
+            })?;
         *cache = Some((key.to_vec(), lu.clone()));
         Ok(lu)
     }

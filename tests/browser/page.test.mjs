@@ -399,6 +399,9 @@ test('hostile URL values show an error, run no injected script and leave the pag
   const { context, page, problems } = await open({ allowed: sameOrigin });
   try {
     for (const [field, query, shown] of HOSTILE) {
+      // A navigation while the previous page still loads its workers aborts those requests
+      // (net::ERR_ABORTED), which is the test's doing, not the page's.
+      await page.waitForLoadState('networkidle');
       await page.goto(served(`?${query}`));
       await expectReady(page, problems);
       const banner = page.locator('#url-errors');
@@ -505,7 +508,7 @@ test('coupled hydrodynamics: the toggle recomputes the verdict and the map and t
     assert.ok(distance(inside.rgb, inside.palette[0]) < 10, `coupled (0.2, 0.3) should be stable, got ${inside.rgb}`);
 
     // A gap the coupled model cannot resolve: an error next to the control, nothing applied.
-    await page.fill('#in-gap', '0.01');
+    await page.fill('#in-gap', '0.001');
     await page.press('#in-gap', 'Enter');
     await waitFor(page, () => !document.getElementById('err-hydro').hidden || !document.getElementById('err-gap').hidden, 'the gap error');
     assert.equal((await stateOf(page)).gap, 0.1);
