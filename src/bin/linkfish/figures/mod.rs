@@ -24,7 +24,7 @@
 //! [`linkfish::map::boundary_curves`]) are drawn over the grid of verdicts.
 
 mod eigen;
-mod limit;
+pub(crate) mod limit;
 mod maps;
 mod runs;
 mod style;
