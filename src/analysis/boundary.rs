@@ -362,42 +362,63 @@ impl KLine {
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         let ks: Vec<f64> = points.iter().map(|p| p.0).collect();
         let stable: Vec<bool> = points.iter().map(|p| p.1).collect();
-        let n = ks.len();
-        let mut intervals = Vec::new();
-        let mut start = None;
-        if stable[0] {
-            // Walk towards 0 to find where stability begins.
-            let mut hi = ks[0];
-            let mut lo = hi;
-            let mut found = None;
-            for _ in 0..MAX_BISECTIONS {
-                lo *= 0.5;
-                if lo < f64::MIN_POSITIVE || !self.stable(lo)? {
-                    found = (lo >= f64::MIN_POSITIVE).then_some(lo);
-                    break;
-                }
-                hi = lo;
-            }
-            start = Some(match found {
-                Some(lo) => self.locate(lo, hi, false)?,
-                None => 0.0,
-            });
-        }
-        for i in 1..n {
-            match (stable[i - 1], stable[i]) {
-                (false, true) => start = Some(self.locate(ks[i - 1], ks[i], false)?),
-                (true, false) => {
-                    let end = self.locate(ks[i - 1], ks[i], true)?;
-                    intervals.push([start.take().unwrap_or(0.0), end]);
-                }
-                _ => {}
-            }
-        }
-        if let Some(s) = start {
-            intervals.push([s, k_max]);
-        }
-        Ok(intervals)
+        intervals_from_scan(
+            &ks,
+            &stable,
+            k_max,
+            |k| self.stable(k),
+            |lo, hi, lo_stable| self.locate(lo, hi, lo_stable),
+        )
     }
+}
+
+/// The stable intervals on `(0, top]` from a verdict scan: `stable[i]` is the verdict at
+/// `ks[i]` (ascending, the last at `top`). Each change of verdict between neighbouring points
+/// is an end, placed by `locate(lo, hi, lo_stable)`; a scan that starts stable walks towards 0
+/// by halving (`is_stable`) to where stability begins (0 if it never ends, within
+/// [`MAX_BISECTIONS`] halvings). Shared by the chain ([`KLine::stable_intervals`]) and the
+/// beam ([`crate::continuum::Beam::stable_intervals`]).
+pub(crate) fn intervals_from_scan(
+    ks: &[f64],
+    stable: &[bool],
+    top: f64,
+    mut is_stable: impl FnMut(f64) -> Result<bool>,
+    mut locate: impl FnMut(f64, f64, bool) -> Result<f64>,
+) -> Result<Vec<[f64; 2]>> {
+    let n = ks.len();
+    let mut intervals = Vec::new();
+    let mut start = None;
+    if stable.first() == Some(&true) {
+        let mut hi = ks[0];
+        let mut lo = hi;
+        let mut found = None;
+        for _ in 0..MAX_BISECTIONS {
+            lo *= 0.5;
+            if lo < f64::MIN_POSITIVE || !is_stable(lo)? {
+                found = (lo >= f64::MIN_POSITIVE).then_some(lo);
+                break;
+            }
+            hi = lo;
+        }
+        start = Some(match found {
+            Some(lo) => locate(lo, hi, false)?,
+            None => 0.0,
+        });
+    }
+    for i in 1..n {
+        match (stable[i - 1], stable[i]) {
+            (false, true) => start = Some(locate(ks[i - 1], ks[i], false)?),
+            (true, false) => {
+                let end = locate(ks[i - 1], ks[i], true)?;
+                intervals.push([start.take().unwrap_or(0.0), end]);
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        intervals.push([s, top]);
+    }
+    Ok(intervals)
 }
 
 /// Columns between two coarse verdict scans of the continuation ([`continued_intervals`]).

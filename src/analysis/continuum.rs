@@ -292,27 +292,7 @@ impl Beam {
     /// `sign(det A) |det A|^(1/dim)`: continuous, and zero exactly where an eigenvalue is 0
     /// (a divergence). The root keeps it finite for large matrices.
     pub fn determinant_test(&self, kappa: f64) -> Result<f64> {
-        let a = self.matrix(kappa)?;
-        let dim = a.nrows() as f64;
-        let lu = a.lu();
-        let u = lu.u();
-        let mut sign = if lu.p().determinant::<f64>() < 0.0 {
-            -1.0
-        } else {
-            1.0
-        };
-        let mut log = 0.0;
-        for i in 0..u.nrows() {
-            let d = u[(i, i)];
-            if d == 0.0 {
-                return Ok(0.0);
-            }
-            if d < 0.0 {
-                sign = -sign;
-            }
-            log += d.abs().ln();
-        }
-        Ok(sign * (log / dim).exp())
+        Ok(stability::root_determinant(self.matrix(kappa)?))
     }
 
     /// Stable `kappa`-intervals in `(0, kappa_max]` ([`SCAN_POINTS`] scan points).
@@ -343,39 +323,13 @@ impl Beam {
         for &k in &ks {
             stable.push(self.stable(k)?);
         }
-        let mut intervals = Vec::new();
-        let mut start = None;
-        if stable[0] {
-            // Walk towards 0 by halving.
-            let mut hi = ks[0];
-            let mut found = None;
-            for _ in 0..60 {
-                let lo = 0.5 * hi;
-                if !self.stable(lo)? {
-                    found = Some(lo);
-                    break;
-                }
-                hi = lo;
-            }
-            start = Some(match found {
-                Some(lo) => self.locate(lo, hi, false)?,
-                None => 0.0,
-            });
-        }
-        for i in 1..n {
-            match (stable[i - 1], stable[i]) {
-                (false, true) => start = Some(self.locate(ks[i - 1], ks[i], false)?),
-                (true, false) => {
-                    let end = self.locate(ks[i - 1], ks[i], true)?;
-                    intervals.push([start.take().unwrap_or(0.0), end]);
-                }
-                _ => {}
-            }
-        }
-        if let Some(s) = start {
-            intervals.push([s, kappa_max]);
-        }
-        Ok(intervals)
+        crate::boundary::intervals_from_scan(
+            &ks,
+            &stable,
+            kappa_max,
+            |k| self.stable(k),
+            |lo, hi, lo_stable| self.locate(lo, hi, lo_stable),
+        )
     }
 
     fn locate(&self, lo: f64, hi: f64, lo_stable: bool) -> Result<f64> {

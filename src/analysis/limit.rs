@@ -115,27 +115,7 @@ pub fn determinant_zeros(
         for j in 0..links - 1 {
             d[(theta_dot(j), nu + j)] -= k;
         }
-        let a = stability::reduce(&d);
-        let dim = a.nrows() as f64;
-        let lu = a.lu();
-        let u = lu.u();
-        let mut sign = if lu.p().determinant::<f64>() < 0.0 {
-            -1.0
-        } else {
-            1.0
-        };
-        let mut log = 0.0;
-        for i in 0..u.nrows() {
-            let d = u[(i, i)];
-            if d == 0.0 {
-                return 0.0;
-            }
-            if d < 0.0 {
-                sign = -sign;
-            }
-            log += d.abs().ln();
-        }
-        sign * (log / dim).exp()
+        stability::root_determinant(stability::reduce(&d))
     };
     let scan = scan.max(2);
     let ks: Vec<f64> = (0..=scan)

@@ -177,6 +177,34 @@ impl Spectrum {
     }
 }
 
+/// `sign(det a) |det a|^(1/dim)` from an LU factorisation: continuous, zero exactly where an
+/// eigenvalue is 0 (a divergence), and finite for large matrices where `det a` itself would
+/// overflow or underflow. The smooth test function of divergence ends (the decoupled chain's
+/// determinant zeros in [`crate::limit::determinant_zeros`], the beam's in
+/// [`crate::continuum::Beam::determinant_test`]).
+pub fn root_determinant(a: DMatrix<f64>) -> f64 {
+    let dim = a.nrows() as f64;
+    let lu = a.lu();
+    let u = lu.u();
+    let mut sign = if lu.p().determinant::<f64>() < 0.0 {
+        -1.0
+    } else {
+        1.0
+    };
+    let mut log = 0.0;
+    for i in 0..u.nrows() {
+        let d = u[(i, i)];
+        if d == 0.0 {
+            return 0.0;
+        }
+        if d < 0.0 {
+            sign = -sign;
+        }
+        log += d.abs().ln();
+    }
+    sign * (log / dim).exp()
+}
+
 /// Removes the decoupled `v_x` row and column from the full Jacobian.
 pub fn reduce(a: &DMatrix<f64>) -> DMatrix<f64> {
     a.clone().remove_row(VX).remove_column(VX)
