@@ -210,18 +210,8 @@ fn eigen_view(s: &PageState) -> Result<(String, String), FiguresError> {
     }
     let window =
         boundary::stable_intervals(s.links, s.b, k1.min(linkfish::params::limits::K_MAX_SEARCH))?;
-    let count = rows[0].len();
-    let ranked = |part: usize| -> Vec<Vec<(f64, f64)>> {
-        let mut lines = vec![Vec::with_capacity(rows.len()); count];
-        for (k, ev) in ks.iter().zip(&rows) {
-            let mut vals: Vec<f64> = ev.iter().map(|z| z[part]).collect();
-            vals.sort_by(|a, b| b.total_cmp(a));
-            for (line, v) in lines.iter_mut().zip(vals) {
-                line.push((*k, v));
-            }
-        }
-        lines
-    };
+    let ranked =
+        |part| figures::ranked_lines(ks.iter().copied().zip(rows.iter().map(Vec::as_slice)), part);
     let (re, im) = (ranked(0), ranked(1));
     let k_now = mean(&s.k);
     let title = format!(

@@ -34,19 +34,7 @@ pub(crate) fn figure_2(out: &mut Output) -> Result<(), FiguresError> {
         csv.push('\n');
     }
 
-    // Sorted real (and imaginary) parts are continuous in k (order statistics of continuous
-    // functions), so each rank is drawn as one line.
-    let ranked = |part: usize| -> Vec<Vec<(f64, f64)>> {
-        let mut lines = vec![Vec::with_capacity(rows.len()); count];
-        for (k, _, _, ev) in &rows {
-            let mut vals: Vec<f64> = ev.iter().map(|z| z[part]).collect();
-            vals.sort_by(|a, b| b.total_cmp(a));
-            for (line, v) in lines.iter_mut().zip(vals) {
-                line.push((*k, v));
-            }
-        }
-        lines
-    };
+    let ranked = |part| ranked_lines(rows.iter().map(|r| (r.0, r.3.as_slice())), part);
     let (re_lines, im_lines) = (ranked(0), ranked(1));
     let window_label = format!("stable window {}", intervals_text(&window));
     let doc = svg((900, 760), |root| {

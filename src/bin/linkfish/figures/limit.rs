@@ -5,7 +5,8 @@
 
 use super::{
     Area, BLACK, BLUE, BLUISH_GREEN, FiguresError, GREY, LABEL_SIZE, ORANGE, Output, Plot,
-    REDDISH_PURPLE, SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION, WHITE, font, num, svg, tick,
+    REDDISH_PURPLE, SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION, WHITE, draw_legend, font, num,
+    svg, tick,
 };
 use linkfish::continuum;
 use linkfish::limit::{self, Body, k_ref};
@@ -404,12 +405,6 @@ fn draw(
             .label(format!("the state: b = {b}, kappa = {kappa:.4}"))
             .legend(|(x, y)| Cross::new((x + 9, y), 5, BLACK.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font(font(TICK_SIZE))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .draw()?;
+    draw_legend(&mut chart)?;
     Ok(())
 }

@@ -35,8 +35,8 @@ pub(crate) use maps::*;
 pub(crate) use runs::*;
 pub(crate) use style::{
     Area, BLUE, BLUISH_GREEN, GREY, LABEL_SIZE, ORANGE, Plot, REDDISH_PURPLE, RUN_COLOURS,
-    SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION, ellipse_outline, equal_aspect, font, min_max, svg,
-    tick, verdict_colour,
+    SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_legend, ellipse_outline, equal_aspect, font,
+    min_max, ranked_lines, svg, tick, verdict_colour,
 };
 pub(crate) use table::*;
 

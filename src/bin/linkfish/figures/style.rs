@@ -110,3 +110,40 @@ pub(crate) fn equal_aspect(c: (f64, f64), half: f64, px: (u32, u32)) -> (Range<f
     let (hx, hy) = (0.5 * scale * w, 0.5 * scale * h);
     ((c.0 - hx)..(c.0 + hx), (c.1 - hy)..(c.1 + hy))
 }
+
+/// The eigenvalues of a sweep in `k` as lines by rank: `points` are `(k, eigenvalues as
+/// [re, im])`, and line `j` joins the `j`-th largest `part` (0 real, 1 imaginary) at every `k`.
+/// Sorted parts are continuous in `k` (order statistics of continuous functions), so each rank
+/// is drawn as one line.
+pub(crate) fn ranked_lines<'a>(
+    points: impl Iterator<Item = (f64, &'a [[f64; 2]])>,
+    part: usize,
+) -> Vec<Vec<(f64, f64)>> {
+    let mut lines: Vec<Vec<(f64, f64)>> = Vec::new();
+    for (k, ev) in points {
+        let mut vals: Vec<f64> = ev.iter().map(|z| z[part]).collect();
+        vals.sort_by(|a, b| b.total_cmp(a));
+        lines.resize_with(lines.len().max(vals.len()), Vec::new);
+        for (line, v) in lines.iter_mut().zip(vals) {
+            line.push((k, v));
+        }
+    }
+    lines
+}
+
+/// The legend box every figure uses: upper right, tick-size labels, white, black border.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Plot
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(font(TICK_SIZE))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
