@@ -5,7 +5,7 @@ Cases:
   maps   stability maps with batched numpy.linalg.eigvals, stable iff
          max Re(lambda) <= 1e-9 * |A|_F:
            N = 2: the paper's two-link matrices C^-1 D (Eqn. (14), with the corrected entry
-                  C[1][4] = m2 a; the same matrices as tests/two_link_oracle.rs), built for the
+                  C[1][4] = m2 a; the same matrices as tests/analysis/two_link_oracle.rs), built for the
                   whole grid with broadcasting, solved with numpy.linalg.solve: all in the time.
            N >= 3: A(k) = A0(b) + k A1(b) broadcast over the grid, from linkfish's exported
                   reduced Jacobians A0, A1 (target/bench-results/npy/, see bench/native.rs);

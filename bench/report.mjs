@@ -586,7 +586,7 @@ both times include everything (building the linearisation of each column, the ve
 growth rate of every cell). numpy (\`bench/baseline.py\`): batched \`numpy.linalg.eigvals\`, stable iff
 max Re λ ≤ 1e-9 ‖A‖_F, on a smaller grid where the full one would take minutes. For N = 2 it
 builds the paper's two-link matrices C and D (Eqn. (14) with the corrected entry C[1][4] = m2 a,
-as in \`tests/two_link_oracle.rs\`) for the whole grid and solves C⁻¹D, all inside its time. For
+as in \`tests/analysis/two_link_oracle.rs\`) for the whole grid and solves C⁻¹D, all inside its time. For
 N ≥ 3 it broadcasts A(k) = A0(b) + k A1(b) over the grid from linkfish's reduced 2N × 2N Jacobians
 at k = 0 and 1 (exported to .npy by \`bench/native.rs export\`); **building and loading A0 and A1 is
 excluded from numpy's time**, i.e. numpy gets that part free. "wasm / numpy" is the ratio of the
@@ -771,7 +771,7 @@ ${nc ? table(['N', 'k', 'theta0', 't_end', 'time', 'steps', 'energy error', 'max
 - **O(N) equations of motion** (\`src/model/articulated.rs\`): Featherstone's articulated-body
   algorithm with the reference link as a floating base and each link's body-plus-added inertia
   diag(J, m1, m2) at its centre; no heap allocation per evaluation. The dense locked mass matrix
-  (\`src/model/dynamics.rs\`) is its oracle (\`tests/articulated_oracle.rs\`) and the path of coupled
+  (\`src/model/dynamics.rs\`) is its oracle (\`tests/model/articulated_oracle.rs\`) and the path of coupled
   added mass.
 - **Two integrators**: DOP853 (default) and Gauss-Legendre collocation of order 6
   (\`method: gauss\`), fixed steps per sample interval, stage equations iterated to rounding and

@@ -367,7 +367,7 @@ fn embed_attributes_parse_like_the_url() {
 #[wasm_bindgen_test]
 fn coupled_hydrodynamics_through_wasm() {
     // The added mass: 3N x 3N, symmetric, the one-ellipse closed forms on the diagonal blocks
-    // when far apart, and the native values (tests/hydro.rs) at the paper's point.
+    // when far apart, and the native values (tests/model/hydro.rs) at the paper's point.
     let out = wasm::added_mass(js(
         r#"{"links": 2, "b": 0.2, "theta": [0.3], "hydro": "coupled", "gap": 0.1}"#,
     ))

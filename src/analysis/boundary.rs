@@ -688,7 +688,7 @@ fn continue_column(line: &KLine, tracked: &[[TrackedEnd; 2]], b: f64) -> Result<
 /// closes again between two checks, or narrower than the coarse scan's spacing when it opens,
 /// can be missed where the per-column search would find it. The ends agree with the
 /// per-column search to the accuracy of their root-finding (measured: at most 1.3e-11
-/// relative at N = 2..32 over 200 values of b; `tests/continuation.rs` checks 1e-9).
+/// relative at N = 2..32 over 200 values of b; `tests/analysis/continuation.rs` checks 1e-9).
 pub fn continued_intervals(links: usize, bs: &[f64], k_max: f64) -> Result<Vec<Vec<[f64; 2]>>> {
     continued_intervals_in(links, bs, k_max, crate::params::Fluid::default())
 }
@@ -782,7 +782,7 @@ pub fn continued_intervals_in(
 }
 
 /// Two ends count as the same when they differ by at most this (relative): the continuation
-/// and the per-column search locate each end to ~1e-11 relative (`tests/continuation.rs`
+/// and the per-column search locate each end to ~1e-11 relative (`tests/analysis/continuation.rs`
 /// checks 1e-9), while a window that opened or closed changes the number of intervals or moves
 /// an end by far more.
 pub const SAME_END_TOLERANCE: f64 = 1e-8;

@@ -99,7 +99,7 @@ pub struct SimulationConfig {
 }
 
 /// How a run solves the equations of motion for the accelerations. Both give the same
-/// function (`tests/articulated_oracle.rs`); they differ in cost.
+/// function (`tests/model/articulated_oracle.rs`); they differ in cost.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Equations {
     /// The articulated-body algorithm of [`crate::articulated`], `O(N)` per evaluation, for

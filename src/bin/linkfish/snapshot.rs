@@ -25,7 +25,6 @@ use crate::figures::{
 use clap::Args;
 use linkfish::embed::EmbedState;
 use linkfish::kinematics::SEMI_MAJOR;
-use linkfish::map::{self, Axis};
 use linkfish::simulate::{self, DEFAULT_RTOL, SimulationConfig};
 use linkfish::stability::{self, Verdict};
 use linkfish::state::PageState;
@@ -142,22 +141,15 @@ fn map_view(s: &PageState) -> Result<(String, String), FiguresError> {
             "view: the map needs at least 2 links (one rigid ellipse has no k)",
         ));
     }
-    let [b0, b1] = s.b_range;
-    let [k0, k1] = s.k_range;
-    let centres = |lo: f64, hi: f64, n: usize| {
-        let h = (hi - lo) / n as f64;
-        (lo + 0.5 * h, hi - 0.5 * h)
-    };
-    let (blo, bhi) = centres(b0, b1, MAP_B_CELLS);
-    let (klo, khi) = centres(k0, k1, MAP_K_CELLS);
-    let m = map::stability_map(
+    let k_search = s.k_range[1].min(linkfish::params::limits::K_MAX_SEARCH);
+    let (m, curves) = figures::region_map(
         s.links,
-        &Axis::b(blo, bhi, MAP_B_CELLS)?,
-        &Axis::k(klo, khi, MAP_K_CELLS)?,
+        s.b_range,
+        s.k_range,
+        [MAP_B_CELLS, MAP_K_CELLS],
+        BOUNDARY_COLUMNS,
+        k_search,
     )?;
-    let (clo, chi) = centres(b0, b1, BOUNDARY_COLUMNS);
-    let k_search = k1.min(linkfish::params::limits::K_MAX_SEARCH);
-    let curves = map::boundary_curves(s.links, &Axis::b(clo, chi, BOUNDARY_COLUMNS)?, k_search)?;
     let spectrum = stability::spectrum(&model(s)?)?;
     let k = mean(&s.k);
     let marks = [Mark {
@@ -431,11 +423,7 @@ fn draw_strobe(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> P
 fn verdict_view(s: &PageState) -> Result<(String, String), FiguresError> {
     let sp = stability::spectrum(&model(s)?)?;
     let word = verdict_text(sp.verdict, sp.growth_rate);
-    let colour = match sp.verdict {
-        Verdict::Stable => SKY_BLUE,
-        Verdict::Divergence => figures::ORANGE,
-        Verdict::Flutter => figures::REDDISH_PURPLE,
-    };
+    let colour = figures::verdict_hue(sp.verdict);
     let line = format!("{word} — {}", params(s));
     let doc = svg((760, 56), |root| -> Plot {
         root.draw(&Rectangle::new([(8, 10), (22, 46)], colour.filled()))?;

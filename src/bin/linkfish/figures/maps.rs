@@ -13,10 +13,33 @@ pub(crate) const MAP_K_CELLS: usize = 100;
 /// Boundary curves: this many `b` values over `(0, MAP_B_MAX]` (cell centres, as for the map).
 pub(crate) const BOUNDARY_POINTS: usize = 300;
 
-/// An axis of `count` cell centres over `(0, hi]`.
-pub(crate) fn centred(hi: f64, count: usize) -> (f64, f64) {
-    let h = hi / count as f64;
-    (0.5 * h, hi - 0.5 * h)
+/// The axis of `count` cell centres over `[lo, hi]`: its first and last value.
+fn centred(lo: f64, hi: f64, count: usize) -> (f64, f64) {
+    let h = (hi - lo) / count as f64;
+    (lo + 0.5 * h, hi - 0.5 * h)
+}
+
+/// A map as the figures and the snapshots draw it: `cells = [b cells, k cells]` centred on
+/// the ranges `b` and `k`, and the boundary curves at `columns` cell centres of `b`, searched
+/// up to `k_search`.
+pub(crate) fn region_map(
+    links: usize,
+    b: [f64; 2],
+    k: [f64; 2],
+    cells: [usize; 2],
+    columns: usize,
+    k_search: f64,
+) -> Result<(map::StabilityMap, Vec<map::BoundaryColumn>), Error> {
+    let (blo, bhi) = centred(b[0], b[1], cells[0]);
+    let (klo, khi) = centred(k[0], k[1], cells[1]);
+    let m = map::stability_map(
+        links,
+        &Axis::b(blo, bhi, cells[0])?,
+        &Axis::k(klo, khi, cells[1])?,
+    )?;
+    let (clo, chi) = centred(b[0], b[1], columns);
+    let curves = map::boundary_curves(links, &Axis::b(clo, chi, columns)?, k_search)?;
+    Ok((m, curves))
 }
 
 /// What a stability figure found, for Table 1.
@@ -32,13 +55,14 @@ pub(crate) fn stability_figure(
     k_max: f64,
     runs: &RunSet,
 ) -> Result<Region, FiguresError> {
-    let (blo, bhi) = centred(MAP_B_MAX, MAP_B_CELLS);
-    let (klo, khi) = centred(k_max, MAP_K_CELLS);
-    let b_axis = Axis::b(blo, bhi, MAP_B_CELLS)?;
-    let k_axis = Axis::k(klo, khi, MAP_K_CELLS)?;
-    let m = map::stability_map(links, &b_axis, &k_axis)?;
-    let (clo, chi) = centred(MAP_B_MAX, BOUNDARY_POINTS);
-    let curves = map::boundary_curves(links, &Axis::b(clo, chi, BOUNDARY_POINTS)?, k_max)?;
+    let (m, curves) = region_map(
+        links,
+        [0.0, MAP_B_MAX],
+        [0.0, k_max],
+        [MAP_B_CELLS, MAP_K_CELLS],
+        BOUNDARY_POINTS,
+        k_max,
+    )?;
     let tip = curves
         .iter()
         .filter(|c| c.b < 1.0 && !c.intervals.is_empty())

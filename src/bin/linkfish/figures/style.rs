@@ -80,13 +80,18 @@ pub(crate) fn tint(c: RGBColor, alpha: f64) -> RGBColor {
     RGBColor(mix(c.0), mix(c.1), mix(c.2))
 }
 
-pub(crate) fn verdict_colour(v: Verdict) -> RGBColor {
-    let c = match v {
+/// The colour of a verdict at full strength (the verdict swatch of a snapshot).
+pub(crate) fn verdict_hue(v: Verdict) -> RGBColor {
+    match v {
         Verdict::Stable => SKY_BLUE,
         Verdict::Divergence => ORANGE,
         Verdict::Flutter => REDDISH_PURPLE,
-    };
-    tint(c, 0.6)
+    }
+}
+
+/// The colour of a verdict's map cells: its hue, tinted.
+pub(crate) fn verdict_colour(v: Verdict) -> RGBColor {
+    tint(verdict_hue(v), 0.6)
 }
 
 /// The outline of a link at pose `(x, y, heading)`: an ellipse with semi-axes 1 and `b`.

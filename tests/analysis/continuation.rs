@@ -5,7 +5,6 @@
 //! continuation over the axis's first 40 values (b = 0.01 ... 0.30: two windows that merge near
 //! b = 0.04, where a frozen end was once found). The per-column search costs seconds per
 //! column at N = 64, so the full 200-column comparison at N = 32 and 64 is in `npm run bench`.
-#![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::boundary::{continued_intervals, stable_intervals};
 use linkfish::map::Axis;

@@ -1,4 +1,3 @@
-#![cfg(not(target_arch = "wasm32"))]
 //! `linkfish figures`: every file is written, and the data beside each figure shows what the
 //! paper (Jing & Kanso, DETC2009-86911) says about it. The figures are generated once, by the
 //! binary, into a fresh temporary directory that the last test to finish removes.

@@ -1,7 +1,6 @@
 //! Stable intervals located by root-finding agree with a brute-force fine-grid scan wherever the
 //! scan resolves them: every interval of the scan (two or more consecutive stable points) lies
 //! within one located interval, its ends within one grid spacing of the located ends.
-#![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::Model;
 use linkfish::boundary::stable_intervals;

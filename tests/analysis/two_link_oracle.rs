@@ -3,7 +3,6 @@
 //! for the general-N Jacobian: its eigenvalues must agree with ours to 1e-12 over a (b, k) grid.
 //! Variables there: q = [v_x, v_y, Omega_1, theta, theta_dot] with v the joint velocity in link
 //! 1's frame; the spectra agree although the variables differ.
-#![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::params::Inertia;
 use linkfish::{Model, stability};

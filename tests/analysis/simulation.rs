@@ -1,5 +1,4 @@
 //! Nonlinear runs: overlap reporting, long runs, failure reporting.
-#![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::Model;
 use linkfish::contact::any_nonadjacent_overlap;

@@ -1,10 +1,9 @@
 //! Golden cases shared with the wasm tests (`tests/wasm_node.rs` reads the same file), so that
 //! native and wasm builds are checked against the same numbers. The file is produced by this
 //! crate itself, only by the explicit, ignored `bless` test
-//! (`cargo test --test golden -- --ignored bless`, after a deliberate change of the numbers);
+//! (`cargo test --test api -- --ignored golden::bless`, after a deliberate change of the numbers);
 //! the check never writes it. It guards against regressions and against native/wasm
 //! divergence, while the physics is checked independently by the other tests.
-#![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::simulate::{SimulationConfig, simulate};
 use linkfish::{Model, Stiffness, boundary, stability};
@@ -77,7 +76,7 @@ fn compare(path: &str, got: &Value, want: &Value, tol: f64) {
 
 /// Rewrites the golden file from this build: run only on purpose, never by `cargo test`.
 #[test]
-#[ignore = "rewrites tests/golden/golden.json; run on purpose with -- --ignored bless"]
+#[ignore = "rewrites tests/golden/golden.json; run on purpose with -- --ignored golden::bless"]
 fn bless() {
     std::fs::write(PATH, serde_json::to_string_pretty(&compute()).unwrap()).unwrap();
 }

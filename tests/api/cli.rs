@@ -1,6 +1,5 @@
 //! The command-line contract: each subcommand's JSON carries the documented fields, and every
 //! class of bad input exits with status 2, one `error:` line on stderr and nothing on stdout.
-#![cfg(not(target_arch = "wasm32"))]
 
 use serde_json::Value;
 use std::process::Command;

@@ -16,7 +16,6 @@
 //!    wherever the dense oracle is itself accurate to that, and the textbook forward-error
 //!    bound of the oracle's backward-stable Cholesky solve beyond;
 //! 3. the articulated result is well conditioned (a few ulps in, a few ulps out).
-#![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::articulated::Articulated;
 use linkfish::dynamics::Dynamics;

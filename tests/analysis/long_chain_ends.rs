@@ -4,7 +4,6 @@
 //! outside the verdict's uncertain band; and the determinant witness (a negative LU
 //! determinant, certified by the smallest singular value, proves a real eigenvalue > 0) near
 //! the ends of long chains.
-#![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::boundary::KLine;
 use linkfish::stability::{self, Verdict};

@@ -1,5 +1,4 @@
 //! The paper's statements (Jing & Kanso, DETC2009-86911), reproduced by the general-N model.
-#![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::map::{Axis, boundary_curves, stability_map};
 use linkfish::paper::{self, FIG4, FIG6, RunSet};

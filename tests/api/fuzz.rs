@@ -3,10 +3,9 @@
 //! JSON) and the URL page-state parser. Each replays its committed corpus
 //! (`tests/fuzz_corpus/<target>/*.txt`, one input per line) and then random and mutated inputs.
 //!
-//! `npm test` runs a brief pass; `LINKFISH_FUZZ_CASES=100000 cargo test --release --test fuzz`
+//! `npm test` runs a brief pass; `LINKFISH_FUZZ_CASES=100000 cargo test --release --test api fuzz::`
 //! (or `npm run fuzz`) runs longer. The property in every case: no panic, no hang, every
 //! rejection is one clear line, and every acceptance yields finite numbers.
-#![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::request::{EigenRequest, IntervalsRequest, MapRequest, SimulationRequest};
 use linkfish::state::PageState;

@@ -1,7 +1,6 @@
 //! Invariants of the model, checked on random inputs (proptest): exact derivatives against
 //! finite differences, conservation of energy and |P|, the symmetries of the spectrum, the
 //! independence of the spectrum from the reference link, and mirror symmetry of simulations.
-#![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::dynamics::Dynamics;
 use linkfish::linearize::Linearization;

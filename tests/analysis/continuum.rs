@@ -2,7 +2,6 @@
 //! and of every divergence point against determinant zeros found without eigenvalues; the
 //! ladder's ends; the beam's own convergence under refinement; the beam against the
 //! Richardson extrapolation of the chains; where the region closes.
-#![cfg(not(target_arch = "wasm32"))]
 
 use linkfish::boundary;
 use linkfish::continuum::{Beam, BeamLength};
