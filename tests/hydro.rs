@@ -76,49 +76,46 @@ impl C {
 /// images (Milne-Thomson's circle theorem): a circle translating with complex velocity `V` alone
 /// is the dipole `w = -V / (z - c)`; a dipole `mu` at `p` (relative to a circle's centre) outside
 /// a fixed unit circle has the image `-conj(mu) / conj(p)^2` at `1 / conj(p)`. Reflecting every
-/// generation of images in the other circle until they are below 1e-20 gives the potential
-/// exactly; `-rho oint phi g ds` is then integrated by the trapezoidal rule on the circle (exact
-/// to rounding for this analytic periodic integrand). Rotations of a circle move no fluid.
+/// generation of images in the other circle until they are below 1e-22 gives the potential
+/// exactly (near contact the strengths fall by about `1 - 2 sqrt(gap)` per generation, so a gap
+/// of 1e-6 takes some 25000 generations). The contour integrals `oint phi (n_x + i n_y) ds` of
+/// `-rho oint phi g ds` are then exact in closed form: `pi mu` for a dipole inside the circle
+/// (only the `1/(z - c)` term of its Laurent series survives), and for one outside it
+/// `pi grad phi(c) = -pi conj(mu / (c - p)^2)` (the mean value of the harmonic gradient over
+/// the disc). Rotations of a circle move no fluid.
 fn two_circles_by_images(d: f64) -> DMatrix<f64> {
     let c = [C(0.0, 0.0), C(d, 0.0)];
     let mut m = DMatrix::zeros(6, 6);
     for k in 0..2 {
         for (l, v) in [(1, C(1.0, 0.0)), (2, C(0.0, 1.0))] {
-            let mut all = vec![(C(-v.0, -v.1), c[k], k)];
-            let mut last = all.clone();
-            while last.iter().map(|d| d.0.abs()).fold(0.0, f64::max) > 1e-20 {
-                last = last
-                    .iter()
-                    .map(|&(mu, z, inside)| {
-                        let other = 1 - inside;
-                        let p = z.sub(c[other]);
-                        let image = mu.conj().div(p.conj().mul(p.conj()));
-                        (
-                            C(-image.0, -image.1),
-                            c[other].add(C(1.0, 0.0).div(p.conj())),
-                            other,
-                        )
-                    })
-                    .collect();
-                all.extend(last.iter().copied());
-            }
-            let q = 2000;
-            for i in 0..2 {
-                for mm in 1..3 {
-                    let mut s = 0.0;
-                    for j in 0..q {
-                        let t = 2.0 * PI * j as f64 / q as f64;
-                        let n = C(t.cos(), t.sin());
-                        let z = c[i].add(n);
-                        let w = all
-                            .iter()
-                            .fold(C(0.0, 0.0), |acc, &(mu, zj, _)| acc.add(mu.div(z.sub(zj))));
-                        let g = if mm == 1 { n.0 } else { n.1 };
-                        s += w.0 * g * 2.0 * PI / q as f64;
-                    }
-                    // rho = 1 / pi in units of rho pi a^2.
-                    m[(3 * i + mm, 3 * k + l)] = -s / PI;
+            // Sums over every image of the two contour integrals on each circle.
+            let mut integral = [C(0.0, 0.0); 2];
+            let (mut mu, mut z, mut inside) = (C(-v.0, -v.1), c[k], k);
+            loop {
+                for (i, acc) in integral.iter_mut().enumerate() {
+                    let term = if i == inside {
+                        mu
+                    } else {
+                        let r = c[i].sub(z);
+                        let g = mu.div(r.mul(r)).conj();
+                        C(-g.0, -g.1)
+                    };
+                    *acc = acc.add(C(PI * term.0, PI * term.1));
                 }
+                if mu.abs() < 1e-22 {
+                    break;
+                }
+                let other = 1 - inside;
+                let p = z.sub(c[other]);
+                let image = mu.conj().div(p.conj().mul(p.conj()));
+                mu = C(-image.0, -image.1);
+                z = c[other].add(C(1.0, 0.0).div(p.conj()));
+                inside = other;
+            }
+            for (i, s) in integral.iter().enumerate() {
+                // rho = 1 / pi in units of rho pi a^2.
+                m[(3 * i + 1, 3 * k + l)] = -s.0 / PI;
+                m[(3 * i + 2, 3 * k + l)] = -s.1 / PI;
             }
         }
     }
@@ -385,6 +382,12 @@ fn bad_hydro_and_gap_values_are_refused_with_one_line() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("needs gap in [0.0194, 10] at b = 2"), "{e}");
+    let e = Model::uniform(2, 1.0, 0.4)
+        .unwrap()
+        .with_hydro(Hydro::Coupled, 0.006)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("needs gap in [0.00645, 10] at b = 1:"), "{e}");
     assert!(thick.with_hydro(Hydro::Coupled, 0.0194).is_ok());
     assert!(CoupledAddedMass::new(2, 2.0, 0.0193).is_err());
     assert!(CoupledAddedMass::new(2, 2.0, 0.0194).is_ok());
@@ -574,5 +577,178 @@ fn automatic_resolution_meets_the_target_down_to_the_smallest_gap() {
             assert!(Resolution::required_points(b, 0.98 * g) > linkfish::hydro::MAX_POINTS);
         }
         assert!(CoupledAddedMass::new(2, b, 0.98 * g).is_err());
+    }
+}
+
+/// Two unit circles as a two-link chain (tips `gap` apart when straight, the hinge midway),
+/// by the images: the added mass in each body's frame and its first and second derivatives in
+/// the hinge angle at the straight chain. Bent by `theta`, the centres are
+/// `D = 2 (1 + gap/2) cos(theta/2)` apart along the direction `theta/2` of body 1's frame, and
+/// each body's frame is turned by `-theta/2` (body 1) and `+theta/2` (body 2) from that line, so
+/// `M(theta) = B M_line(D) B^T` with `B = diag(R(theta/2), R(-theta/2))` on each body's
+/// `(v_x, v_y)`. At theta = 0, `D' = 0` and `D'' = -(1 + gap/2) / 2`:
+/// `M' = B' M + M B'^T` and `M'' = B'' M + 2 B' M B'^T + M B''^T + M_line'(D) D''`, with
+/// `M_line'(D)` by central differences in `D` (steps `gap/20`, `gap/40`, `gap/80`, Richardson's
+/// extrapolation twice: error O(step^6), 1e-11 relative here).
+fn circle_chain_by_images(gap: f64) -> [DMatrix<f64>; 3] {
+    let arm = 1.0 + gap / 2.0;
+    let m = two_circles_by_images(2.0 * arm);
+    let central = |h: f64| {
+        (two_circles_by_images(2.0 * arm + h) - two_circles_by_images(2.0 * arm - h)) / (2.0 * h)
+    };
+    let once = |h: f64| (central(h / 2.0) * 4.0 - central(h)) / 3.0;
+    let h = gap / 20.0;
+    let dm = (once(h / 2.0) * 16.0 - once(h)) / 15.0;
+    let (mut b1, mut b2) = (DMatrix::<f64>::zeros(6, 6), DMatrix::<f64>::zeros(6, 6));
+    for (body, sign) in [(0, 1.0), (1, -1.0)] {
+        let o = 3 * body + 1;
+        b1[(o, o + 1)] = -0.5 * sign;
+        b1[(o + 1, o)] = 0.5 * sign;
+        b2[(o, o)] = -0.25;
+        b2[(o + 1, o + 1)] = -0.25;
+    }
+    let m1 = &b1 * &m + &m * b1.transpose();
+    let m2 = &b2 * &m + &b1 * &m * b1.transpose() * 2.0 + &m * b2.transpose() - dm * (arm / 2.0);
+    [m, m1, m2]
+}
+
+#[test]
+fn near_contact_second_derivatives_match_images_and_lubrication() {
+    use linkfish::hydro::min_gap;
+    use num_dual::HyperDual64;
+    // The squeeze combination S = M[vx1, vx1] - 2 M[vx1, vx2] + M[vx2, vx2] (the tips closing at
+    // unit speed, each at 1/2).
+    let squeeze = |m: &DMatrix<f64>| m[(1, 1)] - 2.0 * m[(1, 4)] + m[(4, 4)];
+
+    // 1. The Nystrom solver's exact (hyper-dual) second derivatives in the hinge angle against
+    //    the images', down to the smallest gap it accepts at b = 1 (measured: 3e-10 at gap
+    //    0.05, 1.2e-8 at 0.0125, 2.2e-7 at 0.00645 with 768 points).
+    for (gap, tol) in [(0.05, 1e-9), (0.0125, 5e-8), (min_gap(1.0), 5e-7)] {
+        let [_, _, images] = circle_chain_by_images(gap);
+        let solver = CoupledAddedMass::new(2, 1.0, gap).unwrap();
+        let chain = Chain::new(2, 0).unwrap().with_gap(gap);
+        let th = [HyperDual64::new(0.0, 1.0, 1.0, 0.0)];
+        let m = solver.added_mass(&chain, &chain.headings(&th)).unwrap();
+        let nystrom = DMatrix::from_iterator(6, 6, m.iter().map(|v| v.eps1eps2)).transpose();
+        let err = (&nystrom - &images).amax() / images.amax();
+        assert!(
+            err < tol,
+            "gap = {gap}: d2M/dtheta2 error {err:e}\n{nystrom}\n{images}"
+        );
+    }
+
+    // 2. Lubrication: in the gap of height h(x) = d + x^2 the squeezed fluid carries the flux
+    //    U x, whose energy (rho/2) U^2 int x^2 / h dx has the singular part -(1/2) U^2 sqrt(d)
+    //    (rho pi = 1): S = S_0 - 4 sqrt(d) + O(d). Bending by theta closes the gap to
+    //    d = gap - (1 + gap/2) theta^2 / 4, so d2S/dtheta2 = 1 / sqrt(gap) to leading order:
+    //    the second derivatives diverge like gap^-1/2, with that coefficient (measured:
+    //    1 - 1.42 sqrt(gap)).
+    let mut last = 0.0;
+    for gap in [1e-3, 1e-4, 1e-5, 1e-6] {
+        let [_, _, dd] = circle_chain_by_images(gap);
+        let scaled = squeeze(&dd) * gap.sqrt();
+        assert!(
+            (scaled - 1.0).abs() < 1.5 * gap.sqrt() && scaled > last,
+            "gap = {gap}: S'' sqrt(gap) = {scaled}"
+        );
+        last = scaled;
+    }
+    let (s5, s6) = (
+        squeeze(&circle_chain_by_images(1e-5)[0]),
+        squeeze(&circle_chain_by_images(1e-6)[0]),
+    );
+    let slope = (s6 - s5) / (4.0 * (1e-5f64.sqrt() - 1e-6f64.sqrt()));
+    assert!(
+        (slope - 1.0).abs() < 0.01,
+        "S(gap) slope against 4 sqrt(gap): {slope}"
+    );
+
+    // 3. What the linearisation about steady swimming uses of the second derivatives is their
+    //    contraction with the steady motion, the rigid translation of the bent pair along body
+    //    1's axis: E(theta) = v^T M v, v = (0, 1, 0, 0, cos theta, -sin theta). No squeeze, and
+    //    E'' = v^T M'' v + 4 v^T M' v' + 2 v'^T M v' + 2 v^T M v'' converges as the gap closes,
+    //    like sqrt(gap): successive differences fall by sqrt(10) per decade of the gap.
+    let e: Vec<f64> = [1e-3, 1e-4, 1e-5, 1e-6]
+        .iter()
+        .map(|&gap| {
+            let [m, m1, m2] = circle_chain_by_images(gap);
+            let (v, v1, v2) = (
+                |i: usize| f64::from(i == 1 || i == 4),
+                |i: usize| -f64::from(i == 5),
+                |i: usize| -f64::from(i == 4),
+            );
+            let form = |a: &DMatrix<f64>, x: &dyn Fn(usize) -> f64, y: &dyn Fn(usize) -> f64| {
+                (0..6)
+                    .flat_map(|i| (0..6).map(move |j| (i, j)))
+                    .map(|(i, j)| x(i) * a[(i, j)] * y(j))
+                    .sum::<f64>()
+            };
+            form(&m2, &v, &v)
+                + 4.0 * form(&m1, &v, &v1)
+                + 2.0 * form(&m, &v1, &v1)
+                + 2.0 * form(&m, &v, &v2)
+        })
+        .collect();
+    for w in e.windows(3) {
+        let ratio = (w[1] - w[0]) / (w[2] - w[1]);
+        assert!(
+            (ratio - 10f64.sqrt()).abs() < 0.1,
+            "E'' = {e:?}: ratio {ratio}"
+        );
+    }
+}
+
+#[test]
+fn bent_chains_get_a_mesh_that_follows_the_closest_points() {
+    // Bending closes the gap between neighbouring tips to about gap - (b^2 + gap/2) theta^2 / 4
+    // and moves the closest points off the tips: the automatic solver then clusters each
+    // link's points at its closest points to its neighbours, with the points that separation
+    // needs. Checked against a following mesh of 1.5 times the points (which agrees with 2 times
+    // to 3e-15); the straight chain's mesh alone was off by up to 2e-5 in these cases (b = 1,
+    // gap 0.05: 2.2e-5; b = 0.5, gap 0.0125: 8e-6; b = 2, gap 0.1, theta 0.2: 6e-6).
+    for (n, b, gap, theta) in [
+        (2, 0.5, 0.0125, vec![0.3]),
+        (2, 0.5, 0.025, vec![-0.3]),
+        (2, 1.0, 0.05, vec![0.3]),
+        (2, 2.0, 0.1, vec![0.2]),
+        (3, 0.5, 0.025, vec![0.3, -0.2]),
+    ] {
+        let solver = CoupledAddedMass::new(n, b, gap).unwrap();
+        let chain = Chain::new(n, 0).unwrap().with_gap(gap);
+        let res = solver.resolution_at(&placements(&chain, &theta)).unwrap();
+        assert!(res.points > solver.resolution().points, "{res:?}");
+        let fine = CoupledAddedMass::with_resolution(
+            n,
+            b,
+            gap,
+            Resolution::new(res.points * 3 / 2, res.beta).unwrap(),
+        )
+        .unwrap()
+        .following_configuration()
+        .added_mass_at(&theta)
+        .unwrap();
+        let m = solver.added_mass_at(&theta).unwrap();
+        let err = (&m - &fine).amax() / fine.amax();
+        assert!(err < TARGET, "N = {n}, b = {b}, gap = {gap}: error {err:e}");
+        // The straight chain's mesh, for comparison: not accurate there.
+        let straight = CoupledAddedMass::with_resolution(n, b, gap, solver.resolution())
+            .unwrap()
+            .added_mass_at(&theta)
+            .unwrap();
+        assert!((&straight - &fine).amax() / fine.amax() > 1e3 * err.max(1e-15));
+    }
+    // Closer than min_gap(b) the target cannot be met: refused with one line naming the limit.
+    for (b, gap, theta, limit) in [(0.5, 0.00625, 0.3, "0.005"), (1.0, 0.025, 0.3, "0.00645")] {
+        let e = CoupledAddedMass::new(2, b, gap)
+            .unwrap()
+            .added_mass_at(&[theta])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("links 1 and 2")
+                && e.contains(&format!("resolves links down to {limit} apart"))
+                && e.lines().count() == 1,
+            "{e}"
+        );
     }
 }

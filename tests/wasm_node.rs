@@ -404,6 +404,26 @@ fn coupled_hydrodynamics_through_wasm() {
     assert!(e.contains("invalid gap = 0"), "{e}");
     let e = verdict(r#"{"links": 2, "b": 0.2, "k": 0.43, "hydro": "exact"}"#).unwrap_err();
     assert!(e.contains("invalid hydro = exact"), "{e}");
+    // The smallest coupled gap depends on b; minGap(b) exports the rule the requests enforce,
+    // and the refusal names the same number.
+    assert_eq!(wasm::min_gap(0.2).map_err(message).unwrap(), 0.005);
+    let thick = wasm::min_gap(2.0).map_err(message).unwrap();
+    assert_eq!(thick, 0.0194);
+    let e =
+        verdict(r#"{"links": 2, "b": 2, "k": 0.4, "hydro": "coupled", "gap": 0.019}"#).unwrap_err();
+    assert!(
+        e.contains(&format!("needs gap in [{thick}, 10] at b = 2")),
+        "{e}"
+    );
+    assert!(
+        verdict(r#"{"links": 2, "b": 2, "k": 0.4, "hydro": "coupled", "gap": 0.0194}"#).is_ok()
+    );
+    let e = wasm::min_gap(0.01).map_err(message).unwrap_err();
+    assert!(
+        e.contains("invalid b = 0.01") && e.contains("coupled"),
+        "{e}"
+    );
+    assert!(wasm::min_gap(f64::NAN).is_err());
 }
 
 #[wasm_bindgen_test]

@@ -698,7 +698,7 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
                 solver.t(),
                 format!(
                     "the coupled run needed more than {MAX_DIRECT_SOLVES} direct added-mass \
-                     solves outside the interpolated range |theta| <= {}",
+                     solves outside the interpolated range |theta| <= {:.3}",
                     dynamics
                         .added_mass_interpolant()
                         .map_or(0.0, |i| i.half_width())

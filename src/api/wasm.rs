@@ -125,6 +125,15 @@ pub fn limits() -> Object {
     o
 }
 
+/// `minGap(b)`: the smallest gap between neighbouring tips that `hydro: "coupled"` accepts at
+/// aspect ratio `b` (the core's rule `params::coupled_min_gap`: 0.005 for `b <= 0.8`, 0.00645 at
+/// b = 1, 0.0194 at b = 2; `limits().gapMinCoupled` is its floor over every `b`). An error with
+/// the core's message for `b` outside the coupled model's range.
+#[wasm_bindgen(js_name = minGap)]
+pub fn min_gap(b: f64) -> Result<f64, JsError> {
+    crate::params::coupled_min_gap(b).map_err(js_error)
+}
+
 /// `eigen({links, b, k})`: the spectrum of steady swimming.
 ///
 /// Returns `{links, b, k: Float64Array, eigenvalues: Float64Array (re, im interleaved, 2N + 1

@@ -82,6 +82,98 @@ pub fn links_overlap(b: f64, p1: [f64; 3], p2: [f64; 3]) -> bool {
     false
 }
 
+/// The distance between the boundaries of two links of aspect ratio `b` at poses
+/// `(x, y, heading)`, 0 if they overlap or touch ([`links_overlap`]), with the parameters
+/// `(t_1, t_2)` of the closest points (`p_i(t) = c_i + R_i (a cos t, b sin t)`, each in its own
+/// link's frame): the minimum of `|p_1(t_1) - p_2(t_2)|`, bracketed on [`DISTANCE_SAMPLES`]^2
+/// pairs of points and polished from every local minimum of those samples by Newton's method on
+/// `f = |p_1 - p_2|^2 / 2` (gradient `(r . p_1', -r . p_2')`, Hessian
+/// `[[p_1'^2 + r . p_1'', -p_1' . p_2'], [., p_2'^2 - r . p_2'']]`, `r = p_1 - p_2`), accurate
+/// to rounding.
+pub fn link_distance(b: f64, p1: [f64; 3], p2: [f64; 3]) -> (f64, f64, f64) {
+    if links_overlap(b, p1, p2) {
+        return (0.0, 0.0, 0.0);
+    }
+    let a = SEMI_MAJOR;
+    let frame = |p: [f64; 3]| {
+        let (s, c) = p[2].sin_cos();
+        move |t: f64| {
+            let (st, ct) = t.sin_cos();
+            let (u, v) = (a * ct, b * st);
+            let (du, dv) = (-a * st, b * ct);
+            (
+                [p[0] + c * u - s * v, p[1] + s * u + c * v],
+                [c * du - s * dv, s * du + c * dv],
+                [-(c * u - s * v), -(s * u + c * v)],
+            )
+        }
+    };
+    let (c1, c2) = (frame(p1), frame(p2));
+    let dot = |u: [f64; 2], v: [f64; 2]| u[0] * v[0] + u[1] * v[1];
+    let half_sq = |u: [f64; 2], v: [f64; 2]| 0.5 * ((u[0] - v[0]).powi(2) + (u[1] - v[1]).powi(2));
+    let n = DISTANCE_SAMPLES;
+    let h = std::f64::consts::TAU / n as f64;
+    let q1: Vec<[f64; 2]> = (0..n).map(|i| c1(i as f64 * h).0).collect();
+    let q2: Vec<[f64; 2]> = (0..n).map(|i| c2(i as f64 * h).0).collect();
+    let grid: Vec<f64> = (0..n * n)
+        .map(|ij| half_sq(q1[ij / n], q2[ij % n]))
+        .collect();
+    let at = |i: usize, j: usize| grid[(i % n) * n + j % n];
+    let mut best = (f64::INFINITY, 0.0, 0.0);
+    for i in 0..n {
+        for j in 0..n {
+            let v = at(i, j);
+            let local = (0..9).all(|k| k == 4 || v < at(i + n - 1 + k / 3, j + n - 1 + k % 3));
+            if !local {
+                continue;
+            }
+            let (mut t1, mut t2, mut fv) = (i as f64 * h, j as f64 * h, v);
+            for _ in 0..30 {
+                let (x1, d1, dd1) = c1(t1);
+                let (x2, d2, dd2) = c2(t2);
+                let r = [x1[0] - x2[0], x1[1] - x2[1]];
+                let g = [dot(r, d1), -dot(r, d2)];
+                let (h11, h12, h22) = (
+                    dot(d1, d1) + dot(r, dd1),
+                    -dot(d1, d2),
+                    dot(d2, d2) - dot(r, dd2),
+                );
+                let det = h11 * h22 - h12 * h12;
+                let mut step = if h11 > 0.0 && det > 0.0 {
+                    [
+                        -(h22 * g[0] - h12 * g[1]) / det,
+                        -(h11 * g[1] - h12 * g[0]) / det,
+                    ]
+                } else {
+                    let scale = 1.0 / (dot(d1, d1) + dot(d2, d2));
+                    [-g[0] * scale, -g[1] * scale]
+                };
+                let mut moved = false;
+                for _ in 0..20 {
+                    let trial = half_sq(c1(t1 + step[0]).0, c2(t2 + step[1]).0);
+                    if trial < fv {
+                        (t1, t2, fv) = (t1 + step[0], t2 + step[1], trial);
+                        moved = true;
+                        break;
+                    }
+                    step = [0.5 * step[0], 0.5 * step[1]];
+                }
+                if !moved || step[0].abs().max(step[1].abs()) < 1e-13 {
+                    break;
+                }
+            }
+            if fv < best.0 {
+                best = (fv, t1, t2);
+            }
+        }
+    }
+    let wrap = |t: f64| t - std::f64::consts::TAU * (t / std::f64::consts::TAU).round();
+    ((2.0 * best.0).sqrt(), wrap(best.1), wrap(best.2))
+}
+
+/// Points per boundary of [`link_distance`]'s bracketing grid.
+pub const DISTANCE_SAMPLES: usize = 32;
+
 /// Whether any two links that are not neighbours (`|i - j| >= 2`) overlap.
 pub fn any_nonadjacent_overlap(b: f64, poses: &[[f64; 3]]) -> bool {
     (0..poses.len()).any(|i| (i + 2..poses.len()).any(|j| links_overlap(b, poses[i], poses[j])))
@@ -112,6 +204,38 @@ mod tests {
             [0.0, 0.0, 0.0],
             [1.25, 0.0, std::f64::consts::FRAC_PI_2]
         ));
+    }
+
+    #[test]
+    fn distance_between_links() {
+        let b = 0.2;
+        // End to end, tips 0.01 apart; side by side, 0.1 apart; overlapping.
+        let d = link_distance(b, [0.0, 0.0, 0.0], [2.01, 0.0, 0.0]).0;
+        assert!((d - 0.01).abs() < 1e-13, "{d}");
+        let d = link_distance(b, [0.0, 0.0, 0.0], [0.0, 0.5, 0.0]).0;
+        assert!((d - 0.1).abs() < 1e-13, "{d}");
+        assert_eq!(link_distance(b, [0.0, 0.0, 0.0], [1.9, 0.0, 0.0]).0, 0.0);
+        // Two links of a chain bent at a hinge midway between tips `gap` apart: the tips'
+        // osculating circles (radius b^2) give `2 (gap/2 + b^2) cos(theta/2) - 2 b^2` to
+        // leading order, and the exact distance lies between it and the straight gap.
+        for (b, gap, theta) in [(0.5f64, 0.05f64, 0.3f64), (1.0, 0.1, 0.3), (0.2, 0.01, 0.2)] {
+            let arm = 1.0 + gap / 2.0;
+            let p2 = [arm + arm * theta.cos(), arm * theta.sin(), theta];
+            let (d, t1, t2) = link_distance(b, [0.0, 0.0, 0.0], p2);
+            // The closest points: near the first link's tip t = 0 and the second's t = pi.
+            assert!(t1.abs() < theta && (t2.abs() - std::f64::consts::PI).abs() < theta);
+            let rho = b * b;
+            let osc = 2.0 * (gap / 2.0 + rho) * (theta / 2.0).cos() - 2.0 * rho;
+            assert!(
+                d < gap && (d - osc).abs() < 0.2 * (gap - osc),
+                "{b} {gap}: {d} vs {osc}"
+            );
+            if b == 1.0 {
+                // Circles: exact.
+                assert!((d - osc).abs() < 1e-13, "{d} vs {osc}");
+            }
+            assert!((d - link_distance(b, p2, [0.0, 0.0, 0.0]).0).abs() < 1e-13);
+        }
     }
 
     #[test]

@@ -76,7 +76,7 @@ impl Dynamics {
             && self.links() >= 2
             && self.links() <= crate::hydro::INTERPOLANT_MAX_LINKS
         {
-            let (half_width, nodes) = crate::hydro::interpolant_box(self.links());
+            let (half_width, nodes) = crate::hydro::interpolant_box(f);
             self.interpolant = Some(Arc::new(AddedMassInterpolant::new(f, half_width, nodes)?));
         }
         Ok(self)

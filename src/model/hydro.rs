@@ -151,14 +151,27 @@ impl Resolution {
         let beta = Self::clustering(b, gap);
         let thin = b.min(1.0 / b);
         let side = 24.0 / thin * (1.0 + beta) / 1.5;
+        Self::round(side.max(Self::tip(b, gap)))
+    }
+
+    /// The tip part of [`Resolution::required_points`]: what two tips `gap` apart need.
+    fn tip(b: f64, gap: f64) -> f64 {
         let g = gap.max(1e-6);
         let mut tip = 40.0 * (b / g).sqrt();
         if gap < 0.1 || b > 1.0 {
             tip = tip.max(32.0 * b * g.powf(-TIP_POWER));
         }
-        (side.max(tip).max(64.0).ceil() as usize).div_ceil(16) * 16
+        tip
+    }
+
+    /// At least 64, in multiples of 16.
+    fn round(points: f64) -> usize {
+        (points.max(64.0).ceil() as usize).div_ceil(16) * 16
     }
 }
+
+/// Largest shift of a mesh's clusters from the tips ([`Mesh::new`]), radians of `t`.
+const SHIFT_MAX: f64 = 0.3;
 
 /// Exponent of the tip rule of [`Resolution::required_points`] below gap 0.1.
 const TIP_POWER: f64 = 0.63;
@@ -174,8 +187,14 @@ pub fn min_gap(b: f64) -> f64 {
         .powf(1.0 / TIP_POWER)
         .max(b * (40.0 / cap).powi(2));
     let g = if g > 0.0 {
-        let scale = 10f64.powi(g.log10().floor() as i32 - 2);
-        (g / scale * (1.0 + 1e-12)).ceil() * scale
+        // Divided by an exact power of ten, so that 645 / 1e5 prints as 0.00645.
+        let digits = 2 - g.log10().floor() as i32;
+        let scale = 10f64.powi(digits.abs());
+        if digits >= 0 {
+            (g * scale * (1.0 + 1e-12)).ceil() / scale
+        } else {
+            (g / scale * (1.0 + 1e-12)).ceil() * scale
+        }
     } else {
         0.0
     };
@@ -186,6 +205,8 @@ pub fn min_gap(b: f64) -> f64 {
 #[derive(Debug)]
 struct Mesh {
     points: usize,
+    /// The resolution and the shifts of the two clusters (see [`Mesh::new`]).
+    key: (Resolution, [f64; 2]),
     /// Node positions `y(s_j)`.
     x: Vec<[f64; 2]>,
     /// Outward normals times `|y'|`: `nu = (y_2', -y_1')`.
@@ -201,20 +222,27 @@ struct Mesh {
 }
 
 impl Mesh {
-    fn new(b: f64, res: Resolution) -> Self {
+    /// The mesh `t(s) = s - (beta/2) sin 2s + (delta_1 + delta_2)/2 + (delta_1 - delta_2)/2 cos s`
+    /// with `shift = (delta_1, delta_2)`: its two clusters sit at `t = delta_1` (the tip facing
+    /// the next link) and `t = pi + delta_2` (the one facing the previous link), so that a bent
+    /// chain's mesh can follow the closest points (`|delta| <= 0.3` keeps `t' > 0`); zero shifts
+    /// give the straight chain's mesh, odd in `s`.
+    fn new(b: f64, res: Resolution, shift: [f64; 2]) -> Self {
         let p = res.points;
         let n = p / 2;
         let h = PI / n as f64;
         let beta = res.beta;
+        let (mean, half) = (0.5 * (shift[0] + shift[1]), 0.5 * (shift[0] - shift[1]));
         let mut x = Vec::with_capacity(p);
         let mut d1 = Vec::with_capacity(p);
         let mut d2 = Vec::with_capacity(p);
         for j in 0..p {
             let s = j as f64 * h;
             let (s2, c2) = (2.0 * s).sin_cos();
-            let w = s - 0.5 * beta * s2;
-            let w1 = 1.0 - beta * c2;
-            let w2 = 2.0 * beta * s2;
+            let (s1, c1) = s.sin_cos();
+            let w = s - 0.5 * beta * s2 + mean + half * c1;
+            let w1 = 1.0 - beta * c2 - half * s1;
+            let w2 = 2.0 * beta * s2 - half * c1;
             let (sw, cw) = w.sin_cos();
             // x(t) = (cos t, b sin t), x' = (-sin t, b cos t), x'' = (-cos t, -b sin t).
             let xp = [-sw, b * cw];
@@ -273,6 +301,7 @@ impl Mesh {
         let rhs_self = -(&s_self * &gmat);
         Mesh {
             points: p,
+            key: (res, shift),
             x,
             nu,
             speed,
@@ -444,7 +473,17 @@ pub struct CoupledAddedMass {
     b: f64,
     gap: f64,
     resolution: Resolution,
-    mesh: Mesh,
+    mesh: Arc<Mesh>,
+    /// Whether a configuration whose links come closer than `gap` gets the finer mesh of
+    /// [`Resolution::auto`] for its smallest separation (the automatic solver of
+    /// [`CoupledAddedMass::new`]; an explicit resolution keeps its mesh everywhere).
+    adaptive: bool,
+    /// Whether bent configurations get meshes clustered at each link's closest points to its
+    /// neighbours (the automatic solver where it needs more points than the straight chain's,
+    /// or any solver after [`CoupledAddedMass::following_configuration`]).
+    follow: bool,
+    /// The meshes built recently for bent configurations (a few, most recent last).
+    finer: Mutex<Vec<Arc<Mesh>>>,
     /// The last configuration's factorisation (keyed by the bodies' real placements): the
     /// equations of motion evaluate several derivatives at one configuration.
     cache: Mutex<Option<(Vec<f64>, Factor)>>,
@@ -489,7 +528,9 @@ impl CoupledAddedMass {
                 ),
             ));
         }
-        Self::with_resolution(links, b, gap, Resolution::auto(b, gap))
+        let mut solver = Self::with_resolution(links, b, gap, Resolution::auto(b, gap))?;
+        solver.adaptive = true;
+        Ok(solver)
     }
 
     /// The solver at a chosen resolution (refinement studies).
@@ -518,13 +559,25 @@ impl CoupledAddedMass {
             b,
             gap,
             resolution,
-            mesh: Mesh::new(b, resolution),
+            mesh: Arc::new(Mesh::new(b, resolution, [0.0, 0.0])),
+            adaptive: false,
+            follow: false,
+            finer: Mutex::new(Vec::new()),
             cache: Mutex::new(None),
             taylor: Mutex::new(None),
             factorizations: std::sync::atomic::AtomicUsize::new(0),
             reflection: true,
             reflected: std::sync::atomic::AtomicUsize::new(0),
         })
+    }
+
+    /// The same solver with meshes that follow the configuration at every bent state: each
+    /// link's points clustered at its closest points to its neighbours, with the solver's number
+    /// of points (refinement studies of bent chains; the automatic solver does so where it
+    /// needs more points than the straight chain's).
+    pub fn following_configuration(mut self) -> Self {
+        self.follow = true;
+        self
     }
 
     /// The same solver without the reflection splitting of symmetric configurations: every
@@ -561,9 +614,121 @@ impl CoupledAddedMass {
         self.reflected.load(std::sync::atomic::Ordering::Relaxed)
     }
 
-    /// The mesh resolution in use.
+    /// The mesh resolution of the straight chain (bent configurations whose links come closer
+    /// than `gap` get a finer one: [`CoupledAddedMass::resolution_at`]).
     pub fn resolution(&self) -> Resolution {
         self.resolution
+    }
+
+    /// The smallest distance between any two links' boundaries for bodies at `placements`
+    /// (`(x, y, cos alpha, sin alpha)` each), with the pair: 0 if two overlap or touch. Pairs
+    /// whose centres are too far apart to come closer than `gap` are not searched, so a value
+    /// above `gap` is only a lower bound (infinite if no pair was searched).
+    pub fn separation(&self, placements: &[[f64; 4]]) -> (f64, usize, usize) {
+        let pose = |q: &[f64; 4]| [q[0], q[1], q[3].atan2(q[2])];
+        let mut best = (f64::INFINITY, 0, 0);
+        for i in 0..placements.len() {
+            for k in i + 1..placements.len() {
+                // Only links that may come closer than `gap` matter (and cost a search).
+                let (qi, qk) = (&placements[i], &placements[k]);
+                let centres = (qi[0] - qk[0]).hypot(qi[1] - qk[1]);
+                if centres - 2.0 * self.b.max(1.0) > self.gap {
+                    continue;
+                }
+                let d = crate::contact::link_distance(self.b, pose(qi), pose(qk)).0;
+                if d < best.0 {
+                    best = (d, i, k);
+                }
+            }
+        }
+        best
+    }
+
+    /// The resolution a solve at `placements` uses: the straight chain's, or, where the links
+    /// come closer than `gap` (a bent chain closes the gap between neighbouring tips to about
+    /// `gap - (b^2 + gap/2) theta^2 / 4`), the automatic resolution of that smallest
+    /// separation if it has more points. Fails where the links overlap, and (for the automatic
+    /// solver) where they come closer than [`min_gap`]`(b)`: the accuracy target could not be
+    /// met there.
+    pub fn resolution_at(&self, placements: &[[f64; 4]]) -> Result<Resolution> {
+        let (d, i, k) = self.separation(placements);
+        if d <= 0.0 {
+            return Err(Error::input(
+                "theta",
+                format!("links {} and {} overlapping", i + 1, k + 1),
+                "the coupled added mass needs separate bodies",
+            ));
+        }
+        // (The straight chain's separation is `gap` to rounding.)
+        if !self.adaptive || d >= self.gap * (1.0 - 1e-9) {
+            return Ok(self.resolution);
+        }
+        let floor = min_gap(self.b);
+        if d < floor {
+            return Err(Error::input(
+                "theta",
+                format!("links {} and {} {d:.2e} apart", i + 1, k + 1),
+                format!(
+                    "the coupled added mass at b = {} resolves links down to {} apart (closer \
+                     links need more than {MAX_POINTS} boundary points per ellipse)",
+                    crate::params::fmt_value(self.b),
+                    crate::params::fmt_value(floor)
+                ),
+            ));
+        }
+        // Bending changes only how close the links come, not what their sides need: the
+        // straight chain's mesh serves while it has the points the tips at `d` need.
+        Ok(
+            if Resolution::round(Resolution::tip(self.b, d)) > self.resolution.points {
+                let finer = Resolution::auto(self.b, d);
+                Resolution {
+                    points: finer.points.max(self.resolution.points),
+                    ..finer
+                }
+            } else {
+                self.resolution
+            },
+        )
+    }
+
+    /// Each body's mesh for a solve at `placements`: the straight chain's, or at a bent state
+    /// that needs more points ([`CoupledAddedMass::resolution_at`]) or for a solver that
+    /// follows the configuration, meshes of that resolution clustered at each link's closest
+    /// points to its neighbours (the shifts of [`Mesh::new`], from [`crate::contact::link_distance`]).
+    fn meshes_at(&self, placements: &[[f64; 4]]) -> Result<Vec<Arc<Mesh>>> {
+        let n = placements.len();
+        let res = self.resolution_at(placements)?;
+        let bent = (0..n).any(|i| placements[i][1] != 0.0 || placements[i][3] != 0.0);
+        if !bent || !(self.follow || res != self.resolution) {
+            return Ok(vec![self.mesh.clone(); n]);
+        }
+        let pose = |q: &[f64; 4]| [q[0], q[1], q[3].atan2(q[2])];
+        let mut shift = vec![[0.0f64; 2]; n];
+        for i in 0..n.saturating_sub(1) {
+            let (_, t1, t2) = crate::contact::link_distance(
+                self.b,
+                pose(&placements[i]),
+                pose(&placements[i + 1]),
+            );
+            let wrap = |t: f64| t - 2.0 * PI * (t / (2.0 * PI)).round();
+            shift[i][0] = wrap(t1).clamp(-SHIFT_MAX, SHIFT_MAX);
+            shift[i + 1][1] = wrap(t2 - PI).clamp(-SHIFT_MAX, SHIFT_MAX);
+        }
+        let mut cache = self.finer.lock().unwrap_or_else(|e| e.into_inner());
+        Ok(shift
+            .iter()
+            .map(|&sh| {
+                if let Some(m) = cache.iter().find(|m| m.key == (res, sh)) {
+                    return m.clone();
+                }
+                let m = Arc::new(Mesh::new(self.b, res, sh));
+                if cache.len() >= 8 {
+                    cache.remove(0);
+                }
+                cache.push(m.clone());
+                m
+            })
+            .collect())
     }
 
     /// The 3N x 3N fluid added mass (row-major) for the chain `chain` (whose arm must be
@@ -615,33 +780,17 @@ impl CoupledAddedMass {
     fn solve<T: Parts>(&self, placements: &[[T; 4]], symmetrise: bool) -> Result<Vec<T>> {
         let n = self.links;
         assert_eq!(placements.len(), n);
-        let p = self.mesh.points;
+        let key: Vec<f64> = placements.iter().flatten().map(|v| v.re()).collect();
+        let real: Vec<[f64; 4]> = key.chunks(4).map(|q| [q[0], q[1], q[2], q[3]]).collect();
+        let meshes = self.meshes_at(&real)?;
+        let p = meshes[0].points;
         let dim = n * p;
         let modes = 3 * n;
         let parts = T::PARTS;
-        let key: Vec<f64> = placements.iter().flatten().map(|v| v.re()).collect();
-        // Overlap check on the real placements.
-        for i in 0..n {
-            for k in i + 1..n {
-                let pose = |q: &[f64]| [q[0], q[1], q[3].atan2(q[2])];
-                if crate::contact::links_overlap(
-                    self.b,
-                    pose(&key[4 * i..4 * i + 4]),
-                    pose(&key[4 * k..4 * k + 4]),
-                ) {
-                    return Err(Error::input(
-                        "theta",
-                        format!("links {} and {} overlapping", i + 1, k + 1),
-                        "the coupled added mass needs separate bodies",
-                    ));
-                }
-            }
-        }
         // Nodes and normals of every body in the common frame.
-        let mesh = &self.mesh;
         let mut xs: Vec<[T; 2]> = Vec::with_capacity(dim);
         let mut nus: Vec<[T; 2]> = Vec::with_capacity(dim);
-        for q in placements {
+        for (q, mesh) in placements.iter().zip(&meshes) {
             let [cx, cy, c, s] = *q;
             for j in 0..p {
                 let [x, y] = mesh.x[j];
@@ -653,7 +802,7 @@ impl CoupledAddedMass {
         let h = 2.0 * PI / p as f64;
         let mut a: Vec<DMatrix<f64>> = (0..parts).map(|_| DMatrix::zeros(dim, dim)).collect();
         let mut f: Vec<DMatrix<f64>> = (0..parts).map(|_| DMatrix::zeros(dim, modes)).collect();
-        for i in 0..n {
+        for (i, mesh) in meshes.iter().enumerate() {
             a[0].view_mut((i * p, i * p), (p, p))
                 .copy_from(&mesh.a_self);
             f[0].view_mut((i * p, 3 * i), (p, 3))
@@ -667,6 +816,7 @@ impl CoupledAddedMass {
                 if i == k {
                     continue;
                 }
+                let mesh = &meshes[k];
                 for pi in 0..p {
                     let row = i * p + pi;
                     let xi = xs[row];
@@ -694,7 +844,7 @@ impl CoupledAddedMass {
                 }
             }
         }
-        let lu = self.factor(&key, &a[0])?;
+        let lu = self.factor(&key, &a[0], p)?;
         // Solve part by part: x_k = A0^-1 (f_k - sum over nonempty submasks j of k of A_j x_{k-j}).
         let mut x: Vec<DMatrix<f64>> = Vec::with_capacity(parts);
         for k in 0..parts {
@@ -715,7 +865,7 @@ impl CoupledAddedMass {
         let scale = -2.0 / p as f64;
         let mut out = vec![T::zero(); modes * modes];
         let mut buf = [0.0; 4];
-        for i in 0..n {
+        for (i, mesh) in meshes.iter().enumerate() {
             for m in 0..3 {
                 let r = 3 * i + m;
                 for c in 0..modes {
@@ -807,7 +957,7 @@ impl CoupledAddedMass {
         Ok(t)
     }
 
-    fn factor(&self, key: &[f64], a0: &DMatrix<f64>) -> Result<Factor> {
+    fn factor(&self, key: &[f64], a0: &DMatrix<f64>, points: usize) -> Result<Factor> {
         let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
         if let Some((k, lu)) = cache.as_ref()
             && k.as_slice() == key
@@ -825,7 +975,7 @@ impl CoupledAddedMass {
             self.reflected
                 .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
-        let lu = Factorization::new(a0, self.links, self.mesh.points, reflected)
+        let lu = Factorization::new(a0, self.links, points, reflected)
             .map(Arc::new)
             .ok_or(Error::Singular {
                 what: "the boundary integral system",
@@ -867,12 +1017,43 @@ pub struct AddedMassInterpolant {
 
 /// Most links the interpolant is built for (its cost grows as `nodes^(N-1)`).
 pub const INTERPOLANT_MAX_LINKS: usize = 3;
-/// The interpolated box and nodes for `links` links: half-width of `|theta_j|` (radians) and
-/// Chebyshev nodes per joint. Measured errors against direct solves (b = 0.1 ... 0.2, gaps
-/// 0.05 ... 0.1): N = 2 on |theta| <= 1 with 24 nodes 1e-14; N = 3 on |theta_j| <= 1 with
-/// 16 x 16 nodes 3e-11 (`docs/hydrodynamics.md`).
-pub fn interpolant_box(links: usize) -> (f64, usize) {
-    if links <= 2 { (1.0, 24) } else { (1.0, 16) }
+/// The interpolated box and nodes for `solver`'s chain: half-width of `|theta_j|` (radians)
+/// and Chebyshev nodes per joint. The box is `|theta_j| <= 1`, narrowed for thick links at small
+/// gaps to the bend at which neighbouring links come within `3/4 gap` (or [`min_gap`]`(b)`, if
+/// larger): bending closes the gap to about `gap - (b^2 + gap/2) theta^2 / 4`, and `M_f` is
+/// singular where the links touch, at about twice that bend, which keeps the Chebyshev series
+/// converging fast. Measured errors against direct solves (b = 0.1 ... 0.2, gaps 0.05 ... 0.1):
+/// N = 2 on |theta| <= 1 with 24 nodes 1e-14; N = 3 on |theta_j| <= 1 with 16 x 16 nodes 3e-11
+/// (`docs/hydrodynamics.md`).
+pub fn interpolant_box(solver: &CoupledAddedMass) -> (f64, usize) {
+    let nodes = if solver.links() <= 2 { 24 } else { 16 };
+    let chain = match Chain::new(2, 0) {
+        Ok(c) => c.with_gap(solver.gap()),
+        Err(_) => return (1.0, nodes),
+    };
+    let limit = (0.75 * solver.gap()).max(min_gap(solver.b()));
+    let separation = |theta: f64| {
+        let h = chain.headings(&[theta]);
+        let c = chain.relative_positions_from(&h);
+        let q: Vec<[f64; 4]> = (0..2)
+            .map(|i| [c[i][0], c[i][1], h.cos[i], h.sin[i]])
+            .collect();
+        solver.separation(&q).0
+    };
+    if separation(1.0) >= limit {
+        return (1.0, nodes);
+    }
+    // The separation falls monotonically with the bend on [0, 1]: bisect for the limit.
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if separation(mid) >= limit {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (lo, nodes)
 }
 
 impl AddedMassInterpolant {

@@ -80,6 +80,22 @@ pub mod limits {
     pub const GAP_MIN_COUPLED: f64 = 0.005;
 }
 
+/// The smallest gap between neighbouring tips that `hydro = coupled` accepts at aspect ratio
+/// `b`, [`crate::hydro::min_gap`]`(b)` (0.005 for `b <= 0.8`, 0.00645 at b = 1, 0.0194 at
+/// b = 2), after checking that `b` is in the coupled model's range: the one rule behind
+/// [`Model::with_hydro`] and the wasm `minGap(b)`, so that every front end refuses the same gaps.
+pub fn coupled_min_gap(b: f64) -> Result<f64> {
+    use crate::hydro::{B_MAX_COUPLED, B_MIN_COUPLED};
+    if !(B_MIN_COUPLED..=B_MAX_COUPLED).contains(&b) {
+        return Err(Error::input(
+            "b",
+            fmt_value(b),
+            format!("hydro = coupled needs b in [{B_MIN_COUPLED}, {B_MAX_COUPLED}]"),
+        ));
+    }
+    Ok(crate::hydro::min_gap(b))
+}
+
 /// Checks that `value` is finite and in `[lo, hi]`; the error names the input.
 pub fn check_range(name: &str, value: f64, lo: f64, hi: f64) -> Result<f64> {
     if value.is_finite() && value >= lo && value <= hi {
@@ -346,15 +362,7 @@ impl Model {
         self.gap = check_gap(gap)?;
         self.hydro = hydro;
         if hydro == Hydro::Coupled {
-            use crate::hydro::{B_MAX_COUPLED, B_MIN_COUPLED};
-            if !(B_MIN_COUPLED..=B_MAX_COUPLED).contains(&self.b) {
-                return Err(Error::input(
-                    "b",
-                    fmt_value(self.b),
-                    format!("hydro = coupled needs b in [{B_MIN_COUPLED}, {B_MAX_COUPLED}]"),
-                ));
-            }
-            let min_gap = crate::hydro::min_gap(self.b);
+            let min_gap = coupled_min_gap(self.b)?;
             if self.links > 1 && gap.partial_cmp(&min_gap) == Some(std::cmp::Ordering::Less) {
                 return Err(Error::input(
                     "gap",

@@ -84,7 +84,9 @@ struct FluidArgs {
     hydro: Option<String>,
     #[arg(long, value_name = "G", allow_hyphen_values = true, help = format!(
         "Gap between neighbouring tips in the straight chain, hinges midway (0 to {}, default 0; \
-         the coupled model needs at least {})", limits::GAP_MAX, limits::GAP_MIN_COUPLED))]
+         the coupled model needs at least {} for b <= 0.8, rising with b to {} at \
+         b = {})", limits::GAP_MAX, linkfish::hydro::min_gap(0.8),
+         linkfish::hydro::min_gap(linkfish::hydro::B_MAX_COUPLED), linkfish::hydro::B_MAX_COUPLED))]
     gap: Option<String>,
 }
 
