@@ -752,3 +752,49 @@ fn bent_chains_get_a_mesh_that_follows_the_closest_points() {
         );
     }
 }
+
+#[test]
+fn three_link_window_converges_like_the_square_root_of_the_gap() {
+    // Once the gap is small against the tips' radius of curvature b^2 (here gap / b^2 <= 0.1),
+    // the three-link upper edge follows k0 + A sqrt(gap) + B gap, the lubrication form of
+    // docs/hydrodynamics.md (Section 7): to 1e-5 over gaps 0.025 ... 0.005, where a first-order
+    // law (k0 + B gap + C gap^2) misses by 3e-4 and a logarithmic one (k0 + A ln gap + B gap)
+    // by 1.4e-4. Its limit at touching tips is k0 = 0.974.
+    use linkfish::boundary::stable_intervals_in;
+    use linkfish::params::Fluid;
+    let gaps = [0.025, 0.0125, 0.00625, 0.005];
+    let upper: Vec<f64> = gaps
+        .iter()
+        .map(|&gap| {
+            let w = stable_intervals_in(
+                3,
+                0.5,
+                4.0,
+                Fluid {
+                    hydro: Hydro::Coupled,
+                    gap,
+                },
+            )
+            .unwrap();
+            assert_eq!(w.len(), 1, "gap = {gap}: {w:?}");
+            w[0][1]
+        })
+        .collect();
+    let residual = |basis: &dyn Fn(f64) -> [f64; 3]| {
+        let a = DMatrix::from_fn(4, 3, |i, j| basis(gaps[i])[j]);
+        let y = nalgebra::DVector::from_column_slice(&upper);
+        let c = (a.transpose() * &a)
+            .lu()
+            .solve(&(a.transpose() * &y))
+            .unwrap();
+        ((&a * &c - y).amax(), c[0])
+    };
+    let (root, k0) = residual(&|g| [1.0, g.sqrt(), g]);
+    let (first, _) = residual(&|g| [1.0, g, g * g]);
+    let (log, _) = residual(&|g| [1.0, g.ln(), g]);
+    assert!(
+        root < 3e-5 && first > 1e-4 && log > 1e-4,
+        "{upper:?}: residuals sqrt {root:e}, first order {first:e}, log {log:e}"
+    );
+    assert!((k0 - 0.974).abs() < 1e-3, "k0 = {k0}");
+}
