@@ -19,8 +19,8 @@
 //! On success stdout carries one JSON object `{"file", "bytes", "view", "state", "summary"}`.
 
 use crate::figures::{
-    self, BLUE, FiguresError, GREY, Mark, Plot, Run, SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION,
-    draw_map, ellipse_outline, equal_aspect, font, min_max, svg, tick,
+    self, BLUE, FiguresError, GREY, Mark, Plot, Run, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_map,
+    ellipse_outline, equal_aspect, font, min_max, svg, tick,
 };
 use clap::Args;
 use linkfish::embed::EmbedState;
@@ -223,35 +223,15 @@ fn eigen_view(s: &PageState) -> Result<(String, String), FiguresError> {
                 "k (uniform joint stiffness)",
             ),
         ] {
-            let (_, hi) = min_max(lines.iter().flatten().map(|p| p.1.abs()));
-            let y = 1.1 * hi.max(1e-3);
-            let mut chart = ChartBuilder::on(area)
-                .margin(12)
-                .x_label_area_size(if xdesc.is_empty() { 30 } else { 48 })
-                .y_label_area_size(70)
-                .build_cartesian_2d(k0..k1, -y..y)?;
-            chart
-                .configure_mesh()
-                .x_desc(xdesc)
-                .y_desc(name)
-                .label_style(font(TICK_SIZE))
-                .x_label_formatter(&|v| tick(*v, 2))
-                .y_label_formatter(&|v| tick(*v, 1))
-                .light_line_style(WHITE.mix(0.0))
-                .bold_line_style(BLACK.mix(0.08))
-                .draw()?;
-            for iv in &window {
-                chart.draw_series(std::iter::once(Rectangle::new(
-                    [(iv[0].max(k0), -y), (iv[1].min(k1), y)],
-                    SKY_BLUE.mix(0.25).filled(),
-                )))?;
-            }
-            for line in lines {
-                chart.draw_series(LineSeries::new(
-                    line.iter().copied(),
-                    colour.stroke_width(2),
-                ))?;
-            }
+            let (mut chart, y) = figures::sweep_panel(
+                area,
+                [k0, k1],
+                2,
+                (name, colour, xdesc),
+                lines,
+                &window,
+                None,
+            )?;
             chart.draw_series(std::iter::once(DashedPathElement::new(
                 vec![(k_now, -y), (k_now, y)],
                 5,

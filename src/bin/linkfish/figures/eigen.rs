@@ -7,6 +7,63 @@ pub(crate) const FIG2_DIVISIONS: usize = 300;
 
 pub(crate) const FIG2_FIRST: usize = 3;
 
+/// One panel of an eigenvalue sweep in `k` (Fig. 2 and the snapshot's eigenvalue view): axes
+/// over `k` (ticks with `decimals` decimals) and a symmetric range holding every line, the
+/// stable `window` shaded, and the ranked eigenvalue `lines` (see [`ranked_lines`]) drawn in
+/// `colour`. `labels` (window, first line) label them for a legend. Returns the chart and the
+/// half-height of its range.
+pub(crate) fn sweep_panel<'a, 'b>(
+    area: &'a Area<'b>,
+    [k0, k1]: [f64; 2],
+    decimals: usize,
+    (name, colour, xdesc): (&str, RGBColor, &str),
+    lines: &[Vec<(f64, f64)>],
+    window: &[[f64; 2]],
+    labels: Option<(String, String)>,
+) -> Result<(Chart<'a, 'b>, f64), Box<dyn std::error::Error>> {
+    let (_, hi) = min_max(lines.iter().flatten().map(|p| p.1.abs()));
+    let y = 1.1 * hi.max(1e-3);
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(if xdesc.is_empty() { 30 } else { 48 })
+        .y_label_area_size(70)
+        .build_cartesian_2d(k0..k1, -y..y)?;
+    chart
+        .configure_mesh()
+        .x_desc(xdesc)
+        .y_desc(name)
+        .label_style(font(TICK_SIZE))
+        .axis_desc_style(font(LABEL_SIZE))
+        .x_label_formatter(&|v| tick(*v, decimals))
+        .y_label_formatter(&|v| tick(*v, 1))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.08))
+        .draw()?;
+    let shade = SKY_BLUE.mix(0.25).filled();
+    for (i, iv) in window.iter().enumerate() {
+        let s = chart.draw_series(std::iter::once(Rectangle::new(
+            [(iv[0].max(k0), -y), (iv[1].min(k1), y)],
+            shade,
+        )))?;
+        if let (0, Some((text, _))) = (i, &labels) {
+            s.label(text.clone())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], shade));
+        }
+    }
+    for (i, line) in lines.iter().enumerate() {
+        let s = chart.draw_series(LineSeries::new(
+            line.iter().copied(),
+            colour.stroke_width(2),
+        ))?;
+        if let (0, Some((_, text))) = (i, &labels) {
+            s.label(text.clone()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+            });
+        }
+    }
+    Ok((chart, y))
+}
+
 pub(crate) fn figure_2(out: &mut Output) -> Result<(), FiguresError> {
     let links = 2;
     let ks: Vec<f64> = (FIG2_FIRST..=FIG2_DIVISIONS)
@@ -61,47 +118,16 @@ pub(crate) fn figure_2(out: &mut Output) -> Result<(), FiguresError> {
                 SeriesLabelPosition::UpperLeft,
             ),
         ] {
-            let (_, hi) = min_max(lines.iter().flatten().map(|p| p.1.abs()));
-            let y = 1.1 * hi.max(1e-3);
-            let mut chart = ChartBuilder::on(area)
-                .margin(12)
-                .x_label_area_size(if xdesc.is_empty() { 30 } else { 48 })
-                .y_label_area_size(70)
-                .build_cartesian_2d(0.0..1.0, -y..y)?;
-            chart
-                .configure_mesh()
-                .x_desc(xdesc)
-                .y_desc(name)
-                .label_style(font(TICK_SIZE))
-                .axis_desc_style(font(LABEL_SIZE))
-                .x_label_formatter(&|v| tick(*v, 1))
-                .y_label_formatter(&|v| tick(*v, 1))
-                .light_line_style(WHITE.mix(0.0))
-                .bold_line_style(BLACK.mix(0.08))
-                .draw()?;
-            for iv in &window {
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(iv[0], -y), (iv[1], y)],
-                        SKY_BLUE.mix(0.25).filled(),
-                    )))?
-                    .label(window_label.clone())
-                    .legend(|(x, y)| {
-                        Rectangle::new([(x, y - 6), (x + 18, y + 6)], SKY_BLUE.mix(0.25).filled())
-                    });
-            }
-            for (i, line) in lines.iter().enumerate() {
-                let s = chart.draw_series(LineSeries::new(
-                    line.iter().copied(),
-                    colour.stroke_width(2),
-                ))?;
-                if i == 0 {
-                    s.label(format!("{name} of the {count} non-zero eigenvalues"))
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
-                        });
-                }
-            }
+            let first = format!("{name} of the {count} non-zero eigenvalues");
+            let (mut chart, y) = sweep_panel(
+                area,
+                [0.0, 1.0],
+                1,
+                (name, colour, xdesc),
+                lines,
+                &window,
+                Some((window_label.clone(), first)),
+            )?;
             let marks = FIG4
                 .ks
                 .map(|k| DashedPathElement::new(vec![(k, -y), (k, y)], 5, 4, GREY.stroke_width(1)));

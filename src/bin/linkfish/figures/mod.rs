@@ -34,7 +34,7 @@ pub(crate) use eigen::*;
 pub(crate) use maps::*;
 pub(crate) use runs::*;
 pub(crate) use style::{
-    Area, BLUE, BLUISH_GREEN, GREY, LABEL_SIZE, ORANGE, Plot, REDDISH_PURPLE, RUN_COLOURS,
+    Area, BLUE, BLUISH_GREEN, Chart, GREY, LABEL_SIZE, ORANGE, Plot, REDDISH_PURPLE, RUN_COLOURS,
     SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_legend, ellipse_outline, equal_aspect, font,
     min_max, ranked_lines, svg, tick, verdict_colour, verdict_hue,
 };

@@ -9,6 +9,13 @@ pub(crate) type Plot = Result<(), Box<dyn std::error::Error>>;
 /// A drawing area of the SVG backend.
 pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
+/// A chart with two real axes on an SVG area.
+pub(crate) type Chart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
 // Okabe and Ito's palette, safe for the common colour-vision deficiencies.
 pub(crate) const BLUE: RGBColor = RGBColor(0, 114, 178);
 
