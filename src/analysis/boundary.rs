@@ -16,12 +16,18 @@
 //!      (Illinois): `det A'(k)` for a divergence, and for a flutter `Re d^2` of the colliding
 //!      pair, `d = (l1 - l2)/2` ([`stability::flutter_discriminant`]), smooth in `k` (the
 //!      discriminant of the local quadratic factor of `q`) even though `l1`, `l2` are not, and
-//!      accurate to about `eps |A'| gamma` (its zero to ~1e-12 relative, measured).
+//!      accurate to about `eps |A'| gamma` (its zero to ~1e-12 relative, measured). The
+//!      root-finder stops once the discriminant is within its own measured rounding
+//!      (`|Im d^2|`, [`stability::FlutterPair::rounding`]).
+//!
+//!    Scan points, confirmations and dips where the certified sign of `det A'` is negative
+//!    (`O(N)`, [`StaticStiffness::determinant_sign_uniform`]) are unstable without an
+//!    eigen-solve: the dense test never calls such a matrix stable.
 //!
 //!    The verdict's uncertain band (below 1e-8 relative, `RELIABILITY.md`) is far inside the
 //!    `COARSE_WIDTH` bracket, so it never moves an end.
 //! 3. If the first scan point is stable the search continues towards `k = 0` by halving; an
-//!    interval stable down to `k_max * 2^-MAX_BISECTIONS` starts at 0.
+//!    interval stable down to `2^-ZERO_WALK_HALVINGS` times the first scan point starts at 0.
 //!
 //! A window narrower than the scan spacing is found where the growth rate dips between
 //! unstable scan points (a golden-section search of each interior local minimum of the growth
@@ -42,6 +48,11 @@ pub const SCAN_POINTS: usize = 400;
 pub const RELATIVE_TOLERANCE: f64 = 1e-12;
 /// Cap on bisection steps per boundary (enough for 1e-12 relative from any bracket in doubles).
 pub const MAX_BISECTIONS: usize = 200;
+/// Halvings of the walk from a stable first scan point towards `k = 0`: an interval still
+/// stable at `2^-60` (~1e-18) times the first scan point starts at 0. (The stiffness terms of
+/// `A'(k)` are then ~1e-18 of their size at the first scan point, far below the rounding of
+/// the other entries; walking further only repeats the verdict of `A'(0)`.)
+pub const ZERO_WALK_HALVINGS: usize = 60;
 /// The verdict bisection hands over to root-finding on a smooth test function once the
 /// bracket is this narrow (relative). The verdict's own bias is ~1e-9 relative at worst, far
 /// inside such a bracket, so the bracket holds the test function's zero.
@@ -65,23 +76,40 @@ pub const BRENT_MAX_ITERATIONS: usize = 100;
 
 /// The zero of `f` in `[a, b]` where `f(a)` and `f(b)` differ in sign, by the Illinois
 /// variant of regula falsi (superlinear, and the bracket always holds the zero), stopped when
-/// the bracket is [`BRENT_RELATIVE_TOLERANCE`] relative or after [`BRENT_MAX_ITERATIONS`]
-/// evaluations; returns the bracket end of smaller `|f|`.
-fn bracketed_zero(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, fa: f64, fb: f64) -> f64 {
+/// the bracket is [`BRENT_RELATIVE_TOLERANCE`] relative, at a point whose value is within the
+/// rounding `f` reports with it (`f(x) = (value, rounding)`; a zero within rounding is as good
+/// as any point of that band, and iterating in it only halves the bracket at random), or after
+/// [`BRENT_MAX_ITERATIONS`] evaluations; returns that point or the bracket end of smaller
+/// `|f|`. A secant point within the tolerance of the last point evaluated steps the tolerance
+/// beyond it instead, so that the bracket closes about the zero rather than from one side.
+fn bracketed_zero(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64, fb: f64) -> f64 {
     // (ta, tb): the true values at the ends; (wa, wb): the weights of the secant.
     let (mut ta, mut tb) = (fa, fb);
     let (mut wa, mut wb) = (fa, fb);
+    // Which end the last evaluation replaced: 1 for `a`, -1 for `b`.
     let mut side = 0;
     for _ in 0..BRENT_MAX_ITERATIONS {
-        if (b - a).abs() <= BRENT_RELATIVE_TOLERANCE * a.abs().max(b.abs()) {
+        let scale = a.abs().max(b.abs());
+        if (b - a).abs() <= BRENT_RELATIVE_TOLERANCE * scale {
             break;
         }
         let mut c = (a * wb - b * wa) / (wb - wa);
         if !(c > a.min(b) && c < a.max(b)) {
             c = 0.5 * (a + b);
         }
-        let fc = f(c);
-        if fc == 0.0 || !fc.is_finite() {
+        let step = 0.49 * BRENT_RELATIVE_TOLERANCE * scale;
+        let last = match side {
+            1 => Some((a, b)),
+            -1 => Some((b, a)),
+            _ => None,
+        };
+        if let Some((last, other)) = last
+            && (c - last).abs() < step
+        {
+            c = last + step.copysign(other - last);
+        }
+        let (fc, rounding) = f(c);
+        if fc == 0.0 || !fc.is_finite() || fc.abs() <= rounding {
             return c;
         }
         if fc * tb > 0.0 {
@@ -170,8 +198,31 @@ impl KLine {
         self.statics.divergence_stiffnesses()
     }
 
+    /// Whether the verdict at `k` is stable. A certified negative `det A'` proves a real
+    /// pair, and the dense test never calls such a matrix stable
+    /// ([`stability::analyze_reduced_with`]), so that case needs no eigen-solve.
     fn stable(&self, k: f64) -> Result<bool> {
+        if self.certainly_divergent(k) {
+            return Ok(false);
+        }
         Ok(self.judge(k)?.0.is_stable())
+    }
+
+    /// Whether the certified sign of `det A'(k)` is negative (`O(N)`, a real pair `> 0`).
+    fn certainly_divergent(&self, k: f64) -> bool {
+        self.statics.determinant_sign_uniform(k) == Some(-1.0)
+    }
+
+    /// Whether `det A'` is certified negative on all of `[lo, hi]`: negative at `lo` and no
+    /// zero of it (an eigenvalue of `W`, [`KLine::divergence_stiffnesses`]) in the bracket
+    /// widened by [`BRACKET_SLACK`]. No point of such a bracket is stable.
+    fn divergent_throughout(&self, lo: f64, hi: f64) -> bool {
+        let zeros = self.divergence_stiffnesses();
+        !zeros.is_empty()
+            && self.certainly_divergent(lo)
+            && !zeros
+                .iter()
+                .any(|&z| z >= lo * (1.0 - BRACKET_SLACK) && z <= hi * (1.0 + BRACKET_SLACK))
     }
 
     /// Locates the boundary in `[lo, hi]` where `stable(lo) != stable(hi)`.
@@ -265,12 +316,14 @@ impl KLine {
         };
         let divergence = s.verdict == Verdict::Divergence;
         let omega = worst.im;
-        let g = |k: f64| -> f64 {
+        // The test function and its rounding: none known for the determinant.
+        let g = |k: f64| -> (f64, f64) {
             let a = self.reduced_jacobian(k);
             if divergence {
-                return a.determinant();
+                return (a.determinant(), 0.0);
             }
-            stability::flutter_discriminant(&a, omega).unwrap_or(f64::NAN)
+            stability::flutter_pair(&a, omega)
+                .map_or((f64::NAN, 0.0), |p| (p.discriminant, p.rounding))
         };
         // The stable end of the bracket may sit on the zero itself (a scan point exactly at a
         // boundary, say), where the test function's sign is rounding: push it outwards, a
@@ -278,14 +331,14 @@ impl KLine {
         let (mut lo, mut hi) = (lo, hi);
         let width = hi - lo;
         let stable_is_lo = unstable_end == hi;
-        let g_unstable = g(unstable_end);
+        let g_unstable = g(unstable_end).0;
         for push in [0.0, 1.0, 2.0, 4.0, 8.0] {
             if stable_is_lo {
                 lo = (unstable_end - width * (1.0 + push)).max(0.0);
             } else {
                 hi = unstable_end + width * (1.0 + push);
             }
-            let g_stable = g(if stable_is_lo { lo } else { hi });
+            let g_stable = g(if stable_is_lo { lo } else { hi }).0;
             if !(g_stable.is_finite() && g_unstable.is_finite()) {
                 return Ok(None);
             }
@@ -336,23 +389,43 @@ impl KLine {
     pub fn stable_intervals(&self, k_max: f64, n: usize) -> Result<Vec<[f64; 2]>> {
         let n = n.max(2);
         let mut points: Vec<(f64, bool)> = Vec::with_capacity(n + 8);
-        let mut growth = Vec::with_capacity(n);
+        // The growth rate of each scan point, computed only where it is needed: a point with a
+        // certified negative `det A'` is unstable without an eigen-solve, and its growth rate
+        // matters only to a dip search next to it.
+        let mut growth: Vec<Option<f64>> = Vec::with_capacity(n);
         for i in 1..=n {
             let k = k_max * i as f64 / n as f64;
+            if self.certainly_divergent(k) {
+                points.push((k, false));
+                growth.push(None);
+                continue;
+            }
             let (v, g) = self.judge(k)?;
             points.push((k, v.is_stable()));
-            growth.push(g);
+            growth.push(Some(g));
         }
+        let mut growth_at = |i: usize| -> Result<f64> {
+            if let Some(g) = growth[i] {
+                return Ok(g);
+            }
+            let g = self.judge(points[i].0)?.1;
+            growth[i] = Some(g);
+            Ok(g)
+        };
         // A stable window narrower than the scan spacing hides between unstable points, where
         // the growth rate dips towards 0 (it vanishes like sqrt(distance) at both ends of a
         // window). Every interior local minimum of the growth rate among unstable points is
-        // searched by golden section for a stable point, which then splits the bracket.
+        // searched by golden section for a stable point, which then splits the bracket; a
+        // bracket where `det A'` is certified negative throughout holds none and is skipped.
         let mut extra = Vec::new();
         for i in 1..n - 1 {
             let unstable = !points[i - 1].1 && !points[i].1 && !points[i + 1].1;
-            if unstable
-                && growth[i] <= growth[i - 1]
-                && growth[i] <= growth[i + 1]
+            if !unstable || self.divergent_throughout(points[i - 1].0, points[i + 1].0) {
+                continue;
+            }
+            let gi = growth_at(i)?;
+            if gi <= growth_at(i - 1)?
+                && gi <= growth_at(i + 1)?
                 && let Some(k) = self.find_stable_point(points[i - 1].0, points[i + 1].0)?
             {
                 extra.push((k, true));
@@ -376,7 +449,7 @@ impl KLine {
 /// `ks[i]` (ascending, the last at `top`). Each change of verdict between neighbouring points
 /// is an end, placed by `locate(lo, hi, lo_stable)`; a scan that starts stable walks towards 0
 /// by halving (`is_stable`) to where stability begins (0 if it never ends, within
-/// [`MAX_BISECTIONS`] halvings). Shared by the chain ([`KLine::stable_intervals`]) and the
+/// [`ZERO_WALK_HALVINGS`] halvings). Shared by the chain ([`KLine::stable_intervals`]) and the
 /// beam ([`crate::continuum::Beam::stable_intervals`]).
 pub(crate) fn intervals_from_scan(
     ks: &[f64],
@@ -392,7 +465,7 @@ pub(crate) fn intervals_from_scan(
         let mut hi = ks[0];
         let mut lo = hi;
         let mut found = None;
-        for _ in 0..MAX_BISECTIONS {
+        for _ in 0..ZERO_WALK_HALVINGS {
             lo *= 0.5;
             if lo < f64::MIN_POSITIVE || !is_stable(lo)? {
                 found = (lo >= f64::MIN_POSITIVE).then_some(lo);
@@ -450,11 +523,14 @@ enum EndKind {
     Unknown,
 }
 
-/// An interval end as the continuation tracks it: its last two positions and its kind.
+/// An interval end as the continuation tracks it: its last three positions and its kind.
 #[derive(Debug, Clone, Copy)]
 struct TrackedEnd {
     k: f64,
+    /// `(b, k)` of the column before.
     previous: Option<(f64, f64)>,
+    /// `(b, k)` of the column before that.
+    older: Option<(f64, f64)>,
     b: f64,
     kind: EndKind,
     /// How far the last prediction was from where the end was found (relative).
@@ -462,14 +538,29 @@ struct TrackedEnd {
 }
 
 impl TrackedEnd {
-    /// Linear extrapolation in `b` from the last two columns (the last value if only one).
+    /// Extrapolation in `b` from the last columns: quadratic through the last three, linear
+    /// through the last two, or the last value if there is only one (a positive prediction
+    /// from the highest order available).
     fn predict(&self, b: f64) -> f64 {
-        match self.previous {
-            Some((b0, k0)) if b0 != self.b => {
-                let p = self.k + (self.k - k0) * (b - self.b) / (self.b - b0);
-                if p > 0.0 { p } else { self.k }
+        let (b2, k2) = (self.b, self.k);
+        if let (Some((b1, k1)), Some((b0, k0))) = (self.previous, self.older)
+            && b0 != b1
+            && b1 != b2
+            && b0 != b2
+        {
+            let p = k2 * (b - b1) * (b - b0) / ((b2 - b1) * (b2 - b0))
+                + k1 * (b - b2) * (b - b0) / ((b1 - b2) * (b1 - b0))
+                + k0 * (b - b2) * (b - b1) / ((b0 - b2) * (b0 - b1));
+            if p > 0.0 {
+                return p;
             }
-            _ => self.k,
+        }
+        match self.previous {
+            Some((b1, k1)) if b1 != b2 => {
+                let p = k2 + (k2 - k1) * (b - b2) / (b2 - b1);
+                if p > 0.0 { p } else { k2 }
+            }
+            _ => k2,
         }
     }
 }
@@ -551,45 +642,69 @@ impl KLine {
                 // The pair's frequency at the evaluated point nearest the zero, to follow it.
                 let last = std::cell::Cell::new((f64::INFINITY, omega));
                 let g = |k: f64| match stability::flutter_pair(&self.reduced_jacobian(k), omega) {
-                    Some((d2, w)) => {
-                        if d2.abs() < last.get().0 {
-                            last.set((d2.abs(), w));
+                    Some(p) => {
+                        if p.discriminant.abs() < last.get().0 {
+                            last.set((p.discriminant.abs(), p.frequency));
                         }
-                        d2
+                        (p.discriminant, p.rounding)
                     }
-                    None => f64::NAN,
+                    None => (f64::NAN, 0.0),
                 };
-                // A bracket about the prediction, four times the last prediction's error (or
-                // 1e-3 relative without one), widened until the discriminant changes sign.
+                // The discriminant is positive on the flutter side (below a lower end, above
+                // an upper one), so its sign at the prediction says on which side the end
+                // lies: step from the prediction towards it, twice the last prediction's
+                // error (or 1e-3 relative without one), widening by 4 until the sign changes.
+                let (gp, _) = g(pred);
+                if !gp.is_finite() {
+                    return Ok(None);
+                }
+                if gp == 0.0 {
+                    return self.confirmed_flutter(pred, lower, last.get().1);
+                }
+                let up = (gp > 0.0) == lower;
                 let mut width = match end.error {
-                    Some(e) => (4.0 * e).max(1e-7) * pred,
+                    Some(e) => (2.0 * e).max(1e-7) * pred,
                     None => 1e-3 * pred,
                 };
-                for _ in 0..12 {
-                    let (lo, hi) = ((pred - width).max(0.0), pred + width);
-                    let (glo, ghi) = (g(lo), g(hi));
-                    if !(glo.is_finite() && ghi.is_finite()) {
+                let mut inner = (pred, gp);
+                loop {
+                    let x = if up {
+                        pred + width
+                    } else {
+                        (pred - width).max(0.0)
+                    };
+                    let (gx, _) = g(x);
+                    if !gx.is_finite() || gx == 0.0 {
                         return Ok(None);
                     }
-                    if glo * ghi < 0.0 {
-                        let k = bracketed_zero(g, lo, hi, glo, ghi);
+                    if gx * inner.1 < 0.0 {
+                        let (a, fa, b, fb) = if up {
+                            (inner.0, inner.1, x, gx)
+                        } else {
+                            (x, gx, inner.0, inner.1)
+                        };
+                        let k = bracketed_zero(g, a, b, fa, fb);
                         if !(k.is_finite() && near(k)) {
                             return Ok(None);
                         }
-                        if !self.confirms(k, lower, FLUTTER_CONFIRM_OFFSET)? {
-                            return Ok(None);
-                        }
-                        let omega = last.get().1;
-                        return Ok(Some((k, EndKind::Flutter { omega })));
+                        return self.confirmed_flutter(k, lower, last.get().1);
                     }
-                    if width >= CONTINUATION_MAX_STEP * pred {
-                        break;
+                    if width >= CONTINUATION_MAX_STEP * pred || x == 0.0 {
+                        return Ok(None);
                     }
+                    inner = (x, gx);
                     width = (4.0 * width).min(CONTINUATION_MAX_STEP * pred);
                 }
-                Ok(None)
             }
         }
+    }
+
+    /// The flutter end `k` (pair frequency `omega`) once the verdict flips across it
+    /// ([`FLUTTER_CONFIRM_OFFSET`]).
+    fn confirmed_flutter(&self, k: f64, lower: bool, omega: f64) -> Result<Option<(f64, EndKind)>> {
+        Ok(self
+            .confirms(k, lower, FLUTTER_CONFIRM_OFFSET)?
+            .then_some((k, EndKind::Flutter { omega })))
     }
 
     /// Whether a coarse verdict scan agrees with `intervals` (points within 1e-6 relative of
@@ -620,6 +735,7 @@ impl KLine {
                     Ok(TrackedEnd {
                         k,
                         previous: None,
+                        older: None,
                         b,
                         kind: self.end_kind(k, lower, k_max)?,
                         error: None,
@@ -651,6 +767,7 @@ fn continue_column(line: &KLine, tracked: &[[TrackedEnd; 2]], b: f64) -> Result<
             new_pair[slot] = TrackedEnd {
                 k,
                 previous: Some((end.b, end.k)),
+                older: end.previous,
                 b,
                 kind,
                 error: (end.previous.is_some() && k > 0.0).then(|| (k - pred).abs() / k),
@@ -671,11 +788,13 @@ fn continue_column(line: &KLine, tracked: &[[TrackedEnd; 2]], b: f64) -> Result<
 /// Stable intervals in `(0, k_max]` at every `b` of `bs` (in order), by continuation in `b`.
 ///
 /// Neighbouring columns share their boundaries. Each end of the previous column is predicted
-/// by linear extrapolation in `b` from the last two columns and corrected with the same smooth
-/// test functions as the per-column search ([`KLine::stable_intervals`]): a divergence end is
-/// the eigenvalue of `W` nearest the prediction ([`KLine::divergence_stiffnesses`]), a flutter
-/// end the zero of the colliding pair's discriminant ([`stability::flutter_discriminant`],
-/// the pair followed by its frequency) by the same bracketing root-finder, and each is
+/// by extrapolation in `b` (quadratic through the last three columns) and corrected with the
+/// same smooth test functions as the per-column search ([`KLine::stable_intervals`]): a
+/// divergence end is the eigenvalue of `W` nearest the prediction
+/// ([`KLine::divergence_stiffnesses`]), a flutter end the zero of the colliding pair's
+/// discriminant ([`stability::flutter_discriminant`], the pair followed by its frequency),
+/// bracketed from the prediction on the side its sign points to and found by the same
+/// bracketing root-finder, and each is
 /// confirmed by the verdict flipping across it. Where an end cannot be followed (it moves by
 /// more than [`CONTINUATION_MAX_STEP`], changes kind, or meets another) the column gets the
 /// full per-column search. Every [`CONTINUATION_CHECK_EVERY`] columns (and at the last) a
@@ -708,11 +827,19 @@ pub fn continued_intervals_in(
     let mut verified = 0usize;
     // Per-column searches already made (while locating a change), reused when reached.
     let mut fresh: std::collections::HashMap<usize, Column> = std::collections::HashMap::new();
-    let mut full = |j: usize| -> Result<Column> {
+    // (`line`: the column's `KLine` if already built.)
+    let mut full = |j: usize, line: Option<&KLine>| -> Result<Column> {
         if let Some(c) = fresh.get(&j) {
             return Ok(c.clone());
         }
-        let line = KLine::with_fluid(links, bs[j], fluid)?;
+        let built;
+        let line = match line {
+            Some(l) => l,
+            None => {
+                built = KLine::with_fluid(links, bs[j], fluid)?;
+                &built
+            }
+        };
         let iv = line.stable_intervals(k_max, SCAN_POINTS)?;
         let t = line.track(&iv, bs[j], k_max)?;
         fresh.insert(j, (iv.clone(), t.clone()));
@@ -725,7 +852,7 @@ pub fn continued_intervals_in(
     while i < bs.len() {
         let b = bs[i];
         if searched[i] {
-            let (iv, t) = full(i)?;
+            let (iv, t) = full(i, None)?;
             out.push(iv);
             tracked = Some(t);
             verified = i;
@@ -738,7 +865,7 @@ pub fn continued_intervals_in(
             _ => None,
         };
         let Some((iv, t)) = continued else {
-            let (iv, t) = full(i)?;
+            let (iv, t) = full(i, Some(&line))?;
             out.push(iv);
             tracked = Some(t);
             verified = i;
@@ -756,14 +883,14 @@ pub fn continued_intervals_in(
             while bad - good > 1 {
                 let mid = (good + bad) / 2;
                 searched[mid] = true;
-                if same_intervals(&full(mid)?.0, &out[mid]) {
+                if same_intervals(&full(mid, None)?.0, &out[mid]) {
                     good = mid;
                 } else {
                     bad = mid;
                 }
             }
             searched[i] = true;
-            let (iv, t) = full(bad)?;
+            let (iv, t) = full(bad, (bad == i).then_some(&line))?;
             out.truncate(bad);
             out.push(iv);
             tracked = Some(t);

@@ -857,12 +857,26 @@ pub fn spectrum(model: &Model) -> Result<Spectrum> {
 /// `sqrt(eps) |A'|`: negative while both pairs are on the axis, positive once they form a
 /// complex quartet (flutter). `None` if the eigenvalues cannot be computed.
 pub fn flutter_discriminant(a: &DMatrix<f64>, omega: f64) -> Option<f64> {
-    flutter_pair(a, omega).map(|(d2, _)| d2)
+    flutter_pair(a, omega).map(|p| p.discriminant)
 }
 
-/// [`flutter_discriminant`] and the imaginary part of the pair's centre `(l1 + l2) / 2` (the
-/// collision frequency, to follow the pair as parameters change).
-pub fn flutter_pair(a: &DMatrix<f64>, omega: f64) -> Option<(f64, f64)> {
+/// The colliding pair near `i omega` as the root-finders of [`crate::boundary`] follow it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlutterPair {
+    /// `Re d^2` ([`flutter_discriminant`]).
+    pub discriminant: f64,
+    /// The imaginary part of the pair's centre `(l1 + l2) / 2` (the collision frequency, to
+    /// follow the pair as parameters change).
+    pub frequency: f64,
+    /// `|Im d^2|`: the exact `d^2` of a pair symmetric about the imaginary axis (two pairs on
+    /// it, or two members of a quartet) is real, so its computed imaginary part is rounding, an
+    /// a-posteriori measure of the error of `discriminant` (the verdict uses it the same way,
+    /// [`PAIR_NOISE_FACTOR`]).
+    pub rounding: f64,
+}
+
+/// [`flutter_discriminant`] with the pair's frequency and the measured rounding of `d^2`.
+pub fn flutter_pair(a: &DMatrix<f64>, omega: f64) -> Option<FlutterPair> {
     let mut ev = eigenvalues(a).ok()?;
     let centre = Complex::new(0.0, omega);
     ev.sort_by(|x, y| (x - centre).norm().total_cmp(&(y - centre).norm()));
@@ -870,7 +884,12 @@ pub fn flutter_pair(a: &DMatrix<f64>, omega: f64) -> Option<(f64, f64)> {
         return None;
     };
     let half = (l1 - l2) * 0.5;
-    Some(((half * half).re, 0.5 * (l1.im + l2.im)))
+    let d2 = half * half;
+    Some(FlutterPair {
+        discriminant: d2.re,
+        frequency: 0.5 * (l1.im + l2.im),
+        rounding: d2.im.abs(),
+    })
 }
 
 /// The growth rate of a single rigid ellipse moving along its major axis, from the closed form
