@@ -760,14 +760,20 @@ ${nc ? table(['N', 'k', 'theta0', 't_end', 'time', 'steps', 'energy error', 'max
   anchors' at every cell; unstable eigenvalues followed by inverse iteration; every cell's
   verdict equal to the dense test's (tested on full grids, N = 4 to 64).
 - **Boundaries by continuation in b** (\`boundary::continued_intervals\`): each end predicted from
-  the previous columns and corrected by the same test functions; a coarse verdict scan every 10
-  columns, and where it disagrees the column where a window opened or closed is found by
-  bisection on fresh per-column searches.
-- **Brent refinement of boundaries** (\`src/analysis/boundary.rs\`). A scan of 400 points brackets every
+  the previous columns (quadratic extrapolation in b) and corrected by the same test functions,
+  a flutter end bracketed from the prediction on the side the sign of its discriminant points
+  to; a coarse verdict scan every 10 columns, and where it disagrees the column where a window
+  opened or closed is found by bisection on fresh per-column searches.
+- **Refinement of boundaries** (\`src/analysis/boundary.rs\`). A scan of 400 points brackets every
   change of verdict; the bracket is bisected on the verdict to 1e-6 relative, then the end is the
   zero of a smooth test function (det A'(k) for a divergence, Re d² of the colliding pair for a
-  flutter) found by Brent's method, accurate to well below 1e-10 relative. Windows narrower
+  flutter) found by a bracketing root-finder (Illinois), accurate to well below 1e-10 relative;
+  it stops where Re d² is within its own measured rounding (|Im d²|, zero for an exact pair
+  symmetric about the axis) and closes the bracket about the zero. Windows narrower
   than the scan spacing are caught by a golden-section search of each dip of the growth rate.
+  Scan points, confirmations and dips where the certified sign of det A' is negative are
+  unstable without an eigen-solve, and for N ≥ 4 the rest of the scan is swept like a map
+  column (\`ColumnSweep\`: dense anchors, stable stretches inferred at O(N) a point).
 - **O(N) equations of motion** (\`src/model/articulated.rs\`): Featherstone's articulated-body
   algorithm with the reference link as a floating base and each link's body-plus-added inertia
   diag(J, m1, m2) at its centre; no heap allocation per evaluation. The dense locked mass matrix

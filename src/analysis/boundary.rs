@@ -48,6 +48,9 @@ pub const SCAN_POINTS: usize = 400;
 pub const RELATIVE_TOLERANCE: f64 = 1e-12;
 /// Cap on bisection steps per boundary (enough for 1e-12 relative from any bracket in doubles).
 pub const MAX_BISECTIONS: usize = 200;
+/// From this many links on, the scan sweeps its points like a map column
+/// ([`crate::map::ColumnSweep`], whose domain is N >= 4) rather than solving each densely.
+pub const SWEEP_MIN_LINKS: usize = 4;
 /// Halvings of the walk from a stable first scan point towards `k = 0`: an interval still
 /// stable at `2^-60` (~1e-18) times the first scan point starts at 0. (The stiffness terms of
 /// `A'(k)` are then ~1e-18 of their size at the first scan point, far below the rounding of
@@ -388,22 +391,46 @@ impl KLine {
     /// Stable intervals in `(0, k_max]` with `n` scan points.
     pub fn stable_intervals(&self, k_max: f64, n: usize) -> Result<Vec<[f64; 2]>> {
         let n = n.max(2);
-        let mut points: Vec<(f64, bool)> = Vec::with_capacity(n + 8);
-        // The growth rate of each scan point, computed only where it is needed: a point with a
-        // certified negative `det A'` is unstable without an eigen-solve, and its growth rate
-        // matters only to a dip search next to it.
-        let mut growth: Vec<Option<f64>> = Vec::with_capacity(n);
-        for i in 1..=n {
-            let k = k_max * i as f64 / n as f64;
-            if self.certainly_divergent(k) {
-                points.push((k, false));
-                growth.push(None);
+        let ks: Vec<f64> = (1..=n).map(|i| k_max * i as f64 / n as f64).collect();
+        // Every scan point's verdict and growth rate, except where the certified sign of
+        // `det A'` is negative: those are unstable without an eigen-solve, and their growth
+        // rate matters only to a dip search next to one (computed then). The stretches
+        // between are swept like a map column ([`crate::map::ColumnSweep`]: the dense test's
+        // verdict at every point, most of them inferred from dense anchors) for long chains,
+        // and judged point by point for short ones.
+        let divergent: Vec<bool> = ks.iter().map(|&k| self.certainly_divergent(k)).collect();
+        let mut cells: Vec<Option<(Verdict, f64)>> = vec![None; n];
+        let sweep = (self.family.links() >= SWEEP_MIN_LINKS)
+            .then(|| crate::map::ColumnSweep::from_line(self.clone()));
+        let mut i = 0;
+        while i < n {
+            if divergent[i] {
+                i += 1;
                 continue;
             }
-            let (v, g) = self.judge(k)?;
-            points.push((k, v.is_stable()));
-            growth.push(Some(g));
+            let end = (i..n).find(|&j| divergent[j]).unwrap_or(n);
+            match &sweep {
+                Some(sweep) => {
+                    let mut out = vec![(Verdict::Stable, 0.0); end - i];
+                    sweep.run(&ks[i..end], &mut out)?;
+                    for (c, o) in cells[i..end].iter_mut().zip(out) {
+                        *c = Some(o);
+                    }
+                }
+                None => {
+                    for j in i..end {
+                        cells[j] = Some(self.judge(ks[j])?);
+                    }
+                }
+            }
+            i = end;
         }
+        let mut points: Vec<(f64, bool)> = ks
+            .iter()
+            .zip(&cells)
+            .map(|(&k, c)| (k, c.is_some_and(|c| c.0.is_stable())))
+            .collect();
+        let mut growth: Vec<Option<f64>> = cells.iter().map(|c| c.map(|c| c.1)).collect();
         let mut growth_at = |i: usize| -> Result<f64> {
             if let Some(g) = growth[i] {
                 return Ok(g);

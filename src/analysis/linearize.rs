@@ -182,6 +182,11 @@ impl StiffnessFamily {
         a
     }
 
+    /// The number of links of the chain.
+    pub fn links(&self) -> usize {
+        self.velocity_dim - 2
+    }
+
     /// The Jacobian for the same stiffness `k` at every joint.
     pub fn jacobian_uniform(&self, k: f64) -> DMatrix<f64> {
         let joints = self.cinv_p.ncols();

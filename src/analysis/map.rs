@@ -591,6 +591,11 @@ impl ColumnSweep {
         })
     }
 
+    /// The sweep of the `k`-line `line` (any fluid model).
+    pub fn from_line(line: KLine) -> Self {
+        ColumnSweep { line }
+    }
+
     fn reduced(&self, k: f64) -> DMatrix<f64> {
         self.line.reduced_jacobian(k)
     }
