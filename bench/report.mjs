@@ -457,21 +457,28 @@ if (notMet.has('map1000')) {
 if (notMet.has('bound16') || notMet.has('bound64')) {
   const per = wc16 ? med(wc16.time) / wc16.b_count : null;
   const eigN = med(eig16?.eigenvalues);
+  const jac64 = med(scaleOf(64)?.jacobian);
   limits.push(`### 200 boundary intervals by continuation (N = 16 in wasm ${wc16 ? secs(med(wc16.time)) : NM}, target 1 s; N = 64 natively ${nc64 ? secs(med(nc64.time)) : NM}, target 30 s)
 
-A column costs ${secs(per)} in wasm at N = 16 on average, and most of it is not the continuation:
-at N = 16 over these 200 values of b about 9 columns get a full interval search (some 450
-eigen-solves each: the first column, three near b = 0.02 where a second narrow window comes and
-goes, the tip of the region near b = 0.77, and about four located by bisection where the b > 1
-region opens), some 4,000 of the ~7,700 eigen-solves of the sweep (counted natively at commit
-7bed780; before, a window opening between two checks cost a full search of every column back to
-the last check: ~11,300). A continued column follows each end with a handful of eigen-solves
-(${secs(eigN)} each natively at N = 16, case 5): a divergence end costs two verdicts (the
-confirmation on either side), a flutter end two to four discriminant evaluations to bracket it,
-four to eight in the root-finder and two verdicts; every 10th column adds a coarse scan of 24
-verdicts. What remains: cheaper full searches where windows open or close (fewer scan points,
-with a guarantee that no window is missed) and a cheaper eigen-solve (see the map throughput
-above).`);
+A column costs ${secs(per)} in wasm at N = 16 on average. Eigen-solves of the whole 200-value
+sweep, counted natively (test profile) at commit f46d6f6 against 7bed780: N = 16 2,839 against
+~7,800, N = 64 2,770 against ~8,300. The same 9 columns still get a full interval search at both
+N (the first column, three near b = 0.02 where a second narrow window comes and goes, the tip of
+the region near b = 0.77, and four located by bisection where the b > 1 region opens), but a
+search now costs ~150 eigen-solves instead of ~450-690: scan points where the certified sign of
+det A' is negative are unstable without one, the rest of the scan is swept like a map column
+(\`ColumnSweep\`), and the walk towards k = 0 of a column stable at its first scan point stops after
+60 halvings (it took 200). A continued column follows each end with a few eigen-solves
+(${secs(eigN)} each natively at N = 16, case 5): a divergence end costs one verdict (the
+unstable side has det A' < 0), a flutter end one discriminant evaluation at the quadratic
+prediction, one or two to bracket it on the side its sign points to, two or three in the
+root-finder (which stops at the discriminant's own rounding, |Im d²|) and two verdicts; every
+10th column adds a coarse scan of 24 verdicts. At N = 64 what remains is mostly the dense
+eigen-solves themselves (perf, test profile, first 60 columns: Householder reflections of the
+Hessenberg reduction and the Francis sweeps ~75 %, the per-column hyper-dual linearisation
+~8 %) and one linearisation per column (${secs(jac64)} each natively, case 5). Levers left: a
+cheaper eigen-solve (see the map throughput above), fewer full searches where windows open or
+close, and a cheaper linearisation.`);
 }
 if (notMet.has('sim50') || notMet.has('sim100')) {
   const perStepW = ws ? med(ws.time) / ws.steps : null;
