@@ -10,7 +10,7 @@
 //!   [`articulated`], [`hydro`], [`contact`]);
 //! * [`analysis`]: what is computed from the model ([`linearize`], [`stability`],
 //!   [`boundary`], [`map`], [`simulate`], [`limit`], [`continuum`], [`paper`]);
-//! * [`api`]: the adapters' contract ([`request`], [`state`], [`embed`], and the `wasm`
+//! * [`api`]: the adapters' contract ([`request`], [`output`], [`state`], [`embed`], and the `wasm`
 //!   binding on `wasm32`), which the `linkfish` binary (a thin command-line front end) and the
 //!   page use.
 //!
@@ -29,7 +29,7 @@ pub mod error;
 pub mod model;
 
 pub use analysis::{boundary, continuum, limit, linearize, map, paper, simulate, stability};
-pub use api::{embed, request, state};
+pub use api::{embed, output, request, state};
 pub use model::{articulated, contact, dynamics, hydro, kinematics, params};
 
 #[cfg(target_arch = "wasm32")]

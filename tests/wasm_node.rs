@@ -4,7 +4,7 @@
 //! and the error path of every entry point.
 #![cfg(target_arch = "wasm32")]
 
-use js_sys::{Float64Array, JSON, Reflect, Uint8Array};
+use js_sys::{Float64Array, JSON, Reflect, Uint8Array, Uint32Array};
 use linkfish::wasm;
 use serde_json::Value;
 use wasm_bindgen::{JsCast, JsValue};
@@ -180,7 +180,7 @@ fn simulation_method_is_selectable() {
     .unwrap_err();
     assert!(e.contains("method") && e.contains("dop853, gauss"), "{e}");
     // One body may have 128 links; maps and the page stop at 64.
-    let limits: JsValue = wasm::limits().into();
+    let limits = wasm::limits().map_err(message).unwrap();
     assert_eq!(get(&limits, "maxLinks").as_f64(), Some(128.0));
     assert_eq!(get(&limits, "maxLinksPage").as_f64(), Some(64.0));
     let ev: JsValue = wasm::eigen(js(r#"{"links": 100, "b": 0.2, "k": 700}"#))
@@ -458,4 +458,71 @@ fn presets_and_defaults_come_from_the_core() {
     assert_eq!(get(&state, "b").as_f64(), Some(0.2));
     let views: js_sys::Array = get(&defaults, "views").dyn_into().unwrap();
     assert_eq!(views.length(), 6);
+}
+
+#[wasm_bindgen_test]
+fn the_long_chains_view_and_the_run_object_come_from_the_core() {
+    // The chains and columns of the view are the core's.
+    let links: Vec<u32> = wasm::view_links().to_vec();
+    let core: Vec<u32> = linkfish::limit::VIEW_LINKS
+        .iter()
+        .map(|&n| n as u32)
+        .collect();
+    assert_eq!(links, core);
+    for n in [2, 16, 17, 32, 64] {
+        let cols = wasm::view_columns(js(&format!(r#"{{"links": {n}}}"#)))
+            .map_err(message)
+            .unwrap();
+        assert_eq!(cols as usize, linkfish::limit::view_columns(n));
+    }
+    let e = message(wasm::view_columns(js(r#"{"links": 1}"#)).unwrap_err());
+    assert!(e.contains("links"), "{e}");
+    // A chain's region in kappa, as the core computes it.
+    let out = wasm::kappa_region(js(r#"{"links": 3, "b": [0.2, 0.4, 2]}"#))
+        .map_err(message)
+        .unwrap();
+    let axis = linkfish::map::Axis::b(0.2, 0.4, 2).unwrap();
+    let native = linkfish::limit::kappa_region(3, &axis).unwrap();
+    let flat: Vec<f64> = native
+        .iter()
+        .flat_map(|c| c.intervals.iter().flatten().copied())
+        .collect();
+    assert!(!flat.is_empty());
+    assert_eq!(f64s(&get(&out, "intervals")), flat);
+    let counts: Vec<u32> = get(&out, "counts")
+        .dyn_into::<Uint32Array>()
+        .unwrap()
+        .to_vec();
+    assert_eq!(
+        counts,
+        native
+            .iter()
+            .map(|c| c.intervals.len() as u32)
+            .collect::<Vec<_>>()
+    );
+    let e = message(wasm::kappa_region(js(r#"{"links": 1, "b": [0.2, 0.4, 2]}"#)).unwrap_err());
+    assert!(e.contains("links"), "{e}");
+    // The run object: every series, the snapshots at 0, T/3, 2T/3, T, null for no overlap.
+    let run = wasm::simulate(js(
+        r#"{"links": 3, "b": 0.2, "k": 0.8, "theta0": [0.01, -0.02], "tEnd": 3, "samples": 10}"#,
+    ))
+    .map_err(message)
+    .unwrap();
+    assert_eq!(get(&run, "samples").as_f64(), Some(10.0));
+    assert_eq!(f64s(&get(&run, "poses")).len(), 10 * 3 * 3);
+    assert_eq!(f64s(&get(&run, "hinges")).len(), 10 * 2 * 2);
+    assert_eq!(f64s(&get(&run, "centroids")).len(), 10 * 2);
+    let snaps: Vec<u32> = get(&run, "snapshotIndices")
+        .dyn_into::<Uint32Array>()
+        .unwrap()
+        .to_vec();
+    assert_eq!(snaps, vec![0, 3, 6, 9]);
+    assert!(get(&run, "selfIntersectionTime").is_null());
+    assert!(get(&run, "error").is_null());
+    let variation = get(&run, "kineticEnergyVariation").as_f64().unwrap();
+    let ke = f64s(&get(&run, "kineticEnergy"));
+    let (lo, hi) = ke
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+    assert!(close(variation, (hi - lo) / ke[0], 1e-15), "{variation}");
 }

@@ -2,10 +2,7 @@
 // both send the core for it: one place for the verdict wording, the parameter summary, the
 // hover line of the map, the simulation's sample count and the eigenvalue sweep. Nothing here
 // computes physics; every number comes from the wasm core.
-import { fmt, h, uniform } from './format.js';
-
-/** Samples per unit of simulated time in the runs the page draws. */
-export const SAMPLES_PER_TIME = 40;
+import { fmt, h, messageOf, uniform } from './format.js';
 
 /** Values of k in the eigenvalue sweep (cell centres over the map's k range). */
 export const SWEEP_COUNT = 240;
@@ -45,12 +42,30 @@ export function verdictWord(result) {
 }
 
 /** The verdict line's content for an eigen() result of state `s` (text nodes and elements only). */
-export function verdictNodes(result, s) {
+function verdictNodes(result, s) {
   return [
     h('strong', { class: `verdict-word verdict-${result.verdict}` }, verdictWord(result)),
     h('span', { class: 'verdict-params' }, ` — ${describeParams(s)}: `),
     EXPLAIN[result.verdict] ?? '',
   ];
+}
+
+/**
+ * Shows the verdict of state `s` in `el` (the core's eigen(), its verdict and growth rate also
+ * in `el.dataset`); returns the eigen() result, or null with the core's message shown.
+ */
+export function showVerdict(core, el, s) {
+  try {
+    const result = core.eigen({ links: s.links, b: s.b, ...kArgs(s) });
+    el.replaceChildren(...verdictNodes(result, s));
+    el.dataset.verdict = result.verdict;
+    el.dataset.growthRate = String(result.growthRate);
+    return result;
+  } catch (err) {
+    el.replaceChildren(h('strong', { class: 'verdict-word verdict-error' }, 'no verdict'), `: ${messageOf(err)}`);
+    el.dataset.verdict = 'error';
+    return null;
+  }
 }
 
 /** The map's hover line for (b, k) with `links` links, from the core's eigen(). */
@@ -69,20 +84,9 @@ export function describePoint(core, links, b, k) {
   }
 }
 
-/**
- * Samples of a run: about SAMPLES_PER_TIME per time unit, 3m + 1 so that T/3 and 2T/3 are
- * samples, within the core's `samplesMax` and a memory cap for long chains.
- */
-export function samplesFor(tEnd, links, samplesMax) {
-  const cap = Math.max(4, Math.min(samplesMax, Math.floor(3e6 / (3 * links))));
-  let m = Math.max(1, Math.ceil((SAMPLES_PER_TIME * tEnd) / 3));
-  if (3 * m + 1 > cap) m = Math.floor((cap - 1) / 3);
-  return 3 * m + 1;
-}
-
-/** The Simulation arguments of a state. */
-export function simulationArgs(s, samplesMax) {
-  const args = { links: s.links, b: s.b, tEnd: s.tEnd, speed: s.speed, samples: samplesFor(s.tEnd, s.links, samplesMax) };
+/** The Simulation arguments of a state (`core`: the wasm API, for the state's samples). */
+export function simulationArgs(s, core) {
+  const args = { links: s.links, b: s.b, tEnd: s.tEnd, speed: s.speed, samples: core.runSamples(s) };
   if (s.links > 1) {
     Object.assign(args, kArgs(s));
     args.theta0 = s.theta0.slice();

@@ -12,20 +12,23 @@
 // children (an <img> made by `linkfish snapshot`, best inside <noscript>) are the fallback:
 // shown by browsers without JavaScript and by the element if linkfish cannot start.
 //
-// The views are the explorer's own (MapView, EigenView, SimView) in the element's shadow root.
+// The views are the explorer's own (MapView, EigenView, AnimationView, EnergyView,
+// SnapshotView, LimitView) in the element's shadow root.
 // This module is only used bundled (scripts/bundle.mjs writes linkfish-view.js and
 // linkfish-view.inline.js): './env.js' is then www/env-embed.js, and uPlot is inside the bundle.
 import * as core from './pkg/linkfish.js';
-import { BUILD, stylesheet, wasmBytes } from './env.js';
+import { BUILD, stylesheet, wasmModule } from './env.js';
 import { LIGHT, useFixedTheme } from './colors.js';
-import { describePoint, describeRun, kArgs, runLabel, simulationArgs, sweepArgs, sweepStatus, verdictNodes } from './describe.js';
+import { AnimationView } from './animview.js';
+import { describePoint, describeRun, kArgs, runLabel, showVerdict, simulationArgs, sweepArgs, sweepStatus } from './describe.js';
 import { EigenView } from './eigenview.js';
+import { EnergyView } from './energyview.js';
 import { LimitView } from './limitview.js';
 import { h, mean, messageOf, roundTo } from './format.js';
 import { MapView } from './mapview.js';
 import { Cancelled } from './pool.js';
-import { SharedPool } from './scheduler.js';
-import { SimView } from './simview.js';
+import { SharedPool, workerCount } from './scheduler.js';
+import { SnapshotView } from './snapview.js';
 
 /** Attributes that carry the state: the explorer URL's keys. */
 export const STATE_ATTRIBUTES = ['n', 'b', 'k', 'theta0', 'speed', 't', 'bmin', 'bmax', 'kmin', 'kmax'];
@@ -50,9 +53,6 @@ function isGlobalAttribute(name) {
   return globalNames.has(name);
 }
 
-/** Compute workers shared by every element of the page, at most. */
-const MAX_WORKERS = 4;
-
 useFixedTheme(LIGHT);
 
 let runtime = null;
@@ -61,11 +61,9 @@ let runtime = null;
 function startRuntime() {
   if (!runtime) {
     runtime = (async () => {
-      const bytes = await wasmBytes();
-      const module = await WebAssembly.compile(bytes);
+      const module = await wasmModule();
       core.initSync({ module });
-      const size = Math.max(1, Math.min(MAX_WORKERS, navigator.hardwareConcurrency || 2));
-      return { core, limits: core.limits(), pool: new SharedPool(module, size) };
+      return { core, limits: core.limits(), pool: new SharedPool(module, workerCount()) };
     })();
   }
   return runtime;
@@ -97,15 +95,13 @@ function mapRenderer(host, root, rt) {
     legendEl,
     pool: rt.pool.client(),
     describe: (b, k) => describePoint(rt.core, state.links, b, k),
-    single: (b) => rt.core.eigen({ links: 1, b }),
-    direct: { map: (args) => rt.core.stabilityMap(args) },
-    kMaxSearch: rt.limits.kMaxSearch,
+    core: rt.core,
     onPick: (b, k, bStep, kStep) => host.pick(b, k, bStep, kStep),
     onStart: () => host.busy(),
     onReady: () => host.drawn(),
   });
   plotEl.addEventListener('keydown', (event) => {
-    if (view.key(event)) event.preventDefault();
+    if (view.render.key(event)) event.preventDefault();
   });
   return {
     update(s) {
@@ -114,7 +110,7 @@ function mapRenderer(host, root, rt) {
     },
     resize: () => view.resize(),
     destroy: () => view.cancel(),
-    probe: { canvas: () => view.canvas(), pixelOf: (b, k) => view.pixelOf(b, k) },
+    probe: { canvas: () => view.render.canvas(), pixelOf: (b, k) => view.render.pixelOf(b, k) },
   };
 }
 
@@ -172,6 +168,7 @@ function eigenRenderer(host, root, rt) {
 function runRenderer(kind) {
   return (host, root, rt) => {
     const parts = {};
+    let view;
     if (kind === 'animation') {
       parts.canvas = h('canvas', { class: 'anim', tabindex: '0', 'aria-label': 'Animation of the chain of ellipses. Space plays or pauses, arrow keys step, Home goes back to the start.' });
       parts.warnEl = h('p', { class: 'overlap-warning', role: 'alert', hidden: true });
@@ -183,6 +180,7 @@ function runRenderer(kind) {
       parts.scrub = h('input', { type: 'range', min: '0', max: '0', step: '1', value: '0', 'aria-label': 'Time' });
       parts.infoEl = h('p', { class: 'readout' });
       root.append(h('div', { class: 'stage' }, parts.canvas, parts.warnEl), h('div', { class: 'controls' }, parts.playBtn, back, fwd, reset, parts.timeEl), parts.scrub, parts.infoEl);
+      view = new AnimationView(parts);
       parts.playBtn.addEventListener('click', () => view.toggle());
       back.addEventListener('click', () => view.step(-1));
       fwd.addEventListener('click', () => view.step(1));
@@ -191,17 +189,18 @@ function runRenderer(kind) {
         if (view.key(event)) event.preventDefault();
       });
     } else if (kind === 'energy') {
-      parts.energyEl = h('div', { class: 'plot', 'aria-hidden': 'true' });
-      parts.energyLegendEl = h('p', { class: 'legend' });
-      parts.energyNoteEl = h('p', { class: 'readout' });
-      root.append(parts.energyEl, parts.energyLegendEl, parts.energyNoteEl);
+      parts.plotEl = h('div', { class: 'plot', 'aria-hidden': 'true' });
+      parts.legendEl = h('p', { class: 'legend' });
+      parts.noteEl = h('p', { class: 'readout' });
+      root.append(parts.plotEl, parts.legendEl, parts.noteEl);
+      view = new EnergyView(parts);
     } else {
-      parts.snapCanvas = h('canvas', { class: 'snap', role: 'img', 'aria-label': 'The body at four times (0, T/3, 2T/3, T), each centred on itself, at one scale.' });
-      root.append(parts.snapCanvas);
+      parts.canvas = h('canvas', { class: 'snap', role: 'img', 'aria-label': 'The body at four times (0, T/3, 2T/3, T), each centred on itself, at one scale.' });
+      root.append(parts.canvas);
+      view = new SnapshotView(parts);
     }
     const statusEl = h('p', { class: 'status-line' });
     root.append(statusEl);
-    const view = new SimView(parts);
     const simulator = rt.pool.client();
     let current = null;
     return {
@@ -217,26 +216,26 @@ function runRenderer(kind) {
         } catch {
           // The run's own error, if any, is reported below.
         }
-        simulator.run('simulate', simulationArgs(s, rt.limits.samplesMax)).then(
+        simulator.run('simulate', simulationArgs(s, rt.core)).then(
           (run) => {
             if (s !== current) return;
-            view.setRun(run, s.b, runLabel(s, verdict));
+            view.setRun(run, kind === 'energy' ? runLabel(s, verdict) : s.b);
             statusEl.textContent = describeRun(s);
             host.drawn();
           },
           (err) => {
             if (err instanceof Cancelled) return;
-            view.clear(`The simulation failed: ${messageOf(err)}`, true);
+            view.clear?.(`The simulation failed: ${messageOf(err)}`, true);
             host.failed(statusEl, `The simulation failed: ${messageOf(err)}`);
           },
         );
       },
       resize: () => view.resize(),
       destroy() {
-        view.pause();
+        view.pause?.();
         simulator.cancel();
       },
-      probe: { animation: () => ({ time: view.time, index: view.index, playing: view.playing, centre: view.centre() }), canvas: () => parts.canvas ?? parts.snapCanvas ?? view.energyPlot?.ctx.canvas },
+      probe: { animation: () => ({ time: view.time, index: view.index, playing: view.playing, centre: view.centre?.() }), canvas: () => parts.canvas ?? view.canvas() },
     };
   };
 }
@@ -246,17 +245,8 @@ function verdictRenderer(host, root, rt) {
   root.append(el);
   return {
     update(s) {
-      try {
-        const result = rt.core.eigen({ links: s.links, b: s.b, ...kArgs(s) });
-        el.replaceChildren(...verdictNodes(result, s));
-        el.dataset.verdict = result.verdict;
-        el.dataset.growthRate = String(result.growthRate);
-        host.drawn();
-      } catch (err) {
-        el.replaceChildren(h('strong', { class: 'verdict-word verdict-error' }, 'no verdict'), `: ${messageOf(err)}`);
-        el.dataset.verdict = 'error';
-        host.drawn();
-      }
+      showVerdict(rt.core, el, s);
+      host.drawn();
     },
     resize() {},
     destroy() {},
@@ -278,7 +268,7 @@ function limitRenderer(host, root, rt) {
     legendEl,
     readoutEl: hoverEl,
     runner: rt.pool.client(),
-    kRef,
+    core: rt.core,
     // A click sets b and the uniform k = kappa k_ref(N) of the current N (b alone for N = 1).
     onPick: (b, kappa) => host.pick(b, state && state.links >= 2 ? kappa * kRef(state.links) : NaN, 1e-4, 1e-5),
     onStart: () => host.busy(),

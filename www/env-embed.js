@@ -15,7 +15,7 @@ export function wasmUrl() {
 }
 
 /** The bytes of the WebAssembly module. */
-export async function wasmBytes() {
+async function wasmBytes() {
   if (LINKFISH_EMBED.wasm) {
     const text = atob(LINKFISH_EMBED.wasm);
     const bytes = new Uint8Array(text.length);
@@ -31,6 +31,11 @@ export async function wasmBytes() {
   }
   if (!res.ok) throw new Error(`cannot load the WebAssembly module (HTTP ${res.status} for ${url}): copy linkfish_bg.wasm next to linkfish-view.js`);
   return res.arrayBuffer();
+}
+
+/** The compiled WebAssembly module. */
+export async function wasmModule() {
+  return WebAssembly.compile(await wasmBytes());
 }
 
 let workerUrl;

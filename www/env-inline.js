@@ -6,11 +6,16 @@
 export const BUILD = 'single-file';
 
 /** The bytes of the WebAssembly module (decoded from the inline base64). */
-export async function wasmBytes() {
+async function wasmBytes() {
   const text = atob(LINKFISH_INLINE.wasm);
   const bytes = new Uint8Array(text.length);
   for (let i = 0; i < text.length; i++) bytes[i] = text.charCodeAt(i);
   return bytes.buffer;
+}
+
+/** The compiled WebAssembly module. */
+export async function wasmModule() {
+  return WebAssembly.compile(await wasmBytes());
 }
 
 let workerUrl;

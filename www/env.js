@@ -4,15 +4,19 @@
 
 export const BUILD = 'site';
 
-/** The bytes of the WebAssembly module. */
-export async function wasmBytes() {
+/**
+ * The compiled WebAssembly module, compiled while it downloads (compileStreaming, for a server
+ * that sends it as application/wasm; else from its bytes).
+ */
+export async function wasmModule() {
   const url = new URL('./pkg/linkfish_bg.wasm', import.meta.url);
   const res = await fetch(url);
   if (!res.ok) throw new Error(`cannot load the WebAssembly module (HTTP ${res.status} for ${url.pathname})`);
-  return res.arrayBuffer();
+  if (WebAssembly.compileStreaming && res.headers.get('content-type') === 'application/wasm') return WebAssembly.compileStreaming(res);
+  return WebAssembly.compile(await res.arrayBuffer());
 }
 
-/** A new compute worker (www/worker.js); it waits for the wasm bytes in an `init` message. */
+/** A new compute worker (www/worker.js); it waits for the compiled module in an `init` message. */
 export function newWorker() {
   return new Worker(new URL('./worker.js', import.meta.url), { type: 'module', name: 'linkfish' });
 }

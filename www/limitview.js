@@ -1,36 +1,36 @@
 // (f) Long chains: the stable region in the (b, kappa) plane, kappa = k / k_ref(N), for several
 // N overlaid, the continuum (beam) model's region as N -> infinity, and the Richardson
 // extrapolation of the ladder of chains at the current b with its error estimate. Every number
-// comes from the core (stabilityBoundaries, continuumBoundaries, continuumLimit, kRef); uPlot
-// draws the axes and a hook draws the curves in data coordinates.
+// comes from the core (kappaRegion, continuumBoundaries, continuumLimit, kRef, and the chains
+// and columns of the view: viewLinks, viewColumns); uPlot draws the axes and a hook draws the
+// curves in data coordinates.
 /* global uPlot */
 import { axisStyle, theme } from './colors.js';
+import { boundaryColumns } from './edges.js';
 import { fmt, h } from './format.js';
 
-/** The chains always shown (the current N is added). */
-export const LIMIT_NS = [2, 3, 8, 16];
 /** The kappa axis. */
-export const KAPPA_RANGE = [0, 1.1];
+const KAPPA_RANGE = [0, 1.1];
 /** Largest N of the ladder extrapolated in the page (a 32-link ladder takes about 2 s). */
-export const PAGE_N_MAX = 32;
+const PAGE_N_MAX = 32;
 
-// Okabe-Ito hues by N, in LIMIT_NS order, then the current N if it is another.
+// Okabe-Ito hues by N, in the order of the core's viewLinks(), then the current N if it is
+// another.
 const N_COLORS = ['#e69f00', '#009e73', '#0072b2', '#cc79a7', '#d55e00'];
 
-/** b columns for N links: fewer for long chains (each column is one interval search). */
-export function columnsFor(links) {
-  if (links <= 16) return 33;
-  if (links <= 32) return 17;
-  return 9;
+/** `[{b, intervals}]` columns (edges.js) as the view draws them: `{b: [...], intervals: [...]}`. */
+function curve(res) {
+  const cols = boundaryColumns(res);
+  return { b: cols.map((c) => c.b), intervals: cols.map((c) => c.intervals) };
 }
 
 export class LimitView {
   /**
-   * `runner`: a worker runner (`run(op, args)`, `cancel()`: a `Latest`, or a shared pool's
-   * client); `kRef(N)`: the core's k_ref; `onPick(b, kappa)`: a click in the plot;
+   * `runner`: a client of the shared pool (`run(op, args)`, `cancel()`); `core`: the wasm API
+   * on this thread (kRef, viewLinks, viewColumns); `onPick(b, kappa)`: a click in the plot;
    * `onStart()`, `onReady()`: a computation starts, everything is drawn.
    */
-  constructor({ plotEl, statusEl, legendEl, readoutEl, runner, kRef, onPick, onStart = () => {}, onReady = () => {} }) {
+  constructor({ plotEl, statusEl, legendEl, readoutEl, runner, core, onPick, onStart = () => {}, onReady = () => {} }) {
     this.onStart = onStart;
     this.onReady = onReady;
     this.plotEl = plotEl;
@@ -38,7 +38,10 @@ export class LimitView {
     this.legendEl = legendEl;
     this.readoutEl = readoutEl;
     this.runner = runner;
-    this.kRef = kRef;
+    this.kRef = (links) => core.kRef({ links });
+    this.viewColumns = (links) => core.viewColumns({ links });
+    /** The chains always shown (the current N is added). */
+    this.viewLinks = Array.from(core.viewLinks());
     this.onPick = onPick;
     this.curves = new Map(); // N -> {b: [...], intervals: [[[lo, hi], ...], ...]} in kappa
     this.continuum = null;
@@ -63,13 +66,13 @@ export class LimitView {
   }
 
   ns(links) {
-    const list = LIMIT_NS.slice();
+    const list = this.viewLinks.slice();
     if (links >= 2 && !list.includes(links)) list.push(links);
     return list.sort((a, b) => a - b);
   }
 
   color(n) {
-    const i = LIMIT_NS.indexOf(n);
+    const i = this.viewLinks.indexOf(n);
     return N_COLORS[i >= 0 ? i : N_COLORS.length - 1];
   }
 
@@ -102,16 +105,15 @@ export class LimitView {
         this.curves = new Map();
         this.continuum = null;
         this.say('Computing the continuum model…');
-        const cont = await this.runner.run('continuumBoundaries', { b: [b0, b1, 33] });
+        const cont = await this.runner.run('continuumBoundaries', { b: [b0, b1, this.viewColumns(2)] });
         if (s !== this.state) return;
-        this.continuum = columns(cont, 1);
+        this.continuum = curve(cont);
         this.u?.redraw(false);
         for (const n of this.ns(s.links)) {
           this.say(`Computing the stable region of N = ${n}…`);
-          const kr = this.kRef(n);
-          const res = await this.runner.run('boundaries', { links: n, b: [b0, b1, columnsFor(n)], kMax: 2 * kr });
+          const res = await this.runner.run('kappaRegion', { links: n, b: [b0, b1, this.viewColumns(n)] });
           if (s !== this.state) return;
-          this.curves.set(n, columns(res, kr));
+          this.curves.set(n, curve(res));
           this.u?.redraw(false);
         }
       }
@@ -324,17 +326,4 @@ export class LimitView {
     }
     this.legendEl.replaceChildren(...items);
   }
-}
-
-/** `{b, counts, intervals}` of a boundaries call to per-column interval lists divided by `scale`. */
-export function columns(res, scale) {
-  const b = Array.from(res.b);
-  const intervals = [];
-  let p = 0;
-  for (let i = 0; i < b.length; i++) {
-    const list = [];
-    for (let j = 0; j < res.counts[i]; j++, p += 2) list.push([res.intervals[p] / scale, res.intervals[p + 1] / scale]);
-    intervals.push(list);
-  }
-  return { b, intervals };
 }

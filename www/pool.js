@@ -1,6 +1,6 @@
-// Workers running wasm calls: one handle per worker, a pool that splits a list of tasks over
-// several, and a "latest wins" runner. Cancelling terminates a busy worker (a new one starts on
-// the next call), so a long map or simulation never delays the work that replaced it.
+// One worker running wasm calls (scheduler.js shares several among the page's users).
+// Cancelling terminates a busy worker (a new one starts on the next call), so a long map or
+// simulation never delays the work that replaced it.
 import { newWorker } from './env.js';
 
 /** Thrown (as a rejection) for work that was cancelled; callers ignore it. */
@@ -89,72 +89,5 @@ export class WorkerHandle {
     // a worker has run nothing yet, and is terminated as soon as it reports itself ready.
     if (worker.loaded) worker.terminate();
     this.failAll(new Cancelled());
-  }
-}
-
-/** Several workers sharing lists of tasks, with a generation counter for cancellation. */
-export class Pool {
-  constructor(wasm, size) {
-    this.handles = Array.from({ length: Math.max(1, size) }, () => new WorkerHandle(wasm));
-    this.generation = 0;
-  }
-
-  get size() {
-    return this.handles.length;
-  }
-
-  /** Cancels every list in flight: their `runAll` rejects with `Cancelled`. */
-  cancel() {
-    this.generation++;
-    for (const h of this.handles) if (h.busy) h.cancel();
-  }
-
-  /**
-   * Runs the tasks (`{op, args}`), each on the next free worker, calling `onResult(task,
-   * result)` as each finishes. Resolves when all are done; rejects with `Cancelled` if
-   * `cancel()` was called meanwhile, or with the first task's error.
-   */
-  async runAll(tasks, onResult) {
-    const generation = this.generation;
-    let next = 0;
-    let failure = null;
-    const lane = async (handle) => {
-      while (next < tasks.length && failure === null && generation === this.generation) {
-        const task = tasks[next++];
-        let result;
-        try {
-          result = await handle.call(task.op, task.args);
-        } catch (err) {
-          if (failure === null) failure = err;
-          return;
-        }
-        if (generation !== this.generation) return;
-        onResult(task, result);
-      }
-    };
-    await Promise.all(this.handles.map(lane));
-    if (generation !== this.generation) throw new Cancelled();
-    if (failure) throw failure;
-  }
-}
-
-/** One worker where each new call cancels the previous one if it is still running. */
-export class Latest {
-  constructor(wasm) {
-    this.handle = new WorkerHandle(wasm);
-    this.seq = 0;
-  }
-
-  async run(op, args) {
-    const seq = ++this.seq;
-    if (this.handle.busy) this.handle.cancel();
-    const result = await this.handle.call(op, args);
-    if (seq !== this.seq) throw new Cancelled();
-    return result;
-  }
-
-  cancel() {
-    this.seq++;
-    this.handle.cancel();
   }
 }

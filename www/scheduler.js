@@ -1,11 +1,15 @@
-// One pool of compute workers shared by several independent users (the <linkfish-view>
-// elements of one page: each map, sweep and simulation is a client). Each client has the
-// interface of pool.js's Pool and Latest (`size`, `runAll(tasks, onResult)`, `run(op, args)`,
-// `cancel()`), so MapView and the other views take one unchanged; but cancelling a client only
+// One pool of compute workers shared by several independent users (the page's map, sweep,
+// runs and long-chains view; the <linkfish-view> elements of one page). Each user is a client
+// (`size`, `runAll(tasks, onResult)`, `run(op, args)`, `cancel()`); cancelling a client only
 // drops its own queued tasks and stops the workers busy with its own tasks, never another
 // client's work. Clients take turns (round robin), so a large map does not hold up a small
 // simulation in the element next to it.
 import { Cancelled, WorkerHandle } from './pool.js';
+
+/** How many compute workers a page starts: one per core, at most 4. */
+export function workerCount() {
+  return Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
+}
 
 export class SharedPool {
   /** `wasm`: the compiled module (or its bytes), as WorkerHandle takes it; `size` workers at most. */
@@ -65,7 +69,7 @@ export class SharedPool {
   }
 }
 
-/** One user of a SharedPool, with the interface of pool.js's Pool and Latest. */
+/** One user of a SharedPool. */
 export class PoolClient {
   constructor(pool) {
     this.pool = pool;

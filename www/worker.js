@@ -1,6 +1,6 @@
 // The compute worker: runs the long wasm calls (stability maps, boundary curves, eigenvalue
 // sweeps, simulations) off the page's thread. Protocol:
-//   page -> worker  {type: 'init', wasm: WebAssembly.Module | ArrayBuffer}   once, first
+//   page -> worker  {type: 'init', wasm: WebAssembly.Module}   once, first
 //   page -> worker  {id, op, args}                               one call
 //   worker -> page  {id, ok: true, result} | {id, ok: false, message}
 //   worker -> page  {type: 'ready'}                              once the wasm has started
@@ -12,6 +12,7 @@ import {
   continuumLimit,
   eigen,
   eigenSweep,
+  kappaRegion,
   simulate,
   stabilityBoundaries,
   stabilityMap,
@@ -40,6 +41,7 @@ const OPS = {
   simulate: (args) => simulate(args),
   continuumBoundaries: (args) => continuumBoundaries(args),
   continuumLimit: (args) => continuumLimit(args),
+  kappaRegion: (args) => kappaRegion(args),
   // The end of a stable region between two values of b at a fixed k (see edges.js).
   edgeInB: (args) => edgeInB(eigen, args),
 };

@@ -296,6 +296,55 @@ pub struct Trajectory {
     pub error: Option<Error>,
 }
 
+/// How many snapshots of a run are drawn: the body at `t = j T / 3`, `j = 0, 1, 2, 3` (the
+/// paper's Figs. 4b and 6b, the page's snapshots view, `linkfish snapshot --view snapshots`).
+pub const SNAPSHOTS: usize = 4;
+
+/// The number of equally spaced samples of a run to `t_end` with about `per_time` samples per
+/// unit of time and at most `max` (at least 4): `3m + 1`, so that the snapshots at `T/3` and
+/// `2T/3` are samples ([`Trajectory::snapshot_indices`]).
+pub fn snapshot_samples(t_end: f64, per_time: f64, max: usize) -> usize {
+    let m = ((per_time * t_end / 3.0).ceil() as usize).max(1);
+    3 * m.min((max.max(4) - 1) / 3) + 1
+}
+
+impl Trajectory {
+    /// The samples of the [`SNAPSHOTS`] snapshots: the one nearest to `t = j T / 3` for each
+    /// `j`, `T` the last sample's time (a run that stopped early is shown up to where it got);
+    /// all 0 for a run without samples. With `3m + 1` equally spaced samples these are
+    /// exactly the samples `0, m, 2m, 3m`.
+    pub fn snapshot_indices(&self) -> [usize; SNAPSHOTS] {
+        let end = self.t.last().copied().unwrap_or(0.0);
+        std::array::from_fn(|j| {
+            let target = end * j as f64 / (SNAPSHOTS - 1) as f64;
+            // The first sample at or after the target, or the one before it if nearer.
+            let after = self.t.partition_point(|&t| t < target);
+            match after {
+                0 => 0,
+                i if i == self.t.len() => i - 1,
+                i if target - self.t[i - 1] <= self.t[i] - target => i - 1,
+                i => i,
+            }
+        })
+    }
+
+    /// The spread of the kinetic energy relative to its start, `(max T - min T) / T(0)` (0 for
+    /// a run without samples): constant for an exactly conserved `T`, as at a stable point
+    /// far from any resonance.
+    pub fn kinetic_energy_variation(&self) -> f64 {
+        let Some(&first) = self.kinetic_energy.first() else {
+            return 0.0;
+        };
+        let (lo, hi) = self
+            .kinetic_energy
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        (hi - lo) / first
+    }
+}
+
 /// The equations of motion of a run with the storage of their evaluations.
 struct Equ<'a> {
     dense: &'a Dynamics,
@@ -771,6 +820,37 @@ mod tests {
         let model = Model::uniform(links, b, k).unwrap();
         let cfg = SimulationConfig::new(model, theta0, 1.0, t_end, 201, DEFAULT_RTOL).unwrap();
         simulate(&cfg)
+    }
+
+    #[test]
+    fn snapshots_are_the_samples_nearest_to_thirds_of_the_run() {
+        let run = |t: Vec<f64>| Trajectory {
+            kinetic_energy: t.iter().map(|x| 2.0 + x.sin()).collect(),
+            t,
+            ..Trajectory::default()
+        };
+        // 3m + 1 equally spaced samples: exactly 0, m, 2m, 3m.
+        let even = run((0..=12).map(|i| i as f64 * 0.5).collect());
+        assert_eq!(even.snapshot_indices(), [0, 4, 8, 12]);
+        // Otherwise the nearest sample to each third, ties to the earlier one.
+        let uneven = run(vec![0.0, 1.0, 2.5, 3.0, 6.0, 9.0]);
+        assert_eq!(uneven.snapshot_indices(), [0, 3, 4, 5]);
+        let ties = run(vec![0.0, 2.0, 4.0, 5.5, 6.5, 9.0]);
+        assert_eq!(ties.snapshot_indices(), [0, 1, 3, 5]);
+        assert_eq!(Trajectory::default().snapshot_indices(), [0; SNAPSHOTS]);
+        // The variation of T: (max - min) / T(0).
+        let ke = run(vec![
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            3.0 * std::f64::consts::FRAC_PI_2,
+        ]);
+        assert!((ke.kinetic_energy_variation() - 1.0).abs() < 1e-15);
+        assert_eq!(Trajectory::default().kinetic_energy_variation(), 0.0);
+        // 3m + 1 samples, about `per_time` a unit of time, within the cap.
+        assert_eq!(snapshot_samples(50.0, 40.0, 10_000), 2002);
+        assert_eq!(snapshot_samples(0.01, 40.0, 10_000), 4);
+        assert_eq!(snapshot_samples(1000.0, 40.0, 10_000), 10_000);
+        assert_eq!(snapshot_samples(1000.0, 40.0, 2), 4);
     }
 
     #[test]

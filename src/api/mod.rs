@@ -6,11 +6,14 @@
 //!
 //! * [`request`]: requests from the CLI, JavaScript or a URL, validated into core types;
 //! * [`state`]: the explorer page's state in a URL query, parsed and validated;
+//! * [`output`]: the results handed out, one serde type each, printed by the CLI as JSON and
+//!   handed to JavaScript as objects with typed arrays;
 //! * [`embed`]: one embedded view (`<linkfish-view>`, `linkfish snapshot`): a page state and a
 //!   view;
 //! * `wasm` (only on `wasm32`): the JavaScript binding, one-line delegations to the above.
 
 pub mod embed;
+pub mod output;
 pub mod request;
 pub mod state;
 

@@ -452,8 +452,8 @@ pub struct ContinuumBoundariesRequest {
 }
 
 impl ContinuumBoundariesRequest {
-    /// Runs the beam's interval search at every `b`: `(b, intervals)` per column.
-    pub fn run(&self) -> Result<Vec<(f64, Vec<[f64; 2]>)>> {
+    /// Runs the beam's interval search at every `b`: its stable `kappa`-intervals per column.
+    pub fn run(&self) -> Result<Vec<crate::map::BoundaryColumn>> {
         let count = count_from("b count", self.b[2], 1, CONTINUUM_COLUMNS_MAX)?;
         let b = Axis::new(
             "b",
@@ -465,23 +465,48 @@ impl ContinuumBoundariesRequest {
         )?;
         b.values()
             .into_iter()
-            .map(|bv| Ok((bv, crate::continuum::limit_intervals(bv)?)))
+            .map(|b| {
+                Ok(crate::map::BoundaryColumn {
+                    b,
+                    intervals: crate::continuum::limit_intervals(b)?,
+                })
+            })
             .collect()
     }
 }
 
-/// `kRef({links})`: the reference stiffness of `links` links ([`crate::limit::k_ref`]).
+/// `kRef({links})`, `viewColumns({links})`: one chain of `links` links (2 or more).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
-pub struct KRefRequest {
+pub struct ChainRequest {
     /// Number of links (2 or more).
     pub links: f64,
 }
 
-impl KRefRequest {
-    /// `k_ref(links)`.
-    pub fn run(&self) -> Result<f64> {
-        let links = count_from("links", self.links, 2, limits::MAX_LINKS)?;
-        Ok(crate::limit::k_ref(links))
+impl ChainRequest {
+    /// The validated number of links.
+    pub fn links(&self) -> Result<usize> {
+        count_from("links", self.links, 2, limits::MAX_LINKS)
+    }
+}
+
+/// `kappaRegion({links, b: [lo, hi, count]})`: the stable region of `links` links in the
+/// `(b, kappa)` plane ([`crate::limit::kappa_region`]), the long-chains view's curve of one `N`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct KappaRegionRequest {
+    /// Number of links.
+    pub links: f64,
+    /// The `b` axis.
+    pub b: AxisSpec,
+}
+
+impl KappaRegionRequest {
+    /// The stable `kappa`-intervals at every `b` of the axis.
+    pub fn run(&self) -> Result<Vec<crate::map::BoundaryColumn>> {
+        let links = links_with_joint(self.links, "the stable region in (b, kappa) needs")?;
+        let b = axis("b", self.b, limits::B_MIN, limits::B_MAX)?;
+        crate::map::check_boundary_cost(links, b.count)?;
+        crate::limit::kappa_region(links, &b)
     }
 }

@@ -99,6 +99,11 @@ pub struct PageState {
     pub gap: f64,
 }
 
+/// Samples per unit of simulated time in the runs the page draws.
+pub const RUN_SAMPLES_PER_TIME: f64 = 40.0;
+/// Most link poses (samples x links) of one run the page draws, for its memory.
+pub const RUN_POSES_MAX: usize = 1_000_000;
+
 /// The default stiffness at every joint: the stable run of the paper's Fig. 4.
 pub const DEFAULT_K: f64 = paper::FIG4.ks[1];
 /// The default initial angle at every joint: the paper's Fig. 4.
@@ -399,6 +404,14 @@ impl PageState {
             k_range: [paper::MAP_K_RANGE[0], p.k_max],
             ..PageState::default()
         }
+    }
+
+    /// The samples of the state's run as the page draws it: about [`RUN_SAMPLES_PER_TIME`] per
+    /// unit of time, the snapshots among them ([`crate::simulate::snapshot_samples`]), within
+    /// [`limits::SAMPLES_MAX`] and [`RUN_POSES_MAX`] poses.
+    pub fn run_samples(&self) -> usize {
+        let max = limits::SAMPLES_MAX.min(RUN_POSES_MAX / self.links.max(1));
+        crate::simulate::snapshot_samples(self.t_end, RUN_SAMPLES_PER_TIME, max)
     }
 
     /// The query string that [`PageState::parse`] turns back into this state (without `?`).

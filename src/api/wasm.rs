@@ -1,17 +1,22 @@
 //! The WebAssembly binding: thin conversions between JavaScript values and the core, nothing
 //! else. Every exported function takes one plain object, validates it through
-//! [`crate::request`] (the same checks and messages as the CLI) and returns plain objects with
-//! typed arrays, or throws a JavaScript `Error` carrying the core's message. A panic hook
-//! reports any bug to the console; no panic is expected to reach it.
+//! [`crate::request`] (the same checks and messages as the CLI) and returns the result type of
+//! [`crate::output`] that the CLI prints (plain objects with typed arrays), or throws a
+//! JavaScript `Error` carrying the core's message. A panic hook reports any bug to the console;
+//! no panic is expected to reach it.
 
 use crate::error::Error;
-use crate::request::{
-    BoundariesRequest, ContinuumBoundariesRequest, EigenRequest, IntervalsRequest, KRefRequest,
-    LimitRequest, MapRequest, SimulationRequest, SweepRequest,
+use crate::output::{
+    AddedMassResult, ColumnsResult, LimitResult, MapResult, SpectrumResult, SweepResult,
+    TrajectoryResult,
 };
-use crate::simulate::{self, Trajectory};
+use crate::request::{
+    BoundariesRequest, ChainRequest, ContinuumBoundariesRequest, EigenRequest, IntervalsRequest,
+    KappaRegionRequest, LimitRequest, MapRequest, SimulationRequest, SweepRequest,
+};
+use crate::simulate;
 use crate::stability;
-use js_sys::{Float64Array, Object, Reflect, Uint8Array, Uint32Array};
+use js_sys::{Float64Array, Uint32Array};
 use serde::de::DeserializeOwned;
 use wasm_bindgen::prelude::*;
 
@@ -63,34 +68,11 @@ fn parse<T: DeserializeOwned>(what: &str, value: JsValue) -> Result<T, JsError> 
         .map_err(|e| bad(e.to_string()))
 }
 
-/// A serde value as a JavaScript value (plain objects and arrays).
-fn to_js(value: &impl serde::Serialize) -> Result<JsValue, JsError> {
-    serde_wasm_bindgen::to_value(value).map_err(|e| JsError::new(&e.to_string()))
-}
-
-/// Columns of stable intervals as `{b: Float64Array, counts: Uint32Array, intervals:
-/// Float64Array}`: column `i` has `counts[i]` `[lo, hi]` pairs, stored in order in `intervals`.
-fn columns_object<'a>(columns: impl Iterator<Item = (f64, &'a [[f64; 2]])> + Clone) -> Object {
-    let bs: Vec<f64> = columns.clone().map(|c| c.0).collect();
-    let counts: Vec<u32> = columns.clone().map(|c| c.1.len() as u32).collect();
-    let flat: Vec<f64> = columns
-        .flat_map(|c| c.1.iter().flatten().copied())
-        .collect();
-    let o = Object::new();
-    set(&o, "b", Float64Array::from(bs.as_slice()));
-    set(&o, "counts", Uint32Array::from(counts.as_slice()));
-    set(&o, "intervals", Float64Array::from(flat.as_slice()));
-    o
-}
-
-fn set(obj: &Object, key: &str, value: impl Into<JsValue>) {
-    // Setting a property on a fresh plain object cannot fail.
-    let _ = Reflect::set(obj, &JsValue::from_str(key), &value.into());
-}
-
-/// The index of the structural zero in a spectrum's eigenvalues (-1 if absent).
-fn zero_index(s: &stability::Spectrum) -> f64 {
-    s.structural_zero().map_or(-1.0, |i| i as f64)
+/// A result as JavaScript sees it: plain objects, typed arrays, `null` for an absent value.
+fn result(value: &impl serde::Serialize) -> Result<JsValue, JsError> {
+    value
+        .serialize(&serde_wasm_bindgen::Serializer::new().serialize_missing_as_null(true))
+        .map_err(|e| JsError::new(&e.to_string()))
 }
 
 /// The crate version.
@@ -99,30 +81,58 @@ pub fn version() -> String {
     env!("CARGO_PKG_VERSION").to_string()
 }
 
-/// The table of accepted ranges (see `params::limits`), for inputs to show and enforce.
+/// The table of accepted ranges (see `params::limits`), for inputs to show and enforce, and the
+/// cost estimates of the boundary searches (`map::SOLVES_PER_INTERVAL_SEARCH`,
+/// `map::SOLVES_PER_CONTINUED_COLUMN`) that the page budgets its maps with.
 #[wasm_bindgen]
-pub fn limits() -> Object {
+pub fn limits() -> Result<JsValue, JsError> {
     use crate::params::limits as l;
-    let o = Object::new();
-    set(&o, "maxLinks", l::MAX_LINKS as f64);
-    set(&o, "maxLinksPage", l::MAX_LINKS_PAGE as f64);
-    set(&o, "bMin", l::B_MIN);
-    set(&o, "bMax", l::B_MAX);
-    set(&o, "kMax", l::K_MAX);
-    set(&o, "kMaxSearch", l::K_MAX_SEARCH);
-    set(&o, "thetaMax", l::THETA_MAX);
-    set(&o, "speedMax", l::SPEED_MAX);
-    set(&o, "tEndMax", l::T_END_MAX);
-    set(&o, "samplesMax", l::SAMPLES_MAX as f64);
-    set(&o, "rtolMin", l::RTOL_MIN);
-    set(&o, "rtolMax", l::RTOL_MAX);
-    set(&o, "gridAxisMax", l::GRID_AXIS_MAX as f64);
-    set(&o, "gridCellsMax", l::GRID_CELLS_MAX as f64);
-    set(&o, "gapMax", l::GAP_MAX);
-    set(&o, "gapMinCoupled", l::GAP_MIN_COUPLED);
-    set(&o, "bMinCoupled", crate::hydro::B_MIN_COUPLED);
-    set(&o, "bMaxCoupled", crate::hydro::B_MAX_COUPLED);
-    o
+    #[derive(serde::Serialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Limits {
+        max_links: usize,
+        max_links_page: usize,
+        b_min: f64,
+        b_max: f64,
+        k_max: f64,
+        k_max_search: f64,
+        theta_max: f64,
+        speed_max: f64,
+        t_end_max: f64,
+        samples_max: usize,
+        rtol_min: f64,
+        rtol_max: f64,
+        grid_axis_max: usize,
+        grid_cells_max: usize,
+        gap_max: f64,
+        gap_min_coupled: f64,
+        b_min_coupled: f64,
+        b_max_coupled: f64,
+        solves_per_interval_search: f64,
+        solves_per_continued_column: f64,
+    }
+    result(&Limits {
+        max_links: l::MAX_LINKS,
+        max_links_page: l::MAX_LINKS_PAGE,
+        b_min: l::B_MIN,
+        b_max: l::B_MAX,
+        k_max: l::K_MAX,
+        k_max_search: l::K_MAX_SEARCH,
+        theta_max: l::THETA_MAX,
+        speed_max: l::SPEED_MAX,
+        t_end_max: l::T_END_MAX,
+        samples_max: l::SAMPLES_MAX,
+        rtol_min: l::RTOL_MIN,
+        rtol_max: l::RTOL_MAX,
+        grid_axis_max: l::GRID_AXIS_MAX,
+        grid_cells_max: l::GRID_CELLS_MAX,
+        gap_max: l::GAP_MAX,
+        gap_min_coupled: l::GAP_MIN_COUPLED,
+        b_min_coupled: crate::hydro::B_MIN_COUPLED,
+        b_max_coupled: crate::hydro::B_MAX_COUPLED,
+        solves_per_interval_search: crate::map::SOLVES_PER_INTERVAL_SEARCH,
+        solves_per_continued_column: crate::map::SOLVES_PER_CONTINUED_COLUMN,
+    })
 }
 
 /// `eigen({links, b, k})`: the spectrum of steady swimming.
@@ -131,22 +141,11 @@ pub fn limits() -> Object {
 /// values), growthRate, verdict: "stable" | "divergence" | "flutter", zeroIndex}` (`zeroIndex`:
 /// the index of the structural zero among the eigenvalues).
 #[wasm_bindgen]
-pub fn eigen(args: JsValue) -> Result<Object, JsError> {
+pub fn eigen(args: JsValue) -> Result<JsValue, JsError> {
     let req: EigenRequest = parse("eigen", args)?;
     let model = req.model().map_err(js_error)?;
     let s = stability::spectrum(&model).map_err(js_error)?;
-    let ev: Vec<f64> = s.eigenvalues.iter().flat_map(|z| [z.re, z.im]).collect();
-    let o = Object::new();
-    set(&o, "links", model.links() as f64);
-    set(&o, "b", model.b());
-    set(&o, "k", Float64Array::from(model.stiffness()));
-    set(&o, "hydro", model.hydro().as_str());
-    set(&o, "gap", model.gap());
-    set(&o, "eigenvalues", Float64Array::from(ev.as_slice()));
-    set(&o, "growthRate", s.growth_rate);
-    set(&o, "verdict", s.verdict.as_str());
-    set(&o, "zeroIndex", zero_index(&s));
-    Ok(o)
+    result(&SpectrumResult::new(&model, &s))
 }
 
 /// `eigenSweep({links, b, k: [lo, hi, count]})`: the spectrum at every `k` of the axis in one
@@ -157,25 +156,10 @@ pub fn eigen(args: JsValue) -> Result<Object, JsError> {
 /// stored `(re, im)` interleaved, so point `i`'s eigenvalue `j` is at
 /// `2 * (i * perPoint + j)`; `zeroIndex[i]` is the index `j` of point `i`'s structural zero.
 #[wasm_bindgen(js_name = eigenSweep)]
-pub fn eigen_sweep(args: JsValue) -> Result<Object, JsError> {
+pub fn eigen_sweep(args: JsValue) -> Result<JsValue, JsError> {
     let req: SweepRequest = parse("eigenSweep", args)?;
     let (k, spectra) = req.run().map_err(js_error)?;
-    let per_point = spectra.first().map_or(0, |s| s.eigenvalues.len());
-    let ev: Vec<f64> = spectra
-        .iter()
-        .flat_map(|s| s.eigenvalues.iter().flat_map(|z| [z.re, z.im]))
-        .collect();
-    let growth: Vec<f64> = spectra.iter().map(|s| s.growth_rate).collect();
-    let codes: Vec<u8> = spectra.iter().map(|s| s.verdict.code()).collect();
-    let zeros: Vec<f64> = spectra.iter().map(zero_index).collect();
-    let o = Object::new();
-    set(&o, "k", Float64Array::from(k.values().as_slice()));
-    set(&o, "eigenvalues", Float64Array::from(ev.as_slice()));
-    set(&o, "growthRate", Float64Array::from(growth.as_slice()));
-    set(&o, "verdict", Uint8Array::from(codes.as_slice()));
-    set(&o, "perPoint", per_point as f64);
-    set(&o, "zeroIndex", Float64Array::from(zeros.as_slice()));
-    Ok(o)
+    result(&SweepResult::new(k.values(), &spectra))
 }
 
 /// `stableIntervals({links, b, kMax})`: the stable intervals of uniform `k` in `(0, kMax]`, as a
@@ -194,22 +178,12 @@ pub fn stable_intervals(args: JsValue) -> Result<Float64Array, JsError> {
 /// row-major with one row per `k` value (`index = ik * b.length + ib`); verdict codes are
 /// 0 stable, 1 divergence, 2 flutter.
 #[wasm_bindgen(js_name = stabilityMap)]
-pub fn stability_map(args: JsValue) -> Result<Object, JsError> {
+pub fn stability_map(args: JsValue) -> Result<JsValue, JsError> {
     let req: MapRequest = parse("stabilityMap", args)?;
     let (links, b, k) = req.parts().map_err(js_error)?;
     let fluid = req.fluid().map_err(js_error)?;
     let m = crate::map::stability_map_in(links, &b, &k, fluid).map_err(js_error)?;
-    let codes: Vec<u8> = m.verdict.iter().map(|v| v.code()).collect();
-    let o = Object::new();
-    set(&o, "b", Float64Array::from(m.b.as_slice()));
-    set(&o, "k", Float64Array::from(m.k.as_slice()));
-    set(
-        &o,
-        "growthRate",
-        Float64Array::from(m.growth_rate.as_slice()),
-    );
-    set(&o, "verdict", Uint8Array::from(codes.as_slice()));
-    Ok(o)
+    result(&MapResult::new(links, fluid, m))
 }
 
 /// `stabilityBoundaries({links, b: [lo, hi, count], kMax})`: the stable intervals at every `b`.
@@ -217,14 +191,12 @@ pub fn stability_map(args: JsValue) -> Result<Object, JsError> {
 /// Returns `{b: Float64Array, counts: Uint32Array, intervals: Float64Array}`: column `i` has
 /// `counts[i]` intervals, stored in order as `[lo, hi]` pairs in `intervals`.
 #[wasm_bindgen(js_name = stabilityBoundaries)]
-pub fn stability_boundaries(args: JsValue) -> Result<Object, JsError> {
+pub fn stability_boundaries(args: JsValue) -> Result<JsValue, JsError> {
     let req: BoundariesRequest = parse("stabilityBoundaries", args)?;
     let (links, b, k_max) = req.parts().map_err(js_error)?;
     let fluid = req.fluid().map_err(js_error)?;
     let cols = crate::map::boundary_curves_in(links, &b, k_max, fluid).map_err(js_error)?;
-    Ok(columns_object(
-        cols.iter().map(|c| (c.b, c.intervals.as_slice())),
-    ))
+    result(&ColumnsResult::new(&cols))
 }
 
 /// `addedMass({links, b, theta, hydro, gap})`: the 3N x 3N fluid added mass at joint angles
@@ -233,18 +205,10 @@ pub fn stability_boundaries(args: JsValue) -> Result<Object, JsError> {
 ///
 /// Returns `{links, b, gap, hydro, theta: Float64Array, addedMass: Float64Array}` (row-major).
 #[wasm_bindgen(js_name = addedMass)]
-pub fn added_mass(args: JsValue) -> Result<Object, JsError> {
+pub fn added_mass(args: JsValue) -> Result<JsValue, JsError> {
     let req: crate::request::AddedMassRequest = parse("addedMass", args)?;
     let (model, theta, m) = req.run().map_err(js_error)?;
-    let rows: Vec<f64> = m.transpose().iter().copied().collect();
-    let o = Object::new();
-    set(&o, "links", model.links() as f64);
-    set(&o, "b", model.b());
-    set(&o, "gap", model.gap());
-    set(&o, "hydro", model.hydro().as_str());
-    set(&o, "theta", Float64Array::from(theta.as_slice()));
-    set(&o, "addedMass", Float64Array::from(rows.as_slice()));
-    Ok(o)
+    result(&AddedMassResult::new(&model, theta, &m))
 }
 
 /// `continuumLimit({b, nMax})`: the stable region as `N -> infinity` at one `b` (what
@@ -254,28 +218,9 @@ pub fn added_mass(args: JsValue) -> Result<Object, JsError> {
 /// kappaLimitError, continuumIntervals}`, the last three `Float64Array`s of `[lo, hi]` pairs
 /// (`kappaLimitError` holds the error estimate of each end of `kappaLimit`).
 #[wasm_bindgen(js_name = continuumLimit)]
-pub fn continuum_limit(args: JsValue) -> Result<Object, JsError> {
+pub fn continuum_limit(args: JsValue) -> Result<JsValue, JsError> {
     let req: LimitRequest = parse("continuumLimit", args)?;
-    let l = req.run().map_err(js_error)?;
-    let flat = |iv: &[[f64; 2]]| {
-        let v: Vec<f64> = iv.iter().flatten().copied().collect();
-        Float64Array::from(v.as_slice())
-    };
-    let ladder = js_sys::Array::new();
-    for row in &l.ladder {
-        let r = Object::new();
-        set(&r, "links", row.links as f64);
-        set(&r, "kRef", row.k_ref);
-        set(&r, "kappaIntervals", flat(&row.kappa_intervals));
-        ladder.push(&r);
-    }
-    let o = Object::new();
-    set(&o, "b", l.b);
-    set(&o, "ladder", ladder);
-    set(&o, "kappaLimit", flat(&l.kappa_limit));
-    set(&o, "kappaLimitError", flat(&l.kappa_limit_error));
-    set(&o, "continuumIntervals", flat(&l.continuum_intervals));
-    Ok(o)
+    result(&LimitResult::new(&req.run().map_err(js_error)?))
 }
 
 /// `continuumBoundaries({b: [lo, hi, count]})`: the limit beam's stable `kappa`-intervals at
@@ -284,18 +229,44 @@ pub fn continuum_limit(args: JsValue) -> Result<Object, JsError> {
 /// Returns `{b: Float64Array, counts: Uint32Array, intervals: Float64Array}` as
 /// `stabilityBoundaries` does.
 #[wasm_bindgen(js_name = continuumBoundaries)]
-pub fn continuum_boundaries(args: JsValue) -> Result<Object, JsError> {
+pub fn continuum_boundaries(args: JsValue) -> Result<JsValue, JsError> {
     let req: ContinuumBoundariesRequest = parse("continuumBoundaries", args)?;
-    let cols = req.run().map_err(js_error)?;
-    Ok(columns_object(cols.iter().map(|c| (c.0, c.1.as_slice()))))
+    result(&ColumnsResult::new(&req.run().map_err(js_error)?))
 }
 
 /// `kRef({links})`: the reference stiffness `k_ref(N) = 1 / (4 sin^2(pi / 2N))`, so that
 /// `kappa = k / k_ref(N)`.
 #[wasm_bindgen(js_name = kRef)]
 pub fn k_ref(args: JsValue) -> Result<f64, JsError> {
-    let req: KRefRequest = parse("kRef", args)?;
-    req.run().map_err(js_error)
+    let req: ChainRequest = parse("kRef", args)?;
+    Ok(crate::limit::k_ref(req.links().map_err(js_error)?))
+}
+
+/// `viewLinks()`: the chains the long-chains view always draws ([`crate::limit::VIEW_LINKS`];
+/// the current `N` is drawn too).
+#[wasm_bindgen(js_name = viewLinks)]
+pub fn view_links() -> Uint32Array {
+    let links: Vec<u32> = crate::limit::VIEW_LINKS.iter().map(|&n| n as u32).collect();
+    Uint32Array::from(links.as_slice())
+}
+
+/// `viewColumns({links})`: the `b` columns the long-chains view computes for `links` links
+/// ([`crate::limit::view_columns`]).
+#[wasm_bindgen(js_name = viewColumns)]
+pub fn view_columns(args: JsValue) -> Result<u32, JsError> {
+    let req: ChainRequest = parse("viewColumns", args)?;
+    Ok(crate::limit::view_columns(req.links().map_err(js_error)?) as u32)
+}
+
+/// `kappaRegion({links, b: [lo, hi, count]})`: the stable `kappa`-intervals of `links` links at
+/// every `b` ([`crate::limit::kappa_region`], `kappa = k / k_ref(N)` on `(0, KAPPA_MAX]`).
+///
+/// Returns `{b: Float64Array, counts: Uint32Array, intervals: Float64Array}` as
+/// `stabilityBoundaries` does.
+#[wasm_bindgen(js_name = kappaRegion)]
+pub fn kappa_region(args: JsValue) -> Result<JsValue, JsError> {
+    let req: KappaRegionRequest = parse("kappaRegion", args)?;
+    result(&ColumnsResult::new(&req.run().map_err(js_error)?))
 }
 
 /// `parseState(query)`: the page state from a URL query string (see `state.rs` for the keys).
@@ -304,11 +275,13 @@ pub fn k_ref(args: JsValue) -> Result<f64, JsError> {
 /// errors: [{field, message}]}`; every rejected value keeps its default and is listed.
 #[wasm_bindgen(js_name = parseState)]
 pub fn parse_state(query: &str) -> Result<JsValue, JsError> {
+    #[derive(serde::Serialize)]
+    struct Parsed {
+        state: crate::state::PageState,
+        errors: Vec<crate::state::FieldError>,
+    }
     let (state, errors) = crate::state::PageState::parse(query);
-    let o = Object::new();
-    set(&o, "state", to_js(&state)?);
-    set(&o, "errors", to_js(&errors)?);
-    Ok(o.into())
+    result(&Parsed { state, errors })
 }
 
 /// `parseEmbed(query)`: the attributes of one `<linkfish-view>` element, given as a query string
@@ -318,12 +291,18 @@ pub fn parse_state(query: &str) -> Result<JsValue, JsError> {
 /// Returns `{state: {...as parseState...}, view, errors: [{field, message}]}`.
 #[wasm_bindgen(js_name = parseEmbed)]
 pub fn parse_embed(query: &str) -> Result<JsValue, JsError> {
+    #[derive(serde::Serialize)]
+    struct Parsed {
+        state: crate::state::PageState,
+        view: String,
+        errors: Vec<crate::state::FieldError>,
+    }
     let (embed, errors) = crate::embed::EmbedState::parse(query);
-    let o = Object::new();
-    set(&o, "state", to_js(&embed.state)?);
-    set(&o, "view", embed.view);
-    set(&o, "errors", to_js(&errors)?);
-    Ok(o.into())
+    result(&Parsed {
+        state: embed.state,
+        view: embed.view,
+        errors,
+    })
 }
 
 /// `embedViews()`: the views a `<linkfish-view>` element can show, in order.
@@ -361,7 +340,7 @@ pub fn presets() -> Result<JsValue, JsError> {
             label: p.label,
         })
         .collect();
-    to_js(&list)
+    result(&list)
 }
 
 /// `defaults()`: the page's default state (as `parseState` returns it), the views it can show
@@ -369,27 +348,27 @@ pub fn presets() -> Result<JsValue, JsError> {
 #[wasm_bindgen]
 pub fn defaults() -> Result<JsValue, JsError> {
     use crate::state::{DEFAULT_VIEWS, PageState, VIEWS};
-    let o = Object::new();
-    set(&o, "state", to_js(&PageState::default())?);
-    set(
-        &o,
-        "views",
-        VIEWS
-            .iter()
-            .copied()
-            .map(JsValue::from_str)
-            .collect::<js_sys::Array>(),
-    );
-    set(
-        &o,
-        "defaultViews",
-        DEFAULT_VIEWS
-            .iter()
-            .copied()
-            .map(JsValue::from_str)
-            .collect::<js_sys::Array>(),
-    );
-    Ok(o.into())
+    #[derive(serde::Serialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Defaults {
+        state: PageState,
+        views: &'static [&'static str; 6],
+        default_views: &'static [&'static str; 5],
+    }
+    result(&Defaults {
+        state: PageState::default(),
+        views: &VIEWS,
+        default_views: &DEFAULT_VIEWS,
+    })
+}
+
+/// `runSamples(state)`: the samples of a state's run as the page draws it
+/// ([`crate::state::PageState::run_samples`]).
+#[wasm_bindgen(js_name = runSamples)]
+pub fn run_samples(state: JsValue) -> Result<usize, JsError> {
+    let state: crate::state::PageState = serde_wasm_bindgen::from_value(state)
+        .map_err(|e| JsError::new(&format!("invalid state: {e}")))?;
+    Ok(state.run_samples())
 }
 
 /// `stateToQuery(state)`: the query string (without `?`) for a state object as returned by
@@ -406,15 +385,21 @@ pub fn state_to_query(state: JsValue) -> Result<String, JsError> {
     }
 }
 
-/// A completed nonlinear run: `new Simulation({links, b, k, theta0, tEnd, samples, rtol, speed})`.
+/// A completed nonlinear run: `new Simulation({links, b, k, theta0, tEnd, samples, rtol, speed})`,
+/// its series read one by one (`simulate()` returns them all in one object).
 ///
 /// Invalid arguments throw. An integration failure does not: the samples computed until then
 /// are kept and `error()` says at what time and why.
 #[wasm_bindgen]
 pub struct Simulation {
-    links: usize,
-    gap: f64,
-    trajectory: Trajectory,
+    run: TrajectoryResult,
+}
+
+/// The run of a simulation request (the samples up to a failure included).
+fn run_of(args: JsValue) -> Result<TrajectoryResult, JsError> {
+    let req: SimulationRequest = parse("Simulation", args)?;
+    let config = req.config().map_err(js_error)?;
+    Ok(TrajectoryResult::new(&config, &simulate::simulate(&config)))
 }
 
 #[wasm_bindgen]
@@ -422,158 +407,110 @@ impl Simulation {
     /// Validates the arguments and runs the simulation.
     #[wasm_bindgen(constructor)]
     pub fn new(args: JsValue) -> Result<Simulation, JsError> {
-        let req: SimulationRequest = parse("Simulation", args)?;
-        let config = req.config().map_err(js_error)?;
-        let links = config.model.links();
-        Ok(Simulation {
-            links,
-            gap: config.model.gap(),
-            trajectory: simulate::simulate(&config),
-        })
+        Ok(Simulation { run: run_of(args)? })
     }
 
     /// Number of links.
     pub fn links(&self) -> usize {
-        self.links
+        self.run.links
     }
 
     /// Number of samples computed (fewer than requested if the run failed).
     pub fn samples(&self) -> usize {
-        self.trajectory.t.len()
+        self.run.samples
     }
 
     /// Sample times.
     pub fn t(&self) -> Float64Array {
-        Float64Array::from(self.trajectory.t.as_slice())
+        Float64Array::from(self.run.t.data())
     }
 
     /// Kinetic energy of bodies and fluid at each sample.
     #[wasm_bindgen(js_name = kineticEnergy)]
     pub fn kinetic_energy(&self) -> Float64Array {
-        Float64Array::from(self.trajectory.kinetic_energy.as_slice())
+        Float64Array::from(self.run.kinetic_energy.data())
     }
 
     /// Total energy at each sample.
     pub fn energy(&self) -> Float64Array {
-        Float64Array::from(self.trajectory.energy.as_slice())
+        Float64Array::from(self.run.energy.data())
     }
 
     /// Joint angles, `samples x (N - 1)`, row-major.
     pub fn theta(&self) -> Float64Array {
-        let flat: Vec<f64> = self.trajectory.theta.iter().flatten().copied().collect();
-        Float64Array::from(flat.as_slice())
+        Float64Array::from(self.run.theta.data())
     }
 
     /// Link poses, `samples x N x 3` (`x, y, heading`), row-major.
     pub fn poses(&self) -> Float64Array {
-        let flat: Vec<f64> = self
-            .trajectory
-            .poses
-            .iter()
-            .flatten()
-            .flatten()
-            .copied()
-            .collect();
-        Float64Array::from(flat.as_slice())
+        Float64Array::from(self.run.poses.data())
     }
 
     /// The hinges of every sample, `samples x (N - 1) x 2` (`x, y`), row-major
     /// ([`crate::kinematics::Landmarks`]).
     pub fn hinges(&self) -> Float64Array {
-        self.landmarks(|l| l.hinges.iter().flatten().copied().collect())
+        Float64Array::from(self.run.hinges.data())
     }
 
     /// The front tip of the head link at every sample, `samples x 2`.
     #[wasm_bindgen(js_name = headTips)]
     pub fn head_tips(&self) -> Float64Array {
-        self.landmarks(|l| l.head_tip.to_vec())
+        Float64Array::from(self.run.head_tips.data())
     }
 
     /// The rear tip of the tail link at every sample, `samples x 2`.
     #[wasm_bindgen(js_name = tailTips)]
     pub fn tail_tips(&self) -> Float64Array {
-        self.landmarks(|l| l.tail_tip.to_vec())
+        Float64Array::from(self.run.tail_tips.data())
     }
 
     /// The centroid of the link centres at every sample, `samples x 2`.
     pub fn centroids(&self) -> Float64Array {
-        self.landmarks(|l| l.centroid.to_vec())
+        Float64Array::from(self.run.centroids.data())
+    }
+
+    /// The samples of the snapshots at `t = 0, T/3, 2T/3, T`
+    /// ([`crate::simulate::Trajectory::snapshot_indices`]).
+    #[wasm_bindgen(js_name = snapshotIndices)]
+    pub fn snapshot_indices(&self) -> Uint32Array {
+        Uint32Array::from(self.run.snapshot_indices.data())
     }
 
     /// Relative energy drift `max |E - E0| / |E0|`.
     #[wasm_bindgen(js_name = energyDrift)]
     pub fn energy_drift(&self) -> f64 {
-        self.trajectory.energy_drift
+        self.run.energy_drift
     }
 
     /// Relative drift of `|P|`.
     #[wasm_bindgen(js_name = momentumDrift)]
     pub fn momentum_drift(&self) -> f64 {
-        self.trajectory.momentum_drift
+        self.run.momentum_drift
     }
 
     /// First time two non-neighbouring links overlap, or `undefined`.
     #[wasm_bindgen(js_name = selfIntersectionTime)]
     pub fn self_intersection_time(&self) -> Option<f64> {
-        self.trajectory.self_intersection_time
+        self.run.self_intersection_time
     }
 
     /// Why the run stopped early, or `undefined`.
     pub fn error(&self) -> Option<String> {
-        self.trajectory.error.as_ref().map(|e| e.to_string())
+        self.run.error.clone()
     }
 
     /// Accepted integrator steps.
     pub fn steps(&self) -> usize {
-        self.trajectory.steps
-    }
-}
-
-impl Simulation {
-    fn landmarks(&self, part: impl Fn(&crate::kinematics::Landmarks) -> Vec<f64>) -> Float64Array {
-        let flat: Vec<f64> = self
-            .trajectory
-            .poses
-            .iter()
-            .flat_map(|p| part(&crate::kinematics::Landmarks::of(p, self.gap)))
-            .collect();
-        Float64Array::from(flat.as_slice())
+        self.run.steps
     }
 }
 
 /// All sample series of a run in one plain object, the one trajectory result of JavaScript
-/// (the page's workers hand it on as it is): `{links, samples, steps, t, kineticEnergy, energy,
-/// theta, poses, hinges, headTips, tailTips, centroids, energyDrift, momentumDrift,
-/// selfIntersectionTime, error}` (`null` for no overlap and no error).
+/// (the page's workers hand it on as it is; [`TrajectoryResult`], what `linkfish simulate`
+/// prints): `{links, samples, steps, method, t, kineticEnergy, energy, theta, poses, hinges,
+/// headTips, tailTips, centroids, snapshotIndices, kineticEnergyVariation, energyDrift,
+/// momentumDrift, selfIntersectionTime, error}` (`null` for no overlap and no error).
 #[wasm_bindgen]
-pub fn simulate(args: JsValue) -> Result<Object, JsError> {
-    let sim = Simulation::new(args)?;
-    let o = Object::new();
-    set(&o, "links", sim.links as f64);
-    set(&o, "samples", sim.samples() as f64);
-    set(&o, "steps", sim.steps() as f64);
-    set(&o, "t", sim.t());
-    set(&o, "kineticEnergy", sim.kinetic_energy());
-    set(&o, "energy", sim.energy());
-    set(&o, "theta", sim.theta());
-    set(&o, "poses", sim.poses());
-    set(&o, "hinges", sim.hinges());
-    set(&o, "headTips", sim.head_tips());
-    set(&o, "tailTips", sim.tail_tips());
-    set(&o, "centroids", sim.centroids());
-    set(&o, "energyDrift", sim.energy_drift());
-    set(&o, "momentumDrift", sim.momentum_drift());
-    set(
-        &o,
-        "selfIntersectionTime",
-        sim.self_intersection_time()
-            .map(JsValue::from)
-            .unwrap_or(JsValue::NULL),
-    );
-    set(
-        &o,
-        "error",
-        sim.error().map(JsValue::from).unwrap_or(JsValue::NULL),
-    );
-    Ok(o)
+pub fn simulate(args: JsValue) -> Result<JsValue, JsError> {
+    result(&run_of(args)?)
 }

@@ -2,6 +2,7 @@
 //! the core (`linkfish::request`), so the CLI and the wasm API accept the same inputs.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use linkfish::output::{AddedMassResult, LimitResult, MapResult, SpectrumResult, TrajectoryResult};
 use linkfish::params::{JointValues, limits};
 use linkfish::request::{
     AddedMassRequest, EigenRequest, IntervalsRequest, LimitRequest, MapRequest, SimulationRequest,
@@ -9,7 +10,7 @@ use linkfish::request::{
 };
 use linkfish::simulate::DEFAULT_RTOL;
 use linkfish::{Error, map, simulate, stability};
-use serde_json::{Value, json};
+use serde_json::json;
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -240,8 +241,10 @@ fn axis(name: &str, text: &str) -> Result<[f64; 3], Failure> {
     ])
 }
 
-fn finite_or_null(v: f64) -> Value {
-    if v.is_finite() { json!(v) } else { Value::Null }
+/// A result as one line of JSON (non-finite numbers, which JSON lacks, as `null`).
+fn to_json(value: &impl serde::Serialize) -> String {
+    // The results are plain structs of numbers and strings: serialising cannot fail.
+    serde_json::to_string(value).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
 }
 
 fn run(cli: Cli) -> Result<String, Failure> {
@@ -258,14 +261,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
             };
             let model = req.model()?;
             let s = stability::spectrum(&model)?;
-            let ev: Vec<[f64; 2]> = s.eigenvalues.iter().map(|z| [z.re, z.im]).collect();
-            Ok(
-                json!({"links": model.links(), "b": model.b(), "k": model.stiffness(),
-                      "hydro": model.hydro().as_str(), "gap": model.gap(),
-                      "eigenvalues": ev, "growth_rate": s.growth_rate,
-                      "verdict": s.verdict.as_str()})
-                .to_string(),
-            )
+            Ok(to_json(&SpectrumResult::new(&model, &s)))
         }
         Command::Intervals(a) => {
             let (hydro, gap) = a.fluid.parse()?;
@@ -299,20 +295,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
             let m = map::stability_map_in(links, &b, &k, fluid)?;
             let nb = m.b.len();
             match a.format {
-                Format::Json => {
-                    let rows = |f: &dyn Fn(usize) -> Value| -> Vec<Vec<Value>> {
-                        (0..m.k.len())
-                            .map(|ik| (0..nb).map(|ib| f(ik * nb + ib)).collect())
-                            .collect()
-                    };
-                    Ok(
-                        json!({"links": links, "hydro": fluid.hydro.as_str(), "gap": fluid.gap,
-                              "b": m.b, "k": m.k,
-                              "growth_rate": rows(&|i| json!(m.growth_rate[i])),
-                              "verdict": rows(&|i| json!(m.verdict[i].as_str()))})
-                        .to_string(),
-                    )
-                }
+                Format::Json => Ok(to_json(&MapResult::new(links, fluid, m))),
                 Format::Csv => {
                     let mut out = String::from("b,k,growth_rate,verdict\n");
                     for (ik, kv) in m.k.iter().enumerate() {
@@ -352,23 +335,17 @@ fn run(cli: Cli) -> Result<String, Failure> {
             };
             let config = req.config()?;
             let tr = simulate::simulate(&config);
-            let doc = json!({"t": tr.t, "kinetic_energy": tr.kinetic_energy, "energy": tr.energy,
-                             "theta": tr.theta, "poses": tr.poses,
-                             "energy_drift": finite_or_null(tr.energy_drift),
-                             "momentum_drift": finite_or_null(tr.momentum_drift),
-                             "self_intersection_time": tr.self_intersection_time,
-                             "steps": tr.steps, "method": config.method.as_str(),
-                             "error": tr.error.as_ref().map(|e| e.to_string())});
+            let doc = to_json(&TrajectoryResult::new(&config, &tr));
             match tr.error {
                 // The samples computed before the failure are kept on stdout.
                 Some(e) => {
-                    print_stdout(&doc.to_string());
+                    print_stdout(&doc);
                     Err(Failure {
                         status: 1,
                         message: e.to_string(),
                     })
                 }
-                None => Ok(doc.to_string()),
+                None => Ok(doc),
             }
         }
         Command::AddedMass(a) => {
@@ -386,27 +363,14 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 gap,
             };
             let (model, theta, m) = req.run()?;
-            let rows: Vec<Vec<f64>> = (0..m.nrows())
-                .map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect())
-                .collect();
-            Ok(
-                json!({"links": model.links(), "b": model.b(), "gap": model.gap(),
-                      "hydro": model.hydro().as_str(), "theta": theta, "added_mass": rows})
-                .to_string(),
-            )
+            Ok(to_json(&AddedMassResult::new(&model, theta, &m)))
         }
         Command::Limit(a) => {
             let req = LimitRequest {
                 b: number("b", &a.b)?,
                 n_max: a.n_max.as_deref().map(|t| number("n_max", t)).transpose()?,
             };
-            let l = req.run()?;
-            Ok(
-                json!({"b": l.b, "ladder": l.ladder, "kappa_limit": l.kappa_limit,
-                      "kappa_limit_error": l.kappa_limit_error,
-                      "continuum_intervals": l.continuum_intervals})
-                .to_string(),
-            )
+            Ok(to_json(&LimitResult::new(&req.run()?)))
         }
         Command::Figures(a) => crate::figures::run(&a).map_err(|e| Failure {
             status: e.status(),

@@ -20,7 +20,7 @@
 
 use crate::figures::{
     self, BLUE, FiguresError, GREY, Mark, Plot, Run, SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION,
-    draw_map, ellipse_outline, equal_aspect, font, min_max, svg, tick,
+    centroid, draw_map, ellipse_outline, equal_aspect, font, min_max, svg, tick,
 };
 use clap::Args;
 use linkfish::embed::EmbedState;
@@ -325,11 +325,6 @@ fn run_view(s: &PageState, view: &str) -> Result<(String, String), FiguresError>
     Ok((doc, summary))
 }
 
-fn centroid(poses: &[[f64; 3]]) -> (f64, f64) {
-    let [x, y] = linkfish::kinematics::Landmarks::of(poses, 0.0).centroid;
-    (x, y)
-}
-
 fn draw_body(
     chart: &mut ChartContext<
         '_,
@@ -360,9 +355,7 @@ fn draw_body(
 fn draw_snapshots(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> Plot {
     let root = root.titled(title, font(TICK_SIZE + 3))?;
     let tr = &run.trajectory;
-    let last = tr.t.len() - 1;
-    let stride = last / 3;
-    let idx = [0, stride, 2 * stride, last];
+    let idx = tr.snapshot_indices();
     let half = s.links as f64 * SEMI_MAJOR + 0.6;
     let panels = root.split_evenly((1, idx.len()));
     for (area, &i) in panels.iter().zip(&idx) {

@@ -42,7 +42,7 @@ pub(crate) use table::*;
 
 use clap::Args;
 use linkfish::boundary;
-use linkfish::kinematics::SEMI_MAJOR;
+use linkfish::kinematics::{Landmarks, SEMI_MAJOR};
 use linkfish::map::{self, Axis, BoundaryColumn, StabilityMap};
 use linkfish::paper::{self, FIG4, FIG6, RunSet};
 use linkfish::simulate::{self, DEFAULT_RTOL, SimulationConfig, Trajectory};
@@ -119,8 +119,15 @@ impl From<Error> for FiguresError {
 
 /// Aspect ratio of the paper's eigenvalue plot and runs.
 const PAPER_B: f64 = paper::B;
-/// Snapshots at `t = 0, T/3, 2T/3, T` must be samples: `3 SNAPSHOT_STRIDE + 1` samples.
+/// Samples between snapshots: `3 SNAPSHOT_STRIDE + 1` samples, so that the snapshots at
+/// `t = 0, T/3, 2T/3, T` ([`Trajectory::snapshot_indices`]) are samples.
 pub(crate) const SNAPSHOT_STRIDE: usize = 400;
+
+/// The centroid of the link centres of one pose of the chain ([`Landmarks`]).
+pub(crate) fn centroid(poses: &[[f64; 3]]) -> (f64, f64) {
+    let [x, y] = Landmarks::of(poses, 0.0).centroid;
+    (x, y)
+}
 
 /// One nonlinear run with its linear verdict.
 pub(crate) struct Run {
@@ -130,13 +137,6 @@ pub(crate) struct Run {
 }
 
 impl Run {
-    /// `(max KE - min KE) / KE(0)`.
-    fn ke_variation(&self) -> f64 {
-        let ke = &self.trajectory.kinetic_energy;
-        let (lo, hi) = min_max(ke.iter().copied());
-        (hi - lo) / ke[0]
-    }
-
     fn label(&self) -> String {
         format!("k = {} ({})", self.k, self.verdict.as_str())
     }

@@ -80,7 +80,7 @@ pub(crate) fn run_figures(out: &mut Output, set: &RunSet) -> Result<(), FiguresE
             format!(
                 "{}: KE varies by {:.3e} of KE(0) (energy drift {:.1e})",
                 r.label(),
-                r.ke_variation(),
+                r.trajectory.kinetic_energy_variation(),
                 r.trajectory.energy_drift
             )
         })
@@ -98,7 +98,8 @@ pub(crate) fn run_figures(out: &mut Output, set: &RunSet) -> Result<(), FiguresE
     )?;
 
     // (b) snapshots.
-    let idx = [0, SNAPSHOT_STRIDE, 2 * SNAPSHOT_STRIDE, 3 * SNAPSHOT_STRIDE];
+    // Every run of a set has the same samples, so the same snapshots.
+    let idx = runs[0].trajectory.snapshot_indices();
     let mut csv = String::from("k,t,link,x,y,heading\n");
     for r in &runs {
         for &i in &idx {
@@ -192,7 +193,7 @@ pub(crate) fn draw_energy(root: &Area, title: &str, runs: &[Run], t_end: f64) ->
             .label(format!(
                 "{}: (max - min)/T(0) = {:.2e}",
                 r.label(),
-                r.ke_variation()
+                r.trajectory.kinetic_energy_variation()
             ))
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
@@ -222,11 +223,7 @@ pub(crate) fn draw_snapshots(
                 font(TICK_SIZE + 1),
             )?;
             let poses = &r.trajectory.poses[i];
-            let n = poses.len() as f64;
-            let centre = (
-                poses.iter().map(|p| p[0]).sum::<f64>() / n,
-                poses.iter().map(|p| p[1]).sum::<f64>() / n,
-            );
+            let centre = centroid(poses);
             let builder = |ranges: (Range<f64>, Range<f64>)| {
                 ChartBuilder::on(&area)
                     .margin(6)
@@ -255,12 +252,7 @@ pub(crate) fn draw_snapshots(
             // The path of the body's centre so far (within the window).
             let path: Vec<(f64, f64)> = r.trajectory.poses[..=i]
                 .iter()
-                .map(|ps| {
-                    (
-                        ps.iter().map(|p| p[0]).sum::<f64>() / n,
-                        ps.iter().map(|p| p[1]).sum::<f64>() / n,
-                    )
-                })
+                .map(|ps| centroid(ps))
                 .filter(|p| (p.0 - centre.0).abs() < half * 1.6 && (p.1 - centre.1).abs() < half)
                 .collect();
             if path.len() > 1 {

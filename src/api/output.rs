@@ -1,0 +1,509 @@
+//! The results handed out, one serde type each: what `linkfish` prints as JSON and what the
+//! wasm binding hands to JavaScript are the same value, serialised two ways.
+//!
+//! * The CLI (`serde_json`, native builds): the field names as written (`growth_rate`), bulk
+//!   data as nested JSON arrays of its shape (a map's rows, `[re, im]` pairs, poses).
+//! * JavaScript (`serde-wasm-bindgen`, `wasm32` builds): camelCase field names
+//!   (`growthRate`), bulk data as one flat typed array in row-major order (`Float64Array`,
+//!   `Uint8Array` of verdict codes, `Uint32Array`), absent values as `null`.
+//!
+//! Each result is built from the core's own result types by one constructor; nothing here
+//! computes anything but layouts.
+
+use crate::map::{BoundaryColumn, StabilityMap};
+use crate::params::Model;
+use crate::simulate::{SimulationConfig, Trajectory};
+use crate::stability::{Spectrum, Verdict};
+use serde::{Serialize, Serializer};
+
+/// One element type of bulk data: how it reads in JSON and which typed array holds it in
+/// JavaScript.
+pub trait Element: Serialize + Copy {
+    /// The elements as one JavaScript typed array.
+    #[cfg(target_arch = "wasm32")]
+    fn typed_array(data: &[Self]) -> wasm_bindgen::JsValue;
+}
+
+impl Element for f64 {
+    #[cfg(target_arch = "wasm32")]
+    fn typed_array(data: &[Self]) -> wasm_bindgen::JsValue {
+        js_sys::Float64Array::from(data).into()
+    }
+}
+
+impl Element for u32 {
+    #[cfg(target_arch = "wasm32")]
+    fn typed_array(data: &[Self]) -> wasm_bindgen::JsValue {
+        js_sys::Uint32Array::from(data).into()
+    }
+}
+
+/// Verdicts: their names in JSON, their codes ([`Verdict::code`]) in a `Uint8Array`.
+impl Element for Verdict {
+    #[cfg(target_arch = "wasm32")]
+    fn typed_array(data: &[Self]) -> wasm_bindgen::JsValue {
+        let codes: Vec<u8> = data.iter().map(|v| v.code()).collect();
+        js_sys::Uint8Array::from(codes.as_slice()).into()
+    }
+}
+
+/// Bulk data with its shape, row-major: nested JSON arrays of that shape, or one flat typed
+/// array in JavaScript.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Array<T> {
+    shape: Vec<usize>,
+    data: Vec<T>,
+}
+
+impl<T: Element> Array<T> {
+    /// `data` of the given shape (the product of `shape` must be `data.len()`).
+    pub fn new(shape: &[usize], data: Vec<T>) -> Self {
+        debug_assert_eq!(shape.iter().product::<usize>(), data.len());
+        Array {
+            shape: shape.to_vec(),
+            data,
+        }
+    }
+
+    /// A list.
+    pub fn list(data: Vec<T>) -> Self {
+        Array::new(&[data.len()], data)
+    }
+
+    /// Rows of `N`-element items (points, pairs, poses) as an `n x N` array.
+    pub fn of_items<const N: usize>(items: &[[T; N]]) -> Self {
+        Array::new(&[items.len(), N], items.iter().flatten().copied().collect())
+    }
+
+    /// The elements, row-major.
+    pub fn data(&self) -> &[T] {
+        &self.data
+    }
+}
+
+/// One block of an [`Array`]: its shape and its elements.
+#[cfg(not(target_arch = "wasm32"))]
+struct Block<'a, T> {
+    shape: &'a [usize],
+    data: &'a [T],
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+impl<T: Element> Serialize for Block<'_, T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeSeq;
+        let (&len, inner) = self.shape.split_first().unwrap_or((&0, &[]));
+        let mut seq = s.serialize_seq(Some(len))?;
+        if inner.is_empty() {
+            for x in self.data {
+                seq.serialize_element(x)?;
+            }
+        } else {
+            let size: usize = inner.iter().product();
+            for i in 0..len {
+                seq.serialize_element(&Block {
+                    shape: inner,
+                    data: &self.data[i * size..(i + 1) * size],
+                })?;
+            }
+        }
+        seq.end()
+    }
+}
+
+impl<T: Element> Serialize for Array<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        #[cfg(target_arch = "wasm32")]
+        {
+            serde_wasm_bindgen::preserve::serialize(&T::typed_array(&self.data), s)
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            Block {
+                shape: &self.shape,
+                data: &self.data,
+            }
+            .serialize(s)
+        }
+    }
+}
+
+/// The fluid fields every result of a model carries.
+fn hydro_of(model: &Model) -> &'static str {
+    model.hydro().as_str()
+}
+
+/// The spectrum of steady swimming (`linkfish eig`, `eigen()`), the paper's Sec. 3.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
+pub struct SpectrumResult {
+    /// Number of links.
+    pub links: usize,
+    /// Aspect ratio.
+    pub b: f64,
+    /// The stiffness of every joint.
+    pub k: Array<f64>,
+    /// The added-mass model.
+    pub hydro: &'static str,
+    /// The gap between neighbouring tips.
+    pub gap: f64,
+    /// The `2N + 1` eigenvalues as `[re, im]` pairs ([`Spectrum::eigenvalues`]).
+    pub eigenvalues: Array<f64>,
+    /// The growth rate `max Re(lambda)`.
+    pub growth_rate: f64,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The index of the structural zero among the eigenvalues, `-1` if absent.
+    pub zero_index: i64,
+}
+
+/// `-1` or the index of the structural zero of `s`.
+fn zero_index(s: &Spectrum) -> i64 {
+    s.structural_zero().map_or(-1, |i| i as i64)
+}
+
+/// The eigenvalues as an `n x 2` array of `[re, im]`.
+fn eigenvalue_pairs(s: &Spectrum) -> Vec<[f64; 2]> {
+    s.eigenvalues.iter().map(|z| [z.re, z.im]).collect()
+}
+
+impl SpectrumResult {
+    /// The spectrum `s` of `model`.
+    pub fn new(model: &Model, s: &Spectrum) -> Self {
+        SpectrumResult {
+            links: model.links(),
+            b: model.b(),
+            k: Array::list(model.stiffness().to_vec()),
+            hydro: hydro_of(model),
+            gap: model.gap(),
+            eigenvalues: Array::of_items(&eigenvalue_pairs(s)),
+            growth_rate: s.growth_rate,
+            verdict: s.verdict,
+            zero_index: zero_index(s),
+        }
+    }
+}
+
+/// The spectrum at every `k` of an axis (`eigenSweep()`, the paper's Fig. 2).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
+pub struct SweepResult {
+    /// The `k` values.
+    pub k: Array<f64>,
+    /// `count x per_point x 2`: the eigenvalues of each `k` as `[re, im]` pairs.
+    pub eigenvalues: Array<f64>,
+    /// The growth rate of each `k`.
+    pub growth_rate: Array<f64>,
+    /// The verdict of each `k`.
+    pub verdict: Array<Verdict>,
+    /// Eigenvalues per `k` (`2N + 1`).
+    pub per_point: usize,
+    /// The index of each `k`'s structural zero, `-1` if absent.
+    pub zero_index: Array<f64>,
+}
+
+impl SweepResult {
+    /// The spectra at the values `k`.
+    pub fn new(k: Vec<f64>, spectra: &[Spectrum]) -> Self {
+        let per_point = spectra.first().map_or(0, |s| s.eigenvalues.len());
+        let pairs: Vec<[f64; 2]> = spectra.iter().flat_map(eigenvalue_pairs).collect();
+        SweepResult {
+            k: Array::list(k),
+            eigenvalues: Array::new(
+                &[spectra.len(), per_point, 2],
+                pairs.into_iter().flatten().collect(),
+            ),
+            growth_rate: Array::list(spectra.iter().map(|s| s.growth_rate).collect()),
+            verdict: Array::list(spectra.iter().map(|s| s.verdict).collect()),
+            per_point,
+            zero_index: Array::list(spectra.iter().map(|s| zero_index(s) as f64).collect()),
+        }
+    }
+}
+
+/// A stability map over a `(b, k)` grid (`linkfish map`, `stabilityMap()`), one row per `k`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
+pub struct MapResult {
+    /// Number of links.
+    pub links: usize,
+    /// The added-mass model.
+    pub hydro: &'static str,
+    /// The gap between neighbouring tips.
+    pub gap: f64,
+    /// The `b` values (columns).
+    pub b: Array<f64>,
+    /// The `k` values (rows).
+    pub k: Array<f64>,
+    /// Growth rates, `k.len() x b.len()`.
+    pub growth_rate: Array<f64>,
+    /// Verdicts, same layout.
+    pub verdict: Array<Verdict>,
+}
+
+impl MapResult {
+    /// The map `m` of `links` links in the fluid `fluid`.
+    pub fn new(links: usize, fluid: crate::params::Fluid, m: StabilityMap) -> Self {
+        let shape = [m.k.len(), m.b.len()];
+        MapResult {
+            links,
+            hydro: fluid.hydro.as_str(),
+            gap: fluid.gap,
+            growth_rate: Array::new(&shape, m.growth_rate),
+            verdict: Array::new(&shape, m.verdict),
+            b: Array::list(m.b),
+            k: Array::list(m.k),
+        }
+    }
+}
+
+/// Columns of stable intervals (`stabilityBoundaries()`, `kappaRegion()`,
+/// `continuumBoundaries()`): column `i` has `counts[i]` intervals, stored in order as
+/// `[lo, hi]` pairs in `intervals`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
+pub struct ColumnsResult {
+    /// The aspect ratio of each column.
+    pub b: Array<f64>,
+    /// The number of intervals of each column.
+    pub counts: Array<u32>,
+    /// Every column's intervals, in order, as `[lo, hi]` pairs.
+    pub intervals: Array<f64>,
+}
+
+impl ColumnsResult {
+    /// The boundary columns `cols`.
+    pub fn new(cols: &[BoundaryColumn]) -> Self {
+        let intervals: Vec<[f64; 2]> = cols.iter().flat_map(|c| c.intervals.clone()).collect();
+        ColumnsResult {
+            b: Array::list(cols.iter().map(|c| c.b).collect()),
+            counts: Array::list(cols.iter().map(|c| c.intervals.len() as u32).collect()),
+            intervals: Array::of_items(&intervals),
+        }
+    }
+}
+
+/// A nonlinear run (`linkfish simulate`, `simulate()`), with the landmarks the page draws.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
+pub struct TrajectoryResult {
+    /// Number of links.
+    pub links: usize,
+    /// Number of samples computed (fewer than requested if the run failed).
+    pub samples: usize,
+    /// Accepted integrator steps.
+    pub steps: usize,
+    /// The integrator.
+    pub method: &'static str,
+    /// Sample times.
+    pub t: Array<f64>,
+    /// Kinetic energy of bodies and fluid at each sample.
+    pub kinetic_energy: Array<f64>,
+    /// Total energy at each sample.
+    pub energy: Array<f64>,
+    /// Joint angles, `samples x (N - 1)`.
+    pub theta: Array<f64>,
+    /// Link poses, `samples x N x 3` (`x, y, heading`).
+    pub poses: Array<f64>,
+    /// The hinges, `samples x (N - 1) x 2` ([`crate::kinematics::Landmarks`]).
+    pub hinges: Array<f64>,
+    /// The front tip of the head link, `samples x 2`.
+    pub head_tips: Array<f64>,
+    /// The rear tip of the tail link, `samples x 2`.
+    pub tail_tips: Array<f64>,
+    /// The centroid of the link centres, `samples x 2`.
+    pub centroids: Array<f64>,
+    /// The samples of the snapshots ([`Trajectory::snapshot_indices`]).
+    pub snapshot_indices: Array<u32>,
+    /// `(max T - min T) / T(0)` ([`Trajectory::kinetic_energy_variation`]).
+    pub kinetic_energy_variation: f64,
+    /// Relative energy drift `max |E - E0| / |E0|`.
+    pub energy_drift: f64,
+    /// Relative drift of `|P|`.
+    pub momentum_drift: f64,
+    /// First time two non-neighbouring links overlap, if they do.
+    pub self_intersection_time: Option<f64>,
+    /// Why the run stopped early, if it did.
+    pub error: Option<String>,
+}
+
+impl TrajectoryResult {
+    /// The run `tr` of `config`.
+    pub fn new(config: &SimulationConfig, tr: &Trajectory) -> Self {
+        let links = config.model.links();
+        let samples = tr.t.len();
+        let landmarks: Vec<_> = tr
+            .poses
+            .iter()
+            .map(|p| crate::kinematics::Landmarks::of(p, config.model.gap()))
+            .collect();
+        let points = |f: &dyn Fn(&crate::kinematics::Landmarks) -> [f64; 2]| {
+            Array::of_items(&landmarks.iter().map(f).collect::<Vec<_>>())
+        };
+        TrajectoryResult {
+            links,
+            samples,
+            steps: tr.steps,
+            method: config.method.as_str(),
+            t: Array::list(tr.t.clone()),
+            kinetic_energy: Array::list(tr.kinetic_energy.clone()),
+            energy: Array::list(tr.energy.clone()),
+            theta: Array::new(
+                &[samples, links - 1],
+                tr.theta.iter().flatten().copied().collect(),
+            ),
+            poses: Array::new(
+                &[samples, links, 3],
+                tr.poses.iter().flatten().flatten().copied().collect(),
+            ),
+            hinges: Array::new(
+                &[samples, links - 1, 2],
+                landmarks
+                    .iter()
+                    .flat_map(|l| l.hinges.iter().flatten().copied())
+                    .collect(),
+            ),
+            head_tips: points(&|l| l.head_tip),
+            tail_tips: points(&|l| l.tail_tip),
+            centroids: points(&|l| l.centroid),
+            snapshot_indices: Array::list(
+                tr.snapshot_indices().iter().map(|&i| i as u32).collect(),
+            ),
+            kinetic_energy_variation: tr.kinetic_energy_variation(),
+            energy_drift: tr.energy_drift,
+            momentum_drift: tr.momentum_drift,
+            self_intersection_time: tr.self_intersection_time,
+            error: tr.error.as_ref().map(|e| e.to_string()),
+        }
+    }
+}
+
+/// The fluid added mass of a chain (`linkfish added-mass`, `addedMass()`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
+pub struct AddedMassResult {
+    /// Number of links.
+    pub links: usize,
+    /// Aspect ratio.
+    pub b: f64,
+    /// The gap between neighbouring tips.
+    pub gap: f64,
+    /// The added-mass model.
+    pub hydro: &'static str,
+    /// The joint angles.
+    pub theta: Array<f64>,
+    /// `3N x 3N`, body by body `(Omega, v_x, v_y)` in each body's frame at its centre, units
+    /// `rho pi a^2`.
+    pub added_mass: Array<f64>,
+}
+
+impl AddedMassResult {
+    /// The added mass `m` of `model` at joint angles `theta`.
+    pub fn new(model: &Model, theta: Vec<f64>, m: &nalgebra::DMatrix<f64>) -> Self {
+        // nalgebra stores columns; the result is row-major.
+        let rows: Vec<f64> = m.transpose().iter().copied().collect();
+        AddedMassResult {
+            links: model.links(),
+            b: model.b(),
+            gap: model.gap(),
+            hydro: hydro_of(model),
+            theta: Array::list(theta),
+            added_mass: Array::new(&[m.nrows(), m.ncols()], rows),
+        }
+    }
+}
+
+/// One chain of the ladder of [`LimitResult`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
+pub struct LadderResult {
+    /// Number of links N.
+    pub links: usize,
+    /// `k_ref(N)`.
+    pub k_ref: f64,
+    /// Stable intervals of `kappa = k / k_ref(N)` as `[lo, hi]` pairs.
+    pub kappa_intervals: Array<f64>,
+}
+
+/// The stable region as `N -> infinity` at one `b` (`linkfish limit`, `continuumLimit()`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
+pub struct LimitResult {
+    /// The aspect ratio.
+    pub b: f64,
+    /// The chains of the ladder.
+    pub ladder: Vec<LadderResult>,
+    /// The extrapolated stable `kappa`-intervals as `[lo, hi]` pairs.
+    pub kappa_limit: Array<f64>,
+    /// The error estimate of each end of `kappa_limit`.
+    pub kappa_limit_error: Array<f64>,
+    /// The continuum model's stable `kappa`-intervals.
+    pub continuum_intervals: Array<f64>,
+}
+
+impl LimitResult {
+    /// The core's [`crate::limit::Limit`].
+    pub fn new(l: &crate::limit::Limit) -> Self {
+        LimitResult {
+            b: l.b,
+            ladder: l
+                .ladder
+                .iter()
+                .map(|r| LadderResult {
+                    links: r.links,
+                    k_ref: r.k_ref,
+                    kappa_intervals: Array::of_items(&r.kappa_intervals),
+                })
+                .collect(),
+            kappa_limit: Array::of_items(&l.kappa_limit),
+            kappa_limit_error: Array::of_items(&l.kappa_limit_error),
+            continuum_intervals: Array::of_items(&l.continuum_intervals),
+        }
+    }
+}
+
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn arrays_are_nested_by_their_shape_in_json() {
+        let a = Array::new(&[2, 3], vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        assert_eq!(
+            serde_json::to_value(&a).unwrap(),
+            json!([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+        );
+        let cube = Array::new(&[2, 1, 2], vec![1u32, 2, 3, 4]);
+        assert_eq!(
+            serde_json::to_value(&cube).unwrap(),
+            json!([[[1, 2]], [[3, 4]]])
+        );
+        let none = Array::new(&[0, 2], Vec::<f64>::new());
+        assert_eq!(serde_json::to_value(&none).unwrap(), json!([]));
+        let verdicts = Array::list(vec![Verdict::Stable, Verdict::Flutter]);
+        assert_eq!(
+            serde_json::to_value(&verdicts).unwrap(),
+            json!(["stable", "flutter"])
+        );
+    }
+
+    #[test]
+    fn a_map_result_has_one_row_per_k() {
+        let links = 2;
+        let b = crate::map::Axis::b(0.1, 0.3, 3).unwrap();
+        let k = crate::map::Axis::k(0.2, 0.6, 2).unwrap();
+        let fluid = crate::params::Fluid::default();
+        let m = crate::map::stability_map_in(links, &b, &k, fluid).unwrap();
+        let v = serde_json::to_value(MapResult::new(links, fluid, m.clone())).unwrap();
+        assert_eq!(v["b"].as_array().unwrap().len(), 3);
+        let rows = v["growth_rate"].as_array().unwrap();
+        assert_eq!(rows.len(), 2);
+        for (ik, row) in rows.iter().enumerate() {
+            for (ib, g) in row.as_array().unwrap().iter().enumerate() {
+                assert_eq!(g.as_f64().unwrap(), m.growth_rate[ik * 3 + ib]);
+                assert_eq!(v["verdict"][ik][ib], m.verdict[ik * 3 + ib].as_str());
+            }
+        }
+    }
+}

@@ -1,0 +1,98 @@
+// The chain of ellipses as the simulation views draw it: sample lookups in a run and one pose
+// drawn on a canvas. Every point drawn is one the core returned (poses, hinges, tips and
+// centroids of the run's samples); nothing is interpolated or derived here.
+
+/** Index of the last sample at or before time `t` (samples sorted by time). */
+export function sampleAt(times, t) {
+  let lo = 0;
+  let hi = times.length - 1;
+  if (hi < 0) return -1;
+  if (t <= times[0]) return 0;
+  if (t >= times[hi]) return hi;
+  while (hi - lo > 1) {
+    const mid = (lo + hi) >> 1;
+    if (times[mid] <= t) lo = mid;
+    else hi = mid;
+  }
+  return lo;
+}
+
+/** Sample index nearest to time `t`. */
+export function nearestSample(times, t) {
+  const i = sampleAt(times, t);
+  if (i < 0) return -1;
+  if (i + 1 < times.length && Math.abs(times[i + 1] - t) < Math.abs(times[i] - t)) return i + 1;
+  return i;
+}
+
+/** Point `i` of one of the run's `samples x 2` series (the core's landmarks). */
+const pointOf = (series) => (run, i) => [run[series][2 * i], run[series][2 * i + 1]];
+/** Centroid of the link centres, front tip of the head link, rear tip of the tail link. */
+export const centroid = pointOf('centroids');
+export const headTip = pointOf('headTips');
+export const tailTip = pointOf('tailTips');
+
+/** Whether the links of `run` overlap at sample `i` (from the core's first overlap time). */
+export function overlapsAt(run, i) {
+  const sit = run.selfIntersectionTime;
+  return sit !== null && sit !== undefined && run.t[i] >= sit;
+}
+
+/**
+ * Sizes `canvas` to its CSS width (height `cssHeight(width)`) in device pixels and returns its
+ * context scaled to CSS pixels: `{ctx, w, h}`.
+ */
+export function fitCanvas(canvas, cssHeight) {
+  const dpr = window.devicePixelRatio || 1;
+  const w = Math.max(200, Math.floor(canvas.clientWidth || 480));
+  const hgt = cssHeight(w);
+  if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(hgt * dpr)) {
+    canvas.width = Math.round(w * dpr);
+    canvas.height = Math.round(hgt * dpr);
+    canvas.style.height = `${hgt}px`;
+  }
+  const ctx = canvas.getContext('2d');
+  ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+  return { ctx, w, h: hgt };
+}
+
+/** Draws the chain at sample `i` with the world point (cx, cy) at canvas (ox, oy), `s` px/unit. */
+export function drawBody(ctx, run, i, b, { ox, oy, cx, cy, s, th, overlap }) {
+  const n = run.links;
+  const base = i * n * 3;
+  const P = run.poses;
+  const X = (x) => ox + (x - cx) * s;
+  const Y = (y) => oy - (y - cy) * s;
+  for (let j = 0; j < n; j++) {
+    const x = P[base + 3 * j];
+    const y = P[base + 3 * j + 1];
+    const phi = P[base + 3 * j + 2];
+    ctx.beginPath();
+    ctx.ellipse(X(x), Y(y), s, Math.max(0.6, s * b), -phi, 0, 2 * Math.PI);
+    ctx.fillStyle = j % 2 ? th.linkAlt : th.link;
+    ctx.globalAlpha = 0.88;
+    ctx.fill();
+    ctx.globalAlpha = 1;
+    ctx.lineWidth = overlap ? 2.5 : 1;
+    ctx.strokeStyle = overlap ? th.warn : th.fg;
+    ctx.stroke();
+  }
+  // Hinges, as the core places them.
+  ctx.fillStyle = th.fg;
+  const H = run.hinges;
+  for (let j = 0; j + 1 < n; j++) {
+    const p = 2 * (i * (n - 1) + j);
+    ctx.beginPath();
+    ctx.arc(X(H[p]), Y(H[p + 1]), Math.max(2, s * 0.09), 0, 2 * Math.PI);
+    ctx.fill();
+  }
+  // The head: a dot 60% of the way from the head link's centre to its front tip.
+  const hd = base + 3 * (n - 1);
+  const [tx, ty] = headTip(run, i);
+  const ex = P[hd] + 0.6 * (tx - P[hd]);
+  const ey = P[hd + 1] + 0.6 * (ty - P[hd + 1]);
+  ctx.beginPath();
+  ctx.arc(X(ex), Y(ey), Math.max(1.5, s * 0.07), 0, 2 * Math.PI);
+  ctx.fillStyle = '#fff';
+  ctx.fill();
+}

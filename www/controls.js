@@ -1,0 +1,302 @@
+// The controls: the inputs and sliders of the state, the per-joint table, the presets, the
+// animation's buttons and the snapshot times; each error shown next to the control it belongs
+// to. A control proposes URL keys to `page.apply` (main.js), which the core validates.
+import { $, fmt, h, mean, roundTo, uniform } from './format.js';
+import { defaultKRange } from './pagestate.js';
+
+/** Which control shows the errors of each URL key. */
+export const ERROR_SLOT = {
+  hydro: 'err-hydro',
+  gap: 'err-gap',
+  n: 'err-n',
+  b: 'err-b',
+  k: 'err-k',
+  theta0: 'err-theta0',
+  speed: 'err-speed',
+  t: 'err-t',
+  bmin: 'err-brange',
+  bmax: 'err-brange',
+  kmin: 'err-krange',
+  kmax: 'err-krange',
+  views: 'err-views',
+};
+const INPUT_OF = { hydro: 'in-hydro', gap: 'in-gap', n: 'in-n', b: 'in-b', k: 'in-k', theta0: 'in-theta0', speed: 'in-speed', t: 'in-t', bmin: 'in-bmin', bmax: 'in-bmax', kmin: 'in-kmin', kmax: 'in-kmax' };
+const SLIDER_STEPS = 1000;
+/** The gap the coupled toggle sets when the tips touch (the coupled model needs a gap). */
+const COUPLED_GAP = 0.1;
+/** The smallest b of the map's range the coupled toggle sets (smaller b: slow columns). */
+const COUPLED_VIEW_B_MIN = 0.1;
+
+// ---------------------------------------------------------------------------------------------
+// Errors next to controls
+
+export function clearErrors(keys) {
+  for (const key of keys) {
+    const slot = ERROR_SLOT[key];
+    if (slot) {
+      const el = $(slot);
+      el.textContent = '';
+      el.hidden = true;
+    }
+    const input = INPUT_OF[key] && document.getElementById(INPUT_OF[key]);
+    input?.removeAttribute('aria-invalid');
+  }
+}
+
+/** Shows each error next to its control; returns those that have none. */
+export function showErrors(errors, { inputs = [] } = {}) {
+  const bySlot = new Map();
+  const general = [];
+  for (const e of errors) {
+    const slot = ERROR_SLOT[e.field];
+    if (!slot) {
+      general.push(e);
+      continue;
+    }
+    if (!bySlot.has(slot)) bySlot.set(slot, []);
+    bySlot.get(slot).push(e.message);
+    const input = INPUT_OF[e.field] && document.getElementById(INPUT_OF[e.field]);
+    input?.setAttribute('aria-invalid', 'true');
+  }
+  for (const [slot, messages] of bySlot) {
+    const el = $(slot);
+    el.textContent = messages.join(' ');
+    el.hidden = false;
+  }
+  for (const input of inputs) input.setAttribute('aria-invalid', 'true');
+  return general;
+}
+
+export function showUrlErrors(errors, title = 'Some values in the link were not accepted; their defaults are shown instead:') {
+  $('url-errors-title').textContent = title;
+  $('url-error-list').replaceChildren(...errors.map((e) => h('li', {}, h('code', {}, e.field), ': ', e.message)));
+  $('url-errors').hidden = errors.length === 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The controls follow the state
+
+function sliderToValue(slider, [lo, hi]) {
+  const x = lo + ((hi - lo) * Number(slider.value)) / SLIDER_STEPS;
+  return roundTo(x, (hi - lo) / SLIDER_STEPS);
+}
+
+function valueToSlider(value, [lo, hi]) {
+  return String(Math.round(Math.min(1, Math.max(0, (value - lo) / (hi - lo))) * SLIDER_STEPS));
+}
+
+/** Sets an input's text unless it already reads as the same value (keeps exact typing). */
+function setText(input, text, numeric = true) {
+  if (numeric && input.value.trim() !== '' && Number(input.value) === Number(text)) return;
+  if (input.value !== text) input.value = text;
+  input.removeAttribute('aria-invalid');
+}
+
+const list = (xs) => xs.map((x) => String(x)).join(', ');
+
+/** Shows the state in every control but `source` (the one being typed in). */
+export function syncControls(page, source) {
+  const s = page.state;
+  const skip = (el) => el === source;
+  const n = $('in-n');
+  if (!skip(n)) setText(n, String(s.links));
+  $('slider-n').value = String(s.links);
+  if (!skip($('in-b'))) setText($('in-b'), String(s.b));
+  $('slider-b').value = valueToSlider(s.b, s.bRange);
+  const kIn = $('in-k');
+  const th = $('in-theta0');
+  const joints = s.links - 1;
+  kIn.disabled = joints === 0;
+  $('slider-k').disabled = joints === 0;
+  th.disabled = joints === 0;
+  if (joints === 0) {
+    kIn.value = '';
+    kIn.placeholder = 'no joint';
+    th.value = '';
+    th.placeholder = 'no joint';
+  } else {
+    kIn.placeholder = '';
+    th.placeholder = '';
+    if (!skip(kIn)) setText(kIn, uniform(s.k) ? String(s.k[0]) : list(s.k), uniform(s.k));
+    $('slider-k').value = valueToSlider(mean(s.k), s.kRange);
+    if (!skip(th)) setText(th, uniform(s.theta0) ? String(s.theta0[0]) : list(s.theta0), uniform(s.theta0));
+  }
+  $('k-note').textContent =
+    joints === 0 ? 'One link: no joint, no stiffness.'
+      : !uniform(s.k) ? 'Per-joint stiffness: the map and the sweep are for uniform k, their markers show the mean.'
+        : joints === 1 ? 'One joint.' : `The same k at all ${joints} joints.`;
+  $('in-hydro').value = s.hydro;
+  for (const [id, value] of [['in-gap', s.gap], ['in-speed', s.speed], ['in-t', s.tEnd], ['in-bmin', s.bRange[0]], ['in-bmax', s.bRange[1]], ['in-kmin', s.kRange[0]], ['in-kmax', s.kRange[1]]]) {
+    if (!skip($(id))) setText($(id), String(value));
+  }
+  syncJointTable(page, source);
+  for (const box of document.querySelectorAll('input[name="view"]')) box.checked = s.views.includes(box.value);
+}
+
+function syncJointTable(page, source) {
+  const { state } = page;
+  const body = $('joint-rows');
+  const joints = state.links - 1;
+  if (body.children.length !== joints) {
+    const rows = [];
+    const input = (id, label, cls) => h('input', { id, type: 'text', inputmode: 'decimal', autocomplete: 'off', spellcheck: 'false', 'aria-label': label, class: cls });
+    for (let j = 0; j < joints; j++) {
+      const kInput = input(`in-kj-${j}`, `stiffness k of joint ${j + 1}`, 'joint-k');
+      const tInput = input(`in-thj-${j}`, `initial angle θ₀ of joint ${j + 1} (radians)`, 'joint-theta');
+      for (const el of [kInput, tInput]) onCommit(el, () => applyJoints(page, el));
+      rows.push(h('tr', {}, h('th', { scope: 'row' }, String(j + 1)), h('td', {}, kInput), h('td', {}, tInput)));
+    }
+    body.replaceChildren(...rows);
+  }
+  $('joints').hidden = joints === 0;
+  for (let j = 0; j < joints; j++) {
+    const kInput = $(`in-kj-${j}`);
+    const tInput = $(`in-thj-${j}`);
+    if (kInput !== source) setText(kInput, String(state.k[j]));
+    if (tInput !== source) setText(tInput, String(state.theta0[j]));
+  }
+}
+
+function applyJoints(page, source) {
+  const joints = page.state.links - 1;
+  const ks = [];
+  const ts = [];
+  for (let j = 0; j < joints; j++) {
+    ks.push($(`in-kj-${j}`).value.trim());
+    ts.push($(`in-thj-${j}`).value.trim());
+  }
+  page.apply({ k: ks.join(','), theta0: ts.join(',') }, { source, inputs: [source] });
+}
+
+// ---------------------------------------------------------------------------------------------
+// The controls change the state
+
+/** Calls `fn(input)` when the input's value is committed (change, or Enter). */
+function onCommit(input, fn) {
+  input.addEventListener('change', () => fn(input));
+  input.addEventListener('keydown', (event) => {
+    if (event.key === 'Enter') {
+      event.preventDefault();
+      fn(input);
+    }
+  });
+}
+
+/** A new N: k, theta0 and (while it is the default) the map's k range follow it. */
+function applyLinks(page, input) {
+  const { core, state } = page;
+  const raw = input.value.trim();
+  const n = Number(raw);
+  const changes = { n: raw, k: null, theta0: null };
+  const keys = ['n', 'k', 'theta0'];
+  if (Number.isInteger(n) && n >= 2) {
+    let k = state.k.length ? (uniform(state.k) ? state.k[0] : mean(state.k)) : page.lastK;
+    // While the map shows the default k range of the current N, the range follows the stable
+    // window to the new N, and a uniform k keeps its kappa = k / k_ref(N).
+    const [lo, hi] = defaultKRange(page, state.links);
+    if (n <= page.limits.maxLinksPage && state.links >= 2 && state.kRange[0] === lo && state.kRange[1] === hi) {
+      changes.kmax = String(defaultKRange(page, n)[1]);
+      keys.push('kmax');
+      if (state.k.length && uniform(state.k)) {
+        const scaled = (k * core.kRef({ links: n })) / core.kRef({ links: state.links });
+        k = Number(scaled.toPrecision(4));
+      }
+    }
+    changes.k = String(k);
+    if (state.theta0.length && uniform(state.theta0)) changes.theta0 = Array(n - 1).fill(String(state.theta0[0])).join(',');
+  }
+  page.apply(changes, { source: input, keys });
+}
+
+/** The fluid model: into the coupled model's ranges (the core's limits) when it is chosen. */
+function applyHydro(page, select) {
+  const { limits, state } = page;
+  const hydro = select.value;
+  const changes = { hydro };
+  if (hydro === 'coupled') {
+    // A gap if the tips touch, and b and the map's b range from COUPLED_VIEW_B_MIN (below it
+    // the columns get slow) to bMaxCoupled.
+    if (state.gap < limits.gapMinCoupled) changes.gap = String(COUPLED_GAP);
+    const lo = Math.max(limits.bMinCoupled, COUPLED_VIEW_B_MIN);
+    if (state.bRange[0] < lo) changes.bmin = String(lo);
+    if (state.bRange[1] > limits.bMaxCoupled) changes.bmax = String(limits.bMaxCoupled);
+    if (state.b < limits.bMinCoupled) changes.b = String(lo);
+    if (state.b > limits.bMaxCoupled) changes.b = String(limits.bMaxCoupled);
+  }
+  if (!page.apply(changes, { source: select, keys: Object.keys(changes) })) select.value = state.hydro;
+}
+
+/** A snapshot time typed in (empty: the core's). */
+function applySnapshotTime(page, input, j) {
+  const raw = input.value.trim();
+  const err = $('err-snap');
+  const t = raw === '' ? null : Number(raw);
+  if (t !== null && (!Number.isFinite(t) || t < 0 || t > page.state.tEnd)) {
+    input.setAttribute('aria-invalid', 'true');
+    err.textContent = `snapshot ${j + 1}: '${raw.slice(0, 40)}' must be a time from 0 to ${fmt(page.state.tEnd, 6)} (empty for the default).`;
+    err.hidden = false;
+    return;
+  }
+  input.removeAttribute('aria-invalid');
+  err.hidden = true;
+  page.views.snapshots.setTime(j, t);
+}
+
+/** Wires every control of the page to `page.apply` and the views. */
+export function bindControls(page) {
+  const apply = (changes, opts) => page.apply(changes, opts);
+  const { animation, map } = page.views;
+  onCommit($('in-n'), (input) => applyLinks(page, input));
+  $('slider-n').addEventListener('input', (event) => {
+    $('in-n').value = event.target.value;
+    $('in-n').dispatchEvent(new Event('change'));
+  });
+  onCommit($('in-b'), (input) => apply({ b: input.value.trim() }, { source: input }));
+  $('in-hydro').addEventListener('change', (event) => applyHydro(page, event.target));
+  onCommit($('in-gap'), (input) => apply({ gap: input.value.trim() }, { source: input, keys: ['gap', 'hydro'], inputs: [input] }));
+  $('slider-b').addEventListener('input', (event) => apply({ b: String(sliderToValue(event.target, page.state.bRange)) }));
+  onCommit($('in-k'), (input) => apply({ k: input.value.trim() }, { source: input }));
+  $('slider-k').addEventListener('input', (event) => apply({ k: String(sliderToValue(event.target, page.state.kRange)) }));
+  onCommit($('in-theta0'), (input) => apply({ theta0: input.value.trim() }, { source: input, keys: ['theta0'] }));
+  onCommit($('in-speed'), (input) => apply({ speed: input.value.trim() }, { source: input }));
+  onCommit($('in-t'), (input) => apply({ t: input.value.trim() }, { source: input }));
+  for (const key of ['bmin', 'bmax', 'kmin', 'kmax']) {
+    onCommit($(`in-${key}`), (input) => apply({ [key]: input.value.trim() }, { source: input, keys: [key] }));
+  }
+  $('reset-ranges').addEventListener('click', () => {
+    const [bmin, bmax] = page.defaults.state.bRange;
+    const [kmin, kmax] = defaultKRange(page, page.state.links);
+    apply({ bmin: String(bmin), bmax: String(bmax), kmin: String(kmin), kmax: String(kmax) }, { keys: ['bmin', 'bmax', 'kmin', 'kmax'] });
+  });
+  for (const box of document.querySelectorAll('input[name="view"]')) {
+    box.addEventListener('change', () => {
+      const views = [...document.querySelectorAll('input[name="view"]')].filter((b) => b.checked).map((b) => b.value);
+      if (!apply({ views: views.join(',') }, { keys: ['views'] })) box.checked = !box.checked;
+    });
+  }
+  $('controls').addEventListener('submit', (event) => event.preventDefault());
+
+  $('preset-list').replaceChildren(
+    ...page.presets.map((p) => {
+      const button = h('button', { type: 'button', class: 'preset', dataset: { preset: p.id, expect: p.expect } }, h('span', { class: 'preset-fig' }, p.figure), ' ', h('span', { class: 'preset-label' }, p.label));
+      button.addEventListener('click', () => page.applyPreset(p));
+      return h('li', {}, button);
+    }),
+  );
+
+  // The animation.
+  $('play').addEventListener('click', () => animation.toggle());
+  $('step-back').addEventListener('click', () => animation.step(-1));
+  $('step').addEventListener('click', () => animation.step(1));
+  $('reset').addEventListener('click', () => animation.reset());
+  $('rate').addEventListener('change', (event) => animation.setRate(Number(event.target.value)));
+  $('anim-canvas').addEventListener('keydown', (event) => {
+    if (animation.key(event)) event.preventDefault();
+  });
+  document.querySelectorAll('.snap-time').forEach((input, j) => onCommit(input, () => applySnapshotTime(page, input, j)));
+
+  // The map's keyboard.
+  $('map-plot').addEventListener('keydown', (event) => {
+    if (map.render.key(event)) event.preventDefault();
+  });
+}

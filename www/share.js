@@ -1,0 +1,95 @@
+// Sharing and exporting: the page's link and embed code, the state as JSON, the map and the run
+// as CSV, and PNGs of the views. Files are made in the page; nothing is sent anywhere.
+import { describeParams } from './describe.js';
+import { downloadPng, downloadText } from './export.js';
+import { $ } from './format.js';
+import { queryOf, urlFor } from './pagestate.js';
+
+/** A line in the page's notice area. */
+export function say(text) {
+  $('notice').textContent = text;
+}
+
+function embedCode(page) {
+  const src = urlFor(page, { embed: true });
+  return `<iframe src="${src.replace(/&/g, '&amp;').replace(/"/g, '&quot;')}" title="linkfish: stability of a passive swimmer" width="820" height="640" style="border:0" loading="lazy"></iframe>`;
+}
+
+/** Refreshes the share field with the current state's link (or embed code). */
+export function updateShare(page) {
+  const out = $('share-text');
+  if (!out.dataset.kind || out.dataset.kind === 'link') out.value = urlFor(page, { embed: false });
+  else out.value = embedCode(page);
+}
+
+async function copy(text, what) {
+  const out = $('share-text');
+  out.value = text;
+  out.dataset.kind = what === 'Link' ? 'link' : 'embed';
+  try {
+    await navigator.clipboard.writeText(text);
+    say(`${what} copied to the clipboard.`);
+  } catch {
+    out.focus();
+    out.select();
+    say(`${what} selected in the field below: press Ctrl+C (⌘C) to copy it.`);
+  }
+}
+
+function exportJson(page) {
+  const { core, state, spectrum } = page;
+  const data = {
+    generator: `linkfish ${core.version()}`,
+    query: queryOf(page),
+    state,
+    verdict: spectrum ? { verdict: spectrum.verdict, growthRate: spectrum.growthRate, eigenvalues: Array.from(spectrum.eigenvalues) } : null,
+  };
+  downloadText(`linkfish-state-n${state.links}.json`, JSON.stringify(data, null, 2) + '\n', 'application/json');
+}
+
+/** A run (the core's trajectory object) as CSV: t, kinetic energy, energy, joint angles. */
+function runCsv(run) {
+  const joints = run.links - 1;
+  const head = ['t', 'kinetic_energy', 'energy', ...Array.from({ length: joints }, (_, j) => `theta_${j + 1}`)];
+  const lines = [head.join(',')];
+  for (let i = 0; i < run.samples; i++) {
+    const row = [run.t[i], run.kineticEnergy[i], run.energy[i]];
+    for (let j = 0; j < joints; j++) row.push(run.theta[i * joints + j]);
+    lines.push(row.join(','));
+  }
+  return lines.join('\n') + '\n';
+}
+
+function exportPng(page, view) {
+  const v = page.views;
+  const canvases = {
+    map: () => [v.map.render.canvas()],
+    eigen: () => v.eigen.canvases(),
+    animation: () => [$('anim-canvas')],
+    energy: () => [v.energy.canvas()],
+    snapshots: () => [$('snap-canvas')],
+    limit: () => [v.limit.u?.ctx.canvas],
+  }[view]?.();
+  const title = `linkfish — ${describeParams(page.state)}`;
+  if (!canvases || !downloadPng(`linkfish-${view}-n${page.state.links}.png`, canvases, title)) say('Nothing to export yet.');
+}
+
+/** Wires the share and export buttons. */
+export function bindShare(page) {
+  $('copy-link').addEventListener('click', () => copy(urlFor(page, { embed: false }), 'Link'));
+  $('copy-embed').addEventListener('click', () => copy(embedCode(page), 'Embed code'));
+  $('export-json').addEventListener('click', () => exportJson(page));
+  $('export-map-csv').addEventListener('click', () => {
+    const csv = page.views.map.render.csv();
+    if (csv) downloadText(`linkfish-map-n${page.state.links}.csv`, csv, 'text/csv');
+    else say('No map to export yet.');
+  });
+  $('export-run-csv').addEventListener('click', () => {
+    const run = page.views.animation.run;
+    if (run) downloadText(`linkfish-run-n${page.state.links}.csv`, runCsv(run), 'text/csv');
+    else say('No simulation to export yet.');
+  });
+  for (const button of document.querySelectorAll('[data-png]')) {
+    button.addEventListener('click', () => exportPng(page, button.dataset.png));
+  }
+}
