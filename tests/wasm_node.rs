@@ -458,6 +458,23 @@ fn presets_and_defaults_come_from_the_core() {
     assert_eq!(get(&state, "b").as_f64(), Some(0.2));
     let views: js_sys::Array = get(&defaults, "views").dyn_into().unwrap();
     assert_eq!(views.length(), 6);
+    // The rules of the page's controls: a new N keeps kappa, the coupled fluid gets a gap.
+    let state = get(&defaults, "state");
+    let c = wasm::links_changes(state.clone(), "3", 0.4)
+        .map_err(message)
+        .unwrap();
+    assert_eq!(get(&c, "k").as_string().as_deref(), Some("0.8"));
+    assert_eq!(get(&c, "kmax").as_string().as_deref(), Some("3"));
+    let c = wasm::links_changes(state.clone(), "x", 0.4)
+        .map_err(message)
+        .unwrap();
+    assert!(get(&c, "k").is_null());
+    let c = wasm::hydro_changes(state.clone(), "coupled")
+        .map_err(message)
+        .unwrap();
+    assert_eq!(get(&c, "gap").as_string().as_deref(), Some("0.1"));
+    let e = message(wasm::hydro_changes(state, "exact").unwrap_err());
+    assert!(e.contains("hydro"), "{e}");
 }
 
 #[wasm_bindgen_test]

@@ -13,9 +13,11 @@ const TRAIL_SHADES = 12;
 export class AnimationView {
   /**
    * `canvas`: where the body is drawn; `timeEl`, `scrub`, `playBtn`, `warnEl`, `infoEl`: its
-   * optional controls and captions; `onTime(t)`: the shown sample's time changed.
+   * optional controls and captions; `onTime(t)`: the shown sample's time changed;
+   * `onPlaying(playing)`: the animation started or stopped.
    */
-  constructor({ canvas, timeEl, scrub, playBtn, warnEl, infoEl, onTime }) {
+  constructor({ canvas, timeEl, scrub, playBtn, warnEl, infoEl, onTime, onPlaying }) {
+    this.onPlaying = onPlaying;
     this.canvas = canvas;
     this.timeEl = timeEl;
     this.scrub = scrub;
@@ -127,6 +129,10 @@ export class AnimationView {
   }
 
   updateButton() {
+    if (this.playing !== this.wasPlaying) {
+      this.wasPlaying = this.playing;
+      this.onPlaying?.(this.playing);
+    }
     if (this.playBtn) {
       this.playBtn.textContent = this.playing ? 'Pause' : 'Play';
       this.playBtn.setAttribute('aria-pressed', String(this.playing));

@@ -17,6 +17,7 @@ export function scheduleSweep(page) {
   clearTimeout(page.timers.sweep);
   if (page.state.links < 2) {
     page.runners.sweeper.cancel();
+    page.progress.sweep.end();
     page.views.eigen.clearSweep('One rigid ellipse has no joint and no k: only its spectrum is shown.');
     return;
   }
@@ -26,15 +27,19 @@ export function scheduleSweep(page) {
 async function runSweep(page) {
   const s = page.state;
   const view = page.views.eigen;
+  const bar = page.progress.sweep;
   $('eigen-status').textContent = 'Computing the eigenvalues along k…';
+  bar.start();
   try {
     const sweep = await page.runners.sweeper.run('sweep', sweepArgs(s, page.limits.kMaxSearch));
     if (s !== page.state) return;
+    bar.end();
     view.setSweep(sweep, s.kRange);
     view.setK(mean(s.k));
     $('eigen-status').textContent = sweepStatus(s);
   } catch (err) {
     if (err instanceof Cancelled) return;
+    bar.end();
     $('eigen-status').textContent = `The eigenvalue sweep failed: ${messageOf(err)}`;
   }
 }
@@ -72,10 +77,13 @@ async function runSimulation(page) {
   const s = page.state;
   const { animation, energy, snapshots } = page.views;
   const args = simulationArgs(s, page.core);
+  const bar = page.progress.simulation;
   $('sim-status').textContent = `Simulating ${describeParams(s)} up to t = ${fmt(s.tEnd, 6)}…`;
+  bar.start();
   try {
     const run = await page.runners.simulator.run('simulate', args);
     if (s !== page.state) return;
+    bar.end();
     animation.setRun(run, s.b);
     energy.setRun(run, runLabel(s, page.spectrum?.verdict));
     snapshots.setRun(run, s.b);
@@ -84,6 +92,7 @@ async function runSimulation(page) {
     document.body.dataset.simReady = '1';
   } catch (err) {
     if (err instanceof Cancelled) return;
+    bar.end();
     $('sim-status').textContent = '';
     animation.clear(`The simulation failed: ${messageOf(err)}`, true);
   }

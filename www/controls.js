@@ -22,10 +22,6 @@ export const ERROR_SLOT = {
 };
 const INPUT_OF = { hydro: 'in-hydro', gap: 'in-gap', n: 'in-n', b: 'in-b', k: 'in-k', theta0: 'in-theta0', speed: 'in-speed', t: 'in-t', bmin: 'in-bmin', bmax: 'in-bmax', kmin: 'in-kmin', kmax: 'in-kmax' };
 const SLIDER_STEPS = 1000;
-/** The gap the coupled toggle sets when the tips touch (the coupled model needs a gap). */
-const COUPLED_GAP = 0.1;
-/** The smallest b of the map's range the coupled toggle sets (smaller b: slow columns). */
-const COUPLED_VIEW_B_MIN = 0.1;
 
 // ---------------------------------------------------------------------------------------------
 // Errors next to controls
@@ -182,48 +178,16 @@ function onCommit(input, fn) {
   });
 }
 
-/** A new N: k, theta0 and (while it is the default) the map's k range follow it. */
+/** A new N: k, theta0 and (while it is the default) the map's k range follow it (the core's rule). */
 function applyLinks(page, input) {
-  const { core, state } = page;
-  const raw = input.value.trim();
-  const n = Number(raw);
-  const changes = { n: raw, k: null, theta0: null };
-  const keys = ['n', 'k', 'theta0'];
-  if (Number.isInteger(n) && n >= 2) {
-    let k = state.k.length ? (uniform(state.k) ? state.k[0] : mean(state.k)) : page.lastK;
-    // While the map shows the default k range of the current N, the range follows the stable
-    // window to the new N, and a uniform k keeps its kappa = k / k_ref(N).
-    const [lo, hi] = defaultKRange(page, state.links);
-    if (n <= page.limits.maxLinksPage && state.links >= 2 && state.kRange[0] === lo && state.kRange[1] === hi) {
-      changes.kmax = String(defaultKRange(page, n)[1]);
-      keys.push('kmax');
-      if (state.k.length && uniform(state.k)) {
-        const scaled = (k * core.kRef({ links: n })) / core.kRef({ links: state.links });
-        k = Number(scaled.toPrecision(4));
-      }
-    }
-    changes.k = String(k);
-    if (state.theta0.length && uniform(state.theta0)) changes.theta0 = Array(n - 1).fill(String(state.theta0[0])).join(',');
-  }
-  page.apply(changes, { source: input, keys });
+  const changes = page.core.linksChanges(page.state, input.value.trim(), page.lastK);
+  page.apply(changes, { source: input, keys: Object.keys(changes) });
 }
 
-/** The fluid model: into the coupled model's ranges (the core's limits) when it is chosen. */
+/** The fluid model: into the coupled model's ranges when it is chosen (the core's rule). */
 function applyHydro(page, select) {
-  const { limits, state } = page;
-  const hydro = select.value;
-  const changes = { hydro };
-  if (hydro === 'coupled') {
-    // A gap if the tips touch, and b and the map's b range from COUPLED_VIEW_B_MIN (below it
-    // the columns get slow) to bMaxCoupled.
-    if (state.gap < limits.gapMinCoupled) changes.gap = String(COUPLED_GAP);
-    const lo = Math.max(limits.bMinCoupled, COUPLED_VIEW_B_MIN);
-    if (state.bRange[0] < lo) changes.bmin = String(lo);
-    if (state.bRange[1] > limits.bMaxCoupled) changes.bmax = String(limits.bMaxCoupled);
-    if (state.b < limits.bMinCoupled) changes.b = String(lo);
-    if (state.b > limits.bMaxCoupled) changes.b = String(limits.bMaxCoupled);
-  }
-  if (!page.apply(changes, { source: select, keys: Object.keys(changes) })) select.value = state.hydro;
+  const changes = page.core.hydroChanges(page.state, select.value);
+  if (!page.apply(changes, { source: select, keys: Object.keys(changes) })) select.value = page.state.hydro;
 }
 
 /** A snapshot time typed in (empty: the core's). */

@@ -28,6 +28,7 @@ import { h, mean, messageOf, roundTo } from './format.js';
 import { MapView } from './mapview.js';
 import { Cancelled } from './pool.js';
 import { SharedPool, workerCount } from './scheduler.js';
+import { Progress } from './progress.js';
 import { SnapshotView } from './snapview.js';
 
 /** Attributes that carry the state: the explorer URL's keys. */
@@ -122,6 +123,7 @@ function eigenRenderer(host, root, rt) {
   const statusEl = h('p', { class: 'status-line' });
   root.append(reEl, imEl, noteEl, h('p', { class: 'caption' }, 'Current spectrum'), planeEl, statusEl);
   const view = new EigenView({ reEl, imEl, planeEl, noteEl });
+  const bar = new Progress(statusEl, 'Progress of the eigenvalue sweep');
   const sweeper = rt.pool.client();
   let current = null;
   return {
@@ -145,16 +147,20 @@ function eigenRenderer(host, root, rt) {
         return;
       }
       statusEl.textContent = 'Computing the eigenvalues along k…';
+      bar.start();
       sweeper.run('sweep', sweepArgs(s, rt.limits.kMaxSearch)).then(
         (sweep) => {
           if (s !== current) return;
+          bar.end();
           view.setSweep(sweep, s.kRange);
           view.setK(mean(s.k));
           statusEl.textContent = sweepStatus(s);
           host.drawn();
         },
         (err) => {
-          if (!(err instanceof Cancelled)) host.failed(statusEl, `The eigenvalue sweep failed: ${messageOf(err)}`);
+          if (err instanceof Cancelled) return;
+          bar.end();
+          host.failed(statusEl, `The eigenvalue sweep failed: ${messageOf(err)}`);
         },
       );
     },
@@ -201,6 +207,7 @@ function runRenderer(kind) {
     }
     const statusEl = h('p', { class: 'status-line' });
     root.append(statusEl);
+    const bar = new Progress(statusEl, 'Progress of the simulation');
     const simulator = rt.pool.client();
     let current = null;
     return {
@@ -210,6 +217,7 @@ function runRenderer(kind) {
         host.busy();
         statusEl.classList.remove('error-text');
         statusEl.textContent = `Simulating up to t = ${s.tEnd}…`;
+        bar.start();
         let verdict = null;
         try {
           verdict = rt.core.eigen({ links: s.links, b: s.b, ...kArgs(s) }).verdict;
@@ -219,12 +227,14 @@ function runRenderer(kind) {
         simulator.run('simulate', simulationArgs(s, rt.core)).then(
           (run) => {
             if (s !== current) return;
+            bar.end();
             view.setRun(run, kind === 'energy' ? runLabel(s, verdict) : s.b);
             statusEl.textContent = describeRun(s);
             host.drawn();
           },
           (err) => {
             if (err instanceof Cancelled) return;
+            bar.end();
             view.clear?.(`The simulation failed: ${messageOf(err)}`, true);
             host.failed(statusEl, `The simulation failed: ${messageOf(err)}`);
           },

@@ -8,6 +8,7 @@
 import { axisStyle, theme } from './colors.js';
 import { boundaryColumns } from './edges.js';
 import { fmt, h } from './format.js';
+import { Progress } from './progress.js';
 
 /** The kappa axis. */
 const KAPPA_RANGE = [0, 1.1];
@@ -38,6 +39,7 @@ export class LimitView {
     this.legendEl = legendEl;
     this.readoutEl = readoutEl;
     this.runner = runner;
+    this.bar = new Progress(statusEl, 'Progress of the long-chains view');
     this.kRef = (links) => core.kRef({ links });
     this.viewColumns = (links) => core.viewColumns({ links });
     /** The chains always shown (the current N is added). */
@@ -60,6 +62,7 @@ export class LimitView {
     if (active && this.state) this.setState(this.state, { force: true });
     if (!active) {
       this.runner.cancel();
+      this.bar.end();
       this.key = '';
       this.limitKey = '';
     }
@@ -100,6 +103,7 @@ export class LimitView {
     const started = performance.now();
     delete document.body.dataset.limitReady;
     this.onStart();
+    this.bar.start();
     try {
       if (everything) {
         this.curves = new Map();
@@ -128,9 +132,11 @@ export class LimitView {
       this.drawLegend();
       this.say(`N = ${this.ns(s.links).join(', ')} and the continuum model, in ${fmt((performance.now() - started) / 1000, 2)} s.`);
       document.body.dataset.limitReady = '1';
+      this.bar.end();
       this.onReady();
     } catch (err) {
       if (err?.name === 'Cancelled') return;
+      this.bar.end();
       this.say(`The long-chains view failed: ${err instanceof Error ? err.message : String(err)}`);
     }
   }

@@ -17,6 +17,7 @@ import { $, messageOf, mean, roundTo } from './format.js';
 import { LimitView } from './limitview.js';
 import { MapView } from './mapview.js';
 import { compareKey, newPage, propose, queryOf, urlFor, writeUrl } from './pagestate.js';
+import { Progress } from './progress.js';
 import { SharedPool, workerCount } from './scheduler.js';
 import { bindShare, say, updateShare } from './share.js';
 import { SnapshotView } from './snapview.js';
@@ -143,6 +144,8 @@ function buildViews(page) {
     warnEl: $('overlap-warning'),
     infoEl: $('sim-info'),
     onTime: (t) => views.energy?.setCursor(t),
+    // While the body moves, one core stays free for drawing it.
+    onPlaying: (playing) => pool.keepFree(playing ? 1 : 0),
   });
   views.energy = new EnergyView({
     plotEl: $('energy-plot'),
@@ -155,6 +158,10 @@ function buildViews(page) {
   });
   views.snapshots = new SnapshotView({ canvas: $('snap-canvas'), inputs: [...document.querySelectorAll('.snap-time')] });
   views.animation.setRate(Number($('rate').value));
+  page.progress = {
+    sweep: new Progress($('eigen-status'), 'Progress of the eigenvalue sweep'),
+    simulation: new Progress($('sim-status'), 'Progress of the simulation'),
+  };
 }
 
 async function main() {

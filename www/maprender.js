@@ -37,29 +37,39 @@ export function tracksOf(columns) {
   return tracks;
 }
 
+/** One RGBA pixel (as a little-endian 32-bit word) per verdict and shade step. */
+let pixels = null;
+
 /** The cells of a level as an image, one pixel a cell (row 0 at the top: the largest k). */
 function raster(level) {
+  const { nb, nk, growth, verdict } = level;
   let gMax = 0;
-  for (let i = 0; i < level.growth.length; i++) {
-    if (level.verdict[i] !== 0 && level.growth[i] > gMax) gMax = level.growth[i];
+  for (let i = 0; i < growth.length; i++) {
+    if (verdict[i] !== 0 && growth[i] > gMax) gMax = growth[i];
+  }
+  if (!pixels) {
+    // SHADES steps per verdict: finer than the 8 bits of a channel.
+    pixels = new Uint32Array(3 * (SHADES + 1));
+    const bytes = new Uint8Array(pixels.buffer);
+    for (let code = 0; code < 3; code++) {
+      for (let q = 0; q <= SHADES; q++) {
+        const c = cellColor(code, q / SHADES);
+        bytes.set([c[0], c[1], c[2], 255], 4 * (code * (SHADES + 1) + q));
+      }
+    }
   }
   const canvas = document.createElement('canvas');
-  canvas.width = level.nb;
-  canvas.height = level.nk;
+  canvas.width = nb;
+  canvas.height = nk;
   const ctx = canvas.getContext('2d');
-  const img = ctx.createImageData(level.nb, level.nk);
-  // One colour per verdict and shade step (SHADES steps: finer than the 8 bits of a channel).
-  const lut = [0, 1, 2].map((code) => Array.from({ length: SHADES + 1 }, (_, q) => cellColor(code, q / SHADES)));
-  for (let ik = 0; ik < level.nk; ik++) {
-    const row = level.nk - 1 - ik;
-    for (let ib = 0; ib < level.nb; ib++) {
-      const i = ik * level.nb + ib;
-      const c = (lut[level.verdict[i]] ?? lut[0])[Math.round(growthShade(level.growth[i], gMax) * SHADES)];
-      const p = 4 * (row * level.nb + ib);
-      img.data[p] = c[0];
-      img.data[p + 1] = c[1];
-      img.data[p + 2] = c[2];
-      img.data[p + 3] = 255;
+  const img = ctx.createImageData(nb, nk);
+  const out = new Uint32Array(img.data.buffer);
+  for (let ik = 0; ik < nk; ik++) {
+    const row = (nk - 1 - ik) * nb;
+    for (let ib = 0; ib < nb; ib++) {
+      const i = ik * nb + ib;
+      const code = verdict[i] <= 2 ? verdict[i] : 0;
+      out[row + ib] = pixels[code * (SHADES + 1) + Math.round(growthShade(growth[i], gMax) * SHADES)];
     }
   }
   ctx.putImageData(img, 0, 0);
@@ -327,28 +337,35 @@ export class MapRenderer {
     }
   }
 
-  /** The staircase between stable and unstable cells: exactly where the colours change. */
+  /**
+   * The staircase between stable and unstable cells: exactly where the colours change (a path
+   * built once per level and plot frame, stroked at every redraw).
+   */
   drawContour(u, c) {
-    const { ctx } = u;
-    const [[b0, b1], [k0, k1]] = c.range;
-    const xb = (i) => u.valToPos(b0 + ((b1 - b0) * i) / c.nb, 'x', true);
-    const yk = (j) => u.valToPos(k0 + ((k1 - k0) * j) / c.nk, 'k', true);
-    const st = (ib, ik) => c.verdict[ik * c.nb + ib] === 0;
-    ctx.beginPath();
-    for (let ik = 0; ik < c.nk; ik++) {
-      for (let ib = 0; ib < c.nb; ib++) {
-        const here = st(ib, ik);
-        if (ib + 1 < c.nb && st(ib + 1, ik) !== here) {
-          ctx.moveTo(xb(ib + 1), yk(ik));
-          ctx.lineTo(xb(ib + 1), yk(ik + 1));
-        }
-        if (ik + 1 < c.nk && st(ib, ik + 1) !== here) {
-          ctx.moveTo(xb(ib), yk(ik + 1));
-          ctx.lineTo(xb(ib + 1), yk(ik + 1));
+    const frame = [u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height, ...this.bRange, ...this.kRange].join();
+    if (this.contourPath?.level !== c || this.contourPath.frame !== frame) {
+      const [[b0, b1], [k0, k1]] = c.range;
+      const xs = Array.from({ length: c.nb + 1 }, (_, i) => u.valToPos(b0 + ((b1 - b0) * i) / c.nb, 'x', true));
+      const ys = Array.from({ length: c.nk + 1 }, (_, j) => u.valToPos(k0 + ((k1 - k0) * j) / c.nk, 'k', true));
+      const path = new Path2D();
+      const v = c.verdict;
+      for (let ik = 0; ik < c.nk; ik++) {
+        for (let ib = 0; ib < c.nb; ib++) {
+          const i = ik * c.nb + ib;
+          const here = v[i] === 0;
+          if (ib + 1 < c.nb && (v[i + 1] === 0) !== here) {
+            path.moveTo(xs[ib + 1], ys[ik]);
+            path.lineTo(xs[ib + 1], ys[ik + 1]);
+          }
+          if (ik + 1 < c.nk && (v[i + c.nb] === 0) !== here) {
+            path.moveTo(xs[ib], ys[ik + 1]);
+            path.lineTo(xs[ib + 1], ys[ik + 1]);
+          }
         }
       }
+      this.contourPath = { level: c, frame, path };
     }
-    ctx.stroke();
+    u.ctx.stroke(this.contourPath.path);
   }
 
   drawMarker(u, p, px) {

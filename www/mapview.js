@@ -18,6 +18,7 @@ import { fluidArgs } from './describe.js';
 import { boundaryColumns } from './edges.js';
 import { messageOf } from './format.js';
 import { MapRenderer } from './maprender.js';
+import { Progress } from './progress.js';
 import { Cancelled } from './pool.js';
 
 /** Cell centres of `n` equal cells over [lo, hi]. */
@@ -43,8 +44,6 @@ function chunks(n, parts) {
 const FIRST_MAP_BUDGET_MS = 7000;
 /** Time budget of each later refinement step. */
 const REFINE_BUDGET_MS = 30000;
-/** The progress bar appears when a computation runs longer than this. */
-const PROGRESS_DELAY_MS = 500;
 /** Bisection steps locating the end of an edge in b (2^-30 of the column spacing). */
 const EDGE_STEPS = 30;
 
@@ -74,33 +73,7 @@ export class MapView {
     this.computed = null; // key of the last started computation
     this.fullSize = null;
     this.directUsed = false;
-    this.progressEl = document.createElement('progress');
-    this.progressEl.className = 'map-progress';
-    this.progressEl.max = 1;
-    this.progressEl.value = 0;
-    this.progressEl.hidden = true;
-    this.progressEl.setAttribute('aria-label', 'Progress of the map computation');
-    this.statusEl.before(this.progressEl);
-    this.progressTimer = 0;
-  }
-
-  /** Shows the progress bar if the computation is still running after PROGRESS_DELAY_MS. */
-  progressStart() {
-    clearTimeout(this.progressTimer);
-    this.progressEl.hidden = true;
-    this.progressEl.removeAttribute('value');
-    this.progressTimer = setTimeout(() => {
-      this.progressEl.hidden = false;
-    }, PROGRESS_DELAY_MS);
-  }
-
-  progress(fraction) {
-    this.progressEl.value = Math.max(0, Math.min(1, fraction));
-  }
-
-  progressEnd() {
-    clearTimeout(this.progressTimer);
-    this.progressEl.hidden = true;
+    this.bar = new Progress(statusEl, 'Progress of the map computation', 'progress map-progress');
   }
 
   /** Re-creates the plot (theme change). */
@@ -140,7 +113,7 @@ export class MapView {
   }
 
   failed(err) {
-    this.progressEnd();
+    this.bar.end();
     this.plotEl.dataset.mapStatus = 'error';
     this.status(`The map could not be computed: ${messageOf(err)}`, true);
   }
@@ -158,7 +131,7 @@ export class MapView {
       return;
     }
     this.plotEl.dataset.mapStatus = 'computing';
-    this.progressStart();
+    this.bar.start();
     try {
       if (this.links <= 3) await this.computeFull();
       else await this.computeBudgeted();
@@ -254,13 +227,13 @@ export class MapView {
     for (;;) {
       size = fit(REFINE_BUDGET_MS);
       if (size.nb * size.nk < 1.5 * full.nb * full.nk) break;
-      this.progressStart();
+      this.bar.start();
       full = await this.runLevel(links, size.nb, size.nk);
       if (this.render.contour) this.render.setContour(full);
       this.show(full, `${full.nb} × ${full.nk}`, true);
       this.fullSize = { nb: full.nb, nk: full.nk };
       this.plotEl.dataset.mapGrid = `${full.nb}x${full.nk}`;
-      this.progressEnd();
+      this.bar.end();
     }
   }
 
@@ -271,7 +244,7 @@ export class MapView {
     else this.show(full, full.nk === 1 ? `${full.nb} values of b` : `${full.nb} × ${full.nk}`, true);
     this.plotEl.dataset.mapGrid = `${full.nb}x${full.nk}`;
     this.plotEl.dataset.mapStatus = 'ready';
-    this.progressEnd();
+    this.bar.end();
     this.onReady?.();
   }
 
@@ -319,7 +292,7 @@ export class MapView {
     let done = 0;
     await this.pool.runAll(tasks, (task, res) => {
       task.track[task.key] = res.b;
-      this.progress(++done / tasks.length);
+      this.bar.set(++done / tasks.length);
     });
     this.render.redraw();
   }
@@ -357,7 +330,7 @@ export class MapView {
       }
       cpu += res.elapsed;
       done += w;
-      this.progress(done / nb);
+      this.bar.set(done / nb);
       this.say(`Computing the map, ${nb} × ${nk} cells: ${Math.round((100 * done) / nb)}%`);
     });
     return { nb, nk, b: bs, k: kc, growth, verdict, cpu, range: [this.bRange.slice(), this.kRange.slice()] };
@@ -375,9 +348,9 @@ export class MapView {
     }));
     this.say(`Locating the edges of the stable region (${count} values of b)…`);
     let finished = 0;
-    this.progress(0);
+    this.bar.set(0);
     await this.pool.runAll(tasks, (task, res) => {
-      this.progress(++finished / tasks.length);
+      this.bar.set(++finished / tasks.length);
       boundaryColumns(res).forEach((col, i) => {
         columns[task.i0 + i] = col;
       });

@@ -28,6 +28,8 @@ export function newPage(core) {
     /** The views and the workers (set up by main.js). */
     views: {},
     runners: {},
+    /** The progress bars of the sweep and the run (progress.js). */
+    progress: {},
     /** Pending debounced computations (setTimeout ids). */
     timers: { sweep: 0, simulation: 0 },
   };

@@ -19,10 +19,22 @@ export class SharedPool {
     this.running = new Map();
     /** clients with queued jobs, in turn order */
     this.turns = [];
+    /** Cores kept free for the page's own drawing (see `keepFree`). */
+    this.free = 0;
   }
 
   get size() {
     return this.handles.length;
+  }
+
+  /**
+   * Keeps `cores` of the workers' cores free (never the last worker) while the page draws
+   * continuously, an animation playing, so that its frames are not starved; 0 gives every
+   * worker work again.
+   */
+  keepFree(cores) {
+    this.free = Math.max(0, Math.min(cores, this.handles.length - 1));
+    this.pump();
   }
 
   /** A new client of the pool. */
@@ -36,9 +48,10 @@ export class SharedPool {
     this.pump();
   }
 
-  /** Gives every idle worker the next job, one client after the other. */
+  /** Gives idle workers the next jobs, one client after the other, all but `free` of them. */
   pump() {
     for (const handle of this.handles) {
+      if (this.running.size >= this.handles.length - this.free) return;
       if (this.running.has(handle)) continue;
       const client = this.turns.shift();
       if (!client) return;

@@ -104,6 +104,15 @@ pub const RUN_SAMPLES_PER_TIME: f64 = 40.0;
 /// Most link poses (samples x links) of one run the page draws, for its memory.
 pub const RUN_POSES_MAX: usize = 1_000_000;
 
+/// The gap the page sets when the coupled model is chosen with touching tips (it needs one).
+pub const COUPLED_GAP: f64 = 0.1;
+/// The smallest `b` of the map's range the page sets when the coupled model is chosen (the
+/// coupled columns get slow below it).
+pub const COUPLED_VIEW_B_MIN: f64 = 0.1;
+
+/// URL keys to change (`Some` value) or to reset to their defaults (`None`).
+pub type Changes = Vec<(&'static str, Option<String>)>;
+
 /// The default stiffness at every joint: the stable run of the paper's Fig. 4.
 pub const DEFAULT_K: f64 = paper::FIG4.ks[1];
 /// The default initial angle at every joint: the paper's Fig. 4.
@@ -414,6 +423,68 @@ impl PageState {
         crate::simulate::snapshot_samples(self.t_end, RUN_SAMPLES_PER_TIME, max)
     }
 
+    /// What follows a new number of links, typed as `text`: `n` itself, and for 2 or more links
+    /// (up to [`limits::MAX_LINKS_PAGE`]) the stiffness (uniform: the current `k`, or the mean
+    /// of per-joint values, or `last_k` coming from one link) and uniform `theta0` carried over.
+    /// While the map shows the default `k` range of the current `N` ([`default_k_range`]) the
+    /// range follows the stable window to the new `N` and a uniform `k` keeps its
+    /// `kappa = k / k_ref(N)` (to four digits: `k = 0.4` at `N = 2` is `0.8` at `N = 3`). Any
+    /// other text resets `k` and `theta0` (the core then names what is wrong with it).
+    pub fn links_changes(&self, text: &str, last_k: f64) -> Changes {
+        let mut out: Changes = vec![("n", Some(text.to_string())), ("k", None), ("theta0", None)];
+        let n = match request::number("n", text) {
+            Ok(n) if n.fract() == 0.0 && (2.0..=limits::MAX_LINKS_PAGE as f64).contains(&n) => {
+                n as usize
+            }
+            _ => return out,
+        };
+        let uniform = |v: &[f64]| !v.is_empty() && v.iter().all(|&x| x == v[0]);
+        let mut k = match self.k.as_slice() {
+            [] => last_k,
+            ks if uniform(ks) => ks[0],
+            ks => ks.iter().sum::<f64>() / ks.len() as f64,
+        };
+        if self.links >= 2 && self.k_range == default_k_range(self.links) {
+            out.push(("kmax", Some(format!("{}", default_k_range(n)[1]))));
+            if uniform(&self.k) {
+                let scaled = k * crate::limit::k_ref(n) / crate::limit::k_ref(self.links);
+                k = format!("{scaled:.3e}").parse().unwrap_or(scaled);
+            }
+        }
+        out[1].1 = Some(format!("{k}"));
+        if uniform(&self.theta0) {
+            out[2].1 = Some(vec![format!("{}", self.theta0[0]); n - 1].join(","));
+        }
+        out
+    }
+
+    /// What follows choosing the fluid model `hydro`: for the coupled model, a gap of
+    /// [`COUPLED_GAP`] if the tips touch (it needs [`limits::GAP_MIN_COUPLED`]), and `b` and the
+    /// map's `b` range moved into its range, from [`COUPLED_VIEW_B_MIN`] up.
+    pub fn hydro_changes(&self, hydro: Hydro) -> Changes {
+        use crate::hydro::{B_MAX_COUPLED, B_MIN_COUPLED};
+        let mut out: Changes = vec![("hydro", Some(hydro.as_str().to_string()))];
+        if hydro == Hydro::Coupled {
+            let mut set = |key, value: f64| out.push((key, Some(format!("{value}"))));
+            if self.gap < limits::GAP_MIN_COUPLED {
+                set("gap", COUPLED_GAP);
+            }
+            let lo = B_MIN_COUPLED.max(COUPLED_VIEW_B_MIN);
+            if self.b_range[0] < lo {
+                set("bmin", lo);
+            }
+            if self.b_range[1] > B_MAX_COUPLED {
+                set("bmax", B_MAX_COUPLED);
+            }
+            if self.b < B_MIN_COUPLED {
+                set("b", lo);
+            } else if self.b > B_MAX_COUPLED {
+                set("b", B_MAX_COUPLED);
+            }
+        }
+        out
+    }
+
     /// The query string that [`PageState::parse`] turns back into this state (without `?`).
     pub fn to_query(&self) -> String {
         let list = |v: &[f64]| {
@@ -464,6 +535,68 @@ impl PageState {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_new_n_carries_k_over_in_kappa_and_the_window_range() {
+        let s = PageState::default();
+        let get =
+            |c: &Changes, key: &str| c.iter().find(|(k, _)| *k == key).map(|(_, v)| v.clone());
+        let c = s.links_changes("3", 0.4);
+        assert_eq!(get(&c, "n"), Some(Some("3".into())));
+        assert_eq!(get(&c, "k"), Some(Some("0.8".into())));
+        assert_eq!(get(&c, "kmax"), Some(Some("3".into())));
+        assert_eq!(get(&c, "theta0"), Some(Some("0.001,0.001".into())));
+        let c = s.links_changes("64", 0.4);
+        assert_eq!(get(&c, "k"), Some(Some("332.1".into())));
+        // Text that is no number of links resets k and theta0 for the core to report.
+        let c = s.links_changes("x", 0.4);
+        assert_eq!(get(&c, "k"), Some(None));
+        assert_eq!(get(&c, "kmax"), None);
+        // A range of the user's own is kept, and k with it.
+        let own = PageState {
+            k_range: [0.0, 5.0],
+            ..PageState::default()
+        };
+        let c = own.links_changes("3", 0.4);
+        assert_eq!(get(&c, "kmax"), None);
+        assert_eq!(get(&c, "k"), Some(Some("0.4".into())));
+    }
+
+    #[test]
+    fn choosing_the_coupled_fluid_moves_the_state_into_its_range() {
+        let s = PageState {
+            b: 0.01,
+            ..PageState::default()
+        };
+        let c = s.hydro_changes(Hydro::Coupled);
+        let get = |key: &str| {
+            c.iter()
+                .find(|(k, _)| *k == key)
+                .and_then(|(_, v)| v.clone())
+        };
+        assert_eq!(get("hydro").as_deref(), Some("coupled"));
+        assert_eq!(get("gap").as_deref(), Some("0.1"));
+        assert_eq!(get("bmin").as_deref(), Some("0.1"));
+        assert_eq!(get("b").as_deref(), Some("0.1"));
+        // The result is a state the coupled model accepts.
+        let mut pairs: Vec<(String, String)> = s
+            .to_query()
+            .split('&')
+            .map(|p| {
+                let (k, v) = p.split_once('=').unwrap_or((p, ""));
+                (k.to_string(), v.to_string())
+            })
+            .collect();
+        for (k, v) in &c {
+            pairs.retain(|(key, _)| key != k);
+            pairs.extend(v.clone().map(|v| (k.to_string(), v)));
+        }
+        let q: Vec<String> = pairs.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        let (next, errors) = PageState::parse(&q.join("&"));
+        assert!(errors.is_empty(), "{errors:?}");
+        assert_eq!(next.hydro, Hydro::Coupled);
+        assert_eq!(s.hydro_changes(Hydro::Decoupled).len(), 1);
+    }
 
     #[test]
     fn presets_are_states_of_the_paper() {

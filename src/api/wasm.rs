@@ -71,7 +71,11 @@ fn parse<T: DeserializeOwned>(what: &str, value: JsValue) -> Result<T, JsError> 
 /// A result as JavaScript sees it: plain objects, typed arrays, `null` for an absent value.
 fn result(value: &impl serde::Serialize) -> Result<JsValue, JsError> {
     value
-        .serialize(&serde_wasm_bindgen::Serializer::new().serialize_missing_as_null(true))
+        .serialize(
+            &serde_wasm_bindgen::Serializer::new()
+                .serialize_missing_as_null(true)
+                .serialize_maps_as_objects(true),
+        )
         .map_err(|e| JsError::new(&e.to_string()))
 }
 
@@ -366,18 +370,40 @@ pub fn defaults() -> Result<JsValue, JsError> {
 /// ([`crate::state::PageState::run_samples`]).
 #[wasm_bindgen(js_name = runSamples)]
 pub fn run_samples(state: JsValue) -> Result<usize, JsError> {
-    let state: crate::state::PageState = serde_wasm_bindgen::from_value(state)
-        .map_err(|e| JsError::new(&format!("invalid state: {e}")))?;
-    Ok(state.run_samples())
+    Ok(page_state(state)?.run_samples())
+}
+
+/// A state object as `parseState` returns it.
+fn page_state(state: JsValue) -> Result<crate::state::PageState, JsError> {
+    serde_wasm_bindgen::from_value(state).map_err(|e| JsError::new(&format!("invalid state: {e}")))
+}
+
+/// URL keys to change as one object, `null` for a key reset to its default.
+fn changes(c: crate::state::Changes) -> Result<JsValue, JsError> {
+    result(&c.into_iter().collect::<std::collections::BTreeMap<_, _>>())
+}
+
+/// `linksChanges(state, text, lastK)`: the URL keys that follow typing `text` as the number of
+/// links ([`crate::state::PageState::links_changes`]): `{n, k, theta0}` and `kmax` while the
+/// map shows the default `k` range.
+#[wasm_bindgen(js_name = linksChanges)]
+pub fn links_changes(state: JsValue, text: &str, last_k: f64) -> Result<JsValue, JsError> {
+    changes(page_state(state)?.links_changes(text, last_k))
+}
+
+/// `hydroChanges(state, hydro)`: the URL keys that follow choosing the fluid model `hydro`
+/// ([`crate::state::PageState::hydro_changes`]).
+#[wasm_bindgen(js_name = hydroChanges)]
+pub fn hydro_changes(state: JsValue, hydro: &str) -> Result<JsValue, JsError> {
+    let hydro = crate::params::Hydro::parse(hydro).map_err(js_error)?;
+    changes(page_state(state)?.hydro_changes(hydro))
 }
 
 /// `stateToQuery(state)`: the query string (without `?`) for a state object as returned by
 /// `parseState`; the state is validated by parsing the result again.
 #[wasm_bindgen(js_name = stateToQuery)]
 pub fn state_to_query(state: JsValue) -> Result<String, JsError> {
-    let state: crate::state::PageState = serde_wasm_bindgen::from_value(state)
-        .map_err(|e| JsError::new(&format!("invalid state: {e}")))?;
-    let query = state.to_query();
+    let query = page_state(state)?.to_query();
     let (_, errors) = crate::state::PageState::parse(&query);
     match errors.first() {
         Some(e) => Err(JsError::new(&e.message)),
