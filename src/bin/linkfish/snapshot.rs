@@ -20,7 +20,7 @@
 
 use crate::figures::{
     self, BLUE, FiguresError, GREY, Mark, Plot, Run, SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION,
-    centroid, draw_map, ellipse_outline, equal_aspect, font, min_max, svg, tick,
+    draw_map, ellipse_outline, equal_aspect, font, min_max, svg, tick,
 };
 use clap::Args;
 use linkfish::embed::EmbedState;
@@ -352,7 +352,7 @@ fn draw_snapshots(root: &figures::Area, title: &str, run: &Run, s: &PageState) -
     let panels = root.split_evenly((1, idx.len()));
     for (area, &i) in panels.iter().zip(&idx) {
         let area = area.titled(&format!("t = {:.4}", tr.t[i]), font(TICK_SIZE))?;
-        let centre = centroid(&tr.poses[i]);
+        let centre = figures::centroid(&tr.poses[i]);
         let builder = |ranges: (std::ops::Range<f64>, std::ops::Range<f64>)| {
             ChartBuilder::on(&area)
                 .margin(6)
@@ -370,7 +370,7 @@ fn draw_snapshots(root: &figures::Area, title: &str, run: &Run, s: &PageState) -
 fn draw_strobe(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> Plot {
     let root = root.titled(title, font(TICK_SIZE + 3))?;
     let tr = &run.trajectory;
-    let centres: Vec<(f64, f64)> = tr.poses.iter().map(|p| centroid(p)).collect();
+    let centres: Vec<(f64, f64)> = tr.poses.iter().map(|p| figures::centroid(p)).collect();
     let reach = s.links as f64 * SEMI_MAJOR + 0.6;
     let (x0, x1) = min_max(centres.iter().map(|c| c.0));
     let (y0, y1) = min_max(centres.iter().map(|c| c.1));
