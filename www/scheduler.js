@@ -1,11 +1,15 @@
-// One pool of compute workers shared by several independent users (the <linkfish-view>
-// elements of one page: each map, sweep and simulation is a client). Each client has the
-// interface of pool.js's Pool and Latest (`size`, `runAll(tasks, onResult)`, `run(op, args)`,
-// `cancel()`), so MapView and the other views take one unchanged; but cancelling a client only
+// One pool of compute workers shared by several independent users (the page's map, sweep,
+// runs and long-chains view; the <linkfish-view> elements of one page). Each user is a client
+// (`size`, `runAll(tasks, onResult)`, `run(op, args)`, `cancel()`); cancelling a client only
 // drops its own queued tasks and stops the workers busy with its own tasks, never another
 // client's work. Clients take turns (round robin), so a large map does not hold up a small
 // simulation in the element next to it.
 import { Cancelled, WorkerHandle } from './pool.js';
+
+/** How many compute workers a page starts: one per core, at most 4. */
+export function workerCount() {
+  return Math.max(1, Math.min(4, navigator.hardwareConcurrency || 2));
+}
 
 export class SharedPool {
   /** `wasm`: the compiled module (or its bytes), as WorkerHandle takes it; `size` workers at most. */
@@ -15,10 +19,22 @@ export class SharedPool {
     this.running = new Map();
     /** clients with queued jobs, in turn order */
     this.turns = [];
+    /** Cores kept free for the page's own drawing (see `keepFree`). */
+    this.free = 0;
   }
 
   get size() {
     return this.handles.length;
+  }
+
+  /**
+   * Keeps `cores` of the workers' cores free (never the last worker) while the page draws
+   * continuously, an animation playing, so that its frames are not starved; 0 gives every
+   * worker work again.
+   */
+  keepFree(cores) {
+    this.free = Math.max(0, Math.min(cores, this.handles.length - 1));
+    this.pump();
   }
 
   /** A new client of the pool. */
@@ -32,9 +48,10 @@ export class SharedPool {
     this.pump();
   }
 
-  /** Gives every idle worker the next job, one client after the other. */
+  /** Gives idle workers the next jobs, one client after the other, all but `free` of them. */
   pump() {
     for (const handle of this.handles) {
+      if (this.running.size >= this.handles.length - this.free) return;
       if (this.running.has(handle)) continue;
       const client = this.turns.shift();
       if (!client) return;
@@ -65,7 +82,7 @@ export class SharedPool {
   }
 }
 
-/** One user of a SharedPool, with the interface of pool.js's Pool and Latest. */
+/** One user of a SharedPool. */
 export class PoolClient {
   constructor(pool) {
     this.pool = pool;

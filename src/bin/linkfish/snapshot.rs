@@ -297,11 +297,6 @@ fn run_view(s: &PageState, view: &str) -> Result<(String, String), FiguresError>
     Ok((doc, summary))
 }
 
-fn centroid(poses: &[[f64; 3]]) -> (f64, f64) {
-    let [x, y] = linkfish::kinematics::Landmarks::of(poses, 0.0).centroid;
-    (x, y)
-}
-
 fn draw_body(
     chart: &mut ChartContext<
         '_,
@@ -332,14 +327,12 @@ fn draw_body(
 fn draw_snapshots(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> Plot {
     let root = root.titled(title, font(TICK_SIZE + 3))?;
     let tr = &run.trajectory;
-    let last = tr.t.len() - 1;
-    let stride = last / 3;
-    let idx = [0, stride, 2 * stride, last];
+    let idx = tr.snapshot_indices();
     let half = s.links as f64 * SEMI_MAJOR + 0.6;
     let panels = root.split_evenly((1, idx.len()));
     for (area, &i) in panels.iter().zip(&idx) {
         let area = area.titled(&format!("t = {:.4}", tr.t[i]), font(TICK_SIZE))?;
-        let centre = centroid(&tr.poses[i]);
+        let centre = figures::centroid(&tr.poses[i]);
         let builder = |ranges: (std::ops::Range<f64>, std::ops::Range<f64>)| {
             ChartBuilder::on(&area)
                 .margin(6)
@@ -357,7 +350,7 @@ fn draw_snapshots(root: &figures::Area, title: &str, run: &Run, s: &PageState) -
 fn draw_strobe(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> Plot {
     let root = root.titled(title, font(TICK_SIZE + 3))?;
     let tr = &run.trajectory;
-    let centres: Vec<(f64, f64)> = tr.poses.iter().map(|p| centroid(p)).collect();
+    let centres: Vec<(f64, f64)> = tr.poses.iter().map(|p| figures::centroid(p)).collect();
     let reach = s.links as f64 * SEMI_MAJOR + 0.6;
     let (x0, x1) = min_max(centres.iter().map(|c| c.0));
     let (y0, y1) = min_max(centres.iter().map(|c| c.1));
