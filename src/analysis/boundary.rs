@@ -828,7 +828,8 @@ fn continue_column(line: &KLine, tracked: &[[TrackedEnd; 2]], b: f64) -> Result<
 /// coarse verdict scan of [`CONTINUATION_CHECK_POINTS`] points checks that no window opened or
 /// closed; if it disagrees, the first column since the last check whose continued intervals
 /// differ from a fresh per-column search ([`SAME_END_TOLERANCE`]) is located by bisection
-/// (fresh searches at about `log2(CONTINUATION_CHECK_EVERY)` columns), and the continuation
+/// (a coarse scan at each probed column, and where it agrees a fresh search: at most about
+/// `log2(CONTINUATION_CHECK_EVERY)` of them), and the continuation
 /// starts again from that column's fresh search (columns searched meanwhile keep their fresh
 /// intervals). The first column is always a full search. A window that opens and
 /// closes again between two checks, or narrower than the coarse scan's spacing when it opens,
@@ -909,8 +910,16 @@ pub fn continued_intervals_in(
             let (mut good, mut bad) = (verified, i);
             while bad - good > 1 {
                 let mid = (good + bad) / 2;
+                // A coarse scan that disagrees shows a column bad without a full search. (Should
+                // the per-column search miss the same window, the column is called bad wrongly,
+                // which only restarts the continuation from a fresh search earlier.)
+                let mid_line = KLine::with_fluid(links, bs[mid], fluid)?;
+                if !mid_line.coarse_scan_agrees(&out[mid], k_max)? {
+                    bad = mid;
+                    continue;
+                }
                 searched[mid] = true;
-                if same_intervals(&full(mid, None)?.0, &out[mid]) {
+                if same_intervals(&full(mid, Some(&mid_line))?.0, &out[mid]) {
                     good = mid;
                 } else {
                     bad = mid;
