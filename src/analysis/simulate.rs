@@ -99,7 +99,7 @@ pub struct SimulationConfig {
 }
 
 /// How a run solves the equations of motion for the accelerations. Both give the same
-/// function (`tests/articulated_oracle.rs`); they differ in cost.
+/// function (`tests/model/articulated_oracle.rs`); they differ in cost.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Equations {
     /// The articulated-body algorithm of [`crate::articulated`], `O(N)` per evaluation, for
@@ -698,7 +698,7 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
                 solver.t(),
                 format!(
                     "the coupled run needed more than {MAX_DIRECT_SOLVES} direct added-mass \
-                     solves outside the interpolated range |theta| <= {}",
+                     solves outside the interpolated range |theta| <= {:.3}",
                     dynamics
                         .added_mass_interpolant()
                         .map_or(0.0, |i| i.half_width())

@@ -9,6 +9,13 @@ pub(crate) type Plot = Result<(), Box<dyn std::error::Error>>;
 /// A drawing area of the SVG backend.
 pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
+/// A chart with two real axes on an SVG area.
+pub(crate) type Chart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
 // Okabe and Ito's palette, safe for the common colour-vision deficiencies.
 pub(crate) const BLUE: RGBColor = RGBColor(0, 114, 178);
 
@@ -80,13 +87,18 @@ pub(crate) fn tint(c: RGBColor, alpha: f64) -> RGBColor {
     RGBColor(mix(c.0), mix(c.1), mix(c.2))
 }
 
-pub(crate) fn verdict_colour(v: Verdict) -> RGBColor {
-    let c = match v {
+/// The colour of a verdict at full strength (the verdict swatch of a snapshot).
+pub(crate) fn verdict_hue(v: Verdict) -> RGBColor {
+    match v {
         Verdict::Stable => SKY_BLUE,
         Verdict::Divergence => ORANGE,
         Verdict::Flutter => REDDISH_PURPLE,
-    };
-    tint(c, 0.6)
+    }
+}
+
+/// The colour of a verdict's map cells: its hue, tinted.
+pub(crate) fn verdict_colour(v: Verdict) -> RGBColor {
+    tint(verdict_hue(v), 0.6)
 }
 
 /// The outline of a link at pose `(x, y, heading)`: an ellipse with semi-axes 1 and `b`.
