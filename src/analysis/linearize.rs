@@ -93,12 +93,12 @@ impl Linearization {
         // v_y row: -P_xe dOmega.
         d[(VY, OMEGA)] -= p_xe;
         // h[j][l] = d^2 T / dtheta_j dtheta_l, symmetric: each pair evaluated once.
-        let mut h = vec![vec![0.0; joints]; joints];
+        let mut h = DMatrix::zeros(joints, joints);
         for j in 0..joints {
             for l in j..joints {
                 let v = hyper((true, j), (true, l));
-                h[j][l] = v;
-                h[l][j] = v;
+                h[(j, l)] = v;
+                h[(l, j)] = v;
             }
         }
         // Shape rows.
@@ -108,7 +108,7 @@ impl Linearization {
                 d[(theta_dot(j), col)] = b[j][col];
             }
             for l in 0..joints {
-                d[(theta_dot(j), nu + l)] = h[j][l];
+                d[(theta_dot(j), nu + l)] = h[(j, l)];
             }
             d[(theta_dot(j), nu + j)] -= k[j];
             d[(nu + j, theta_dot(j))] = 1.0;
