@@ -403,7 +403,7 @@ fn coupled_hydrodynamics_through_wasm() {
     let e = verdict(r#"{"links": 2, "b": 0.2, "k": 0.43, "hydro": "coupled"}"#).unwrap_err();
     assert!(e.contains("invalid gap = 0"), "{e}");
     let e = verdict(r#"{"links": 2, "b": 0.2, "k": 0.43, "hydro": "exact"}"#).unwrap_err();
-    assert!(e.contains("invalid hydro = exact"), "{e}");
+    assert!(e.contains("invalid hydro = 'exact'"), "{e}");
     // The smallest coupled gap depends on b; minGap(b) exports the rule the requests enforce,
     // and the refusal names the same number.
     assert_eq!(wasm::min_gap(0.2).map_err(message).unwrap(), 0.005);

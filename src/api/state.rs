@@ -262,15 +262,7 @@ impl PageState {
                         ranges.1[usize::from(key == "kmax")] = v;
                     }
                     "hydro" => {
-                        state.hydro = Hydro::parse(&value)
-                            .map_err(|_| {
-                                Error::input(
-                                    "hydro",
-                                    quoted(&value),
-                                    "must be decoupled or coupled",
-                                )
-                            })
-                            .map_err(|e| field_error("hydro", e))?;
+                        state.hydro = Hydro::parse(&value).map_err(|e| field_error("hydro", e))?;
                     }
                     "gap" => {
                         state.gap =

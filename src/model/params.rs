@@ -210,12 +210,17 @@ impl Hydro {
         }
     }
 
-    /// Parses `decoupled` or `coupled`.
+    /// Parses `decoupled` or `coupled`; anything else is quoted in the one message every
+    /// adapter (CLI, wasm, URL) shows.
     pub fn parse(text: &str) -> Result<Self> {
         match text {
             "decoupled" => Ok(Hydro::Decoupled),
             "coupled" => Ok(Hydro::Coupled),
-            _ => Err(Error::input("hydro", text, "must be decoupled or coupled")),
+            _ => Err(Error::input(
+                "hydro",
+                crate::error::quoted(text),
+                "must be decoupled or coupled",
+            )),
         }
     }
 }
