@@ -282,18 +282,9 @@ fn coupled_jacobian_matches_central_differences_of_the_rhs() {
             .unwrap();
         let dynamics = Dynamics::new(&model, r).unwrap();
         let a = Linearization::at_equilibrium(&dynamics).jacobian().unwrap();
-        let x0 = dynamics.equilibrium(1.0);
-        let dim = x0.len();
-        let h = 1e-5;
-        for col in 0..dim {
-            let (mut xp, mut xm) = (x0.clone(), x0.clone());
-            xp[col] += h;
-            xm[col] -= h;
-            let (mut fp, mut fm) = (vec![0.0; dim], vec![0.0; dim]);
-            dynamics.rhs(&xp, &mut fp).unwrap();
-            dynamics.rhs(&xm, &mut fm).unwrap();
-            for row in 0..dim {
-                let fd = (fp[row] - fm[row]) / (2.0 * h);
+        let fds = crate::central_difference_jacobian(&dynamics, 1e-5);
+        for (row, fd_row) in fds.iter().enumerate() {
+            for (col, &fd) in fd_row.iter().enumerate() {
                 assert!(
                     (fd - a[(row, col)]).abs() < 1e-6 * (1.0 + fd.abs()),
                     "N = {n}, r = {r}: A[{row}][{col}] = {} vs {fd}",

@@ -38,18 +38,9 @@ proptest! {
         let r = r % links;
         let d = Dynamics::new(&model(links, b, &ks), r).unwrap();
         let a = Linearization::at_equilibrium(&d).jacobian().unwrap();
-        let x0 = d.equilibrium(1.0);
-        let n = x0.len();
-        let h = 1e-5;
-        for col in 0..n {
-            let (mut xp, mut xm) = (x0.clone(), x0.clone());
-            xp[col] += h;
-            xm[col] -= h;
-            let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
-            d.rhs(&xp, &mut fp).unwrap();
-            d.rhs(&xm, &mut fm).unwrap();
-            for row in 0..n {
-                let fd = (fp[row] - fm[row]) / (2.0 * h);
+        let fds = crate::central_difference_jacobian(&d, 1e-5);
+        for (row, fd_row) in fds.iter().enumerate() {
+            for (col, &fd) in fd_row.iter().enumerate() {
                 prop_assert!((fd - a[(row, col)]).abs() < 1e-6 * (1.0 + fd.abs()),
                     "A[{},{}] = {} vs {}", row, col, a[(row, col)], fd);
             }
