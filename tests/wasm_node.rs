@@ -493,8 +493,38 @@ fn presets_and_defaults_come_from_the_core() {
         .map_err(message)
         .unwrap();
     assert_eq!(get(&c, "gap").as_string().as_deref(), Some("0.1"));
-    let e = message(wasm::hydro_changes(state, "exact").unwrap_err());
+    let e = message(wasm::hydro_changes(state.clone(), "exact").unwrap_err());
     assert!(e.contains("hydro"), "{e}");
+    // The eigenvalue view's sweep (cell centres of k in [0, 2]) and a typed snapshot time.
+    let grid = wasm::sweep_grid(state.clone()).map_err(message).unwrap();
+    let k: Vec<f64> = js_sys::Array::from(&get(&grid, "k"))
+        .iter()
+        .filter_map(|v| v.as_f64())
+        .collect();
+    let count = linkfish::state::SWEEP_POINTS as f64;
+    assert!(
+        close(k[0], 1.0 / count, 1e-15) && close(k[1], 2.0 - 1.0 / count, 1e-14) && k[2] == count,
+        "{k:?}"
+    );
+    assert_eq!(get(&grid, "kMax").as_f64(), Some(2.0));
+    assert_eq!(
+        wasm::snapshot_time(state.clone(), 0, "")
+            .map_err(message)
+            .unwrap(),
+        None
+    );
+    assert_eq!(
+        wasm::snapshot_time(state.clone(), 0, "7")
+            .map_err(message)
+            .unwrap(),
+        Some(7.0)
+    );
+    let e = message(wasm::snapshot_time(state, 1, "51").unwrap_err());
+    assert!(
+        e.contains("snapshot 2") && e.contains("from 0 to 50"),
+        "{e}"
+    );
+    assert_eq!(wasm::nearest_sample(&[0.0, 1.0, 2.0], 1.6), 2);
 }
 
 #[wasm_bindgen_test]

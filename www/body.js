@@ -17,14 +17,6 @@ export function sampleAt(times, t) {
   return lo;
 }
 
-/** Sample index nearest to time `t`. */
-export function nearestSample(times, t) {
-  const i = sampleAt(times, t);
-  if (i < 0) return -1;
-  if (i + 1 < times.length && Math.abs(times[i + 1] - t) < Math.abs(times[i] - t)) return i + 1;
-  return i;
-}
-
 /** Point `i` of one of the run's `samples x 2` series (the core's landmarks). */
 const pointOf = (series) => (run, i) => [run[series][2 * i], run[series][2 * i + 1]];
 /** Centroid of the link centres, front tip of the head link, rear tip of the tail link. */

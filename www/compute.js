@@ -31,7 +31,7 @@ async function runSweep(page) {
   $('eigen-status').textContent = 'Computing the eigenvalues along k…';
   bar.start();
   try {
-    const sweep = await page.runners.sweeper.run('sweep', sweepArgs(s, page.limits.kMaxSearch));
+    const sweep = await page.runners.sweeper.run('sweep', sweepArgs(s, page.core));
     if (s !== page.state) return;
     bar.end();
     view.setSweep(sweep, s.kRange);

@@ -1,7 +1,7 @@
 // The controls: the inputs and sliders of the state, the per-joint table, the presets, the
 // animation's buttons and the snapshot times; each error shown next to the control it belongs
 // to. A control proposes URL keys to `page.apply` (main.js), which the core validates.
-import { $, fmt, h, mean, roundTo, uniform } from './format.js';
+import { $, h, mean, messageOf, roundTo, uniform } from './format.js';
 import { defaultKRange } from './pagestate.js';
 
 /** Which control shows the errors of each URL key. */
@@ -192,12 +192,13 @@ function applyHydro(page, select) {
 
 /** A snapshot time typed in (empty: the core's). */
 function applySnapshotTime(page, input, j) {
-  const raw = input.value.trim();
   const err = $('err-snap');
-  const t = raw === '' ? null : Number(raw);
-  if (t !== null && (!Number.isFinite(t) || t < 0 || t > page.state.tEnd)) {
+  let t;
+  try {
+    t = page.core.snapshotTime(page.state, j, input.value) ?? null;
+  } catch (e) {
     input.setAttribute('aria-invalid', 'true');
-    err.textContent = `snapshot ${j + 1}: '${raw.slice(0, 40)}' must be a time from 0 to ${fmt(page.state.tEnd, 6)} (empty for the default).`;
+    err.textContent = messageOf(e);
     err.hidden = false;
     return;
   }

@@ -4,9 +4,6 @@
 // computes physics; every number comes from the wasm core.
 import { fmt, h, messageOf, uniform } from './format.js';
 
-/** Values of k in the eigenvalue sweep (cell centres over the map's k range). */
-export const SWEEP_COUNT = 240;
-
 /** The fluid arguments of a state for the core (`hydro`, `gap`): none for the paper's model. */
 export function fluidArgs(s) {
   const out = {};
@@ -94,13 +91,12 @@ export function simulationArgs(s, core) {
   return args;
 }
 
-/** The worker's 'sweep' arguments of a state: eigenvalues along k and the stable intervals. */
-export function sweepArgs(s, kMaxSearch, count = SWEEP_COUNT) {
-  const [k0, k1] = s.kRange;
-  const half = (k1 - k0) / (2 * count);
+/** The worker's 'sweep' arguments of a state: eigenvalues along k and the stable intervals (the core's grid). */
+export function sweepArgs(s, core) {
+  const { k, kMax } = core.sweepGrid(s);
   return {
-    sweep: { links: s.links, b: s.b, k: [k0 + half, k1 - half, count], ...fluidArgs(s) },
-    intervals: { links: s.links, b: s.b, kMax: Math.min(k1, kMaxSearch), ...fluidArgs(s) },
+    sweep: { links: s.links, b: s.b, k, ...fluidArgs(s) },
+    intervals: { links: s.links, b: s.b, kMax, ...fluidArgs(s) },
   };
 }
 

@@ -148,7 +148,7 @@ function eigenRenderer(host, root, rt) {
       }
       statusEl.textContent = 'Computing the eigenvalues along k…';
       bar.start();
-      sweeper.run('sweep', sweepArgs(s, rt.limits.kMaxSearch)).then(
+      sweeper.run('sweep', sweepArgs(s, rt.core)).then(
         (sweep) => {
           if (s !== current) return;
           bar.end();

@@ -156,7 +156,7 @@ function buildViews(page) {
       views.animation.seekTime(t);
     },
   });
-  views.snapshots = new SnapshotView({ canvas: $('snap-canvas'), inputs: [...document.querySelectorAll('.snap-time')] });
+  views.snapshots = new SnapshotView({ canvas: $('snap-canvas'), inputs: [...document.querySelectorAll('.snap-time')], nearest: (times, t) => core.nearestSample(times, t) });
   views.animation.setRate(Number($('rate').value));
   page.progress = {
     sweep: new Progress($('eigen-status'), 'Progress of the eigenvalue sweep'),

@@ -1,15 +1,19 @@
 // (e) Snapshots: the body at four times of a run, each centred on itself, at one scale. The
 // times are the core's (the run's `snapshotIndices`: t = 0, T/3, 2T/3, T, as in the paper's
 // Figs. 4b and 6b and `linkfish snapshot --view snapshots`) unless the user picks others.
-import { centroid, drawBody, fitCanvas, nearestSample, overlapsAt } from './body.js';
+import { centroid, drawBody, fitCanvas, overlapsAt } from './body.js';
 import { theme } from './colors.js';
 import { fmt } from './format.js';
 
 export class SnapshotView {
-  /** `canvas`: where the snapshots are drawn; `inputs`: optional time inputs, one a snapshot. */
-  constructor({ canvas, inputs = [] }) {
+  /**
+   * `canvas`: where the snapshots are drawn; `inputs`: optional time inputs, one a snapshot;
+   * `nearest(times, t)`: the core's sample nearest to a chosen time (needed with inputs).
+   */
+  constructor({ canvas, inputs = [], nearest = null }) {
     this.canvas = canvas;
     this.inputs = inputs;
+    this.nearest = nearest;
     this.run = null;
     this.b = 0.2;
     /** The user's times, one per snapshot (null: the core's). */
@@ -31,7 +35,7 @@ export class SnapshotView {
   /** The sample of each snapshot. */
   samples() {
     const run = this.run;
-    return this.chosen.map((t, j) => (t === null ? run.snapshotIndices[j] : nearestSample(run.t, t)));
+    return this.chosen.map((t, j) => (t === null ? run.snapshotIndices[j] : this.nearest(run.t, t)));
   }
 
   draw() {

@@ -65,6 +65,21 @@ impl Axis {
         Axis::new("k", lo, hi, count, 0.0, limits::K_MAX)
     }
 
+    /// The centres of `count` equal cells over `range` (`lo + (i + 1/2) h`, `h = (hi - lo) /
+    /// count`), as aspect ratios: the axis of a map drawn as cells, whose range ends (the
+    /// circle `b = 1` on an even grid to 2, say) are cell edges, never centres.
+    pub fn b_cells(range: [f64; 2], count: usize) -> Result<Self> {
+        let [lo, hi] = cell_centres(range, count);
+        Axis::b(lo, hi, count)
+    }
+
+    /// The centres of `count` equal cells over `range`, as stiffnesses (so `k = 0`, where
+    /// every chain is marginal, is a cell edge): the map's rows and the eigenvalue sweep's `k`.
+    pub fn k_cells(range: [f64; 2], count: usize) -> Result<Self> {
+        let [lo, hi] = cell_centres(range, count);
+        Axis::k(lo, hi, count)
+    }
+
     /// The `i`-th value.
     pub fn value(&self, i: usize) -> f64 {
         if self.count == 1 {
@@ -78,6 +93,12 @@ impl Axis {
     pub fn values(&self) -> Vec<f64> {
         (0..self.count).map(|i| self.value(i)).collect()
     }
+}
+
+/// The first and last of the centres of `count` equal cells over `range`.
+fn cell_centres(range: [f64; 2], count: usize) -> [f64; 2] {
+    let h = (range[1] - range[0]) / count.max(1) as f64;
+    [range[0] + 0.5 * h, range[1] - 0.5 * h]
 }
 
 /// A stability map: growth rate and verdict on a grid, one row per `k` value.

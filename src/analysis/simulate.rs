@@ -308,6 +308,18 @@ pub fn snapshot_samples(t_end: f64, per_time: f64, max: usize) -> usize {
     3 * m.min((max.max(4) - 1) / 3) + 1
 }
 
+/// The sample of `times` (increasing) nearest to `t`, the earlier of two equally near; 0 for
+/// no samples.
+pub fn nearest_sample(times: &[f64], t: f64) -> usize {
+    // The first sample at or after `t`, or the one before it if nearer.
+    match times.partition_point(|&s| s < t) {
+        0 => 0,
+        i if i == times.len() => i - 1,
+        i if t - times[i - 1] <= times[i] - t => i - 1,
+        i => i,
+    }
+}
+
 impl Trajectory {
     /// The samples of the [`SNAPSHOTS`] snapshots: the one nearest to `t = j T / 3` for each
     /// `j`, `T` the last sample's time (a run that stopped early is shown up to where it got);
@@ -315,17 +327,7 @@ impl Trajectory {
     /// exactly the samples `0, m, 2m, 3m`.
     pub fn snapshot_indices(&self) -> [usize; SNAPSHOTS] {
         let end = self.t.last().copied().unwrap_or(0.0);
-        std::array::from_fn(|j| {
-            let target = end * j as f64 / (SNAPSHOTS - 1) as f64;
-            // The first sample at or after the target, or the one before it if nearer.
-            let after = self.t.partition_point(|&t| t < target);
-            match after {
-                0 => 0,
-                i if i == self.t.len() => i - 1,
-                i if target - self.t[i - 1] <= self.t[i] - target => i - 1,
-                i => i,
-            }
-        })
+        std::array::from_fn(|j| nearest_sample(&self.t, end * j as f64 / (SNAPSHOTS - 1) as f64))
     }
 
     /// The spread of the kinetic energy relative to its start, `(max T - min T) / T(0)` (0 for
@@ -838,6 +840,21 @@ mod tests {
         let ties = run(vec![0.0, 2.0, 4.0, 5.5, 6.5, 9.0]);
         assert_eq!(ties.snapshot_indices(), [0, 1, 3, 5]);
         assert_eq!(Trajectory::default().snapshot_indices(), [0; SNAPSHOTS]);
+        // Any time: the nearest sample, the earlier one on a tie, the ends beyond the run.
+        let t = [0.0, 1.0, 2.0, 4.0];
+        let at = |x| nearest_sample(&t, x);
+        assert_eq!(
+            [
+                at(-1.0),
+                at(0.4),
+                at(0.5),
+                at(0.6),
+                at(3.0),
+                at(3.1),
+                at(9.0)
+            ],
+            [0, 0, 0, 1, 2, 3, 3]
+        );
         // The variation of T: (max - min) / T(0).
         let ke = run(vec![
             0.0,

@@ -104,6 +104,10 @@ pub const RUN_SAMPLES_PER_TIME: f64 = 40.0;
 /// Most link poses (samples x links) of one run the page draws, for its memory.
 pub const RUN_POSES_MAX: usize = 1_000_000;
 
+/// Values of uniform `k` in the eigenvalue view's sweep (the page's and `linkfish snapshot
+/// --view eigen`'s).
+pub const SWEEP_POINTS: usize = 240;
+
 /// The gap the page sets when the coupled model is chosen with touching tips (it needs one).
 pub const COUPLED_GAP: f64 = 0.1;
 /// The smallest `b` of the map's range the page sets when the coupled model is chosen (the
@@ -415,6 +419,42 @@ impl PageState {
         crate::simulate::snapshot_samples(self.t_end, RUN_SAMPLES_PER_TIME, max)
     }
 
+    /// The upper end of the stable-interval searches of the state's views: the map's `k`
+    /// range, within [`limits::K_MAX_SEARCH`].
+    pub fn k_search(&self) -> f64 {
+        self.k_range[1].min(limits::K_MAX_SEARCH)
+    }
+
+    /// The `k` values of the eigenvalue view's sweep: the centres of [`SWEEP_POINTS`] equal
+    /// cells over the map's `k` range ([`crate::map::Axis::k_cells`]).
+    pub fn sweep_axis(&self) -> Result<crate::map::Axis, Error> {
+        crate::map::Axis::k_cells(self.k_range, SWEEP_POINTS)
+    }
+
+    /// A snapshot time typed as `text` in a run of this state: `None` for the empty text (the
+    /// core's snapshot, [`crate::simulate::Trajectory::snapshot_indices`]), else a time in
+    /// `[0, t_end]`; `j` counts the snapshots from 0 (the message names `snapshot j + 1`).
+    pub fn snapshot_time(&self, j: usize, text: &str) -> Result<Option<f64>, Error> {
+        if text.trim().is_empty() {
+            return Ok(None);
+        }
+        let t = text
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|t| (0.0..=self.t_end).contains(t));
+        t.map(Some).ok_or_else(|| {
+            Error::input(
+                format!("snapshot {}", j + 1),
+                quoted(text),
+                format!(
+                    "must be a time from 0 to {} (empty for the default)",
+                    fmt_value(self.t_end)
+                ),
+            )
+        })
+    }
+
     /// What follows a new number of links, typed as `text`: `n` itself, and for 2 or more links
     /// (up to [`limits::MAX_LINKS_PAGE`]) the stiffness (uniform: the current `k`, or the mean
     /// of per-joint values, or `last_k` coming from one link) and uniform `theta0` carried over.
@@ -552,6 +592,39 @@ mod tests {
         let c = own.links_changes("3", 0.4);
         assert_eq!(get(&c, "kmax"), None);
         assert_eq!(get(&c, "k"), Some(Some("0.4".into())));
+    }
+
+    #[test]
+    fn the_eigen_sweep_is_the_cell_centres_of_the_k_range() {
+        let s = PageState {
+            k_range: [0.0, 2.4],
+            ..PageState::default()
+        };
+        let k = s.sweep_axis().unwrap();
+        assert_eq!(k.count, SWEEP_POINTS);
+        let h = 2.4 / SWEEP_POINTS as f64;
+        assert!((k.lo - 0.5 * h).abs() < 1e-15 && (k.hi - (2.4 - 0.5 * h)).abs() < 1e-14);
+        assert_eq!(s.k_search(), 2.4);
+        let far = PageState {
+            k_range: [0.0, 2.0 * limits::K_MAX_SEARCH],
+            ..PageState::default()
+        };
+        assert_eq!(far.k_search(), limits::K_MAX_SEARCH);
+    }
+
+    #[test]
+    fn snapshot_times_are_times_of_the_run_or_empty() {
+        let s = PageState::default();
+        assert_eq!(s.snapshot_time(0, "  "), Ok(None));
+        assert_eq!(s.snapshot_time(1, "12.5"), Ok(Some(12.5)));
+        assert_eq!(s.snapshot_time(3, "50"), Ok(Some(50.0)));
+        for bad in ["-1", "50.001", "NaN", "inf", "x"] {
+            let e = s.snapshot_time(2, bad).unwrap_err().to_string();
+            assert!(
+                e.starts_with("invalid snapshot 3 = ") && e.contains("from 0 to 50"),
+                "{bad}: {e}"
+            );
+        }
     }
 
     #[test]

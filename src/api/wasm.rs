@@ -382,6 +382,40 @@ pub fn run_samples(state: JsValue) -> Result<usize, JsError> {
     Ok(page_state(state)?.run_samples())
 }
 
+/// `sweepGrid(state)`: what the eigenvalue view of a state sweeps: `{k: [first, last, count],
+/// kMax}`, the `k` axis of `eigenSweep` ([`crate::state::PageState::sweep_axis`]) and the
+/// `kMax` of `stableIntervals` ([`crate::state::PageState::k_search`]).
+#[wasm_bindgen(js_name = sweepGrid)]
+pub fn sweep_grid(state: JsValue) -> Result<JsValue, JsError> {
+    let s = page_state(state)?;
+    let k = s.sweep_axis().map_err(js_error)?;
+    #[derive(serde::Serialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Grid {
+        k: [f64; 3],
+        k_max: f64,
+    }
+    result(&Grid {
+        k: [k.lo, k.hi, k.count as f64],
+        k_max: s.k_search(),
+    })
+}
+
+/// `snapshotTime(state, j, text)`: the time of snapshot `j` (from 0) typed as `text` in a run
+/// of the state: `undefined` for the empty text (the core's snapshot); throws the core's
+/// message for anything but a time of the run ([`crate::state::PageState::snapshot_time`]).
+#[wasm_bindgen(js_name = snapshotTime)]
+pub fn snapshot_time(state: JsValue, j: usize, text: &str) -> Result<Option<f64>, JsError> {
+    page_state(state)?.snapshot_time(j, text).map_err(js_error)
+}
+
+/// `nearestSample(times, t)`: the sample of a run (its times `times`) nearest to time `t`
+/// ([`crate::simulate::nearest_sample`], the rule of the core's snapshots).
+#[wasm_bindgen(js_name = nearestSample)]
+pub fn nearest_sample(times: &[f64], t: f64) -> usize {
+    simulate::nearest_sample(times, t)
+}
+
 /// A state object as `parseState` returns it.
 fn page_state(state: JsValue) -> Result<crate::state::PageState, JsError> {
     serde_wasm_bindgen::from_value(state).map_err(|e| JsError::new(&format!("invalid state: {e}")))

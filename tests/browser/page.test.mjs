@@ -430,6 +430,7 @@ test('hostile URL values show an error, run no injected script and leave the pag
       ['#in-k', '#err-k', 'NaN'],
       ['#in-theta0', '#err-theta0', '1,2,3'],
       ['#in-kmin', '#err-krange', '5'],
+      ['.snap-time >> nth=1', '#err-snap', '51'],
     ]) {
       await page.fill(input, value);
       await page.press(input, 'Enter');
@@ -439,6 +440,7 @@ test('hostile URL values show an error, run no injected script and leave the pag
       assert.equal(page.url(), url);
     }
     assert.ok((await page.locator('#err-b').textContent()).includes('<img src=x'), 'the message quotes the value as text');
+    assert.match(await page.locator('#err-snap').textContent(), /snapshot 2 = '51': must be a time from 0 to 50/, "the core's message");
     await page.fill('#in-b', '0.3');
     await page.press('#in-b', 'Enter');
     await waitFor(page, () => window.linkfishDebug.state().b === 0.3, 'a good b to apply');

@@ -63,8 +63,6 @@ pub struct SnapshotArgs {
 const MAP_B_CELLS: usize = 120;
 const MAP_K_CELLS: usize = 90;
 const BOUNDARY_COLUMNS: usize = 160;
-/// Values of k in the eigenvalue plot.
-const SWEEP_POINTS: usize = 240;
 /// Bodies drawn along the path in the animation picture.
 const STROBE: usize = 8;
 
@@ -141,7 +139,7 @@ fn map_view(s: &PageState) -> Result<(String, String), FiguresError> {
             "view: the map needs at least 2 links (one rigid ellipse has no k)",
         ));
     }
-    let k_search = s.k_range[1].min(linkfish::params::limits::K_MAX_SEARCH);
+    let k_search = s.k_search();
     let (m, curves) = figures::region_map(
         s.links,
         s.b_range,
@@ -191,17 +189,13 @@ fn eigen_view(s: &PageState) -> Result<(String, String), FiguresError> {
         ));
     }
     let [k0, k1] = s.k_range;
-    let h = (k1 - k0) / SWEEP_POINTS as f64;
-    let ks: Vec<f64> = (0..SWEEP_POINTS)
-        .map(|i| k0 + (i as f64 + 0.5) * h)
-        .collect();
+    let ks = s.sweep_axis()?.values();
     let mut rows = Vec::with_capacity(ks.len());
     for &k in &ks {
         let sp = stability::spectrum(&Model::uniform(s.links, s.b, k)?)?;
         rows.push(sp.nonzero_eigenvalues());
     }
-    let window =
-        boundary::stable_intervals(s.links, s.b, k1.min(linkfish::params::limits::K_MAX_SEARCH))?;
+    let window = boundary::stable_intervals(s.links, s.b, s.k_search())?;
     let ranked =
         |part| figures::ranked_lines(ks.iter().copied().zip(rows.iter().map(Vec::as_slice)), part);
     let (re, im) = (ranked(0), ranked(1));

@@ -13,12 +13,6 @@ pub(crate) const MAP_K_CELLS: usize = 100;
 /// Boundary curves: this many `b` values over `(0, MAP_B_MAX]` (cell centres, as for the map).
 pub(crate) const BOUNDARY_POINTS: usize = 300;
 
-/// The axis of `count` cell centres over `[lo, hi]`: its first and last value.
-fn centred(lo: f64, hi: f64, count: usize) -> (f64, f64) {
-    let h = (hi - lo) / count as f64;
-    (lo + 0.5 * h, hi - 0.5 * h)
-}
-
 /// A map as the figures and the snapshots draw it: `cells = [b cells, k cells]` centred on
 /// the ranges `b` and `k`, and the boundary curves at `columns` cell centres of `b`, searched
 /// up to `k_search`.
@@ -30,15 +24,12 @@ pub(crate) fn region_map(
     columns: usize,
     k_search: f64,
 ) -> Result<(map::StabilityMap, Vec<map::BoundaryColumn>), Error> {
-    let (blo, bhi) = centred(b[0], b[1], cells[0]);
-    let (klo, khi) = centred(k[0], k[1], cells[1]);
     let m = map::stability_map(
         links,
-        &Axis::b(blo, bhi, cells[0])?,
-        &Axis::k(klo, khi, cells[1])?,
+        &Axis::b_cells(b, cells[0])?,
+        &Axis::k_cells(k, cells[1])?,
     )?;
-    let (clo, chi) = centred(b[0], b[1], columns);
-    let curves = map::boundary_curves(links, &Axis::b(clo, chi, columns)?, k_search)?;
+    let curves = map::boundary_curves(links, &Axis::b_cells(b, columns)?, k_search)?;
     Ok((m, curves))
 }
 
