@@ -235,6 +235,42 @@ fn bad_input_becomes_errors_with_the_core_messages() {
             .unwrap(),
     );
     assert!(msg.contains("t_end"), "{msg}");
+    for (args, expected) in [
+        (
+            r#"{"links": 2, "k": 0.4, "bStable": 0.2, "bUnstable": 0.9, "steps": 0}"#,
+            "invalid steps = 0",
+        ),
+        (
+            r#"{"links": 2, "k": 0.4, "bStable": 0.2, "bUnstable": 9e9}"#,
+            "b of the unstable point",
+        ),
+        (
+            r#"{"links": 1, "k": 0.4, "bStable": 0.2, "bUnstable": 0.9}"#,
+            "at least 2 links",
+        ),
+        (r#"{"links": 2, "k": 0.4, "bStable": 0.2}"#, "bUnstable"),
+    ] {
+        let msg = message(wasm::edge_in_b(js(args)).expect_err(args));
+        assert!(msg.contains(expected), "{args}: {msg}");
+    }
+}
+
+#[wasm_bindgen_test]
+fn the_end_of_a_stable_region_in_b_comes_from_the_core() {
+    // Three links at k = 0.8: the window's upper end (1 - b^2) k_ref(3), k_ref(3) = 1, passes
+    // k = 0.8 at b = sqrt(0.2); the default 30 steps from [0.2, 0.9] locate it to 7e-10.
+    let b = wasm::edge_in_b(js(
+        r#"{"links": 3, "k": 0.8, "bStable": 0.2, "bUnstable": 0.9}"#,
+    ))
+    .unwrap();
+    assert!((b - 0.2f64.sqrt()).abs() < 1e-9, "{b}");
+    // The same through eigen: stable just inside, unstable just outside.
+    let verdict = |b: f64| {
+        let r = wasm::eigen(js(&format!(r#"{{"links": 3, "b": {b}, "k": 0.8}}"#))).unwrap();
+        get(&r, "verdict").as_string().unwrap()
+    };
+    assert_eq!(verdict(b - 1e-8), "stable");
+    assert_ne!(verdict(b + 1e-8), "stable");
 }
 
 #[wasm_bindgen_test]

@@ -1,20 +1,5 @@
-// The end of a stable region in b: between a value of b where the point (b, k) is stable and
-// one where it is not, bisection on the core's verdict (`eigen`), run in the compute worker.
-
-/**
- * `eigen`: the core's eigen({links, b, k, hydro, gap}); args {links, k, bStable, bUnstable,
- * steps} and the fluid's {hydro, gap}. Returns {b}, the middle of the final bracket.
- */
-export function edgeInB(eigen, { links, k, bStable, bUnstable, steps, ...fluid }) {
-  let [s, u] = [bStable, bUnstable];
-  for (let i = 0; i < steps; i++) {
-    const mid = 0.5 * (s + u);
-    if (mid === s || mid === u) break;
-    if (eigen({ links, b: mid, k, ...fluid }).verdict === 'stable') s = mid;
-    else u = mid;
-  }
-  return { b: 0.5 * (s + u) };
-}
+// Decoding of the core's boundary columns for the views that draw them (the map, the long-chains
+// view).
 
 /** Decodes stabilityBoundaries' result into [{b, intervals: [[lo, hi], ...]}, ...]. */
 export function boundaryColumns(res) {

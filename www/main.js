@@ -225,6 +225,9 @@ async function main() {
     palette: HUES.map((c) => c.slice()),
     mapCanvas: () => map.render.canvas(),
     mapPixel: (b, k) => map.render.pixelOf(b, k),
+    // The drawn edges' tracks: the b of their first and last boundary columns and where their
+    // ends in b were located (MapView.locateTrackEnds).
+    mapEdges: () => map.render.tracks.map((t) => ({ firstB: t.points[0].b, lastB: t.points[t.points.length - 1].b, capStart: t.capStart ?? null, capEnd: t.capEnd ?? null })),
     limit: () => limit.summary(),
     limitPixel: (b, kappa) => {
       const u = limit.u;

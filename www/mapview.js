@@ -44,8 +44,6 @@ function chunks(n, parts) {
 const FIRST_MAP_BUDGET_MS = 7000;
 /** Time budget of each later refinement step. */
 const REFINE_BUDGET_MS = 30000;
-/** Bisection steps locating the end of an edge in b (2^-30 of the column spacing). */
-const EDGE_STEPS = 30;
 
 export class MapView {
   /**
@@ -271,8 +269,9 @@ export class MapView {
 
   /**
    * Where a track of stable intervals starts or ends between two boundary columns, its end in
-   * b is located by bisection on the core's verdict at the middle k of the nearest interval,
-   * so that the edge is drawn where the region ends rather than at the last column computed.
+   * b is located by the core (`edgeInB`: bisection on its verdict, to 2^-30 of the column
+   * spacing) at the middle k of the nearest interval, so that the edge is drawn where the
+   * region ends rather than at the last column computed.
    */
   async locateTrackEnds(links) {
     const cols = this.render.columns;
@@ -284,7 +283,7 @@ export class MapView {
       if (t.end < last) ends.push(['capEnd', t.points[t.points.length - 1], cols[t.end + 1].b]);
       for (const [key, p, outside] of ends) {
         const k = 0.5 * (p.lo + p.hi);
-        tasks.push({ op: 'edgeInB', track: t, key, args: { links, k, bStable: p.b, bUnstable: outside, steps: EDGE_STEPS, ...this.fluid } });
+        tasks.push({ op: 'edgeInB', track: t, key, args: { links, k, bStable: p.b, bUnstable: outside, ...this.fluid } });
       }
     }
     if (!tasks.length) return;

@@ -10,7 +10,7 @@ import {
   initSync,
   continuumBoundaries,
   continuumLimit,
-  eigen,
+  edgeInB,
   eigenSweep,
   kappaRegion,
   simulate,
@@ -18,7 +18,6 @@ import {
   stabilityMap,
   stableIntervals,
 } from './pkg/linkfish.js';
-import { edgeInB } from './edges.js';
 
 let ready = false;
 let initError = null;
@@ -42,8 +41,8 @@ const OPS = {
   continuumBoundaries: (args) => continuumBoundaries(args),
   continuumLimit: (args) => continuumLimit(args),
   kappaRegion: (args) => kappaRegion(args),
-  // The end of a stable region between two values of b at a fixed k (see edges.js).
-  edgeInB: (args) => edgeInB(eigen, args),
+  // The end of a stable region between two values of b at a fixed k (the core's bisection).
+  edgeInB: (args) => ({ b: edgeInB(args) }),
 };
 
 function transferables(result) {

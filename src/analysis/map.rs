@@ -911,6 +911,66 @@ where
         .map(|(_, theta, x)| (theta, x))
 }
 
+/// Bisection steps of [`edge_in_b`] when a request names none: the end is then located to
+/// `2^-30` of the bracket it started from.
+pub const EDGE_BISECTIONS: usize = 30;
+
+/// Most bisection steps [`edge_in_b`] accepts: after 60 halvings a bracket in `[B_MIN, B_MAX]`
+/// is below the spacing of doubles near `b`, so further steps change nothing.
+pub const EDGE_BISECTIONS_MAX: usize = 60;
+
+/// Where a stable region ends in `b` at a fixed uniform stiffness `k`.
+///
+/// `(b_stable, k)` is a stable point and `(b_unstable, k)` an unstable one (the caller's
+/// claim: a column inside the region and the first beyond its end, say; it is not re-checked).
+/// Between them the verdict of the dense test ([`stability::spectrum`], the verdict of
+/// `eigen`) is bisected `steps` times, each halving the bracket, and the middle of the final
+/// bracket is returned: a `b` within `|b_unstable - b_stable| 2^-(steps + 1)` of a point where
+/// the verdict changes. The map draws the stable region's edge to it instead of stopping at the
+/// last column whose intervals were searched (a region that closes at `b = 1`, where `m1 = m2`,
+/// is drawn to `b = 1` whatever the column spacing).
+pub fn edge_in_b(
+    links: usize,
+    k: f64,
+    b_stable: f64,
+    b_unstable: f64,
+    steps: usize,
+    fluid: crate::params::Fluid,
+) -> Result<f64> {
+    check_range("k", k, 0.0, limits::K_MAX)?;
+    check_range(
+        "b of the stable point",
+        b_stable,
+        limits::B_MIN,
+        limits::B_MAX,
+    )?;
+    check_range(
+        "b of the unstable point",
+        b_unstable,
+        limits::B_MIN,
+        limits::B_MAX,
+    )?;
+    check_count("bisection steps", steps, 1, EDGE_BISECTIONS_MAX)?;
+    check_cost("bisection steps", links, steps as f64)?;
+    let stable = |b: f64| -> Result<bool> {
+        let model = Model::uniform(links, b, k)?.with_fluid(fluid)?;
+        Ok(stability::spectrum(&model)?.verdict.is_stable())
+    };
+    let (mut s, mut u) = (b_stable, b_unstable);
+    for _ in 0..steps {
+        let mid = 0.5 * (s + u);
+        if mid == s || mid == u {
+            break;
+        }
+        if stable(mid)? {
+            s = mid;
+        } else {
+            u = mid;
+        }
+    }
+    Ok(0.5 * (s + u))
+}
+
 /// The stable intervals at one `b` of a boundary computation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BoundaryColumn {
@@ -1053,6 +1113,42 @@ mod tests {
                 "N={links}: {stats:?} of {cells} cells"
             );
             eprintln!("N={links}: {stats:?} of {cells}");
+        }
+    }
+
+    #[test]
+    fn edges_in_b_are_where_the_divergence_end_and_the_b_1_edge_lie() {
+        let fluid = crate::params::Fluid::default();
+        for links in [2, 3, 8] {
+            // The window's upper end is the divergence stiffness (1 - b^2) k_ref(N): at a fixed
+            // k it ends in b at sqrt(1 - k / k_ref(N)).
+            let k_ref = crate::limit::k_ref(links);
+            let k = 0.8 * k_ref;
+            let e = edge_in_b(links, k, 0.2, 0.9, 40, fluid).unwrap();
+            let expected = (1.0 - k / k_ref).sqrt();
+            assert!((e - expected).abs() < 1e-9, "N={links}: {e} vs {expected}");
+            // The interval search at that b (a different computation: W's eigenvalues and
+            // root-finding in k) puts an end at k.
+            let iv = crate::boundary::stable_intervals(links, e, 2.0 * k).unwrap();
+            assert!(
+                iv.iter().flatten().any(|&x| (x - k).abs() <= 1e-9 * k),
+                "N={links}: {iv:?} at b = {e}, k = {k}"
+            );
+            // The region of b > 1 (stable at every k) closes at b = 1.
+            let e = edge_in_b(links, 1.5 * k_ref, 1.2, 0.9, 40, fluid).unwrap();
+            assert!((e - 1.0).abs() < 1e-9, "N={links}: b = 1 edge at {e}");
+        }
+        // Fewer steps, a coarser end: within 2^-(steps + 1) of the bracket.
+        let e = edge_in_b(2, 0.4, 0.2, 0.9, 5, fluid).unwrap();
+        assert!((e - 0.2f64.sqrt()).abs() <= 0.7 / 64.0, "{e}");
+        for bad in [
+            edge_in_b(2, 0.4, 0.2, 0.9, 0, fluid),
+            edge_in_b(2, 0.4, 0.2, 0.9, EDGE_BISECTIONS_MAX + 1, fluid),
+            edge_in_b(2, 0.4, f64::NAN, 0.9, 10, fluid),
+            edge_in_b(2, -1.0, 0.2, 0.9, 10, fluid),
+            edge_in_b(2, 0.4, 0.2, 1e9, 10, fluid),
+        ] {
+            assert!(bad.is_err());
         }
     }
 

@@ -249,6 +249,43 @@ impl BoundariesRequest {
     }
 }
 
+/// `edgeInB({links, k, bStable, bUnstable, steps})`: where a stable region ends in `b` at a
+/// fixed `k` ([`crate::map::edge_in_b`]).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct EdgeRequest {
+    /// Number of links.
+    pub links: f64,
+    /// The uniform stiffness.
+    pub k: f64,
+    /// A `b` where `(b, k)` is stable.
+    pub b_stable: f64,
+    /// A `b` where `(b, k)` is unstable.
+    pub b_unstable: f64,
+    /// Bisection steps ([`crate::map::EDGE_BISECTIONS`] if absent).
+    #[serde(default)]
+    pub steps: Option<f64>,
+    /// Added-mass model, `decoupled` (default) or `coupled`.
+    #[serde(default)]
+    pub hydro: Option<String>,
+    /// Gap between neighbouring tips (default 0).
+    #[serde(default)]
+    pub gap: Option<f64>,
+}
+
+impl EdgeRequest {
+    /// Locates the end.
+    pub fn run(&self) -> Result<f64> {
+        let links = links_with_joint(self.links, "an edge in b needs")?;
+        let steps = match self.steps {
+            Some(s) => count_from("steps", s, 1, crate::map::EDGE_BISECTIONS_MAX)?,
+            None => crate::map::EDGE_BISECTIONS,
+        };
+        let fluid = fluid_from(&self.hydro, self.gap)?;
+        crate::map::edge_in_b(links, self.k, self.b_stable, self.b_unstable, steps, fluid)
+    }
+}
+
 /// `new Simulation({links, b, k, theta0, tEnd, samples, rtol, speed})` / `linkfish simulate`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]

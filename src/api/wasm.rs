@@ -11,8 +11,9 @@ use crate::output::{
     TrajectoryResult,
 };
 use crate::request::{
-    BoundariesRequest, ChainRequest, ContinuumBoundariesRequest, EigenRequest, IntervalsRequest,
-    KappaRegionRequest, LimitRequest, MapRequest, SimulationRequest, SweepRequest,
+    BoundariesRequest, ChainRequest, ContinuumBoundariesRequest, EdgeRequest, EigenRequest,
+    IntervalsRequest, KappaRegionRequest, LimitRequest, MapRequest, SimulationRequest,
+    SweepRequest,
 };
 use crate::simulate;
 use crate::stability;
@@ -210,6 +211,15 @@ pub fn stability_boundaries(args: JsValue) -> Result<JsValue, JsError> {
     let fluid = req.fluid().map_err(js_error)?;
     let cols = crate::map::boundary_curves_in(links, &b, k_max, fluid).map_err(js_error)?;
     result(&ColumnsResult::new(&cols))
+}
+
+/// `edgeInB({links, k, bStable, bUnstable, steps, hydro, gap})`: the `b` where a stable region
+/// ends at the fixed stiffness `k`, between a stable `bStable` and an unstable `bUnstable`,
+/// located by `steps` (default 30) bisections on the verdict of `eigen`.
+#[wasm_bindgen(js_name = edgeInB)]
+pub fn edge_in_b(args: JsValue) -> Result<f64, JsError> {
+    let req: EdgeRequest = parse("edgeInB", args)?;
+    req.run().map_err(js_error)
 }
 
 /// `addedMass({links, b, theta, hydro, gap})`: the 3N x 3N fluid added mass at joint angles

@@ -138,6 +138,26 @@ test('loads with no console error and no foreign request; the N = 2 map shows th
   }
 });
 
+test('the stable region of b > 1 is drawn from b = 1, not from its first boundary column', async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin });
+  try {
+    await page.goto(served('?n=2&b=1.2&k=1.5'));
+    await expectReady(page, problems);
+    // The ends in b are located (by the core's edgeInB) after each set of boundary columns.
+    const handle = await page.waitForFunction(
+      () => window.linkfishDebug.mapEdges().find((t) => t.firstB > 1 && t.capStart !== null) ?? false,
+      null,
+      { timeout: 60_000 },
+    );
+    const track = await handle.jsonValue();
+    assert.ok(track.capStart < track.firstB, `the edge should extend beyond the region's first column: ${JSON.stringify(track)}`);
+    assert.ok(Math.abs(track.capStart - 1) < 1e-6, `the edge should start at b = 1: ${JSON.stringify(track)}`);
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
 test('clicking the map moves the current point, the verdict and the URL; a reload restores them', async () => {
   const { context, page, problems } = await open({ allowed: sameOrigin });
   try {
