@@ -13,12 +13,14 @@
 //!      is the end once the verdict is seen to flip across it ([`CONFIRM_OFFSET`]).
 //!    * Otherwise the bracket is bisected on the verdict down to [`COARSE_WIDTH`], and the
 //!      end is the zero of a smooth test function found by a bracketing root-finder
-//!      (Illinois): `det A'(k)` for a divergence, and for a flutter `Re d^2` of the colliding
-//!      pair, `d = (l1 - l2)/2` ([`stability::flutter_discriminant`]), smooth in `k` (the
-//!      discriminant of the local quadratic factor of `q`) even though `l1`, `l2` are not, and
-//!      accurate to about `eps |A'| gamma` (its zero to ~1e-12 relative, measured). The
-//!      root-finder stops once the discriminant is within its own measured rounding
-//!      (`|Im d^2|`, [`stability::FlutterPair::rounding`]).
+//!      (Illinois): `det A'(k)` for a divergence, and for a flutter the Krein-collision test
+//!      of the Hamiltonian form of the linearisation ([`KreinPencil::flutter_test`]: the
+//!      extremum of the eigenvalue curve `eta(omega)` of the Hermitian `H + i omega J` that
+//!      touches 0 at the collision), smooth in `k` and computed by Hermitian eigenvalues,
+//!      which rounding does not move by `sqrt(eps)` at a collision as it moves `l1`, `l2`
+//!      (its zero resolved to ~1e-11 relative at N = 64, measured, where that of the pair's
+//!      `Re d^2` was ~1e-9). The root-finder returns the secant estimate from its final
+//!      bracket.
 //!
 //!    Scan points, confirmations and dips where the certified sign of `det A'` is negative
 //!    (`O(N)`, [`StaticStiffness::determinant_sign_uniform`]) are unstable without an
@@ -37,6 +39,7 @@
 
 use crate::dynamics::Dynamics;
 use crate::error::Result;
+use crate::krein::KreinPencil;
 use crate::linearize::{Linearization, StiffnessFamily};
 use crate::params::{Model, check_positive, limits};
 use crate::stability::{self, StaticStiffness, Verdict};
@@ -78,14 +81,14 @@ pub const BRENT_RELATIVE_TOLERANCE: f64 = 1e-14;
 pub const BRENT_MAX_ITERATIONS: usize = 100;
 
 /// The zero of `f` in `[a, b]` where `f(a)` and `f(b)` differ in sign, by the Illinois
-/// variant of regula falsi (superlinear, and the bracket always holds the zero), stopped when
-/// the bracket is [`BRENT_RELATIVE_TOLERANCE`] relative, at a point whose value is within the
-/// rounding `f` reports with it (`f(x) = (value, rounding)`; a zero within rounding is as good
-/// as any point of that band, and iterating in it only halves the bracket at random), or after
-/// [`BRENT_MAX_ITERATIONS`] evaluations; returns that point or the bracket end of smaller
-/// `|f|`. A secant point within the tolerance of the last point evaluated steps the tolerance
-/// beyond it instead, so that the bracket closes about the zero rather than from one side.
-fn bracketed_zero(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64, fb: f64) -> f64 {
+/// variant of regula falsi (superlinear, and the bracket always holds the zero), stopped at an
+/// exact zero, when the bracket is [`BRENT_RELATIVE_TOLERANCE`] relative, or after
+/// [`BRENT_MAX_ITERATIONS`] evaluations; returns the secant estimate of the zero from the final
+/// bracket's values (never a bracket end: where rounding decides the sign, an end is biased to
+/// one side of the zero, the secant through both is not). A secant point within the tolerance
+/// of the last point evaluated steps the tolerance beyond it instead, so that the bracket
+/// closes about the zero rather than from one side.
+fn bracketed_zero(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, fa: f64, fb: f64) -> f64 {
     // (ta, tb): the true values at the ends; (wa, wb): the weights of the secant.
     let (mut ta, mut tb) = (fa, fb);
     let (mut wa, mut wb) = (fa, fb);
@@ -111,8 +114,8 @@ fn bracketed_zero(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64
         {
             c = last + step.copysign(other - last);
         }
-        let (fc, rounding) = f(c);
-        if fc == 0.0 || !fc.is_finite() || fc.abs() <= rounding {
+        let fc = f(c);
+        if fc == 0.0 || !fc.is_finite() {
             return c;
         }
         if fc * tb > 0.0 {
@@ -129,7 +132,12 @@ fn bracketed_zero(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64
             side = 1;
         }
     }
-    if ta.abs() < tb.abs() { a } else { b }
+    let c = (a * tb - b * ta) / (tb - ta);
+    if c.is_finite() && c >= a.min(b) && c <= a.max(b) {
+        c
+    } else {
+        0.5 * (a + b)
+    }
 }
 
 /// Judges stability along `k` for one body geometry.
@@ -137,6 +145,7 @@ fn bracketed_zero(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64
 pub struct KLine {
     family: StiffnessFamily,
     statics: StaticStiffness,
+    pencil: KreinPencil,
 }
 
 impl KLine {
@@ -154,6 +163,7 @@ impl KLine {
         Ok(KLine {
             family: StiffnessFamily::from_linearization(&lin)?,
             statics: StaticStiffness::from_linearization(&lin, &[]),
+            pencil: KreinPencil::from_linearization(&lin)?,
         })
     }
 
@@ -188,6 +198,24 @@ impl KLine {
     /// rounding band of a zero.
     pub fn determinant_sign(&self, k: f64) -> Option<f64> {
         self.statics.determinant_sign_uniform(k)
+    }
+
+    /// The Krein-collision test of the collision near the frequency `omega` at uniform `k`
+    /// ([`KreinPencil::flutter_test`]): positive on the flutter side, NaN if the collision is
+    /// not found. `omega` is updated to the collision frequency found.
+    fn flutter_test(&self, k: f64, omega: &std::cell::Cell<f64>) -> f64 {
+        match self.pencil.flutter_test(k, omega.get()) {
+            Some(t) => {
+                omega.set(t.frequency);
+                t.value
+            }
+            None => f64::NAN,
+        }
+    }
+
+    /// The Hamiltonian form of the linearisation of this geometry.
+    pub fn pencil(&self) -> &KreinPencil {
+        &self.pencil
     }
 
     /// The `k`-affine family `A(k)` of this geometry.
@@ -236,7 +264,7 @@ impl KLine {
     /// [`CONFIRM_OFFSET`] relative on either side), it is the end. Otherwise the verdict is
     /// bisected until the bracket is [`COARSE_WIDTH`] relative, and the end is the zero of a
     /// smooth test function found by a bracketing root-finder: a divergence zero in the bracket, or for a
-    /// flutter the colliding pair's discriminant ([`stability::flutter_discriminant`]). Should
+    /// flutter the Krein-collision test ([`KreinPencil::flutter_test`]). Should
     /// neither apply (a degenerate collision), the verdict bisection continues to
     /// [`RELATIVE_TOLERANCE`].
     fn locate(&self, lo: f64, hi: f64, lo_stable: bool) -> Result<f64> {
@@ -304,7 +332,7 @@ impl KLine {
     }
 
     /// Root-finding on the smooth test function of the instability seen at `unstable_end`:
-    /// `det A'` for a divergence, the colliding pair's discriminant for a flutter.
+    /// `det A'` for a divergence, the Krein-collision test for a flutter.
     fn refine(&self, lo: f64, hi: f64, unstable_end: f64) -> Result<Option<f64>> {
         let s = self.reduced_spectrum(unstable_end)?;
         // The fastest-growing eigenvalue (upper half plane for a complex one).
@@ -318,15 +346,14 @@ impl KLine {
             return Ok(None);
         };
         let divergence = s.verdict == Verdict::Divergence;
-        let omega = worst.im;
-        // The test function and its rounding: none known for the determinant.
-        let g = |k: f64| -> (f64, f64) {
-            let a = self.reduced_jacobian(k);
+        // The collision frequency, updated as the root-finder evaluates the Krein test (a good
+        // start for the next evaluation's search of it).
+        let omega = std::cell::Cell::new(worst.im);
+        let g = |k: f64| -> f64 {
             if divergence {
-                return (a.determinant(), 0.0);
+                return self.reduced_jacobian(k).determinant();
             }
-            stability::flutter_pair(&a, omega)
-                .map_or((f64::NAN, 0.0), |p| (p.discriminant, p.rounding))
+            self.flutter_test(k, &omega)
         };
         // The stable end of the bracket may sit on the zero itself (a scan point exactly at a
         // boundary, say), where the test function's sign is rounding: push it outwards, a
@@ -334,14 +361,14 @@ impl KLine {
         let (mut lo, mut hi) = (lo, hi);
         let width = hi - lo;
         let stable_is_lo = unstable_end == hi;
-        let g_unstable = g(unstable_end).0;
+        let g_unstable = g(unstable_end);
         for push in [0.0, 1.0, 2.0, 4.0, 8.0] {
             if stable_is_lo {
                 lo = (unstable_end - width * (1.0 + push)).max(0.0);
             } else {
                 hi = unstable_end + width * (1.0 + push);
             }
-            let g_stable = g(if stable_is_lo { lo } else { hi }).0;
+            let g_stable = g(if stable_is_lo { lo } else { hi });
             if !(g_stable.is_finite() && g_unstable.is_finite()) {
                 return Ok(None);
             }
@@ -666,27 +693,19 @@ impl KLine {
                     .then_some((k, EndKind::Divergence)))
             }
             EndKind::Flutter { omega } => {
-                // The pair's frequency at the evaluated point nearest the zero, to follow it.
-                let last = std::cell::Cell::new((f64::INFINITY, omega));
-                let g = |k: f64| match stability::flutter_pair(&self.reduced_jacobian(k), omega) {
-                    Some(p) => {
-                        if p.discriminant.abs() < last.get().0 {
-                            last.set((p.discriminant.abs(), p.frequency));
-                        }
-                        (p.discriminant, p.rounding)
-                    }
-                    None => (f64::NAN, 0.0),
-                };
-                // The discriminant is positive on the flutter side (below a lower end, above
+                // The collision frequency at the last point evaluated, to follow it.
+                let last = std::cell::Cell::new(omega);
+                let g = |k: f64| self.flutter_test(k, &last);
+                // The Krein test is positive on the flutter side (below a lower end, above
                 // an upper one), so its sign at the prediction says on which side the end
                 // lies: step from the prediction towards it, twice the last prediction's
                 // error (or 1e-3 relative without one), widening by 4 until the sign changes.
-                let (gp, _) = g(pred);
+                let gp = g(pred);
                 if !gp.is_finite() {
                     return Ok(None);
                 }
                 if gp == 0.0 {
-                    return self.confirmed_flutter(pred, lower, last.get().1);
+                    return self.confirmed_flutter(pred, lower, last.get());
                 }
                 let up = (gp > 0.0) == lower;
                 let mut width = match end.error {
@@ -700,7 +719,7 @@ impl KLine {
                     } else {
                         (pred - width).max(0.0)
                     };
-                    let (gx, _) = g(x);
+                    let gx = g(x);
                     if !gx.is_finite() || gx == 0.0 {
                         return Ok(None);
                     }
@@ -714,7 +733,7 @@ impl KLine {
                         if !(k.is_finite() && near(k)) {
                             return Ok(None);
                         }
-                        return self.confirmed_flutter(k, lower, last.get().1);
+                        return self.confirmed_flutter(k, lower, last.get());
                     }
                     if width >= CONTINUATION_MAX_STEP * pred || x == 0.0 {
                         return Ok(None);
@@ -819,7 +838,7 @@ fn continue_column(line: &KLine, tracked: &[[TrackedEnd; 2]], b: f64) -> Result<
 /// same smooth test functions as the per-column search ([`KLine::stable_intervals`]): a
 /// divergence end is the eigenvalue of `W` nearest the prediction
 /// ([`KLine::divergence_stiffnesses`]), a flutter end the zero of the colliding pair's
-/// discriminant ([`stability::flutter_discriminant`], the pair followed by its frequency),
+/// Krein-collision test ([`KreinPencil::flutter_test`], the collision followed by its frequency),
 /// bracketed from the prediction on the side its sign points to and found by the same
 /// bracketing root-finder, and each is
 /// confirmed by the verdict flipping across it. Where an end cannot be followed (it moves by

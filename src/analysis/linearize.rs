@@ -41,6 +41,10 @@ pub struct Linearization {
     pub c: DMatrix<f64>,
     /// The "force" side `D` (size 2N + 1).
     pub d: DMatrix<f64>,
+    /// `B`, `(N + 2) x (N - 1)`: column `j` is `B_j = d^2 T / dtheta_j du = M_{,j}(0) u_e`, the
+    /// change of the momenta with the shape at the equilibrium (it enters `D` only mixed with
+    /// other terms, and the Hamiltonian form of [`crate::krein`] needs it on its own).
+    pub coupling: DMatrix<f64>,
 }
 
 impl Linearization {
@@ -119,7 +123,8 @@ impl Linearization {
                 d[(r, theta_dot(j))] -= v;
             }
         }
-        Linearization { c, d }
+        let coupling = DMatrix::from_fn(nu, joints, |r, j| b[j][r]);
+        Linearization { c, d, coupling }
     }
 
     /// `A = C^-1 D`, the Jacobian of the reduced equations at the equilibrium (size 2N + 1).

@@ -4,6 +4,8 @@
 //! * [`linearize`]: the exact Jacobian at the relative equilibrium of steady swimming;
 //! * [`stability`]: eigenvalues with an iteration cap, verdict and growth rate;
 //! * [`boundary`]: stable `k`-intervals located by root-finding;
+//! * [`krein`]: the Hamiltonian form of the linearisation and the Krein-collision test of
+//!   flutter ends;
 //! * [`map`]: stability maps over a `(b, k)` grid and boundary curves;
 //! * [`simulate`]: nonlinear simulation with an adaptive 8th-order integrator;
 //! * [`limit`]: the stable region as `N -> infinity`: `k_ref(N)`, the ladder of chains and its
@@ -14,6 +16,7 @@
 
 pub mod boundary;
 pub mod continuum;
+pub mod krein;
 pub mod limit;
 pub mod linearize;
 pub mod map;

@@ -850,48 +850,6 @@ pub fn spectrum(model: &Model) -> Result<Spectrum> {
     analyze_with(&a, sign)
 }
 
-/// The colliding pair's discriminant near `i omega`: `Re d^2`, `d = (l1 - l2) / 2`, of the two
-/// eigenvalues of `a` nearest `i omega`. It is a smooth function of the parameters through a
-/// Krein collision (the discriminant of the local quadratic factor of the characteristic
-/// polynomial), accurate to about `eps |A'|^2` where `l1` and `l2` are only accurate to
-/// `sqrt(eps) |A'|`: negative while both pairs are on the axis, positive once they form a
-/// complex quartet (flutter). `None` if the eigenvalues cannot be computed.
-pub fn flutter_discriminant(a: &DMatrix<f64>, omega: f64) -> Option<f64> {
-    flutter_pair(a, omega).map(|p| p.discriminant)
-}
-
-/// The colliding pair near `i omega` as the root-finders of [`crate::boundary`] follow it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FlutterPair {
-    /// `Re d^2` ([`flutter_discriminant`]).
-    pub discriminant: f64,
-    /// The imaginary part of the pair's centre `(l1 + l2) / 2` (the collision frequency, to
-    /// follow the pair as parameters change).
-    pub frequency: f64,
-    /// `|Im d^2|`: the exact `d^2` of a pair symmetric about the imaginary axis (two pairs on
-    /// it, or two members of a quartet) is real, so its computed imaginary part is rounding, an
-    /// a-posteriori measure of the error of `discriminant` (the verdict uses it the same way,
-    /// [`PAIR_NOISE_FACTOR`]).
-    pub rounding: f64,
-}
-
-/// [`flutter_discriminant`] with the pair's frequency and the measured rounding of `d^2`.
-pub fn flutter_pair(a: &DMatrix<f64>, omega: f64) -> Option<FlutterPair> {
-    let mut ev = eigenvalues(a).ok()?;
-    let centre = Complex::new(0.0, omega);
-    ev.sort_by(|x, y| (x - centre).norm().total_cmp(&(y - centre).norm()));
-    let [l1, l2, ..] = ev.as_slice() else {
-        return None;
-    };
-    let half = (l1 - l2) * 0.5;
-    let d2 = half * half;
-    Some(FlutterPair {
-        discriminant: d2.re,
-        frequency: 0.5 * (l1.im + l2.im),
-        rounding: d2.im.abs(),
-    })
-}
-
 /// The growth rate of a single rigid ellipse moving along its major axis, from the closed form
 /// `sigma = U sqrt((m2 - m1) m1 / (m2 J))` (real for `b < 1`; 0 otherwise). Used as a check.
 pub fn rigid_ellipse_growth_rate(b: f64) -> f64 {

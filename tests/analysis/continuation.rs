@@ -11,25 +11,13 @@ use linkfish::map::Axis;
 
 /// Required agreement of every end (the 1e-9).
 const AGREEMENT: f64 = 1e-9;
-/// At N = 64 a flutter end is the zero of the colliding pair's discriminant `Re d^2`, which is
-/// accurate to about `eps |A'|^2` (~1e-10 there) against a slope that is small at small b: its
-/// zero is resolved only to ~1e-9 relative (two brackets of the same root-finder measured
-/// 1.005e-9 apart at b = 0.0474). The two searches then agree within twice that resolution;
-/// the verdict's own uncertain band at N = 64 is 3.2e-9 (RELIABILITY.md).
-const FLUTTER_RESOLUTION_N64: f64 = 1e-9;
 
 /// Compares the continuation over the first `columns` values of the 200-value axis with the
 /// per-column search at `sampled` of them; returns the number of ends compared.
-fn compare(links: usize, k_max: f64, columns: usize, sampled: &[usize], flutter_tol: f64) -> usize {
+fn compare(links: usize, k_max: f64, columns: usize, sampled: &[usize]) -> usize {
     let bs: Vec<f64> = Axis::b(0.01, 1.5, 200).unwrap().values()[..columns].to_vec();
     let continued = continued_intervals(links, &bs, k_max).unwrap();
     assert_eq!(continued.len(), bs.len());
-    let line_divergence = |b: f64| {
-        linkfish::boundary::KLine::new(links, b)
-            .unwrap()
-            .divergence_stiffnesses()
-            .to_vec()
-    };
     let mut ends = 0;
     for &i in sampled {
         let b = bs[i];
@@ -40,21 +28,14 @@ fn compare(links: usize, k_max: f64, columns: usize, sampled: &[usize], flutter_
             reference.len(),
             "N={links} b={b}: continued {got:?} vs per-column {reference:?}"
         );
-        let divergence = line_divergence(b);
         for (x, y) in got.iter().flatten().zip(reference.iter().flatten()) {
             if *y == 0.0 {
                 assert_eq!(*x, 0.0, "N={links} b={b}");
                 continue;
             }
-            let is_divergence = divergence.iter().any(|d| (d - y).abs() <= 1e-9 * y);
-            let tol = if is_divergence || *y == k_max {
-                AGREEMENT
-            } else {
-                flutter_tol
-            };
             let err = (x - y).abs() / y;
             assert!(
-                err <= tol,
+                err <= AGREEMENT,
                 "N={links} b={b}: end {x} vs per-column {y} ({err:e})"
             );
             ends += 1;
@@ -67,7 +48,7 @@ fn compare(links: usize, k_max: f64, columns: usize, sampled: &[usize], flutter_
 fn short_chains_at_every_column() {
     for (links, k_max) in [(2, 3.0), (3, 3.0), (8, 10.0), (16, 30.0)] {
         let all: Vec<usize> = (0..200).collect();
-        let ends = compare(links, k_max, 200, &all, AGREEMENT);
+        let ends = compare(links, k_max, 200, &all);
         assert!(ends > 100, "N={links}: only {ends} ends compared");
     }
 }
@@ -75,18 +56,12 @@ fn short_chains_at_every_column() {
 #[test]
 fn thirty_two_links_at_every_tenth_column() {
     let sampled: Vec<usize> = (5..200).step_by(10).collect();
-    let ends = compare(32, 120.0, 200, &sampled, AGREEMENT);
+    let ends = compare(32, 120.0, 200, &sampled);
     assert!(ends >= 20, "only {ends} ends compared");
 }
 
 #[test]
 fn sixty_four_links_where_two_windows_merge() {
-    let ends = compare(
-        64,
-        480.0,
-        40,
-        &[1, 3, 5, 8, 12, 20, 30, 39],
-        2.0 * FLUTTER_RESOLUTION_N64,
-    );
+    let ends = compare(64, 480.0, 40, &[1, 3, 5, 8, 12, 20, 30, 39]);
     assert!(ends >= 16, "only {ends} ends compared");
 }

@@ -134,6 +134,99 @@ fn flutter_ends_agree_with_a_growth_rate_fit() {
     }
 }
 
+/// Window ends `(N, b, lower, upper)` computed outside the project with numpy (issue 11), as
+/// printed; the lower ends are flutter ends, the upper ones divergence ends.
+const NUMPY_ENDS: [(usize, f64, &str, &str); 5] = [
+    (16, 0.3, "18.16814825522", "23.67976267926"),
+    (32, 0.2, "65.81005437", "99.68281494"),
+    (48, 0.25, "157.06835695", "218.9318984034"),
+    (64, 0.1, "212.43282176", "410.9439624575"),
+    (64, 0.2, "263.1155605037", ""),
+];
+
+/// How far apart two correct double-precision computations of a flutter end can be (relative):
+/// the end moves with the rounding of the linearisation itself (`M0^-1`, and `B^T M0^-1 B`
+/// less `d^2T/dtheta^2` in the Hamiltonian form), which the collision amplifies more with every
+/// link. Measured as the spread of the project's own end over reference links (the same
+/// model rounded differently, `flutter_ends_do_not_depend_on_the_reference_link_beyond_rounding`):
+/// 1.0e-12 at N = 16 (links 4 and 7), 5e-11 at N = 32 (8 and 15), 1.4e-10 at N = 48 (12 and
+/// 23), 7.7e-10 at N = 64 (16 and 31); the root-finding adds ~2e-13 at N = 16 (two scans of
+/// the same column, 18.1681482552040 and 18.1681482552005).
+fn flutter_resolution(links: usize) -> f64 {
+    match links {
+        ..=16 => 2e-12,
+        17..=32 => 1e-10,
+        33..=48 => 2e-10,
+        _ => 1e-9,
+    }
+}
+
+/// Half a unit in the last digit of `printed`.
+fn half_unit(printed: &str) -> f64 {
+    let decimals = printed.split('.').nth(1).map_or(0, str::len);
+    0.5 * 10f64.powi(-(decimals as i32))
+}
+
+#[test]
+fn window_ends_agree_with_values_computed_outside_the_project() {
+    for (links, b, lower, upper) in NUMPY_ENDS {
+        let k_max = if links == 64 {
+            480.0
+        } else {
+            0.25 * (links * links) as f64
+        };
+        let [lo, hi] = window(links, b, k_max);
+        // A divergence end is an eigenvalue of W, accurate to eps |W|: to the printed digits.
+        if !upper.is_empty() {
+            let want: f64 = upper.parse().unwrap();
+            assert!(
+                (hi - want).abs() <= half_unit(upper),
+                "N={links} b={b}: upper end {hi} vs {upper}"
+            );
+        }
+        // A flutter end to the printed digits or to what two computations can share.
+        let want: f64 = lower.parse().unwrap();
+        let tol = half_unit(lower).max(flutter_resolution(links) * want);
+        assert!(
+            (lo - want).abs() <= tol,
+            "N={links} b={b}: lower end {lo} vs {lower} ({:e} relative)",
+            (lo - want).abs() / want
+        );
+    }
+    // Computed outside the project with mpmath (30 digits: eigenvalues of C^-1 D from the
+    // project's own double C and D at N = 16, b = 0.3, and the zero of Re d^2 of the colliding
+    // pair by the secant method), free of the double-precision eigen-solve and root-finding.
+    let [lo, _] = window(16, 0.3, 64.0);
+    let hp = 18.168_148_255_208_81;
+    assert!((lo - hp).abs() <= 1e-12 * hp, "{lo} vs {hp}");
+}
+
+#[test]
+fn flutter_ends_do_not_depend_on_the_reference_link_beyond_rounding() {
+    // The lower end of N = 64 at b = 0.2 from the paper's reference link (31) and from link
+    // 16: the same model, rounded differently. They agree to the resolution that the
+    // comparison with outside values allows, and not much better (the spread is what sets it).
+    let model = Model::uniform(64, 0.2, 0.0).unwrap();
+    let end = |reference: usize| {
+        let lin = linearize::Linearization::at_equilibrium(
+            &linkfish::dynamics::Dynamics::new(&model, reference).unwrap(),
+        );
+        let pencil = linkfish::krein::KreinPencil::from_linearization(&lin).unwrap();
+        let f = |k: f64| pencil.flutter_test(k, 0.01558272).unwrap().value;
+        let (mut lo, mut hi) = (263.1155606 * (1.0 - 4e-9), 263.1155606 * (1.0 + 4e-9));
+        let f_lo = f(lo);
+        assert!(f_lo > 0.0 && f(hi) < 0.0, "reference {reference}");
+        while hi - lo > 1e-14 * hi {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) > 0.0 { lo = mid } else { hi = mid }
+        }
+        0.5 * (lo + hi)
+    };
+    let (a, b) = (end(31), end(16));
+    let spread = (a - b).abs() / a;
+    assert!(spread < flutter_resolution(64), "{a} vs {b} ({spread:e})");
+}
+
 /// The smallest singular value of `a`.
 fn sigma_min(a: &DMatrix<f64>) -> f64 {
     a.clone().svd(false, false).singular_values.min()
