@@ -58,7 +58,8 @@
 //!
 //! The self blocks do not depend on the configuration (a rigid body's own geometry is fixed)
 //! and are built once. The dense system `(1/2 I - K) Phi = -S G` for all 3N modes at once is
-//! solved by nalgebra's LU decomposition.
+//! solved by a blocked LU decomposition with partial pivoting (the `faer` crate); the kernels
+//! between two bodies are evaluated once per pair of nodes for both blocks `(i, k)` and `(k, i)`.
 //!
 //! # Exact derivatives with respect to the configuration
 //! [`CoupledAddedMass::added_mass`] is generic over the scalar: with dual or hyper-dual
@@ -72,7 +73,9 @@
 
 use crate::error::{Error, Result};
 use crate::kinematics::{Chain, Headings, Scalar};
-use nalgebra::{DMatrix, Dyn, LU};
+use faer::linalg::solvers::{PartialPivLu, Solve};
+use faer::{MatMut, MatRef};
+use nalgebra::DMatrix;
 use num_dual::{Dual64, HyperDual64};
 use std::f64::consts::PI;
 use std::sync::{Arc, Mutex};
@@ -369,35 +372,68 @@ impl Parts for HyperDual64 {
 /// `1 .. P/2`, zero at the tips): `E = A0[r, r] + A0[r, R r]` and `O = A0[r, r] - A0[r, R r]`
 /// on the representatives `r`, of sizes `N (P/2 + 1)` and `N (P/2 - 1)`, whose LUs cost a
 /// quarter of the full one (the equations are exactly those of the full system, split).
+///
+/// Each LU is `faer`'s blocked LU with partial pivoting (`PartialPivLu`): its trailing updates
+/// are matrix products, several times faster than an unblocked LU at the sizes here (3P = 384
+/// unknowns for three links at b = 0.2, 1728 at b = 0.05).
 #[derive(Debug)]
 enum Factorization {
-    Full(LU<f64, Dyn, Dyn>),
+    Full(Lu),
     Reflected {
         /// Nodes per body, `P`.
         points: usize,
-        even: LU<f64, Dyn, Dyn>,
-        odd: LU<f64, Dyn, Dyn>,
+        even: Lu,
+        odd: Lu,
     },
+}
+
+/// A dense LU with partial pivoting of a nonsingular square matrix.
+#[derive(Debug)]
+struct Lu(PartialPivLu<f64>);
+
+impl Lu {
+    /// Factorises `m`; `None` if a pivot is zero or not finite (singular or bad input).
+    fn new(m: &DMatrix<f64>) -> Option<Self> {
+        let lu =
+            MatRef::from_column_major_slice(m.as_slice(), m.nrows(), m.ncols()).partial_piv_lu();
+        let u = lu.U();
+        (0..u.nrows())
+            .all(|i| {
+                let d = u[(i, i)];
+                d != 0.0 && d.is_finite()
+            })
+            .then_some(Lu(lu))
+    }
+
+    /// Solves `A X = rhs` in place.
+    fn solve_mut(&self, rhs: &mut DMatrix<f64>) {
+        let (r, c) = rhs.shape();
+        self.0.solve_in_place(MatMut::from_column_major_slice_mut(
+            rhs.as_mut_slice(),
+            r,
+            c,
+        ));
+    }
 }
 
 impl Factorization {
     /// Factorises `a0` (`bodies * points` square), split by the reflection if `reflected`.
     fn new(a0: &DMatrix<f64>, bodies: usize, points: usize, reflected: bool) -> Option<Self> {
         if !reflected {
-            let lu = a0.clone().lu();
-            return lu.is_invertible().then_some(Factorization::Full(lu));
+            return Lu::new(a0).map(Factorization::Full);
         }
         let half = points / 2;
         let mirror = |j: usize| (points - j) % points;
         let (ne, no) = (half + 1, half - 1);
         let mut e = DMatrix::zeros(bodies * ne, bodies * ne);
         let mut o = DMatrix::zeros(bodies * no, bodies * no);
-        for i in 0..bodies {
-            for ri in 0..=half {
-                let row = i * points + ri;
-                for k in 0..bodies {
-                    for rk in 0..=half {
-                        let col = k * points + rk;
+        // Column by column (the matrices are column-major).
+        for k in 0..bodies {
+            for rk in 0..=half {
+                let col = k * points + rk;
+                for i in 0..bodies {
+                    for ri in 0..=half {
+                        let row = i * points + ri;
                         let direct = a0[(row, col)];
                         if rk == 0 || rk == half {
                             e[(i * ne + ri, k * ne + rk)] = direct;
@@ -412,16 +448,15 @@ impl Factorization {
                 }
             }
         }
-        let (even, odd) = (e.lu(), o.lu());
-        (even.is_invertible() && odd.is_invertible()).then_some(Factorization::Reflected {
+        Some(Factorization::Reflected {
             points,
-            even,
-            odd,
+            even: Lu::new(&e)?,
+            odd: Lu::new(&o)?,
         })
     }
 
-    /// Solves `A0 X = rhs` in place; false if a solve failed.
-    fn solve_mut(&self, rhs: &mut DMatrix<f64>) -> bool {
+    /// Solves `A0 X = rhs` in place.
+    fn solve_mut(&self, rhs: &mut DMatrix<f64>) {
         match self {
             Factorization::Full(lu) => lu.solve_mut(rhs),
             Factorization::Reflected { points, even, odd } => {
@@ -443,9 +478,8 @@ impl Factorization {
                         }
                     }
                 }
-                if !(even.solve_mut(&mut e) && odd.solve_mut(&mut o)) {
-                    return false;
-                }
+                even.solve_mut(&mut e);
+                odd.solve_mut(&mut o);
                 for c in 0..cols {
                     for i in 0..bodies {
                         rhs[(i * p, c)] = e[(i * ne, c)];
@@ -457,7 +491,6 @@ impl Factorization {
                         }
                     }
                 }
-                true
             }
         }
     }
@@ -810,35 +843,53 @@ impl CoupledAddedMass {
         }
         let dl = -h / (2.0 * PI);
         let sl = -h / (4.0 * PI);
-        let mut sg = [T::zero(); 3];
+        // Each pair of bodies i < k once: the two blocks (i, k) and (k, i) share the distances
+        // and their logarithms (`x_k - x_i = -(x_i - x_k)` exactly). Tiles of nodes keep the
+        // writes of the transposed block in cache; every sum still runs in node order.
+        const TILE: usize = 32;
+        let mut sg_i = vec![[T::zero(); 3]; p];
+        let mut sg_k = vec![[T::zero(); 3]; p];
         for i in 0..n {
-            for k in 0..n {
-                if i == k {
-                    continue;
-                }
-                let mesh = &meshes[k];
-                for pi in 0..p {
-                    let row = i * p + pi;
-                    let xi = xs[row];
-                    sg.iter_mut().for_each(|v| *v = T::zero());
-                    for qk in 0..p {
-                        let col = k * p + qk;
-                        let dx = xi[0] - xs[col][0];
-                        let dy = xi[1] - xs[col][1];
-                        let r2 = dx * dx + dy * dy;
-                        let kd = (dx * nus[col][0] + dy * nus[col][1]) / r2 * dl;
-                        for (c, m) in a.iter_mut().enumerate() {
-                            m[(row, col)] = kd.part(c);
-                        }
-                        // -S g: the single-layer kernel times the Neumann data of body k.
-                        let ks = r2.ln() * (sl * mesh.speed[qk]);
-                        for (m, v) in sg.iter_mut().enumerate() {
-                            *v -= ks * mesh.g[m][qk];
+            for k in i + 1..n {
+                let (mi, mk) = (&meshes[i], &meshes[k]);
+                sg_i.iter_mut().for_each(|v| *v = [T::zero(); 3]);
+                sg_k.iter_mut().for_each(|v| *v = [T::zero(); 3]);
+                for p0 in (0..p).step_by(TILE) {
+                    for q0 in (0..p).step_by(TILE) {
+                        for (pi, si) in sg_i.iter_mut().enumerate().skip(p0).take(TILE) {
+                            let row = i * p + pi;
+                            let (xi, nui) = (xs[row], nus[row]);
+                            let wi = sl * mi.speed[pi];
+                            for (qk, sk) in sg_k.iter_mut().enumerate().skip(q0).take(TILE) {
+                                let col = k * p + qk;
+                                let dx = xi[0] - xs[col][0];
+                                let dy = xi[1] - xs[col][1];
+                                let r2 = dx * dx + dy * dy;
+                                let w = r2.recip() * dl;
+                                // The double layer of body k seen from body i, and of i from k.
+                                let kik = (dx * nus[col][0] + dy * nus[col][1]) * w;
+                                let kki = (dx * nui[0] + dy * nui[1]) * -w;
+                                for (c, m) in a.iter_mut().enumerate() {
+                                    m[(row, col)] = kik.part(c);
+                                    m[(col, row)] = kki.part(c);
+                                }
+                                // -S g: the single layer times the Neumann data of the other body.
+                                let lr = r2.ln();
+                                let (ks_ik, ks_ki) = (lr * (sl * mk.speed[qk]), lr * wi);
+                                for m in 0..3 {
+                                    si[m] -= ks_ik * mk.g[m][qk];
+                                    sk[m] -= ks_ki * mi.g[m][pi];
+                                }
+                            }
                         }
                     }
-                    for (m, v) in sg.iter().enumerate() {
-                        for (c, fm) in f.iter_mut().enumerate() {
-                            fm[(row, 3 * k + m)] = v.part(c);
+                }
+                for (body, other, sums) in [(i, k, &sg_i), (k, i, &sg_k)] {
+                    for (q, sq) in sums.iter().enumerate() {
+                        for (m, v) in sq.iter().enumerate() {
+                            for (c, fm) in f.iter_mut().enumerate() {
+                                fm[(body * p + q, 3 * other + m)] = v.part(c);
+                            }
                         }
                     }
                 }
@@ -854,11 +905,7 @@ impl CoupledAddedMass {
                     rhs -= &a[j] * &x[k ^ j];
                 }
             }
-            if !lu.solve_mut(&mut rhs) {
-                return Err(Error::Singular {
-                    what: "the boundary integral system",
-                });
-            }
+            lu.solve_mut(&mut rhs);
             x.push(rhs);
         }
         // M[(i,m),(k,l)] = -(1/pi) sum_p (2 pi / P) |y'_p| g_m(p) phi_{k,l}(i, p).
