@@ -897,12 +897,21 @@ impl CoupledAddedMass {
         }
         let lu = self.factor(&key, &a[0], p)?;
         // Solve part by part: x_k = A0^-1 (f_k - sum over nonempty submasks j of k of A_j x_{k-j}).
+        // The parts j >= 1 of the matrix vanish in the diagonal blocks (a body's own geometry
+        // does not move), so only the blocks between different bodies are multiplied.
         let mut x: Vec<DMatrix<f64>> = Vec::with_capacity(parts);
-        for k in 0..parts {
-            let mut rhs = f[k].clone();
-            for j in 1..=k {
-                if j & k == j {
-                    rhs -= &a[j] * &x[k ^ j];
+        for (k, fk) in f.iter_mut().enumerate() {
+            let mut rhs = std::mem::replace(fk, DMatrix::zeros(0, 0));
+            for j in (1..=k).filter(|&j| j & k == j) {
+                for (i, q) in (0..n).flat_map(|i| (0..n).map(move |q| (i, q))) {
+                    if i != q {
+                        rhs.view_mut((i * p, 0), (p, modes)).gemm(
+                            -1.0,
+                            &a[j].view((i * p, q * p), (p, p)),
+                            &x[k ^ j].view((q * p, 0), (p, modes)),
+                            1.0,
+                        );
+                    }
                 }
             }
             lu.solve_mut(&mut rhs);

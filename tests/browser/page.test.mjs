@@ -525,3 +525,40 @@ test('coupled hydrodynamics: the toggle recomputes the verdict and the map and t
     await context.close();
   }
 });
+
+test('coupled hydrodynamics at a thick b: a gap above the floor but below minGap(b) gets the core message from the URL and from the toggle', async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin });
+  try {
+    // b = 1.5 has flat tips: the coupled model needs gap >= minGap(1.5), above the floor over
+    // every b (limits().gapMinCoupled), so a gap between the two tells a b-dependent rule from
+    // the floor.
+    const gap = 0.01;
+    await page.goto(served(`?n=2&b=1.5&bmax=1.5&hydro=coupled&gap=${gap}`));
+    await expectReady(page, problems);
+    const rule = await page.evaluate(async () => {
+      const core = await import(new URL('www/pkg/linkfish.js', document.baseURI).href);
+      await core.default();
+      return { minGap: core.minGap(1.5), floor: core.limits().gapMinCoupled };
+    });
+    assert.ok(rule.floor < gap && gap < rule.minGap, `expected floor < ${gap} < minGap(1.5), got ${JSON.stringify(rule)}`);
+    // The link: refused by the core, shown in the banner, the paper's model kept.
+    const fromUrl = await page.locator('#url-error-list li').allTextContents();
+    const urlMessage = fromUrl.find((t) => t.startsWith('hydro'));
+    assert.ok(urlMessage, `the banner should list the refused coupled gap, got ${JSON.stringify(fromUrl)}`);
+    const expected = `hydro = coupled needs gap in [${rule.minGap}, 10] at b = 1.5`;
+    assert.ok(urlMessage.includes(expected), `banner: expected "${expected}", got "${urlMessage}"`);
+    assert.equal((await stateOf(page)).hydro, 'decoupled');
+
+    // The toggle at the same body and gap: the same message next to the control, nothing applied.
+    await page.selectOption('#in-hydro', 'coupled');
+    await waitFor(page, () => !document.getElementById('err-hydro').hidden, 'the coupled gap error');
+    const controlMessage = (await page.locator('#err-hydro').textContent()).trim();
+    assert.equal(`hydro: ${controlMessage}`, urlMessage.trim(), 'the control and the link give the same message');
+    const s = await stateOf(page);
+    assert.equal(s.hydro, 'decoupled');
+    assert.equal(s.gap, gap);
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
