@@ -188,7 +188,17 @@ impl PolynomialColumn {
         let a1 = stability::reduce(&fam.jacobian_uniform(1.0)) - &a0;
         let s = [&a0 * &a0, &a0 * &a1 + &a1 * &a0, &a1 * &a1];
         let tr = |m: &DMatrix<f64>| m.trace();
-        let tr2 = |x: &DMatrix<f64>, y: &DMatrix<f64>| x.component_mul(&y.transpose()).sum();
+        // tr(x y) = sum x_ij y_ji, column by column without forming y^T (the same sums in the
+        // same order as `x.component_mul(&y.transpose()).sum()`).
+        let tr2 = |x: &DMatrix<f64>, y: &DMatrix<f64>| {
+            let mut acc = 0.0;
+            for j in 0..x.ncols() {
+                for i in 0..x.nrows() {
+                    acc += x[(i, j)] * y[(j, i)];
+                }
+            }
+            acc
+        };
         let mut p2 = [0.0; 3];
         let mut p4 = [0.0; 5];
         let mut p6 = [0.0; 7];
@@ -273,15 +283,31 @@ impl PolynomialColumn {
 }
 
 /// The largest root of `mu^3 + e2 mu^2 + e4 mu + e6` when all three roots are real, by
-/// Newton's method from Fujiwara's upper bound `2 max(|e2|, |e4|^(1/2), |e6|^(1/3))` (with
-/// `|e6|/2` for the last term): to the right of the largest root the cubic is increasing and
-/// convex when every root is real, so the iterates decrease monotonically to it, and the
-/// iteration stops when they cease to decrease. No trigonometry, no allocation.
+/// Newton's method from an upper bound: to the right of the largest root the cubic is
+/// increasing and convex when every root is real, so the iterates decrease monotonically to it,
+/// and the iteration stops when they cease to decrease. No trigonometry, no allocation.
+///
+/// The start is Samuelson's bound: real roots with mean `m = -e2 / 3` and variance
+/// `s^2 = (e2^2 - 2 e4) / 3 - m^2` all lie within `m +- sqrt(2) s`, so the largest is at most
+/// `-e2 / 3 + (2 / 3) sqrt(e2^2 - 3 e4)`, raised by a margin far above its rounding. That is
+/// usually within a few percent of the root, where Newton's method is already in its quadratic
+/// regime. Should rounding leave it short of the root (the cubic not positive, increasing and
+/// convex there), the start is Fujiwara's bound `2 max(|e2|, |e4|^(1/2), (|e6| / 2)^(1/3))`.
 fn largest_real_root(e2: f64, e4: f64, e6: f64) -> f64 {
     let f = |x: f64| ((x + e2) * x + e4) * x + e6;
     let df = |x: f64| (3.0 * x + 2.0 * e2) * x + e4;
-    let bound = 2.0 * e2.abs().max(e4.abs().sqrt()).max((0.5 * e6.abs()).cbrt());
-    let mut x = bound;
+    let spread = e2 * e2 - 3.0 * e4;
+    let samuelson = -e2 / 3.0 + (2.0 / 3.0) * spread.max(0.0).sqrt();
+    let margin = 1e-9 * (e2.abs() + e4.abs().sqrt()) + f64::MIN_POSITIVE;
+    let start = samuelson + margin;
+    let mut x = if spread >= 0.0 && f(start) > 0.0 && df(start) > 0.0 && 3.0 * start + e2 > 0.0 {
+        start
+    } else {
+        // Fujiwara's bound; the cube root only where that term is the largest.
+        let m = e2.abs().max(e4.abs().sqrt());
+        let t = 0.5 * e6.abs();
+        2.0 * if t > m * m * m { t.cbrt() } else { m }
+    };
     for _ in 0..CUBIC_NEWTON_MAX_ITERATIONS {
         let d = df(x);
         if d <= 0.0 {
@@ -1114,6 +1140,32 @@ mod tests {
             );
             eprintln!("N={links}: {stats:?} of {cells}");
         }
+    }
+
+    #[test]
+    fn largest_real_root_of_cubics_with_known_roots() {
+        // mu^3 + e2 mu^2 + e4 mu + e6 = (mu - r1)(mu - r2)(mu - r3), spreads from clustered
+        // roots to ones six orders apart, of either sign.
+        let mut checked = 0;
+        for (i, r1) in [-3.0, -1.0, -1e-3, 0.0, 2e-4, 0.5].into_iter().enumerate() {
+            for r2 in [-2.5, -0.7, 1e-6, 0.3] {
+                for r3 in [-0.2, 0.1, 1.0, 250.0] {
+                    let (r1, r2, r3) = (r1 * (1.0 + 0.01 * i as f64), r2, r3);
+                    let e2 = -(r1 + r2 + r3);
+                    let e4 = r1 * r2 + r1 * r3 + r2 * r3;
+                    let e6 = -r1 * r2 * r3;
+                    let top = r1.max(r2).max(r3);
+                    let scale = r1.abs() + r2.abs() + r3.abs();
+                    let x = largest_real_root(e2, e4, e6);
+                    assert!(
+                        (x - top).abs() <= 1e-12 * scale,
+                        "roots {r1}, {r2}, {r3}: {x} vs {top}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 96);
     }
 
     #[test]
