@@ -601,6 +601,13 @@ struct Anchor {
 /// 3. Any other gap is bisected: its middle cell becomes a dense anchor, down to adjacent
 ///    cells.
 ///
+/// The stable intervals of [`crate::boundary`] decide which cells are stable, but not the kind
+/// of the others: `det A' < 0` proves an odd number of real pairs, not that one of them grows
+/// fastest, and `det A' > 0` allows two. On a 24 x 64 grid of the page's ranges, 1.0-1.3 % of
+/// the unstable cells of N = 4, 8 and 16 are a divergence with `det A' > 0` (two real pairs) or
+/// a flutter with `det A' < 0` (a quartet outgrowing a real pair), so the kind comes from the
+/// spectra here, and growth rates from the same tracked eigenvalues.
+///
 /// Every verdict is thus the dense test's: either computed by it, or implied by facts that
 /// leave it no other outcome (the tests compare every cell of maps for several N with
 /// [`stability_map_dense`]).
@@ -1166,6 +1173,27 @@ mod tests {
             }
         }
         assert_eq!(checked, 96);
+    }
+
+    #[test]
+    fn the_kind_of_an_instability_is_not_the_sign_of_det() {
+        // Four links: two real pairs (growth 0.21 and 0.09), det A' > 0; and a quartet
+        // (0.33 +- 0.28 i) outgrowing a real pair (0.20), det A' < 0.
+        for (b, k, kind, sign, real_pairs) in [
+            (0.22, 0.485, Verdict::Divergence, 1.0, 2),
+            (0.345, 0.27, Verdict::Flutter, -1.0, 1),
+        ] {
+            let line = KLine::new(4, b).unwrap();
+            assert_eq!(line.judge(k).unwrap().0, kind, "b = {b}, k = {k}");
+            assert_eq!(line.determinant_sign(k), Some(sign), "b = {b}, k = {k}");
+            let s = line.spectrum(k).unwrap();
+            let real = s
+                .eigenvalues
+                .iter()
+                .filter(|z| z.im == 0.0 && z.re > 1e-3)
+                .count();
+            assert_eq!(real, real_pairs, "b = {b}, k = {k}: {:?}", s.eigenvalues);
+        }
     }
 
     #[test]
