@@ -60,25 +60,27 @@ impl Linearization {
         u_e[VX] = speed;
         let p_e: Vec<f64> = (0..nu).map(|r| m0[(r, VX)] * speed).collect();
 
-        // Second derivatives of T at (0, u_e) by hyper-dual numbers.
-        let hyper = |dir1: (bool, usize), dir2: (bool, usize)| -> f64 {
-            let mut th = vec![HyperDual64::from(0.0); joints];
-            let mut u: Vec<HyperDual64> = u_e.iter().map(|&v| HyperDual64::from(v)).collect();
-            for (k, (is_theta, idx)) in [dir1, dir2].into_iter().enumerate() {
-                let slot = if is_theta { &mut th[idx] } else { &mut u[idx] };
-                if k == 0 {
-                    slot.eps1 = 1.0;
-                } else {
-                    slot.eps2 = 1.0;
-                }
-            }
-            dynamics.kinetic_energy_generic(&th, &u).eps1eps2
-        };
+        // Second derivatives of T at (0, u_e) by hyper-dual numbers: `eps1` on `theta_j`,
+        // `eps2` on `u_c` or `theta_l`. Derivatives in `u` at one perturbed shape share its
+        // headings (sines and cosines), so `B` costs one heading evaluation per joint.
+        let zero = HyperDual64::from(0.0);
+        let mut scratch = vec![[zero; 3]; dynamics.links()];
+        let mut th = vec![zero; joints];
+        let mut u: Vec<HyperDual64> = u_e.iter().map(|&v| HyperDual64::from(v)).collect();
         // b[j][c] = d^2 T / dtheta_j du_c = (M_{,j} u_e)_c.
-        let b: Vec<Vec<f64>> = (0..joints)
-            .map(|j| (0..nu).map(|c| hyper((true, j), (false, c))).collect())
-            .collect();
-
+        let mut b = vec![vec![0.0; nu]; joints];
+        for (j, bj) in b.iter_mut().enumerate() {
+            th[j].eps1 = 1.0;
+            let headings = dynamics.chain().headings(&th);
+            th[j].eps1 = 0.0;
+            for (col, v) in bj.iter_mut().enumerate() {
+                u[col].eps2 = 1.0;
+                *v = dynamics
+                    .kinetic_energy_at(&headings, &u, &mut scratch)
+                    .eps1eps2;
+                u[col].eps2 = 0.0;
+            }
+        }
         let mut c = DMatrix::identity(dim, dim);
         c.view_mut((0, 0), (nu, nu)).copy_from(&m0);
 
@@ -100,7 +102,14 @@ impl Linearization {
         let mut h = DMatrix::zeros(joints, joints);
         for j in 0..joints {
             for l in j..joints {
-                let v = hyper((true, j), (true, l));
+                th[j].eps1 = 1.0;
+                th[l].eps2 = 1.0;
+                let headings = dynamics.chain().headings(&th);
+                let v = dynamics
+                    .kinetic_energy_at(&headings, &u, &mut scratch)
+                    .eps1eps2;
+                th[j].eps1 = 0.0;
+                th[l].eps2 = 0.0;
                 h[(j, l)] = v;
                 h[(l, j)] = v;
             }
@@ -236,6 +245,47 @@ mod tests {
                         a[(row, col)]
                     );
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn shared_headings_give_the_second_derivatives_of_t_bit_for_bit() {
+        // B and d^2T/dtheta^2 from headings shared across derivatives in u are the hyper-dual
+        // second derivatives of `kinetic_energy_generic`, evaluated one by one.
+        let model = Model::uniform(6, 0.3, 0.0).unwrap();
+        let dynamics = Dynamics::new(&model, 2).unwrap();
+        let lin = Linearization::at_equilibrium(&dynamics);
+        let (joints, nu) = (5, 8);
+        let second = |dir1: (bool, usize), dir2: (bool, usize)| {
+            let mut th = vec![HyperDual64::from(0.0); joints];
+            let mut u = vec![HyperDual64::from(0.0); nu];
+            u[VX] = HyperDual64::from(1.0);
+            for (k, (is_theta, i)) in [dir1, dir2].into_iter().enumerate() {
+                let slot = if is_theta { &mut th[i] } else { &mut u[i] };
+                if k == 0 {
+                    slot.eps1 = 1.0
+                } else {
+                    slot.eps2 = 1.0
+                }
+            }
+            dynamics.kinetic_energy_generic(&th, &u).eps1eps2
+        };
+        for j in 0..joints {
+            for c in 0..nu {
+                assert_eq!(
+                    lin.coupling[(c, j)].to_bits(),
+                    second((true, j), (false, c)).to_bits()
+                );
+            }
+            for l in 0..joints {
+                let (a, b) = (j.min(l), j.max(l));
+                let d = lin.d[(theta_dot(j), nu + l)];
+                assert_eq!(
+                    d.to_bits(),
+                    second((true, a), (true, b)).to_bits(),
+                    "{j} {l}"
+                );
             }
         }
     }

@@ -111,8 +111,10 @@ pub fn check_cells(b: &Axis, k: &Axis) -> Result<()> {
 /// bounded by [`limits::GRID_CELLS_MAX`] alone.
 pub const EIGEN_COST_BUDGET: f64 = 2.5e9;
 
-/// Eigen-solves per interval search (scan points plus root-finding), for cost estimates.
-pub const SOLVES_PER_INTERVAL_SEARCH: f64 = crate::boundary::SCAN_POINTS as f64 * 1.25;
+/// Eigen-solves per interval search (scan points plus root-finding), for cost estimates: the
+/// CPU time of one search is that of ~310 dense eigen-solves at N = 64 and ~250 at N = 128
+/// (b = 0.2, `k_max = 2 k_ref(N)`, measured), so one per scan point leaves a margin.
+pub const SOLVES_PER_INTERVAL_SEARCH: f64 = crate::boundary::SCAN_POINTS as f64;
 
 /// Refuses up front a request of `solves` eigen-solves of `links` links that would exceed
 /// [`EIGEN_COST_BUDGET`]; `what` names it in the message.

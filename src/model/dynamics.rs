@@ -171,6 +171,20 @@ impl Dynamics {
             .unwrap_or_else(|_| T::from(f64::NAN))
     }
 
+    /// [`Dynamics::kinetic_energy_generic`] for precomputed headings `h` (from
+    /// [`Chain::headings`]), using `scratch` (length N) for the link velocities: many
+    /// evaluations at the same shape (derivatives in `u` only) share one set of sines and
+    /// cosines and no allocation. NaN where the coupled added mass cannot be computed.
+    pub fn kinetic_energy_at<T: Parts>(
+        &self,
+        h: &Headings<T>,
+        u: &[T],
+        scratch: &mut [[T; 3]],
+    ) -> T {
+        self.kinetic_energy_with(h, u, scratch)
+            .unwrap_or_else(|_| T::from(f64::NAN))
+    }
+
     /// Kinetic energy for precomputed headings, using `scratch` (length N) for the velocities:
     /// the bodies' `1/2 sum_i V_i^T diag(J, m1, m2) V_i` plus, for the coupled model, the
     /// fluid's `1/2 V^T M_f V`.
