@@ -32,7 +32,7 @@ use crate::error::{Error, Result};
 use crate::kinematics::{OMEGA, VX, VY, theta_dot};
 use crate::params::Model;
 use nalgebra::DMatrix;
-use num_dual::HyperDual64;
+use num_dual::{Dual64, HyperDual64};
 
 /// The linearised equations `C dx_dot = D dx` at steady swimming with unit speed.
 #[derive(Debug, Clone)]
@@ -60,27 +60,30 @@ impl Linearization {
         u_e[VX] = speed;
         let p_e: Vec<f64> = (0..nu).map(|r| m0[(r, VX)] * speed).collect();
 
-        // Second derivatives of T at (0, u_e) by hyper-dual numbers: `eps1` on `theta_j`,
-        // `eps2` on `u_c` or `theta_l`. Derivatives in `u` at one perturbed shape share its
-        // headings (sines and cosines), so `B` costs one heading evaluation per joint.
+        // b[j][c] = d^2 T / dtheta_j du_c = (M_{,j} u_e)_c: the derivative in theta_j of the
+        // momenta M(theta) u_e (a dual number in theta_j; all N + 2 momenta in one forward and
+        // one reverse pass over the chain, `Dynamics::momenta_at`).
+        let mut dual_scratch = vec![[Dual64::from(0.0); 3]; dynamics.links()];
+        let mut th_dual = vec![Dual64::from(0.0); joints];
+        let u_dual: Vec<Dual64> = u_e.iter().map(|&v| Dual64::from(v)).collect();
+        let b: Vec<Vec<f64>> = (0..joints)
+            .map(|j| {
+                th_dual[j].eps = 1.0;
+                let headings = dynamics.chain().headings(&th_dual);
+                th_dual[j].eps = 0.0;
+                dynamics
+                    .momenta_at(&headings, &u_dual, &mut dual_scratch)
+                    .iter()
+                    .map(|p| p.eps)
+                    .collect()
+            })
+            .collect();
+        // Second derivatives in the shape by hyper-dual numbers (`eps1` on theta_j, `eps2` on
+        // theta_l).
         let zero = HyperDual64::from(0.0);
         let mut scratch = vec![[zero; 3]; dynamics.links()];
         let mut th = vec![zero; joints];
-        let mut u: Vec<HyperDual64> = u_e.iter().map(|&v| HyperDual64::from(v)).collect();
-        // b[j][c] = d^2 T / dtheta_j du_c = (M_{,j} u_e)_c.
-        let mut b = vec![vec![0.0; nu]; joints];
-        for (j, bj) in b.iter_mut().enumerate() {
-            th[j].eps1 = 1.0;
-            let headings = dynamics.chain().headings(&th);
-            th[j].eps1 = 0.0;
-            for (col, v) in bj.iter_mut().enumerate() {
-                u[col].eps2 = 1.0;
-                *v = dynamics
-                    .kinetic_energy_at(&headings, &u, &mut scratch)
-                    .eps1eps2;
-                u[col].eps2 = 0.0;
-            }
-        }
+        let u: Vec<HyperDual64> = u_e.iter().map(|&v| HyperDual64::from(v)).collect();
         let mut c = DMatrix::identity(dim, dim);
         c.view_mut((0, 0), (nu, nu)).copy_from(&m0);
 
@@ -250,42 +253,63 @@ mod tests {
     }
 
     #[test]
-    fn shared_headings_give_the_second_derivatives_of_t_bit_for_bit() {
-        // B and d^2T/dtheta^2 from headings shared across derivatives in u are the hyper-dual
-        // second derivatives of `kinetic_energy_generic`, evaluated one by one.
-        let model = Model::uniform(6, 0.3, 0.0).unwrap();
-        let dynamics = Dynamics::new(&model, 2).unwrap();
-        let lin = Linearization::at_equilibrium(&dynamics);
-        let (joints, nu) = (5, 8);
-        let second = |dir1: (bool, usize), dir2: (bool, usize)| {
-            let mut th = vec![HyperDual64::from(0.0); joints];
-            let mut u = vec![HyperDual64::from(0.0); nu];
-            u[VX] = HyperDual64::from(1.0);
-            for (k, (is_theta, i)) in [dir1, dir2].into_iter().enumerate() {
-                let slot = if is_theta { &mut th[i] } else { &mut u[i] };
-                if k == 0 {
-                    slot.eps1 = 1.0
-                } else {
-                    slot.eps2 = 1.0
+    fn second_derivatives_of_t_agree_with_hyper_dual_evaluations_one_by_one() {
+        // B (from the momenta's derivative, one reverse pass per joint) agrees with the
+        // hyper-dual d^2T/dtheta_j du_c of `kinetic_energy_generic` to rounding, and
+        // d^2T/dtheta^2 (from headings shared across evaluations) bit for bit; decoupled and
+        // coupled fluid, reference links 0, 2 and 5.
+        for (fluid, reference) in [
+            (crate::params::Fluid::default(), 2),
+            (crate::params::Fluid::default(), 0),
+            (crate::params::Fluid::default(), 5),
+            (
+                crate::params::Fluid {
+                    hydro: crate::params::Hydro::Coupled,
+                    gap: crate::params::coupled_min_gap(0.3).unwrap() + 0.05,
+                },
+                2,
+            ),
+        ] {
+            let model = Model::uniform(6, 0.3, 0.0)
+                .unwrap()
+                .with_fluid(fluid)
+                .unwrap();
+            let dynamics = Dynamics::new(&model, reference).unwrap();
+            let lin = Linearization::at_equilibrium(&dynamics);
+            let (joints, nu) = (5, 8);
+            let second = |dir1: (bool, usize), dir2: (bool, usize)| {
+                let mut th = vec![HyperDual64::from(0.0); joints];
+                let mut u = vec![HyperDual64::from(0.0); nu];
+                u[VX] = HyperDual64::from(1.0);
+                for (k, (is_theta, i)) in [dir1, dir2].into_iter().enumerate() {
+                    let slot = if is_theta { &mut th[i] } else { &mut u[i] };
+                    if k == 0 {
+                        slot.eps1 = 1.0
+                    } else {
+                        slot.eps2 = 1.0
+                    }
                 }
-            }
-            dynamics.kinetic_energy_generic(&th, &u).eps1eps2
-        };
-        for j in 0..joints {
-            for c in 0..nu {
-                assert_eq!(
-                    lin.coupling[(c, j)].to_bits(),
-                    second((true, j), (false, c)).to_bits()
-                );
-            }
-            for l in 0..joints {
-                let (a, b) = (j.min(l), j.max(l));
-                let d = lin.d[(theta_dot(j), nu + l)];
-                assert_eq!(
-                    d.to_bits(),
-                    second((true, a), (true, b)).to_bits(),
-                    "{j} {l}"
-                );
+                dynamics.kinetic_energy_generic(&th, &u).eps1eps2
+            };
+            let scale = lin.coupling.amax();
+            for j in 0..joints {
+                for c in 0..nu {
+                    let want = second((true, j), (false, c));
+                    let got = lin.coupling[(c, j)];
+                    assert!(
+                        (got - want).abs() <= 1e-13 * scale,
+                        "B[{c},{j}] {got} vs {want}"
+                    );
+                }
+                for l in 0..joints {
+                    let (a, b) = (j.min(l), j.max(l));
+                    let d = lin.d[(theta_dot(j), nu + l)];
+                    assert_eq!(
+                        d.to_bits(),
+                        second((true, a), (true, b)).to_bits(),
+                        "{j} {l}"
+                    );
+                }
             }
         }
     }

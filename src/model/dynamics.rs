@@ -185,6 +185,36 @@ impl Dynamics {
             .unwrap_or_else(|_| T::from(f64::NAN))
     }
 
+    /// The momenta `p = M(theta) u = dT/du` for precomputed headings `h`, in one forward and
+    /// one reverse pass over the chain ([`Chain::link_velocities_transpose`]), using `scratch`
+    /// (length N) for the link velocities; for the coupled model the fluid's `M_f V` is added
+    /// to the bodies' `diag(J, m1, m2) V_i`. NaN where the coupled added mass cannot be
+    /// computed.
+    pub fn momenta_at<T: Parts>(&self, h: &Headings<T>, u: &[T], scratch: &mut [[T; 3]]) -> Vec<T> {
+        let Inertia { m1, m2, j } = self.inertia;
+        self.chain.link_velocities_into(h, u, scratch);
+        let mut dt: Vec<[T; 3]> = scratch
+            .iter()
+            .map(|v| [v[0] * j, v[1] * m1, v[2] * m2])
+            .collect();
+        if let Some(fluid) = &self.fluid {
+            let Ok(mf) = self.coupled_mass(fluid, h) else {
+                return vec![T::from(f64::NAN); u.len()];
+            };
+            let dim = 3 * self.links();
+            for r in 0..dim {
+                let mut s = T::zero();
+                for c in 0..dim {
+                    s += mf[r * dim + c] * scratch[c / 3][c % 3];
+                }
+                dt[r / 3][r % 3] += s;
+            }
+        }
+        let mut p = vec![T::zero(); u.len()];
+        self.chain.link_velocities_transpose(h, &dt, &mut p);
+        p
+    }
+
     /// Kinetic energy for precomputed headings, using `scratch` (length N) for the velocities:
     /// the bodies' `1/2 sum_i V_i^T diag(J, m1, m2) V_i` plus, for the coupled model, the
     /// fluid's `1/2 V^T M_f V`.

@@ -260,6 +260,64 @@ impl Chain {
         }
     }
 
+    /// The transpose of [`Chain::link_velocities_into`]: `u_bar = sum_i G_i^T v_bar_i`, with
+    /// `V_i = G_i u` the link velocities that function computes (`v_bar` and the result in the
+    /// same layouts as its `out` and `u`). With `v_bar_i = dT/dV_i` this is the gradient of a
+    /// function of the link velocities with respect to `u` in one pass (reverse mode), e.g.
+    /// the momenta `M u` from `diag(J, m1, m2) V_i`. `u_bar` has length N + 2.
+    pub fn link_velocities_transpose<T: Scalar>(
+        &self,
+        h: &Headings<T>,
+        v_bar: &[[T; 3]],
+        u_bar: &mut [T],
+    ) {
+        let n = self.links;
+        let r = self.reference;
+        let a = self.arm;
+        debug_assert_eq!(v_bar.len(), n);
+        debug_assert_eq!(u_bar.len(), n + 2);
+        // Adjoints of (Omega_i, c_x,i, c_y,i), c_i the centre velocity in the reference frame.
+        let mut w: Vec<T> = v_bar.iter().map(|v| v[0]).collect();
+        let mut c: Vec<[T; 2]> = v_bar
+            .iter()
+            .zip(h.sin.iter().zip(&h.cos))
+            .map(|(v, (&s, &co))| [v[1] * co - v[2] * s, v[1] * s + v[2] * co])
+            .collect();
+        // c_i = c_(i-1) + tip(i-1) + tip(i) outwards of r, tip(i) = a Omega_i (-sin, cos).
+        let tip_bar = |c: [T; 2], i: usize| (c[1] * h.cos[i] - c[0] * h.sin[i]) * a;
+        for i in (r + 1..n).rev() {
+            let ci = c[i];
+            c[i - 1][0] += ci[0];
+            c[i - 1][1] += ci[1];
+            w[i - 1] += tip_bar(ci, i - 1);
+            w[i] += tip_bar(ci, i);
+        }
+        for i in 0..r {
+            let ci = c[i];
+            c[i + 1][0] += ci[0];
+            c[i + 1][1] += ci[1];
+            w[i + 1] -= tip_bar(ci, i + 1);
+            w[i] -= tip_bar(ci, i);
+        }
+        for x in u_bar.iter_mut() {
+            *x = T::zero();
+        }
+        u_bar[VX] = c[r][0];
+        u_bar[VY] = c[r][1];
+        // Omega_i = Omega_(i-1) + theta_dot_(i-1) outwards of r (minus towards link 0).
+        for i in (r + 1..n).rev() {
+            let wi = w[i];
+            w[i - 1] += wi;
+            u_bar[theta_dot(i - 1)] += wi;
+        }
+        for i in 0..r {
+            let wi = w[i];
+            w[i + 1] += wi;
+            u_bar[theta_dot(i)] -= wi;
+        }
+        u_bar[OMEGA] = w[r];
+    }
+
     /// Inertial poses `(x, y, heading)` of every link, given the reference link's inertial pose
     /// `(x_r, y_r, alpha_r)` and the joint angles.
     pub fn poses(&self, reference_pose: [f64; 3], theta: &[f64]) -> Vec<[f64; 3]> {
