@@ -470,9 +470,10 @@ det A' is negative are unstable without one, the rest of the scan is swept like 
 (\`ColumnSweep\`), and the walk towards k = 0 of a column stable at its first scan point stops after
 60 halvings (it took 200). A continued column follows each end with a few eigen-solves
 (${secs(eigN)} each natively at N = 16, case 5): a divergence end costs one verdict (the
-unstable side has det A' < 0), a flutter end one discriminant evaluation at the quadratic
-prediction, one or two to bracket it on the side its sign points to, two or three in the
-root-finder (which stops at the discriminant's own rounding, |Im d²|) and two verdicts; every
+unstable side has det A' < 0), a flutter end one Krein-collision test at the quadratic
+prediction, one or two to bracket it on the side its sign points to, a few in the root-finder
+(each test one or two complex LU factorisations of the 2N x 2N Hermitian H + i omega J, about
+the cost of one eigen-solve) and two verdicts; every
 10th column adds a coarse scan of 24 verdicts. At N = 64 what remains is mostly the dense
 eigen-solves themselves (perf, test profile, first 60 columns: Householder reflections of the
 Hessenberg reduction and the Francis sweeps ~75 %, the per-column hyper-dual linearisation
@@ -768,15 +769,17 @@ ${nc ? table(['N', 'k', 'theta0', 't_end', 'time', 'steps', 'energy error', 'max
   verdict equal to the dense test's (tested on full grids, N = 4 to 64).
 - **Boundaries by continuation in b** (\`boundary::continued_intervals\`): each end predicted from
   the previous columns (quadratic extrapolation in b) and corrected by the same test functions,
-  a flutter end bracketed from the prediction on the side the sign of its discriminant points
+  a flutter end bracketed from the prediction on the side the sign of its Krein test points
   to; a coarse verdict scan every 10 columns, and where it disagrees the column where a window
   opened or closed is found by bisection on fresh per-column searches.
 - **Refinement of boundaries** (\`src/analysis/boundary.rs\`). A scan of 400 points brackets every
   change of verdict; the bracket is bisected on the verdict to 1e-6 relative, then the end is the
-  zero of a smooth test function (det A'(k) for a divergence, Re d² of the colliding pair for a
-  flutter) found by a bracketing root-finder (Illinois), accurate to well below 1e-10 relative;
-  it stops where Re d² is within its own measured rounding (|Im d²|, zero for an exact pair
-  symmetric about the axis) and closes the bracket about the zero. Windows narrower
+  zero of a smooth test function (det A'(k) for a divergence; for a flutter the Krein-collision
+  test of the Hamiltonian form, \`krein::KreinPencil::flutter_test\`: the extremum of the
+  eigenvalue curve of the Hermitian H + i omega J that touches 0 at the collision, resolved to
+  ~1e-11 relative at N = 64 where the colliding pair's Re d² was ~1e-9) found by a bracketing
+  root-finder (Illinois) that closes the bracket about the zero and returns the secant estimate
+  from it. Windows narrower
   than the scan spacing are caught by a golden-section search of each dip of the growth rate.
   Scan points, confirmations and dips where the certified sign of det A' is negative are
   unstable without an eigen-solve, and for N ≥ 4 the rest of the scan is swept like a map
