@@ -791,7 +791,8 @@ fn case_coupled(o: &Options) -> Value {
             "error": error, "reference_points": fine_points }));
     }
     // 2. One map column: the linearisation at theta = 0 (one mesh, one LU split by the
-    //    reflection, (N - 1) N / 2 hyper-dual solves), against b.
+    //    reflection, a hyper-dual solve per pair of joints up to the chain's reversal: 1 for
+    //    N = 2, 2 for N = 3), against b.
     let mut columns = Vec::new();
     for links in [2, 3].into_iter().filter(|&n| o.wants(n)) {
         for b in [0.05, 0.1, 0.2, 0.5, 1.0, 1.5] {

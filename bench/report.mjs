@@ -723,7 +723,8 @@ points:
 ${nc ? table(['N', 'b', 'gap', 'theta', 'points per ellipse', 'one evaluation', 'solver set-up', 'error', 'reference points'], cEvalRows) : 'not measured'}
 
 One map column (the linearisation at theta = 0: one mesh, one LU split by the reflection
-symmetry, (N − 1) N / 2 hyper-dual solves), against b:
+symmetry, one hyper-dual solve per pair of joints that the chain's reversal does not map onto
+another: 1 for N = 2, 2 for N = 3), against b:
 
 ${nc ? table(['N', ...cColB.map((b) => `b = ${b}`)], cColRows) : 'not measured'}
 

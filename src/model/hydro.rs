@@ -981,9 +981,20 @@ impl CoupledAddedMass {
             .map(|q| [2.0 * chain.arm() * q as f64, 0.0, 1.0, 0.0])
             .collect();
         let m0 = self.solve(&straight, true)?;
-        // One hyper-dual solve per pair of joints j <= l: (N - 1) N / 2 in all.
+        // One hyper-dual solve per pair of joints i <= l, except the pairs that the chain's
+        // reversal maps onto a pair solved before ([`reversed`]): N = 3 needs 2 solves of 3.
+        let mirror = |j: usize| joints - 1 - j;
         for i in 0..joints {
             for l in i..joints {
+                let (mi, ml) = (mirror(l), mirror(i));
+                if (mi, ml) < (i, l) {
+                    // d^2 M / dtheta_i dtheta_l = R[d^2 M / dtheta_mi dtheta_ml] (the first
+                    // derivatives come from the pairs (j, mirror(j)), which map onto themselves).
+                    let r = reversed(n, &dd[mi * joints + ml]);
+                    dd[i * joints + l].clone_from(&r);
+                    dd[l * joints + i] = r;
+                    continue;
+                }
                 let theta: Vec<HyperDual64> = (0..joints)
                     .map(|q| {
                         HyperDual64::new(
@@ -1039,6 +1050,28 @@ impl CoupledAddedMass {
         *cache = Some((key.to_vec(), lu.clone()));
         Ok(lu)
     }
+}
+
+/// The chain's reversal applied to a 3N x 3N matrix (row-major) of the added mass or of its
+/// derivatives: `R[X][(i,m),(k,l)] = s_m s_l X[(N-1-i,m),(N-1-k,l)]` with `s = (1, -1, -1)`.
+///
+/// Turning the whole chain by pi about its middle maps body `i` onto body `N - 1 - i` with its
+/// frame turned by pi (an ellipse is symmetric under that turn, so `(Omega, v_x, v_y)` become
+/// `(Omega, -v_x, -v_y)`), and the joint angles `theta_j` onto `-theta_{N-2-j}`; the added mass
+/// in body frames does not change under a rigid motion of all the bodies, so
+/// `M_f(theta) = R[M_f(-theta_{N-2}, ..., -theta_0)]` (the discrete one too, to rounding: the
+/// mesh `w(s)` maps onto itself under `t -> pi - t`). Hence at the straight chain
+/// `d^2 M_f / dtheta_i dtheta_l = R[d^2 M_f / dtheta_{N-2-i} dtheta_{N-2-l}]`.
+fn reversed(links: usize, x: &[f64]) -> Vec<f64> {
+    let d = 3 * links;
+    let sign = [1.0, -1.0, -1.0];
+    let flip = |r: usize| 3 * (links - 1 - r / 3) + r % 3;
+    (0..d * d)
+        .map(|e| {
+            let (r, c) = (e / d, e % d);
+            sign[r % 3] * sign[c % 3] * x[flip(r) * d + flip(c)]
+        })
+        .collect()
 }
 
 /// The decoupled added mass of N ellipses (the paper's Eqns. (3)-(5)): block diagonal, each

@@ -464,6 +464,60 @@ fn coupled_windows_move_from_the_decoupled_ones() {
 }
 
 #[test]
+fn taylor_expansion_by_the_reversal_equals_direct_hyper_dual_solves() {
+    // The straight chain's second derivatives that the Taylor expansion takes from the chain's
+    // reversal (d^2 M / dtheta_i dtheta_l = R[d^2 M / dtheta_{N-2-i} dtheta_{N-2-l}]) against a
+    // direct hyper-dual solve at those joints; and the symmetry itself at a bent state.
+    use num_dual::HyperDual64;
+    for (n, b, gap) in [(3, 0.2, 0.1), (4, 0.5, 0.3)] {
+        let solver = CoupledAddedMass::new(n, b, gap).unwrap();
+        let chain = Chain::new(n, 0).unwrap().with_gap(gap);
+        let scale = solver.added_mass_at(&vec![0.0; n - 1]).unwrap().amax();
+        for i in 0..n - 1 {
+            for l in i..n - 1 {
+                let th: Vec<HyperDual64> = (0..n - 1)
+                    .map(|q| HyperDual64::new(0.0, f64::from(q == i), f64::from(q == l), 0.0))
+                    .collect();
+                let h = chain.headings(&th);
+                let taylor = solver.added_mass(&chain, &h).unwrap();
+                let centres = chain.relative_positions_from(&h);
+                let q: Vec<[HyperDual64; 4]> = (0..n)
+                    .map(|k| [centres[k][0], centres[k][1], h.cos[k], h.sin[k]])
+                    .collect();
+                let direct = solver.added_mass_at_placements(&q).unwrap();
+                for (e, (t, d)) in taylor.iter().zip(&direct).enumerate() {
+                    for (a, c) in [(t.eps1, d.eps1), (t.eps2, d.eps2), (t.eps1eps2, d.eps1eps2)] {
+                        assert!(
+                            (a - c).abs() < 1e-12 * scale,
+                            "N = {n}, joints {i} {l}, entry {e}: {a} vs {c}"
+                        );
+                    }
+                }
+            }
+        }
+        // M_f(theta) = R[M_f(-theta reversed)], R flipping the bodies and (v_x, v_y).
+        let theta: Vec<f64> = (0..n - 1).map(|j| 0.2 - 0.15 * j as f64).collect();
+        let back: Vec<f64> = theta.iter().rev().map(|t| -t).collect();
+        let (m, r) = (
+            solver.added_mass_at(&theta).unwrap(),
+            solver.added_mass_at(&back).unwrap(),
+        );
+        let sign = [1.0, -1.0, -1.0];
+        let flip = |x: usize| 3 * (n - 1 - x / 3) + x % 3;
+        for x in 0..3 * n {
+            for y in 0..3 * n {
+                let want = sign[x % 3] * sign[y % 3] * r[(flip(x), flip(y))];
+                assert!(
+                    (m[(x, y)] - want).abs() < 1e-13 * scale,
+                    "N = {n}, ({x}, {y}): {} vs {want}",
+                    m[(x, y)]
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn reflection_split_solve_equals_the_whole_solve() {
     // The straight chain's system split by the reflection y -> -y (two LUs of half size)
     // against the whole system's LU: the added mass and its exact first and second
