@@ -14,7 +14,8 @@ use crate::state::{FieldError, KEYS, PageState, VIEWS};
 /// The page-only keys an element does not take.
 const PAGE_ONLY: [&str; 2] = ["embed", "views"];
 
-/// The keys of an embedded view: `view`, then the page's [`KEYS`] but [`PAGE_ONLY`].
+/// The keys of an embedded view: `view`, then the page's [`KEYS`] but `embed` and `views` (the
+/// page's own layout).
 pub fn keys() -> Vec<&'static str> {
     std::iter::once("view")
         .chain(KEYS.iter().copied().filter(|k| !PAGE_ONLY.contains(k)))
