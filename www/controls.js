@@ -1,7 +1,7 @@
 // The controls: the inputs and sliders of the state, the per-joint table, the presets, the
 // animation's buttons and the snapshot times; each error shown next to the control it belongs
 // to. A control proposes URL keys to `page.apply` (main.js), which the core validates.
-import { $, h, mean, messageOf, roundTo, uniform } from './format.js';
+import { $, h, mean, messageOf, uniform } from './format.js';
 import { defaultKRange } from './pagestate.js';
 
 /** Which control shows the errors of each URL key. */
@@ -72,9 +72,9 @@ export function showUrlErrors(errors, title = 'Some values in the link were not 
 // ---------------------------------------------------------------------------------------------
 // The controls follow the state
 
-function sliderToValue(slider, [lo, hi]) {
+function sliderToValue(core, slider, [lo, hi]) {
   const x = lo + ((hi - lo) * Number(slider.value)) / SLIDER_STEPS;
-  return roundTo(x, (hi - lo) / SLIDER_STEPS);
+  return core.roundToStep(x, (hi - lo) / SLIDER_STEPS);
 }
 
 function valueToSlider(value, [lo, hi]) {
@@ -219,9 +219,9 @@ export function bindControls(page) {
   onCommit($('in-b'), (input) => apply({ b: input.value.trim() }, { source: input }));
   $('in-hydro').addEventListener('change', (event) => applyHydro(page, event.target));
   onCommit($('in-gap'), (input) => apply({ gap: input.value.trim() }, { source: input, keys: ['gap', 'hydro'], inputs: [input] }));
-  $('slider-b').addEventListener('input', (event) => apply({ b: String(sliderToValue(event.target, page.state.bRange)) }));
+  $('slider-b').addEventListener('input', (event) => apply({ b: String(sliderToValue(page.core, event.target, page.state.bRange)) }));
   onCommit($('in-k'), (input) => apply({ k: input.value.trim() }, { source: input }));
-  $('slider-k').addEventListener('input', (event) => apply({ k: String(sliderToValue(event.target, page.state.kRange)) }));
+  $('slider-k').addEventListener('input', (event) => apply({ k: String(sliderToValue(page.core, event.target, page.state.kRange)) }));
   onCommit($('in-theta0'), (input) => apply({ theta0: input.value.trim() }, { source: input, keys: ['theta0'] }));
   onCommit($('in-speed'), (input) => apply({ speed: input.value.trim() }, { source: input }));
   onCommit($('in-t'), (input) => apply({ t: input.value.trim() }, { source: input }));

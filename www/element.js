@@ -24,7 +24,7 @@ import { describePoint, describeRun, kArgs, runLabel, showVerdict, simulationArg
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { LimitView } from './limitview.js';
-import { h, mean, messageOf, roundTo } from './format.js';
+import { h, mean, messageOf } from './format.js';
 import { MapView } from './mapview.js';
 import { Cancelled } from './pool.js';
 import { SharedPool, workerCount } from './scheduler.js';
@@ -97,7 +97,7 @@ function mapRenderer(host, root, rt) {
     pool: rt.pool.client(),
     describe: (b, k) => describePoint(rt.core, state.links, b, k),
     core: rt.core,
-    onPick: (b, k, bStep, kStep) => host.pick(b, k, bStep, kStep),
+    onPick: (b, k, bStep, kStep) => host.pick((s) => rt.core.mapPick(s, b, k, bStep, kStep)),
     onStart: () => host.busy(),
     onReady: () => host.drawn(),
   });
@@ -270,8 +270,6 @@ function limitRenderer(host, root, rt) {
   const legendEl = h('div', { class: 'legend' });
   const statusEl = h('p', { class: 'status-line' });
   root.append(plotEl, hoverEl, legendEl, statusEl);
-  let state = null;
-  const kRef = (links) => rt.core.kRef({ links });
   const view = new LimitView({
     plotEl,
     statusEl,
@@ -280,14 +278,13 @@ function limitRenderer(host, root, rt) {
     runner: rt.pool.client(),
     core: rt.core,
     // A click sets b and the uniform k = kappa k_ref(N) of the current N (b alone for N = 1).
-    onPick: (b, kappa) => host.pick(b, state && state.links >= 2 ? kappa * kRef(state.links) : NaN, 1e-4, 1e-5),
+    onPick: (b, kappa) => host.pick((s) => rt.core.limitPick(s, b, kappa)),
     onStart: () => host.busy(),
     onReady: () => host.drawn(),
   });
   view.setActive(true);
   return {
     update(s) {
-      state = s;
       view.setState(s);
     },
     resize: () => view.resize(),
@@ -482,21 +479,21 @@ export class LinkfishView extends HTMLElement {
   }
 
   /**
-   * The user picked (b, k) on this element's map: sets b (and k, for chains with joints) on
-   * this element and every element of its `linked` group, rounded to the map's resolution.
+   * The user picked a point on this element's view: `changesOf(state)` gives its URL keys for
+   * this element's state (the core's mapPick or limitPick: b, and k for chains with joints,
+   * rounded), set on this element and every element of its `linked` group.
    */
-  pick(b, k, bStep, kStep) {
-    const bText = String(roundTo(b, bStep));
-    const kText = String(roundTo(Math.max(0, k), kStep));
+  pick(changesOf) {
+    if (!this.current) return;
+    const { b: bText, k: kText = null } = changesOf(this.current);
     const group = this.getAttribute('linked');
     const targets = group ? [...document.querySelectorAll('linkfish-view')].filter((el) => el.getAttribute('linked') === group) : [this];
     if (!targets.includes(this)) targets.push(this);
-    const withK = this.current && this.current.links >= 2;
     for (const el of targets) {
       el.setAttribute('b', bText);
-      if (withK && (!el.current || el.current.links >= 2)) el.setAttribute('k', kText);
+      if (kText !== null && (!el.current || el.current.links >= 2)) el.setAttribute('k', kText);
     }
-    this.dispatchEvent(new CustomEvent('linkfish-pick', { detail: { b: Number(bText), k: withK ? Number(kText) : null, linked: group }, bubbles: true, composed: true }));
+    this.dispatchEvent(new CustomEvent('linkfish-pick', { detail: { b: Number(bText), k: kText !== null ? Number(kText) : null, linked: group }, bubbles: true, composed: true }));
   }
 
   /** For tests and benchmarks: the view's drawing surfaces and read-outs. */

@@ -14,13 +14,6 @@ export function fmt(x, digits = 4) {
   return String(Number(x.toPrecision(digits)));
 }
 
-/** Rounds `x` to the decimals that resolve `step` (for values picked on a slider or a map). */
-export function roundTo(x, step) {
-  if (!(step > 0)) return x;
-  const decimals = Math.max(0, Math.min(12, Math.ceil(-Math.log10(step)) + 1));
-  return Number(x.toFixed(decimals));
-}
-
 /** `document.getElementById` that fails loudly. */
 export function $(id) {
   const el = document.getElementById(id);

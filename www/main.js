@@ -13,7 +13,7 @@ import { describePoint } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { BUILD, wasmModule } from './env.js';
-import { $, messageOf, mean, roundTo } from './format.js';
+import { $, messageOf, mean } from './format.js';
 import { LimitView } from './limitview.js';
 import { MapView } from './mapview.js';
 import { compareKey, newPage, propose, queryOf, urlFor, writeUrl } from './pagestate.js';
@@ -36,8 +36,9 @@ function commit(page, next, { source = null, url = true } = {}) {
   updateShare(page);
   applyLayout(page);
   const { map, limit, eigen } = page.views;
-  if (changed(['links', 'b', 'k', 'hydro', 'gap'])) updateVerdict(page);
+  // The map first: its work starts in the workers while this thread finds the verdict.
   map.setState(state);
+  if (changed(['links', 'b', 'k', 'hydro', 'gap'])) updateVerdict(page);
   limit.setState(state);
   eigen.setK(state.k.length ? mean(state.k) : NaN);
   if (changed(['links', 'b', 'kRange', 'hydro', 'gap'])) scheduleSweep(page);
@@ -97,6 +98,11 @@ function applyLayout(page) {
   $('open-full').href = urlFor(page, { embed: false });
 }
 
+/** Applies the URL keys of a point picked on a view (the core's mapPick or limitPick). */
+function pick(page, changes) {
+  page.apply(changes, { keys: Object.keys(changes) });
+}
+
 /** The views of the page, on its elements. */
 function buildViews(page) {
   const pool = page.runners.pool;
@@ -109,10 +115,7 @@ function buildViews(page) {
     pool: pool.client(),
     core,
     describe: (b, k) => describePoint(core, page.state.links, b, k),
-    onPick: (b, k, bStep, kStep) =>
-      page.state.links < 2
-        ? page.apply({ b: String(roundTo(b, bStep)) }, { keys: ['b'] })
-        : page.apply({ b: String(roundTo(b, bStep)), k: String(roundTo(Math.max(0, k), kStep)) }, { keys: ['b', 'k'] }),
+    onPick: (b, k, bStep, kStep) => pick(page, core.mapPick(page.state, b, k, bStep, kStep)),
     // data-map-ready: "1" once the first full map of the current N and ranges is drawn;
     // removed while a new one is being computed.
     onStart: () => {
@@ -130,10 +133,7 @@ function buildViews(page) {
     runner: page.runners.limiter,
     core,
     // A click sets b and the uniform k = kappa k_ref(N) of the current N.
-    onPick: (b, kappa) =>
-      page.state.links < 2
-        ? page.apply({ b: String(roundTo(b, 1e-4)) }, { keys: ['b'] })
-        : page.apply({ b: String(roundTo(b, 1e-4)), k: String(roundTo(kappa * core.kRef({ links: page.state.links }), 1e-5)) }, { keys: ['b', 'k'] }),
+    onPick: (b, kappa) => pick(page, core.limitPick(page.state, b, kappa)),
   });
   views.eigen = new EigenView({ reEl: $('eigen-re'), imEl: $('eigen-im'), planeEl: $('eigen-plane'), noteEl: $('eigen-note') });
   views.animation = new AnimationView({
@@ -166,6 +166,13 @@ function buildViews(page) {
 
 async function main() {
   const module = await wasmModule();
+  // One pool of workers for everything (the map, the sweep, the runs, the long-chains view);
+  // each user is a client whose cancelling stops only its own work. The workers get the
+  // compiled module (none of them compiles the wasm again) and start at once, loading while
+  // this thread builds the page.
+  const workers = workerCount();
+  const pool = new SharedPool(module, workers);
+  pool.warm();
   core.initSync({ module });
   const page = newPage(core);
   page.apply = (changes, opts) => apply(page, changes, opts);
@@ -176,11 +183,6 @@ async function main() {
   $('n-hint').textContent = `1 to ${limits.maxLinksPage}`;
   $('b-hint').textContent = `${limits.bMin} to ${limits.bMax}`;
 
-  // One pool of workers for everything (the map, the sweep, the runs, the long-chains view);
-  // each user is a client whose cancelling stops only its own work. The workers get the
-  // compiled module: none of them compiles the wasm again.
-  const workers = workerCount();
-  const pool = new SharedPool(module, workers);
   page.runners = { pool, sweeper: pool.client(), simulator: pool.client(), comparer: pool.client(), limiter: pool.client() };
   buildViews(page);
   bindControls(page);

@@ -44,6 +44,8 @@ function chunks(n, parts) {
 const FIRST_MAP_BUDGET_MS = 7000;
 /** Time budget of each later refinement step. */
 const REFINE_BUDGET_MS = 30000;
+/** Columns of b per worker task of a coupled-fluid map. */
+const COUPLED_COLUMNS_PER_TASK = 4;
 
 export class MapView {
   /**
@@ -169,7 +171,9 @@ export class MapView {
     const want = this.render.fullGrid();
     const direct = !this.directUsed && !this.fluid.hydro;
     this.directUsed = true;
-    const full = direct ? this.levelDirect(links, want.nb, want.nk) : await this.runLevel(links, want.nb, want.nk);
+    // In the workers, the first complete map goes before the other views' work (the sweep and
+    // the run would otherwise take workers from it).
+    const full = direct ? this.levelDirect(links, want.nb, want.nk) : await this.pool.urgently(() => this.runLevel(links, want.nb, want.nk));
     this.render.setContour(full);
     this.ready(full);
     const kMax = Math.min(this.kRange[1], this.limits.kMaxSearch);
@@ -311,7 +315,11 @@ export class MapView {
     const growth = new Float64Array(nb * nk);
     const verdict = new Uint8Array(nb * nk);
     const workers = this.pool.size;
-    const parts = chunks(nb, nb >= 128 ? workers * 6 : workers);
+    // The coupled fluid's columns cost milliseconds each, and far more at the ends of the b
+    // range (finer meshes) than in its middle: tasks of a few columns keep every worker busy
+    // to the end. The closed form's columns are cheap: few tasks.
+    const coupled = this.fluid.hydro === 'coupled';
+    const parts = chunks(nb, coupled ? Math.ceil(nb / COUPLED_COLUMNS_PER_TASK) : nb >= 128 ? workers * 6 : workers);
     let done = 0;
     let cpu = 0;
     const tasks = parts.map(([i0, i1]) => ({

@@ -70,6 +70,11 @@ export class WorkerHandle {
     this.pending.clear();
   }
 
+  /** Starts the worker if it is not running (it loads and instantiates the module meanwhile). */
+  warm() {
+    if (!this.worker) this.start();
+  }
+
   /** Runs `op` with `args` in the worker; resolves to its result. */
   call(op, args) {
     if (!this.worker) this.start();

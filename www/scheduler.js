@@ -3,7 +3,8 @@
 // (`size`, `runAll(tasks, onResult)`, `run(op, args)`, `cancel()`); cancelling a client only
 // drops its own queued tasks and stops the workers busy with its own tasks, never another
 // client's work. Clients take turns (round robin), so a large map does not hold up a small
-// simulation in the element next to it.
+// simulation in the element next to it; a client marked urgent (`PoolClient.urgently`: the
+// page's first complete map) goes before the others while it is.
 import { Cancelled, WorkerHandle } from './pool.js';
 
 /** How many compute workers a page starts: one per core, at most 4. */
@@ -28,6 +29,14 @@ export class SharedPool {
   }
 
   /**
+   * Starts every worker now (each loads its scripts and instantiates the module), so that the
+   * first calls find them ready instead of starting them.
+   */
+  warm() {
+    for (const handle of this.handles) handle.warm();
+  }
+
+  /**
    * Keeps `cores` of the workers' cores free (never the last worker) while the page draws
    * continuously, an animation playing, so that its frames are not starved; 0 gives every
    * worker work again.
@@ -48,12 +57,16 @@ export class SharedPool {
     this.pump();
   }
 
-  /** Gives idle workers the next jobs, one client after the other, all but `free` of them. */
+  /**
+   * Gives idle workers the next jobs, one client after the other (an urgent client first), all
+   * but `free` of them.
+   */
   pump() {
     for (const handle of this.handles) {
       if (this.running.size >= this.handles.length - this.free) return;
       if (this.running.has(handle)) continue;
-      const client = this.turns.shift();
+      const urgent = this.turns.findIndex((c) => c.urgent);
+      const client = urgent > 0 ? this.turns.splice(urgent, 1)[0] : this.turns.shift();
       if (!client) return;
       const job = client.queue.shift();
       if (client.queue.length) this.turns.push(client);
@@ -88,6 +101,26 @@ export class PoolClient {
     this.pool = pool;
     this.queue = [];
     this.generation = 0;
+    /** Set while `urgently` runs: this client's jobs go before every other client's. */
+    this.urgent = null;
+  }
+
+  /**
+   * Runs `work()` (a function returning a promise of this client's calls) with this client's
+   * jobs ahead of every other client's until it settles; the others' jobs wait (in the page:
+   * the sweep and the run wait for the first complete map, which they would otherwise slow).
+   */
+  async urgently(work) {
+    const token = {};
+    this.urgent = token;
+    try {
+      return await work();
+    } finally {
+      if (this.urgent === token) {
+        this.urgent = null;
+        this.pool.pump();
+      }
+    }
   }
 
   get size() {

@@ -490,6 +490,30 @@ impl PageState {
         out
     }
 
+    /// What a click at `(b, k)` on the map picks: `b` and, for chains with joints, a uniform
+    /// `k >= 0`, each rounded to the resolution of the map's cells (`b_step`, `k_step`:
+    /// [`round_to_step`]). One link has no joint: `b` alone.
+    pub fn map_pick(&self, b: f64, k: f64, b_step: f64, k_step: f64) -> Changes {
+        let mut out: Changes = vec![("b", Some(format!("{}", round_to_step(b, b_step))))];
+        if self.links >= 2 {
+            out.push(("k", Some(format!("{}", round_to_step(k.max(0.0), k_step)))));
+        }
+        out
+    }
+
+    /// What a click at `(b, kappa)` on the long-chains view picks: `b` and the uniform
+    /// `k = kappa k_ref(N)` of the current `N` ([`crate::limit::k_ref`]), rounded to
+    /// [`LIMIT_PICK_STEPS`] as [`PageState::map_pick`] rounds.
+    pub fn limit_pick(&self, b: f64, kappa: f64) -> Changes {
+        let k = if self.links >= 2 {
+            kappa * crate::limit::k_ref(self.links)
+        } else {
+            f64::NAN
+        };
+        let [b_step, k_step] = LIMIT_PICK_STEPS;
+        self.map_pick(b, k, b_step, k_step)
+    }
+
     /// What follows choosing the fluid model `hydro`: for the coupled model, a gap of
     /// [`COUPLED_GAP`] if the tips touch (it needs [`limits::GAP_MIN_COUPLED`]), and `b` and the
     /// map's `b` range moved into its range, from [`COUPLED_VIEW_B_MIN`] up.
@@ -564,9 +588,63 @@ impl PageState {
     }
 }
 
+/// The resolution (`b`, `k`) of a point picked on the long-chains view, whose axes are not
+/// cells ([`PageState::limit_pick`]).
+pub const LIMIT_PICK_STEPS: [f64; 2] = [1e-4, 1e-5];
+
+/// `x` rounded for a control of resolution `step`: to `ceil(-log10 step) + 1` decimals (one
+/// digit finer than the step, at most 12), so that a value picked on a plot or a slider reads
+/// short and still lands in the cell or step it was picked in; `x` itself for a step that is
+/// not positive (or a value that is not finite).
+pub fn round_to_step(x: f64, step: f64) -> f64 {
+    if !(step > 0.0 && x.is_finite()) {
+        return x;
+    }
+    let decimals = ((-step.log10()).ceil() + 1.0).clamp(0.0, 12.0) as usize;
+    format!("{x:.decimals$}").parse().unwrap_or(x)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn picked_points_are_rounded_one_digit_finer_than_their_step() {
+        assert_eq!(round_to_step(0.123456789, 1e-4), 0.12346);
+        assert_eq!(round_to_step(0.123456789, 0.003), 0.1235);
+        assert_eq!(round_to_step(2.5, 0.0), 2.5);
+        assert_eq!(round_to_step(1234.5678, 20.0), 1235.0);
+        let get = |c: &Changes, key: &str| {
+            c.iter()
+                .find(|(k, _)| *k == key)
+                .and_then(|(_, v)| v.clone())
+        };
+        // The long-chains view: kappa in units of k_ref(N), k rounded to 1e-5 (6 decimals).
+        let s = PageState {
+            links: 5,
+            ..PageState::default()
+        };
+        let kappa = 0.2;
+        let c = s.limit_pick(0.2345678, kappa);
+        assert_eq!(get(&c, "b").as_deref(), Some("0.23457"));
+        let k: f64 = get(&c, "k").unwrap().parse().unwrap();
+        let exact = kappa * crate::limit::k_ref(s.links);
+        assert!((k - exact).abs() <= 5e-7 && k != exact, "{k} vs {exact}");
+        // The map: cell steps, k never below 0; one link picks b alone.
+        let c = s.map_pick(0.5, -0.01, 0.01, 0.01);
+        assert_eq!(
+            (get(&c, "b").as_deref(), get(&c, "k").as_deref()),
+            (Some("0.5"), Some("0"))
+        );
+        let one = PageState {
+            links: 1,
+            ..PageState::default()
+        };
+        assert_eq!(
+            one.limit_pick(1.2, 0.5),
+            vec![("b", Some("1.2".to_string()))]
+        );
+    }
 
     #[test]
     fn a_new_n_carries_k_over_in_kappa_and_the_window_range() {

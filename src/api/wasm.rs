@@ -419,6 +419,35 @@ pub fn snapshot_time(state: JsValue, j: usize, text: &str) -> Result<Option<f64>
     page_state(state)?.snapshot_time(j, text).map_err(js_error)
 }
 
+/// `mapPick(state, b, k, bStep, kStep)`: the URL keys a click at `(b, k)` on the map sets,
+/// `{b, k}` (`{b}` for one link), rounded to the cells' steps
+/// ([`crate::state::PageState::map_pick`]).
+#[wasm_bindgen(js_name = mapPick)]
+pub fn map_pick(
+    state: JsValue,
+    b: f64,
+    k: f64,
+    b_step: f64,
+    k_step: f64,
+) -> Result<JsValue, JsError> {
+    changes(page_state(state)?.map_pick(b, k, b_step, k_step))
+}
+
+/// `limitPick(state, b, kappa)`: the URL keys a click at `(b, kappa)` on the long-chains view
+/// sets, `{b, k}` with `k = kappa k_ref(N)` (`{b}` for one link)
+/// ([`crate::state::PageState::limit_pick`]).
+#[wasm_bindgen(js_name = limitPick)]
+pub fn limit_pick(state: JsValue, b: f64, kappa: f64) -> Result<JsValue, JsError> {
+    changes(page_state(state)?.limit_pick(b, kappa))
+}
+
+/// `roundToStep(x, step)`: `x` rounded for a control of resolution `step`, as picked points are
+/// ([`crate::state::round_to_step`]; the page's sliders).
+#[wasm_bindgen(js_name = roundToStep)]
+pub fn round_to_step(x: f64, step: f64) -> f64 {
+    crate::state::round_to_step(x, step)
+}
+
 /// `nearestSample(times, t)`: the sample of a run (its times `times`) nearest to time `t`
 /// ([`crate::simulate::nearest_sample`], the rule of the core's snapshots).
 #[wasm_bindgen(js_name = nearestSample)]

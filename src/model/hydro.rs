@@ -774,11 +774,15 @@ impl CoupledAddedMass {
         let n = self.links;
         debug_assert_eq!(chain.links(), n);
         let straight = h.sin.iter().all(|s| s.re() == 0.0) && h.cos.iter().all(|c| c.re() == 1.0);
-        if straight && T::PARTS > 1 {
-            // Derivatives at the straight chain (the linearisation): exact from the cached
-            // second-order expansion, whose value and first and second derivatives are those of
-            // the discrete added mass.
+        if straight && (n > 1 || T::PARTS > 1) {
+            // The straight chain (the linearisation asks for its value and its derivatives):
+            // exact from the cached second-order expansion, whose value and first and second
+            // derivatives are those of the discrete added mass (one hyper-dual solve serves
+            // them all).
             let taylor = self.taylor()?;
+            if T::PARTS == 1 {
+                return Ok(taylor.m0.iter().map(|&v| T::from(v)).collect());
+            }
             let joints = n - 1;
             // theta_j = phi_{j+1} - phi_j = asin(sin phi_{j+1} cos phi_j - cos phi_{j+1} sin phi_j).
             let theta: Vec<T> = (0..joints)
@@ -977,10 +981,9 @@ impl CoupledAddedMass {
         let dim = 9 * n * n;
         let mut d = vec![vec![0.0; dim]; joints];
         let mut dd = vec![vec![0.0; dim]; joints * joints];
-        let straight: Vec<[f64; 4]> = (0..n)
-            .map(|q| [2.0 * chain.arm() * q as f64, 0.0, 1.0, 0.0])
-            .collect();
-        let m0 = self.solve(&straight, true)?;
+        // The value M0 is the real part of the first hyper-dual solve (the same arithmetic as
+        // a real solve, bit for bit); one link has no joint and takes a real solve.
+        let mut m0 = None;
         // One hyper-dual solve per pair of joints i <= l, except the pairs that the chain's
         // reversal maps onto a pair solved before ([`reversed`]): N = 3 needs 2 solves of 3.
         let mirror = |j: usize| joints - 1 - j;
@@ -1011,6 +1014,7 @@ impl CoupledAddedMass {
                     .map(|q| [centres[q][0], centres[q][1], h.cos[q], h.sin[q]])
                     .collect();
                 let m = self.solve(&placements, true)?;
+                m0.get_or_insert_with(|| m.iter().map(|v| v.re).collect::<Vec<f64>>());
                 for e in 0..dim {
                     d[i][e] = m[e].eps1;
                     d[l][e] = m[e].eps2;
@@ -1019,6 +1023,15 @@ impl CoupledAddedMass {
                 }
             }
         }
+        let m0 = match m0 {
+            Some(m0) => m0,
+            None => {
+                let straight: Vec<[f64; 4]> = (0..n)
+                    .map(|q| [2.0 * chain.arm() * q as f64, 0.0, 1.0, 0.0])
+                    .collect();
+                self.solve(&straight, true)?
+            }
+        };
         let t = Arc::new(Taylor { m0, d, dd });
         *slot = Some(t.clone());
         Ok(t)
