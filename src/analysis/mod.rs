@@ -16,6 +16,7 @@
 
 pub mod boundary;
 pub mod continuum;
+pub(crate) mod dop853;
 pub mod krein;
 pub mod limit;
 pub mod linearize;

@@ -4,8 +4,11 @@
 //! # Integrator
 //! Dormand and Prince's explicit Runge-Kutta method of order 8 with embedded 5th- and 3rd-order
 //! error estimates and 7th-order dense output (DOP853; E. Hairer, S. P. Norsett, G. Wanner,
-//! *Solving Ordinary Differential Equations I*, 2nd ed., Springer 1993, Sec. II.10), from the
-//! `differential-equations` crate, driven step by step here: steps are shortened to land exactly
+//! *Solving Ordinary Differential Equations I*, 2nd ed., Springer 1993, Sec. II.10), with the
+//! coefficients, initial step and dense output of the `differential-equations` crate and its
+//! steps taken bit for bit by the allocation-free driver of `analysis/dop853.rs`
+//! (which skips the dense output's three extra stages on every step but the one where links
+//! first overlap), driven step by step here: steps are shortened to land exactly
 //! on the sample times `t_i = t_end i / (S - 1)` (that crate's dense output measured ~1e-7
 //! relative energy error between step ends where the steps themselves kept 1e-13, so it is used
 //! only to locate overlaps), memory stays `O(S)` however long the run, and a failure returns
@@ -23,12 +26,14 @@
 //! [`crate::dynamics`] plus the reference link's inertial pose, reconstructed by
 //! `alpha_r_dot = Omega`, `(x_r, y_r)_dot = Q(alpha_r) (v_x, v_y)`.
 
+use crate::analysis::dop853::{Dop853, StepError};
 use crate::articulated::{Articulated, Workspace};
 use crate::contact;
 use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
 use crate::kinematics::{OMEGA, VX, VY};
 use crate::params::{JointValues, Model, check_count, check_positive, check_range, limits};
+use differential_equations::methods::{DormandPrince, Ordinary};
 use differential_equations::ode::{ODE, OrdinaryNumericalMethod};
 use differential_equations::prelude::{ExplicitRungeKutta, Interpolation};
 use differential_equations::status::Status;
@@ -386,6 +391,13 @@ struct System<'a> {
 
 impl ODE<f64, Vec<f64>> for System<'_> {
     fn diff(&self, _t: f64, y: &Vec<f64>, dydt: &mut Vec<f64>) {
+        self.eval(y, dydt);
+    }
+}
+
+impl System<'_> {
+    /// `dydt = f(y)`; NaN, with `failed` set and the reason kept, if the equations fail.
+    fn eval(&self, y: &[f64], dydt: &mut [f64]) {
         let m = self.equ.dense.state_dim();
         if let Err(e) = self.equ.rhs(&y[..m], &mut dydt[..m]) {
             *self.why.borrow_mut() = Some(e);
@@ -711,14 +723,28 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
         return traj;
     }
     let mut next = 1;
-    let mut solver = ExplicitRungeKutta::dop853()
-        .rtol(config.rtol)
-        .atol(config.rtol)
-        .max_steps(config.max_steps);
-    if let Err(e) = solver.init(&system, 0.0, t_end, &y0) {
+    // The crate's solver gives the initial step size (its estimate from two evaluations).
+    let mut start = crate_dop853(config, 0.0);
+    if let Err(e) = start.init(&system, 0.0, t_end, &y0) {
         fail(&mut traj, 0.0, describe(&e, config.max_steps));
         return traj;
     }
+    let mut f0 = vec![0.0; y0.len()];
+    system.eval(&y0, &mut f0);
+    if system.failed.get() {
+        fail(&mut traj, 0.0, "the state became non-finite".into());
+        return traj;
+    }
+    let mut solver = Dop853::new(
+        0.0,
+        &y0,
+        &f0,
+        start.h(),
+        config.rtol,
+        config.rtol,
+        config.max_steps,
+    );
+    let mut rhs = |_t: f64, y: &[f64], dydt: &mut [f64]| system.eval(y, dydt);
     while next <= last {
         let t = solver.t();
         let target = sample_time(next);
@@ -733,14 +759,23 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
         if t + solver.h() > target {
             solver.set_h(target - t);
         }
-        if let Err(e) = solver.step(&system) {
-            let reason = match system.why.take() {
-                Some(why) => format!("{} ({why})", describe(&e, config.max_steps)),
-                None => describe(&e, config.max_steps),
-            };
-            fail(&mut traj, solver.t(), reason);
-            return traj;
-        }
+        let accepted = match solver.step(&mut rhs) {
+            Ok(accepted) => accepted,
+            Err(e) => {
+                let what = match e {
+                    StepError::StepSize => {
+                        "step size underflow (the tolerance cannot be met)".to_string()
+                    }
+                    StepError::MaxSteps => format!("more than {} steps", config.max_steps),
+                };
+                let reason = match system.why.take() {
+                    Some(why) => format!("{what} ({why})"),
+                    None => what,
+                };
+                fail(&mut traj, solver.t(), reason);
+                return traj;
+            }
+        };
         if let Some(f) = dynamics.coupled_added_mass()
             && f.factorizations() - direct_solves_at_start > MAX_DIRECT_SOLVES
         {
@@ -763,26 +798,48 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
         }
         // A non-finite trial stage only rejects that step.
         system.failed.set(false);
-        if matches!(solver.status(), Status::RejectedStep) {
+        if !accepted {
             continue;
         }
         traj.steps += 1;
-        let (t0, t1) = (solver.t_prev(), solver.t());
         if check_overlap && traj.self_intersection_time.is_none() && overlaps(solver.y()) {
-            // Bisect on the dense output for the first overlapping time in (t0, t1].
+            // Redo this step with the crate's solver, the same step to rounding, for its
+            // 7th-order dense output, and bisect on it for the first overlapping time in
+            // (t0, t1].
+            let (t0, t1) = (solver.t_prev(), solver.t());
+            let mut dense = crate_dop853(config, solver.h_prev());
+            let redone = dense
+                .init(&system, t0, t_end, &solver.y_prev().to_vec())
+                .is_ok()
+                && dense.step(&system).is_ok()
+                && !matches!(dense.status(), Status::RejectedStep);
             let (mut lo, mut hi) = (t0, t1);
-            while hi - lo > OVERLAP_TIME_TOLERANCE {
+            while redone && hi - lo > OVERLAP_TIME_TOLERANCE {
                 let mid = 0.5 * (lo + hi);
-                match solver.interpolate(mid) {
+                match dense.interpolate(mid) {
                     Ok(y) if overlaps(&y) => hi = mid,
                     Ok(_) => lo = mid,
                     Err(_) => break,
                 }
             }
+            system.failed.set(false);
             traj.self_intersection_time = Some(hi);
         }
     }
     traj
+}
+
+/// `differential-equations`' DOP853 solver at the run's tolerances, first step `h0` (0: its
+/// own estimate).
+fn crate_dop853(
+    config: &SimulationConfig,
+    h0: f64,
+) -> ExplicitRungeKutta<Ordinary, DormandPrince, f64, Vec<f64>, 8, 12, 16> {
+    ExplicitRungeKutta::dop853()
+        .rtol(config.rtol)
+        .atol(config.rtol)
+        .h0(h0)
+        .max_steps(config.max_steps)
 }
 
 fn describe(e: &differential_equations::error::Error<f64, Vec<f64>>, max_steps: usize) -> String {
@@ -868,6 +925,54 @@ mod tests {
         assert_eq!(snapshot_samples(0.01, 40.0, 10_000), 4);
         assert_eq!(snapshot_samples(1000.0, 40.0, 10_000), 10_000);
         assert_eq!(snapshot_samples(1000.0, 40.0, 2), 4);
+    }
+
+    #[test]
+    fn the_step_driver_takes_the_crates_dop853_steps_bit_for_bit() {
+        // The paper's N = 3 run, bent further so that steps are rejected too: the driver of
+        // `crate::analysis::dop853` and the crate's solver, stepped alike, agree exactly.
+        let model = Model::uniform(3, 0.2, 0.8).unwrap();
+        let cfg = SimulationConfig::new(model, vec![0.6, -0.9], 1.0, 100.0, 2, 1e-10).unwrap();
+        let dynamics = Dynamics::with_default_reference(&cfg.model);
+        let fast = Articulated::with_default_reference(&cfg.model);
+        let equ = Equ {
+            dense: &dynamics,
+            fast: Some(&fast),
+            ws: RefCell::new(fast.workspace()),
+        };
+        let system = System {
+            equ: &equ,
+            failed: Cell::new(false),
+            why: RefCell::new(None),
+        };
+        let mut y0 = dynamics.initial_state(cfg.speed, &cfg.theta0);
+        y0.extend_from_slice(&[0.0, 0.0, 0.0]);
+        let mut theirs = crate_dop853(&cfg, 0.0);
+        theirs.init(&system, 0.0, cfg.t_end, &y0).unwrap();
+        let mut f0 = vec![0.0; y0.len()];
+        system.eval(&y0, &mut f0);
+        let mut ours = Dop853::new(0.0, &y0, &f0, theirs.h(), cfg.rtol, cfg.rtol, 10_000);
+        let mut rhs = |_t: f64, y: &[f64], dydt: &mut [f64]| system.eval(y, dydt);
+        let mut rejected = 0;
+        for _ in 0..300 {
+            let accepted = ours.step(&mut rhs).unwrap();
+            theirs.step(&system).unwrap();
+            assert_eq!(accepted, !matches!(theirs.status(), Status::RejectedStep));
+            rejected += usize::from(!accepted);
+            assert_eq!(ours.t().to_bits(), theirs.t().to_bits());
+            assert_eq!(ours.h().to_bits(), theirs.h().to_bits());
+            assert!(
+                ours.y()
+                    .iter()
+                    .zip(theirs.y())
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
+        }
+        assert!(
+            rejected > 0 && ours.t() > 1.0,
+            "{rejected} rejected, t = {}",
+            ours.t()
+        );
     }
 
     #[test]
