@@ -65,8 +65,8 @@ pub const ZERO_WALK_HALVINGS: usize = 60;
 pub const COARSE_WIDTH: f64 = 1e-6;
 /// A divergence zero of `det A'` is taken as the end of an interval once the verdict is seen
 /// to flip across it this far (relative) on either side. It must lie outside the verdict's
-/// uncertain band about a divergence end (measured at b = 0.2: 5.6e-12 at N = 32, 5.6e-10 at
-/// N = 64, `RELIABILITY.md`, and growing with N); 1e-7 leaves room for N = 128.
+/// uncertain band about a divergence end (measured at b = 0.2: 1.0e-11 at N = 32, 3.2e-9 at
+/// N = 64, `RELIABILITY.md`, and growing with N); 1e-7 is 30 times the latter.
 pub const CONFIRM_OFFSET: f64 = 1e-7;
 /// Relative slack of a bracket when looking for the eigenvalue of `W` inside it: far above
 /// the eigenvalues' rounding (`eps |W|`, ~1e-15 relative) and far below any spacing of ends.
@@ -415,16 +415,15 @@ impl KLine {
         Ok(None)
     }
 
-    /// Stable intervals in `(0, k_max]` with `n` scan points.
-    pub fn stable_intervals(&self, k_max: f64, n: usize) -> Result<Vec<[f64; 2]>> {
-        let n = n.max(2);
-        let ks: Vec<f64> = (1..=n).map(|i| k_max * i as f64 / n as f64).collect();
-        // Every scan point's verdict and growth rate, except where the certified sign of
-        // `det A'` is negative: those are unstable without an eigen-solve, and their growth
-        // rate matters only to a dip search next to one (computed then). The stretches
-        // between are swept like a map column ([`crate::map::ColumnSweep`]: the dense test's
-        // verdict at every point, most of them inferred from dense anchors) for long chains,
-        // and judged point by point for short ones.
+    /// The dense test's verdict and growth rate at each of `ks` (ascending), `None` where the
+    /// certified sign of `det A'` is negative: those points are unstable without an
+    /// eigen-solve (the dense test never calls such a matrix stable), and their growth rate is
+    /// computed only if needed ([`KLine::judge`]). The stretches between them are swept like a
+    /// map column ([`crate::map::ColumnSweep`]: the dense test's verdict at every point, most
+    /// of them inferred from dense anchors) for long chains ([`SWEEP_MIN_LINKS`]), and judged
+    /// point by point for short ones.
+    fn scan(&self, ks: &[f64]) -> Result<Vec<Option<(Verdict, f64)>>> {
+        let n = ks.len();
         let divergent: Vec<bool> = ks.iter().map(|&k| self.certainly_divergent(k)).collect();
         let mut cells: Vec<Option<(Verdict, f64)>> = vec![None; n];
         let sweep = (self.family.links() >= SWEEP_MIN_LINKS)
@@ -452,6 +451,17 @@ impl KLine {
             }
             i = end;
         }
+        Ok(cells)
+    }
+
+    /// Stable intervals in `(0, k_max]` with `n` scan points.
+    pub fn stable_intervals(&self, k_max: f64, n: usize) -> Result<Vec<[f64; 2]>> {
+        let n = n.max(2);
+        let ks: Vec<f64> = (1..=n).map(|i| k_max * i as f64 / n as f64).collect();
+        // Every scan point's verdict and growth rate ([`KLine::scan`]); the growth rate of a
+        // point where `det A'` is certified negative matters only to a dip search next to
+        // one (computed then).
+        let cells = self.scan(&ks)?;
         let mut points: Vec<(f64, bool)> = ks
             .iter()
             .zip(&cells)
@@ -489,13 +499,47 @@ impl KLine {
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         let ks: Vec<f64> = points.iter().map(|p| p.0).collect();
         let stable: Vec<bool> = points.iter().map(|p| p.1).collect();
+        let walk = self.zero_walk(&ks, &stable)?;
         intervals_from_scan(
             &ks,
             &stable,
             k_max,
-            |k| self.stable(k),
+            |k| match walk.iter().find(|w| w.0 == k) {
+                Some(w) => Ok(w.1),
+                None => self.stable(k),
+            },
             |lo, hi, lo_stable| self.locate(lo, hi, lo_stable),
         )
+    }
+
+    /// The verdicts of the walk of [`intervals_from_scan`] towards `k = 0` (the first scan point
+    /// halved again and again, [`ZERO_WALK_HALVINGS`] times), computed ahead for long chains
+    /// when the scan starts stable and so does its first halving: a column stable down to 0
+    /// (most of them beyond `b = 1`) then costs a few dense anchors of one
+    /// [`crate::map::ColumnSweep`] rather than one eigen-solve a halving. Empty otherwise (the
+    /// walk judges its points itself).
+    fn zero_walk(&self, ks: &[f64], stable: &[bool]) -> Result<Vec<(f64, bool)>> {
+        if self.family.links() < SWEEP_MIN_LINKS || stable.first() != Some(&true) {
+            return Ok(Vec::new());
+        }
+        let first = 0.5 * ks[0];
+        if !self.stable(first)? {
+            return Ok(vec![(first, false)]);
+        }
+        // Ascending: `first * 2^-(ZERO_WALK_HALVINGS - 1)` up to `first`, each halving exact
+        // (as the walk's own), stopping where it would leave the normal numbers as the walk
+        // does.
+        let mut ks: Vec<f64> = std::iter::successors(Some(first), |&k| Some(0.5 * k))
+            .take(ZERO_WALK_HALVINGS)
+            .take_while(|&k| k >= f64::MIN_POSITIVE)
+            .collect();
+        ks.reverse();
+        let cells = self.scan(&ks)?;
+        Ok(ks
+            .into_iter()
+            .zip(cells)
+            .map(|(k, c)| (k, c.is_some_and(|c| c.0.is_stable())))
+            .collect())
     }
 }
 
@@ -756,21 +800,21 @@ impl KLine {
     /// Whether a coarse verdict scan agrees with `intervals` (points within 1e-6 relative of
     /// an end are skipped).
     fn coarse_scan_agrees(&self, intervals: &[[f64; 2]], k_max: f64) -> Result<bool> {
-        for i in 1..=CONTINUATION_CHECK_POINTS {
-            let k = k_max * i as f64 / CONTINUATION_CHECK_POINTS as f64;
-            if intervals
-                .iter()
-                .flatten()
-                .any(|&e| (k - e).abs() <= 1e-6 * k.max(e))
-            {
-                continue;
-            }
+        let ks: Vec<f64> = (1..=CONTINUATION_CHECK_POINTS)
+            .map(|i| k_max * i as f64 / CONTINUATION_CHECK_POINTS as f64)
+            .filter(|&k| {
+                !intervals
+                    .iter()
+                    .flatten()
+                    .any(|&e| (k - e).abs() <= 1e-6 * k.max(e))
+            })
+            .collect();
+        // The dense test's verdicts ([`KLine::scan`]: swept like a map column for long chains).
+        let cells = self.scan(&ks)?;
+        Ok(ks.iter().zip(cells).all(|(&k, c)| {
             let expected = intervals.iter().any(|[lo, hi]| *lo <= k && k <= *hi);
-            if self.stable(k)? != expected {
-                return Ok(false);
-            }
-        }
-        Ok(true)
+            c.is_some_and(|c| c.0.is_stable()) == expected
+        }))
     }
 
     fn track(&self, intervals: &[[f64; 2]], b: f64, k_max: f64) -> Result<Vec<[TrackedEnd; 2]>> {
@@ -944,7 +988,9 @@ pub fn continued_intervals_in(
                     bad = mid;
                 }
             }
-            searched[i] = true;
+            // Column `i` gets a fresh search only if it is the first that disagrees;
+            // otherwise the continuation reaches it again from `bad` (a later check there
+            // can only move `verified` further on).
             let (iv, t) = full(bad, (bad == i).then_some(&line))?;
             out.truncate(bad);
             out.push(iv);

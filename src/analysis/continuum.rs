@@ -300,7 +300,9 @@ impl Beam {
     /// Every change of verdict between scan points is bisected to [`COARSE_WIDTH`], then the
     /// end is the zero of a smooth test function found by Brent's method: the determinant
     /// ([`Beam::determinant_test`]) for a divergence, `Re d^2` of the colliding pair
-    /// (`d = (l1 - l2)/2`) for a flutter, as for the chain in [`crate::boundary`].
+    /// (`d = (l1 - l2)/2`) for a flutter. (The chain's flutter ends in [`crate::boundary`]
+    /// use the Krein-collision test of its Hamiltonian form instead,
+    /// [`crate::krein::KreinPencil::flutter_test`]; the beam has no such form built.)
     pub fn stable_intervals(&self, kappa_max: f64) -> Result<Vec<[f64; 2]>> {
         self.stable_intervals_with(kappa_max, SCAN_POINTS)
     }
