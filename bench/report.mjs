@@ -723,8 +723,8 @@ points:
 
 ${nc ? table(['N', 'b', 'gap', 'theta', 'points per ellipse', 'one evaluation', 'solver set-up', 'error', 'reference points'], cEvalRows) : 'not measured'}
 
-One map column (the linearisation at theta = 0: one mesh, one LU split by the reflection
-symmetry, one hyper-dual solve per pair of joints that the chain's reversal does not map onto
+One map column (the linearisation at theta = 0: one mesh, one LU split into four by the
+straight chain's reflection and reversal symmetries, one hyper-dual solve per pair of joints that the chain's reversal does not map onto
 another: 1 for N = 2, 2 for N = 3), against b:
 
 ${nc ? table(['N', ...cColB.map((b) => `b = ${b}`)], cColRows) : 'not measured'}
@@ -799,8 +799,9 @@ ${nc ? table(['N', 'k', 'theta0', 't_end', 'time', 'steps', 'energy error', 'max
   rtol = atol = 1e-12.
 - **Coupled added mass** (\`src/hydro.rs\`): a Nyström boundary-integral solve, one dense LU
   of N·P unknowns (P points per ellipse) for all 3N modes at once; at the straight chain (every
-  map column and window end) the system is split by the chain's reflection symmetry into two
-  half-size LUs, a quarter of the flops; the mesh follows the accuracy target (1e-10).
+  map column and window end) the system is split by the chain's reflection and reversal
+  symmetries into four quarter-size LUs, a sixteenth of the flops; the mesh follows the accuracy
+  target (1e-10).
 - **Measuring**: one thread everywhere for linkfish (wasm in Node is single-threaded, the native
   bench too); numpy keeps its default OpenBLAS threading (threads shown above; per-matrix LAPACK
   calls on such small matrices do not use them). Raw results of the run are in

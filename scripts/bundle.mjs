@@ -134,6 +134,7 @@ async function singleFile() {
   html = replaceOnce(html, /[ \t]*<script defer src="www\/vendor\/uPlot\.iife\.min\.js"><\/script>\n/, '', 'the uPlot script');
   html = replaceOnce(html, /[ \t]*<link rel="preload" href="www\/pkg\/linkfish_bg\.wasm"[^>]*>\n/, '', 'the wasm preload');
   html = replaceOnce(html, /[ \t]*<script type="module" src="www\/main\.js"><\/script>\n/, '', 'the page script');
+  html = replaceOnce(html, /[ \t]*<!-- Every module the page imports[\s\S]*?-->\n(?:[ \t]*<link rel="modulepreload"[^>]*>\n)+/, '', 'the module preloads');
   html = replaceOnce(html, /<\/body>/, `<script>${uplotScript}</script>\n<script>${appScript}</script>\n</body>`, '</body>');
   // Any remaining reference to another file would break the promise of working from disk.
   const markup = html.replace(/<script>[\s\S]*?<\/script>|<style>[\s\S]*?<\/style>/g, '');

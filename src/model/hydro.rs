@@ -364,14 +364,24 @@ impl Parts for HyperDual64 {
 
 /// The factorisation of the system matrix `A0 = 1/2 I - K` at one configuration.
 ///
-/// When every body is symmetric about the common `x` axis (the straight chain: centres on the
-/// axis, headings zero), the reflection `y -> -y` maps the boundary onto itself and node `j` of
-/// each ellipse onto node `P - j` (`t -> -t`, since `w(s)` is odd), and `A0` commutes with that
-/// permutation `R`. The system then splits into its even part (`u_{Rj} = u_j`, nodes
-/// `0 ..= P/2` of each body, the tips included) and its odd part (`u_{Rj} = -u_j`, nodes
-/// `1 .. P/2`, zero at the tips): `E = A0[r, r] + A0[r, R r]` and `O = A0[r, r] - A0[r, R r]`
-/// on the representatives `r`, of sizes `N (P/2 + 1)` and `N (P/2 - 1)`, whose LUs cost a
-/// quarter of the full one (the equations are exactly those of the full system, split).
+/// The straight chain (centres on the common `x` axis, equally spaced, headings zero) is mapped
+/// onto itself by two commuting involutions, and `A0` commutes with the permutations of the
+/// nodes that they induce ([`Symmetry`]): the reflection `y -> -y` (node `j` of each ellipse
+/// onto node `P - j`: `t -> -t`, since `w(s)` is odd) and the chain's reversal, the turn by pi
+/// about its middle (body `i` onto body `N - 1 - i`, node `j` onto node `P/2 - j`:
+/// `t -> pi - t`, since `w(pi - s) = pi - w(s)`). Together they form the group
+/// `G = {1, R, V, RV}` (Klein's four-group), whose four characters `chi` (`chi(R), chi(V)` each
+/// `+-1`) split every vector into parts with `u(g x) = chi(g) u(x)`, and the system into four
+/// independent systems on representatives of the orbits of the nodes (Fassler & Stiefel,
+/// *Group Theoretical Methods and Their Applications*, Birkhauser 1992, Ch. 2):
+///
+/// ```text
+/// E_chi[r, s] = (1 / |H_s|) sum_{g in G} chi(g) A0[r, g s],    f_chi(r) = (1 / 4) sum_g chi(g) f(g r),
+/// ```
+///
+/// `H_s` the elements fixing `s` (an orbit whose stabiliser `chi` is not trivial on carries no
+/// part of that `chi`). The four systems have about `N P / 4` unknowns each, so their LUs cost
+/// a sixteenth of the full one each (the equations are exactly those of the full system, split).
 ///
 /// Each LU is `faer`'s blocked LU with partial pivoting (`PartialPivLu`): its trailing updates
 /// are matrix products, several times faster than an unblocked LU at the sizes here (3P = 384
@@ -379,12 +389,81 @@ impl Parts for HyperDual64 {
 #[derive(Debug)]
 enum Factorization {
     Full(Lu),
-    Reflected {
-        /// Nodes per body, `P`.
-        points: usize,
-        even: Lu,
-        odd: Lu,
+    Symmetric {
+        symmetry: Symmetry,
+        /// [`Symmetry::orbits`].
+        orbits: Vec<(usize, usize, usize)>,
+        /// One system per character `chi` (indexed by its bits: bit 0 set if `chi(R) = -1`,
+        /// bit 1 if `chi(V) = -1`).
+        sectors: Vec<Sector>,
     },
+}
+
+/// The permutations of the nodes (`body * P + node`) of a straight chain of `bodies` ellipses
+/// of `points` nodes each under the group `{1, R, V, RV}` of [`Factorization`] (or `{1, R}`
+/// without the reversal, for centres not equally spaced): element `e` applies the reflection
+/// `R` if bit 0 is set and the reversal `V` if bit 1 is.
+#[derive(Debug, Clone, Copy)]
+struct Symmetry {
+    bodies: usize,
+    points: usize,
+    reversal: bool,
+}
+
+impl Symmetry {
+    /// The group's elements (as bit masks), also the characters' indices.
+    fn elements(self) -> std::ops::Range<usize> {
+        0..if self.reversal { 4 } else { 2 }
+    }
+
+    /// The image of node `g` under element `e`.
+    fn act(self, e: usize, g: usize) -> usize {
+        let p = self.points;
+        let (mut i, mut j) = (g / p, g % p);
+        if e & 2 != 0 {
+            i = self.bodies - 1 - i;
+            j = (p / 2 + p - j) % p;
+        }
+        if e & 1 != 0 {
+            j = (p - j) % p;
+        }
+        i * p + j
+    }
+
+    /// The character `chi_s(e) = (-1)^(popcount(s & e))`.
+    fn chi(s: usize, e: usize) -> f64 {
+        if (s & e).count_ones().is_multiple_of(2) {
+            1.0
+        } else {
+            -1.0
+        }
+    }
+
+    /// The nodes' orbits: for each node its representative (the smallest node of its orbit)
+    /// and an element taking the representative onto it, and the size of its stabiliser.
+    fn orbits(self) -> Vec<(usize, usize, usize)> {
+        (0..self.bodies * self.points)
+            .map(|g| {
+                let rep = self.elements().map(|e| self.act(e, g)).min().unwrap_or(g);
+                let elem = self
+                    .elements()
+                    .find(|&e| self.act(e, rep) == g)
+                    .unwrap_or(0);
+                let fixed = self.elements().filter(|&e| self.act(e, g) == g).count();
+                (rep, elem, fixed)
+            })
+            .collect()
+    }
+}
+
+/// One of the four systems of [`Factorization::Symmetric`].
+#[derive(Debug)]
+struct Sector {
+    /// The representatives (nodes) whose orbits carry this character, in order.
+    reps: Vec<usize>,
+    /// Each node's position in `reps`, or `usize::MAX` if its orbit carries none.
+    position: Vec<usize>,
+    lu: Lu,
 }
 
 /// A dense LU with partial pivoting of a nonsingular square matrix.
@@ -417,41 +496,50 @@ impl Lu {
 }
 
 impl Factorization {
-    /// Factorises `a0` (`bodies * points` square), split by the reflection if `reflected`.
-    fn new(a0: &DMatrix<f64>, bodies: usize, points: usize, reflected: bool) -> Option<Self> {
-        if !reflected {
+    /// Factorises `a0` (`bodies * points` square), split by `symmetry` if any.
+    fn new(a0: &DMatrix<f64>, symmetry: Option<Symmetry>) -> Option<Self> {
+        let Some(symmetry) = symmetry else {
             return Lu::new(a0).map(Factorization::Full);
-        }
-        let half = points / 2;
-        let mirror = |j: usize| (points - j) % points;
-        let (ne, no) = (half + 1, half - 1);
-        let mut e = DMatrix::zeros(bodies * ne, bodies * ne);
-        let mut o = DMatrix::zeros(bodies * no, bodies * no);
-        // Column by column (the matrices are column-major).
-        for k in 0..bodies {
-            for rk in 0..=half {
-                let col = k * points + rk;
-                for i in 0..bodies {
-                    for ri in 0..=half {
-                        let row = i * points + ri;
-                        let direct = a0[(row, col)];
-                        if rk == 0 || rk == half {
-                            e[(i * ne + ri, k * ne + rk)] = direct;
-                        } else {
-                            let image = a0[(row, k * points + mirror(rk))];
-                            e[(i * ne + ri, k * ne + rk)] = direct + image;
-                            if ri != 0 && ri != half {
-                                o[(i * no + ri - 1, k * no + rk - 1)] = direct - image;
-                            }
-                        }
+        };
+        let orbits = symmetry.orbits();
+        let dim = symmetry.bodies * symmetry.points;
+        let mut sectors = Vec::with_capacity(4);
+        for s in symmetry.elements() {
+            // An orbit carries chi_s iff chi_s is 1 on its stabiliser.
+            let carries = |g: usize| {
+                symmetry
+                    .elements()
+                    .all(|e| symmetry.act(e, g) != g || Symmetry::chi(s, e) > 0.0)
+            };
+            let reps: Vec<usize> = (0..dim)
+                .filter(|&g| orbits[g].0 == g && carries(g))
+                .collect();
+            let mut position = vec![usize::MAX; dim];
+            for (q, &r) in reps.iter().enumerate() {
+                position[r] = q;
+            }
+            let mut e_mat = DMatrix::zeros(reps.len(), reps.len());
+            // Column by column (the matrices are column-major).
+            for (qs, &col) in reps.iter().enumerate() {
+                let weight = 1.0 / orbits[col].2 as f64;
+                for e in symmetry.elements() {
+                    let image = symmetry.act(e, col);
+                    let w = weight * Symmetry::chi(s, e);
+                    for (qr, &row) in reps.iter().enumerate() {
+                        e_mat[(qr, qs)] += w * a0[(row, image)];
                     }
                 }
             }
+            sectors.push(Sector {
+                reps,
+                position,
+                lu: Lu::new(&e_mat)?,
+            });
         }
-        Some(Factorization::Reflected {
-            points,
-            even: Lu::new(&e)?,
-            odd: Lu::new(&o)?,
+        Some(Factorization::Symmetric {
+            symmetry,
+            orbits,
+            sectors,
         })
     }
 
@@ -459,36 +547,41 @@ impl Factorization {
     fn solve_mut(&self, rhs: &mut DMatrix<f64>) {
         match self {
             Factorization::Full(lu) => lu.solve_mut(rhs),
-            Factorization::Reflected { points, even, odd } => {
-                let (p, half) = (*points, *points / 2);
-                let bodies = rhs.nrows() / p;
-                let (ne, no) = (half + 1, half - 1);
+            Factorization::Symmetric {
+                symmetry,
+                orbits,
+                sectors,
+            } => {
                 let cols = rhs.ncols();
-                let mut e = DMatrix::zeros(bodies * ne, cols);
-                let mut o = DMatrix::zeros(bodies * no, cols);
-                for c in 0..cols {
-                    for i in 0..bodies {
-                        for r in 0..=half {
-                            let u = rhs[(i * p + r, c)];
-                            let v = rhs[(i * p + (p - r) % p, c)];
-                            e[(i * ne + r, c)] = 0.5 * (u + v);
-                            if r != 0 && r != half {
-                                o[(i * no + r - 1, c)] = 0.5 * (u - v);
+                let order = symmetry.elements().len() as f64;
+                let parts: Vec<DMatrix<f64>> = sectors
+                    .iter()
+                    .enumerate()
+                    .map(|(s, sector)| {
+                        let mut f = DMatrix::zeros(sector.reps.len(), cols);
+                        for c in 0..cols {
+                            for (q, &r) in sector.reps.iter().enumerate() {
+                                f[(q, c)] = symmetry
+                                    .elements()
+                                    .map(|e| Symmetry::chi(s, e) * rhs[(symmetry.act(e, r), c)])
+                                    .sum::<f64>()
+                                    / order;
                             }
                         }
-                    }
-                }
-                even.solve_mut(&mut e);
-                odd.solve_mut(&mut o);
+                        sector.lu.solve_mut(&mut f);
+                        f
+                    })
+                    .collect();
                 for c in 0..cols {
-                    for i in 0..bodies {
-                        rhs[(i * p, c)] = e[(i * ne, c)];
-                        rhs[(i * p + half, c)] = e[(i * ne + half, c)];
-                        for r in 1..half {
-                            let (u, v) = (e[(i * ne + r, c)], o[(i * no + r - 1, c)]);
-                            rhs[(i * p + r, c)] = u + v;
-                            rhs[(i * p + p - r, c)] = u - v;
+                    for (g, &(rep, elem, _)) in orbits.iter().enumerate() {
+                        let mut u = 0.0;
+                        for (s, (sector, x)) in sectors.iter().zip(&parts).enumerate() {
+                            let q = sector.position[rep];
+                            if q != usize::MAX {
+                                u += Symmetry::chi(s, elem) * x[(q, c)];
+                            }
                         }
+                        rhs[(g, c)] = u;
                     }
                 }
             }
@@ -641,8 +734,9 @@ impl CoupledAddedMass {
             .load(std::sync::atomic::Ordering::Relaxed)
     }
 
-    /// How many of [`CoupledAddedMass::factorizations`] were split by the reflection symmetry
-    /// of a straight chain (two half-size LUs instead of one).
+    /// How many of [`CoupledAddedMass::factorizations`] were split by the symmetry of a
+    /// straight chain (four quarter-size LUs instead of one, or two half-size ones where the
+    /// centres are not equally spaced).
     pub fn reflected_factorizations(&self) -> usize {
         self.reflected.load(std::sync::atomic::Ordering::Relaxed)
     }
@@ -899,7 +993,8 @@ impl CoupledAddedMass {
                 }
             }
         }
-        let lu = self.factor(&key, &a[0], p)?;
+        let same_meshes = meshes.iter().all(|m| Arc::ptr_eq(m, &meshes[0]));
+        let lu = self.factor(&key, &a[0], p, same_meshes)?;
         // Solve part by part: x_k = A0^-1 (f_k - sum over nonempty submasks j of k of A_j x_{k-j}).
         // The parts j >= 1 of the matrix vanish in the diagonal blocks (a body's own geometry
         // does not move), so only the blocks between different bodies are multiplied.
@@ -1037,7 +1132,13 @@ impl CoupledAddedMass {
         Ok(t)
     }
 
-    fn factor(&self, key: &[f64], a0: &DMatrix<f64>, points: usize) -> Result<Factor> {
+    fn factor(
+        &self,
+        key: &[f64],
+        a0: &DMatrix<f64>,
+        points: usize,
+        same_meshes: bool,
+    ) -> Result<Factor> {
         let mut cache = self.cache.lock().unwrap_or_else(|e| e.into_inner());
         if let Some((k, lu)) = cache.as_ref()
             && k.as_slice() == key
@@ -1046,16 +1147,30 @@ impl CoupledAddedMass {
         }
         self.factorizations
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        // Symmetric about the x axis: every centre on it, every heading zero (exactly).
+        // The straight chain: every centre on the x axis, every heading zero (exactly); the
+        // reversal too if the centres are equally spaced (to rounding) and every body has the
+        // same mesh.
+        let n = self.links;
         let reflected = self.reflection
             && key
                 .chunks(4)
                 .all(|q| q[1] == 0.0 && q[2] == 1.0 && q[3] == 0.0);
+        let symmetry = reflected.then(|| {
+            let x = |i: usize| key[4 * i];
+            let (ends, span) = (x(0) + x(n - 1), (x(n - 1) - x(0)).abs());
+            Symmetry {
+                bodies: n,
+                points,
+                reversal: same_meshes
+                    && (0..n)
+                        .all(|i| (x(i) + x(n - 1 - i) - ends).abs() <= 8.0 * f64::EPSILON * span),
+            }
+        });
         if reflected {
             self.reflected
                 .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
-        let lu = Factorization::new(a0, self.links, points, reflected)
+        let lu = Factorization::new(a0, symmetry)
             .map(Arc::new)
             .ok_or(Error::Singular {
                 what: "the boundary integral system",

@@ -1,7 +1,10 @@
 // The static server behind `npm start` and the browser tests (scripts/serve.mjs).
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { startServer } from '../../scripts/serve.mjs';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import * as esbuild from 'esbuild';
+import { repoRoot, startServer } from '../../scripts/serve.mjs';
 
 let server;
 before(async () => {
@@ -58,4 +61,14 @@ test('refuses dot-files, escapes from the root and other methods', async () => {
   const post = await get('/', { method: 'POST' });
   assert.equal(post.status, 405);
   await post.arrayBuffer();
+});
+
+test('index.html preloads every module the page imports, and no other', async () => {
+  const built = await esbuild.build({ entryPoints: ['www/main.js'], absWorkingDir: repoRoot, bundle: true, write: false, metafile: true, format: 'esm', logLevel: 'silent' });
+  const imported = Object.keys(built.metafile.inputs).filter((file) => file !== 'www/main.js').sort();
+  const html = readFileSync(join(repoRoot, 'index.html'), 'utf8');
+  const preloaded = [...html.matchAll(/<link rel="modulepreload" href="([^"]+)">/g)].map((m) => m[1]).sort();
+  assert.ok(imported.length > 10, `the import graph of www/main.js: ${imported.join(', ')}`);
+  assert.deepEqual(preloaded, imported);
+  for (const file of preloaded) assert.equal((await get(file)).status, 200, file);
 });

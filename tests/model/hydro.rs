@@ -518,10 +518,10 @@ fn taylor_expansion_by_the_reversal_equals_direct_hyper_dual_solves() {
 }
 
 #[test]
-fn reflection_split_solve_equals_the_whole_solve() {
-    // The straight chain's system split by the reflection y -> -y (two LUs of half size)
-    // against the whole system's LU: the added mass and its exact first and second
-    // derivatives (the hyper-dual Taylor expansion the linearisation uses).
+fn symmetry_split_solve_equals_the_whole_solve() {
+    // The straight chain's system split by the reflection y -> -y and the reversal (four LUs
+    // of a quarter size) against the whole system's LU: the added mass and its exact first and
+    // second derivatives (the hyper-dual Taylor expansion the linearisation uses).
     use num_dual::HyperDual64;
     for (n, b, gap) in [
         (1, 0.3, 0.0),
@@ -574,6 +574,23 @@ fn reflection_split_solve_equals_the_whole_solve() {
             assert_eq!(split.reflected_factorizations(), 1);
         }
     }
+    // Centres on the axis but not equally spaced: the reflection alone splits the system.
+    let place = [
+        [0.0, 0.0, 1.0, 0.0],
+        [2.1, 0.0, 1.0, 0.0],
+        [4.35, 0.0, 1.0, 0.0],
+    ];
+    let split = CoupledAddedMass::new(3, 0.3, 0.1).unwrap();
+    let whole = CoupledAddedMass::new(3, 0.3, 0.1)
+        .unwrap()
+        .without_reflection();
+    let ms = split.added_mass_at_placements(&place).unwrap();
+    let mw = whole.added_mass_at_placements(&place).unwrap();
+    let scale = mw.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    for (s, w) in ms.iter().zip(&mw) {
+        assert!((s - w).abs() < 1e-13 * scale, "unequal spacing: {s} vs {w}");
+    }
+    assert_eq!(split.reflected_factorizations(), 1);
 }
 
 #[test]
