@@ -7,7 +7,7 @@
 /* global uPlot */
 import { axisStyle, theme } from './colors.js';
 import { boundaryColumns } from './edges.js';
-import { fmt, h } from './format.js';
+import { fmt, h, mean } from './format.js';
 import { Progress } from './progress.js';
 
 /** The kappa axis. */
@@ -41,6 +41,8 @@ export class LimitView {
     this.runner = runner;
     this.bar = new Progress(statusEl, 'Progress of the long-chains view');
     this.kRef = (links) => core.kRef({ links });
+    /** The k a click at (b, kappa) sets in state `s` (the core's limitPick; null for one link). */
+    this.pickedK = (s, b, kappa) => core.limitPick(s, b, kappa).k ?? null;
     this.viewColumns = (links) => core.viewColumns({ links });
     /** The chains always shown (the current N is added). */
     this.viewLinks = Array.from(core.viewLinks());
@@ -207,8 +209,8 @@ export class LimitView {
     }
     const b = u.posToVal(left, 'x');
     const kappa = u.posToVal(top, 'y');
-    const n = this.state?.links ?? 2;
-    const k = n >= 2 ? ` (k = ${fmt(kappa * this.kRef(n), 5)} for N = ${n})` : '';
+    const picked = this.state ? this.pickedK(this.state, b, kappa) : null;
+    const k = picked !== null ? ` (k = ${fmt(Number(picked), 5)} for N = ${this.state.links})` : '';
     this.readoutEl.textContent = `b = ${fmt(b, 4)}, κ = ${fmt(kappa, 4)}${k}`;
   }
 
@@ -299,7 +301,7 @@ export class LimitView {
     }
     // The current point (b, k / k_ref(N)).
     if (this.state && current >= 2) {
-      const kappa = this.state.k.reduce((a, b) => a + b, 0) / this.state.k.length / this.kRef(current);
+      const kappa = mean(this.state.k) / this.kRef(current);
       const [x, y] = this.px(u, this.state.b, Math.min(kappa, KAPPA_RANGE[1]));
       ctx.strokeStyle = th.fg;
       ctx.lineWidth = 2 * dpr;

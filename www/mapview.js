@@ -16,7 +16,7 @@
 import { VERDICTS } from './colors.js';
 import { fluidArgs } from './describe.js';
 import { boundaryColumns } from './edges.js';
-import { messageOf } from './format.js';
+import { mean, messageOf, uniform } from './format.js';
 import { MapRenderer } from './maprender.js';
 import { Progress } from './progress.js';
 import { Cancelled } from './pool.js';
@@ -97,9 +97,7 @@ export class MapView {
     this.kRange = state.kRange.slice();
     this.fluid = state.links > 1 ? fluidArgs(state) : {};
     this.render.setFrame(this.links, this.bRange, this.kRange);
-    const ks = state.k;
-    const k = ks.length ? ks.reduce((a, x) => a + x, 0) / ks.length : NaN;
-    this.render.setPoint({ b: state.b, k, perJoint: ks.length > 1 && !ks.every((x) => x === ks[0]) });
+    this.render.setPoint({ b: state.b, k: mean(state.k), perJoint: !uniform(state.k) });
     this.compute();
   }
 

@@ -379,6 +379,10 @@ test('the long-chains view (views=limit, embedded): N overlaid, the continuum an
     const s = await stateOf(page);
     const kRef4 = 1 / (4 * Math.sin(Math.PI / 8) ** 2);
     assert.ok(Math.abs(s.k[0] / kRef4 - 0.72) < 0.01, `k = ${s.k} (kappa ${s.k[0] / kRef4})`);
+    // The readout at the pointer names the k that the click set (both from the core's limitPick).
+    const readout = await page.locator('#limit-hover').textContent();
+    const shown = /\(k = ([0-9.e+-]+) for N = 4\)/.exec(readout);
+    assert.ok(shown && Math.abs(Number(shown[1]) - s.k[0]) <= 1e-4 * s.k[0], `${readout} vs k = ${s.k}`);
     assert.equal(new URL(page.url()).searchParams.get('views'), 'limit');
     assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
   } finally {
