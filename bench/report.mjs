@@ -494,24 +494,26 @@ ${secs(perStepW ? perStepW / 12 : null)} per right-hand side in wasm against ${s
     loose ? ` Part of it is the tolerance: at rtol = atol = 1e-10 linkfish natively takes ${loose.steps} steps and ${secs(med(loose.time))}, with an energy error (${sci(loose.energy_drift)}) still below solve_ivp's.` : ''
   }
 The right-hand side is no longer the dense one: the articulated-body algorithm costs
-${rh ? secs(med((rh.rows.find((r) => r.links === 3) || {}).articulated || [NaN])) : NM} per evaluation natively at N = 3 (section 5). Native profile of this run (perf, commit
-after the articulated-body change): the right-hand side and its caller \`System::diff\` ~55 % (of
-which \`sincos\` ~12 %: one per joint and one for the heading per evaluation), the DOP853 step
-of \`differential-equations\` and the sampling inlined in \`simulate\` ~18 %, the allocator ~7 %
-(the crate's \`Vec\` states per step, the poses of each sample), its error norm ~2 %. At ~${ws && ns ? sig(med(ws.time) / med(ns.time), 2) : NM}×
-native in wasm, what is left is spread over the integrator's own loop as much as the physics:
-a step loop on fixed-size arrays without the crate's per-step \`Vec\`s, and the looser tolerance
-solve_ivp is given, are what remains. The energy error is already ${ws && ps ? sig(ps.energy_drift / ws.energy_drift, 2) : NM}× smaller than solve_ivp's.`);
+${rh ? secs(med((rh.rows.find((r) => r.links === 3) || {}).articulated || [NaN])) : NM} per evaluation natively at N = 3 (section 5). The steps are those of
+\`differential-equations\`' DOP853 bit for bit (a unit test steps both, rejections included), taken
+by the allocation-free driver of \`src/analysis/dop853.rs\`: the crate's own step cloned its \`Vec\`
+state for every stage and computed the three extra stages of its dense output after every step
+(15 right-hand sides per step; 12 now, the interpolant being rebuilt by the crate only on the
+step where links first overlap).${ws?.cpu ? ` CPU time of the wasm run: ${secs(med(ws.cpu))} (median), against ${secs(med(ws.time))} of wall time.` : ''} At ~${ws && ns ? sig(med(ws.time) / med(ns.time), 2) : NM}×
+native in wasm, what is left is the right-hand side itself (one \`sin_cos\` per joint and one for
+the heading per evaluation) and a tolerance 100× tighter than solve_ivp's. The energy error is already ${ws && ps ? sig(ps.energy_drift / ws.energy_drift, 2) : NM}× smaller than solve_ivp's.`);
 }
 if (notMet.has('sim64')) {
   const d = lgRow('dop853');
   limits.push(`### The N = 64 run in wasm (${wl ? secs(med(wl.time)) : NM}, target 2 s)
 
 ${wl ? wl.steps : NM} DOP853 steps, ${secs(wl ? med(wl.time) / wl.steps : null)} per step in wasm against ${secs(d ? med(d.time) / d.steps : null)} natively (12
-right-hand sides per step, each ${rh ? secs(med((rh.rows.find((r) => r.links === 64) || {}).articulated || [NaN])) : NM} natively at N = 64); the rest of a step is the integrator's own
+right-hand sides per step, 15 before the driver of \`src/analysis/dop853.rs\`, each ${rh ? secs(med((rh.rows.find((r) => r.links === 64) || {}).articulated || [NaN])) : NM} natively at N = 64); the rest of a step is the integrator's own
 work, the overlap test of every pair of links after each step (2016 pairs, most rejected by
 their distance) and the 2001 samples. The step count is set by the accuracy asked for
-(rtol = 1e-12), not by stability (see above). ${cli && d ? `The machine was loaded during this run (load average above): the CLI's
+(rtol = 1e-12), not by stability (see above). Native profile (perf, test profile, after that
+driver): the articulated-body right-hand side ~61 % with \`sincos\` ~13 %, the overlap test ~8 %,
+the DOP853 step ~8 %.${wl?.cpu ? ` CPU time of the wasm run: ${secs(med(wl.cpu))} (median).` : ''} ${cli && d ? `The machine was loaded during this run (load average above): the CLI's
 same run took ${secs(cli.user_s)} of CPU for ${secs(cli.wall_s)} of wall time, while the native case's median was ${secs(med(d.time))}, i.e. wall times here are
 about ${sig(med(d.time) / cli.user_s, 2)}× the CPU time the run needs; at the same ratio the wasm run needs about ${secs(med(wl.time) * cli.user_s / med(d.time))}.` : ''}`);
 }

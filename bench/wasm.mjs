@@ -48,17 +48,27 @@ const FAST = { minReps: 5, maxReps: 30, minTotal: 2.0 };
 const SLOW = { minReps: 3, maxReps: 5, minTotal: 0.0 };
 const QUICK = { minReps: 1, maxReps: 1, minTotal: 0.0 };
 
-// One untimed warm-up unless it took over a second, then at least minReps runs and minTotal
-// seconds (or maxReps). Seconds.
-function timeIt(reps, f) {
+// One untimed warm-up unless it took over `reps.keepFirstOver` seconds (1 by default), then at
+// least minReps runs and minTotal seconds (or maxReps). Seconds. V8 runs a function in its
+// baseline compiler (Liftoff) until it has tiered up, and a wasm function that is running when
+// its optimised code is ready finishes in baseline code (no on-stack replacement), so a first
+// run is partly baseline code: the runs, whose single `simulate` call lasts seconds at N = 64,
+// never count it.
+// `cpu` collects each run's CPU time of this process (process.cpuUsage), which a loaded
+// machine inflates less than the wall time.
+function timeIt(reps, f, cpu = []) {
   const once = () => {
+    const c0 = process.cpuUsage();
     const t0 = performance.now();
     f();
+    const c = process.cpuUsage(c0);
+    cpu.push((c.user + c.system) / 1e6);
     return (performance.now() - t0) / 1000;
   };
   const samples = [];
   const first = once();
-  if (first > 1.0) samples.push(first);
+  if (first > (reps.keepFirstOver ?? 1.0)) samples.push(first);
+  else cpu.length = 0;
   const sum = () => samples.reduce((a, b) => a + b, 0);
   while (samples.length < reps.minReps || (sum() < reps.minTotal && samples.length < reps.maxReps)) {
     samples.push(once());
@@ -148,15 +158,16 @@ function sim() {
   const steps = s.steps();
   const error = s.error() ?? null;
   s.free();
-  const samples = timeIt(quick ? QUICK : FAST, () => {
+  const cpu = [];
+  const samples = timeIt({ ...(quick ? QUICK : FAST), keepFirstOver: Infinity }, () => {
     const r = new wasm.Simulation(req);
     r.energyDrift();
     r.free();
-  });
-  log(`simulation N = 3 to t = 100: ${median(samples).toFixed(4)} s median, energy error ` +
-    `${drift.toExponential(2)}`);
+  }, cpu);
+  log(`simulation N = 3 to t = 100: ${median(samples).toFixed(4)} s median (CPU ${median(cpu).toFixed(4)} s), ` +
+    `energy error ${drift.toExponential(2)}`);
   return {
-    sim: { request: req, time: stats(samples), energy_drift: drift, steps, error },
+    sim: { request: req, time: stats(samples), cpu: stats(cpu), energy_drift: drift, steps, error },
     gauss: runCase({ ...req, method: 'gauss' }, quick ? QUICK : FAST),
     // The long-chain run of the targets (long_config in bench/native.rs).
     long: runCase({
@@ -170,14 +181,15 @@ function runCase(req, reps) {
   const s = new wasm.Simulation(req);
   const result = { request: req, energy_drift: s.energyDrift(), steps: s.steps(), error: s.error() ?? null };
   s.free();
-  const samples = timeIt(reps, () => {
+  const cpu = [];
+  const samples = timeIt({ ...reps, keepFirstOver: Infinity }, () => {
     const r = new wasm.Simulation(req);
     r.energyDrift();
     r.free();
-  });
-  log(`simulation N = ${req.links}, method ${req.method ?? 'default'}: ${median(samples).toFixed(4)} s median, ` +
-    `${result.steps} steps, energy error ${result.energy_drift.toExponential(2)}`);
-  return { ...result, time: stats(samples) };
+  }, cpu);
+  log(`simulation N = ${req.links}, method ${req.method ?? 'default'}: ${median(samples).toFixed(4)} s median ` +
+    `(CPU ${median(cpu).toFixed(4)} s), ${result.steps} steps, energy error ${result.energy_drift.toExponential(2)}`);
+  return { ...result, time: stats(samples), cpu: stats(cpu) };
 }
 
 // The coupled hydrodynamics (case_coupled in bench/native.rs): one added-mass call and the

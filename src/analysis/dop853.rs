@@ -152,6 +152,12 @@ impl Dop853 {
     /// Attempts one step with the right-hand side `f(t, y, dydt)`: `Ok(true)` if it was
     /// accepted (the state advanced), `Ok(false)` if its error estimate rejected it (the next
     /// attempt is shorter).
+    ///
+    /// Never inlined: in WebAssembly, V8 first runs every function in its baseline compiler
+    /// and switches to optimised code only at the next call (no on-stack replacement), so the
+    /// step loop, kept apart from the once-called `simulate`, is optimised during a run's
+    /// first steps instead of after the run.
+    #[inline(never)]
     pub fn step(&mut self, f: &mut impl FnMut(f64, &[f64], &mut [f64])) -> Result<bool, StepError> {
         if self.h.abs() < self.h_prev.abs() * UNDERFLOW {
             return Err(StepError::StepSize);
