@@ -65,8 +65,12 @@ export function showVerdict(core, el, s) {
   }
 }
 
-/** The map's hover line for (b, k) with `links` links, from the core's eigen(). */
-export function describePoint(core, links, b, k) {
+/**
+ * The map's hover line for (b, k) with `links` links, from the core's eigen() for the fluid
+ * model of the map (`fluid`: `fluidArgs` of the state, so a coupled map is described by the
+ * coupled model).
+ */
+export function describePoint(core, links, b, k, fluid = {}) {
   if (links < 2) {
     try {
       return `b = ${fmt(b, 4)}: ${verdictWord(core.eigen({ links: 1, b }))} (one link: no k)`;
@@ -75,7 +79,7 @@ export function describePoint(core, links, b, k) {
     }
   }
   try {
-    return `b = ${fmt(b, 4)}, k = ${fmt(k, 4)}: ${verdictWord(core.eigen({ links, b, k }))}`;
+    return `b = ${fmt(b, 4)}, k = ${fmt(k, 4)}: ${verdictWord(core.eigen({ links, b, k, ...fluid }))}`;
   } catch (err) {
     return `b = ${fmt(b, 4)}, k = ${fmt(k, 4)}: ${err instanceof Error ? err.message : String(err)}`;
   }

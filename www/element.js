@@ -20,7 +20,7 @@ import * as core from './pkg/linkfish.js';
 import { BUILD, stylesheet, wasmModule } from './env.js';
 import { LIGHT, useFixedTheme } from './colors.js';
 import { AnimationView } from './animview.js';
-import { describePoint, describeRun, kArgs, runLabel, showVerdict, simulationArgs, sweepArgs, sweepStatus } from './describe.js';
+import { describePoint, describeRun, fluidArgs, kArgs, runLabel, showVerdict, simulationArgs, sweepArgs, sweepStatus } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { LimitView } from './limitview.js';
@@ -95,7 +95,7 @@ function mapRenderer(host, root, rt) {
     statusEl,
     legendEl,
     pool: rt.pool.client(),
-    describe: (b, k) => describePoint(rt.core, state.links, b, k),
+    describe: (b, k) => describePoint(rt.core, state.links, b, k, fluidArgs(state)),
     core: rt.core,
     onPick: (b, k, bStep, kStep) => host.pick((s) => rt.core.mapPick(s, b, k, bStep, kStep)),
     onStart: () => host.busy(),

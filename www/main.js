@@ -9,7 +9,7 @@ import { AnimationView } from './animview.js';
 import { HUES } from './colors.js';
 import { scheduleSimulation, scheduleSweep, updateVerdict } from './compute.js';
 import { bindControls, clearErrors, ERROR_SLOT, showErrors, showUrlErrors, syncControls } from './controls.js';
-import { describePoint } from './describe.js';
+import { describePoint, fluidArgs } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { BUILD, wasmModule } from './env.js';
@@ -114,7 +114,7 @@ function buildViews(page) {
     legendEl: $('map-legend'),
     pool: pool.client(),
     core,
-    describe: (b, k) => describePoint(core, page.state.links, b, k),
+    describe: (b, k) => describePoint(core, page.state.links, b, k, fluidArgs(page.state)),
     onPick: (b, k, bStep, kStep) => pick(page, core.mapPick(page.state, b, k, bStep, kStep)),
     // data-map-ready: "1" once the first full map of the current N and ranges is drawn;
     // removed while a new one is being computed.

@@ -532,6 +532,11 @@ test('coupled hydrodynamics: the toggle recomputes the verdict and the map and t
     assert.ok(distance(after.rgb, after.palette[0]) > 60, `coupled (0.14, 0.43) should be unstable, got ${after.rgb}`);
     const inside = await mapPixel(page, 0.2, 0.3);
     assert.ok(distance(inside.rgb, inside.palette[0]) < 10, `coupled (0.2, 0.3) should be stable, got ${inside.rgb}`);
+    // The hover line describes the model the map shows: the coupled one (at the current point,
+    // whose decoupled verdict is stable).
+    const here = await mapPixel(page, 0.2, 0.43);
+    await page.mouse.move(here.clientX, here.clientY);
+    await waitFor(page, () => /^b = 0\.\d+, k = 0\.\d+: divergence, growth rate \d/.test(document.getElementById('map-hover').textContent), 'the coupled hover verdict at (0.2, 0.43)');
 
     // A gap the coupled model cannot resolve: an error next to the control, nothing applied.
     await page.fill('#in-gap', '0.001');
@@ -544,6 +549,11 @@ test('coupled hydrodynamics: the toggle recomputes the verdict and the map and t
     await page.selectOption('#in-hydro', 'decoupled');
     await waitFor(page, () => document.getElementById('verdict').dataset.verdict === 'stable', 'the decoupled verdict');
     assert.equal(new URL(page.url()).searchParams.get('hydro'), null);
+    await waitFor(page, () => document.body.dataset.mapReady === '1', 'the decoupled map again', 180_000);
+    const back = await mapPixel(page, 0.2, 0.43);
+    await page.mouse.move(back.clientX + 1, back.clientY);
+    await page.mouse.move(back.clientX, back.clientY);
+    await waitFor(page, () => /^b = 0\.\d+, k = 0\.\d+: stable$/.test(document.getElementById('map-hover').textContent), 'the decoupled hover verdict at (0.2, 0.43)');
     assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
   } finally {
     await context.close();
