@@ -9,7 +9,9 @@
 //
 // * time to the first complete N = 2 map: from navigation start (performance.timeOrigin) to the
 //   moment `data-map-ready` is first set on <body> (document.body.dataset.mapReady), observed
-//   by a MutationObserver installed before any page script runs;
+//   by a MutationObserver installed before any page script runs; and, to explain it, when the
+//   downloads ended and the page's own `linkfish:*` performance marks were set (modules
+//   evaluated, wasm compiled, instantiated, views built, map computed, map ready, ...);
 // * animation frame rate while a map is recomputed: the page's own requestAnimationFrame
 //   callbacks are counted (distinct frame timestamps). A recompute is requested the way a
 //   user would: by changing a map control (an element marked `data-map-control`, or an
@@ -133,6 +135,23 @@ function requestByUrl() {
   return 'pushed the URL query ?n=3 and dispatched popstate';
 }
 
+/**
+ * Runs in the page: when its start-up reached each step, in ms from navigation: the page's own
+ * `linkfish:*` performance marks (www/main.js, www/mapview.js) and the end of the downloads of
+ * the page script, uPlot and the wasm (resource timing).
+ */
+function phasesOf() {
+  const out = {};
+  for (const e of performance.getEntriesByType('resource')) {
+    const m = /\/(main\.js|uPlot\.iife\.min\.js|linkfish_bg\.wasm)$/.exec(e.name);
+    if (m && !(`fetched ${m[1]}` in out)) out[`fetched ${m[1]}`] = e.responseEnd;
+  }
+  for (const e of performance.getEntriesByType('mark')) {
+    if (e.name.startsWith('linkfish:') && !(e.name.slice(9) in out)) out[e.name.slice(9)] = e.startTime;
+  }
+  return out;
+}
+
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
 async function waitFor(page, fn, arg, timeout) {
@@ -195,6 +214,7 @@ async function oneRun(url, withRecompute) {
       return result;
     }
     result.first_map_ms = firstMap.t;
+    result.phases = await page.evaluate(phasesOf);
     if (!withRecompute) return result;
     // Is there an animation? One idle second.
     const t0 = await page.evaluate(() => performance.now());
@@ -394,7 +414,14 @@ result.summary = {
     ? null
     : runs.find((r) => r.fps_note)?.fps_note ?? (firstMaps.length ? 'not measured' : 'not measured: page lacks map'),
 };
+const phaseNames = [...new Set(runs.flatMap((r) => Object.keys(r.phases ?? {})))];
+result.summary.phases_ms = Object.fromEntries(
+  phaseNames
+    .map((name) => [name, median(runs.map((r) => r.phases?.[name]).filter((v) => v != null))])
+    .sort((a, b) => a[1] - b[1]),
+);
 const s = result.summary;
+log(`start-up (median ms from navigation): ${Object.entries(s.phases_ms).map(([k, v]) => `${k} ${v.toFixed(0)}`).join(', ')}`);
 log(s.first_map_ms != null ? `first map: ${s.first_map_ms.toFixed(0)} ms (median of ${s.first_map_reps})` : s.first_map_note);
 log(s.fps_during_recompute != null ? `fps while recomputing: ${s.fps_during_recompute.toFixed(1)}` : s.fps_note);
 const text = JSON.stringify(result, null, 2) + '\n';

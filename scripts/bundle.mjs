@@ -133,6 +133,7 @@ async function singleFile() {
   html = replaceOnce(html, /<link rel="stylesheet" href="www\/style\.css">/, `<style>${css}</style>`, 'the stylesheet link');
   html = replaceOnce(html, /[ \t]*<script defer src="www\/vendor\/uPlot\.iife\.min\.js"><\/script>\n/, '', 'the uPlot script');
   html = replaceOnce(html, /[ \t]*<link rel="preload" href="www\/pkg\/linkfish_bg\.wasm"[^>]*>\n/, '', 'the wasm preload');
+  html = replaceOnce(html, /[ \t]*<script type="module" async src="www\/env\.js"><\/script>\n/, '', 'the early wasm compile');
   html = replaceOnce(html, /[ \t]*<script type="module" src="www\/main\.js"><\/script>\n/, '', 'the page script');
   html = replaceOnce(html, /[ \t]*<!-- Every module the page imports[\s\S]*?-->\n(?:[ \t]*<link rel="modulepreload"[^>]*>\n)+/, '', 'the module preloads');
   html = replaceOnce(html, /<\/body>/, `<script>${uplotScript}</script>\n<script>${appScript}</script>\n</body>`, '</body>');

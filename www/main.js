@@ -15,7 +15,7 @@ import { EnergyView } from './energyview.js';
 import { BUILD, wasmModule } from './env.js';
 import { $, messageOf, mean } from './format.js';
 import { LimitView } from './limitview.js';
-import { MapView } from './mapview.js';
+import { firstMapOnThisThread, MapView } from './mapview.js';
 import { compareKey, newPage, propose, queryOf, urlFor, writeUrl } from './pagestate.js';
 import { Progress } from './progress.js';
 import { SharedPool, workerCount } from './scheduler.js';
@@ -24,26 +24,49 @@ import { SnapshotView } from './snapview.js';
 
 const sameList = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]);
 
-/** Applies a validated state: controls, URL, and the views that depend on what changed. */
-function commit(page, next, { source = null, url = true } = {}) {
+/**
+ * Applies a validated state: controls, URL, the map, then the views that depend on what changed.
+ * `mapFirst` (the page's first state): the map is drawn and painted before the other views are
+ * given the state; the returned promise settles once they have it.
+ */
+function commit(page, next, { source = null, url = true, mapFirst = false } = {}) {
   const prev = page.state;
   page.state = next;
-  const state = next;
-  if (state.k.length) page.lastK = state.k[0];
-  const changed = (keys) => !prev || keys.some((key) => JSON.stringify(prev[key]) !== JSON.stringify(state[key]));
+  if (next.k.length) page.lastK = next.k[0];
   syncControls(page, source);
   if (url) writeUrl(page);
   updateShare(page);
   applyLayout(page);
-  const { map, limit, eigen } = page.views;
   // The map first: its work starts in the workers while this thread finds the verdict.
-  map.setState(state);
+  page.views.map.setState(next);
+  if (!mapFirst) return commitViews(page, prev);
+  // Whatever state is current by then (a commit meanwhile has done this for its own).
+  return afterPaint().then(() => commitViews(page, null));
+}
+
+/** Gives the views but the map the current state, those that depend on what changed since `prev`. */
+function commitViews(page, prev) {
+  const state = page.state;
+  const changed = (keys) => !prev || keys.some((key) => JSON.stringify(prev[key]) !== JSON.stringify(state[key]));
+  const { limit, eigen } = page.views;
   if (changed(['links', 'b', 'k', 'hydro', 'gap'])) updateVerdict(page);
   limit.setState(state);
   eigen.setK(state.k.length ? mean(state.k) : NaN);
   if (changed(['links', 'b', 'kRange', 'hydro', 'gap'])) scheduleSweep(page);
   if (changed(['links', 'b', 'k', 'theta0', 'speed', 'tEnd', 'hydro', 'gap'])) scheduleSimulation(page);
   document.body.dataset.state = queryOf(page);
+}
+
+/** Resolves after the next frame is painted (or 100 ms, in a tab that draws no frames). */
+function afterPaint() {
+  return new Promise((resolve) => {
+    const done = () => setTimeout(resolve, 0);
+    const timer = setTimeout(done, 100);
+    requestAnimationFrame(() => {
+      clearTimeout(timer);
+      done();
+    });
+  });
 }
 
 /** Proposes changes from a control; shows the errors next to it or commits. */
@@ -122,6 +145,7 @@ function buildViews(page) {
       delete document.body.dataset.mapReady;
     },
     onReady: () => {
+      if (!performance.getEntriesByName('linkfish:map-ready').length) performance.mark('linkfish:map-ready');
       document.body.dataset.mapReady = '1';
     },
   });
@@ -164,16 +188,28 @@ function buildViews(page) {
   };
 }
 
+/**
+ * Starts the page. Its start-up sets performance marks `linkfish:NAME` (read by
+ * bench/page.mjs): `modules` (every module evaluated), `compiled` (the wasm), `instantiated`,
+ * `views` (built and bound), `map-start` and `map-computed` (the first map on this thread,
+ * www/mapview.js), `map-ready` (the first complete map drawn), `committed` (the first state
+ * applied) and `ready`.
+ */
 async function main() {
+  performance.mark('linkfish:modules');
   const module = await wasmModule();
+  performance.mark('linkfish:compiled');
+  core.initSync({ module });
+  performance.mark('linkfish:instantiated');
+  const { state: initial, errors } = core.parseState(location.search);
   // One pool of workers for everything (the map, the sweep, the runs, the long-chains view);
   // each user is a client whose cancelling stops only its own work. The workers get the
-  // compiled module (none of them compiles the wasm again) and start at once, loading while
-  // this thread builds the page.
+  // compiled module (none of them compiles the wasm again). They start loading now if the
+  // first map needs them, else once it is drawn: a first map computed on this thread has the
+  // cores to itself.
   const workers = workerCount();
   const pool = new SharedPool(module, workers);
-  pool.warm();
-  core.initSync({ module });
+  if (!firstMapOnThisThread(initial)) pool.warm();
   const page = newPage(core);
   page.apply = (changes, opts) => apply(page, changes, opts);
   page.applyPreset = (p) => applyPreset(page, p);
@@ -187,10 +223,12 @@ async function main() {
   buildViews(page);
   bindControls(page);
   bindShare(page);
+  performance.mark('linkfish:views');
 
-  const { state: initial, errors } = core.parseState(location.search);
   showUrlErrors(errors);
-  commit(page, initial, { url: errors.length === 0 && location.search.length > 1 });
+  await commit(page, initial, { url: errors.length === 0 && location.search.length > 1, mapFirst: true });
+  performance.mark('linkfish:committed');
+  pool.warm();
   // Each rejected value of the link next to its control (the control shows the default).
   for (const e of errors) {
     const slot = ERROR_SLOT[e.field];
@@ -240,6 +278,7 @@ async function main() {
     workers,
     build: BUILD,
   };
+  performance.mark('linkfish:ready');
   document.body.dataset.ready = '1';
 }
 

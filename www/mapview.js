@@ -40,6 +40,24 @@ function chunks(n, parts) {
   return out;
 }
 
+/** The chunks in the order ends first: c0, cn, c1, cn-1, ... (see `runLevel`). */
+function endsFirst(list) {
+  const out = [];
+  for (let i = 0, j = list.length - 1; i <= j; i++, j--) {
+    out.push(list[i]);
+    if (j > i) out.push(list[j]);
+  }
+  return out;
+}
+
+/**
+ * Whether the first map of `state` is computed on the page's thread (one link, and the paper's
+ * model for N = 2, 3: see `computeFull`) rather than in the workers.
+ */
+export function firstMapOnThisThread(state) {
+  return state.links < 2 || (state.links <= 3 && !fluidArgs(state).hydro);
+}
+
 /** Time budget (ms of wall-clock time) of the first complete map; refinement comes after. */
 const FIRST_MAP_BUDGET_MS = 7000;
 /** Time budget of each later refinement step. */
@@ -171,7 +189,9 @@ export class MapView {
     this.directUsed = true;
     // In the workers, the first complete map goes before the other views' work (the sweep and
     // the run would otherwise take workers from it).
+    if (direct) performance.mark('linkfish:map-start');
     const full = direct ? this.levelDirect(links, want.nb, want.nk) : await this.pool.urgently(() => this.runLevel(links, want.nb, want.nk));
+    if (direct) performance.mark('linkfish:map-computed');
     this.render.setContour(full);
     this.ready(full);
     const kMax = Math.min(this.kRange[1], this.limits.kMaxSearch);
@@ -314,10 +334,10 @@ export class MapView {
     const verdict = new Uint8Array(nb * nk);
     const workers = this.pool.size;
     // The coupled fluid's columns cost milliseconds each, and far more at the ends of the b
-    // range (finer meshes) than in its middle: tasks of a few columns keep every worker busy
-    // to the end. The closed form's columns are cheap: few tasks.
+    // range (finer meshes) than in its middle: tasks of a few columns, the costly ends first,
+    // keep every worker busy to the end. The closed form's columns are cheap: few tasks.
     const coupled = this.fluid.hydro === 'coupled';
-    const parts = chunks(nb, coupled ? Math.ceil(nb / COUPLED_COLUMNS_PER_TASK) : nb >= 128 ? workers * 6 : workers);
+    const parts = coupled ? endsFirst(chunks(nb, Math.ceil(nb / COUPLED_COLUMNS_PER_TASK))) : chunks(nb, nb >= 128 ? workers * 6 : workers);
     let done = 0;
     let cpu = 0;
     const tasks = parts.map(([i0, i1]) => ({
