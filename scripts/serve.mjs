@@ -5,7 +5,9 @@
 //
 // Only GET and HEAD; no directory listings (a directory serves its index.html); dot-files and
 // paths escaping the root are refused; every response carries `Cache-Control: no-store` so a
-// rebuilt www/pkg is always picked up, and the page's Content-Security-Policy (the same as the
+// rebuilt www/pkg is always picked up (and the repository's www/page.bundle.js is rebuilt
+// before it is served whenever a module of the page is newer than it: scripts/bundle.mjs), and
+// the page's Content-Security-Policy (the same as the
 // meta tag of index.html: own scripts and wasm only, no other host). The single-file build
 // (a file named linkfish.html) carries its own, stricter policy with the hashes of its inline
 // scripts, so it gets no header that would forbid them.
@@ -14,6 +16,7 @@ import { createReadStream } from 'node:fs';
 import { stat } from 'node:fs/promises';
 import { basename, extname, join, resolve, sep } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
+import { freshPageBundle, PAGE_BUNDLE } from './bundle.mjs';
 
 export const repoRoot = resolve(fileURLToPath(new URL('..', import.meta.url)));
 
@@ -75,6 +78,14 @@ async function handle(root, req, res) {
   }
   let file = resolve(join(root, pathname));
   if (file !== root && !file.startsWith(root + sep)) return send(res, 404, 'not found');
+  if (root === repoRoot && pathname === `/${PAGE_BUNDLE}`) {
+    // The page's bundle, rebuilt first if a module changed since it was written.
+    try {
+      await freshPageBundle();
+    } catch (err) {
+      return send(res, 500, `cannot bundle the page: ${err.message}`);
+    }
+  }
   let info;
   try {
     info = await stat(file);

@@ -86,6 +86,9 @@ export function theme() {
   return out;
 }
 
+/** The cursor options of the uPlot plots (a fresh object each): no drag-to-zoom, no points. */
+export const plotCursor = () => ({ drag: { x: false, y: false, setScale: false }, points: { show: false } });
+
 /** The axis style shared by every uPlot plot, in the theme `th`. */
 export function axisStyle(th) {
   return {

@@ -1,8 +1,8 @@
 // What the page asks the core for the current state besides the map: the verdict (on this
 // thread: one small eigen-solve), the eigenvalue sweep along k and the nonlinear run (in the
 // workers, debounced, the latest request winning), and the other runs of a Fig. 4 or 6 preset.
-import { describeParams, describeRun, runLabel, showVerdict, simulationArgs, sweepArgs, sweepStatus } from './describe.js';
-import { $, fmt, mean, messageOf, uniform } from './format.js';
+import { describeParams, describeRun, runLabel, showVerdict, simulationArgs, sweepInto } from './describe.js';
+import { $, fmt, messageOf, uniform } from './format.js';
 import { compareKey } from './pagestate.js';
 import { Cancelled } from './pool.js';
 import { say } from './share.js';
@@ -24,24 +24,13 @@ export function scheduleSweep(page) {
   page.timers.sweep = setTimeout(() => runSweep(page), 60);
 }
 
-async function runSweep(page) {
-  const s = page.state;
-  const view = page.views.eigen;
-  const bar = page.progress.sweep;
-  $('eigen-status').textContent = 'Computing the eigenvalues along k…';
-  bar.start();
-  try {
-    const sweep = await page.runners.sweeper.run('sweep', sweepArgs(s, page.core));
-    if (s !== page.state) return;
-    bar.end();
-    view.setSweep(sweep, s.kRange);
-    view.setK(mean(s.k));
-    $('eigen-status').textContent = sweepStatus(s);
-  } catch (err) {
-    if (err instanceof Cancelled) return;
-    bar.end();
-    $('eigen-status').textContent = `The eigenvalue sweep failed: ${messageOf(err)}`;
-  }
+function runSweep(page) {
+  const statusEl = $('eigen-status');
+  const { core, views, progress, runners } = page;
+  const fail = (message) => {
+    statusEl.textContent = message;
+  };
+  return sweepInto({ core, client: runners.sweeper, view: views.eigen, bar: progress.sweep, statusEl, isCurrent: (s) => s === page.state, onFail: fail }, page.state);
 }
 
 /** The other runs of the active Fig. 4 or 6 preset, for the energy plot. */

@@ -1,8 +1,22 @@
 // What the explorer page and the <linkfish-view> element say about a state, and the arguments
 // both send the core for it: one place for the verdict wording, the parameter summary, the
-// hover line of the map, the simulation's sample count and the eigenvalue sweep. Nothing here
-// computes physics; every number comes from the wasm core.
-import { fmt, h, messageOf, uniform } from './format.js';
+// hover line of the map, the simulation's sample count and the eigenvalue sweep (run and drawn
+// alike by both), and which state keys each computation depends on. Nothing here computes
+// physics; every number comes from the wasm core.
+import { fmt, h, mean, messageOf, uniform } from './format.js';
+import { Cancelled } from './pool.js';
+
+/** The state's keys each computation depends on (a change of any of them redoes it). */
+export const DEPENDS = {
+  verdict: ['links', 'b', 'k', 'hydro', 'gap'],
+  sweep: ['links', 'b', 'kRange', 'hydro', 'gap'],
+  run: ['links', 'b', 'k', 'theta0', 'speed', 'tEnd', 'hydro', 'gap'],
+};
+
+/** Whether any of `keys` differs between the states `prev` (null: none yet) and `next`. */
+export function changed(prev, next, keys) {
+  return !prev || keys.some((key) => JSON.stringify(prev[key]) !== JSON.stringify(next[key]));
+}
 
 /** The fluid arguments of a state for the core (`hydro`, `gap`): none for the paper's model. */
 export function fluidArgs(s) {
@@ -119,4 +133,28 @@ export function runLabel(s, verdict) {
 export function describeRun(s) {
   const theta = s.links < 2 ? '' : uniform(s.theta0) ? `, θ₀ = ${fmt(s.theta0[0], 4)} at every joint` : `, θ₀ = [${s.theta0.map((x) => fmt(x, 4)).join(', ')}]`;
   return `${describeParams(s)}${theta}, initial speed ${fmt(s.speed, 4)}.`;
+}
+
+/**
+ * Computes the eigenvalue sweep of state `s` on the pool client `client` and draws it in the
+ * EigenView `view`, with the progress bar `bar` and the status line `statusEl` (the page's and
+ * the <linkfish-view> element's eigen view). Calls `onDrawn()` once drawn, `onFail(message)` if
+ * it failed; nothing if it was cancelled or `isCurrent(s)` is false by the time it is done.
+ */
+export async function sweepInto({ core, client, view, bar, statusEl, isCurrent, onDrawn = () => {}, onFail }, s) {
+  statusEl.textContent = 'Computing the eigenvalues along k…';
+  bar.start();
+  try {
+    const sweep = await client.run('sweep', sweepArgs(s, core));
+    if (!isCurrent(s)) return;
+    bar.end();
+    view.setSweep(sweep, s.kRange);
+    view.setK(mean(s.k));
+    statusEl.textContent = sweepStatus(s);
+    onDrawn();
+  } catch (err) {
+    if (err instanceof Cancelled) return;
+    bar.end();
+    onFail(`The eigenvalue sweep failed: ${messageOf(err)}`);
+  }
 }

@@ -20,7 +20,7 @@ import * as core from './pkg/linkfish.js';
 import { BUILD, stylesheet, wasmModule } from './env.js';
 import { LIGHT, useFixedTheme } from './colors.js';
 import { AnimationView } from './animview.js';
-import { describePoint, describeRun, fluidArgs, kArgs, runLabel, showVerdict, simulationArgs, sweepArgs, sweepStatus } from './describe.js';
+import { changed, DEPENDS, describePoint, describeRun, fluidArgs, kArgs, runLabel, showVerdict, simulationArgs, sweepInto } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { LimitView } from './limitview.js';
@@ -74,8 +74,6 @@ function startRuntime() {
 export async function ready() {
   return (await startRuntime()).core;
 }
-
-const changed = (prev, next, keys) => !prev || keys.some((key) => JSON.stringify(prev[key]) !== JSON.stringify(next[key]));
 
 // ---------------------------------------------------------------------------------------------
 // One renderer per view: make(host, root, rt) -> { update(state, prev), resize(), destroy(), probe }.
@@ -142,27 +140,11 @@ function eigenRenderer(host, root, rt) {
         host.drawn();
         return;
       }
-      if (!changed(prev, s, ['links', 'b', 'kRange'])) {
+      if (!changed(prev, s, DEPENDS.sweep)) {
         host.drawn();
         return;
       }
-      statusEl.textContent = 'Computing the eigenvalues along k…';
-      bar.start();
-      sweeper.run('sweep', sweepArgs(s, rt.core)).then(
-        (sweep) => {
-          if (s !== current) return;
-          bar.end();
-          view.setSweep(sweep, s.kRange);
-          view.setK(mean(s.k));
-          statusEl.textContent = sweepStatus(s);
-          host.drawn();
-        },
-        (err) => {
-          if (err instanceof Cancelled) return;
-          bar.end();
-          host.failed(statusEl, `The eigenvalue sweep failed: ${messageOf(err)}`);
-        },
-      );
+      sweepInto({ core: rt.core, client: sweeper, view, bar, statusEl, isCurrent: (x) => x === current, onDrawn: () => host.drawn(), onFail: (m) => host.failed(statusEl, m) }, s);
     },
     resize: () => view.resize(),
     destroy: () => sweeper.cancel(),
@@ -213,7 +195,7 @@ function runRenderer(kind) {
     return {
       update(s, prev) {
         current = s;
-        if (!changed(prev, s, ['links', 'b', 'k', 'theta0', 'speed', 'tEnd'])) return;
+        if (!changed(prev, s, DEPENDS.run)) return;
         host.busy();
         statusEl.classList.remove('error-text');
         statusEl.textContent = `Simulating up to t = ${s.tEnd}…`;

@@ -2,7 +2,7 @@
 // the paper's Figs. 4a and 6a, the other runs of the figure drawn beside it. uPlot draws it;
 // the cursor is an element over the plot, moved (not the plot redrawn) at every frame.
 /* global uPlot */
-import { axisStyle, theme } from './colors.js';
+import { axisStyle, plotCursor, theme } from './colors.js';
 import { fmt } from './format.js';
 
 const COMPARISON_COLOURS = (th) => [th.warn, th.trail, '#cc79a7'];
@@ -88,7 +88,7 @@ export class EnergyView {
       width: this.width(),
       height: 220,
       legend: { show: false },
-      cursor: { drag: { x: false, y: false, setScale: false }, points: { show: false } },
+      cursor: plotCursor(),
       scales: {
         x: { time: false },
         y: {

@@ -1,13 +1,15 @@
-// The environment of the <linkfish-view> element's builds (scripts/bundle.mjs writes them):
-// `LINKFISH_EMBED`, defined around the bundled modules, holds
+// The environment of the bundled builds (scripts/bundle.mjs writes them): the <linkfish-view>
+// element's scripts and the single-file page (dist/linkfish.html). `LINKFISH_EMBED`, defined
+// around the bundled modules, holds
+//   build      'element', 'element-inline' or 'single-file'
 //   scriptUrl  the URL of the element's own script (import.meta.url, or document.currentScript)
-//   wasm       the wasm as base64 in the all-in-one build (linkfish-view.inline.js), else null:
-//              then the bytes are fetched from linkfish_bg.wasm next to the script
+//   wasm       the wasm as base64 in the all-in-one builds (linkfish-view.inline.js, the single
+//              file), else null: then the bytes are fetched from linkfish_bg.wasm next to the script
 //   worker     the compute worker's bundled code, started from a Blob URL
 //   css        uPlot's stylesheet and the element's, for its shadow root
-// and pool.js reaches the workers through this module, as the page's through env.js.
+// and pool.js reaches the workers through this module, as the site's through env.js.
 
-export const BUILD = LINKFISH_EMBED.wasm ? 'element-inline' : 'element';
+export const BUILD = LINKFISH_EMBED.build;
 
 /** Where the wasm is fetched from (next to the element's script). */
 export function wasmUrl() {

@@ -1,6 +1,7 @@
 // How this build of the page gets the wasm bytes and starts its workers: the static site
-// (index.html next to www/). The single-file build (dist/linkfish.html, written by
-// scripts/bundle.mjs) swaps this module for www/env-inline.js.
+// (index.html next to www/). The bundled builds (the single-file page dist/linkfish.html and
+// the <linkfish-view> element, written by scripts/bundle.mjs) swap this module for
+// www/env-embed.js.
 
 export const BUILD = 'site';
 

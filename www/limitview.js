@@ -5,7 +5,7 @@
 // and columns of the view: viewLinks, viewColumns); uPlot draws the axes and a hook draws the
 // curves in data coordinates.
 /* global uPlot */
-import { axisStyle, theme } from './colors.js';
+import { axisStyle, plotCursor, theme } from './colors.js';
 import { boundaryColumns } from './edges.js';
 import { fmt, h, mean } from './format.js';
 import { Progress } from './progress.js';
@@ -169,7 +169,7 @@ export class LimitView {
       width: this.width(),
       height: 320,
       legend: { show: false },
-      cursor: { drag: { x: false, y: false, setScale: false }, points: { show: false } },
+      cursor: plotCursor(),
       scales: {
         x: { time: false, auto: false, range: () => (this.state ? this.bRange(this.state) : [0, 1]) },
         y: { auto: false, range: () => KAPPA_RANGE },

@@ -9,7 +9,7 @@ import { AnimationView } from './animview.js';
 import { HUES } from './colors.js';
 import { scheduleSimulation, scheduleSweep, updateVerdict } from './compute.js';
 import { bindControls, clearErrors, ERROR_SLOT, showErrors, showUrlErrors, syncControls } from './controls.js';
-import { describePoint, fluidArgs } from './describe.js';
+import { changed, DEPENDS, describePoint, fluidArgs } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { BUILD, wasmModule } from './env.js';
@@ -47,13 +47,12 @@ function commit(page, next, { source = null, url = true, mapFirst = false } = {}
 /** Gives the views but the map the current state, those that depend on what changed since `prev`. */
 function commitViews(page, prev) {
   const state = page.state;
-  const changed = (keys) => !prev || keys.some((key) => JSON.stringify(prev[key]) !== JSON.stringify(state[key]));
   const { limit, eigen } = page.views;
-  if (changed(['links', 'b', 'k', 'hydro', 'gap'])) updateVerdict(page);
+  if (changed(prev, state, DEPENDS.verdict)) updateVerdict(page);
   limit.setState(state);
   eigen.setK(state.k.length ? mean(state.k) : NaN);
-  if (changed(['links', 'b', 'kRange', 'hydro', 'gap'])) scheduleSweep(page);
-  if (changed(['links', 'b', 'k', 'theta0', 'speed', 'tEnd', 'hydro', 'gap'])) scheduleSimulation(page);
+  if (changed(prev, state, DEPENDS.sweep)) scheduleSweep(page);
+  if (changed(prev, state, DEPENDS.run)) scheduleSimulation(page);
   document.body.dataset.state = queryOf(page);
 }
 

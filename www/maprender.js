@@ -4,7 +4,7 @@
 // curves and the marker are drawn here on uPlot's canvas. What to compute, and when, is
 // mapview.js's; this module only draws what it is given.
 /* global uPlot */
-import { cellColor, css, growthShade, theme, VERDICTS } from './colors.js';
+import { axisStyle, cellColor, css, growthShade, plotCursor, theme, VERDICTS } from './colors.js';
 import { fmt, h } from './format.js';
 
 /** Shade steps of the cell colours (precomputed per verdict). */
@@ -112,18 +112,12 @@ export class MapRenderer {
   build() {
     const th = theme();
     this.u?.destroy();
-    const axis = (label) => ({
-      label,
-      stroke: th.fg,
-      grid: { show: false },
-      ticks: { stroke: th.fg, width: 1, size: 6 },
-      font: '12px system-ui, sans-serif',
-      labelFont: '13px system-ui, sans-serif',
-    });
+    // No grid over the cells; ticks in the text colour.
+    const axis = (label) => ({ ...axisStyle(th), label, grid: { show: false }, ticks: { stroke: th.fg, width: 1, size: 6 } });
     const opts = {
       ...this.size(),
       legend: { show: false },
-      cursor: { drag: { x: false, y: false, setScale: false }, points: { show: false } },
+      cursor: plotCursor(),
       scales: {
         x: { time: false, auto: false, range: () => this.bRange },
         k: { auto: false, range: () => this.kRange },

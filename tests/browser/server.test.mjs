@@ -1,9 +1,9 @@
 // The static server behind `npm start` and the browser tests (scripts/serve.mjs).
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
+import { readFileSync, statSync, utimesSync } from 'node:fs';
 import { join } from 'node:path';
-import * as esbuild from 'esbuild';
+import { PAGE_BUNDLE, pageBundle } from '../../scripts/bundle.mjs';
 import { repoRoot, startServer } from '../../scripts/serve.mjs';
 
 let server;
@@ -31,7 +31,7 @@ test('serves index.html for / and the repository files with their types', async 
   const root = await get('/');
   assert.equal(root.status, 200);
   assert.match(root.headers.get('content-type'), /^text\/html/);
-  assert.match(await root.text(), /www\/main\.js/);
+  assert.match(await root.text(), /www\/page\.bundle\.js/);
 
   const js = await get('/www/main.js');
   assert.equal(js.status, 200);
@@ -63,12 +63,22 @@ test('refuses dot-files, escapes from the root and other methods', async () => {
   await post.arrayBuffer();
 });
 
-test('index.html preloads every module the page imports, and no other', async () => {
-  const built = await esbuild.build({ entryPoints: ['www/main.js'], absWorkingDir: repoRoot, bundle: true, write: false, metafile: true, format: 'esm', logLevel: 'silent' });
-  const imported = Object.keys(built.metafile.inputs).filter((file) => file !== 'www/main.js').sort();
+test('the page bundle served is rebuilt from the current modules, with env.js left apart', async () => {
+  // A module newer than the bundle: the server rebuilds it before serving it.
+  const main = join(repoRoot, 'www', 'main.js');
+  const now = new Date();
+  utimesSync(main, now, now);
+  const res = await get(`/${PAGE_BUNDLE}`);
+  assert.equal(res.status, 200);
+  assert.match(res.headers.get('content-type'), /^text\/javascript/);
+  const served = await res.text();
+  assert.ok(statSync(join(repoRoot, PAGE_BUNDLE)).mtimeMs >= now.getTime() - 1000, 'the bundle was rebuilt');
+  const { code, inputs } = await pageBundle();
+  assert.equal(served, code, 'the served bundle is that of the current modules');
+  assert.ok(inputs.length > 10 && inputs.includes('www/mapview.js'), inputs.join(', '));
+  assert.ok(!inputs.includes('www/env.js'));
+  // env.js is imported as is: one module instance with the one index.html runs first.
+  assert.match(served, /from "\.\/env\.js"/);
   const html = readFileSync(join(repoRoot, 'index.html'), 'utf8');
-  const preloaded = [...html.matchAll(/<link rel="modulepreload" href="([^"]+)">/g)].map((m) => m[1]).sort();
-  assert.ok(imported.length > 10, `the import graph of www/main.js: ${imported.join(', ')}`);
-  assert.deepEqual(preloaded, imported);
-  for (const file of preloaded) assert.equal((await get(file)).status, 200, file);
+  assert.match(html, /<script type="module" async src="www\/env\.js"><\/script>/);
 });
