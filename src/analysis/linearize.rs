@@ -18,9 +18,13 @@
 //!                   theta_j:   dtheta_dot_j
 //! ```
 //!
-//! All second
-//! derivatives of `T` are computed exactly with hyper-dual numbers; there are no finite
-//! differences. For N = 2 this reproduces the paper's Eqn. (14) once its missing entry
+//! There are no finite differences: `B` comes from dual numbers (one pass over the chain per
+//! joint), `d^2T/dtheta^2` in closed form for the decoupled added mass ([`shape_hessian`]) and
+//! from hyper-dual numbers for the coupled one ([`shape_hessian_by_hyper_duals`], the closed
+//! form's oracle in the tests), and `M0` from the momenta of unit velocities; `C^-1 D` needs
+//! one Cholesky factorisation of `M0` ([`Linearization::jacobian`]). For the decoupled model
+//! the linearisation is `O(N^2)` except that solve (`O(N^3)`, a few hundred thousand flops at
+//! N = 64). For N = 2 this reproduces the paper's Eqn. (14) once its missing entry
 //! `C[2][5] = m2 a` is restored (see `docs/paper.md`), which the tests check.
 //!
 //! `C` does not depend on `k`, and `D` is affine in `k`: `A(k) = C^-1 D(0) - sum_j k_j C^-1 e_{p_j} e_{theta_j}^T`.
@@ -54,8 +58,7 @@ impl Linearization {
         let nu = dynamics.velocity_dim();
         let joints = dynamics.links() - 1;
         let dim = nu + joints;
-        let zero_theta = vec![0.0; joints];
-        let m0 = dynamics.mass_matrix(&zero_theta);
+        let m0 = locked_mass_at_equilibrium(dynamics);
         let mut u_e = vec![0.0; nu];
         u_e[VX] = speed;
         let p_e: Vec<f64> = (0..nu).map(|r| m0[(r, VX)] * speed).collect();
@@ -78,12 +81,6 @@ impl Linearization {
                     .collect()
             })
             .collect();
-        // Second derivatives in the shape by hyper-dual numbers (`eps1` on theta_j, `eps2` on
-        // theta_l).
-        let zero = HyperDual64::from(0.0);
-        let mut scratch = vec![[zero; 3]; dynamics.links()];
-        let mut th = vec![zero; joints];
-        let u: Vec<HyperDual64> = u_e.iter().map(|&v| HyperDual64::from(v)).collect();
         let mut c = DMatrix::identity(dim, dim);
         c.view_mut((0, 0), (nu, nu)).copy_from(&m0);
 
@@ -101,22 +98,8 @@ impl Linearization {
         d[(VX, OMEGA)] += p_e[VY];
         // v_y row: -P_xe dOmega.
         d[(VY, OMEGA)] -= p_xe;
-        // h[j][l] = d^2 T / dtheta_j dtheta_l, symmetric: each pair evaluated once.
-        let mut h = DMatrix::zeros(joints, joints);
-        for j in 0..joints {
-            for l in j..joints {
-                th[j].eps1 = 1.0;
-                th[l].eps2 = 1.0;
-                let headings = dynamics.chain().headings(&th);
-                let v = dynamics
-                    .kinetic_energy_at(&headings, &u, &mut scratch)
-                    .eps1eps2;
-                th[j].eps1 = 0.0;
-                th[l].eps2 = 0.0;
-                h[(j, l)] = v;
-                h[(l, j)] = v;
-            }
-        }
+        // h[j][l] = d^2 T / dtheta_j dtheta_l.
+        let h = shape_hessian(dynamics);
         // Shape rows.
         let k = dynamics.stiffness();
         for j in 0..joints {
@@ -140,12 +123,148 @@ impl Linearization {
     }
 
     /// `A = C^-1 D`, the Jacobian of the reduced equations at the equilibrium (size 2N + 1).
+    ///
+    /// `C = diag(M0, I)`: only the first N + 2 rows of `D` need a solve, by one Cholesky
+    /// factorisation of the symmetric positive definite `M0` (`(N + 2)^3 / 3` flops, and
+    /// `2 (N + 2)^2` per column of `D`); the shape rows of `A` are those of `D`.
     pub fn jacobian(&self) -> Result<DMatrix<f64>> {
-        let lu = self.c.clone().lu();
-        lu.solve(&self.d).ok_or(Error::Singular {
-            what: "the linearised mass matrix C",
-        })
+        let chol = self.mass_cholesky()?;
+        Ok(self.solve_c(&chol, &self.d))
     }
+
+    /// The Cholesky factor of `M0`, the velocity block of `C`.
+    fn mass_cholesky(&self) -> Result<nalgebra::Cholesky<f64, nalgebra::Dyn>> {
+        let nu = self.coupling.nrows();
+        let singular = || Error::Singular {
+            what: "the linearised mass matrix C",
+        };
+        let chol = self
+            .c
+            .view((0, 0), (nu, nu))
+            .clone_owned()
+            .cholesky()
+            .ok_or_else(singular)?;
+        if chol.l_dirty().iter().all(|v| v.is_finite()) {
+            Ok(chol)
+        } else {
+            Err(singular())
+        }
+    }
+
+    /// `C^-1 rhs` from the factor `chol` of `M0` ([`Linearization::mass_cholesky`]).
+    fn solve_c(
+        &self,
+        chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>,
+        rhs: &DMatrix<f64>,
+    ) -> DMatrix<f64> {
+        let nu = self.coupling.nrows();
+        let mut out = rhs.clone();
+        let top = chol.solve(&rhs.rows(0, nu).clone_owned());
+        out.rows_mut(0, nu).copy_from(&top);
+        out
+    }
+}
+
+/// The locked mass matrix `M0 = M(0)` of the straight chain. For the decoupled model column
+/// `c` is the momenta `M(0) e_c` of the unit reduced velocity `e_c`, one forward and one
+/// reverse pass over the chain each ([`Dynamics::momenta_at`]): `O(N^2)` in all (the entries
+/// are sums over links, `O(N)` each, of `G_i^T diag(J, m1, m2) G_i`, whose direct sum would
+/// cost `O(N^3)`), symmetrised against rounding. For the coupled model the dense
+/// [`Dynamics::mass_matrix`] (one added-mass solve).
+fn locked_mass_at_equilibrium(dynamics: &Dynamics) -> DMatrix<f64> {
+    let nu = dynamics.velocity_dim();
+    let joints = dynamics.links() - 1;
+    if dynamics.coupled_added_mass().is_some() {
+        return dynamics.mass_matrix(&vec![0.0; joints]);
+    }
+    let headings = dynamics.chain().headings(&vec![0.0; joints]);
+    let mut scratch = vec![[0.0; 3]; dynamics.links()];
+    let mut unit = vec![0.0; nu];
+    let mut m = DMatrix::zeros(nu, nu);
+    for c in 0..nu {
+        unit[c] = 1.0;
+        let p = dynamics.momenta_at(&headings, &unit, &mut scratch);
+        unit[c] = 0.0;
+        m.column_mut(c).copy_from_slice(&p);
+    }
+    (&m + m.transpose()) * 0.5
+}
+
+/// `d^2 T / dtheta_j dtheta_l` at the equilibrium (`theta = 0`, `u = u_e = e_vx`), `(N - 1)^2`.
+///
+/// # Decoupled added mass: closed form, `O(N^2)`
+/// With `u = e_vx` no link turns (`Omega_i = 0`), so every hinge transfer `a Omega_i e_perp`
+/// vanishes and every centre moves with the reference link's `(1, 0)` in the reference frame,
+/// whatever the shape: link `i`'s body velocity is `V_i = (0, cos phi_i, -sin phi_i)` and
+///
+/// ```text
+/// T(theta, e_vx) = 1/2 sum_i (m1 cos^2 phi_i + m2 sin^2 phi_i),   phi_i = sum_j s_ij theta_j
+/// ```
+///
+/// (`s_ij` of [`crate::kinematics::Chain::heading_sensitivity`]). Since
+/// `d^2/dphi^2 [1/2 (m1 cos^2 phi + m2 sin^2 phi)] = (m2 - m1) cos 2 phi`,
+///
+/// ```text
+/// d^2T/dtheta_j dtheta_l (0) = (m2 - m1) sum_i s_ij s_il = (m2 - m1) n_jl,
+/// ```
+///
+/// `n_jl` the number of links beyond both joints on the same side of the reference link `r`:
+/// `N - 1 - max(j, l)` when both joints lie after `r` (`j, l >= r`), `min(j, l) + 1` when both
+/// lie before it, and 0 when they lie on opposite sides (0-based joints, joint `j` between
+/// links `j` and `j + 1`). The arm (and so the gap) does not enter.
+///
+/// # Coupled added mass
+/// The fluid's added mass depends on the shape through the boundary integral: the second
+/// derivatives come from [`shape_hessian_by_hyper_duals`] (the oracle of the closed form in
+/// the tests).
+pub fn shape_hessian(dynamics: &Dynamics) -> DMatrix<f64> {
+    if dynamics.coupled_added_mass().is_some() {
+        return shape_hessian_by_hyper_duals(dynamics);
+    }
+    let links = dynamics.links();
+    let joints = links - 1;
+    let r = dynamics.chain().reference();
+    let inertia = dynamics.inertia();
+    let dm = inertia.m2 - inertia.m1;
+    DMatrix::from_fn(joints, joints, |j, l| {
+        let count = if j >= r && l >= r {
+            links - 1 - j.max(l)
+        } else if j < r && l < r {
+            j.min(l) + 1
+        } else {
+            0
+        };
+        dm * count as f64
+    })
+}
+
+/// `d^2 T / dtheta_j dtheta_l` at the equilibrium by hyper-dual numbers (`eps1` on `theta_j`,
+/// `eps2` on `theta_l`): exact to rounding for any added mass, one evaluation of the kinetic
+/// energy per pair (the matrix is symmetric), `O(N^3)` for the decoupled model.
+pub fn shape_hessian_by_hyper_duals(dynamics: &Dynamics) -> DMatrix<f64> {
+    let nu = dynamics.velocity_dim();
+    let joints = dynamics.links() - 1;
+    let zero = HyperDual64::from(0.0);
+    let mut scratch = vec![[zero; 3]; dynamics.links()];
+    let mut th = vec![zero; joints];
+    let mut u = vec![zero; nu];
+    u[VX] = HyperDual64::from(1.0);
+    let mut h = DMatrix::zeros(joints, joints);
+    for j in 0..joints {
+        for l in j..joints {
+            th[j].eps1 = 1.0;
+            th[l].eps2 = 1.0;
+            let headings = dynamics.chain().headings(&th);
+            let v = dynamics
+                .kinetic_energy_at(&headings, &u, &mut scratch)
+                .eps1eps2;
+            th[j].eps1 = 0.0;
+            th[l].eps2 = 0.0;
+            h[(j, l)] = v;
+            h[(l, j)] = v;
+        }
+    }
+    h
 }
 
 /// The Jacobian at the equilibrium of `model`, with the paper's reference link.
@@ -179,16 +298,13 @@ impl StiffnessFamily {
         let links = (dim - 1) / 2;
         let joints = links - 1;
         let nu = links + 2;
-        let lu = lin.c.clone().lu();
-        let singular = || Error::Singular {
-            what: "the linearised mass matrix C",
-        };
-        let a0 = lu.solve(&lin.d).ok_or_else(singular)?;
+        let chol = lin.mass_cholesky()?;
+        let a0 = lin.solve_c(&chol, &lin.d);
         let mut rhs = DMatrix::zeros(dim, joints);
         for j in 0..joints {
             rhs[(theta_dot(j), j)] = 1.0;
         }
-        let cinv_p = lu.solve(&rhs).ok_or_else(singular)?;
+        let cinv_p = lin.solve_c(&chol, &rhs);
         Ok(StiffnessFamily {
             a0,
             cinv_p,
@@ -256,7 +372,7 @@ mod tests {
     fn second_derivatives_of_t_agree_with_hyper_dual_evaluations_one_by_one() {
         // B (from the momenta's derivative, one reverse pass per joint) agrees with the
         // hyper-dual d^2T/dtheta_j du_c of `kinetic_energy_generic` to rounding, and
-        // d^2T/dtheta^2 (from headings shared across evaluations) bit for bit; decoupled and
+        // d^2T/dtheta^2 by hyper-duals (headings shared across evaluations) bit for bit; decoupled and
         // coupled fluid, reference links 0, 2 and 5.
         for (fluid, reference) in [
             (crate::params::Fluid::default(), 2),
@@ -292,6 +408,7 @@ mod tests {
                 dynamics.kinetic_energy_generic(&th, &u).eps1eps2
             };
             let scale = lin.coupling.amax();
+            let by_hyper_duals = shape_hessian_by_hyper_duals(&dynamics);
             for j in 0..joints {
                 for c in 0..nu {
                     let want = second((true, j), (false, c));
@@ -303,13 +420,85 @@ mod tests {
                 }
                 for l in 0..joints {
                     let (a, b) = (j.min(l), j.max(l));
-                    let d = lin.d[(theta_dot(j), nu + l)];
                     assert_eq!(
-                        d.to_bits(),
+                        by_hyper_duals[(j, l)].to_bits(),
                         second((true, a), (true, b)).to_bits(),
                         "{j} {l}"
                     );
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn closed_form_shape_hessian_is_the_hyper_dual_one() {
+        // The decoupled closed form against the hyper-dual oracle, N = 1..64, every reference
+        // link of short chains and the ends and middle of long ones, two aspect ratios (the
+        // hessian does not depend on k).
+        for links in 1..=64usize {
+            let refs: Vec<usize> = if links <= 6 {
+                (0..links).collect()
+            } else {
+                vec![0, links / 3, (links - 1) / 2, links - 1]
+            };
+            for &b in &[0.2, 0.73] {
+                let model = Model::uniform(links, b, 0.0).unwrap();
+                for &r in &refs {
+                    let dynamics = Dynamics::new(&model, r).unwrap();
+                    let closed = shape_hessian(&dynamics);
+                    let oracle = shape_hessian_by_hyper_duals(&dynamics);
+                    let scale = oracle.amax();
+                    let worst = (&closed - &oracle).amax();
+                    assert!(
+                        worst <= 1e-12 * scale,
+                        "N={links} r={r} b={b}: {worst:e} of {scale:e}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn structured_linearisation_is_the_dense_one() {
+        // M0 from momenta columns and D with the closed-form hessian against the dense mass
+        // matrix and the hyper-dual hessian (the former path), N = 1..64, several reference
+        // links, per-joint k; and A = C^-1 D by the Cholesky of M0 solves C A = D to rounding
+        // (a backward error, since two factorisations of C differ in A by cond(M0) eps, which
+        // the end reference links make ~1e4).
+        for links in (1..=12usize).chain([16, 23, 32, 47, 64]) {
+            let k: Vec<f64> = (0..links.saturating_sub(1))
+                .map(|j| 0.05 * (links * links) as f64 * (1.0 + 0.7 * ((j * 7 % 5) as f64)))
+                .collect();
+            let stiffness = (links > 1).then(|| crate::Stiffness::PerJoint(k.clone()));
+            let model = Model::new(links, 0.3, stiffness).unwrap();
+            for r in [0, (links - 1) / 2, links - 1] {
+                let dynamics = Dynamics::new(&model, r).unwrap();
+                let lin = Linearization::at_equilibrium(&dynamics);
+                let m_dense = dynamics.mass_matrix(&vec![0.0; links - 1]);
+                let nu = links + 2;
+                let m0 = lin.c.view((0, 0), (nu, nu)).clone_owned();
+                assert!(
+                    (&m0 - &m_dense).amax() <= 1e-12 * m_dense.amax(),
+                    "N={links} r={r}: M0"
+                );
+                let h = shape_hessian_by_hyper_duals(&dynamics);
+                for j in 0..links - 1 {
+                    for l in 0..links - 1 {
+                        let want = h[(j, l)] - if j == l { k[j] } else { 0.0 };
+                        let got = lin.d[(theta_dot(j), nu + l)];
+                        assert!(
+                            (got - want).abs() <= 1e-12 * lin.d.amax(),
+                            "N={links} r={r}: D[{j}, {l}] {got} vs {want}"
+                        );
+                    }
+                }
+                let a = lin.jacobian().unwrap();
+                let residual = (&lin.c * &a - &lin.d).amax();
+                let scale = lin.c.amax() * a.amax() * nu as f64;
+                assert!(
+                    residual <= 1e-14 * scale,
+                    "N={links} r={r}: |C A - D| {residual:e} of {scale:e}"
+                );
             }
         }
     }
