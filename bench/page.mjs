@@ -143,7 +143,7 @@ function requestByUrl() {
 function phasesOf() {
   const out = {};
   for (const e of performance.getEntriesByType('resource')) {
-    const m = /\/(main\.js|uPlot\.iife\.min\.js|linkfish_bg\.wasm)$/.exec(e.name);
+    const m = /\/(page\.bundle\.js|uPlot\.iife\.min\.js|linkfish_bg\.wasm)$/.exec(e.name);
     if (m && !(`fetched ${m[1]}` in out)) out[`fetched ${m[1]}`] = e.responseEnd;
   }
   for (const e of performance.getEntriesByType('mark')) {

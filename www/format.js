@@ -58,3 +58,15 @@ export function mean(values) {
 export function uniform(values) {
   return values.every((v) => v === values[0]);
 }
+
+/** Resolves after the next frame is painted (or 100 ms, in a tab that draws no frames). */
+export function afterPaint() {
+  return new Promise((resolve) => {
+    const done = () => setTimeout(resolve, 0);
+    const timer = setTimeout(done, 100);
+    requestAnimationFrame(() => {
+      clearTimeout(timer);
+      done();
+    });
+  });
+}

@@ -13,7 +13,7 @@ import { changed, DEPENDS, describePoint, fluidArgs } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { BUILD, wasmModule } from './env.js';
-import { $, messageOf, mean } from './format.js';
+import { $, afterPaint, messageOf, mean } from './format.js';
 import { LimitView } from './limitview.js';
 import { firstMapOnThisThread, MapView } from './mapview.js';
 import { compareKey, newPage, propose, queryOf, urlFor, writeUrl } from './pagestate.js';
@@ -54,18 +54,6 @@ function commitViews(page, prev) {
   if (changed(prev, state, DEPENDS.sweep)) scheduleSweep(page);
   if (changed(prev, state, DEPENDS.run)) scheduleSimulation(page);
   document.body.dataset.state = queryOf(page);
-}
-
-/** Resolves after the next frame is painted (or 100 ms, in a tab that draws no frames). */
-function afterPaint() {
-  return new Promise((resolve) => {
-    const done = () => setTimeout(resolve, 0);
-    const timer = setTimeout(done, 100);
-    requestAnimationFrame(() => {
-      clearTimeout(timer);
-      done();
-    });
-  });
 }
 
 /** Proposes changes from a control; shows the errors next to it or commits. */

@@ -16,7 +16,7 @@
 import { VERDICTS } from './colors.js';
 import { fluidArgs } from './describe.js';
 import { boundaryColumns } from './edges.js';
-import { mean, messageOf, uniform } from './format.js';
+import { afterPaint, mean, messageOf, uniform } from './format.js';
 import { MapRenderer } from './maprender.js';
 import { Progress } from './progress.js';
 import { Cancelled } from './pool.js';
@@ -194,6 +194,13 @@ export class MapView {
     if (direct) performance.mark('linkfish:map-computed');
     this.render.setContour(full);
     this.ready(full);
+    // The page's first map is painted before the workers are started for its edges (unless a
+    // new map has been asked for meanwhile).
+    if (direct) {
+      const key = this.computed;
+      await afterPaint();
+      if (this.computed !== key) return;
+    }
     const kMax = Math.min(this.kRange[1], this.limits.kMaxSearch);
     const fine = this.render.edgeColumns();
     for (const cols of fine > 48 ? [48, fine] : [fine]) {
