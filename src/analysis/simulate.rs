@@ -603,9 +603,12 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
             .momentum_drift
             .max((p - p0).abs() / p0.max(f64::MIN_POSITIVE));
     };
+    let scratch_poses = RefCell::new(Vec::with_capacity(config.model.links()));
     let overlaps = |y: &[f64]| {
         let theta = &y[dynamics.velocity_dim()..m];
-        contact::any_nonadjacent_overlap(b, &chain.poses([y[m], y[m + 1], y[m + 2]], theta))
+        let mut poses = scratch_poses.borrow_mut();
+        chain.poses_into([y[m], y[m + 1], y[m + 2]], theta, &mut poses);
+        contact::any_nonadjacent_overlap(b, &poses)
     };
     record(&mut traj, 0.0, &y0);
     if overlaps(&y0) {
@@ -660,7 +663,7 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
                         fail(
                             &mut traj,
                             t,
-                            format!("more than {} steps", config.max_steps),
+                            step_failure(StepError::MaxSteps, config.max_steps),
                         );
                         return traj;
                     }
@@ -762,12 +765,7 @@ pub fn simulate(config: &SimulationConfig) -> Trajectory {
         let accepted = match solver.step(&mut rhs) {
             Ok(accepted) => accepted,
             Err(e) => {
-                let what = match e {
-                    StepError::StepSize => {
-                        "step size underflow (the tolerance cannot be met)".to_string()
-                    }
-                    StepError::MaxSteps => format!("more than {} steps", config.max_steps),
-                };
+                let what = step_failure(e, config.max_steps);
                 let reason = match system.why.take() {
                     Some(why) => format!("{what} ({why})"),
                     None => what,
@@ -842,11 +840,21 @@ fn crate_dop853(
         .max_steps(config.max_steps)
 }
 
+/// The message of a step failure, whichever driver met it (the step driver of
+/// `analysis/dop853.rs`, the Gauss-Legendre loop, or the crate's solver through [`describe`]).
+fn step_failure(e: StepError, max_steps: usize) -> String {
+    match e {
+        StepError::StepSize => "step size underflow (the tolerance cannot be met)".into(),
+        StepError::MaxSteps => format!("more than {max_steps} steps"),
+    }
+}
+
+/// The message of a failure of `differential-equations`' solver.
 fn describe(e: &differential_equations::error::Error<f64, Vec<f64>>, max_steps: usize) -> String {
     use differential_equations::error::Error as E;
     match e {
-        E::StepSize { .. } => "step size underflow (the tolerance cannot be met)".into(),
-        E::MaxSteps { .. } => format!("more than {max_steps} steps"),
+        E::StepSize { .. } => step_failure(StepError::StepSize, max_steps),
+        E::MaxSteps { .. } => step_failure(StepError::MaxSteps, max_steps),
         E::Stiffness { .. } => "the problem became stiff".into(),
         E::BadInput { msg } => format!("bad integrator input: {msg}"),
         E::OutOfBounds { t_interp, .. } => {

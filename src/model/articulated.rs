@@ -64,6 +64,8 @@ use crate::params::{Inertia, Model};
 
 type V3 = [f64; 3];
 type M3 = [[f64; 3]; 3];
+/// A symmetric 3 x 3 matrix by its upper triangle `(m00, m01, m02, m11, m12, m22)`.
+type Sym = [f64; 6];
 
 /// The equations of motion of a decoupled model by the articulated-body algorithm.
 #[derive(Debug, Clone)]
@@ -71,6 +73,21 @@ pub struct Articulated {
     chain: Chain,
     inertia: Inertia,
     k: Vec<f64>,
+}
+
+/// What the sweeps of one evaluation keep of link `i` for the next sweep.
+#[derive(Debug, Clone, Copy, Default)]
+struct LinkTerms {
+    /// `(sin beta_i, cos beta_i)` of its turn from its parent.
+    rot: [f64; 2],
+    /// The velocity-product acceleration `c_i` (sweep 1).
+    bias: V3,
+    /// The bias force `p^A_i`, first of the link alone (sweep 1), then articulated (sweep 2).
+    pa: V3,
+    /// `U_i = I^A_i S_i`, `1 / D_i` and `u_i` (sweep 2).
+    u: V3,
+    dinv: f64,
+    utau: f64,
 }
 
 /// Storage of one evaluation, reused from one to the next (one per running integrator).
@@ -81,13 +98,7 @@ pub struct Workspace {
     /// `(sin phi_i, cos phi_i)` of each link's heading relative to the root.
     heading: Vec<[f64; 2]>,
     vel: Vec<V3>,
-    bias: Vec<V3>,
-    ia: Vec<M3>,
-    pa: Vec<V3>,
-    uvec: Vec<V3>,
-    dinv: Vec<f64>,
-    utau: Vec<f64>,
-    acc: Vec<V3>,
+    terms: Vec<LinkTerms>,
 }
 
 impl Workspace {
@@ -97,13 +108,7 @@ impl Workspace {
             rot: vec![[0.0, 1.0]; links],
             heading: vec![[0.0, 1.0]; links],
             vel: vec![[0.0; 3]; links],
-            bias: vec![[0.0; 3]; links],
-            ia: vec![[[0.0; 3]; 3]; links],
-            pa: vec![[0.0; 3]; links],
-            uvec: vec![[0.0; 3]; links],
-            dinv: vec![0.0; links],
-            utau: vec![0.0; links],
-            acc: vec![[0.0; 3]; links],
+            terms: vec![LinkTerms::default(); links],
         }
     }
 }
@@ -119,23 +124,8 @@ fn parent(i: usize, r: usize) -> (usize, usize, f64) {
 }
 
 #[inline]
-fn motion_cross(v: V3, m: V3) -> V3 {
-    [0.0, -v[0] * m[2] + v[2] * m[0], v[0] * m[1] - v[1] * m[0]]
-}
-
-#[inline]
-fn force_cross(v: V3, f: V3) -> V3 {
-    [v[1] * f[2] - v[2] * f[1], -v[0] * f[2], v[0] * f[1]]
-}
-
-#[inline]
 fn dot(a: V3, b: V3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline]
-fn mat_vec(m: &M3, v: V3) -> V3 {
-    [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
 }
 
 /// `X_i` of the module documentation.
@@ -161,35 +151,46 @@ fn apply_transpose(x: &M3, f: V3) -> V3 {
     ]
 }
 
-/// `acc += X^T m X` for a symmetric `m`.
+/// `X^T m X` for a symmetric `m`, in closed form. With `X = [[1, 0], [t, R]]` (`t =
+/// sigma a (s, 1 + c)`, `R` the rotation block), `m = [[m00, m0^T], [m0, M]]` and
+/// `w = m0 + M t`:
+///
+/// ```text
+/// X^T m X = [[m00 + t . (m0 + w), (R^T w)^T], [R^T w, R^T M R]],
+/// ```
+///
+/// and `R^T M R` by the double angle (`C = c^2 - s^2`, `S = 2 s c`): with
+/// `h = (M00 + M11) / 2`, `e = (M00 - M11) / 2`, `q = M01`, its entries are
+/// `h + e C - q S`, `e S + q C`, `h - e C + q S`.
 #[inline]
-fn add_congruence(acc: &mut M3, x: &M3, m: &M3) {
-    // mx = m X (columns of X are X e_c).
-    let mut mx = [[0.0; 3]; 3];
-    for (r, row) in m.iter().enumerate() {
-        for c in 0..3 {
-            mx[r][c] = row[0] * x[0][c] + row[1] * x[1][c] + row[2] * x[2][c];
-        }
-    }
-    for r in 0..3 {
-        for c in r..3 {
-            let v = x[0][r] * mx[0][c] + x[1][r] * mx[1][c] + x[2][r] * mx[2][c];
-            acc[r][c] += v;
-            if c != r {
-                acc[c][r] += v;
-            }
-        }
-    }
+fn congruence(sigma: f64, arm: f64, [s, c]: [f64; 2], m: &Sym) -> Sym {
+    let sa = sigma * arm;
+    let (t0, t1) = (sa * s, sa * (1.0 + c));
+    let [m00, m01, m02, m11, m12, m22] = *m;
+    let w0 = m01 + m11 * t0 + m12 * t1;
+    let w1 = m02 + m12 * t0 + m22 * t1;
+    let (c2, s2) = (c * c - s * s, 2.0 * s * c);
+    let (h, e) = (0.5 * (m11 + m22), 0.5 * (m11 - m22));
+    let (ec, es, qc, qs) = (e * c2, e * s2, m12 * c2, m12 * s2);
+    [
+        m00 + t0 * (m01 + w0) + t1 * (m02 + w1),
+        c * w0 - s * w1,
+        s * w0 + c * w1,
+        h + ec - qs,
+        es + qc,
+        h - ec + qs,
+    ]
 }
 
 /// Solves `m y = b` for a symmetric positive definite 3 x 3 `m` (Cholesky).
-fn solve_spd(m: &M3, b: V3) -> Option<V3> {
-    let l00 = m[0][0].sqrt();
-    let l10 = m[1][0] / l00;
-    let l20 = m[2][0] / l00;
-    let l11 = (m[1][1] - l10 * l10).sqrt();
-    let l21 = (m[2][1] - l20 * l10) / l11;
-    let l22 = (m[2][2] - l20 * l20 - l21 * l21).sqrt();
+fn solve_spd(m: &Sym, b: V3) -> Option<V3> {
+    let [m00, m01, m02, m11, m12, m22] = *m;
+    let l00 = m00.sqrt();
+    let l10 = m01 / l00;
+    let l20 = m02 / l00;
+    let l11 = (m11 - l10 * l10).sqrt();
+    let l21 = (m12 - l20 * l10) / l11;
+    let l22 = (m22 - l20 * l20 - l21 * l21).sqrt();
     if !(l00 > 0.0 && l11 > 0.0 && l22 > 0.0) {
         return None;
     }
@@ -315,96 +316,142 @@ impl Articulated {
     /// The right-hand side `x_dot = f(x)` of the reduced equations of motion, the same function
     /// as [`crate::dynamics::Dynamics::rhs`], in `O(N)` operations and without allocating.
     ///
+    /// Each link has at most one child except the root, so the inward sweep carries the
+    /// child's articulated inertia and bias force to its parent in registers rather than in
+    /// per-link storage, and the articulated inertias are kept by their six distinct entries
+    /// ([`Sym`], updated by the closed-form congruence of `congruence`).
+    ///
     /// Fails only if an articulated inertia is not positive definite (a non-finite state).
     pub fn rhs(&self, x: &[f64], x_dot: &mut [f64], ws: &mut Workspace) -> Result<()> {
-        let arm = self.chain.arm();
-        let singular = Error::Singular {
+        let singular = || Error::Singular {
             what: "an articulated inertia",
         };
-        let r = self.chain.reference();
+        let arm = self.chain.arm();
+        let (n, r) = (self.links(), self.chain.reference());
         let nv = self.velocity_dim();
-        let Inertia { m1, m2, j: jj } = self.inertia;
-        let inertia: M3 = [[jj, 0.0, 0.0], [0.0, m1, 0.0], [0.0, 0.0, m2]];
-        let iv = |v: V3| [jj * v[0], m1 * v[1], m2 * v[2]];
-        // Sweep 1: velocities, then velocity-product accelerations and bias forces.
-        self.velocities(x, ws);
         let (u, theta) = x.split_at(nv);
-        for i in 0..self.links() {
-            ws.ia[i] = inertia;
-            ws.pa[i] = force_cross(ws.vel[i], iv(ws.vel[i]));
-        }
-        for i in self.outward() {
+        let Inertia { m1, m2, j: jj } = self.inertia;
+        let terms = &mut ws.terms[..n];
+        // The bias force of a link alone, `V x_f (I V)`.
+        let alone = |v: V3| [(m2 - m1) * v[1] * v[2], -m2 * v[0] * v[2], m1 * v[0] * v[1]];
+        // Sweep 1, outward along each branch: velocities (carried), c_i and p_i.
+        let root_v = [u[0], u[1], u[2]];
+        terms[r].pa = alone(root_v);
+        let outward = |i: usize, vp: V3, terms: &mut [LinkTerms]| -> V3 {
             let (_, jn, sigma) = parent(i, r);
+            let (s, c) = (sigma * theta[jn]).sin_cos();
             let qd = u[3 + jn];
-            ws.bias[i] = motion_cross(ws.vel[i], [sigma * qd, 0.0, arm * qd]);
+            let sa = sigma * arm;
+            let v = [
+                vp[0] + sigma * qd,
+                sa * s * vp[0] + c * vp[1] + s * vp[2],
+                sa * (1.0 + c) * vp[0] - s * vp[1] + c * vp[2] + arm * qd,
+            ];
+            let t = &mut terms[i];
+            t.rot = [s, c];
+            // c_i = V_i x_m S_i theta_dot_j with S_i = (sigma, 0, a).
+            let (sq, aq) = (sigma * qd, arm * qd);
+            t.bias = [0.0, -v[0] * aq + v[2] * sq, v[0] * 0.0 - v[1] * sq];
+            t.pa = alone(v);
+            v
+        };
+        let mut v = root_v;
+        for i in r + 1..n {
+            v = outward(i, v, terms);
         }
-        // Sweep 2: articulated inertias and bias forces, tips to root.
-        let n = self.links();
-        let sweep2 = |i: usize, ws: &mut Workspace| -> Result<()> {
-            let (p, jn, sigma) = parent(i, r);
-            let s_i: V3 = [sigma, 0.0, arm];
-            let ia = ws.ia[i];
-            let uv = mat_vec(&ia, s_i);
-            let d = dot(s_i, uv);
+        let mut v = root_v;
+        for i in (0..r).rev() {
+            v = outward(i, v, terms);
+        }
+        // Sweep 2, tips to root: I^A_i = I + (the child's share), its share of the parent.
+        let inertia: Sym = [jj, 0.0, 0.0, m1, 0.0, m2];
+        let inward = |i: usize, carry: &(Sym, V3), terms: &mut [LinkTerms]| -> Result<(Sym, V3)> {
+            let (_, jn, sigma) = parent(i, r);
+            let (ci, fc) = carry;
+            let ia: Sym = std::array::from_fn(|e| inertia[e] + ci[e]);
+            let t = &mut terms[i];
+            let pa: V3 = std::array::from_fn(|e| t.pa[e] + fc[e]);
+            let [a00, a01, a02, a11, a12, a22] = ia;
+            // U = I^A S, S = (sigma, 0, a).
+            let uv = [
+                sigma * a00 + arm * a02,
+                sigma * a01 + arm * a12,
+                sigma * a02 + arm * a22,
+            ];
+            let d = sigma * uv[0] + arm * uv[2];
             if d.is_nan() || d <= 0.0 {
-                return Err(singular.clone());
+                return Err(singular());
             }
             let dinv = 1.0 / d;
-            let utau = -self.k[jn] * theta[jn] - dot(s_i, ws.pa[i]);
-            let mut iaa = ia;
-            for (row, &ur) in iaa.iter_mut().zip(&uv) {
-                for (e, &uc) in row.iter_mut().zip(&uv) {
-                    *e -= ur * uc * dinv;
-                }
-            }
-            let ic = mat_vec(&iaa, ws.bias[i]);
-            let pa = [
-                ws.pa[i][0] + ic[0] + uv[0] * utau * dinv,
-                ws.pa[i][1] + ic[1] + uv[1] * utau * dinv,
-                ws.pa[i][2] + ic[2] + uv[2] * utau * dinv,
+            let utau = -self.k[jn] * theta[jn] - (sigma * pa[0] + arm * pa[2]);
+            let (w0, w1, w2) = (uv[0] * dinv, uv[1] * dinv, uv[2] * dinv);
+            let iaa: Sym = [
+                a00 - uv[0] * w0,
+                a01 - uv[0] * w1,
+                a02 - uv[0] * w2,
+                a11 - uv[1] * w1,
+                a12 - uv[1] * w2,
+                a22 - uv[2] * w2,
             ];
-            let x_i = transform(sigma, arm, ws.rot[i]);
-            let mut acc = ws.ia[p];
-            add_congruence(&mut acc, &x_i, &iaa);
-            ws.ia[p] = acc;
-            let f = apply_transpose(&x_i, pa);
-            for (e, fv) in ws.pa[p].iter_mut().zip(f) {
-                *e += fv;
-            }
-            ws.uvec[i] = uv;
-            ws.dinv[i] = dinv;
-            ws.utau[i] = utau;
-            Ok(())
+            // I^a c with c_0 = 0.
+            let [_, c1, c2] = t.bias;
+            let ic = [
+                iaa[1] * c1 + iaa[2] * c2,
+                iaa[3] * c1 + iaa[4] * c2,
+                iaa[4] * c1 + iaa[5] * c2,
+            ];
+            let pa = [
+                pa[0] + ic[0] + w0 * utau,
+                pa[1] + ic[1] + w1 * utau,
+                pa[2] + ic[2] + w2 * utau,
+            ];
+            t.u = uv;
+            t.dinv = dinv;
+            t.utau = utau;
+            let x_i = transform(sigma, arm, t.rot);
+            Ok((
+                congruence(sigma, arm, t.rot, &iaa),
+                apply_transpose(&x_i, pa),
+            ))
         };
+        let mut first = ([0.0; 6], [0.0; 3]);
         for i in (r + 1..n).rev() {
-            sweep2(i, ws)?;
+            first = inward(i, &first, terms)?;
         }
+        let mut second = ([0.0; 6], [0.0; 3]);
         for i in 0..r {
-            sweep2(i, ws)?;
+            second = inward(i, &second, terms)?;
         }
         // Sweep 3: the root's acceleration, then every joint's, outward.
-        let pr = ws.pa[r];
-        let ar = solve_spd(&ws.ia[r], [-pr[0], -pr[1], -pr[2]]).ok_or(singular.clone())?;
-        ws.acc[r] = ar;
+        let ia_r: Sym = std::array::from_fn(|e| inertia[e] + first.0[e] + second.0[e]);
+        let pr = terms[r].pa;
+        let pr: V3 = std::array::from_fn(|e| pr[e] + first.1[e] + second.1[e]);
+        let ar = solve_spd(&ia_r, [-pr[0], -pr[1], -pr[2]]).ok_or_else(singular)?;
         x_dot[..3].copy_from_slice(&ar);
-        for i in self.outward() {
-            let (p, jn, sigma) = parent(i, r);
-            let x_i = transform(sigma, arm, ws.rot[i]);
-            let ap = apply(&x_i, ws.acc[p]);
-            let a1 = [
-                ap[0] + ws.bias[i][0],
-                ap[1] + ws.bias[i][1],
-                ap[2] + ws.bias[i][2],
-            ];
-            let qdd = (ws.utau[i] - dot(ws.uvec[i], a1)) * ws.dinv[i];
-            ws.acc[i] = [a1[0] + sigma * qdd, a1[1], a1[2] + arm * qdd];
-            x_dot[3 + jn] = qdd;
+        let (qdd, rest) = x_dot[3..].split_at_mut(n - 1);
+        let accelerate = |i: usize, a_p: V3, terms: &[LinkTerms], qdd: &mut [f64]| -> V3 {
+            let (_, jn, sigma) = parent(i, r);
+            let t = &terms[i];
+            let x_i = transform(sigma, arm, t.rot);
+            let ap = apply(&x_i, a_p);
+            let a1 = [ap[0] + t.bias[0], ap[1] + t.bias[1], ap[2] + t.bias[2]];
+            let q = (t.utau - dot(t.u, a1)) * t.dinv;
+            qdd[jn] = q;
+            [a1[0] + sigma * q, a1[1], a1[2] + arm * q]
+        };
+        let mut a = ar;
+        for i in r + 1..n {
+            a = accelerate(i, a, terms, qdd);
         }
-        x_dot[nv..].copy_from_slice(&u[3..]);
+        let mut a = ar;
+        for i in (0..r).rev() {
+            a = accelerate(i, a, terms, qdd);
+        }
+        rest.copy_from_slice(&u[3..]);
         if x_dot[..nv].iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
-            Err(singular)
+            Err(singular())
         }
     }
 }

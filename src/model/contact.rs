@@ -174,9 +174,42 @@ pub fn link_distance(b: f64, p1: [f64; 3], p2: [f64; 3]) -> (f64, f64, f64) {
 /// Points per boundary of [`link_distance`]'s bracketing grid.
 pub const DISTANCE_SAMPLES: usize = 32;
 
+/// Margin of [`any_nonadjacent_overlap`]'s early reject, far above the rounding of the
+/// centres' distances, so that a pair it skips is one [`links_overlap`] rejects too.
+pub const REJECT_MARGIN: f64 = 1e-9;
+
 /// Whether any two links that are not neighbours (`|i - j| >= 2`) overlap.
+///
+/// The same answer as [`links_overlap`] on every such pair, without testing most of them:
+/// with `step` the longest distance between neighbouring centres, the centre of link `j + m`
+/// is at least `d - m step` from that of link `i` if link `j`'s is `d` away (the triangle
+/// inequality), so every `j + m` with `d - m step >= 2 max(a, b) + REJECT_MARGIN` is too far
+/// to overlap and is skipped (`O(N log N)` pair tests for a nearly straight chain instead of
+/// `O(N^2)`).
 pub fn any_nonadjacent_overlap(b: f64, poses: &[[f64; 3]]) -> bool {
-    (0..poses.len()).any(|i| (i + 2..poses.len()).any(|j| links_overlap(b, poses[i], poses[j])))
+    let n = poses.len();
+    let dist = |p: [f64; 3], q: [f64; 3]| ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
+    let step = poses
+        .windows(2)
+        .map(|w| dist(w[0], w[1]))
+        .fold(0.0, f64::max);
+    let reach = 2.0 * SEMI_MAJOR.max(b) + REJECT_MARGIN;
+    for i in 0..n {
+        let mut j = i + 2;
+        while j < n {
+            if links_overlap(b, poses[i], poses[j]) {
+                return true;
+            }
+            let d = dist(poses[i], poses[j]);
+            let skip = if d > reach {
+                ((d - reach) / step).floor().min(n as f64) as usize
+            } else {
+                0
+            };
+            j += skip + 1;
+        }
+    }
+    false
 }
 
 #[cfg(test)]
@@ -236,6 +269,37 @@ mod tests {
             }
             assert!((d - link_distance(b, p2, [0.0, 0.0, 0.0]).0).abs() < 1e-13);
         }
+    }
+
+    #[test]
+    fn the_early_reject_gives_the_all_pairs_answer() {
+        // Chains bent and coiled by random joint angles, some overlapping, some not.
+        let all_pairs = |b: f64, p: &[[f64; 3]]| {
+            (0..p.len()).any(|i| (i + 2..p.len()).any(|j| links_overlap(b, p[i], p[j])))
+        };
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut hits = [0, 0];
+        for case in 0..400 {
+            let links = 3 + case % 40;
+            let b = [0.2, 0.6, 1.0, 1.7][case % 4];
+            let gap = [0.0, 0.1, 1.0][case % 3];
+            let bend = [0.05, 1.0, 2.5][(case / 3) % 3];
+            let chain = crate::kinematics::Chain::new(links, links / 2)
+                .unwrap()
+                .with_gap(gap);
+            let theta: Vec<f64> = (1..links).map(|_| bend * (2.0 * next() - 1.0)).collect();
+            let poses = chain.poses([next(), next(), 6.0 * next()], &theta);
+            let want = all_pairs(b, &poses);
+            assert_eq!(any_nonadjacent_overlap(b, &poses), want, "case {case}");
+            hits[usize::from(want)] += 1;
+        }
+        assert!(hits[0] > 50 && hits[1] > 50, "{hits:?}");
     }
 
     #[test]

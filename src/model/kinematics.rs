@@ -321,20 +321,44 @@ impl Chain {
     /// Inertial poses `(x, y, heading)` of every link, given the reference link's inertial pose
     /// `(x_r, y_r, alpha_r)` and the joint angles.
     pub fn poses(&self, reference_pose: [f64; 3], theta: &[f64]) -> Vec<[f64; 3]> {
+        let mut out = Vec::with_capacity(self.links);
+        self.poses_into(reference_pose, theta, &mut out);
+        out
+    }
+
+    /// [`Chain::poses`] into `out` (resized to N): the relative headings `phi_i` and centres
+    /// `d_i` of [`Chain::relative_headings`] and [`Chain::relative_positions`], the same numbers
+    /// in one pass per branch, one `sin_cos` a link, no allocation once `out` holds N poses.
+    pub fn poses_into(&self, reference_pose: [f64; 3], theta: &[f64], out: &mut Vec<[f64; 3]>) {
+        debug_assert_eq!(theta.len(), self.links - 1);
         let [xr, yr, ar] = reference_pose;
-        let phi = self.relative_headings(theta);
-        let d = self.relative_positions(&phi);
+        let (r, a) = (self.reference, self.arm);
         let (s, c) = ar.sin_cos();
-        phi.iter()
-            .zip(&d)
-            .map(|(&p, di)| {
-                [
-                    xr + c * di[0] - s * di[1],
-                    yr + s * di[0] + c * di[1],
-                    ar + p,
-                ]
-            })
-            .collect()
+        let place =
+            |d: [f64; 2], p: f64| [xr + c * d[0] - s * d[1], yr + s * d[0] + c * d[1], ar + p];
+        let e = |p: f64| {
+            let (s, c) = p.sin_cos();
+            [c * a, s * a]
+        };
+        out.clear();
+        out.resize(self.links, [0.0; 3]);
+        out[r] = place([0.0, 0.0], 0.0);
+        let (mut phi, mut d, mut e0) = (0.0, [0.0, 0.0], e(0.0));
+        for i in r + 1..self.links {
+            phi += theta[i - 1];
+            let e1 = e(phi);
+            d = [d[0] + e0[0] + e1[0], d[1] + e0[1] + e1[1]];
+            out[i] = place(d, phi);
+            e0 = e1;
+        }
+        let (mut phi, mut d, mut e0) = (0.0, [0.0, 0.0], e(0.0));
+        for i in (0..r).rev() {
+            phi -= theta[i];
+            let e1 = e(phi);
+            d = [d[0] - e0[0] - e1[0], d[1] - e0[1] - e1[1]];
+            out[i] = place(d, phi);
+            e0 = e1;
+        }
     }
 }
 
@@ -417,6 +441,35 @@ mod tests {
         let poses = chain.poses([0.0, 0.0, 0.0], &theta);
         let xs: Vec<f64> = poses.iter().map(|p| p[0]).collect();
         assert_eq!(xs, vec![-2.0, 0.0, 2.0, 4.0]);
+    }
+
+    #[test]
+    fn poses_are_the_relative_headings_and_positions_placed() {
+        // The one-pass poses equal, bit for bit, phi and d of the two general functions
+        // turned and moved by the reference pose.
+        for (links, r) in [(1, 0), (2, 0), (5, 2), (8, 0), (8, 7), (9, 4)] {
+            let chain = Chain::new(links, r).unwrap().with_gap(0.3);
+            let theta: Vec<f64> = (1..links).map(|j| 0.7 * (j as f64 * 1.3).sin()).collect();
+            let (xr, yr, ar) = (0.4, -1.2, 2.1f64);
+            let phi = chain.relative_headings(&theta);
+            let d = chain.relative_positions(&phi);
+            let (s, c) = ar.sin_cos();
+            let mut out = vec![[9.0; 3]; 2];
+            chain.poses_into([xr, yr, ar], &theta, &mut out);
+            assert_eq!(out, chain.poses([xr, yr, ar], &theta));
+            for i in 0..links {
+                let want = [
+                    xr + c * d[i][0] - s * d[i][1],
+                    yr + s * d[i][0] + c * d[i][1],
+                    ar + phi[i],
+                ];
+                assert_eq!(
+                    out[i].map(f64::to_bits),
+                    want.map(f64::to_bits),
+                    "{links} {r} {i}"
+                );
+            }
+        }
     }
 
     #[test]
