@@ -33,6 +33,13 @@ const MAX_SCALE: f64 = 10.0;
 /// A step shorter than this fraction of the last accepted one is an underflow.
 const UNDERFLOW: f64 = 1e-14;
 
+/// `a.max(b)` (the other if one is NaN) without the call to `fmax` that `f64::max` compiles
+/// to in WebAssembly, whose `f64.max` propagates NaN instead.
+#[inline(always)]
+fn max(a: f64, b: f64) -> f64 {
+    if a < b || a.is_nan() { b } else { a }
+}
+
 /// Why a step could not be attempted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepError {
@@ -241,7 +248,7 @@ impl Dop853 {
     fn error_norm(&self, e: &[f64]) -> f64 {
         let mut sum = 0.0;
         for ((ei, y), yn) in e.iter().zip(&self.y).zip(&self.y_new) {
-            let sk = self.atol + self.rtol * y.abs().max(yn.abs());
+            let sk = self.atol + self.rtol * max(y.abs(), yn.abs());
             let q = ei / sk;
             sum += q * q;
         }

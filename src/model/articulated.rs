@@ -330,130 +330,171 @@ impl Articulated {
         let (n, r) = (self.links(), self.chain.reference());
         let nv = self.velocity_dim();
         let (u, theta) = x.split_at(nv);
-        let Inertia { m1, m2, j: jj } = self.inertia;
+        let (qd, theta) = (&u[3..3 + n - 1], &theta[..n - 1]);
+        let k = &self.k[..n - 1];
+        let inertia = &self.inertia;
         let terms = &mut ws.terms[..n];
-        // The bias force of a link alone, `V x_f (I V)`.
-        let alone = |v: V3| [(m2 - m1) * v[1] * v[2], -m2 * v[0] * v[2], m1 * v[0] * v[1]];
-        // Sweep 1, outward along each branch: velocities (carried), c_i and p_i.
+        // Sweep 1, outward along each branch: velocities (carried), c_i and p_i. Link i > r
+        // hangs from joint i - 1 (sigma = 1), link i < r from joint i (sigma = -1).
         let root_v = [u[0], u[1], u[2]];
-        terms[r].pa = alone(root_v);
-        let outward = |i: usize, vp: V3, terms: &mut [LinkTerms]| -> V3 {
-            let (_, jn, sigma) = parent(i, r);
-            let (s, c) = (sigma * theta[jn]).sin_cos();
-            let qd = u[3 + jn];
-            let sa = sigma * arm;
-            let v = [
-                vp[0] + sigma * qd,
-                sa * s * vp[0] + c * vp[1] + s * vp[2],
-                sa * (1.0 + c) * vp[0] - s * vp[1] + c * vp[2] + arm * qd,
-            ];
-            let t = &mut terms[i];
-            t.rot = [s, c];
-            // c_i = V_i x_m S_i theta_dot_j with S_i = (sigma, 0, a).
-            let (sq, aq) = (sigma * qd, arm * qd);
-            t.bias = [0.0, -v[0] * aq + v[2] * sq, v[0] * 0.0 - v[1] * sq];
-            t.pa = alone(v);
-            v
-        };
+        terms[r].pa = alone(inertia, root_v);
         let mut v = root_v;
         for i in r + 1..n {
-            v = outward(i, v, terms);
+            v = outward_link(&mut terms[i], arm, inertia, 1.0, theta[i - 1], qd[i - 1], v);
         }
         let mut v = root_v;
         for i in (0..r).rev() {
-            v = outward(i, v, terms);
+            v = outward_link(&mut terms[i], arm, inertia, -1.0, theta[i], qd[i], v);
         }
-        // Sweep 2, tips to root: I^A_i = I + (the child's share), its share of the parent.
-        let inertia: Sym = [jj, 0.0, 0.0, m1, 0.0, m2];
-        let inward = |i: usize, carry: &(Sym, V3), terms: &mut [LinkTerms]| -> Result<(Sym, V3)> {
-            let (_, jn, sigma) = parent(i, r);
-            let (ci, fc) = carry;
-            let ia: Sym = std::array::from_fn(|e| inertia[e] + ci[e]);
-            let t = &mut terms[i];
-            let pa: V3 = std::array::from_fn(|e| t.pa[e] + fc[e]);
-            let [a00, a01, a02, a11, a12, a22] = ia;
-            // U = I^A S, S = (sigma, 0, a).
-            let uv = [
-                sigma * a00 + arm * a02,
-                sigma * a01 + arm * a12,
-                sigma * a02 + arm * a22,
-            ];
-            let d = sigma * uv[0] + arm * uv[2];
-            if d.is_nan() || d <= 0.0 {
-                return Err(singular());
-            }
-            let dinv = 1.0 / d;
-            let utau = -self.k[jn] * theta[jn] - (sigma * pa[0] + arm * pa[2]);
-            let (w0, w1, w2) = (uv[0] * dinv, uv[1] * dinv, uv[2] * dinv);
-            let iaa: Sym = [
-                a00 - uv[0] * w0,
-                a01 - uv[0] * w1,
-                a02 - uv[0] * w2,
-                a11 - uv[1] * w1,
-                a12 - uv[1] * w2,
-                a22 - uv[2] * w2,
-            ];
-            // I^a c with c_0 = 0.
-            let [_, c1, c2] = t.bias;
-            let ic = [
-                iaa[1] * c1 + iaa[2] * c2,
-                iaa[3] * c1 + iaa[4] * c2,
-                iaa[4] * c1 + iaa[5] * c2,
-            ];
-            let pa = [
-                pa[0] + ic[0] + w0 * utau,
-                pa[1] + ic[1] + w1 * utau,
-                pa[2] + ic[2] + w2 * utau,
-            ];
-            t.u = uv;
-            t.dinv = dinv;
-            t.utau = utau;
-            let x_i = transform(sigma, arm, t.rot);
-            Ok((
-                congruence(sigma, arm, t.rot, &iaa),
-                apply_transpose(&x_i, pa),
-            ))
-        };
+        // Sweep 2, tips to root: I^A_i = I + (the child's share), and its share of the parent.
         let mut first = ([0.0; 6], [0.0; 3]);
         for i in (r + 1..n).rev() {
-            first = inward(i, &first, terms)?;
+            first = inward_link(
+                &mut terms[i],
+                arm,
+                inertia,
+                1.0,
+                k[i - 1] * theta[i - 1],
+                first,
+            )
+            .ok_or_else(singular)?;
         }
         let mut second = ([0.0; 6], [0.0; 3]);
         for i in 0..r {
-            second = inward(i, &second, terms)?;
+            second = inward_link(&mut terms[i], arm, inertia, -1.0, k[i] * theta[i], second)
+                .ok_or_else(singular)?;
         }
         // Sweep 3: the root's acceleration, then every joint's, outward.
-        let ia_r: Sym = std::array::from_fn(|e| inertia[e] + first.0[e] + second.0[e]);
+        let own = own_inertia(inertia);
+        let ia_r: Sym = std::array::from_fn(|e| own[e] + first.0[e] + second.0[e]);
         let pr = terms[r].pa;
         let pr: V3 = std::array::from_fn(|e| pr[e] + first.1[e] + second.1[e]);
         let ar = solve_spd(&ia_r, [-pr[0], -pr[1], -pr[2]]).ok_or_else(singular)?;
         x_dot[..3].copy_from_slice(&ar);
         let (qdd, rest) = x_dot[3..].split_at_mut(n - 1);
-        let accelerate = |i: usize, a_p: V3, terms: &[LinkTerms], qdd: &mut [f64]| -> V3 {
-            let (_, jn, sigma) = parent(i, r);
-            let t = &terms[i];
-            let x_i = transform(sigma, arm, t.rot);
-            let ap = apply(&x_i, a_p);
-            let a1 = [ap[0] + t.bias[0], ap[1] + t.bias[1], ap[2] + t.bias[2]];
-            let q = (t.utau - dot(t.u, a1)) * t.dinv;
-            qdd[jn] = q;
-            [a1[0] + sigma * q, a1[1], a1[2] + arm * q]
-        };
         let mut a = ar;
         for i in r + 1..n {
-            a = accelerate(i, a, terms, qdd);
+            (a, qdd[i - 1]) = accelerate_link(&terms[i], arm, 1.0, a);
         }
         let mut a = ar;
         for i in (0..r).rev() {
-            a = accelerate(i, a, terms, qdd);
+            (a, qdd[i]) = accelerate_link(&terms[i], arm, -1.0, a);
         }
-        rest.copy_from_slice(&u[3..]);
+        rest.copy_from_slice(qd);
         if x_dot[..nv].iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
             Err(singular())
         }
     }
+}
+
+/// `diag(J, m1, m2)` as a [`Sym`].
+#[inline(always)]
+fn own_inertia(i: &Inertia) -> Sym {
+    [i.j, 0.0, 0.0, i.m1, 0.0, i.m2]
+}
+
+/// The bias force of a link alone, `V x_f (I V)`.
+#[inline(always)]
+fn alone(i: &Inertia, v: V3) -> V3 {
+    [
+        (i.m2 - i.m1) * v[1] * v[2],
+        -i.m2 * v[0] * v[2],
+        i.m1 * v[0] * v[1],
+    ]
+}
+
+/// Sweep 1 at one link: its turn `beta = sigma theta`, its velocity `V = X V_p + S theta_dot`
+/// (returned), its velocity-product acceleration `c = V x_m S theta_dot` and its own bias
+/// force, with `S = (sigma, 0, a)`.
+#[inline(always)]
+fn outward_link(
+    t: &mut LinkTerms,
+    arm: f64,
+    inertia: &Inertia,
+    sigma: f64,
+    theta: f64,
+    qd: f64,
+    vp: V3,
+) -> V3 {
+    let (s, c) = (sigma * theta).sin_cos();
+    let sa = sigma * arm;
+    let v = [
+        vp[0] + sigma * qd,
+        sa * s * vp[0] + c * vp[1] + s * vp[2],
+        sa * (1.0 + c) * vp[0] - s * vp[1] + c * vp[2] + arm * qd,
+    ];
+    t.rot = [s, c];
+    let (sq, aq) = (sigma * qd, arm * qd);
+    t.bias = [0.0, -v[0] * aq + v[2] * sq, v[0] * 0.0 - v[1] * sq];
+    t.pa = alone(inertia, v);
+    v
+}
+
+/// Sweep 2 at one link, given its child's share `carry` of its articulated inertia and bias
+/// force and its spring moment `k theta`: `U`, `1 / D` and `u` kept, and this link's share
+/// `(X^T I^a X, X^T p^a)` of its parent returned; `None` if `D` is not positive.
+#[inline(always)]
+fn inward_link(
+    t: &mut LinkTerms,
+    arm: f64,
+    inertia: &Inertia,
+    sigma: f64,
+    spring: f64,
+    carry: (Sym, V3),
+) -> Option<(Sym, V3)> {
+    let (ci, fc) = carry;
+    let own = own_inertia(inertia);
+    let [a00, a01, a02, a11, a12, a22]: Sym = std::array::from_fn(|e| own[e] + ci[e]);
+    let pa: V3 = std::array::from_fn(|e| t.pa[e] + fc[e]);
+    // U = I^A S, S = (sigma, 0, a).
+    let uv = [
+        sigma * a00 + arm * a02,
+        sigma * a01 + arm * a12,
+        sigma * a02 + arm * a22,
+    ];
+    let d = sigma * uv[0] + arm * uv[2];
+    if d.is_nan() || d <= 0.0 {
+        return None;
+    }
+    let dinv = 1.0 / d;
+    let utau = -spring - (sigma * pa[0] + arm * pa[2]);
+    let (w0, w1, w2) = (uv[0] * dinv, uv[1] * dinv, uv[2] * dinv);
+    let iaa: Sym = [
+        a00 - uv[0] * w0,
+        a01 - uv[0] * w1,
+        a02 - uv[0] * w2,
+        a11 - uv[1] * w1,
+        a12 - uv[1] * w2,
+        a22 - uv[2] * w2,
+    ];
+    // I^a c with c_0 = 0.
+    let [_, c1, c2] = t.bias;
+    let pa = [
+        pa[0] + (iaa[1] * c1 + iaa[2] * c2) + w0 * utau,
+        pa[1] + (iaa[3] * c1 + iaa[4] * c2) + w1 * utau,
+        pa[2] + (iaa[4] * c1 + iaa[5] * c2) + w2 * utau,
+    ];
+    t.u = uv;
+    t.dinv = dinv;
+    t.utau = utau;
+    let x_i = transform(sigma, arm, t.rot);
+    Some((
+        congruence(sigma, arm, t.rot, &iaa),
+        apply_transpose(&x_i, pa),
+    ))
+}
+
+/// Sweep 3 at one link: from the parent's acceleration, the joint's `theta_ddot` and the
+/// link's acceleration `a = X a_p + c + S theta_ddot`.
+#[inline(always)]
+fn accelerate_link(t: &LinkTerms, arm: f64, sigma: f64, a_p: V3) -> (V3, f64) {
+    let x_i = transform(sigma, arm, t.rot);
+    let ap = apply(&x_i, a_p);
+    let a1 = [ap[0] + t.bias[0], ap[1] + t.bias[1], ap[2] + t.bias[2]];
+    let q = (t.utau - dot(t.u, a1)) * t.dinv;
+    ([a1[0] + sigma * q, a1[1], a1[2] + arm * q], q)
 }
 
 #[cfg(test)]

@@ -192,7 +192,8 @@ pub fn any_nonadjacent_overlap(b: f64, poses: &[[f64; 3]]) -> bool {
     let step = poses
         .windows(2)
         .map(|w| dist(w[0], w[1]))
-        .fold(0.0, f64::max);
+        .fold(0.0, |m, d| if d > m { d } else { m });
+    let inv_step = 1.0 / step;
     let reach = 2.0 * SEMI_MAJOR.max(b) + REJECT_MARGIN;
     for i in 0..n {
         let mut j = i + 2;
@@ -201,12 +202,13 @@ pub fn any_nonadjacent_overlap(b: f64, poses: &[[f64; 3]]) -> bool {
                 return true;
             }
             let d = dist(poses[i], poses[j]);
+            // (A float-to-integer cast saturates: an infinite quotient skips every link.)
             let skip = if d > reach {
-                ((d - reach) / step).floor().min(n as f64) as usize
+                ((d - reach) * inv_step) as usize
             } else {
                 0
             };
-            j += skip + 1;
+            j = j.saturating_add(skip).saturating_add(1);
         }
     }
     false
