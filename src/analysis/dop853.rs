@@ -40,6 +40,44 @@ fn max(a: f64, b: f64) -> f64 {
     if a < b || a.is_nan() { b } else { a }
 }
 
+/// `out += sum_j c_j k_j`, summed left to right for each component (`((out + c_0 k_0) +
+/// c_1 k_1) + ...`, the order of adding one `c_j k_j` at a time), up to four `k_j` in one pass
+/// over `out`.
+fn accumulate(out: &mut [f64], c: &[f64], k: &[Vec<f64>]) {
+    let mut j = 0;
+    while j < c.len() {
+        match c.len() - j {
+            1 => {
+                let a0 = c[j];
+                for (s, x0) in out.iter_mut().zip(&k[j]) {
+                    *s += a0 * x0;
+                }
+                j += 1;
+            }
+            2 | 3 => {
+                let (a0, a1) = (c[j], c[j + 1]);
+                for ((s, x0), x1) in out.iter_mut().zip(&k[j]).zip(&k[j + 1]) {
+                    *s = *s + a0 * x0 + a1 * x1;
+                }
+                j += 2;
+            }
+            _ => {
+                let (a0, a1, a2, a3) = (c[j], c[j + 1], c[j + 2], c[j + 3]);
+                for ((((s, x0), x1), x2), x3) in out
+                    .iter_mut()
+                    .zip(&k[j])
+                    .zip(&k[j + 1])
+                    .zip(&k[j + 2])
+                    .zip(&k[j + 3])
+                {
+                    *s = *s + a0 * x0 + a1 * x1 + a2 * x2 + a3 * x3;
+                }
+                j += 4;
+            }
+        }
+    }
+}
+
 /// Why a step could not be attempted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepError {
@@ -178,39 +216,23 @@ impl Dop853 {
         // Stages: y + h sum_j a_ij k_j, each coefficient times h first (as the crate does).
         for i in 1..STAGES {
             self.stage.copy_from_slice(&self.y);
-            for j in 0..i {
-                let alpha = self.a[i][j] * h;
-                for (s, kj) in self.stage.iter_mut().zip(&self.k[j]) {
-                    *s += alpha * kj;
-                }
-            }
+            let alpha: [f64; STAGES] = std::array::from_fn(|j| self.a[i][j] * h);
+            accumulate(&mut self.stage, &alpha[..i], &self.k[..i]);
             f(self.t + self.c[i] * h, &self.stage, &mut self.k[i]);
         }
         // The 8th-order solution y + h sum_i b_i k_i.
         self.yseg.fill(0.0);
-        for (bi, ki) in self.b.iter().zip(&self.k) {
-            for (s, kv) in self.yseg.iter_mut().zip(ki) {
-                *s += bi * kv;
-            }
-        }
+        accumulate(&mut self.yseg, &self.b, &self.k);
         for ((yn, y), s) in self.y_new.iter_mut().zip(&self.y).zip(&self.yseg) {
             *yn = y + h * s;
         }
         // The 5th-order error estimate, then the 3rd-order one (yseg - sum bh_j k_j).
         self.err.fill(0.0);
-        for (e, ki) in self.er.iter().zip(&self.k) {
-            for (s, kv) in self.err.iter_mut().zip(ki) {
-                *s += e * kv;
-            }
-        }
+        accumulate(&mut self.err, &self.er, &self.k);
         let err5 = self.error_norm(&self.err);
         self.err.copy_from_slice(&self.yseg);
-        for (bh, ki) in self.bh.iter().zip(&self.k) {
-            let alpha = -bh;
-            for (s, kv) in self.err.iter_mut().zip(ki) {
-                *s += alpha * kv;
-            }
-        }
+        let minus_bh = self.bh.map(|v| -v);
+        accumulate(&mut self.err, &minus_bh, &self.k);
         let err3 = self.error_norm(&self.err);
         let mut deno = err5 + 0.01 * err3;
         if deno <= 0.0 {

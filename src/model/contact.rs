@@ -188,20 +188,24 @@ pub const REJECT_MARGIN: f64 = 1e-9;
 /// `O(N^2)`).
 pub fn any_nonadjacent_overlap(b: f64, poses: &[[f64; 3]]) -> bool {
     let n = poses.len();
-    let dist = |p: [f64; 3], q: [f64; 3]| ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
+    let dist2 = |p: [f64; 3], q: [f64; 3]| (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2);
     let step = poses
         .windows(2)
-        .map(|w| dist(w[0], w[1]))
+        .map(|w| dist2(w[0], w[1]).sqrt())
         .fold(0.0, |m, d| if d > m { d } else { m });
     let inv_step = 1.0 / step;
-    let reach = 2.0 * SEMI_MAJOR.max(b) + REJECT_MARGIN;
+    let big = SEMI_MAJOR.max(b);
+    // links_overlap's own first reject, made here without the call.
+    let far = 4.0 * big * big;
+    let reach = 2.0 * big + REJECT_MARGIN;
     for i in 0..n {
         let mut j = i + 2;
         while j < n {
-            if links_overlap(b, poses[i], poses[j]) {
+            let d2 = dist2(poses[i], poses[j]);
+            if !(d2 > far) && links_overlap(b, poses[i], poses[j]) {
                 return true;
             }
-            let d = dist(poses[i], poses[j]);
+            let d = d2.sqrt();
             // (A float-to-integer cast saturates: an infinite quotient skips every link.)
             let skip = if d > reach {
                 ((d - reach) * inv_step) as usize
