@@ -195,14 +195,15 @@ pub fn any_nonadjacent_overlap(b: f64, poses: &[[f64; 3]]) -> bool {
         .fold(0.0, |m, d| if d > m { d } else { m });
     let inv_step = 1.0 / step;
     let big = SEMI_MAJOR.max(b);
-    // links_overlap's own first reject, made here without the call.
+    // links_overlap's own first reject, made here without the call (a NaN distance, which
+    // it rejects too, skips the call as well).
     let far = 4.0 * big * big;
     let reach = 2.0 * big + REJECT_MARGIN;
     for i in 0..n {
         let mut j = i + 2;
         while j < n {
             let d2 = dist2(poses[i], poses[j]);
-            if !(d2 > far) && links_overlap(b, poses[i], poses[j]) {
+            if d2 <= far && links_overlap(b, poses[i], poses[j]) {
                 return true;
             }
             let d = d2.sqrt();
