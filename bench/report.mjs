@@ -475,11 +475,15 @@ prediction, one or two to bracket it on the side its sign points to, a few in th
 (each test one or two complex LU factorisations of the 2N x 2N Hermitian H + i omega J, about
 the cost of one eigen-solve) and two verdicts; every
 10th column adds a coarse scan of 24 verdicts. At N = 64 what remains is mostly the dense
-eigen-solves themselves (perf, test profile, first 60 columns: Householder reflections of the
-Hessenberg reduction and the Francis sweeps ~75 %, the per-column hyper-dual linearisation
-~8 %) and one linearisation per column (${secs(jac64)} each natively, case 5). Levers left: a
-cheaper eigen-solve (see the map throughput above), fewer full searches where windows open or
-close, and a cheaper linearisation.`);
+eigen-solves themselves (perf of the continuation at N = 64, commit bbc22c5: \`stability::schur_eigenvalues\`
+~68 %, the complex LU factorisations of the Krein tests ~18 %; the 6 full per-column searches,
+where windows open or close, ~57 % of the time, their golden-section searches of growth-rate dips
+a large part of it: at N = 64 27 dips were searched and 1 held a window). The linearisation is no
+longer a cost here: the decoupled shape block is in closed form and C⁻¹D one Cholesky solve of
+M0, O(N²) (${secs(jac64)} a column natively, case 5). Levers left: a cheaper eigen-solve (see the
+map throughput above) and a proof that a dip hides no window that needs fewer eigen-solves than
+the search (the Krein index counts only the parity of the positive real eigenvalues, which det A'
+already gives, so it does not suffice).`);
 }
 if (notMet.has('sim50') || notMet.has('sim100')) {
   const perStepW = ws ? med(ws.time) / ws.steps : null;
@@ -759,9 +763,10 @@ ${nc ? table(['N', 'k', 'theta0', 't_end', 'time', 'steps', 'energy error', 'max
   q's roots (in μ = λ²) are real and ≤ 0, judged to rounding; for N = 3 a clearly stable cell
   (coefficients and discriminant positive) is decided from their signs without any root.
 - **The k-affine \`StiffnessFamily\`** (\`src/analysis/linearize.rs\`). C does not depend on k and D is affine
-  in k, so A(k) = C⁻¹D(0) − Σ k_j C⁻¹ e_{p_j} e_{θ_j}ᵀ: one factorisation (and one exact
-  hyper-dual linearisation) per b column; every k of the column or of an interval search costs
-  only an assembly.
+  in k, so A(k) = C⁻¹D(0) − Σ k_j C⁻¹ e_{p_j} e_{θ_j}ᵀ: one Cholesky factorisation of the locked
+  mass matrix M0 (C = diag(M0, I)) per b column, with the decoupled shape block of D in closed form
+  (O(N²); the coupled one by exact hyper-dual numbers, which also check the closed form in a test);
+  every k of the column or of an interval search costs only an assembly.
 - **Eigen-solves without Schur vectors** (\`src/analysis/stability.rs\`, \`schur_form\`): nalgebra's
   capped Francis QR step for step, the same T bit for bit (tested), but the orthogonal factor
   is never formed (the verdict needs only T): 1.3-1.7× less work per dense solve at N = 64.

@@ -19,15 +19,33 @@ export async function openPage(browser, { allowed, viewport = { width: 1100, hei
     if (!problems.includes(text)) problems.push(text);
   };
   const transfers = [];
+  // A navigation cancels what the document it replaces still had in flight (the icon Chromium
+  // fetches lazily, a worker that was starting): a request issued before the latest main-frame
+  // navigation and failing with net::ERR_ABORTED is the navigation's doing, not the page's.
+  let navigations = 0;
+  const issuedAt = new WeakMap();
+  const isMainNavigation = (req) => {
+    try {
+      return req.isNavigationRequest() && !req.frame().parentFrame();
+    } catch {
+      return false; // a request of a worker has no frame
+    }
+  };
   const context = await browser.newContext({ viewport, javaScriptEnabled, colorScheme, acceptDownloads });
   await context.route((url) => !allowed(url.href), (route) => {
     problem(`request outside the page's origin: ${route.request().url()}`);
     return route.abort();
   });
   context.on('request', (req) => {
+    if (isMainNavigation(req)) navigations += 1;
+    issuedAt.set(req, navigations);
     if (!allowed(req.url())) problem(`request outside the page's origin: ${req.url()}`);
   });
-  context.on('requestfailed', (req) => problem(`request failed: ${req.url()} (${req.failure()?.errorText ?? '?'})`));
+  context.on('requestfailed', (req) => {
+    const error = req.failure()?.errorText ?? '?';
+    if (error === 'net::ERR_ABORTED' && (issuedAt.get(req) ?? navigations) < navigations) return;
+    problem(`request failed: ${req.url()} (${error})`);
+  });
   context.on('response', (res) => {
     if (res.status() >= 400) problem(`HTTP ${res.status()} for ${res.url()}`);
   });

@@ -176,9 +176,6 @@ test('clicking the map moves the current point, the verdict and the URL; a reloa
     assert.equal(Number(url.searchParams.get('b')), s.b);
     assert.equal(Number(url.searchParams.get('k')), s.k[0]);
 
-    // Chromium fetches the icon lazily after load; a reload while that fetch is in flight
-    // aborts it (net::ERR_ABORTED), which is the test's doing, not the page's.
-    await page.waitForLoadState('networkidle');
     await page.reload();
     await expectReady(page, problems);
     assert.deepEqual(await stateOf(page), s, 'the reloaded URL restores the state');
