@@ -28,7 +28,9 @@ pub mod api;
 pub mod error;
 pub mod model;
 
-pub use analysis::{boundary, continuum, krein, limit, linearize, map, paper, simulate, stability};
+pub use analysis::{
+    boundary, continuum, krein, limit, linearize, map, paper, pencil, simulate, stability,
+};
 pub use api::{embed, output, request, state};
 pub use model::{articulated, contact, dynamics, hydro, kinematics, params};
 

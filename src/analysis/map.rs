@@ -24,6 +24,7 @@ use crate::error::{Error, Result};
 use crate::linearize::StiffnessFamily;
 use crate::params::Model;
 use crate::params::{check_count, check_range, limits};
+use crate::pencil::QuadraticPencil;
 use crate::stability;
 use crate::stability::Verdict;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -429,7 +430,7 @@ pub struct SweepStats {
     /// Cells between two stable anchors found stable without an eigen-solve.
     pub stable_between: usize,
     /// Unstable cells whose growth rate came from refining the unstable eigenvalues of the
-    /// neighbouring anchors (one LU factorisation per tracked eigenvalue).
+    /// neighbouring anchors (one factorisation of the quadratic pencil per tracked eigenvalue).
     pub tracked: usize,
     /// Cells judged by the closed form of [`PolynomialColumn`] (N = 2, 3).
     pub closed_form: usize,
@@ -779,14 +780,14 @@ impl ColumnSweep {
                 cells.push((Verdict::Stable, 0.0));
                 continue;
             }
-            let a_k = self.reduced(k);
+            let pencil = QuadraticPencil::of_reduced(&self.reduced(k))?;
             let t = (k - ka) / (kb - ka);
             let mut best: Option<(f64, bool)> = None;
             let mut rates: Vec<(f64, bool)> = Vec::with_capacity(n_unstable);
             for (c, &(za, zb, radius)) in tracks.iter().enumerate() {
                 let predicted = za + (zb - za) * t;
                 let real = za.im == 0.0;
-                let Some((theta, x)) = refine(&a_k, predicted, vectors[c].take(), real, scale)
+                let Some((theta, x)) = refine(&pencil, predicted, vectors[c].take(), real, scale)
                 else {
                     return Ok(None);
                 };
@@ -896,35 +897,35 @@ fn match_spectra(a: &[Complex<f64>], b: &[Complex<f64>]) -> Option<Vec<MatchedPa
     Some(out)
 }
 
-/// Refines an eigenvalue of `a` near `shift` by inverse iteration with that fixed shift (one
-/// LU factorisation, real arithmetic for a real eigenvalue), from `start` or a fixed generic
-/// vector; returns the Rayleigh quotient and the unit eigenvector once the residual is below
-/// [`REFINE_RESIDUAL`]` * scale`, or `None`.
+/// Refines an eigenvalue of `A'` near `shift` by inverse iteration with that fixed shift (one
+/// factorisation of the quadratic pencil of `A'`, [`QuadraticPencil`]: size N + 1 where
+/// `A' - shift I` is 2N; real arithmetic for a real eigenvalue), from `start` or a fixed
+/// generic vector; returns the Rayleigh quotient and the unit eigenvector once the residual
+/// `|A' x - theta x|` is below [`REFINE_RESIDUAL`]` * scale`, or `None`.
 fn refine(
-    a: &DMatrix<f64>,
+    pencil: &QuadraticPencil,
     shift: Complex<f64>,
     start: Option<DVector<Complex<f64>>>,
     real: bool,
     scale: f64,
 ) -> Option<(Complex<f64>, DVector<Complex<f64>>)> {
-    let n = a.nrows();
+    let n = pencil.dim();
     let generic = || DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.0));
     if real {
         let mut x: DVector<f64> = start
             .map(|v| v.map(|z| z.re))
             .unwrap_or_else(|| generic().map(|z| z.re));
-        let (theta, x) = inverse_iteration(a, shift.re, &mut x, scale)?;
+        let (theta, x) = inverse_iteration(pencil, shift.re, &mut x, scale)?;
         Some((Complex::new(theta, 0.0), x.map(|v| Complex::new(v, 0.0))))
     } else {
-        let ac = a.map(|v| Complex::new(v, 0.0));
         let mut x = start.unwrap_or_else(generic);
-        let (theta, x) = inverse_iteration(&ac, shift, &mut x, scale)?;
+        let (theta, x) = inverse_iteration(pencil, shift, &mut x, scale)?;
         Some((theta, x))
     }
 }
 
 fn inverse_iteration<T>(
-    a: &DMatrix<T>,
+    pencil: &QuadraticPencil,
     shift: T,
     x: &mut DVector<T>,
     scale: f64,
@@ -932,12 +933,7 @@ fn inverse_iteration<T>(
 where
     T: nalgebra::ComplexField<RealField = f64> + Copy,
 {
-    let n = a.nrows();
-    let mut m = a.clone();
-    for i in 0..n {
-        m[(i, i)] -= shift;
-    }
-    let lu = m.lu();
+    let lu = pencil.factor(shift);
     let norm = x.norm();
     if !(norm.is_finite() && norm > 0.0) {
         return None;
@@ -952,7 +948,7 @@ where
             return None;
         }
         *x = y.unscale(norm);
-        let ax = a * &*x;
+        let ax = pencil.apply(x);
         let theta = x.dotc(&ax);
         let residual = (ax - &*x * theta).norm();
         let improved = best.as_ref().is_none_or(|b| residual < 0.5 * b.0);

@@ -6,6 +6,8 @@
 //! * [`boundary`]: stable `k`-intervals located by root-finding;
 //! * [`krein`]: the Hamiltonian form of the linearisation and the Krein-collision test of
 //!   flutter ends;
+//! * [`pencil`]: shifted solves and determinants of the Jacobian through its second-order
+//!   structure (one factorisation of size N + 1 instead of 2N);
 //! * [`map`]: stability maps over a `(b, k)` grid and boundary curves;
 //! * [`simulate`]: nonlinear simulation with an adaptive 8th-order integrator;
 //! * [`limit`]: the stable region as `N -> infinity`: `k_ref(N)`, the ladder of chains and its
@@ -22,5 +24,6 @@ pub mod limit;
 pub mod linearize;
 pub mod map;
 pub mod paper;
+pub mod pencil;
 pub mod simulate;
 pub mod stability;

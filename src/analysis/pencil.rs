@@ -1,0 +1,387 @@
+//! Shifted solves and determinants of the linearisation through its second-order structure.
+//!
+//! # The structure
+//! The linearised equations `C dx_dot = D dx` of [`crate::linearize`] are the first-order form
+//! of a second-order system: with `x = (u, theta)`, `u = (w, s)`, `w` the rigid velocities
+//! (`(Omega, v_x, v_y)`, or `(Omega, v_y)` once the structural zero is removed) and
+//! `s = theta_dot`, the last `m = N - 1` rows of `D` are `dtheta_dot = s` exactly, and `C` is the
+//! identity there. So the Jacobian (full or reduced, [`crate::stability::reduce`]) is
+//!
+//! ```text
+//! A = [ F_w  F_s  G ]   (n_u = n_w + m rows: M0^-1 times the momentum rows of D)
+//!     [ 0    I_m  0 ]   (m rows: theta_dot = s, exact zeros and ones)
+//! ```
+//!
+//! of size `n = n_u + m` (`2N` reduced, `2N + 1` full), `F = [F_w, F_s] = M0^-1 D11`,
+//! `G = M0^-1 D12`. Removing `v_x` (its row and column) keeps that form: it removes one of the
+//! `w` and none of the selection rows.
+//!
+//! # The reduction
+//! `(A - lambda I) x = r` with `x = (w, s, theta)`, `r = (r_u, r_theta)` reads
+//!
+//! ```text
+//! F_w w + F_s s + G theta - lambda (w, s) = r_u,        s - lambda theta = r_theta.
+//! ```
+//!
+//! The second gives `s = lambda theta + r_theta` exactly (no division: `lambda = 0` is allowed);
+//! substituted into the first, `z = (w, theta)` (size `n_u`) solves
+//!
+//! ```text
+//! P(lambda) z = r_u - F_s r_theta + lambda E^T r_theta,
+//! P(lambda) = [ F_w - lambda E_w^T,   G + lambda F_s - lambda^2 E^T ]
+//! ```
+//!
+//! where `E_w^T` (`n_u x n_w`) and `E^T` (`n_u x m`) are the columns of the identity of the `w`
+//! and `s` rows. `P` is the quadratic pencil of the second-order system (`M0^-1` times
+//! `lambda^2 M0 - lambda D11 - D12` in the joint columns, `-(lambda M0 - D11)` in the rigid ones,
+//! whose equations are first order): one `n_u x n_u` factorisation replaces that of the
+//! `n x n` matrix `A - lambda I`, `(n / n_u)^3 ~ 8` times fewer flops for long chains.
+//!
+//! # The determinant
+//! With `L` the unit block-triangular change of variables `s = lambda theta + s'` (so
+//! `det L = 1`) and `Pi` the permutation of the columns `(w, s', theta) -> (w, theta, s')`,
+//! `(A - lambda I) L Pi = [[P(lambda), F_s - lambda E^T], [0, I_m]]`: in the selection rows
+//! the `theta` column becomes `-lambda I + lambda I = 0`. Moving `m` columns past `m` others has
+//! the sign `(-1)^(m^2) = (-1)^m`, so
+//!
+//! ```text
+//! det(A - lambda I) = (-1)^m det P(lambda).
+//! ```
+//!
+//! (`det M0` does not enter: `F` and `G` already carry `M0^-1`.)
+
+use crate::error::{Error, Result};
+use nalgebra::{ComplexField, DMatrix, DVector};
+
+/// The quadratic pencil `P(lambda)` of a Jacobian with the second-order structure of the
+/// module docs: shifted solves and determinants of `A - lambda I` for any real or complex
+/// `lambda` by one factorisation of size `n_u = n - m` instead of `n`.
+#[derive(Debug, Clone)]
+pub struct QuadraticPencil {
+    /// The first `n_u` rows of `A`: `[F_w, F_s, G]`.
+    top: DMatrix<f64>,
+    /// The number `n_w` of rigid velocities (first-order unknowns).
+    rigid: usize,
+    /// The number `m` of joints.
+    joints: usize,
+}
+
+impl QuadraticPencil {
+    /// The pencil of `a`, a Jacobian of `joints` joints whose last `joints` rows are exactly
+    /// `theta_dot_j = s_j` (a one in the column of `s_j`, `n_u - joints + j`, zeros elsewhere).
+    /// Any other matrix is refused: the reduction is exact only for that structure.
+    pub fn new(a: &DMatrix<f64>, joints: usize) -> Result<Self> {
+        let n = a.nrows();
+        let unfit = || Error::Singular {
+            what: "the second-order structure of the Jacobian (its joint-angle rows)",
+        };
+        if a.ncols() != n || n < 2 * joints || n - joints < joints {
+            return Err(unfit());
+        }
+        let nu = n - joints;
+        let rigid = nu - joints;
+        for j in 0..joints {
+            let row = nu + j;
+            for c in 0..n {
+                let want = if c == rigid + j { 1.0 } else { 0.0 };
+                if a[(row, c)] != want {
+                    return Err(unfit());
+                }
+            }
+        }
+        if !a.iter().all(|v| v.is_finite()) {
+            return Err(unfit());
+        }
+        Ok(QuadraticPencil {
+            top: a.rows(0, nu).clone_owned(),
+            rigid,
+            joints,
+        })
+    }
+
+    /// The pencil of a reduced Jacobian `A'` ([`crate::stability::reduce`], size `2N`:
+    /// `(Omega, v_y)`, the `N - 1` joint rates and the `N - 1` joint angles).
+    pub fn of_reduced(a: &DMatrix<f64>) -> Result<Self> {
+        let joints = a.nrows().saturating_sub(2) / 2;
+        Self::new(a, joints)
+    }
+
+    /// The size `n` of `A`.
+    pub fn dim(&self) -> usize {
+        self.top.nrows() + self.joints
+    }
+
+    /// `P(lambda)` (module docs), `n_u x n_u`.
+    pub fn matrix<T>(&self, lambda: T) -> DMatrix<T>
+    where
+        T: ComplexField<RealField = f64> + Copy,
+    {
+        let (nu, nw, m) = (self.top.nrows(), self.rigid, self.joints);
+        let lambda2 = lambda * lambda;
+        let mut p = DMatrix::from_element(nu, nu, T::zero());
+        for c in 0..nw {
+            for r in 0..nu {
+                p[(r, c)] = T::from_real(self.top[(r, c)]);
+            }
+            p[(c, c)] -= lambda;
+        }
+        for j in 0..m {
+            let (fs, g) = (nw + j, nu + j);
+            for r in 0..nu {
+                p[(r, nw + j)] = lambda.scale(self.top[(r, fs)]) + T::from_real(self.top[(r, g)]);
+            }
+            p[(nw + j, nw + j)] -= lambda2;
+        }
+        p
+    }
+
+    /// Factorises `P(lambda)` for solves and the determinant of `A - lambda I`.
+    pub fn factor<T>(&self, lambda: T) -> ShiftedFactor<'_, T>
+    where
+        T: ComplexField<RealField = f64> + Copy,
+    {
+        ShiftedFactor {
+            pencil: self,
+            lambda,
+            lu: self.matrix(lambda).lu(),
+        }
+    }
+
+    /// `det(A - lambda I) = (-1)^m det P(lambda)` (module docs).
+    pub fn determinant<T>(&self, lambda: T) -> T
+    where
+        T: ComplexField<RealField = f64> + Copy,
+    {
+        self.factor(lambda).determinant()
+    }
+
+    /// `A x` for a real or complex `x` (the real `A` applied without forming a complex copy).
+    pub fn apply<T>(&self, x: &DVector<T>) -> DVector<T>
+    where
+        T: ComplexField<RealField = f64> + Copy,
+    {
+        let (nu, nw, m) = (self.top.nrows(), self.rigid, self.joints);
+        let mut y = DVector::from_element(nu + m, T::zero());
+        for (c, &xc) in x.iter().enumerate() {
+            for r in 0..nu {
+                y[r] += xc.scale(self.top[(r, c)]);
+            }
+        }
+        for j in 0..m {
+            y[nu + j] = x[nw + j];
+        }
+        y
+    }
+}
+
+/// The factorisation of `P(lambda)` at one shift: solves `(A - lambda I) x = r` and gives
+/// `det(A - lambda I)`.
+#[derive(Debug, Clone)]
+pub struct ShiftedFactor<'a, T>
+where
+    T: ComplexField<RealField = f64> + Copy,
+{
+    pencil: &'a QuadraticPencil,
+    lambda: T,
+    lu: nalgebra::LU<T, nalgebra::Dyn, nalgebra::Dyn>,
+}
+
+impl<T> ShiftedFactor<'_, T>
+where
+    T: ComplexField<RealField = f64> + Copy,
+{
+    /// The shift `lambda`.
+    pub fn shift(&self) -> T {
+        self.lambda
+    }
+
+    /// Whether `P(lambda)` (and so `A - lambda I`) is invertible in floating point.
+    pub fn is_invertible(&self) -> bool {
+        self.lu.is_invertible()
+    }
+
+    /// `x = (A - lambda I)^-1 r`: `z = P(lambda)^-1 (r_u - F_s r_theta + lambda E^T r_theta)`,
+    /// then `s = lambda theta + r_theta` (module docs); `None` if `P(lambda)` is singular.
+    pub fn solve(&self, r: &DVector<T>) -> Option<DVector<T>> {
+        let p = self.pencil;
+        let (nu, nw, m) = (p.top.nrows(), p.rigid, p.joints);
+        let lambda = self.lambda;
+        let mut rhs = r.rows(0, nu).clone_owned();
+        for j in 0..m {
+            let rt = r[nu + j];
+            for row in 0..nu {
+                rhs[row] -= rt.scale(p.top[(row, nw + j)]);
+            }
+            rhs[nw + j] += lambda * rt;
+        }
+        let z = self.lu.solve(&rhs)?;
+        let mut x = DVector::from_element(nu + m, T::zero());
+        for c in 0..nw {
+            x[c] = z[c];
+        }
+        for j in 0..m {
+            let theta = z[nw + j];
+            x[nu + j] = theta;
+            x[nw + j] = lambda * theta + r[nu + j];
+        }
+        Some(x)
+    }
+
+    /// `det(A - lambda I) = (-1)^m det P(lambda)`.
+    pub fn determinant(&self) -> T {
+        let d = self.lu.determinant();
+        if self.pencil.joints % 2 == 1 { -d } else { d }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::Dynamics;
+    use crate::linearize::Linearization;
+    use crate::params::{Model, Stiffness};
+    use crate::stability;
+    use nalgebra::Complex;
+
+    /// A deterministic pseudo-random sequence in `[0, 1)` (no dependency for a test).
+    fn uniform(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn reduced(links: usize, b: f64, k: &[f64], reference: usize) -> DMatrix<f64> {
+        let stiffness = (links > 1).then(|| Stiffness::PerJoint(k.to_vec()));
+        let model = Model::new(links, b, stiffness).unwrap();
+        let dynamics = Dynamics::new(&model, reference).unwrap();
+        let a = Linearization::at_equilibrium(&dynamics).jacobian().unwrap();
+        stability::reduce(&a)
+    }
+
+    #[test]
+    fn refuses_a_matrix_without_the_structure() {
+        let a = reduced(4, 0.3, &[1.0, 2.0, 3.0], 1);
+        assert!(QuadraticPencil::of_reduced(&a).is_ok());
+        let mut bad = a.clone();
+        bad[(7, 0)] = 1e-300;
+        assert!(QuadraticPencil::of_reduced(&bad).is_err());
+        let mut bad = a.clone();
+        bad[(0, 0)] = f64::NAN;
+        assert!(QuadraticPencil::of_reduced(&bad).is_err());
+        assert!(QuadraticPencil::new(&DMatrix::zeros(3, 4), 1).is_err());
+    }
+
+    #[test]
+    fn solves_and_determinants_are_those_of_the_dense_shifted_matrix() {
+        // Random complex and real shifts on the scale of the spectrum, N = 1..64, several b,
+        // per-joint k and reference links (ends and middle); the full Jacobian (structural
+        // zero kept) as well as the reduced one.
+        let mut state = 7u64;
+        let mut worst_solve: f64 = 0.0;
+        let mut worst_det: f64 = 0.0;
+        for links in (1..=12usize).chain([16, 23, 32, 47, 64]) {
+            for &b in &[0.2, 0.55, 1.3] {
+                let joints = links - 1;
+                let base = 0.3 * (links * links) as f64;
+                let k: Vec<f64> = (0..joints)
+                    .map(|_| base * (0.2 + 1.6 * uniform(&mut state)))
+                    .collect();
+                let refs = [0, (links - 1) / 2, links - 1];
+                let r = refs[(links + (10.0 * b) as usize) % 3];
+                let a = reduced(links, b, &k, r);
+                let n = a.nrows();
+                let pencil = QuadraticPencil::of_reduced(&a).unwrap();
+                assert_eq!(pencil.dim(), n);
+                let spread = stability::eigenvalues(&a)
+                    .unwrap()
+                    .iter()
+                    .map(|z| z.norm())
+                    .fold(0.0, f64::max);
+                for trial in 0..4 {
+                    let lambda = Complex::new(
+                        spread * (uniform(&mut state) - 0.5),
+                        if trial == 3 {
+                            0.0
+                        } else {
+                            spread * (uniform(&mut state) - 0.5)
+                        },
+                    );
+                    let dense = a.map(|v| Complex::new(v, 0.0))
+                        - DMatrix::from_diagonal_element(n, n, lambda);
+                    let rhs = DVector::from_fn(n, |_, _| {
+                        Complex::new(uniform(&mut state) - 0.5, uniform(&mut state) - 0.5)
+                    });
+                    let lu = dense.clone().lu();
+                    let want = lu.solve(&rhs).unwrap();
+                    let factor = pencil.factor(lambda);
+                    let got = factor.solve(&rhs).unwrap();
+                    let err = (&got - &want).norm() / want.norm();
+                    worst_solve = worst_solve.max(err);
+                    assert!(
+                        err <= 1e-12,
+                        "N={links} b={b} r={r} lambda={lambda}: solve {err:e}"
+                    );
+                    // The pencil's solution solves the dense system to rounding.
+                    let residual = (&dense * &got - &rhs).norm();
+                    assert!(
+                        residual <= 1e-13 * dense.norm() * got.norm(),
+                        "N={links} b={b}: residual {residual:e}"
+                    );
+                    let (dw, dg) = (lu.determinant(), factor.determinant());
+                    let err = (dg - dw).norm() / dw.norm();
+                    worst_det = worst_det.max(err);
+                    assert!(
+                        dw.norm().is_finite() && dw.norm() > 0.0 && err <= 1e-12,
+                        "N={links} b={b} r={r} lambda={lambda}: det {dg} vs {dw} ({err:e})"
+                    );
+                    // Real arithmetic for a real shift.
+                    if trial == 3 {
+                        let real = pencil.factor(lambda.re);
+                        let rr = rhs.map(|z| z.re);
+                        let xr = real.solve(&rr).unwrap();
+                        let want_r = (&a - DMatrix::from_diagonal_element(n, n, lambda.re))
+                            .lu()
+                            .solve(&rr)
+                            .unwrap();
+                        let err = (&xr - &want_r).norm() / want_r.norm();
+                        assert!(err <= 1e-12, "N={links} b={b}: real solve {err:e}");
+                        let dr = real.determinant();
+                        assert!(
+                            (dr - dw.re).abs() <= 1e-12 * dw.norm(),
+                            "N={links} b={b}: real det {dr} vs {dw}"
+                        );
+                    }
+                }
+                // A x by the pencil's rows is the dense product.
+                let x = DVector::from_fn(n, |i, _| Complex::new(i as f64, 1.0 - i as f64));
+                let dense = a.map(|v| Complex::new(v, 0.0)) * &x;
+                assert!((pencil.apply(&x) - dense).norm() <= 1e-14 * a.norm() * x.norm());
+            }
+        }
+        eprintln!("worst relative solve error {worst_solve:e}, det {worst_det:e}");
+    }
+
+    #[test]
+    fn the_full_jacobian_with_its_structural_zero() {
+        // Three rigid velocities (v_x kept): det(A - lambda I) has the factor -lambda of the
+        // structural zero, and lambda = 0 itself factorises to a singular P.
+        for links in [1, 2, 5, 17] {
+            let model = Model::uniform(links, 0.3, 0.7 * (links * links) as f64).unwrap();
+            let dynamics = Dynamics::with_default_reference(&model);
+            let a = Linearization::at_equilibrium(&dynamics).jacobian().unwrap();
+            let n = a.nrows();
+            let pencil = QuadraticPencil::new(&a, links - 1).unwrap();
+            let lambda = Complex::new(0.31, -0.77);
+            let dense = (a.map(|v| Complex::new(v, 0.0))
+                - DMatrix::from_diagonal_element(n, n, lambda))
+            .determinant();
+            let got = pencil.determinant(lambda);
+            assert!(
+                (got - dense).norm() <= 1e-12 * dense.norm(),
+                "N={links}: {got} vs {dense}"
+            );
+            assert!(!pencil.factor(0.0).is_invertible(), "N={links}");
+        }
+    }
+}
