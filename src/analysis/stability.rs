@@ -221,20 +221,26 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
 /// from: the backward error is `eps` times that norm, which for stiff chains (large `k`) is
 /// tens of times smaller than `|A'|_F`, so it is the scale the verdict's tolerances use.
 pub fn eigenvalues_and_scale(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, f64)> {
-    let (ev, scale, _) = schur_eigenvalues(a)?;
+    let (ev, scale, _) = schur_eigenvalues(a, false)?;
     Ok((ev, scale))
 }
 
 /// The eigenvalues in the order of the diagonal of the real Schur form `T` (a 2 x 2 block
-/// gives two consecutive ones), the balanced norm, and `T` itself.
-fn schur_eigenvalues(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, f64, DMatrix<f64>)> {
-    schur_eigenvalues_capped(a, EIGEN_ITERATIONS_PER_ROW * a.nrows())
+/// gives two consecutive ones), the balanced norm, and `T` itself: the whole of it when
+/// `want_t`, else only its diagonal blocks (see [`schur_form`]; the eigenvalues are the same
+/// bit for bit either way).
+fn schur_eigenvalues(
+    a: &DMatrix<f64>,
+    want_t: bool,
+) -> Result<(Vec<Complex<f64>>, f64, DMatrix<f64>)> {
+    schur_eigenvalues_capped(a, EIGEN_ITERATIONS_PER_ROW * a.nrows(), want_t)
 }
 
 /// [`schur_eigenvalues`] with the iteration cap `max_iterations` of every attempt.
 fn schur_eigenvalues_capped(
     a: &DMatrix<f64>,
     max_iterations: usize,
+    want_t: bool,
 ) -> Result<(Vec<Complex<f64>>, f64, DMatrix<f64>)> {
     let n = a.nrows();
     if n == 0 {
@@ -254,14 +260,14 @@ fn schur_eigenvalues_capped(
     let mut balanced = a.clone();
     nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
     let scale = balanced.norm();
-    let attempts = [
-        balanced.clone(),
-        a.clone(),
-        balanced.transpose(),
-        a.transpose(),
-    ];
-    for m in attempts {
-        if let Some(t) = schur_form(m, f64::EPSILON, max_iterations) {
+    for attempt in 0..4 {
+        let m = match attempt {
+            0 => balanced.clone(),
+            1 => a.clone(),
+            2 => balanced.transpose(),
+            _ => a.transpose(),
+        };
+        if let Some(t) = schur_form(m, f64::EPSILON, max_iterations, want_t) {
             let ev = quasi_triangular_eigenvalues(&t);
             if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
                 return Ok((ev, scale, t));
@@ -281,7 +287,19 @@ fn schur_eigenvalues_capped(
 /// (`tests::schur_form_is_nalgebras`); `Q` costs about half of the work of the QR sweeps plus
 /// the explicit Hessenberg factor, and nalgebra offers no capped decomposition without it
 /// (`complex_eigenvalues` has no iteration cap). `None` when the cap is reached.
-fn schur_form(mut m: DMatrix<f64>, eps: f64, max_niter: usize) -> Option<DMatrix<f64>> {
+///
+/// Without `want_t` (LAPACK's `dhseqr` with `WANTT = false`) every transformation is applied
+/// to the active block `start..=end` only, not to the rows above it and the columns right of
+/// it: the block never reads those, so every iteration, the diagonal blocks of `T` and the
+/// eigenvalues are the same bit for bit, while the entries of `T` outside its diagonal blocks
+/// are left incomplete. That saves about a third of the work of the sweeps (the active block
+/// shrinks from the bottom as eigenvalues deflate).
+fn schur_form(
+    mut m: DMatrix<f64>,
+    eps: f64,
+    max_niter: usize,
+    want_t: bool,
+) -> Option<DMatrix<f64>> {
     use nalgebra::linalg::givens::GivensRotation;
     use nalgebra::{Const, Dyn, Reflection, Unit, Vector2, Vector3};
     let dim = m.nrows();
@@ -298,6 +316,9 @@ fn schur_form(mut m: DMatrix<f64>, eps: f64, max_niter: usize) -> Option<DMatrix
     let (mut start, mut end) = delimit_subproblem(&mut t, eps, dim - 1);
     while end != start {
         let subdim = end - start + 1;
+        // The rows above and the columns right of the active block `start..=end` take part in
+        // `T` only: the block itself never reads them.
+        let (first_row, last_col) = if want_t { (0, dim) } else { (start, end + 1) };
         if subdim > 2 {
             let m = end - 1;
             let n = end;
@@ -328,10 +349,11 @@ fn schur_form(mut m: DMatrix<f64>, eps: f64, max_niter: usize) -> Option<DMatrix
                     }
                     let refl = Reflection::new(Unit::new_unchecked(axis), 0.0);
                     let krows = (k + 4).min(end + 1);
-                    let mut work = work.rows_mut(0, krows);
-                    refl.reflect(&mut t.generic_view_mut((k, k), (Const::<3>, Dyn(dim - k))));
+                    let mut work = work.rows_mut(0, krows - first_row);
+                    refl.reflect(&mut t.generic_view_mut((k, k), (Const::<3>, Dyn(last_col - k))));
                     refl.reflect_rows(
-                        &mut t.generic_view_mut((0, k), (Dyn(krows), Const::<3>)),
+                        &mut t
+                            .generic_view_mut((first_row, k), (Dyn(krows - first_row), Const::<3>)),
                         &mut work,
                     );
                 }
@@ -347,10 +369,10 @@ fn schur_form(mut m: DMatrix<f64>, eps: f64, max_niter: usize) -> Option<DMatrix
                 let refl = Reflection::new(Unit::new_unchecked(axis), 0.0);
                 t[(m, m - 1)] = norm;
                 t[(n, m - 1)] = 0.0;
-                let mut work = work.rows_mut(0, end + 1);
-                refl.reflect(&mut t.generic_view_mut((m, m), (Const::<2>, Dyn(dim - m))));
+                let mut work = work.rows_mut(0, end + 1 - first_row);
+                refl.reflect(&mut t.generic_view_mut((m, m), (Const::<2>, Dyn(last_col - m))));
                 refl.reflect_rows(
-                    &mut t.generic_view_mut((0, m), (Dyn(end + 1), Const::<2>)),
+                    &mut t.generic_view_mut((first_row, m), (Dyn(end + 1 - first_row), Const::<2>)),
                     &mut work,
                 );
             }
@@ -372,11 +394,13 @@ fn schur_form(mut m: DMatrix<f64>, eps: f64, max_niter: usize) -> Option<DMatrix
                     let x = if x1.abs() > x2.abs() { x1 } else { x2 };
                     let rot = GivensRotation::new(x, h10).0;
                     rot.inverse().rotate(
-                        &mut t.generic_view_mut((start, start), (Const::<2>, Dyn(dim - start))),
+                        &mut t
+                            .generic_view_mut((start, start), (Const::<2>, Dyn(last_col - start))),
                     );
-                    rot.rotate_rows(
-                        &mut t.generic_view_mut((0, start), (Dyn(end + 1), Const::<2>)),
-                    );
+                    rot.rotate_rows(&mut t.generic_view_mut(
+                        (first_row, start),
+                        (Dyn(end + 1 - first_row), Const::<2>),
+                    ));
                     t[(end, start)] = 0.0;
                 }
             }
@@ -676,7 +700,9 @@ fn schur_coupling(t: &DMatrix<f64>, i: usize, j: usize) -> f64 {
 /// [`StaticStiffness::determinant_sign`]): a negative sign proves a divergence, so such a
 /// matrix is never called stable, and its growth rate is refined at the origin.
 pub fn analyze_reduced_with(a: &DMatrix<f64>, determinant_sign: Option<f64>) -> Result<Spectrum> {
-    let (mut ev, scale, schur) = schur_eigenvalues(a)?;
+    // The diagonal blocks of `T` suffice unless a pair spans two of them (see below).
+    let (mut ev, scale, mut schur) = schur_eigenvalues(a, false)?;
+    let mut whole_schur = false;
     let n = ev.len();
     let scale = scale.max(f64::MIN_POSITIVE);
     let tol_lin = LINEAR_TOLERANCE * scale;
@@ -745,6 +771,12 @@ pub fn analyze_reduced_with(a: &DMatrix<f64>, determinant_sign: Option<f64>) -> 
             let c = (l1 + l2) * 0.5;
             let half = (l1 - l2) * 0.5;
             let d2 = half * half;
+            if !whole_schur && schur_block(&schur, members[0]) != schur_block(&schur, members[1]) {
+                // Their coupling lies outside the diagonal blocks: the whole of `T` (the same
+                // iterations, hence the same blocks and eigenvalues, bit for bit).
+                schur = schur_eigenvalues(a, true)?.2;
+                whole_schur = true;
+            }
             let gamma = schur_coupling(&schur, members[0], members[1]);
             let tol_quad = (PAIR_TOLERANCE_FACTOR
                 * (n as f64).sqrt()
@@ -890,7 +922,7 @@ mod tests {
         // matrix converges under the real cap.
         let model = Model::uniform(3, 0.2, 0.8).unwrap();
         let a = reduce(&linearize::jacobian(&model).unwrap());
-        let e = schur_eigenvalues_capped(&a, 1).unwrap_err();
+        let e = schur_eigenvalues_capped(&a, 1, false).unwrap_err();
         assert_eq!(
             e,
             Error::EigenNoConvergence {
@@ -975,7 +1007,9 @@ mod tests {
         let mut compared = 0;
         let mut check = |m: DMatrix<f64>| {
             let cap = EIGEN_ITERATIONS_PER_ROW * m.nrows();
-            let ours = schur_form(m.clone(), f64::EPSILON, cap);
+            let ours = schur_form(m.clone(), f64::EPSILON, cap, true);
+            let blocks_only = schur_form(m.clone(), f64::EPSILON, cap, false);
+            assert_eq!(ours.is_some(), blocks_only.is_some());
             let theirs = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, cap);
             match (ours, theirs) {
                 (Some(t), Some(s)) => {
@@ -987,6 +1021,18 @@ mod tests {
                             .all(|(x, y)| x.to_bits() == y.to_bits())
                     );
                     assert_eq!(quasi_triangular_eigenvalues(&t), ev);
+                    // Without T: the same diagonal blocks (hence eigenvalues) bit for bit.
+                    let d = blocks_only.unwrap();
+                    let n = t.nrows();
+                    for i in 0..n {
+                        for j in i.saturating_sub(1)..(i + 2).min(n) {
+                            let in_block = j <= i || t[(j, i)] != 0.0;
+                            if in_block {
+                                assert_eq!(t[(i, j)].to_bits(), d[(i, j)].to_bits(), "({i}, {j})");
+                            }
+                        }
+                    }
+                    assert_eq!(quasi_triangular_eigenvalues(&d), ev);
                 }
                 (None, None) => {}
                 (a, b) => panic!(
