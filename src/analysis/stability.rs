@@ -700,9 +700,19 @@ fn schur_coupling(t: &DMatrix<f64>, i: usize, j: usize) -> f64 {
 /// [`StaticStiffness::determinant_sign`]): a negative sign proves a divergence, so such a
 /// matrix is never called stable, and its growth rate is refined at the origin.
 pub fn analyze_reduced_with(a: &DMatrix<f64>, determinant_sign: Option<f64>) -> Result<Spectrum> {
-    // The diagonal blocks of `T` suffice unless a pair spans two of them (see below).
-    let (mut ev, scale, mut schur) = schur_eigenvalues(a, false)?;
-    let mut whole_schur = false;
+    judge_reduced(a, determinant_sign, false)
+}
+
+/// [`analyze_reduced_with`] from the diagonal blocks of the Schur form `T`, computing the whole
+/// `T` only for a pair of two blocks (whose coupling lies outside them); or from the whole `T`
+/// from the start when `whole_schur` (the reference of
+/// `tests::diagonal_blocks_give_the_verdicts_of_the_whole_schur_form`).
+fn judge_reduced(
+    a: &DMatrix<f64>,
+    determinant_sign: Option<f64>,
+    mut whole_schur: bool,
+) -> Result<Spectrum> {
+    let (mut ev, scale, mut schur) = schur_eigenvalues(a, whole_schur)?;
     let n = ev.len();
     let scale = scale.max(f64::MIN_POSITIVE);
     let tol_lin = LINEAR_TOLERANCE * scale;
@@ -1072,6 +1082,59 @@ mod tests {
             check(DMatrix::from_fn(n, n, |_, _| next()));
         }
         assert_eq!(compared, 32);
+    }
+
+    #[test]
+    fn diagonal_blocks_give_the_verdicts_of_the_whole_schur_form() {
+        // At and about the ends of the stable intervals (flutter and divergence collisions,
+        // where pairs are judged), and across k, the verdict from the diagonal blocks of T is
+        // the one from the whole T, bit for bit.
+        let same = |x: &Spectrum, y: &Spectrum| {
+            x.verdict == y.verdict
+                && x.growth_rate.to_bits() == y.growth_rate.to_bits()
+                && x.scale.to_bits() == y.scale.to_bits()
+                && x.eigenvalues.len() == y.eigenvalues.len()
+                && x.eigenvalues.iter().zip(&y.eigenvalues).all(|(p, q)| {
+                    p.re.to_bits() == q.re.to_bits() && p.im.to_bits() == q.im.to_bits()
+                })
+        };
+        let mut pairs_judged = 0;
+        for (links, b, k_max) in [
+            (3, 0.2, 3.0),
+            (3, 0.6, 3.0),
+            (8, 0.3, 10.0),
+            (16, 0.2, 30.0),
+        ] {
+            let line = crate::boundary::KLine::new(links, b).unwrap();
+            let mut ks: Vec<f64> = (0..=20).map(|i| k_max * i as f64 / 20.0).collect();
+            for [lo, hi] in line.stable_intervals(k_max, 64).unwrap() {
+                for end in [lo, hi] {
+                    for rel in [-1e-6, -1e-9, -1e-12, 0.0, 1e-12, 1e-9, 1e-6] {
+                        ks.push(end * (1.0 + rel));
+                    }
+                }
+            }
+            for k in ks.into_iter().filter(|&k| k >= 0.0) {
+                let a = line.reduced_jacobian(k);
+                let sign = line.determinant_sign(k);
+                let whole = judge_reduced(&a, sign, true).unwrap();
+                let blocks = judge_reduced(&a, sign, false).unwrap();
+                assert!(same(&whole, &blocks), "N = {links}, b = {b}, k = {k}");
+                // Pairs judged that span two blocks of T (those that need the whole of it).
+                let (ev, scale, t) = schur_eigenvalues(&a, false).unwrap();
+                let radius = CLUSTER_RADIUS * scale;
+                for i in 0..ev.len() {
+                    for j in i + 1..ev.len() {
+                        if (ev[i] - ev[j]).norm() <= radius
+                            && schur_block(&t, i) != schur_block(&t, j)
+                        {
+                            pairs_judged += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(pairs_judged > 0);
     }
 
     #[test]
