@@ -321,6 +321,45 @@ fn eigen_sweep_is_pointwise_eigen() {
 }
 
 #[wasm_bindgen_test]
+fn eigen_sweep_with_k_max_finds_the_intervals_of_stable_intervals() {
+    // One model for the spectra and the interval search (the page's eigenvalue view): the
+    // intervals must be those of stableIntervals, for either fluid model.
+    for fluid in ["", r#", "hydro": "coupled", "gap": 0.1"#] {
+        let sweep = wasm::eigen_sweep(js(&format!(
+            r#"{{"links": 2, "b": 0.2, "k": [0.2, 0.6, 3], "kMax": 2{fluid}}}"#
+        )))
+        .map_err(message)
+        .unwrap();
+        let alone = wasm::stable_intervals(js(&format!(
+            r#"{{"links": 2, "b": 0.2, "kMax": 2{fluid}}}"#
+        )))
+        .map_err(message)
+        .unwrap()
+        .to_vec();
+        assert_eq!(alone.len(), 2, "one stable interval at b = 0.2{fluid}");
+        assert_eq!(f64s(&get(&sweep, "intervals")), alone, "{fluid}");
+        assert!(get(&sweep, "intervalsError").is_undefined());
+    }
+    // Without kMax no search; a kMax out of range is the search's error, the spectra stand.
+    let plain = wasm::eigen_sweep(js(r#"{"links": 2, "b": 0.2, "k": [0.2, 0.6, 3]}"#)).unwrap();
+    assert!(get(&plain, "intervals").is_undefined());
+    let bad = wasm::eigen_sweep(js(
+        r#"{"links": 2, "b": 0.2, "k": [0.2, 0.6, 3], "kMax": 0}"#,
+    ))
+    .map_err(message)
+    .unwrap();
+    assert_eq!(f64s(&get(&bad, "growthRate")).len(), 3);
+    assert!(get(&bad, "intervals").is_undefined());
+    let e = get(&bad, "intervalsError").as_string().unwrap();
+    let alone = message(
+        wasm::stable_intervals(js(r#"{"links": 2, "b": 0.2, "kMax": 0}"#))
+            .err()
+            .unwrap(),
+    );
+    assert_eq!(e, alone);
+}
+
+#[wasm_bindgen_test]
 fn continuum_limit_matches_the_core() {
     let out = wasm::continuum_limit(js(r#"{"b": 0.2, "nMax": 8}"#))
         .map_err(message)

@@ -111,11 +111,7 @@ export function simulationArgs(s, core) {
 
 /** The worker's 'sweep' arguments of a state: eigenvalues along k and the stable intervals (the core's grid). */
 export function sweepArgs(s, core) {
-  const { k, kMax } = core.sweepGrid(s);
-  return {
-    sweep: { links: s.links, b: s.b, k, ...fluidArgs(s) },
-    intervals: { links: s.links, b: s.b, kMax, ...fluidArgs(s) },
-  };
+  return { links: s.links, b: s.b, ...core.sweepGrid(s), ...fluidArgs(s) };
 }
 
 /** The eigenvalue view's status line once the sweep of state `s` is drawn. */

@@ -58,28 +58,18 @@ export class EigenView {
     return Math.max(240, Math.floor(el.clientWidth || 400));
   }
 
-  /** A sweep result from the worker ({k, eigenvalues, verdict, perPoint, intervals}). */
+  /**
+   * A sweep result from the worker (eigenSweep's {k, eigenvalues, perPoint, zeroIndex} with the
+   * core's stable intervals, or its intervalsError).
+   */
   setSweep(sweep, kRange) {
     this.sweep = sweep;
     this.kRange = kRange.slice();
     this.series = sweep ? sweepSeries(sweep) : null;
+    const iv = sweep?.intervals ?? [];
     this.bands = [];
-    if (sweep) {
-      if (sweep.intervals && sweep.intervals.length) {
-        for (let i = 0; i + 1 < sweep.intervals.length; i += 2) this.bands.push([sweep.intervals[i], sweep.intervals[i + 1]]);
-      } else {
-        const dk = sweep.k.length > 1 ? sweep.k[1] - sweep.k[0] : 0;
-        let start = null;
-        for (let i = 0; i <= sweep.k.length; i++) {
-          const stable = i < sweep.k.length && sweep.verdict[i] === 0;
-          if (stable && start === null) start = i;
-          if (!stable && start !== null) {
-            this.bands.push([sweep.k[start] - dk / 2, sweep.k[i - 1] + dk / 2]);
-            start = null;
-          }
-        }
-      }
-    }
+    for (let i = 0; i + 1 < iv.length; i += 2) this.bands.push([iv[i], iv[i + 1]]);
+    this.intervalsError = sweep?.intervalsError ?? null;
     this.buildSweepPlots();
   }
 
@@ -144,9 +134,9 @@ export class EigenView {
     this.plots.re = make(this.reEl, 're', 'Re λ', th.re);
     this.plots.im = make(this.imEl, 'im', 'Im λ', th.im);
     const bands = this.bands.map(([a, b]) => `[${fmt(a, 4)}, ${fmt(b, 4)}]`).join(', ');
-    this.noteEl.textContent = bands
-      ? `Shaded: stable k (all real parts zero): ${bands}.`
-      : 'No stable k in this range (some real part is positive everywhere).';
+    if (this.intervalsError) this.noteEl.textContent = `The stable k could not be located: ${this.intervalsError}`;
+    else if (bands) this.noteEl.textContent = `Shaded: stable k (all real parts zero): ${bands}.`;
+    else this.noteEl.textContent = 'No stable k in this range (some real part is positive everywhere).';
   }
 
   drawBands(u) {

@@ -256,6 +256,8 @@ async function main() {
     // ends in b were located (MapView.locateTrackEnds).
     mapEdges: () => map.render.tracks.map((t) => ({ firstB: t.points[0].b, lastB: t.points[t.points.length - 1].b, capStart: t.capStart ?? null, capEnd: t.capEnd ?? null })),
     limit: () => limit.summary(),
+    // The stable intervals the eigenvalue view shades along k (the core's interval search).
+    eigenBands: () => page.views.eigen.bands.map((band) => band.slice()),
     limitPixel: (b, kappa) => {
       const u = limit.u;
       const r = u.over.getBoundingClientRect();

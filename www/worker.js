@@ -16,7 +16,6 @@ import {
   simulate,
   stabilityBoundaries,
   stabilityMap,
-  stableIntervals,
 } from './pkg/linkfish.js';
 
 let ready = false;
@@ -25,17 +24,9 @@ let initError = null;
 const OPS = {
   map: (args) => stabilityMap(args),
   boundaries: (args) => stabilityBoundaries(args),
-  sweep: (args) => {
-    const sweep = eigenSweep(args.sweep);
-    let intervals = null;
-    let intervalsError = null;
-    try {
-      intervals = stableIntervals(args.intervals);
-    } catch (err) {
-      intervalsError = err instanceof Error ? err.message : String(err);
-    }
-    return { ...sweep, intervals, intervalsError };
-  },
+  // The spectra along k and, with kMax, the stable intervals: one model (one coupled
+  // added-mass expansion) for both.
+  sweep: (args) => eigenSweep(args),
   // The core's trajectory object, landmarks of the drawing included.
   simulate: (args) => simulate(args),
   continuumBoundaries: (args) => continuumBoundaries(args),

@@ -200,10 +200,17 @@ pub struct SweepResult {
     pub per_point: usize,
     /// The index of each `k`'s structural zero, `-1` if absent.
     pub zero_index: Array<f64>,
+    /// The stable intervals `[lo0, hi0, lo1, hi1, ...]` of the interval search, when one was
+    /// asked for and succeeded.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub intervals: Option<Array<f64>>,
+    /// Why the interval search failed, when it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub intervals_error: Option<String>,
 }
 
 impl SweepResult {
-    /// The spectra at the values `k`.
+    /// The spectra at the values `k` (no interval search: see [`SweepResult::with_intervals`]).
     pub fn new(k: Vec<f64>, spectra: &[Spectrum]) -> Self {
         let per_point = spectra.first().map_or(0, |s| s.eigenvalues.len());
         let pairs: Vec<[f64; 2]> = spectra.iter().flat_map(eigenvalue_pairs).collect();
@@ -217,7 +224,22 @@ impl SweepResult {
             verdict: Array::list(spectra.iter().map(|s| s.verdict).collect()),
             per_point,
             zero_index: Array::list(spectra.iter().map(|s| zero_index(s) as f64).collect()),
+            intervals: None,
+            intervals_error: None,
         }
+    }
+
+    /// With the outcome of the interval search on the same line: its intervals, or its error.
+    pub fn with_intervals(
+        mut self,
+        intervals: Option<crate::error::Result<Vec<[f64; 2]>>>,
+    ) -> Self {
+        match intervals {
+            Some(Ok(iv)) => self.intervals = Some(Array::list(iv.into_iter().flatten().collect())),
+            Some(Err(e)) => self.intervals_error = Some(e.to_string()),
+            None => {}
+        }
+        self
     }
 }
 

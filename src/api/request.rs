@@ -135,9 +135,18 @@ impl IntervalsRequest {
     pub fn run(&self) -> Result<Vec<[f64; 2]>> {
         let fluid = fluid_from(&self.hydro, self.gap)?;
         let links = links_from(self.links)?;
-        crate::map::check_boundary_cost(links, 1)?;
-        crate::boundary::stable_intervals_in(links, self.b, self.k_max, fluid)
+        check_interval_search(links, self.k_max)?;
+        crate::boundary::KLine::with_fluid(links, self.b, fluid)?
+            .stable_intervals(self.k_max, crate::boundary::SCAN_POINTS)
     }
+}
+
+/// What an interval search in `(0, k_max]` must pass before it runs: its cost (as one column of
+/// boundary curves) and the range of `k_max`.
+fn check_interval_search(links: usize, k_max: f64) -> Result<()> {
+    crate::map::check_boundary_cost(links, 1)?;
+    crate::params::check_positive("k_max", k_max, limits::K_MAX_SEARCH)?;
+    Ok(())
 }
 
 /// An axis as `[lo, hi, count]`.
@@ -182,8 +191,9 @@ impl MapRequest {
     }
 }
 
-/// `eigenSweep({links, b, k: [lo, hi, count]})`: spectra along a line of uniform `k` (the
-/// paper's Fig. 2).
+/// `eigenSweep({links, b, k: [lo, hi, count], kMax})`: spectra along a line of uniform `k` (the
+/// paper's Fig. 2) and, with `kMax`, the stable intervals of that line in `(0, kMax]` (what
+/// `stableIntervals` finds), from the same model: one added-mass expansion for both.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct SweepRequest {
@@ -193,6 +203,9 @@ pub struct SweepRequest {
     pub b: f64,
     /// The `k` axis.
     pub k: AxisSpec,
+    /// Upper end of an interval search on the same line (none without it).
+    #[serde(default)]
+    pub k_max: Option<f64>,
     /// Added-mass model, `decoupled` (default) or `coupled`.
     #[serde(default)]
     pub hydro: Option<String>,
@@ -201,9 +214,21 @@ pub struct SweepRequest {
     pub gap: Option<f64>,
 }
 
+/// What [`SweepRequest::run`] finds.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// The `k` axis.
+    pub k: Axis,
+    /// The spectrum at every `k` of the axis.
+    pub spectra: Vec<crate::stability::Spectrum>,
+    /// The stable intervals in `(0, kMax]`, or why the search failed (the spectra stand
+    /// without it); `None` without `kMax`.
+    pub intervals: Option<Result<Vec<[f64; 2]>>>,
+}
+
 impl SweepRequest {
-    /// The spectra at every `k` of the axis.
-    pub fn run(&self) -> Result<(Axis, Vec<crate::stability::Spectrum>)> {
+    /// The spectra at every `k` of the axis, and the interval search when `kMax` is given.
+    pub fn run(&self) -> Result<Sweep> {
         let links = links_with_joint(self.links, "a sweep in k needs")?;
         let k = axis("k", self.k, 0.0, limits::K_MAX)?;
         let fluid = fluid_from(&self.hydro, self.gap)?;
@@ -211,7 +236,15 @@ impl SweepRequest {
         let spectra = (0..k.count)
             .map(|i| line.spectrum(k.value(i)))
             .collect::<Result<Vec<_>>>()?;
-        Ok((k, spectra))
+        let intervals = self.k_max.map(|k_max| {
+            check_interval_search(links, k_max)?;
+            line.stable_intervals(k_max, crate::boundary::SCAN_POINTS)
+        });
+        Ok(Sweep {
+            k,
+            spectra,
+            intervals,
+        })
     }
 }
 

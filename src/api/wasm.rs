@@ -162,18 +162,21 @@ pub fn eigen(args: JsValue) -> Result<JsValue, JsError> {
     result(&SpectrumResult::new(&model, &s))
 }
 
-/// `eigenSweep({links, b, k: [lo, hi, count]})`: the spectrum at every `k` of the axis in one
-/// call (the paper's Fig. 2).
+/// `eigenSweep({links, b, k: [lo, hi, count], kMax})`: the spectrum at every `k` of the axis in
+/// one call (the paper's Fig. 2) and, with `kMax`, the stable intervals in `(0, kMax]` of
+/// `stableIntervals`, from the same model (one coupled added-mass expansion for both).
 ///
 /// Returns `{k: Float64Array, eigenvalues: Float64Array, growthRate: Float64Array, verdict:
 /// Uint8Array, perPoint, zeroIndex: Float64Array}`: `perPoint = 2N + 1` eigenvalues per `k`,
 /// stored `(re, im)` interleaved, so point `i`'s eigenvalue `j` is at
 /// `2 * (i * perPoint + j)`; `zeroIndex[i]` is the index `j` of point `i`'s structural zero.
+/// With `kMax` also `intervals: Float64Array [lo0, hi0, ...]`, or `intervalsError` (the
+/// search's message; the spectra stand without it).
 #[wasm_bindgen(js_name = eigenSweep)]
 pub fn eigen_sweep(args: JsValue) -> Result<JsValue, JsError> {
     let req: SweepRequest = parse("eigenSweep", args)?;
-    let (k, spectra) = req.run().map_err(js_error)?;
-    result(&SweepResult::new(k.values(), &spectra))
+    let sweep = req.run().map_err(js_error)?;
+    result(&SweepResult::new(sweep.k.values(), &sweep.spectra).with_intervals(sweep.intervals))
 }
 
 /// `stableIntervals({links, b, kMax})`: the stable intervals of uniform `k` in `(0, kMax]`, as a

@@ -525,6 +525,14 @@ test('coupled hydrodynamics: the toggle recomputes the verdict and the map and t
     assert.equal(url.searchParams.get('hydro'), 'coupled');
     assert.equal(Number(url.searchParams.get('gap')), 0.1);
     await waitFor(page, () => document.body.dataset.mapReady === '1', 'the coupled map', 180_000);
+    // The eigenvalue view shades the coupled window of b = 0.2 (found with its sweep, from the
+    // same model), not the decoupled one.
+    await waitFor(page, () => {
+      const bands = window.linkfishDebug.eigenBands();
+      return bands.length === 1 && bands[0][0] < 0.23;
+    }, 'the coupled stable interval in the eigenvalue view', 180_000);
+    const [[lo, hi]] = await page.evaluate(() => window.linkfishDebug.eigenBands());
+    assert.ok(Math.abs(lo - 0.212) < 0.002 && Math.abs(hi - 0.379) < 0.002, `coupled window at b = 0.2: [${lo}, ${hi}]`);
     const after = await mapPixel(page, 0.14, 0.43);
     assert.ok(distance(after.rgb, after.palette[0]) > 60, `coupled (0.14, 0.43) should be unstable, got ${after.rgb}`);
     const inside = await mapPixel(page, 0.2, 0.3);
