@@ -1,6 +1,7 @@
 // Colours: Okabe and Ito's palette (safe for the common colour-vision deficiencies), the same
 // hues as the figures of `linkfish figures`; the page's light and dark themes come from CSS
 // custom properties (style.css), read here for what is drawn on canvases.
+/* global uPlot */
 
 export const VERDICTS = ['stable', 'divergence', 'flutter'];
 
@@ -98,4 +99,23 @@ export function axisStyle(th) {
     font: '12px system-ui, sans-serif',
     labelFont: '13px system-ui, sans-serif',
   };
+}
+
+/**
+ * A vertical line across the plotting area of the uPlot `u` at `x` (canvas pixels): `width`
+ * and `dash` in CSS pixels (the current k, the imaginary axis, the first overlap).
+ */
+export function vline(u, x, colour, width, dash = []) {
+  const px = uPlot.pxRatio ?? 1;
+  const { ctx } = u;
+  const { top, height } = u.bbox;
+  ctx.save();
+  ctx.strokeStyle = colour;
+  ctx.lineWidth = width * px;
+  ctx.setLineDash(dash.map((d) => d * px));
+  ctx.beginPath();
+  ctx.moveTo(x, top);
+  ctx.lineTo(x, top + height);
+  ctx.stroke();
+  ctx.restore();
 }

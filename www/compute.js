@@ -1,7 +1,7 @@
 // What the page asks the core for the current state besides the map: the verdict (on this
 // thread: one small eigen-solve), the eigenvalue sweep along k and the nonlinear run (in the
 // workers, debounced, the latest request winning), and the other runs of a Fig. 4 or 6 preset.
-import { describeParams, describeRun, runLabel, showVerdict, simulationArgs, sweepInto } from './describe.js';
+import { runInto, runLabel, showVerdict, sweepInto } from './describe.js';
 import { $, fmt, messageOf, uniform } from './format.js';
 import { compareKey } from './pagestate.js';
 import { Cancelled } from './pool.js';
@@ -15,22 +15,14 @@ export function updateVerdict(page) {
 
 export function scheduleSweep(page) {
   clearTimeout(page.timers.sweep);
-  if (page.state.links < 2) {
-    page.runners.sweeper.cancel();
-    page.progress.sweep.end();
-    page.views.eigen.clearSweep('One rigid ellipse has no joint and no k: only its spectrum is shown.');
-    return;
-  }
-  page.timers.sweep = setTimeout(() => runSweep(page), 60);
-}
-
-function runSweep(page) {
-  const statusEl = $('eigen-status');
-  const { core, views, progress, runners } = page;
-  const fail = (message) => {
-    statusEl.textContent = message;
-  };
-  return sweepInto({ core, client: runners.sweeper, view: views.eigen, bar: progress.sweep, statusEl, isCurrent: (s) => s === page.state, onFail: fail }, page.state);
+  page.timers.sweep = setTimeout(() => {
+    const statusEl = $('eigen-status');
+    const { core, views, progress, runners } = page;
+    const onFail = (message) => {
+      statusEl.textContent = message;
+    };
+    sweepInto({ core, client: runners.sweeper, view: views.eigen, bar: progress.sweep, statusEl, isCurrent: (s) => s === page.state, onFail }, page.state);
+  }, 60);
 }
 
 /** The other runs of the active Fig. 4 or 6 preset, for the energy plot. */
@@ -62,27 +54,20 @@ export function scheduleSimulation(page) {
   page.timers.simulation = setTimeout(() => runSimulation(page), 200);
 }
 
-async function runSimulation(page) {
+function runSimulation(page) {
   const s = page.state;
   const { animation, energy, snapshots } = page.views;
-  const args = simulationArgs(s, page.core);
-  const bar = page.progress.simulation;
-  $('sim-status').textContent = `Simulating ${describeParams(s)} up to t = ${fmt(s.tEnd, 6)}…`;
-  bar.start();
-  try {
-    const run = await page.runners.simulator.run('simulate', args);
-    if (s !== page.state) return;
-    bar.end();
+  const statusEl = $('sim-status');
+  const onRun = (run, args) => {
     animation.setRun(run, s.b);
     energy.setRun(run, runLabel(s, page.spectrum?.verdict));
     snapshots.setRun(run, s.b);
     runComparisons(page, s, args);
-    $('sim-status').textContent = describeRun(s);
     document.body.dataset.simReady = '1';
-  } catch (err) {
-    if (err instanceof Cancelled) return;
-    bar.end();
-    $('sim-status').textContent = '';
-    animation.clear(`The simulation failed: ${messageOf(err)}`, true);
-  }
+  };
+  const onFail = (message) => {
+    statusEl.textContent = '';
+    animation.clear(message, true);
+  };
+  runInto({ core: page.core, client: page.runners.simulator, bar: page.progress.simulation, statusEl, isCurrent: (x) => x === page.state, onRun, onFail }, s);
 }

@@ -138,6 +138,13 @@ export function describeRun(s) {
  * it failed; nothing if it was cancelled or `isCurrent(s)` is false by the time it is done.
  */
 export async function sweepInto({ core, client, view, bar, statusEl, isCurrent, onDrawn = () => {}, onFail }, s) {
+  if (s.links < 2) {
+    client.cancel();
+    bar.end();
+    view.clearSweep('One rigid ellipse has no joint and no k: only its spectrum is shown.');
+    onDrawn();
+    return;
+  }
   statusEl.textContent = 'Computing the eigenvalues along k…';
   bar.start();
   try {
@@ -152,5 +159,29 @@ export async function sweepInto({ core, client, view, bar, statusEl, isCurrent, 
     if (err instanceof Cancelled) return;
     bar.end();
     onFail(`The eigenvalue sweep failed: ${messageOf(err)}`);
+  }
+}
+
+/**
+ * Runs the simulation of state `s` on the pool client `client` (the page's and the
+ * <linkfish-view> element's run views), with the progress bar `bar` and the status line
+ * `statusEl`: `onRun(run, args)` once it is done (`args`: the Simulation arguments), then the
+ * run's description; `onFail(message)` if it failed; nothing if it was cancelled or
+ * `isCurrent(s)` is false by then.
+ */
+export async function runInto({ core, client, bar, statusEl, isCurrent, onRun, onFail }, s) {
+  const args = simulationArgs(s, core);
+  statusEl.textContent = `Simulating ${describeParams(s)} up to t = ${fmt(s.tEnd, 6)}…`;
+  bar.start();
+  try {
+    const run = await client.run('simulate', args);
+    if (!isCurrent(s)) return;
+    bar.end();
+    onRun(run, args);
+    statusEl.textContent = describeRun(s);
+  } catch (err) {
+    if (err instanceof Cancelled) return;
+    bar.end();
+    onFail(`The simulation failed: ${messageOf(err)}`);
   }
 }

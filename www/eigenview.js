@@ -2,7 +2,7 @@
 // stiffness k at the current b (the paper's Fig. 2), with the stable k shaded and a line at the
 // current k, and the current spectrum in the complex plane. uPlot draws every plot.
 /* global uPlot */
-import { axisStyle, HUES, plotCursor, theme } from './colors.js';
+import { axisStyle, HUES, plotCursor, theme, vline } from './colors.js';
 import { fmt } from './format.js';
 
 const STABLE_BAND = `rgba(${HUES[0][0]}, ${HUES[0][1]}, ${HUES[0][2]}, 0.28)`;
@@ -153,20 +153,7 @@ export class EigenView {
   }
 
   drawMarker(u) {
-    if (!Number.isFinite(this.k)) return;
-    const th = theme();
-    const { ctx } = u;
-    const { top, height } = u.bbox;
-    const x = u.valToPos(this.k, 'x', true);
-    ctx.save();
-    ctx.strokeStyle = th.fg;
-    ctx.lineWidth = 1.5 * (uPlot.pxRatio ?? 1);
-    ctx.setLineDash([5, 4]);
-    ctx.beginPath();
-    ctx.moveTo(x, top);
-    ctx.lineTo(x, top + height);
-    ctx.stroke();
-    ctx.restore();
+    if (Number.isFinite(this.k)) vline(u, u.valToPos(this.k, 'x', true), theme().fg, 1.5, [5, 4]);
   }
 
   /** The current k (mean of the joints' stiffnesses) for the marker line. */
@@ -215,19 +202,13 @@ export class EigenView {
       hooks: {
         drawClear: [
           (u) => {
-            const { ctx } = u;
             const { left, top, width, height } = u.bbox;
             const x0 = u.valToPos(0, 'x', true);
-            ctx.save();
-            ctx.fillStyle = 'rgba(213, 94, 0, 0.08)';
-            ctx.fillRect(x0, top, left + width - x0, height);
-            ctx.strokeStyle = th.fg;
-            ctx.lineWidth = 1.2 * (uPlot.pxRatio ?? 1);
-            ctx.beginPath();
-            ctx.moveTo(x0, top);
-            ctx.lineTo(x0, top + height);
-            ctx.stroke();
-            ctx.restore();
+            u.ctx.save();
+            u.ctx.fillStyle = 'rgba(213, 94, 0, 0.08)';
+            u.ctx.fillRect(x0, top, left + width - x0, height);
+            u.ctx.restore();
+            vline(u, x0, th.fg, 1.2);
           },
         ],
       },

@@ -20,13 +20,12 @@ import * as core from './pkg/linkfish.js';
 import { BUILD, stylesheet, wasmModule } from './env.js';
 import { LIGHT, useFixedTheme } from './colors.js';
 import { AnimationView } from './animview.js';
-import { changed, DEPENDS, describePoint, describeRun, fluidArgs, kArgs, runLabel, showVerdict, simulationArgs, sweepInto } from './describe.js';
+import { changed, DEPENDS, describePoint, fluidArgs, kArgs, runInto, runLabel, showVerdict, sweepInto } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { LimitView } from './limitview.js';
 import { h, mean, messageOf } from './format.js';
 import { MapView } from './mapview.js';
-import { Cancelled } from './pool.js';
 import { SharedPool, workerCount } from './scheduler.js';
 import { Progress } from './progress.js';
 import { SnapshotView } from './snapview.js';
@@ -134,12 +133,6 @@ function eigenRenderer(host, root, rt) {
         statusEl.textContent = `No spectrum: ${messageOf(err)}`;
       }
       view.setK(s.links > 1 ? mean(s.k) : NaN);
-      if (s.links < 2) {
-        sweeper.cancel();
-        view.clearSweep('One rigid ellipse has no joint and no k: only its spectrum is shown.');
-        host.drawn();
-        return;
-      }
       if (!changed(prev, s, DEPENDS.sweep)) {
         host.drawn();
         return;
@@ -198,29 +191,21 @@ function runRenderer(kind) {
         if (!changed(prev, s, DEPENDS.run)) return;
         host.busy();
         statusEl.classList.remove('error-text');
-        statusEl.textContent = `Simulating up to t = ${s.tEnd}…`;
-        bar.start();
         let verdict = null;
         try {
           verdict = rt.core.eigen({ links: s.links, b: s.b, ...kArgs(s) }).verdict;
         } catch {
-          // The run's own error, if any, is reported below.
+          // The run's own error, if any, is reported by runInto.
         }
-        simulator.run('simulate', simulationArgs(s, rt.core)).then(
-          (run) => {
-            if (s !== current) return;
-            bar.end();
-            view.setRun(run, kind === 'energy' ? runLabel(s, verdict) : s.b);
-            statusEl.textContent = describeRun(s);
-            host.drawn();
-          },
-          (err) => {
-            if (err instanceof Cancelled) return;
-            bar.end();
-            view.clear?.(`The simulation failed: ${messageOf(err)}`, true);
-            host.failed(statusEl, `The simulation failed: ${messageOf(err)}`);
-          },
-        );
+        const onRun = (run) => {
+          view.setRun(run, kind === 'energy' ? runLabel(s, verdict) : s.b);
+          host.drawn();
+        };
+        const onFail = (message) => {
+          view.clear?.(message, true);
+          host.failed(statusEl, message);
+        };
+        runInto({ core: rt.core, client: simulator, bar, statusEl, isCurrent: (x) => x === current, onRun, onFail }, s);
       },
       resize: () => view.resize(),
       destroy() {

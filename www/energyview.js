@@ -2,7 +2,7 @@
 // the paper's Figs. 4a and 6a, the other runs of the figure drawn beside it. uPlot draws it;
 // the cursor is an element over the plot, moved (not the plot redrawn) at every frame.
 /* global uPlot */
-import { axisStyle, plotCursor, theme } from './colors.js';
+import { axisStyle, plotCursor, theme, vline } from './colors.js';
 import { fmt } from './format.js';
 
 const COMPARISON_COLOURS = (th) => [th.warn, th.trail, '#cc79a7'];
@@ -127,20 +127,7 @@ export class EnergyView {
   /** uPlot hook: the first overlap (dashed). */
   drawMarks(u, th) {
     const sit = this.run?.selfIntersectionTime;
-    if (sit === null || sit === undefined) return;
-    const { ctx } = u;
-    const { top, height } = u.bbox;
-    const px = uPlot.pxRatio ?? 1;
-    const x = u.valToPos(sit, 'x', true);
-    ctx.save();
-    ctx.strokeStyle = th.warn;
-    ctx.setLineDash([4 * px, 3 * px]);
-    ctx.lineWidth = 1.5 * px;
-    ctx.beginPath();
-    ctx.moveTo(x, top);
-    ctx.lineTo(x, top + height);
-    ctx.stroke();
-    ctx.restore();
+    if (sit !== null && sit !== undefined) vline(u, u.valToPos(sit, 'x', true), th.warn, 1.5, [4, 3]);
   }
 
   width() {
