@@ -87,8 +87,11 @@ export function theme() {
   return out;
 }
 
-/** The cursor options of the uPlot plots (a fresh object each): no drag-to-zoom, no points. */
-export const plotCursor = () => ({ drag: { x: false, y: false, setScale: false }, points: { show: false } });
+/**
+ * The options every uPlot plot of the page shares (a fresh object each): no legend, no
+ * drag-to-zoom, no cursor points.
+ */
+export const plotBase = () => ({ legend: { show: false }, cursor: { drag: { x: false, y: false, setScale: false }, points: { show: false } } });
 
 /** The axis style shared by every uPlot plot, in the theme `th`. */
 export function axisStyle(th) {

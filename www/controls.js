@@ -4,23 +4,17 @@
 import { $, h, mean, messageOf, uniform } from './format.js';
 import { defaultKRange } from './pagestate.js';
 
-/** Which control shows the errors of each URL key. */
+/** The URL keys that have an input of their own, `in-KEY`. */
+const INPUT_KEYS = ['hydro', 'gap', 'n', 'b', 'k', 'theta0', 'speed', 't', 'bmin', 'bmax', 'kmin', 'kmax'];
+const INPUT_OF = Object.fromEntries(INPUT_KEYS.map((key) => [key, `in-${key}`]));
+/** Which element shows the errors of each URL key: `err-KEY`, one for each range of the map. */
 export const ERROR_SLOT = {
-  hydro: 'err-hydro',
-  gap: 'err-gap',
-  n: 'err-n',
-  b: 'err-b',
-  k: 'err-k',
-  theta0: 'err-theta0',
-  speed: 'err-speed',
-  t: 'err-t',
+  ...Object.fromEntries([...INPUT_KEYS, 'views'].map((key) => [key, `err-${key}`])),
   bmin: 'err-brange',
   bmax: 'err-brange',
   kmin: 'err-krange',
   kmax: 'err-krange',
-  views: 'err-views',
 };
-const INPUT_OF = { hydro: 'in-hydro', gap: 'in-gap', n: 'in-n', b: 'in-b', k: 'in-k', theta0: 'in-theta0', speed: 'in-speed', t: 'in-t', bmin: 'in-bmin', bmax: 'in-bmax', kmin: 'in-kmin', kmax: 'in-kmax' };
 const SLIDER_STEPS = 1000;
 
 // ---------------------------------------------------------------------------------------------
@@ -216,18 +210,14 @@ export function bindControls(page) {
     $('in-n').value = event.target.value;
     $('in-n').dispatchEvent(new Event('change'));
   });
-  onCommit($('in-b'), (input) => apply({ b: input.value.trim() }, { source: input }));
+  // The inputs of one URL key each (n: applyLinks; hydro and gap: the fluid's rules).
+  for (const key of INPUT_KEYS.filter((key) => !['n', 'hydro', 'gap'].includes(key))) {
+    onCommit($(`in-${key}`), (input) => apply({ [key]: input.value.trim() }, { source: input }));
+  }
   $('in-hydro').addEventListener('change', (event) => applyHydro(page, event.target));
   onCommit($('in-gap'), (input) => apply({ gap: input.value.trim() }, { source: input, keys: ['gap', 'hydro'], inputs: [input] }));
   $('slider-b').addEventListener('input', (event) => apply({ b: String(sliderToValue(page.core, event.target, page.state.bRange)) }));
-  onCommit($('in-k'), (input) => apply({ k: input.value.trim() }, { source: input }));
   $('slider-k').addEventListener('input', (event) => apply({ k: String(sliderToValue(page.core, event.target, page.state.kRange)) }));
-  onCommit($('in-theta0'), (input) => apply({ theta0: input.value.trim() }, { source: input, keys: ['theta0'] }));
-  onCommit($('in-speed'), (input) => apply({ speed: input.value.trim() }, { source: input }));
-  onCommit($('in-t'), (input) => apply({ t: input.value.trim() }, { source: input }));
-  for (const key of ['bmin', 'bmax', 'kmin', 'kmax']) {
-    onCommit($(`in-${key}`), (input) => apply({ [key]: input.value.trim() }, { source: input, keys: [key] }));
-  }
   $('reset-ranges').addEventListener('click', () => {
     const [bmin, bmax] = page.defaults.state.bRange;
     const [kmin, kmax] = defaultKRange(page, page.state.links);

@@ -2,7 +2,7 @@
 // stiffness k at the current b (the paper's Fig. 2), with the stable k shaded and a line at the
 // current k, and the current spectrum in the complex plane. uPlot draws every plot.
 /* global uPlot */
-import { axisStyle, HUES, plotCursor, theme, vline } from './colors.js';
+import { axisStyle, HUES, plotBase, theme, vline } from './colors.js';
 import { fmt } from './format.js';
 
 const STABLE_BAND = `rgba(${HUES[0][0]}, ${HUES[0][1]}, ${HUES[0][2]}, 0.28)`;
@@ -100,8 +100,7 @@ export class EigenView {
       const opts = {
         width: this.width(el),
         height: 190,
-        legend: { show: false },
-        cursor: plotCursor(),
+        ...plotBase(),
         scales: {
           x: { time: false, auto: false, range: () => this.kRange },
           y: {

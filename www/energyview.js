@@ -2,7 +2,7 @@
 // the paper's Figs. 4a and 6a, the other runs of the figure drawn beside it. uPlot draws it;
 // the cursor is an element over the plot, moved (not the plot redrawn) at every frame.
 /* global uPlot */
-import { axisStyle, plotCursor, theme, vline } from './colors.js';
+import { axisStyle, plotBase, theme, vline } from './colors.js';
 import { fmt } from './format.js';
 
 const COMPARISON_COLOURS = (th) => [th.warn, th.trail, '#cc79a7'];
@@ -87,8 +87,7 @@ export class EnergyView {
     const opts = {
       width: this.width(),
       height: 220,
-      legend: { show: false },
-      cursor: plotCursor(),
+      ...plotBase(),
       scales: {
         x: { time: false },
         y: {

@@ -5,7 +5,7 @@
 // and columns of the view: viewLinks, viewColumns); uPlot draws the axes and a hook draws the
 // curves in data coordinates.
 /* global uPlot */
-import { axisStyle, plotCursor, theme } from './colors.js';
+import { axisStyle, plotBase, theme } from './colors.js';
 import { boundaryColumns } from './edges.js';
 import { fmt, h, mean } from './format.js';
 import { Progress } from './progress.js';
@@ -168,8 +168,7 @@ export class LimitView {
     const opts = {
       width: this.width(),
       height: 320,
-      legend: { show: false },
-      cursor: plotCursor(),
+      ...plotBase(),
       scales: {
         x: { time: false, auto: false, range: () => (this.state ? this.bRange(this.state) : [0, 1]) },
         y: { auto: false, range: () => KAPPA_RANGE },

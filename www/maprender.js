@@ -4,7 +4,7 @@
 // curves and the marker are drawn here on uPlot's canvas. What to compute, and when, is
 // mapview.js's; this module only draws what it is given.
 /* global uPlot */
-import { axisStyle, cellColor, css, growthShade, plotCursor, theme, VERDICTS } from './colors.js';
+import { axisStyle, cellColor, css, growthShade, plotBase, theme, VERDICTS } from './colors.js';
 import { fmt, h } from './format.js';
 
 /** Shade steps of the cell colours (precomputed per verdict). */
@@ -116,8 +116,7 @@ export class MapRenderer {
     const axis = (label) => ({ ...axisStyle(th), label, grid: { show: false }, ticks: { stroke: th.fg, width: 1, size: 6 } });
     const opts = {
       ...this.size(),
-      legend: { show: false },
-      cursor: plotCursor(),
+      ...plotBase(),
       scales: {
         x: { time: false, auto: false, range: () => this.bRange },
         k: { auto: false, range: () => this.kRange },
