@@ -2,7 +2,7 @@
 // stiffness k at the current b (the paper's Fig. 2), with the stable k shaded and a line at the
 // current k, and the current spectrum in the complex plane. uPlot draws every plot.
 /* global uPlot */
-import { axisStyle, HUES, plotCursor, theme } from './colors.js';
+import { axisStyle, HUES, plotBase, theme, vline } from './colors.js';
 import { fmt } from './format.js';
 
 const STABLE_BAND = `rgba(${HUES[0][0]}, ${HUES[0][1]}, ${HUES[0][2]}, 0.28)`;
@@ -58,28 +58,18 @@ export class EigenView {
     return Math.max(240, Math.floor(el.clientWidth || 400));
   }
 
-  /** A sweep result from the worker ({k, eigenvalues, verdict, perPoint, intervals}). */
+  /**
+   * A sweep result from the worker (eigenSweep's {k, eigenvalues, perPoint, zeroIndex} with the
+   * core's stable intervals, or its intervalsError).
+   */
   setSweep(sweep, kRange) {
     this.sweep = sweep;
     this.kRange = kRange.slice();
     this.series = sweep ? sweepSeries(sweep) : null;
+    const iv = sweep?.intervals ?? [];
     this.bands = [];
-    if (sweep) {
-      if (sweep.intervals && sweep.intervals.length) {
-        for (let i = 0; i + 1 < sweep.intervals.length; i += 2) this.bands.push([sweep.intervals[i], sweep.intervals[i + 1]]);
-      } else {
-        const dk = sweep.k.length > 1 ? sweep.k[1] - sweep.k[0] : 0;
-        let start = null;
-        for (let i = 0; i <= sweep.k.length; i++) {
-          const stable = i < sweep.k.length && sweep.verdict[i] === 0;
-          if (stable && start === null) start = i;
-          if (!stable && start !== null) {
-            this.bands.push([sweep.k[start] - dk / 2, sweep.k[i - 1] + dk / 2]);
-            start = null;
-          }
-        }
-      }
-    }
+    for (let i = 0; i + 1 < iv.length; i += 2) this.bands.push([iv[i], iv[i + 1]]);
+    this.intervalsError = sweep?.intervalsError ?? null;
     this.buildSweepPlots();
   }
 
@@ -110,8 +100,7 @@ export class EigenView {
       const opts = {
         width: this.width(el),
         height: 190,
-        legend: { show: false },
-        cursor: plotCursor(),
+        ...plotBase(),
         scales: {
           x: { time: false, auto: false, range: () => this.kRange },
           y: {
@@ -144,9 +133,9 @@ export class EigenView {
     this.plots.re = make(this.reEl, 're', 'Re λ', th.re);
     this.plots.im = make(this.imEl, 'im', 'Im λ', th.im);
     const bands = this.bands.map(([a, b]) => `[${fmt(a, 4)}, ${fmt(b, 4)}]`).join(', ');
-    this.noteEl.textContent = bands
-      ? `Shaded: stable k (all real parts zero): ${bands}.`
-      : 'No stable k in this range (some real part is positive everywhere).';
+    if (this.intervalsError) this.noteEl.textContent = `The stable k could not be located: ${this.intervalsError}`;
+    else if (bands) this.noteEl.textContent = `Shaded: stable k (all real parts zero): ${bands}.`;
+    else this.noteEl.textContent = 'No stable k in this range (some real part is positive everywhere).';
   }
 
   drawBands(u) {
@@ -163,20 +152,7 @@ export class EigenView {
   }
 
   drawMarker(u) {
-    if (!Number.isFinite(this.k)) return;
-    const th = theme();
-    const { ctx } = u;
-    const { top, height } = u.bbox;
-    const x = u.valToPos(this.k, 'x', true);
-    ctx.save();
-    ctx.strokeStyle = th.fg;
-    ctx.lineWidth = 1.5 * (uPlot.pxRatio ?? 1);
-    ctx.setLineDash([5, 4]);
-    ctx.beginPath();
-    ctx.moveTo(x, top);
-    ctx.lineTo(x, top + height);
-    ctx.stroke();
-    ctx.restore();
+    if (Number.isFinite(this.k)) vline(u, u.valToPos(this.k, 'x', true), theme().fg, 1.5, [5, 4]);
   }
 
   /** The current k (mean of the joints' stiffnesses) for the marker line. */
@@ -225,19 +201,13 @@ export class EigenView {
       hooks: {
         drawClear: [
           (u) => {
-            const { ctx } = u;
             const { left, top, width, height } = u.bbox;
             const x0 = u.valToPos(0, 'x', true);
-            ctx.save();
-            ctx.fillStyle = 'rgba(213, 94, 0, 0.08)';
-            ctx.fillRect(x0, top, left + width - x0, height);
-            ctx.strokeStyle = th.fg;
-            ctx.lineWidth = 1.2 * (uPlot.pxRatio ?? 1);
-            ctx.beginPath();
-            ctx.moveTo(x0, top);
-            ctx.lineTo(x0, top + height);
-            ctx.stroke();
-            ctx.restore();
+            u.ctx.save();
+            u.ctx.fillStyle = 'rgba(213, 94, 0, 0.08)';
+            u.ctx.fillRect(x0, top, left + width - x0, height);
+            u.ctx.restore();
+            vline(u, x0, th.fg, 1.2);
           },
         ],
       },
