@@ -75,7 +75,15 @@ const rate = (x) => {
 const times = (x) => (x == null || !Number.isFinite(x) ? NM : `${sig(x, 3)}×`);
 const sci = (x) => (x == null || !Number.isFinite(x) ? NM : x === 0 ? '0' : x.toExponential(1).replace('e+', 'e'));
 const med = (t) => (t ? t.median : null);
-const reps = (t) => (t ? `${t.reps} rep${t.reps === 1 ? '' : 's'}` : '–');
+// A wasm figure is the median over several fresh processes (bench/wasm.mjs); its spread is the
+// lowest and highest of the processes' medians.
+const spread = (t) =>
+  t?.process_medians?.length > 1
+    ? `medians of ${t.procs} processes ${secs(Math.min(...t.process_medians))}–${secs(Math.max(...t.process_medians))}`
+    : null;
+const reps = (t) => (t ? [`${t.reps} rep${t.reps === 1 ? '' : 's'}`, spread(t)].filter(Boolean).join('; ') : '–');
+// A target's value with the spread of the figure it is judged on.
+const judged = (t) => (t ? (spread(t) ? `${secs(med(t))} (${spread(t)})` : secs(med(t))) : NM);
 const table = (head, rows) =>
   [`| ${head.join(' | ')} |`, `|${head.map(() => '---').join('|')}|`, ...rows.map((r) => `| ${r.join(' | ')} |`)].join('\n');
 const byLinks = (list, n) => (list || []).find((r) => r.links === n) || null;
@@ -357,13 +365,13 @@ const targets = [
   { id: 'map3', text: 'wasm map throughput ≥ 50× numpy, N = 3', value: `${times(mapRatio[3].wasm)} (fastest runs ${times(mapRatio[3].wasmBest)})`, ok: mapRatio[3].wasm == null ? null : mapRatio[3].wasm >= 50 },
   { id: 'map16', text: 'wasm map throughput ≥ 5× numpy, N = 16', value: `${times(mapRatio[16].wasm)} (fastest runs ${times(mapRatio[16].wasmBest)})`, ok: mapRatio[16].wasm == null ? null : mapRatio[16].wasm >= 5 },
   { id: 'map64', text: 'wasm map throughput ≥ 10× numpy, N = 64', value: `${times(mapRatio[64]?.wasm)} (fastest runs ${times(mapRatio[64]?.wasmBest)})`, ok: mapRatio[64]?.wasm == null ? null : mapRatio[64].wasm >= 10 },
-  { id: 'map1000', text: '1000 × 1000 N = 2 map < 0.1 s in wasm (one core)', value: w2 ? secs(med(w2.time)) : NM, ok: w2 && w2.b[2] === 1000 ? med(w2.time) < 0.1 : null },
-  { id: 'bound16', text: 'all 200 boundary intervals for N = 16 < 1 s in wasm (continuation in b)', value: wc16 ? secs(med(wc16.time)) : NM, ok: wc16 && wc16.b_count === 200 ? med(wc16.time) < 1 : null },
+  { id: 'map1000', text: '1000 × 1000 N = 2 map < 0.1 s in wasm (one core)', value: w2 ? judged(w2.time) : NM, ok: w2 && w2.b[2] === 1000 ? med(w2.time) < 0.1 : null },
+  { id: 'bound16', text: 'all 200 boundary intervals for N = 16 < 1 s in wasm (continuation in b)', value: wc16 ? judged(wc16.time) : NM, ok: wc16 && wc16.b_count === 200 ? med(wc16.time) < 1 : null },
   { id: 'bound64', text: 'all 200 boundary intervals for N = 64 < 30 s natively, one thread (continuation in b)', value: nc64 ? secs(med(nc64.time)) : NM, ok: nc64 && nc64.b_count === 200 ? med(nc64.time) < 30 : null },
-  { id: 'sim50', text: 'N = 3 run to t = 100 < 50 ms in wasm', value: ws ? secs(med(ws.time)) : NM, ok: ws ? med(ws.time) < 0.05 : null },
+  { id: 'sim50', text: 'N = 3 run to t = 100 < 50 ms in wasm', value: ws ? judged(ws.time) : NM, ok: ws ? med(ws.time) < 0.05 : null },
   { id: 'sim100', text: 'that run ≥ 100× faster than solve_ivp', value: times(simRatio), ok: simRatio == null ? null : simRatio >= 100 },
   { id: 'simerr', text: '… with a smaller energy error', value: ws && ps ? `${sci(ws.energy_drift)} vs ${sci(ps.energy_drift)}` : NM, ok: ws && ps ? ws.energy_drift < ps.energy_drift : null },
-  { id: 'sim64', text: 'N = 64 run (b = 0.2, k = 330, t = 50) < 2 s in wasm', value: wl ? secs(med(wl.time)) : NM, ok: wl && !wl.error ? med(wl.time) < 2 : null },
+  { id: 'sim64', text: 'N = 64 run (b = 0.2, k = 330, t = 50) < 2 s in wasm', value: wl ? judged(wl.time) : NM, ok: wl && !wl.error ? med(wl.time) < 2 : null },
   { id: 'rhs1', text: 'right-hand side cost ∝ N^p with p ≈ 1 (fit over N ≥ 8)', value: rhsExp != null ? `p = ${sig(rhsExp, 3)}` : NM, ok: rhsExp != null ? rhsExp < 1.25 : null },
   { id: 'page', text: 'first N = 2 map on screen < 1 s', value: firstMap != null ? secs(firstMap / 1000) : pg?.first_map_note ?? NM, ok: firstMap != null ? firstMap < 1000 : null },
   { id: 'page64', text: 'N = 64 page: first complete map of ≥ 128 × 128 cells < 10 s', value: long64 ? `${long64.first_map_ms != null ? secs(long64.first_map_ms / 1000) : 'not seen'}, ${long64.first_grid ?? '–'} cells` : NM, ok: long64?.first_map_ms == null ? null : long64.first_map_ms < 10000 && cellsOf(long64.first_grid) >= 128 * 128 },
@@ -503,7 +511,7 @@ ${rh ? secs(med((rh.rows.find((r) => r.links === 3) || {}).articulated || [NaN])
 by the allocation-free driver of \`src/analysis/dop853.rs\`: the crate's own step cloned its \`Vec\`
 state for every stage and computed the three extra stages of its dense output after every step
 (15 right-hand sides per step; 12 now, the interpolant being rebuilt by the crate only on the
-step where links first overlap).${ws?.cpu ? ` CPU time of the wasm run: ${secs(med(ws.cpu))} (median), against ${secs(med(ws.time))} of wall time.` : ''} At ~${ws && ns ? sig(med(ws.time) / med(ns.time), 2) : NM}×
+step where links first overlap).${ws?.cpu ? ` Main-thread CPU time of the wasm run: ${secs(med(ws.cpu))} (median), against ${secs(med(ws.time))} of wall time.` : ''} At ~${ws && ns ? sig(med(ws.time) / med(ns.time), 2) : NM}×
 native in wasm, what is left is the right-hand side itself (one \`sin_cos\` per joint and one for
 the heading per evaluation) and a tolerance 100× tighter than solve_ivp's. The energy error is already ${ws && ps ? sig(ps.energy_drift / ws.energy_drift, 2) : NM}× smaller than solve_ivp's.`);
 }
@@ -517,7 +525,7 @@ work, the overlap test of every pair of links after each step (2016 pairs, most 
 their distance) and the 2001 samples. The step count is set by the accuracy asked for
 (rtol = 1e-12), not by stability (see above). Native profile (perf, test profile, after that
 driver): the articulated-body right-hand side ~61 % with \`sincos\` ~13 %, the overlap test ~8 %,
-the DOP853 step ~8 %.${wl?.cpu ? ` CPU time of the wasm run: ${secs(med(wl.cpu))} (median).` : ''} ${cli && d ? `The machine was loaded during this run (load average above): the CLI's
+the DOP853 step ~8 %.${wl?.cpu ? ` Main-thread CPU time of the wasm run: ${secs(med(wl.cpu))} (median${spread(wl.cpu) ? `; ${spread(wl.cpu)}` : ''}).` : ''} ${cli && d ? `The machine was loaded during this run (load average above): the CLI's
 same run took ${secs(cli.user_s)} of CPU for ${secs(cli.wall_s)} of wall time, while the native case's median was ${secs(med(d.time))}, i.e. wall times here are
 about ${sig(med(d.time) / cli.user_s, 2)}× the CPU time the run needs; at the same ratio the wasm run needs about ${secs(med(wl.time) * cli.user_s / med(d.time))}.` : ''}`);
 }
@@ -810,7 +818,11 @@ ${nc ? table(['N', 'k', 'theta0', 't_end', 'time', 'steps', 'energy error', 'max
   symmetries into four quarter-size LUs, a sixteenth of the flops; the mesh follows the accuracy
   target (1e-10).
 - **Measuring**: one thread everywhere for linkfish (wasm in Node is single-threaded, the native
-  bench too); numpy keeps its default OpenBLAS threading (threads shown above; per-matrix LAPACK
+  bench too). Each wasm case runs in ${R.wMaps?.procs ?? 'several'} fresh Node processes one after another, after warm-ups
+  that outlast V8's background recompilation of the hot functions; a wasm figure is the median of
+  the processes' medians and a target is judged on it, with the lowest and highest process
+  median beside it (the same code differs more between two processes than within one; see
+  \`bench/README.md\`); numpy keeps its default OpenBLAS threading (threads shown above; per-matrix LAPACK
   calls on such small matrices do not use them). Raw results of the run are in
   \`target/bench-results/*.json\`.
 

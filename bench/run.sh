@@ -104,7 +104,8 @@ python_() {
   env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE PYTHONDONTWRITEBYTECODE=1 "$venv/bin/python" bench/baseline.py "$1" \
     --dir "$out" --out "$out/py_$1.json" "${quick[@]}"
 }
-wasm() { node bench/wasm.mjs "$1" --pkg target/bench-pkg --out "$out/wasm_$1.json" "${quick[@]}"; }
+# Every wasm case in 3 fresh processes (bench/wasm.mjs), the coupled maps in one (informational).
+wasm() { node bench/wasm.mjs "$1" --pkg target/bench-pkg --out "$out/wasm_$1.json" "${quick[@]}" "${@:2}"; }
 
 step "case 1, maps: native linkfish"
 native maps
@@ -139,7 +140,7 @@ native long
 timed_cli
 step "case 7, coupled hydrodynamics: native and wasm in Node"
 native coupled
-wasm coupled
+wasm coupled --procs 1
 
 ended=$(date +%s)
 cat >"$out/run.json" <<EOF

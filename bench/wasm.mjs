@@ -1,15 +1,27 @@
 // linkfish's WebAssembly build under Node, for `npm run bench` (driven by bench/run.sh).
 //
 //   node bench/wasm.mjs maps|boundaries|sim|coupled [--pkg target/bench-pkg] [--out FILE] [--quick]
+//                       [--procs P]
 //
 // Loads the package that `wasm-pack build --release --target nodejs --out-dir
 // target/bench-pkg` writes and calls the public API exactly as a page or a notebook would:
 // stabilityMap({links, b: [lo, hi, count], k: [lo, hi, count]}), stableIntervals({links, b,
 // kMax}) and new Simulation({...}).energyDrift(). Figures only; nothing is asserted. The grids
-// and repetition policy are those of bench/native.rs, so the two are side by side.
+// are those of bench/native.rs, so the two are side by side.
+//
+// Each case runs in P fresh Node processes, one after another (3 by default, 1 with --quick):
+// the same code measured in two processes differs by more than it does within one (see
+// bench/README.md), so one process is one sample. Every `time` in the output is then the
+// median over the processes of each process's median (`median`, what the report judges),
+// with `process_medians` (the spread), `min` / `max` over every repetition and `reps` in all.
+// `cpu` is the main thread's CPU time (Linux: /proc/thread-self/schedstat), which neither
+// the background compiler threads nor other tenants' use of the cores inflate.
 import { createRequire } from 'node:module';
-import { writeFileSync } from 'node:fs';
-import { resolve } from 'node:path';
+import { readFileSync, writeFileSync, mkdtempSync, rmSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
 
 const args = process.argv.slice(2);
 const opt = (name, dflt) => {
@@ -17,13 +29,15 @@ const opt = (name, dflt) => {
   return i >= 0 ? args[i + 1] : dflt;
 };
 const quick = args.includes('--quick');
+const child = args.includes('--child');
 const cas = args[0];
 const pkgDir = resolve(opt('--pkg', 'target/bench-pkg'));
 const out = opt('--out');
+const procs = Number(opt('--procs', quick ? 1 : 3));
 const require = createRequire(import.meta.url);
-const wasm = require(`${pkgDir}/linkfish.js`);
 
 const log = (msg) => process.stderr.write(`bench wasm: ${msg}\n`);
+let wasm = null;
 
 const B_LO = 0.01;
 const B_HI = 1.5;
@@ -44,34 +58,60 @@ const BOUNDARY_CASES = [
 ];
 const BOUNDARY_B_COUNT = 200;
 
-const FAST = { minReps: 5, maxReps: 30, minTotal: 2.0 };
-const SLOW = { minReps: 3, maxReps: 5, minTotal: 0.0 };
+// Repetitions in each process, after the warm-up.
+const FAST = { minReps: 3, maxReps: 10, minTotal: 0.7 };
+const SLOW = { minReps: 1, maxReps: 1, minTotal: 0.0 };
 const QUICK = { minReps: 1, maxReps: 1, minTotal: 0.0 };
 
-// One untimed warm-up unless it took over `reps.keepFirstOver` seconds (1 by default), then at
-// least minReps runs and minTotal seconds (or maxReps). Seconds. V8 runs a function in its
-// baseline compiler (Liftoff) until it has tiered up, and a wasm function that is running when
-// its optimised code is ready finishes in baseline code (no on-stack replacement), so a first
-// run is partly baseline code: the runs, whose single `simulate` call lasts seconds at N = 64,
-// never count it.
-// `cpu` collects each run's CPU time of this process (process.cpuUsage), which a loaded
-// machine inflates less than the wall time.
+// CPU seconds of this thread (Linux), else of the whole process.
+function threadCpu() {
+  try {
+    return Number(readFileSync('/proc/thread-self/schedstat', 'utf8').split(' ')[0]) / 1e9;
+  } catch {
+    const c = process.cpuUsage();
+    return (c.user + c.system) / 1e6;
+  }
+}
+const processCpu = () => {
+  const c = process.cpuUsage();
+  return (c.user + c.system) / 1e6;
+};
+
+// Untimed warm-ups, then at least minReps runs and minTotal seconds (or maxReps). Seconds.
+// V8 starts every wasm function in its baseline compiler (Liftoff) and compiles the ones that
+// run hot again with TurboFan on background threads; a call keeps the code it started in (no
+// on-stack replacement). A first run is therefore partly baseline code and shares the two
+// cores with those compiles, so it never counts, and the warm-ups go on (up to 5, within
+// 2 s) while the last one still spent over 5 % beside its main thread's CPU time on other
+// threads. `reps.keepFirstOver` (seconds) keeps a first run longer than that: the compiles
+// are then a small part of it. `cpu` collects each counted run's main-thread CPU time.
 function timeIt(reps, f, cpu = []) {
   const once = () => {
-    const c0 = process.cpuUsage();
+    const m0 = threadCpu();
+    const p0 = processCpu();
     const t0 = performance.now();
     f();
-    const c = process.cpuUsage(c0);
-    cpu.push((c.user + c.system) / 1e6);
-    return (performance.now() - t0) / 1000;
+    const wall = (performance.now() - t0) / 1000;
+    const main = threadCpu() - m0;
+    return { wall, main, others: processCpu() - p0 - main };
   };
   const samples = [];
-  const first = once();
-  if (first > (reps.keepFirstOver ?? 1.0)) samples.push(first);
-  else cpu.length = 0;
+  let warm = once();
+  if (warm.wall > (reps.keepFirstOver ?? Infinity)) {
+    samples.push(warm.wall);
+    cpu.push(warm.main);
+  } else {
+    let spent = warm.wall;
+    for (let n = 1; n < 5 && spent < 2.0 && warm.others > 0.05 * warm.main; n++) {
+      warm = once();
+      spent += warm.wall;
+    }
+  }
   const sum = () => samples.reduce((a, b) => a + b, 0);
   while (samples.length < reps.minReps || (sum() < reps.minTotal && samples.length < reps.maxReps)) {
-    samples.push(once());
+    const r = once();
+    samples.push(r.wall);
+    cpu.push(r.main);
   }
   return samples;
 }
@@ -98,16 +138,21 @@ function maps() {
   for (const [links, side0, kHi] of MAP_CASES) {
     const side = quick ? Math.floor(side0 / 8) : side0;
     const req = { links, b: [B_LO, B_HI, side], k: [0, kHi, side] };
-    const m = wasm.stabilityMap(req);
     let stable = 0;
-    for (const v of m.verdict) stable += v === 0 ? 1 : 0;
-    const reps = quick ? QUICK : links <= 3 ? FAST : SLOW;
-    const samples = timeIt(reps, () => wasm.stabilityMap(req));
+    const cpu = [];
+    // A first run over 5 s is kept: its compiles cost the main thread under 0.1 s (measured
+    // at N = 2 and 16, bench/README.md).
+    const reps = quick ? QUICK : links <= 3 ? FAST : { ...SLOW, keepFirstOver: 5 };
+    const samples = timeIt(reps, () => {
+      const m = wasm.stabilityMap(req);
+      stable = 0;
+      for (const v of m.verdict) stable += v === 0 ? 1 : 0;
+    }, cpu);
     const points = side * side;
     log(`map N = ${links} ${side} x ${side}: ${median(samples).toFixed(4)} s median, ` +
       `${(points / median(samples)).toExponential(3)} points/s`);
     rows.push({
-      links, b: req.b, k: req.k, points, stable_cells: stable, time: stats(samples),
+      links, b: req.b, k: req.k, points, stable_cells: stable, time: stats(samples), cpu: stats(cpu),
       points_per_s: points / median(samples),
     });
   }
@@ -123,28 +168,30 @@ function boundaries() {
       bs.push(axisValue(B_LO, B_HI, BOUNDARY_B_COUNT, i));
     }
     let intervals = 0;
-    const samples = timeIt(quick ? QUICK : SLOW, () => {
+    const cpu = [];
+    const samples = timeIt(quick ? QUICK : { ...SLOW, keepFirstOver: 5 }, () => {
       intervals = 0;
       for (const b of bs) intervals += wasm.stableIntervals({ links, b, kMax }).length / 2;
-    });
+    }, cpu);
     const perB = median(samples) / bs.length;
     log(`boundaries N = ${links}: ${bs.length} values of b, ${median(samples).toFixed(4)} s median ` +
       `(${(1e3 * perB).toFixed(2)} ms per b)`);
     const row = {
-      links, k_max: kMax, b_count: bs.length, stride, intervals, time: stats(samples),
+      links, k_max: kMax, b_count: bs.length, stride, intervals, time: stats(samples), cpu: stats(cpu),
       per_b_s: perB, projected_200_s: perB * BOUNDARY_B_COUNT,
     };
     // All 200 values by continuation in b, one call (N <= 16: N = 32 and 64 would take minutes).
     if (links <= 16) {
       const count = quick ? 20 : BOUNDARY_B_COUNT;
       let cIntervals = 0;
+      const cCpu = [];
       const cSamples = timeIt(quick ? QUICK : SLOW, () => {
         const r = wasm.stabilityBoundaries({ links, b: [B_LO, B_HI, count], kMax });
         cIntervals = r.intervals.length / 2;
-      });
+      }, cCpu);
       log(`boundary curves N = ${links}: ${count} values of b by continuation, ` +
         `${median(cSamples).toFixed(4)} s median`);
-      row.continued = { b_count: count, time: stats(cSamples), intervals: cIntervals };
+      row.continued = { b_count: count, time: stats(cSamples), cpu: stats(cCpu), intervals: cIntervals };
     }
     rows.push(row);
   }
@@ -153,21 +200,8 @@ function boundaries() {
 
 function sim() {
   const req = { links: 3, b: 0.2, k: 0.8, theta0: [0.01, -0.02], tEnd: 100 };
-  const s = new wasm.Simulation(req);
-  const drift = s.energyDrift();
-  const steps = s.steps();
-  const error = s.error() ?? null;
-  s.free();
-  const cpu = [];
-  const samples = timeIt({ ...(quick ? QUICK : FAST), keepFirstOver: Infinity }, () => {
-    const r = new wasm.Simulation(req);
-    r.energyDrift();
-    r.free();
-  }, cpu);
-  log(`simulation N = 3 to t = 100: ${median(samples).toFixed(4)} s median (CPU ${median(cpu).toFixed(4)} s), ` +
-    `energy error ${drift.toExponential(2)}`);
   return {
-    sim: { request: req, time: stats(samples), cpu: stats(cpu), energy_drift: drift, steps, error },
+    sim: runCase(req, quick ? QUICK : FAST),
     gauss: runCase({ ...req, method: 'gauss' }, quick ? QUICK : FAST),
     // The long-chain run of the targets (long_config in bench/native.rs).
     long: runCase({
@@ -178,13 +212,11 @@ function sim() {
 
 // One simulation request: its time (fresh Simulation each repetition), steps, energy error.
 function runCase(req, reps) {
-  const s = new wasm.Simulation(req);
-  const result = { request: req, energy_drift: s.energyDrift(), steps: s.steps(), error: s.error() ?? null };
-  s.free();
+  let result = null;
   const cpu = [];
-  const samples = timeIt({ ...reps, keepFirstOver: Infinity }, () => {
+  const samples = timeIt(reps, () => {
     const r = new wasm.Simulation(req);
-    r.energyDrift();
+    result = { request: req, energy_drift: r.energyDrift(), steps: r.steps(), error: r.error() ?? null };
     r.free();
   }, cpu);
   log(`simulation N = ${req.links}, method ${req.method ?? 'default'}: ${median(samples).toFixed(4)} s median ` +
@@ -201,7 +233,9 @@ function coupled() {
   for (const [links, kHi] of [[2, 2.0], [3, 3.0]]) {
     const req = { links, b: [0.1, 1.5, side], k: [0, kHi, side], hydro: 'coupled', gap: 0.1 };
     let stable = 0;
-    const samples = timeIt(quick ? QUICK : { minReps: 1, maxReps: 1, minTotal: 0 }, () => {
+    // One run, the first: informational (no target is judged on it), and a warm-up would
+    // double the suite's longest wasm case. run.sh runs this case in one process.
+    const samples = timeIt(quick ? QUICK : { ...SLOW, keepFirstOver: 0 }, () => {
       const m = wasm.stabilityMap(req);
       stable = 0;
       for (const v of m.verdict) stable += v === 0 ? 1 : 0;
@@ -215,12 +249,65 @@ function coupled() {
   return { coupled: { maps, added_mass: { request: req, time: stats(samples) } } };
 }
 
+// Merges the results of the processes: a repetition statistic ({median, samples, ...}) into
+// the median of the processes' medians, with their spread; anything else is the same in every
+// process (the same requests, deterministic results), which is checked.
+function merge(parts, path = '') {
+  const [first] = parts;
+  if (first && typeof first === 'object' && Array.isArray(first.samples) && 'median' in first) {
+    const all = parts.flatMap((p) => p.samples);
+    const medians = parts.map((p) => p.median);
+    return {
+      median: median(medians), min: Math.min(...all), max: Math.max(...all),
+      reps: all.length, procs: parts.length, process_medians: medians, samples: all,
+    };
+  }
+  if (Array.isArray(first)) return first.map((_, i) => merge(parts.map((p) => p[i]), `${path}[${i}]`));
+  if (first && typeof first === 'object') {
+    return Object.fromEntries(Object.keys(first).map((k) => [k, merge(parts.map((p) => p[k]), `${path}.${k}`)]));
+  }
+  if (!DERIVED.some((k) => path.endsWith(`.${k}`)) && parts.some((p) => JSON.stringify(p) !== JSON.stringify(first))) {
+    log(`${path} differs between processes: ${parts.map((p) => JSON.stringify(p)).join(', ')}`);
+  }
+  return first;
+}
+
+// Figures derived from a median, once the medians are merged.
+const DERIVED = ['points_per_s', 'per_b_s', 'projected_200_s'];
+function derive(result) {
+  for (const r of result.maps ?? []) r.points_per_s = r.points / r.time.median;
+  for (const r of result.boundaries ?? []) {
+    r.per_b_s = r.time.median / r.b_count;
+    r.projected_200_s = r.per_b_s * BOUNDARY_B_COUNT;
+  }
+  return result;
+}
+
 const cases = { maps, boundaries, sim, coupled };
-if (!cases[cas]) {
-  log('usage: node bench/wasm.mjs maps|boundaries|sim|coupled [--pkg DIR] [--out FILE] [--quick]');
+if (!cases[cas] || !(procs >= 1)) {
+  log('usage: node bench/wasm.mjs maps|boundaries|sim|coupled [--pkg DIR] [--out FILE] [--quick] [--procs P]');
   process.exit(2);
 }
-const result = { ...cases[cas](), node: process.version, linkfish: wasm.version() };
+let result;
+if (child || procs === 1) {
+  wasm = require(`${pkgDir}/linkfish.js`);
+  result = { ...cases[cas](), node: process.version, linkfish: wasm.version(), procs: 1 };
+} else {
+  const dir = mkdtempSync(join(tmpdir(), 'linkfish-bench-wasm-'));
+  const parts = [];
+  try {
+    for (let i = 0; i < procs; i++) {
+      log(`${cas}: process ${i + 1} of ${procs}`);
+      const file = join(dir, `${i}.json`);
+      execFileSync(process.execPath, [fileURLToPath(import.meta.url), cas, '--pkg', pkgDir, '--out', file,
+        '--child', ...(quick ? ['--quick'] : [])], { stdio: ['ignore', 'ignore', 'inherit'] });
+      parts.push(JSON.parse(readFileSync(file, 'utf8')));
+    }
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+  result = { ...derive(merge(parts)), procs };
+}
 const text = JSON.stringify(result, null, 2) + '\n';
 if (out) writeFileSync(out, text);
 else process.stdout.write(text);
