@@ -403,10 +403,14 @@ const fps = runs.map((r) => r.during?.fps).filter((v) => v != null);
 result.summary = {
   first_map_ms: median(firstMaps),
   first_map_reps: firstMaps.length,
+  // Each repetition is a fresh profile, so a fresh renderer that compiles the wasm anew: the
+  // spread between them is that of fresh processes (bench/README.md).
+  first_map_range_ms: firstMaps.length ? [Math.min(...firstMaps), Math.max(...firstMaps)] : null,
   first_map_note: firstMaps.length ? null : runs[0]?.first_map_note ?? `not measured: ${result.error ?? 'no run'}`,
   page_ready_ms: median(runs.map((r) => r.page_ready_ms).filter((v) => v != null)),
   fps_during_recompute: median(fps),
   fps_reps: fps.length,
+  fps_range: fps.length ? [Math.min(...fps), Math.max(...fps)] : null,
   fps_idle: median(runs.map((r) => r.idle?.fps).filter((v) => v != null)),
   longest_gap_ms: median(runs.map((r) => r.during?.longest_gap_ms).filter((v) => v != null)),
   recompute_ms: median(runs.map((r) => r.recompute_ms).filter((v) => v != null)),

@@ -373,14 +373,14 @@ const targets = [
   { id: 'simerr', text: '… with a smaller energy error', value: ws && ps ? `${sci(ws.energy_drift)} vs ${sci(ps.energy_drift)}` : NM, ok: ws && ps ? ws.energy_drift < ps.energy_drift : null },
   { id: 'sim64', text: 'N = 64 run (b = 0.2, k = 330, t = 50) < 2 s in wasm', value: wl ? judged(wl.time) : NM, ok: wl && !wl.error ? med(wl.time) < 2 : null },
   { id: 'rhs1', text: 'right-hand side cost ∝ N^p with p ≈ 1 (fit over N ≥ 8)', value: rhsExp != null ? `p = ${sig(rhsExp, 3)}` : NM, ok: rhsExp != null ? rhsExp < 1.25 : null },
-  { id: 'page', text: 'first N = 2 map on screen < 1 s', value: firstMap != null ? secs(firstMap / 1000) : pg?.first_map_note ?? NM, ok: firstMap != null ? firstMap < 1000 : null },
+  { id: 'page', text: 'first N = 2 map on screen < 1 s', value: firstMap != null ? `${secs(firstMap / 1000)}${pg.first_map_reps > 1 ? ` (${pg.first_map_reps} fresh profiles ${secs(pg.first_map_range_ms[0] / 1000)}–${secs(pg.first_map_range_ms[1] / 1000)})` : ''}` : pg?.first_map_note ?? NM, ok: firstMap != null ? firstMap < 1000 : null },
   { id: 'page64', text: 'N = 64 page: first complete map of ≥ 128 × 128 cells < 10 s', value: long64 ? `${long64.first_map_ms != null ? secs(long64.first_map_ms / 1000) : 'not seen'}, ${long64.first_grid ?? '–'} cells` : NM, ok: long64?.first_map_ms == null ? null : long64.first_map_ms < 10000 && cellsOf(long64.first_grid) >= 128 * 128 },
   { id: 'progress', text: 'a progress bar while the map takes over 0.5 s (N = 64 page)', value: long64 ? (long64.progress_shown_ms != null ? `shown at ${secs(long64.progress_shown_ms / 1000)}` : long64.progress_supported ? 'never shown' : 'page has none') : NM, ok: long64 ? long64.progress_shown_ms != null : null },
   { id: 'cEval', text: 'one coupled added-mass evaluation, N = 3, to 1e-10, < 10 ms natively', value: cEval(3) ? `${secs(med(cEval(3).time))} (error ${sci(cEval(3).error)})` : NM, ok: cEval(3) ? med(cEval(3).time) < 0.01 && cEval(3).error < 1e-10 : null },
   { id: 'cMap2', text: 'coupled N = 2 map of 256 × 256 cells in the page < 5 s', value: pageMapValue(2), ok: pageMapOk(2, 5000) },
   { id: 'cMap3', text: 'coupled N = 3 map of 256 × 256 cells in the page < 20 s', value: pageMapValue(3), ok: pageMapOk(3, 20000) },
   { id: 'cRun3', text: 'coupled N = 3 run to t = 100 < 10 s', value: (nc?.runs || []).find((r) => r.links === 3) ? secs(med((nc.runs.find((r) => r.links === 3)).time)) : NM, ok: (() => { const r = (nc?.runs || []).find((x) => x.links === 3); return r ? med(r.time) < 10 && !r.error && r.t_end === 100 : null; })() },
-  { id: 'fps', text: 'animation ≥ 55 fps while a map is recomputed', value: fps != null ? `${sig(fps, 3)} fps` : pg?.fps_note ?? NM, ok: fps != null ? fps >= 55 : null },
+  { id: 'fps', text: 'animation ≥ 55 fps while a map is recomputed', value: fps != null ? `${sig(fps, 3)} fps${pg.fps_reps > 1 ? ` (${pg.fps_reps} fresh profiles ${sig(pg.fps_range[0], 3)}–${sig(pg.fps_range[1], 3)})` : ''}` : pg?.fps_note ?? NM, ok: fps != null ? fps >= 55 : null },
 ];
 // Consistency of the run: the same sources throughout, native and wasm doing the same work.
 const warnings = [];

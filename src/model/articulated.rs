@@ -62,6 +62,22 @@ use crate::error::{Error, Result};
 use crate::kinematics::Chain;
 use crate::params::{Inertia, Model};
 
+/// `(sin x, cos x)` of a joint's turn. In WebAssembly, `libm::sincos`: one range check and
+/// both of musl's kernels, the same values as the `sin` and `cos` that the standard library
+/// takes from its own copy of musl's there, for one call instead of two; natively the
+/// platform's [`f64::sin_cos`].
+#[inline(always)]
+fn sin_cos(x: f64) -> (f64, f64) {
+    #[cfg(target_arch = "wasm32")]
+    {
+        libm::sincos(x)
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        x.sin_cos()
+    }
+}
+
 type V3 = [f64; 3];
 type M3 = [[f64; 3]; 3];
 /// A symmetric 3 x 3 matrix by its upper triangle `(m00, m01, m02, m11, m12, m22)`.
@@ -265,7 +281,7 @@ impl Articulated {
         ws.vel[r] = [u[0], u[1], u[2]];
         for i in self.outward() {
             let (p, j, sigma) = parent(i, r);
-            let (s, c) = (sigma * theta[j]).sin_cos();
+            let (s, c) = sin_cos(sigma * theta[j]);
             ws.rot[i] = [s, c];
             let [sp, cp] = ws.heading[p];
             ws.heading[i] = [sp * c + cp * s, cp * c - sp * s];
@@ -418,7 +434,7 @@ fn outward_link(
     qd: f64,
     vp: V3,
 ) -> V3 {
-    let (s, c) = (sigma * theta).sin_cos();
+    let (s, c) = sin_cos(sigma * theta);
     let sa = sigma * arm;
     let v = [
         vp[0] + sigma * qd,
