@@ -21,6 +21,11 @@ const load = (name) => {
   const p = join(dir, `${name}.json`);
   return existsSync(p) ? JSON.parse(readFileSync(p, 'utf8')) : null;
 };
+// bench/run.sh's steps with the 1-minute load average at the start of each.
+const steps = (() => {
+  const p = join(dir, 'steps.jsonl');
+  return existsSync(p) ? readFileSync(p, 'utf8').split('\n').filter(Boolean).map((l) => JSON.parse(l)) : [];
+})();
 const sh = (cmd) => {
   try {
     return execSync(cmd, { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] }).trim();
@@ -585,10 +590,16 @@ ${table(['', ''], [
   ['cores (`nproc`)', cores],
   ['CPU', cpu],
   ['load average (1, 5, 15 min) before / after the run', `${run.load_before ?? NM} / ${run.load_after ?? NM}`],
+  ...(steps.length
+    ? [['load average (1 min) at the start of each step', (() => {
+        const top = [...steps].sort((a, b) => b.load - a.load).slice(0, 3);
+        return `${Math.min(...steps.map((x) => x.load))}–${Math.max(...steps.map((x) => x.load))}; highest: ${top.map((x) => `${x.load} at ${x.at} s (${x.step})`).join('; ')}`;
+      })()]]
+    : []),
   ['linkfish', `${R.wMaps?.linkfish ?? '0.1.0'}, commit ${commit}${dirty}`],
   ['Rust', sh('rustc --version')],
   ['native build', '`cargo bench --bench native` (release profile: opt-level 3, LTO, 1 codegen unit), one thread'],
-  ['wasm build', `\`wasm-pack build --release --target nodejs\` (${wasmPackV}, ${bindgenV}; no wasm-opt), run in Node ${R.wMaps?.node ?? sh('node --version')}, one thread`],
+  ['wasm build', `\`wasm-pack build --release --target nodejs\` (${wasmPackV}, ${bindgenV}; no wasm-opt; SIMD128 on, \`.cargo/config.toml\`), run in Node ${R.wMaps?.node ?? sh('node --version')}, one thread`],
   ['Python', py ? `${py.python}, numpy ${py.numpy}, scipy ${py.scipy}, threadpoolctl ${py.threadpoolctl} (pinned in \`bench/requirements.txt\`, venv \`target/bench-venv\`)` : NM],
   ['BLAS / LAPACK used by numpy (threadpoolctl)', blasText],
   ['OpenBLAS environment', py ? `OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE unset for the Python runs (seen: ${JSON.stringify(py.openblas_env)})` : NM],

@@ -45,14 +45,18 @@ out=target/bench-results
 venv=target/bench-venv
 started=$(date +%s)
 say() { printf 'bench: %s\n' "$*" >&2; }
+# Each step's start and the load average then, into $out/steps.jsonl: the load before and
+# after the run miss another program that ran during part of it.
 step() {
-  local now
+  local now load
   now=$(date +%s)
-  say "[$((now - started))s] $*"
+  load=$(cut -d' ' -f1 /proc/loadavg)
+  say "[$((now - started))s] $* (load $load)"
+  printf '{"at": %s, "load": %s, "step": "%s"}\n' "$((now - started))" "$load" "${*//\"/\'}" >>"$out/steps.jsonl"
 }
 
 mkdir -p "$out"
-rm -f "$out"/*.json
+rm -f "$out"/*.json "$out"/steps.jsonl
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 # A fingerprint of the sources, to tell whether they changed while the suite ran (the builds
 # and the runs must see the same code for the figures to be side by side).
