@@ -45,14 +45,18 @@ out=target/bench-results
 venv=target/bench-venv
 started=$(date +%s)
 say() { printf 'bench: %s\n' "$*" >&2; }
+# Each step's start and the load average then, into $out/steps.jsonl: the load before and
+# after the run miss another program that ran during part of it.
 step() {
-  local now
+  local now load
   now=$(date +%s)
-  say "[$((now - started))s] $*"
+  load=$(cut -d' ' -f1 /proc/loadavg)
+  say "[$((now - started))s] $* (load $load)"
+  printf '{"at": %s, "load": %s, "step": "%s"}\n' "$((now - started))" "$load" "${*//\"/\'}" >>"$out/steps.jsonl"
 }
 
 mkdir -p "$out"
-rm -f "$out"/*.json
+rm -f "$out"/*.json "$out"/steps.jsonl
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 # A fingerprint of the sources, to tell whether they changed while the suite ran (the builds
 # and the runs must see the same code for the figures to be side by side).
@@ -104,7 +108,8 @@ python_() {
   env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE PYTHONDONTWRITEBYTECODE=1 "$venv/bin/python" bench/baseline.py "$1" \
     --dir "$out" --out "$out/py_$1.json" "${quick[@]}"
 }
-wasm() { node bench/wasm.mjs "$1" --pkg target/bench-pkg --out "$out/wasm_$1.json" "${quick[@]}"; }
+# Every wasm case in 3 fresh processes (bench/wasm.mjs), the coupled maps in one (informational).
+wasm() { node bench/wasm.mjs "$1" --pkg target/bench-pkg --out "$out/wasm_$1.json" "${quick[@]}" "${@:2}"; }
 
 step "case 1, maps: native linkfish"
 native maps
@@ -139,7 +144,7 @@ native long
 timed_cli
 step "case 7, coupled hydrodynamics: native and wasm in Node"
 native coupled
-wasm coupled
+wasm coupled --procs 1
 
 ended=$(date +%s)
 cat >"$out/run.json" <<EOF
