@@ -143,7 +143,6 @@ fn bracketed_zero(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, fa: f64, fb: f
 /// Judges stability along `k` for one body geometry.
 #[derive(Debug, Clone)]
 pub struct KLine {
-    family: StiffnessFamily,
     statics: StaticStiffness,
     pencil: KreinPencil,
 }
@@ -157,11 +156,10 @@ impl KLine {
     /// The `k`-line of `links` links of aspect ratio `b` in the fluid model `fluid`.
     pub fn with_fluid(links: usize, b: f64, fluid: crate::params::Fluid) -> Result<Self> {
         let model = Model::uniform(links, b, 0.0)?.with_fluid(fluid)?;
-        // One linearisation (zero stiffness) serves both the k-affine family and the static
-        // stiffness.
+        // One linearisation (zero stiffness) serves the k-affine family (held by the
+        // Hamiltonian form, whose solves use it), the static stiffness and the Hamiltonian form.
         let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
         Ok(KLine {
-            family: StiffnessFamily::from_linearization(&lin)?,
             statics: StaticStiffness::from_linearization(&lin, &[]),
             pencil: KreinPencil::from_linearization(&lin)?,
         })
@@ -170,7 +168,7 @@ impl KLine {
     /// The full spectrum (2N + 1 eigenvalues, the structural zero included) at uniform `k`.
     pub fn spectrum(&self, k: f64) -> Result<stability::Spectrum> {
         stability::analyze_with(
-            &self.family.jacobian_uniform(k),
+            &self.family().jacobian_uniform(k),
             self.statics.determinant_sign_uniform(k),
         )
     }
@@ -184,13 +182,13 @@ impl KLine {
 
     /// The spectrum of the reduced matrix `A'(k)` (no structural zero).
     fn reduced_spectrum(&self, k: f64) -> Result<stability::Spectrum> {
-        let a = stability::reduce(&self.family.jacobian_uniform(k));
+        let a = stability::reduce(&self.family().jacobian_uniform(k));
         stability::analyze_reduced_with(&a, self.statics.determinant_sign_uniform(k))
     }
 
     /// The reduced matrix `A'(k)` (the structural zero removed) at uniform stiffness `k`.
     pub fn reduced_jacobian(&self, k: f64) -> nalgebra::DMatrix<f64> {
-        stability::reduce(&self.family.jacobian_uniform(k))
+        stability::reduce(&self.family().jacobian_uniform(k))
     }
 
     /// The certified sign of `det A'(k)` at uniform stiffness `k` (`1.0` or `-1.0`), `O(N)` from
@@ -220,7 +218,7 @@ impl KLine {
 
     /// The `k`-affine family `A(k)` of this geometry.
     pub fn family(&self) -> &StiffnessFamily {
-        &self.family
+        self.pencil.family()
     }
 
     /// The uniform stiffnesses where `det A'(k) = 0` (ascending): the only places a divergence
@@ -426,7 +424,7 @@ impl KLine {
         let n = ks.len();
         let divergent: Vec<bool> = ks.iter().map(|&k| self.certainly_divergent(k)).collect();
         let mut cells: Vec<Option<(Verdict, f64)>> = vec![None; n];
-        let sweep = (self.family.links() >= SWEEP_MIN_LINKS)
+        let sweep = (self.family().links() >= SWEEP_MIN_LINKS)
             .then(|| crate::map::ColumnSweep::from_line(self.clone()));
         let mut i = 0;
         while i < n {
@@ -519,7 +517,7 @@ impl KLine {
     /// [`crate::map::ColumnSweep`] rather than one eigen-solve a halving. Empty otherwise (the
     /// walk judges its points itself).
     fn zero_walk(&self, ks: &[f64], stable: &[bool]) -> Result<Vec<(f64, bool)>> {
-        if self.family.links() < SWEEP_MIN_LINKS || stable.first() != Some(&true) {
+        if self.family().links() < SWEEP_MIN_LINKS || stable.first() != Some(&true) {
             return Ok(Vec::new());
         }
         let first = 0.5 * ks[0];
@@ -1093,7 +1091,7 @@ mod tests {
             let line = KLine::new(links, 0.2).unwrap();
             let iv = line.stable_intervals(k_max, 300).unwrap();
             let end = iv.last().unwrap()[1];
-            let det = |k: f64| stability::reduce(&line.family.jacobian_uniform(k)).determinant();
+            let det = |k: f64| stability::reduce(&line.family().jacobian_uniform(k)).determinant();
             let (dm, dp) = (det(end * (1.0 - 1e-11)), det(end * (1.0 + 1e-11)));
             assert!(dm * dp < 0.0, "N={links}: det {dm} / {dp} around {end}");
         }

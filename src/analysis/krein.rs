@@ -52,12 +52,35 @@
 //!
 //! `eta*` is found by Newton's method on `eta'(omega)`, with `eta'' = -2 r^H Q^+ r`,
 //! `r = (i J - eta') v` (second-order perturbation theory, the eigenvalue `eta` itself
-//! neglected against the others), each step one complex LU factorisation of `Q` and inverse
-//! iteration for the eigenvalue nearest 0.
+//! neglected against the others), each step one complex factorisation and inverse iteration
+//! for the eigenvalue nearest 0.
+//!
+//! # Solves with `Q`
+//! `J` is canonical, so `J^2 = -I` and `J Q(omega) = J H - i omega I`. In the full coordinates
+//! `dz = T dx`, `T = [[M0, B], [0, I]]`, turns `A = C^-1 D` into `T A T^-1 = J H` (the
+//! linearisation of a Lie-Poisson system at a critical point of its energy-Casimir function).
+//! The straight chain is symmetric about its axis, so `v_x` is coupled to nothing at the
+//! equilibrium: `M0`'s `v_x` row and column are zero off the diagonal and so is `B`'s `P_x` row,
+//! `T` is block diagonal between `v_x` and the rest, and with `T' = [[M0', B'], [0, I]]` (those
+//! removed) and `S = diag(sqrt(P_xe), sqrt(P_xe), 1, ..)` the scaling above,
+//!
+//! ```text
+//! J H = R A' R^-1,   R = S^-1 T',   R^-1 = T'^-1 S,   T'^-1 = [[M0'^-1, -M0'^-1 B'], [0, I]],
+//! Q(omega)^-1 y = R (A' - i omega I)^-1 R^-1 J y
+//! ```
+//!
+//! (`tests::hamiltonian_form_is_the_reduced_jacobian_in_momenta` checks the similarity to
+//! rounding). `A' - i omega I` is solved through its quadratic pencil
+//! ([`crate::pencil::QuadraticPencil`]: one complex factorisation of size N + 1 where `Q` is
+//! 2N, about 8 times fewer flops for long chains), `R` and `R^-1` cost `O(N^2)` with the
+//! Cholesky factor of `M0'`. The Rayleigh quotients `eta`, `eta'` and the residuals are those of
+//! `Q` itself, so the solve only has to be accurate enough for inverse iteration to converge.
 
 use crate::error::{Error, Result};
 use crate::kinematics::{OMEGA, VX, VY, theta_dot};
-use crate::linearize::Linearization;
+use crate::linearize::{Linearization, StiffnessFamily};
+use crate::pencil::{QuadraticPencil, ShiftedFactor};
+use crate::stability;
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Newton steps on `eta'(omega)` before giving up on finding the extremum of the curve.
@@ -78,6 +101,16 @@ pub struct KreinPencil {
     h0: DMatrix<f64>,
     /// The number of joints `N - 1`.
     joints: usize,
+    /// `A(k)` of the same linearisation, for the solves with `Q` through the quadratic pencil
+    /// of `A'` (module docs, "Solves with `Q`").
+    family: StiffnessFamily,
+    /// `M0'`: `M0` without the `v_x` row and column, and its Cholesky factor.
+    mass: DMatrix<f64>,
+    mass_factor: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    /// `B'`: `B` without its `P_x` row.
+    coupling: DMatrix<f64>,
+    /// `sqrt(P_xe)`, the scale of `(Pi, P_y)`.
+    momentum_scale: f64,
 }
 
 /// The Krein-collision test at one stiffness.
@@ -102,7 +135,7 @@ impl KreinPencil {
             what: "the locked mass matrix M0",
         };
         let m0 = lin.c.view((0, 0), (nu, nu)).clone_owned();
-        let m0inv = m0.cholesky().ok_or_else(singular)?.inverse();
+        let m0inv = m0.clone().cholesky().ok_or_else(singular)?.inverse();
         let b = &lin.coupling;
         let p_xe = lin.c[(VX, VX)];
         if p_xe.is_nan() || p_xe <= 0.0 {
@@ -139,7 +172,59 @@ impl KreinPencil {
             let (i, j) = (keep[r], keep[c]);
             scale(i) * e[(i, j)] * scale(j)
         });
-        Ok(KreinPencil { h0, joints })
+        // The similarity R of "Solves with `Q`": M0 and B without v_x and P_x.
+        let rows: Vec<usize> = (0..nu).filter(|&i| i != VX).collect();
+        let mass = DMatrix::from_fn(nu - 1, nu - 1, |r, c| m0[(rows[r], rows[c])]);
+        let mass_factor = mass.clone().cholesky().ok_or_else(singular)?;
+        let coupling = DMatrix::from_fn(nu - 1, joints, |r, j| b[(rows[r], j)]);
+        Ok(KreinPencil {
+            h0,
+            joints,
+            family: StiffnessFamily::from_linearization(lin)?,
+            mass,
+            mass_factor,
+            coupling,
+            momentum_scale: s,
+        })
+    }
+
+    /// The `k`-affine family `A(k)` of the linearisation this form was built from (the same
+    /// stiffness: `A(k)` and [`KreinPencil::hessian_uniform`]`(k)` describe one system).
+    pub fn family(&self) -> &StiffnessFamily {
+        &self.family
+    }
+
+    /// `R x = S^-1 T' x` (module docs): from the reduced velocity coordinates `(Omega, v_y,
+    /// theta_dot, theta)` of `A'` to the scaled momenta `(Pi, P_y, p_theta, theta)` of `J H`.
+    fn to_momenta(&self, x: &DVector<Complex<f64>>) -> DVector<Complex<f64>> {
+        let nu = self.mass.nrows();
+        let (u, theta) = (x.rows(0, nu), x.rows(nu, self.joints));
+        let mut z = x.clone();
+        let mut top = real_times(&self.mass, &u.clone_owned());
+        top += real_times(&self.coupling, &theta.clone_owned());
+        for i in 0..2 {
+            top[i] /= self.momentum_scale;
+        }
+        z.rows_mut(0, nu).copy_from(&top);
+        z
+    }
+
+    /// `R^-1 z = T'^-1 S z`: `u = M0'^-1 (mu - B' theta)`, `theta` unchanged.
+    fn to_velocities(&self, z: &DVector<Complex<f64>>) -> DVector<Complex<f64>> {
+        let nu = self.mass.nrows();
+        let mut mu = z.rows(0, nu).clone_owned();
+        for i in 0..2 {
+            mu[i] *= self.momentum_scale;
+        }
+        mu -= real_times(&self.coupling, &z.rows(nu, self.joints).clone_owned());
+        // The real factor applied to the real and imaginary parts at once.
+        let parts = DMatrix::from_fn(nu, 2, |r, c| if c == 0 { mu[r].re } else { mu[r].im });
+        let u = self.mass_factor.solve(&parts);
+        let mut x = z.clone();
+        for r in 0..nu {
+            x[r] = Complex::new(u[(r, 0)], u[(r, 1)]);
+        }
+        x
     }
 
     /// The size `2N` of the Hamiltonian form.
@@ -169,6 +254,20 @@ impl KreinPencil {
             j[(t + i, p + i)] = 1.0;
         }
         j
+    }
+
+    /// `J x` without forming `J` (its structure: `(Pi, P_y)` a canonical pair, each `p_theta_j`
+    /// conjugate to `theta_j`).
+    fn apply_poisson(&self, x: &DVector<Complex<f64>>) -> DVector<Complex<f64>> {
+        let (p, t) = (2, 2 + self.joints);
+        let mut y = x.clone();
+        y[0] = x[1];
+        y[1] = -x[0];
+        for i in 0..self.joints {
+            y[p + i] = -x[t + i];
+            y[t + i] = x[p + i];
+        }
+        y
     }
 
     /// `J H` at uniform stiffness `k`: similar to the reduced Jacobian `A'`.
@@ -208,17 +307,29 @@ impl KreinPencil {
             Complex::new((0.7 * x).cos() + 1.3, (1.9 * x).sin())
         });
         v /= real(v.norm());
+        // Q~ = D Q D is solved through the quadratic pencil of A'(k) (module docs, "Solves
+        // with `Q`"): one factorisation of size N + 1 a Newton step instead of one of size 2N.
+        let pencil =
+            QuadraticPencil::of_reduced(&stability::reduce(&self.family.jacobian_uniform(k)))
+                .ok()?;
         let mut w = omega;
         for _ in 0..NEWTON_ITERATIONS {
             let q = DMatrix::from_fn(n, n, |r, c| Complex::new(h[(r, c)], w * j[(r, c)]));
             let norm = q.norm();
-            let mut lu = q.clone().lu();
-            if !lu.is_invertible() {
-                // Q exactly singular in floating point (on the collision itself): factorise a
-                // shift by its rounding instead; eta and eta' are still Q's Rayleigh quotients.
-                let shift = Complex::new(8.0 * f64::EPSILON * norm, 0.0);
-                lu = (&q - DMatrix::from_diagonal_element(n, n, shift)).lu();
+            let mut factor = pencil.factor(Complex::new(0.0, w));
+            if !factor.is_invertible() {
+                // A' - i omega I exactly singular in floating point (on the collision itself):
+                // factorise at a frequency moved by its rounding instead; eta and eta' are
+                // still Q's Rayleigh quotients.
+                let moved = w + 8.0 * f64::EPSILON * w.abs().max(f64::MIN_POSITIVE);
+                factor = pencil.factor(Complex::new(0.0, moved));
             }
+            // Q~ x = y  <=>  x = D^-1 R (A' - i omega I)^-1 R^-1 J D^-1 y.
+            let lu = QSolve {
+                form: self,
+                factor,
+                d: &d,
+            };
             let mut eta = f64::NAN;
             for _ in 0..INVERSE_ITERATIONS {
                 let x = lu.solve(&v)?;
@@ -263,6 +374,37 @@ impl KreinPencil {
     }
 }
 
+/// Solves with the scaled `Q~ = D Q(omega) D` of [`KreinPencil::flutter_test`] through the
+/// quadratic pencil of `A'` (module docs, "Solves with `Q`").
+struct QSolve<'a> {
+    form: &'a KreinPencil,
+    factor: ShiftedFactor<'a, Complex<f64>>,
+    /// The diagonal of `D`.
+    d: &'a [f64],
+}
+
+impl QSolve<'_> {
+    /// `x = D^-1 R (A' - i omega I)^-1 R^-1 J D^-1 y`, or `None` if the factor is singular.
+    fn solve(&self, y: &DVector<Complex<f64>>) -> Option<DVector<Complex<f64>>> {
+        let n = y.len();
+        let scaled = DVector::from_fn(n, |i, _| y[i] / self.d[i]);
+        let rhs = self.form.to_velocities(&self.form.apply_poisson(&scaled));
+        let x = self.form.to_momenta(&self.factor.solve(&rhs)?);
+        Some(DVector::from_fn(n, |i, _| x[i] / self.d[i]))
+    }
+}
+
+/// `a x` for a real `a` and a complex `x` (no complex copy of `a`).
+fn real_times(a: &DMatrix<f64>, x: &DVector<Complex<f64>>) -> DVector<Complex<f64>> {
+    let mut y = DVector::from_element(a.nrows(), Complex::new(0.0, 0.0));
+    for (c, &xc) in x.iter().enumerate() {
+        for r in 0..a.nrows() {
+            y[r] += xc * a[(r, c)];
+        }
+    }
+    y
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -290,6 +432,107 @@ mod tests {
                 assert!((p - q).norm() < 1e-9 * scale, "N={links}: {p} vs {q}");
             }
         }
+    }
+
+    #[test]
+    fn hamiltonian_form_is_the_reduced_jacobian_in_momenta() {
+        // J H R = R A' to rounding (the similarity of "Solves with Q"), and the decoupling of
+        // v_x it rests on; N = 1..64, several b and k, reference links at the ends and in the
+        // middle, and the coupled added mass. Then solves with Q(omega) through the pencil
+        // agree with the dense LU of Q at random frequencies.
+        let coupled = crate::params::Fluid {
+            hydro: crate::params::Hydro::Coupled,
+            gap: crate::params::coupled_min_gap(0.3).unwrap() + 0.05,
+        };
+        let mut cases = Vec::new();
+        for links in (1..=9usize).chain([16, 33, 64]) {
+            for (i, &b) in [0.2, 0.6, 1.4].iter().enumerate() {
+                let r = [0, (links - 1) / 2, links - 1][(links + i) % 3];
+                cases.push((links, b, r, crate::params::Fluid::default()));
+            }
+        }
+        cases.push((5, 0.3, 2, coupled));
+        cases.push((6, 0.3, 0, coupled));
+        let mut worst_solve: f64 = 0.0;
+        let mut worst_backward: f64 = 0.0;
+        for (links, b, r, fluid) in cases {
+            let k = 0.4 * (links * links) as f64;
+            let model = Model::uniform(links, b, k)
+                .unwrap()
+                .with_fluid(fluid)
+                .unwrap();
+            let lin = Linearization::at_equilibrium(&Dynamics::new(&model, r).unwrap());
+            let nu = links + 2;
+            let m0 = lin.c.view((0, 0), (nu, nu)).clone_owned();
+            for c in (0..nu).filter(|&c| c != VX) {
+                assert!(
+                    m0[(VX, c)].abs() <= 1e-14 * m0.amax(),
+                    "N={links} r={r}: M0[vx, {c}]"
+                );
+            }
+            for j in 0..links - 1 {
+                assert!(
+                    lin.coupling[(VX, j)].abs() <= 1e-14 * lin.coupling.amax(),
+                    "N={links} r={r}: B[Px, {j}]"
+                );
+            }
+            let form = KreinPencil::from_linearization(&lin).unwrap();
+            let n = form.dim();
+            let a = stability::reduce(&form.family().jacobian_uniform(0.0));
+            let jh = form.hamiltonian_matrix_uniform(0.0);
+            let to_complex = |m: &DMatrix<f64>| m.map(|v| Complex::new(v, 0.0));
+            let rm = DMatrix::from_fn(n, n, |row, col| {
+                let mut e = DVector::from_element(n, Complex::new(0.0, 0.0));
+                e[col] = Complex::new(1.0, 0.0);
+                form.to_momenta(&e)[row]
+            });
+            let gap = (&to_complex(&jh) * &rm - &rm * to_complex(&a)).norm();
+            let scale = jh.norm() * rm.norm() + rm.norm() * a.norm();
+            assert!(
+                gap <= 1e-13 * scale,
+                "N={links} b={b} r={r}: |J H R - R A'| {gap:e} of {scale:e}"
+            );
+            let spread = stability::eigenvalues(&a)
+                .unwrap()
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max);
+            let pencil = QuadraticPencil::of_reduced(&a).unwrap();
+            let ones = vec![1.0; n];
+            for t in [0.137, 0.61, 0.93] {
+                let w = spread * t;
+                let q = DMatrix::from_fn(n, n, |row, col| {
+                    Complex::new(form.h0[(row, col)], w * form.poisson()[(row, col)])
+                });
+                let y = DVector::from_fn(n, |i, _| Complex::new((1.3 * i as f64).sin(), 0.5));
+                let want = q.clone().lu().solve(&y).unwrap();
+                let solver = QSolve {
+                    form: &form,
+                    factor: pencil.factor(Complex::new(0.0, w)),
+                    d: &ones,
+                };
+                let got = solver.solve(&y).unwrap();
+                let err = (&got - &want).norm() / want.norm();
+                worst_solve = worst_solve.max(err);
+                // The pencil's route has a larger backward error for Q than Q's own LU (it
+                // passes through R, whose condition grows with cond(M0) and |omega|), still
+                // far below what inverse iteration needs; the two solutions differ by at most
+                // that backward error times the condition of Q.
+                let residual = (&q * &got - &y).norm() / (q.norm() * got.norm());
+                assert!(
+                    residual <= 1e-10,
+                    "N={links} b={b} r={r} omega={w}: backward error {residual:e}"
+                );
+                let sv = q.singular_values();
+                let cond = sv.max() / sv.min();
+                assert!(
+                    err <= 1e-12 * cond,
+                    "N={links} b={b} r={r} omega={w}: {err:e}, cond(Q) {cond:e}"
+                );
+                worst_backward = worst_backward.max(residual);
+            }
+        }
+        eprintln!("worst relative solve error {worst_solve:e}, backward error {worst_backward:e}");
     }
 
     /// Bisection of a sign change of `f` on `[lo, hi]` to 1e-15 relative.
