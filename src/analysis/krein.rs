@@ -329,6 +329,7 @@ impl KreinPencil {
                 form: self,
                 factor,
                 d: &d,
+                q: &q,
             };
             let mut eta = f64::NAN;
             for _ in 0..INVERSE_ITERATIONS {
@@ -376,16 +377,34 @@ impl KreinPencil {
 
 /// Solves with the scaled `Q~ = D Q(omega) D` of [`KreinPencil::flutter_test`] through the
 /// quadratic pencil of `A'` (module docs, "Solves with `Q`").
+///
+/// The route through `R` has a larger backward error for `Q~` than an LU factorisation of
+/// `Q~` itself (`R` carries the condition of `M0'`, and the pencil's joint columns `|omega|^2`):
+/// up to ~1e-11 relative at N = 64 where the LU's is ~1e-17. Inverse iteration with such a
+/// solve stalls at an eigenvector of the perturbed matrix, `~1e-11 |Q~| / gap` from `Q~`'s, which
+/// would leave `eta'` (first order in the eigenvector) too noisy for the Newton steps on it. So
+/// every solve is refined once against `Q~` itself (`x += solve(y - Q~ x)`): the error components
+/// off the eigenvector nearest 0 contract by that same factor per refinement, while the one
+/// along it, however much it grows, only rescales the iterate.
 struct QSolve<'a> {
     form: &'a KreinPencil,
     factor: ShiftedFactor<'a, Complex<f64>>,
     /// The diagonal of `D`.
     d: &'a [f64],
+    /// `Q~` itself, for the refinement.
+    q: &'a DMatrix<Complex<f64>>,
 }
 
 impl QSolve<'_> {
-    /// `x = D^-1 R (A' - i omega I)^-1 R^-1 J D^-1 y`, or `None` if the factor is singular.
+    /// `x = Q~^-1 y`, refined once; `None` if the factor is singular.
     fn solve(&self, y: &DVector<Complex<f64>>) -> Option<DVector<Complex<f64>>> {
+        let x = self.solve_once(y)?;
+        let residual = y - self.q * &x;
+        Some(x + self.solve_once(&residual)?)
+    }
+
+    /// `x = D^-1 R (A' - i omega I)^-1 R^-1 J D^-1 y`, or `None` if the factor is singular.
+    fn solve_once(&self, y: &DVector<Complex<f64>>) -> Option<DVector<Complex<f64>>> {
         let n = y.len();
         let scaled = DVector::from_fn(n, |i, _| y[i] / self.d[i]);
         let rhs = self.form.to_velocities(&self.form.apply_poisson(&scaled));
@@ -455,6 +474,7 @@ mod tests {
         cases.push((6, 0.3, 0, coupled));
         let mut worst_solve: f64 = 0.0;
         let mut worst_backward: f64 = 0.0;
+        let mut worst_once: f64 = 0.0;
         for (links, b, r, fluid) in cases {
             let k = 0.4 * (links * links) as f64;
             let model = Model::uniform(links, b, k)
@@ -510,29 +530,30 @@ mod tests {
                     form: &form,
                     factor: pencil.factor(Complex::new(0.0, w)),
                     d: &ones,
+                    q: &q,
                 };
+                let once = solver.solve_once(&y).unwrap();
+                let once_residual = (&q * &once - &y).norm() / (q.norm() * once.norm());
                 let got = solver.solve(&y).unwrap();
                 let err = (&got - &want).norm() / want.norm();
                 worst_solve = worst_solve.max(err);
-                // The pencil's route has a larger backward error for Q than Q's own LU (it
-                // passes through R, whose condition grows with cond(M0) and |omega|), still
-                // far below what inverse iteration needs; the two solutions differ by at most
-                // that backward error times the condition of Q.
+                // One refinement against Q brings the backward error of the pencil's route
+                // (up to ~1e-11 at N = 64 unrefined, see `QSolve`) to that of Q's own LU.
                 let residual = (&q * &got - &y).norm() / (q.norm() * got.norm());
                 assert!(
-                    residual <= 1e-10,
-                    "N={links} b={b} r={r} omega={w}: backward error {residual:e}"
+                    residual <= 1e-15 && once_residual <= 1e-10,
+                    "N={links} b={b} r={r} omega={w}: backward error {residual:e} \
+                     ({once_residual:e} unrefined)"
                 );
-                let sv = q.singular_values();
-                let cond = sv.max() / sv.min();
-                assert!(
-                    err <= 1e-12 * cond,
-                    "N={links} b={b} r={r} omega={w}: {err:e}, cond(Q) {cond:e}"
-                );
+                assert!(err <= 1e-12, "N={links} b={b} r={r} omega={w}: {err:e}");
                 worst_backward = worst_backward.max(residual);
+                worst_once = worst_once.max(once_residual);
             }
         }
-        eprintln!("worst relative solve error {worst_solve:e}, backward error {worst_backward:e}");
+        eprintln!(
+            "worst relative solve error {worst_solve:e}, backward error {worst_backward:e} \
+             ({worst_once:e} unrefined)"
+        );
     }
 
     /// Bisection of a sign change of `f` on `[lo, hi]` to 1e-15 relative.
