@@ -186,22 +186,9 @@ pub(crate) fn decode(s: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
-/// A number from the query, its error filed under `field`.
-fn number(field: &str, value: &str) -> Result<f64, FieldError> {
-    request::number(field, value).map_err(|e| field_error(field, e))
-}
-
 /// Per-joint values from the query (`k`, `theta0`), by the core's rule for `links` links.
-fn per_joint(
-    field: &str,
-    text: &str,
-    links: usize,
-    lo: f64,
-    hi: f64,
-) -> Result<Vec<f64>, FieldError> {
-    request::joint_values(field, text)
-        .and_then(|v| v.for_links(field, links, lo, hi))
-        .map_err(|e| field_error(field, e))
+fn per_joint(field: &str, text: &str, links: usize, lo: f64, hi: f64) -> Result<Vec<f64>, Error> {
+    request::joint_values(field, text).and_then(|v| v.for_links(field, links, lo, hi))
 }
 
 impl PageState {
@@ -231,126 +218,82 @@ impl PageState {
                 Some((k, v)) => (decode(k), decode(v)),
                 None => (decode(pair), String::new()),
             };
-            let result: Result<(), FieldError> = (|| {
+            let number = |name: &str| request::number(name, &value);
+            let result: Result<(), Error> = (|| {
                 match key.as_str() {
-                    "n" => {
-                        let n = number("n", &value)?;
-                        state.links = links_from_page(n).map_err(|e| field_error("n", e))?;
-                    }
-                    "b" => {
-                        state.b =
-                            check_range("b", number("b", &value)?, limits::B_MIN, limits::B_MAX)
-                                .map_err(|e| field_error("b", e))?;
-                    }
+                    "n" => state.links = links_from_page(number("n")?)?,
+                    "b" => state.b = check_range("b", number("b")?, limits::B_MIN, limits::B_MAX)?,
                     "k" => k_text = Some(value.clone()),
                     "theta0" => theta_text = Some(value.clone()),
                     "speed" => {
-                        state.speed =
-                            check_positive("speed", number("speed", &value)?, limits::SPEED_MAX)
-                                .map_err(|e| field_error("speed", e))?;
+                        state.speed = check_positive("speed", number("speed")?, limits::SPEED_MAX)?
                     }
-                    "t" => {
-                        state.t_end = check_positive("t", number("t", &value)?, limits::T_END_MAX)
-                            .map_err(|e| field_error("t", e))?;
-                    }
+                    "t" => state.t_end = check_positive("t", number("t")?, limits::T_END_MAX)?,
                     "bmin" | "bmax" => {
-                        let v =
-                            check_range(&key, number(&key, &value)?, limits::B_MIN, limits::B_MAX)
-                                .map_err(|e| field_error(&key, e))?;
+                        let v = check_range(&key, number(&key)?, limits::B_MIN, limits::B_MAX)?;
                         ranges.0[usize::from(key == "bmax")] = v;
                     }
                     "kmin" | "kmax" => {
                         kmax_given |= key == "kmax";
-                        let v = check_range(&key, number(&key, &value)?, 0.0, limits::K_MAX)
-                            .map_err(|e| field_error(&key, e))?;
+                        let v = check_range(&key, number(&key)?, 0.0, limits::K_MAX)?;
                         ranges.1[usize::from(key == "kmax")] = v;
                     }
-                    "hydro" => {
-                        state.hydro = Hydro::parse(&value).map_err(|e| field_error("hydro", e))?;
-                    }
-                    "gap" => {
-                        state.gap =
-                            check_gap(number("gap", &value)?).map_err(|e| field_error("gap", e))?;
-                    }
+                    "hydro" => state.hydro = Hydro::parse(&value)?,
+                    "gap" => state.gap = check_gap(number("gap")?)?,
                     "embed" => {
                         state.embed = match value.as_str() {
                             "" | "1" | "true" => true,
                             "0" | "false" => false,
                             _ => {
-                                return Err(field_error(
-                                    "embed",
-                                    Error::input(
-                                        "embed",
-                                        quoted(&value),
-                                        "must be empty, 1, true, 0 or false",
-                                    ),
-                                ));
+                                let rule = "must be empty, 1, true, 0 or false";
+                                return Err(Error::input("embed", quoted(&value), rule));
                             }
                         }
                     }
                     "views" => {
-                        let mut views = Vec::new();
-                        for v in value.split(',').filter(|v| !v.is_empty()) {
-                            if !VIEWS.contains(&v) {
-                                return Err(field_error(
-                                    "views",
-                                    Error::input(
-                                        "views",
-                                        quoted(v),
-                                        format!("must be among {}", VIEWS.join(", ")),
-                                    ),
-                                ));
-                            }
-                            views.push(v.to_string());
+                        let named: Vec<&str> = value.split(',').filter(|v| !v.is_empty()).collect();
+                        if let Some(v) = named.iter().find(|v| !VIEWS.contains(v)) {
+                            let rule = format!("must be among {}", VIEWS.join(", "));
+                            return Err(Error::input("views", quoted(v), rule));
                         }
-                        if views.is_empty() {
-                            return Err(field_error(
-                                "views",
-                                Error::input("views", "''", "must name at least one view"),
-                            ));
+                        if named.is_empty() {
+                            return Err(Error::input("views", "''", "must name at least one view"));
                         }
                         state.views = VIEWS
                             .iter()
-                            .filter(|v| views.iter().any(|w| w == *v))
+                            .filter(|v| named.contains(v))
                             .map(|v| v.to_string())
                             .collect();
                     }
                     _ => {
-                        return Err(field_error(
-                            "query",
-                            Error::input(
-                                "query key",
-                                quoted(&key),
-                                format!("is not one of {}", KEYS.join(", ")),
-                            ),
-                        ));
+                        let rule = format!("is not one of {}", KEYS.join(", "));
+                        return Err(Error::input("query key", quoted(&key), rule));
                     }
                 }
                 Ok(())
             })();
             if let Err(e) = result {
-                errors.push(e);
+                let known = KEYS.contains(&key.as_str());
+                errors.push(field_error(if known { &key } else { "query" }, e));
             }
         }
         let joints = state.links - 1;
         state.k = vec![DEFAULT_K; joints];
         state.theta0 = vec![DEFAULT_THETA0; joints];
-        if let Some(text) = k_text {
-            match per_joint("k", &text, state.links, 0.0, limits::K_MAX) {
-                Ok(ks) => state.k = ks,
-                Err(e) => errors.push(e),
-            }
-        }
-        if let Some(text) = theta_text {
-            match per_joint(
+        let joint_inputs = [
+            ("k", k_text, &mut state.k, [0.0, limits::K_MAX]),
+            (
                 "theta0",
-                &text,
-                state.links,
-                -limits::THETA_MAX,
-                limits::THETA_MAX,
-            ) {
-                Ok(ts) => state.theta0 = ts,
-                Err(e) => errors.push(e),
+                theta_text,
+                &mut state.theta0,
+                [-limits::THETA_MAX, limits::THETA_MAX],
+            ),
+        ];
+        for (field, text, values, [lo, hi]) in joint_inputs {
+            match text.map(|t| per_joint(field, &t, state.links, lo, hi)) {
+                Some(Ok(v)) => *values = v,
+                Some(Err(e)) => errors.push(field_error(field, e)),
+                None => {}
             }
         }
         if !kmax_given {
