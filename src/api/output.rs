@@ -11,7 +11,7 @@
 //! computes anything but layouts.
 
 use crate::map::{BoundaryColumn, StabilityMap};
-use crate::params::Model;
+use crate::params::{Fluid, Model};
 use crate::simulate::{SimulationConfig, Trajectory};
 use crate::stability::{Spectrum, Verdict};
 use serde::{Serialize, Serializer};
@@ -221,6 +221,40 @@ impl SweepResult {
     }
 }
 
+/// The stable intervals of uniform `k` (`linkfish intervals`; `stableIntervals()` hands out
+/// `stable_intervals` alone, as one flat `Float64Array`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
+pub struct IntervalsResult {
+    /// Number of links.
+    pub links: usize,
+    /// Aspect ratio.
+    pub b: f64,
+    /// The upper end of the search.
+    pub k_max: f64,
+    /// The added-mass model.
+    pub hydro: &'static str,
+    /// The gap between neighbouring tips.
+    pub gap: f64,
+    /// The stable intervals as `[lo, hi]` pairs, in increasing `k`.
+    pub stable_intervals: Array<f64>,
+}
+
+impl IntervalsResult {
+    /// The intervals `iv` of `links` links of aspect ratio `b` in `fluid`, searched up to
+    /// `k_max`.
+    pub fn new(links: usize, b: f64, k_max: f64, fluid: Fluid, iv: &[[f64; 2]]) -> Self {
+        IntervalsResult {
+            links,
+            b,
+            k_max,
+            hydro: fluid.hydro.as_str(),
+            gap: fluid.gap,
+            stable_intervals: Array::of_items(iv),
+        }
+    }
+}
+
 /// A stability map over a `(b, k)` grid (`linkfish map`, `stabilityMap()`), one row per `k`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
@@ -243,7 +277,7 @@ pub struct MapResult {
 
 impl MapResult {
     /// The map `m` of `links` links in the fluid `fluid`.
-    pub fn new(links: usize, fluid: crate::params::Fluid, m: StabilityMap) -> Self {
+    pub fn new(links: usize, fluid: Fluid, m: StabilityMap) -> Self {
         let shape = [m.k.len(), m.b.len()];
         MapResult {
             links,
@@ -493,7 +527,7 @@ mod tests {
         let links = 2;
         let b = crate::map::Axis::b(0.1, 0.3, 3).unwrap();
         let k = crate::map::Axis::k(0.2, 0.6, 2).unwrap();
-        let fluid = crate::params::Fluid::default();
+        let fluid = Fluid::default();
         let m = crate::map::stability_map_in(links, &b, &k, fluid).unwrap();
         let v = serde_json::to_value(MapResult::new(links, fluid, m.clone())).unwrap();
         assert_eq!(v["b"].as_array().unwrap().len(), 3);

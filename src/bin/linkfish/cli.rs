@@ -1,16 +1,18 @@
 //! Argument parsing and output of the `linkfish` command-line tool. Validation itself lives in
 //! the core (`linkfish::request`), so the CLI and the wasm API accept the same inputs.
 
+use crate::Failure;
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use linkfish::output::{AddedMassResult, LimitResult, MapResult, SpectrumResult, TrajectoryResult};
+use linkfish::output::{
+    AddedMassResult, IntervalsResult, LimitResult, MapResult, SpectrumResult, TrajectoryResult,
+};
 use linkfish::params::{JointValues, limits};
 use linkfish::request::{
     AddedMassRequest, EigenRequest, IntervalsRequest, LimitRequest, MapRequest, SimulationRequest,
-    joint_values, number,
+    fluid_from, joint_values, number,
 };
 use linkfish::simulate::DEFAULT_RTOL;
 use linkfish::{Error, map, simulate, stability};
-use serde_json::json;
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -48,32 +50,48 @@ enum Command {
     Snapshot(crate::snapshot::SnapshotArgs),
 }
 
-/// The body as every subcommand that takes one names it: N, b and the stiffness.
+/// The help of a per-joint input (`--k`, `--theta0`, `--theta`): the core's scalar-or-per-joint
+/// rule ([`JointValues`]).
+fn joint_help(what: &str, absent: &str) -> String {
+    format!("{what}: one value for every joint, or N-1 comma-separated values ({absent})")
+}
+
+/// A chain as every subcommand that takes one names it: N and b.
 #[derive(Args, Debug)]
-struct BodyArgs {
+struct ChainArgs {
     #[arg(long, value_name = "N", allow_hyphen_values = true,
           help = format!("Number of links N (1 to {})", limits::MAX_LINKS))]
     links: String,
     #[arg(long, value_name = "B", allow_hyphen_values = true,
           help = format!("Aspect ratio b/a of each ellipse ({} to {})", limits::B_MIN, limits::B_MAX))]
     b: String,
-    /// Joint stiffness: one value for every joint, or N-1 comma-separated values (not for N = 1)
-    #[arg(long, value_name = "K|K1,K2,...", allow_hyphen_values = true)]
+}
+
+impl ChainArgs {
+    /// `(links, b)` as the core's requests take them.
+    fn parse(&self) -> Result<(f64, f64), Failure> {
+        Ok((number("links", &self.links)?, number("b", &self.b)?))
+    }
+}
+
+/// The body: the chain and its stiffness.
+#[derive(Args, Debug)]
+struct BodyArgs {
+    #[command(flatten)]
+    chain: ChainArgs,
+    #[arg(long, value_name = "K|K1,K2,...", allow_hyphen_values = true,
+          help = joint_help("Joint stiffness", "not for N = 1"))]
     k: Option<String>,
 }
 
-impl BodyArgs {
-    /// `(links, b, k)` as the core's requests take them.
-    fn parse(&self) -> Result<(f64, f64, Option<JointValues>), Failure> {
-        Ok((
-            number("links", &self.links)?,
-            number("b", &self.b)?,
-            self.k
-                .as_deref()
-                .map(|k| joint_values("k", k))
-                .transpose()?,
-        ))
-    }
+/// An optional number argument, as the core's requests take it.
+fn opt_number(name: &str, text: &Option<String>) -> Result<Option<f64>, Failure> {
+    Ok(text.as_deref().map(|t| number(name, t)).transpose()?)
+}
+
+/// An optional per-joint argument, as the core's requests take it.
+fn opt_joints(name: &str, text: &Option<String>) -> Result<Option<JointValues>, Failure> {
+    Ok(text.as_deref().map(|t| joint_values(name, t)).transpose()?)
 }
 
 /// The fluid model: `--hydro decoupled|coupled` and `--gap G`.
@@ -92,9 +110,9 @@ struct FluidArgs {
 }
 
 impl FluidArgs {
+    /// `(hydro, gap)` as the core's requests take them.
     fn parse(&self) -> Result<(Option<String>, Option<f64>), Failure> {
-        let gap = self.gap.as_deref().map(|g| number("gap", g)).transpose()?;
-        Ok((self.hydro.clone(), gap))
+        Ok((self.hydro.clone(), opt_number("gap", &self.gap)?))
     }
 }
 
@@ -108,15 +126,10 @@ struct EigArgs {
 
 #[derive(Args, Debug)]
 struct AddedMassArgs {
-    #[arg(long, value_name = "N", allow_hyphen_values = true,
-          help = format!("Number of links N (1 to {})", limits::MAX_LINKS))]
-    links: String,
-    /// Aspect ratio b/a of each ellipse
-    #[arg(long, value_name = "B", allow_hyphen_values = true)]
-    b: String,
-    /// Joint angles in radians: one value for every joint, or N-1 comma-separated values
-    /// (default all 0)
-    #[arg(long, value_name = "T|T1,T2,...", allow_hyphen_values = true)]
+    #[command(flatten)]
+    chain: ChainArgs,
+    #[arg(long, value_name = "T|T1,T2,...", allow_hyphen_values = true,
+          help = joint_help("Joint angles in radians", "default all 0"))]
     theta: Option<String>,
     #[command(flatten)]
     fluid: FluidArgs,
@@ -124,12 +137,8 @@ struct AddedMassArgs {
 
 #[derive(Args, Debug)]
 struct IntervalsArgs {
-    #[arg(long, value_name = "N", allow_hyphen_values = true,
-          help = format!("Number of links N (1 to {})", limits::MAX_LINKS))]
-    links: String,
-    /// Aspect ratio b/a
-    #[arg(long, value_name = "B", allow_hyphen_values = true)]
-    b: String,
+    #[command(flatten)]
+    chain: ChainArgs,
     #[arg(help = format!("Upper end of the search (0 < k_max <= {})", limits::K_MAX_SEARCH))]
     #[arg(long = "k-max", value_name = "KMAX", allow_hyphen_values = true)]
     k_max: String,
@@ -139,12 +148,12 @@ struct IntervalsArgs {
 
 #[derive(Args, Debug)]
 struct LimitArgs {
-    /// Aspect ratio b/a
-    #[arg(long, value_name = "B", allow_hyphen_values = true)]
+    #[arg(long, value_name = "B", allow_hyphen_values = true,
+          help = format!("Aspect ratio b/a ({} to {})", limits::B_MIN, limits::B_MAX))]
     b: String,
     #[arg(help = format!(
-        "Largest N of the ladder 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, ... ({} to {}; default {})",
-        linkfish::limit::MIN_N_MAX, limits::MAX_LINKS, linkfish::limit::DEFAULT_N_MAX))]
+        "Largest N of the ladder {:?} ({} to {}; default {})",
+        linkfish::limit::LADDER, linkfish::limit::MIN_N_MAX, limits::MAX_LINKS, linkfish::limit::DEFAULT_N_MAX))]
     #[arg(long = "n-max", value_name = "N", allow_hyphen_values = true)]
     n_max: Option<String>,
 }
@@ -160,11 +169,13 @@ struct MapArgs {
     #[arg(long, value_name = "N", allow_hyphen_values = true,
           help = format!("Number of links N (2 to {})", limits::MAX_LINKS_PAGE))]
     links: String,
-    /// b axis as LO:HI:COUNT
-    #[arg(long, value_name = "LO:HI:COUNT", allow_hyphen_values = true)]
+    #[arg(long, value_name = "LO:HI:COUNT", allow_hyphen_values = true, help = format!(
+        "b axis as LO:HI:COUNT ({} to {}, at most {} values)",
+        limits::B_MIN, limits::B_MAX, limits::GRID_AXIS_MAX))]
     b: String,
-    /// k axis as LO:HI:COUNT
-    #[arg(long, value_name = "LO:HI:COUNT", allow_hyphen_values = true)]
+    #[arg(long, value_name = "LO:HI:COUNT", allow_hyphen_values = true, help = format!(
+        "k axis as LO:HI:COUNT (0 to {}, at most {} values; at most {} cells in all)",
+        limits::K_MAX, limits::GRID_AXIS_MAX, limits::GRID_CELLS_MAX))]
     k: String,
     /// Output format
     #[arg(long, value_enum, default_value = "json")]
@@ -177,9 +188,8 @@ struct MapArgs {
 struct SimulateArgs {
     #[command(flatten)]
     body: BodyArgs,
-    /// Initial joint angles in radians: one value for every joint, or N-1 comma-separated
-    /// values (default all 0)
-    #[arg(long, value_name = "T|T1,T2,...", allow_hyphen_values = true)]
+    #[arg(long, value_name = "T|T1,T2,...", allow_hyphen_values = true,
+          help = joint_help("Initial joint angles in radians", "default all 0"))]
     theta0: Option<String>,
     #[arg(help = format!("Final time (0 < t_end <= {})", limits::T_END_MAX))]
     #[arg(long = "t-end", value_name = "T", allow_hyphen_values = true)]
@@ -204,26 +214,6 @@ struct SimulateArgs {
     /// order 6, fixed step: bounded energy error on very long runs)
     #[arg(long, value_name = "METHOD", allow_hyphen_values = true)]
     method: Option<String>,
-}
-
-/// A failure with its exit status.
-struct Failure {
-    status: u8,
-    message: String,
-}
-
-impl From<Error> for Failure {
-    fn from(e: Error) -> Self {
-        let status = if matches!(e, Error::Input { .. }) {
-            2
-        } else {
-            1
-        };
-        Failure {
-            status,
-            message: e.to_string(),
-        }
-    }
 }
 
 fn axis(name: &str, text: &str) -> Result<[f64; 3], Failure> {
@@ -252,36 +242,40 @@ fn to_json(value: &impl serde::Serialize) -> String {
 fn run(cli: Cli) -> Result<String, Failure> {
     match cli.command {
         Command::Eig(a) => {
-            let (links, b, k) = a.body.parse()?;
+            let (links, b) = a.body.chain.parse()?;
             let (hydro, gap) = a.fluid.parse()?;
-            let req = EigenRequest {
+            let k = opt_joints("k", &a.body.k)?;
+            let model = EigenRequest {
                 links,
                 b,
                 k,
                 hydro,
                 gap,
-            };
-            let model = req.model()?;
+            }
+            .model()?;
             let s = stability::spectrum(&model)?;
             Ok(to_json(&SpectrumResult::new(&model, &s)))
         }
         Command::Intervals(a) => {
+            let (links, b) = a.chain.parse()?;
             let (hydro, gap) = a.fluid.parse()?;
+            let k_max = number("k_max", &a.k_max)?;
+            let fluid = fluid_from(&hydro, gap)?;
             let req = IntervalsRequest {
-                links: number("links", &a.links)?,
-                b: number("b", &a.b)?,
-                k_max: number("k_max", &a.k_max)?,
+                links,
+                b,
+                k_max,
                 hydro,
                 gap,
             };
             let iv = req.run()?;
-            let fluid = linkfish::request::fluid_from(&req.hydro, req.gap)?;
-            Ok(
-                json!({"links": req.links as usize, "b": req.b, "k_max": req.k_max,
-                      "hydro": fluid.hydro.as_str(), "gap": fluid.gap,
-                      "stable_intervals": iv})
-                .to_string(),
-            )
+            Ok(to_json(&IntervalsResult::new(
+                links as usize,
+                b,
+                k_max,
+                fluid,
+                &iv,
+            )))
         }
         Command::Map(a) => {
             let (hydro, gap) = a.fluid.parse()?;
@@ -295,44 +289,33 @@ fn run(cli: Cli) -> Result<String, Failure> {
             let (links, b, k) = req.parts()?;
             let fluid = req.fluid()?;
             let m = map::stability_map_in(links, &b, &k, fluid)?;
-            let nb = m.b.len();
             match a.format {
                 Format::Json => Ok(to_json(&MapResult::new(links, fluid, m))),
                 Format::Csv => {
-                    let mut out = String::from("b,k,growth_rate,verdict\n");
-                    for (ik, kv) in m.k.iter().enumerate() {
-                        for (ib, bv) in m.b.iter().enumerate() {
-                            let i = ik * nb + ib;
-                            out += &format!(
-                                "{bv},{kv},{},{}\n",
-                                m.growth_rate[i],
-                                m.verdict[i].as_str()
-                            );
-                        }
+                    let mut out = String::from("b,k,growth_rate,verdict");
+                    let cells = m.k.iter().flat_map(|k| m.b.iter().map(move |b| (b, k)));
+                    for (i, (b, k)) in cells.enumerate() {
+                        let (g, v) = (m.growth_rate[i], m.verdict[i].as_str());
+                        out += &format!("\n{b},{k},{g},{v}");
                     }
-                    Ok(out.trim_end().to_string())
+                    Ok(out)
                 }
             }
         }
         Command::Simulate(a) => {
-            let theta0 = a
-                .theta0
-                .as_deref()
-                .map(|t| joint_values("theta0", t))
-                .transpose()?;
-            let opt = |name: &str, v: Option<&str>| v.map(|t| number(name, t)).transpose();
-            let (links, b, k) = a.body.parse()?;
+            let (links, b) = a.body.chain.parse()?;
+            let (hydro, gap) = a.fluid.parse()?;
             let req = SimulationRequest {
                 links,
                 b,
-                k,
-                theta0,
+                k: opt_joints("k", &a.body.k)?,
+                theta0: opt_joints("theta0", &a.theta0)?,
                 t_end: number("t_end", &a.t_end)?,
-                samples: opt("samples", a.samples.as_deref())?,
-                rtol: opt("rtol", a.rtol.as_deref())?,
-                speed: opt("speed", a.speed.as_deref())?,
-                hydro: a.fluid.parse()?.0,
-                gap: a.fluid.parse()?.1,
+                samples: opt_number("samples", &a.samples)?,
+                rtol: opt_number("rtol", &a.rtol)?,
+                speed: opt_number("speed", &a.speed)?,
+                hydro,
+                gap,
                 method: a.method.clone(),
             };
             let config = req.config()?;
@@ -342,24 +325,18 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 // The samples computed before the failure are kept on stdout.
                 Some(e) => {
                     print_stdout(&doc);
-                    Err(Failure {
-                        status: 1,
-                        message: e.to_string(),
-                    })
+                    Err(Failure::internal(e.to_string()))
                 }
                 None => Ok(doc),
             }
         }
         Command::AddedMass(a) => {
+            let (links, b) = a.chain.parse()?;
             let (hydro, gap) = a.fluid.parse()?;
-            let theta = a
-                .theta
-                .as_deref()
-                .map(|t| joint_values("theta", t))
-                .transpose()?;
+            let theta = opt_joints("theta", &a.theta)?;
             let req = AddedMassRequest {
-                links: number("links", &a.links)?,
-                b: number("b", &a.b)?,
+                links,
+                b,
                 theta,
                 hydro,
                 gap,
@@ -370,18 +347,12 @@ fn run(cli: Cli) -> Result<String, Failure> {
         Command::Limit(a) => {
             let req = LimitRequest {
                 b: number("b", &a.b)?,
-                n_max: a.n_max.as_deref().map(|t| number("n_max", t)).transpose()?,
+                n_max: opt_number("n_max", &a.n_max)?,
             };
             Ok(to_json(&LimitResult::new(&req.run()?)))
         }
-        Command::Figures(a) => crate::figures::run(&a).map_err(|e| Failure {
-            status: e.status(),
-            message: e.to_string(),
-        }),
-        Command::Snapshot(a) => crate::snapshot::run(&a).map_err(|e| Failure {
-            status: e.status(),
-            message: e.to_string(),
-        }),
+        Command::Figures(a) => crate::figures::run(&a),
+        Command::Snapshot(a) => crate::snapshot::run(&a),
     }
 }
 
@@ -403,8 +374,14 @@ pub fn main() -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                use clap::CommandFactory;
+                let names: Vec<String> = Cli::command()
+                    .get_subcommands()
+                    .map(|c| c.get_name().to_string())
+                    .collect();
                 eprintln!(
-                    "error: a subcommand is required (eig, intervals, map, simulate, added-mass, limit, figures, snapshot); see linkfish --help"
+                    "error: a subcommand is required ({}); see linkfish --help",
+                    names.join(", ")
                 );
                 return ExitCode::from(2);
             }
@@ -421,8 +398,8 @@ pub fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(f) => {
-            eprintln!("error: {}", f.message);
-            ExitCode::from(f.status)
+            eprintln!("error: {f}");
+            ExitCode::from(f.status())
         }
     }
 }

@@ -19,13 +19,12 @@
 //! On success stdout carries one JSON object `{"file", "bytes", "view", "state", "summary"}`.
 
 use crate::figures::{
-    self, BLUE, FiguresError, GREY, Mark, Plot, Run, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_map,
-    ellipse_outline, equal_aspect, font, min_max, svg, tick,
+    self, BLUE, Failure, GREY, Grid, Mark, Plot, Run, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_axes,
+    draw_body, draw_map, equal_aspect, font, min_max, svg,
 };
 use clap::Args;
 use linkfish::embed::EmbedState;
 use linkfish::kinematics::SEMI_MAJOR;
-use linkfish::simulate::{self, DEFAULT_RTOL, SimulationConfig};
 use linkfish::stability::{self, Verdict};
 use linkfish::state::PageState;
 use linkfish::{Error, Model, Stiffness, boundary};
@@ -67,12 +66,12 @@ const BOUNDARY_COLUMNS: usize = 160;
 const STROBE: usize = 8;
 
 /// Renders the view, writes the file and returns the JSON line.
-pub fn run(args: &SnapshotArgs) -> Result<String, FiguresError> {
+pub fn run(args: &SnapshotArgs) -> Result<String, Failure> {
     let query = format!("view={}&{}", args.view, args.state.trim_start_matches('?'));
     let (embed, errors) = EmbedState::parse(&query);
     if !errors.is_empty() {
         let all: Vec<String> = errors.iter().map(|e| e.message.clone()).collect();
-        return Err(FiguresError::input(all.join("; ")));
+        return Err(Failure::input(all.join("; ")));
     }
     let s = &embed.state;
     let (doc, summary) = match embed.view.as_str() {
@@ -82,14 +81,13 @@ pub fn run(args: &SnapshotArgs) -> Result<String, FiguresError> {
         "limit" => figures::limit::view(s.links, s.b, mean(&s.k), s.b_range)?,
         "verdict" => verdict_view(s)?,
         other => {
-            return Err(FiguresError::input(format!(
+            return Err(Failure::input(format!(
                 "view: '{other}' has no static picture in this version of linkfish"
             )));
         }
     };
-    std::fs::write(&args.out, &doc).map_err(|e| {
-        FiguresError::input(format!("out: cannot write '{}' ({e})", args.out.display()))
-    })?;
+    std::fs::write(&args.out, &doc)
+        .map_err(|e| Failure::input(format!("out: cannot write '{}' ({e})", args.out.display())))?;
     Ok(json!({
         "file": args.out.display().to_string(),
         "bytes": doc.len(),
@@ -133,9 +131,9 @@ fn verdict_text(v: Verdict, growth: f64) -> String {
     }
 }
 
-fn map_view(s: &PageState) -> Result<(String, String), FiguresError> {
+fn map_view(s: &PageState) -> Result<(String, String), Failure> {
     if s.links < 2 {
-        return Err(FiguresError::input(
+        return Err(Failure::input(
             "view: the map needs at least 2 links (one rigid ellipse has no k)",
         ));
     }
@@ -182,9 +180,9 @@ fn map_view(s: &PageState) -> Result<(String, String), FiguresError> {
     ))
 }
 
-fn eigen_view(s: &PageState) -> Result<(String, String), FiguresError> {
+fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
     if s.links < 2 {
-        return Err(FiguresError::input(
+        return Err(Failure::input(
             "view: the eigenvalue sweep needs at least 2 links (one rigid ellipse has no k)",
         ));
     }
@@ -247,25 +245,9 @@ fn eigen_view(s: &PageState) -> Result<(String, String), FiguresError> {
     ))
 }
 
-fn run_view(s: &PageState, view: &str) -> Result<(String, String), FiguresError> {
-    let model = model(s)?;
-    let spectrum = stability::spectrum(&model)?;
-    let samples = 3 * figures::SNAPSHOT_STRIDE + 1;
-    let cfg = SimulationConfig::new(
-        model,
-        s.theta0.clone(),
-        s.speed,
-        s.t_end,
-        samples,
-        DEFAULT_RTOL,
-    )?;
-    let trajectory = simulate::simulate(&cfg);
-    let stopped = trajectory.error.as_ref().map(|e| e.to_string());
-    let run = Run {
-        k: mean(&s.k),
-        verdict: spectrum.verdict,
-        trajectory,
-    };
+fn run_view(s: &PageState, view: &str) -> Result<(String, String), Failure> {
+    let run = Run::new(mean(&s.k), model(s)?, s.theta0.clone(), s.speed, s.t_end)?;
+    let stopped = run.trajectory.error.as_ref().map(|e| e.to_string());
     let title = format!(
         "{}, theta0 = {:?}, t = 0 to {}",
         params(s),
@@ -289,33 +271,6 @@ fn run_view(s: &PageState, view: &str) -> Result<(String, String), FiguresError>
         summary.push_str(&format!("; stopped early: {e}"));
     }
     Ok((doc, summary))
-}
-
-fn draw_body(
-    chart: &mut ChartContext<
-        '_,
-        SVGBackend<'_>,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
-    poses: &[[f64; 3]],
-    b: f64,
-    colour: RGBColor,
-    alpha: f64,
-) -> Plot {
-    for p in poses {
-        let outline = ellipse_outline(b, *p);
-        chart.draw_series(std::iter::once(Polygon::new(
-            outline.clone(),
-            colour.mix(0.35 * alpha).filled(),
-        )))?;
-        let mut closed = outline;
-        closed.push(closed[0]);
-        chart.draw_series(std::iter::once(PathElement::new(
-            closed,
-            colour.mix(alpha).stroke_width(2),
-        )))?;
-    }
-    Ok(())
 }
 
 fn draw_snapshots(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> Plot {
@@ -364,16 +319,7 @@ fn draw_strobe(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> P
         ((x1 - x0 + 2.0 * reach) / w.max(1) as f64).max((y1 - y0 + 2.0 * reach) / h.max(1) as f64);
     let (hx, hy) = (0.5 * scale * w as f64, 0.5 * scale * h as f64);
     let mut chart = builder(((mid.0 - hx)..(mid.0 + hx), (mid.1 - hy)..(mid.1 + hy)))?;
-    chart
-        .configure_mesh()
-        .x_desc("x")
-        .y_desc("y")
-        .label_style(font(TICK_SIZE - 2))
-        .x_label_formatter(&|v| tick(*v, 0))
-        .y_label_formatter(&|v| tick(*v, 0))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.08))
-        .draw()?;
+    draw_axes(&mut chart, ["x", "y"], [0, 0], true, Grid::Faint)?;
     chart.draw_series(std::iter::once(PathElement::new(
         centres.clone(),
         GREY.mix(0.8).stroke_width(1),
@@ -387,7 +333,7 @@ fn draw_strobe(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> P
     Ok(())
 }
 
-fn verdict_view(s: &PageState) -> Result<(String, String), FiguresError> {
+fn verdict_view(s: &PageState) -> Result<(String, String), Failure> {
     let sp = stability::spectrum(&model(s)?)?;
     let word = verdict_text(sp.verdict, sp.growth_rate);
     let colour = figures::verdict_hue(sp.verdict);

@@ -28,17 +28,7 @@ pub(crate) fn sweep_panel<'a, 'b>(
         .x_label_area_size(if xdesc.is_empty() { 30 } else { 48 })
         .y_label_area_size(70)
         .build_cartesian_2d(k0..k1, -y..y)?;
-    chart
-        .configure_mesh()
-        .x_desc(xdesc)
-        .y_desc(name)
-        .label_style(font(TICK_SIZE))
-        .axis_desc_style(font(LABEL_SIZE))
-        .x_label_formatter(&|v| tick(*v, decimals))
-        .y_label_formatter(&|v| tick(*v, 1))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.08))
-        .draw()?;
+    draw_axes(&mut chart, [xdesc, name], [decimals, 1], false, Grid::Faint)?;
     let shade = SKY_BLUE.mix(0.25).filled();
     for (i, iv) in window.iter().enumerate() {
         let s = chart.draw_series(std::iter::once(Rectangle::new(
@@ -64,7 +54,7 @@ pub(crate) fn sweep_panel<'a, 'b>(
     Ok((chart, y))
 }
 
-pub(crate) fn figure_2(out: &mut Output) -> Result<(), FiguresError> {
+pub(crate) fn figure_2(out: &mut Output) -> Result<(), Failure> {
     let links = 2;
     let ks: Vec<f64> = (FIG2_FIRST..=FIG2_DIVISIONS)
         .map(|i| i as f64 / FIG2_DIVISIONS as f64)

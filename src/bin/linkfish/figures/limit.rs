@@ -4,9 +4,8 @@
 //! and the summary table (`table2.md`), all recomputed by the core.
 
 use super::{
-    Area, BLACK, BLUE, BLUISH_GREEN, FiguresError, GREY, LABEL_SIZE, ORANGE, Output, Plot,
-    REDDISH_PURPLE, SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION, WHITE, draw_legend, font, num,
-    svg, tick,
+    Area, BLACK, BLUE, BLUISH_GREEN, Failure, Grid, ORANGE, Output, Plot, REDDISH_PURPLE, SKY_BLUE,
+    TITLE_SIZE, VERMILLION, draw_axes, draw_legend, font, num, svg,
 };
 use linkfish::continuum;
 use linkfish::limit::{self, Body, k_ref};
@@ -52,7 +51,7 @@ fn ladder_text(iv: &[[f64; 2]]) -> String {
 }
 
 /// Writes `limit.svg`, `limit.csv`, `limit_ladder.csv` and `table2.md`.
-pub(super) fn limit_figures(out: &mut Output) -> Result<(), FiguresError> {
+pub(super) fn limit_figures(out: &mut Output) -> Result<(), Failure> {
     // The regions of the chains and of the beam.
     let (lo, hi, count) = REGION_B;
     let axis = Axis::b(lo, hi, count)?;
@@ -231,7 +230,7 @@ fn columns(cols: Vec<linkfish::map::BoundaryColumn>) -> Columns {
 }
 
 /// The beam's stable `kappa`-intervals at every `b` of `axis`.
-fn beam_columns(axis: &Axis) -> Result<Columns, FiguresError> {
+fn beam_columns(axis: &Axis) -> Result<Columns, Failure> {
     Ok(axis
         .values()
         .into_iter()
@@ -257,7 +256,7 @@ pub(crate) fn view(
     b: f64,
     k_mean: f64,
     b_range: [f64; 2],
-) -> Result<(String, String), FiguresError> {
+) -> Result<(String, String), Failure> {
     let mut ns = limit::VIEW_LINKS.to_vec();
     if links >= 2 && !ns.contains(&links) {
         ns.push(links);
@@ -309,17 +308,8 @@ fn draw(
         .x_label_area_size(50)
         .y_label_area_size(60)
         .build_cartesian_2d(frame.b.0..frame.b.1, 0.0..1.05)?;
-    chart
-        .configure_mesh()
-        .light_line_style(WHITE)
-        .bold_line_style(GREY.mix(0.2))
-        .x_desc("b (aspect ratio b/a of each link)")
-        .y_desc("kappa = k / k_ref(N)")
-        .x_label_formatter(&|v| tick(*v, 1))
-        .y_label_formatter(&|v| tick(*v, 1))
-        .label_style(font(TICK_SIZE))
-        .axis_desc_style(font(LABEL_SIZE))
-        .draw()?;
+    let desc = ["b (aspect ratio b/a of each link)", "kappa = k / k_ref(N)"];
+    draw_axes(&mut chart, desc, [1, 1], false, Grid::Grey)?;
     // Each end of each interval, counted from the last (the main window, under the first
     // buckling load), as polylines over neighbouring columns that have it.
     let lines = |cols: &Columns, e: usize| -> Vec<Vec<(f64, f64)>> {

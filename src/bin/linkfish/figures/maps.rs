@@ -45,7 +45,7 @@ pub(crate) fn stability_figure(
     links: usize,
     k_max: f64,
     runs: &RunSet,
-) -> Result<Region, FiguresError> {
+) -> Result<Region, Failure> {
     let (m, curves) = region_map(
         links,
         [0.0, MAP_B_MAX],
@@ -193,16 +193,11 @@ pub(crate) fn draw_map(
         .x_label_area_size(50)
         .y_label_area_size(60)
         .build_cartesian_2d(b0..b1, k0..k_max)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("b (aspect ratio b/a of each link)")
-        .y_desc("k (uniform joint stiffness)")
-        .x_label_formatter(&|v| tick(*v, 1))
-        .y_label_formatter(&|v| tick(*v, 1))
-        .label_style(font(TICK_SIZE))
-        .axis_desc_style(font(LABEL_SIZE))
-        .draw()?;
+    let desc = [
+        "b (aspect ratio b/a of each link)",
+        "k (uniform joint stiffness)",
+    ];
+    draw_axes(&mut chart, desc, [1, 1], false, Grid::None)?;
 
     // Cells, merged into vertical runs of equal verdict (one rectangle per run).
     let nb = m.b.len();

@@ -34,12 +34,13 @@ pub(crate) use eigen::*;
 pub(crate) use maps::*;
 pub(crate) use runs::*;
 pub(crate) use style::{
-    Area, BLUE, BLUISH_GREEN, Chart, GREY, LABEL_SIZE, ORANGE, Plot, REDDISH_PURPLE, RUN_COLOURS,
-    SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_legend, ellipse_outline, equal_aspect, font,
-    min_max, ranked_lines, svg, tick, verdict_colour, verdict_hue,
+    Area, BLUE, BLUISH_GREEN, Chart, GREY, Grid, ORANGE, Plot, REDDISH_PURPLE, RUN_COLOURS,
+    SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_axes, draw_body, draw_legend, equal_aspect,
+    font, min_max, ranked_lines, svg, verdict_colour, verdict_hue,
 };
 pub(crate) use table::*;
 
+pub(crate) use crate::Failure;
 use clap::Args;
 use linkfish::boundary;
 use linkfish::kinematics::{Landmarks, SEMI_MAJOR};
@@ -52,7 +53,7 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use serde_json::{Value, json};
-use std::fmt::{self, Write as _};
+use std::fmt::Write as _;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -72,49 +73,6 @@ pub struct FiguresArgs {
     /// Directory to write into (created if missing)
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-}
-
-/// Why `linkfish figures` failed, with the exit status the CLI should use.
-#[derive(Debug)]
-pub struct FiguresError {
-    status: u8,
-    message: String,
-}
-
-impl FiguresError {
-    /// Exit status: 2 when the output directory cannot be used, 1 for any other failure.
-    pub fn status(&self) -> u8 {
-        self.status
-    }
-
-    pub(crate) fn internal(message: impl Into<String>) -> Self {
-        FiguresError {
-            status: 1,
-            message: message.into(),
-        }
-    }
-}
-
-impl FiguresError {
-    /// A failure of the user's input (exit status 2).
-    pub(crate) fn input(message: impl Into<String>) -> Self {
-        FiguresError {
-            status: 2,
-            message: message.into(),
-        }
-    }
-}
-
-impl fmt::Display for FiguresError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.message)
-    }
-}
-
-impl From<Error> for FiguresError {
-    fn from(e: Error) -> Self {
-        FiguresError::internal(e.to_string())
-    }
 }
 
 /// Aspect ratio of the paper's eigenvalue plot and runs.
@@ -137,6 +95,26 @@ pub(crate) struct Run {
 }
 
 impl Run {
+    /// The run of `model` (uniform stiffness `k`, or the mean of its joints') from `theta0` at
+    /// `speed` up to `t_end`, with the snapshots among its samples, and its linear verdict.
+    pub(crate) fn new(
+        k: f64,
+        model: Model,
+        theta0: Vec<f64>,
+        speed: f64,
+        t_end: f64,
+    ) -> Result<Run, Failure> {
+        let verdict = stability::spectrum(&model)?.verdict;
+        let samples = 3 * SNAPSHOT_STRIDE + 1;
+        let cfg = SimulationConfig::new(model, theta0, speed, t_end, samples, DEFAULT_RTOL)?;
+        let trajectory = simulate::simulate(&cfg);
+        Ok(Run {
+            k,
+            verdict,
+            trajectory,
+        })
+    }
+
     fn label(&self) -> String {
         format!("k = {} ({})", self.k, self.verdict.as_str())
     }
@@ -149,10 +127,10 @@ pub(crate) struct Output {
 }
 
 impl Output {
-    fn write(&mut self, name: &str, content: &str, summary: String) -> Result<(), FiguresError> {
+    fn write(&mut self, name: &str, content: &str, summary: String) -> Result<(), Failure> {
         let path = self.dir.join(name);
         std::fs::write(&path, content)
-            .map_err(|e| FiguresError::internal(format!("cannot write {}: {e}", path.display())))?;
+            .map_err(|e| Failure::internal(format!("cannot write {}: {e}", path.display())))?;
         self.files
             .push(json!({"file": name, "bytes": content.len(), "summary": summary}));
         Ok(())
@@ -160,7 +138,7 @@ impl Output {
 }
 
 /// Computes and writes every figure and the table into `args.out`; returns the JSON list.
-pub fn run(args: &FiguresArgs) -> Result<String, FiguresError> {
+pub fn run(args: &FiguresArgs) -> Result<String, Failure> {
     prepare(&args.out)?;
     let mut out = Output {
         dir: args.out.clone(),
@@ -176,13 +154,12 @@ pub fn run(args: &FiguresArgs) -> Result<String, FiguresError> {
     Ok(Value::Array(out.files).to_string())
 }
 
-fn prepare(dir: &Path) -> Result<(), FiguresError> {
-    std::fs::create_dir_all(dir).map_err(|e| FiguresError {
-        status: 2,
-        message: format!(
+fn prepare(dir: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Failure::input(format!(
             "out: '{}' must be a directory that exists or can be created ({e})",
             dir.display()
-        ),
+        ))
     })
 }
 

@@ -2,32 +2,19 @@
 
 use super::*;
 
-pub(crate) fn simulate_set(set: &RunSet) -> Result<Vec<Run>, FiguresError> {
+pub(crate) fn simulate_set(set: &RunSet) -> Result<Vec<Run>, Failure> {
     set.ks
         .iter()
         .map(|&k| {
             let model = Model::uniform(set.links, PAPER_B, k)?;
-            let verdict = stability::spectrum(&model)?.verdict;
-            let cfg = SimulationConfig::new(
-                model,
-                set.theta0.to_vec(),
-                paper::SPEED,
-                set.t_end,
-                3 * SNAPSHOT_STRIDE + 1,
-                DEFAULT_RTOL,
-            )?;
-            let trajectory = simulate::simulate(&cfg);
-            if let Some(e) = &trajectory.error {
-                return Err(FiguresError::internal(format!(
+            let run = Run::new(k, model, set.theta0.to_vec(), paper::SPEED, set.t_end)?;
+            match &run.trajectory.error {
+                Some(e) => Err(Failure::internal(format!(
                     "{} links, k = {k}: {e}",
                     set.links
-                )));
+                ))),
+                None => Ok(run),
             }
-            Ok(Run {
-                k,
-                verdict,
-                trajectory,
-            })
         })
         .collect()
 }
@@ -42,7 +29,7 @@ pub(crate) fn snapshot_labels(t_end: f64) -> [String; 4] {
     ]
 }
 
-pub(crate) fn run_figures(out: &mut Output, set: &RunSet) -> Result<(), FiguresError> {
+pub(crate) fn run_figures(out: &mut Output, set: &RunSet) -> Result<(), Failure> {
     let runs = simulate_set(set)?;
     let number = set.figure;
     let times = snapshot_labels(set.t_end);
@@ -172,17 +159,11 @@ pub(crate) fn draw_energy(root: &Area, title: &str, runs: &[Run], t_end: f64) ->
         .x_label_area_size(48)
         .y_label_area_size(80)
         .build_cartesian_2d(0.0..t_end, (lo - 0.05 * span)..(hi + 0.3 * span))?;
-    chart
-        .configure_mesh()
-        .x_desc("t (paper units, a/U)")
-        .y_desc("kinetic energy T (bodies and fluid)")
-        .label_style(font(TICK_SIZE))
-        .axis_desc_style(font(LABEL_SIZE))
-        .x_label_formatter(&|v| tick(*v, 1))
-        .y_label_formatter(&|v| tick(*v, decimals))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.08))
-        .draw()?;
+    let desc = [
+        "t (paper units, a/U)",
+        "kinetic energy T (bodies and fluid)",
+    ];
+    draw_axes(&mut chart, desc, [1, decimals], false, Grid::Faint)?;
     for (r, &colour) in runs.iter().zip(&RUN_COLOURS) {
         let tr = &r.trajectory;
         chart
@@ -236,19 +217,7 @@ pub(crate) fn draw_snapshots(
                 .plotting_area()
                 .dim_in_pixel();
             let mut chart = builder(equal_aspect(centre, half, px))?;
-            chart
-                .configure_mesh()
-                .x_labels(5)
-                .y_labels(5)
-                .x_desc("x")
-                .y_desc("y")
-                .label_style(font(TICK_SIZE - 2))
-                .axis_desc_style(font(TICK_SIZE))
-                .x_label_formatter(&|v| tick(*v, 1))
-                .y_label_formatter(&|v| tick(*v, 1))
-                .light_line_style(WHITE.mix(0.0))
-                .bold_line_style(BLACK.mix(0.08))
-                .draw()?;
+            draw_axes(&mut chart, ["x", "y"], [1, 1], true, Grid::Faint)?;
             // The path of the body's centre so far (within the window).
             let path: Vec<(f64, f64)> = r.trajectory.poses[..=i]
                 .iter()
@@ -261,19 +230,7 @@ pub(crate) fn draw_snapshots(
                     GREY.mix(0.7).stroke_width(1),
                 )))?;
             }
-            for p in poses {
-                let outline = ellipse_outline(b, *p);
-                chart.draw_series(std::iter::once(Polygon::new(
-                    outline.clone(),
-                    colour.mix(0.35).filled(),
-                )))?;
-                let mut closed = outline;
-                closed.push(closed[0]);
-                chart.draw_series(std::iter::once(PathElement::new(
-                    closed,
-                    colour.stroke_width(2),
-                )))?;
-            }
+            draw_body(&mut chart, poses, b, colour, 1.0)?;
         }
     }
     Ok(())

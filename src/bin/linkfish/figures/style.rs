@@ -61,10 +61,7 @@ pub(crate) fn tick(v: f64, decimals: usize) -> String {
 }
 
 /// Renders an SVG of `size` pixels on a white background.
-pub(crate) fn svg(
-    size: (u32, u32),
-    draw: impl FnOnce(&Area) -> Plot,
-) -> Result<String, FiguresError> {
+pub(crate) fn svg(size: (u32, u32), draw: impl FnOnce(&Area) -> Plot) -> Result<String, Failure> {
     let mut buf = String::new();
     let result: Plot = (|| {
         let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
@@ -73,7 +70,7 @@ pub(crate) fn svg(
         root.present()?;
         Ok(())
     })();
-    result.map_err(|e| FiguresError::internal(format!("drawing failed: {e}")))?;
+    result.map_err(|e| Failure::internal(format!("drawing failed: {e}")))?;
     Ok(buf)
 }
 
@@ -112,6 +109,74 @@ pub(crate) fn ellipse_outline(b: f64, [x, y, h]: [f64; 3]) -> Vec<(f64, f64)> {
             (x + ch * px - sh * py, y + sh * px + ch * py)
         })
         .collect()
+}
+
+/// The grid behind a chart's data.
+pub(crate) enum Grid {
+    /// None (the maps, whose cells fill the plot).
+    None,
+    /// Faint lines at the labelled ticks.
+    Faint,
+    /// Grey lines at the labelled ticks, white between them.
+    Grey,
+}
+
+/// Draws the axes every chart has: the descriptions `desc` (x, y), tick labels with
+/// `decimals` (x, y) decimals, and `grid`; `small` for the small panels of the body (smaller
+/// fonts, five labels an axis).
+pub(crate) fn draw_axes(
+    chart: &mut Chart,
+    desc: [&str; 2],
+    decimals: [usize; 2],
+    small: bool,
+    grid: Grid,
+) -> Plot {
+    let (labels, descs) = if small {
+        (TICK_SIZE - 2, TICK_SIZE)
+    } else {
+        (TICK_SIZE, LABEL_SIZE)
+    };
+    let x = |v: &f64| tick(*v, decimals[0]);
+    let y = |v: &f64| tick(*v, decimals[1]);
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(desc[0])
+        .y_desc(desc[1])
+        .label_style(font(labels))
+        .axis_desc_style(font(descs))
+        .x_label_formatter(&x)
+        .y_label_formatter(&y);
+    if small {
+        mesh.x_labels(5).y_labels(5);
+    }
+    match grid {
+        Grid::None => mesh.disable_mesh(),
+        Grid::Faint => mesh
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(BLACK.mix(0.08)),
+        Grid::Grey => mesh.light_line_style(WHITE).bold_line_style(GREY.mix(0.2)),
+    };
+    mesh.draw()?;
+    Ok(())
+}
+
+/// The links at `poses` on `chart`: each outline filled with `colour` and drawn in it, at
+/// opacity `alpha`.
+pub(crate) fn draw_body(
+    chart: &mut Chart,
+    poses: &[[f64; 3]],
+    b: f64,
+    colour: RGBColor,
+    alpha: f64,
+) -> Plot {
+    for p in poses {
+        let mut outline = ellipse_outline(b, *p);
+        let fill = Polygon::new(outline.clone(), colour.mix(0.35 * alpha).filled());
+        chart.draw_series(std::iter::once(fill))?;
+        outline.push(outline[0]);
+        let edge = PathElement::new(outline, colour.mix(alpha).stroke_width(2));
+        chart.draw_series(std::iter::once(edge))?;
+    }
+    Ok(())
 }
 
 /// Ranges centred on `c` covering at least `half` either way, with equal scales on both axes

@@ -3,7 +3,7 @@
 use super::*;
 use linkfish::paper::TABLE_B_POINTS;
 
-pub(crate) fn table_1(out: &mut Output, regions: &[Region]) -> Result<(), FiguresError> {
+pub(crate) fn table_1(out: &mut Output, regions: &[Region]) -> Result<(), Failure> {
     // Rigid ellipse first (N = 1: no joint, so k plays no part), then the two maps' bodies.
     let mut rows = vec![(1, 2.0)];
     rows.extend(regions.iter().map(|r| (r.links, r.k_max)));
