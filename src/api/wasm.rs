@@ -88,56 +88,44 @@ pub fn version() -> String {
 
 /// The table of accepted ranges (see `params::limits`), for inputs to show and enforce, and the
 /// cost estimates of the boundary searches (`map::SOLVES_PER_INTERVAL_SEARCH`,
-/// `map::SOLVES_PER_CONTINUED_COLUMN`) that the page budgets its maps with.
+/// `map::SOLVES_PER_CONTINUED_COLUMN`) that the page budgets its maps with: one object, its
+/// keys the camelCase names of the constants (`maxLinks`, `bMin`, ...).
 #[wasm_bindgen]
 pub fn limits() -> Result<JsValue, JsError> {
     use crate::params::limits as l;
-    #[derive(serde::Serialize)]
-    #[serde(rename_all = "camelCase")]
-    struct Limits {
-        max_links: usize,
-        max_links_page: usize,
-        b_min: f64,
-        b_max: f64,
-        k_max: f64,
-        k_max_search: f64,
-        theta_max: f64,
-        speed_max: f64,
-        t_end_max: f64,
-        samples_max: usize,
-        rtol_min: f64,
-        rtol_max: f64,
-        grid_axis_max: usize,
-        grid_cells_max: usize,
-        gap_max: f64,
-        gap_min_coupled: f64,
-        b_min_coupled: f64,
-        b_max_coupled: f64,
-        solves_per_interval_search: f64,
-        solves_per_continued_column: f64,
-    }
-    result(&Limits {
-        max_links: l::MAX_LINKS,
-        max_links_page: l::MAX_LINKS_PAGE,
-        b_min: l::B_MIN,
-        b_max: l::B_MAX,
-        k_max: l::K_MAX,
-        k_max_search: l::K_MAX_SEARCH,
-        theta_max: l::THETA_MAX,
-        speed_max: l::SPEED_MAX,
-        t_end_max: l::T_END_MAX,
-        samples_max: l::SAMPLES_MAX,
-        rtol_min: l::RTOL_MIN,
-        rtol_max: l::RTOL_MAX,
-        grid_axis_max: l::GRID_AXIS_MAX,
-        grid_cells_max: l::GRID_CELLS_MAX,
-        gap_max: l::GAP_MAX,
-        gap_min_coupled: l::GAP_MIN_COUPLED,
-        b_min_coupled: crate::hydro::B_MIN_COUPLED,
-        b_max_coupled: crate::hydro::B_MAX_COUPLED,
-        solves_per_interval_search: crate::map::SOLVES_PER_INTERVAL_SEARCH,
-        solves_per_continued_column: crate::map::SOLVES_PER_CONTINUED_COLUMN,
-    })
+    let table: [(&str, f64); 20] = [
+        ("maxLinks", l::MAX_LINKS as f64),
+        ("maxLinksPage", l::MAX_LINKS_PAGE as f64),
+        ("bMin", l::B_MIN),
+        ("bMax", l::B_MAX),
+        ("kMax", l::K_MAX),
+        ("kMaxSearch", l::K_MAX_SEARCH),
+        ("thetaMax", l::THETA_MAX),
+        ("speedMax", l::SPEED_MAX),
+        ("tEndMax", l::T_END_MAX),
+        ("samplesMax", l::SAMPLES_MAX as f64),
+        ("rtolMin", l::RTOL_MIN),
+        ("rtolMax", l::RTOL_MAX),
+        ("gridAxisMax", l::GRID_AXIS_MAX as f64),
+        ("gridCellsMax", l::GRID_CELLS_MAX as f64),
+        ("gapMax", l::GAP_MAX),
+        ("gapMinCoupled", l::GAP_MIN_COUPLED),
+        ("bMinCoupled", crate::hydro::B_MIN_COUPLED),
+        ("bMaxCoupled", crate::hydro::B_MAX_COUPLED),
+        (
+            "solvesPerIntervalSearch",
+            crate::map::SOLVES_PER_INTERVAL_SEARCH,
+        ),
+        (
+            "solvesPerContinuedColumn",
+            crate::map::SOLVES_PER_CONTINUED_COLUMN,
+        ),
+    ];
+    result(
+        &table
+            .into_iter()
+            .collect::<std::collections::BTreeMap<_, _>>(),
+    )
 }
 
 /// `minGap(b)`: the smallest gap between neighbouring tips that `hydro: "coupled"` accepts at
@@ -528,62 +516,6 @@ impl Simulation {
         self.run.samples
     }
 
-    /// Sample times.
-    pub fn t(&self) -> Float64Array {
-        Float64Array::from(self.run.t.data())
-    }
-
-    /// Kinetic energy of bodies and fluid at each sample.
-    #[wasm_bindgen(js_name = kineticEnergy)]
-    pub fn kinetic_energy(&self) -> Float64Array {
-        Float64Array::from(self.run.kinetic_energy.data())
-    }
-
-    /// Total energy at each sample.
-    pub fn energy(&self) -> Float64Array {
-        Float64Array::from(self.run.energy.data())
-    }
-
-    /// Joint angles, `samples x (N - 1)`, row-major.
-    pub fn theta(&self) -> Float64Array {
-        Float64Array::from(self.run.theta.data())
-    }
-
-    /// Link poses, `samples x N x 3` (`x, y, heading`), row-major.
-    pub fn poses(&self) -> Float64Array {
-        Float64Array::from(self.run.poses.data())
-    }
-
-    /// The hinges of every sample, `samples x (N - 1) x 2` (`x, y`), row-major
-    /// ([`crate::kinematics::Landmarks`]).
-    pub fn hinges(&self) -> Float64Array {
-        Float64Array::from(self.run.hinges.data())
-    }
-
-    /// The front tip of the head link at every sample, `samples x 2`.
-    #[wasm_bindgen(js_name = headTips)]
-    pub fn head_tips(&self) -> Float64Array {
-        Float64Array::from(self.run.head_tips.data())
-    }
-
-    /// The rear tip of the tail link at every sample, `samples x 2`.
-    #[wasm_bindgen(js_name = tailTips)]
-    pub fn tail_tips(&self) -> Float64Array {
-        Float64Array::from(self.run.tail_tips.data())
-    }
-
-    /// The centroid of the link centres at every sample, `samples x 2`.
-    pub fn centroids(&self) -> Float64Array {
-        Float64Array::from(self.run.centroids.data())
-    }
-
-    /// The samples of the snapshots at `t = 0, T/3, 2T/3, T`
-    /// ([`crate::simulate::Trajectory::snapshot_indices`]).
-    #[wasm_bindgen(js_name = snapshotIndices)]
-    pub fn snapshot_indices(&self) -> Uint32Array {
-        Uint32Array::from(self.run.snapshot_indices.data())
-    }
-
     /// Relative energy drift `max |E - E0| / |E0|`.
     #[wasm_bindgen(js_name = energyDrift)]
     pub fn energy_drift(&self) -> f64 {
@@ -611,6 +543,48 @@ impl Simulation {
     pub fn steps(&self) -> usize {
         self.run.steps
     }
+}
+
+/// The series getters of [`Simulation`], each one field of its [`TrajectoryResult`] as a typed
+/// array: `jsName => field: TypedArray;`.
+macro_rules! series {
+    ($($(#[$doc:meta])* $js:ident => $field:ident: $array:ident;)*) => {
+        #[wasm_bindgen]
+        impl Simulation {
+            $(
+                $(#[$doc])*
+                #[wasm_bindgen(js_name = $js)]
+                pub fn $field(&self) -> $array {
+                    $array::from(self.run.$field.data())
+                }
+            )*
+        }
+    };
+}
+
+series! {
+    /// Sample times.
+    t => t: Float64Array;
+    /// Kinetic energy of bodies and fluid at each sample.
+    kineticEnergy => kinetic_energy: Float64Array;
+    /// Total energy at each sample.
+    energy => energy: Float64Array;
+    /// Joint angles, `samples x (N - 1)`, row-major.
+    theta => theta: Float64Array;
+    /// Link poses, `samples x N x 3` (`x, y, heading`), row-major.
+    poses => poses: Float64Array;
+    /// The hinges of every sample, `samples x (N - 1) x 2` (`x, y`), row-major
+    /// ([`crate::kinematics::Landmarks`]).
+    hinges => hinges: Float64Array;
+    /// The front tip of the head link at every sample, `samples x 2`.
+    headTips => head_tips: Float64Array;
+    /// The rear tip of the tail link at every sample, `samples x 2`.
+    tailTips => tail_tips: Float64Array;
+    /// The centroid of the link centres at every sample, `samples x 2`.
+    centroids => centroids: Float64Array;
+    /// The samples of the snapshots at `t = 0, T/3, 2T/3, T`
+    /// ([`crate::simulate::Trajectory::snapshot_indices`]).
+    snapshotIndices => snapshot_indices: Uint32Array;
 }
 
 /// All sample series of a run in one plain object, the one trajectory result of JavaScript
