@@ -61,15 +61,43 @@ pub fn links_from(value: f64) -> Result<usize> {
     count_from("links", value, 1, limits::MAX_LINKS)
 }
 
-/// The fluid model of a request's `hydro` and `gap` fields.
-pub fn fluid_from(hydro: &Option<String>, gap: Option<f64>) -> Result<Fluid> {
-    Fluid::from_options(hydro.as_deref(), gap)
-}
-
 /// Converts a number of links of a map, a k-sweep, boundary curves or the page's state
 /// (at most [`limits::MAX_LINKS_PAGE`]).
 pub fn links_from_page(value: f64) -> Result<usize> {
     count_from("links", value, 1, limits::MAX_LINKS_PAGE)
+}
+
+/// Declares a request: a `Deserialize` struct whose keys are its fields in camelCase, unknown
+/// keys refused by serde (no list of keys kept by hand). `+ fluid` adds the fields of every
+/// request that takes a fluid model, `hydro` and `gap`, and [`fluid`](EigenRequest::fluid),
+/// their validated [`Fluid`].
+macro_rules! request {
+    ($(#[$m:meta])* pub struct $name:ident { $($body:tt)* } + fluid) => {
+        request! {
+            $(#[$m])*
+            pub struct $name {
+                $($body)*
+                /// Added-mass model, `decoupled` (default) or `coupled`.
+                #[serde(default)]
+                pub hydro: Option<String>,
+                /// Gap between neighbouring tips (default 0).
+                #[serde(default)]
+                pub gap: Option<f64>,
+            }
+        }
+        impl $name {
+            /// The validated fluid model.
+            pub fn fluid(&self) -> Result<Fluid> {
+                Fluid::from_options(self.hydro.as_deref(), self.gap)
+            }
+        }
+    };
+    ($(#[$m:meta])* pub struct $name:ident { $($body:tt)* }) => {
+        $(#[$m])*
+        #[derive(Debug, Clone, PartialEq, Deserialize)]
+        #[serde(rename_all = "camelCase", deny_unknown_fields)]
+        pub struct $name { $($body)* }
+    };
 }
 
 /// [`links_from_page`] for what varies `k` (`what` needs a joint): at least 2 links.
@@ -85,9 +113,8 @@ fn links_with_joint(value: f64, what: &str) -> Result<usize> {
     Ok(links)
 }
 
+request! {
 /// `eigen({links, b, k})` / `linkfish eig`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct EigenRequest {
     /// Number of links.
     pub links: f64,
@@ -96,25 +123,19 @@ pub struct EigenRequest {
     /// Stiffness (absent for one link).
     #[serde(default)]
     pub k: Option<JointValues>,
-    /// Added-mass model, `decoupled` (default) or `coupled`.
-    #[serde(default)]
-    pub hydro: Option<String>,
-    /// Gap between neighbouring tips (default 0).
-    #[serde(default)]
-    pub gap: Option<f64>,
+} + fluid
 }
 
 impl EigenRequest {
     /// The validated model.
     pub fn model(&self) -> Result<Model> {
-        let fluid = fluid_from(&self.hydro, self.gap)?;
+        let fluid = self.fluid()?;
         Model::new(links_from(self.links)?, self.b, self.k.clone())?.with_fluid(fluid)
     }
 }
 
+request! {
 /// `stableIntervals({links, b, kMax})` / `linkfish intervals`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct IntervalsRequest {
     /// Number of links.
     pub links: f64,
@@ -122,18 +143,13 @@ pub struct IntervalsRequest {
     pub b: f64,
     /// Upper end of the search.
     pub k_max: f64,
-    /// Added-mass model, `decoupled` (default) or `coupled`.
-    #[serde(default)]
-    pub hydro: Option<String>,
-    /// Gap between neighbouring tips (default 0).
-    #[serde(default)]
-    pub gap: Option<f64>,
+} + fluid
 }
 
 impl IntervalsRequest {
     /// Runs the search (its cost checked first, as one column of boundary curves).
     pub fn run(&self) -> Result<Vec<[f64; 2]>> {
-        let fluid = fluid_from(&self.hydro, self.gap)?;
+        let fluid = self.fluid()?;
         let links = links_from(self.links)?;
         crate::map::check_boundary_cost(links, 1)?;
         crate::boundary::stable_intervals_in(links, self.b, self.k_max, fluid)
@@ -148,9 +164,8 @@ fn axis(name: &str, spec: AxisSpec, min: f64, max: f64) -> Result<Axis> {
     Axis::new(name, spec[0], spec[1], count, min, max)
 }
 
+request! {
 /// `stabilityMap({links, b: [lo, hi, count], k: [lo, hi, count]})` / `linkfish map`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct MapRequest {
     /// Number of links.
     pub links: f64,
@@ -158,12 +173,7 @@ pub struct MapRequest {
     pub b: AxisSpec,
     /// The `k` axis.
     pub k: AxisSpec,
-    /// Added-mass model, `decoupled` (default) or `coupled`.
-    #[serde(default)]
-    pub hydro: Option<String>,
-    /// Gap between neighbouring tips (default 0).
-    #[serde(default)]
-    pub gap: Option<f64>,
+} + fluid
 }
 
 impl MapRequest {
@@ -175,17 +185,11 @@ impl MapRequest {
         crate::map::check_map_cost(links, &b, &k)?;
         Ok((links, b, k))
     }
-
-    /// The validated fluid model.
-    pub fn fluid(&self) -> Result<Fluid> {
-        fluid_from(&self.hydro, self.gap)
-    }
 }
 
+request! {
 /// `eigenSweep({links, b, k: [lo, hi, count]})`: spectra along a line of uniform `k` (the
 /// paper's Fig. 2).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct SweepRequest {
     /// Number of links (at least 2).
     pub links: f64,
@@ -193,12 +197,7 @@ pub struct SweepRequest {
     pub b: f64,
     /// The `k` axis.
     pub k: AxisSpec,
-    /// Added-mass model, `decoupled` (default) or `coupled`.
-    #[serde(default)]
-    pub hydro: Option<String>,
-    /// Gap between neighbouring tips (default 0).
-    #[serde(default)]
-    pub gap: Option<f64>,
+} + fluid
 }
 
 impl SweepRequest {
@@ -206,7 +205,7 @@ impl SweepRequest {
     pub fn run(&self) -> Result<(Axis, Vec<crate::stability::Spectrum>)> {
         let links = links_with_joint(self.links, "a sweep in k needs")?;
         let k = axis("k", self.k, 0.0, limits::K_MAX)?;
-        let fluid = fluid_from(&self.hydro, self.gap)?;
+        let fluid = self.fluid()?;
         let line = crate::boundary::KLine::with_fluid(links, self.b, fluid)?;
         let spectra = (0..k.count)
             .map(|i| line.spectrum(k.value(i)))
@@ -215,9 +214,8 @@ impl SweepRequest {
     }
 }
 
+request! {
 /// `stabilityBoundaries({links, b: [lo, hi, count], kMax})`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct BoundariesRequest {
     /// Number of links.
     pub links: f64,
@@ -225,12 +223,7 @@ pub struct BoundariesRequest {
     pub b: AxisSpec,
     /// Upper end of each interval search.
     pub k_max: f64,
-    /// Added-mass model, `decoupled` (default) or `coupled`.
-    #[serde(default)]
-    pub hydro: Option<String>,
-    /// Gap between neighbouring tips (default 0).
-    #[serde(default)]
-    pub gap: Option<f64>,
+} + fluid
 }
 
 impl BoundariesRequest {
@@ -242,17 +235,11 @@ impl BoundariesRequest {
         crate::map::check_boundary_cost(links, b.count)?;
         Ok((links, b, self.k_max))
     }
-
-    /// The validated fluid model.
-    pub fn fluid(&self) -> Result<Fluid> {
-        fluid_from(&self.hydro, self.gap)
-    }
 }
 
+request! {
 /// `edgeInB({links, k, bStable, bUnstable, steps})`: where a stable region ends in `b` at a
 /// fixed `k` ([`crate::map::edge_in_b`]).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct EdgeRequest {
     /// Number of links.
     pub links: f64,
@@ -265,12 +252,7 @@ pub struct EdgeRequest {
     /// Bisection steps ([`crate::map::EDGE_BISECTIONS`] if absent).
     #[serde(default)]
     pub steps: Option<f64>,
-    /// Added-mass model, `decoupled` (default) or `coupled`.
-    #[serde(default)]
-    pub hydro: Option<String>,
-    /// Gap between neighbouring tips (default 0).
-    #[serde(default)]
-    pub gap: Option<f64>,
+} + fluid
 }
 
 impl EdgeRequest {
@@ -281,14 +263,13 @@ impl EdgeRequest {
             Some(s) => count_from("steps", s, 1, crate::map::EDGE_BISECTIONS_MAX)?,
             None => crate::map::EDGE_BISECTIONS,
         };
-        let fluid = fluid_from(&self.hydro, self.gap)?;
+        let fluid = self.fluid()?;
         crate::map::edge_in_b(links, self.k, self.b_stable, self.b_unstable, steps, fluid)
     }
 }
 
+request! {
 /// `new Simulation({links, b, k, theta0, tEnd, samples, rtol, speed})` / `linkfish simulate`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct SimulationRequest {
     /// Number of links.
     pub links: f64,
@@ -311,21 +292,16 @@ pub struct SimulationRequest {
     /// Initial speed (default [`crate::paper::SPEED`], 1).
     #[serde(default)]
     pub speed: Option<f64>,
-    /// Added-mass model, `decoupled` (default) or `coupled`.
-    #[serde(default)]
-    pub hydro: Option<String>,
-    /// Gap between neighbouring tips (default 0).
-    #[serde(default)]
-    pub gap: Option<f64>,
     /// Time integrator, `"dop853"` (the default) or `"gauss"` (see [`Method`]).
     #[serde(default)]
     pub method: Option<String>,
+} + fluid
 }
 
 impl SimulationRequest {
     /// The validated configuration.
     pub fn config(&self) -> Result<SimulationConfig> {
-        let fluid = fluid_from(&self.hydro, self.gap)?;
+        let fluid = self.fluid()?;
         let model =
             Model::new(links_from(self.links)?, self.b, self.k.clone())?.with_fluid(fluid)?;
         let theta0 = self
@@ -352,10 +328,9 @@ impl SimulationRequest {
     }
 }
 
+request! {
 /// `addedMass({links, b, theta, gap, hydro})` / `linkfish added-mass`: the 3N x 3N fluid added
 /// mass at joint angles `theta`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct AddedMassRequest {
     /// Number of links.
     pub links: f64,
@@ -364,18 +339,13 @@ pub struct AddedMassRequest {
     /// Joint angles, one for every joint or one per joint (default: the straight chain).
     #[serde(default)]
     pub theta: Option<JointValues>,
-    /// Added-mass model, `decoupled` (default) or `coupled`.
-    #[serde(default)]
-    pub hydro: Option<String>,
-    /// Gap between neighbouring tips (default 0).
-    #[serde(default)]
-    pub gap: Option<f64>,
+} + fluid
 }
 
 impl AddedMassRequest {
     /// The validated model (no stiffness) and joint angles.
     pub fn parts(&self) -> Result<(Model, Vec<f64>)> {
-        let fluid = fluid_from(&self.hydro, self.gap)?;
+        let fluid = self.fluid()?;
         let links = links_from(self.links)?;
         let model = Model::uniform(links, self.b, 0.0)?.with_fluid(fluid)?;
         let theta = self
@@ -445,16 +415,16 @@ mod tests {
     }
 }
 
+request! {
 /// `continuumLimit({b, nMax})` / `linkfish limit`: the ladder of chains up to `nMax` links
 /// ([`crate::limit::DEFAULT_N_MAX`] if absent), its extrapolation and the continuum model.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct LimitRequest {
     /// Aspect ratio.
     pub b: f64,
     /// Largest N of the ladder.
     #[serde(default)]
     pub n_max: Option<f64>,
+}
 }
 
 impl LimitRequest {
@@ -479,13 +449,13 @@ impl LimitRequest {
 /// ~0.2 s in wasm).
 pub const CONTINUUM_COLUMNS_MAX: usize = 512;
 
+request! {
 /// `continuumBoundaries({b: [lo, hi, count]})`: the limit beam's stable `kappa`-intervals at
 /// every `b` of the axis (the continuum curve of the page's "long chains" view).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct ContinuumBoundariesRequest {
     /// The `b` axis.
     pub b: AxisSpec,
+}
 }
 
 impl ContinuumBoundariesRequest {
@@ -512,12 +482,12 @@ impl ContinuumBoundariesRequest {
     }
 }
 
+request! {
 /// `kRef({links})`, `viewColumns({links})`: one chain of `links` links (2 or more).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct ChainRequest {
     /// Number of links (2 or more).
     pub links: f64,
+}
 }
 
 impl ChainRequest {
@@ -527,15 +497,15 @@ impl ChainRequest {
     }
 }
 
+request! {
 /// `kappaRegion({links, b: [lo, hi, count]})`: the stable region of `links` links in the
 /// `(b, kappa)` plane ([`crate::limit::kappa_region`]), the long-chains view's curve of one `N`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
 pub struct KappaRegionRequest {
     /// Number of links.
     pub links: f64,
     /// The `b` axis.
     pub b: AxisSpec,
+}
 }
 
 impl KappaRegionRequest {

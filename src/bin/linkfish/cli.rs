@@ -9,7 +9,7 @@ use linkfish::output::{
 use linkfish::params::{JointValues, limits};
 use linkfish::request::{
     AddedMassRequest, EigenRequest, IntervalsRequest, LimitRequest, MapRequest, SimulationRequest,
-    fluid_from, joint_values, number,
+    joint_values, number,
 };
 use linkfish::simulate::DEFAULT_RTOL;
 use linkfish::{Error, map, simulate, stability};
@@ -260,7 +260,6 @@ fn run(cli: Cli) -> Result<String, Failure> {
             let (links, b) = a.chain.parse()?;
             let (hydro, gap) = a.fluid.parse()?;
             let k_max = number("k_max", &a.k_max)?;
-            let fluid = fluid_from(&hydro, gap)?;
             let req = IntervalsRequest {
                 links,
                 b,
@@ -268,7 +267,7 @@ fn run(cli: Cli) -> Result<String, Failure> {
                 hydro,
                 gap,
             };
-            let iv = req.run()?;
+            let (iv, fluid) = (req.run()?, req.fluid()?);
             Ok(to_json(&IntervalsResult::new(
                 links as usize,
                 b,
