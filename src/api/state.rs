@@ -354,6 +354,13 @@ impl PageState {
         }
     }
 
+    /// The state's body in its fluid, validated by the core (what the state's run and verdict
+    /// are of).
+    pub fn model(&self) -> Result<crate::params::Model, Error> {
+        let k = (self.links > 1).then(|| self.k.clone().into());
+        crate::params::Model::new(self.links, self.b, k)?.with_hydro(self.hydro, self.gap)
+    }
+
     /// The samples of the state's run as the page draws it: about [`RUN_SAMPLES_PER_TIME`] per
     /// unit of time, the snapshots among them ([`crate::simulate::snapshot_samples`]), within
     /// [`limits::SAMPLES_MAX`] and [`RUN_POSES_MAX`] poses.
@@ -381,9 +388,7 @@ impl PageState {
         if text.trim().is_empty() {
             return Ok(None);
         }
-        let t = text
-            .trim()
-            .parse::<f64>()
+        let t = request::number("snapshot", text)
             .ok()
             .filter(|t| (0.0..=self.t_end).contains(t));
         t.map(Some).ok_or_else(|| {

@@ -423,7 +423,32 @@ fn snapshot_contract() {
             assert!(summary.contains("[0.6114, 0.9600]"), "{summary}");
         }
     }
+    // The state's fluid model is the one computed: the verdict is `eig`'s in that fluid, and
+    // the views that compute the decoupled model only refuse another.
+    let coupled = "n=3&b=0.2&k=0.8&hydro=coupled&gap=0.1&bmin=0.1";
+    let out = dir.join("coupled.svg");
+    let v = json(&[
+        "snapshot",
+        "--view",
+        "verdict",
+        "--state",
+        coupled,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let eig = json(&[
+        "eig", "--links", "3", "--b", "0.2", "--k", "0.8", "--hydro", "coupled", "--gap", "0.1",
+    ]);
+    let word = eig["verdict"].as_str().unwrap();
+    assert!(
+        v["summary"].as_str().unwrap().starts_with(word),
+        "{v} vs {eig}"
+    );
     for (args, needle) in [
+        (
+            vec!["--view", "map", "--state", coupled],
+            "decoupled model only",
+        ),
         (
             vec!["--state", "b=-1"],
             "invalid b = -1: must be a finite number in [0.001, 100]",

@@ -27,7 +27,7 @@ use linkfish::embed::EmbedState;
 use linkfish::kinematics::SEMI_MAJOR;
 use linkfish::stability::{self, Verdict};
 use linkfish::state::PageState;
-use linkfish::{Error, Model, Stiffness, boundary};
+use linkfish::{Model, boundary};
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use serde_json::json;
@@ -74,6 +74,13 @@ pub fn run(args: &SnapshotArgs) -> Result<String, Failure> {
         return Err(Failure::input(all.join("; ")));
     }
     let s = &embed.state;
+    let decoupled_only = ["map", "eigen", "limit"].contains(&embed.view.as_str());
+    if decoupled_only && s.hydro != linkfish::Hydro::Decoupled {
+        return Err(Failure::input(format!(
+            "view: the static {} view computes the decoupled model only (hydro = decoupled)",
+            embed.view
+        )));
+    }
     let (doc, summary) = match embed.view.as_str() {
         "map" => map_view(s)?,
         "eigen" => eigen_view(s)?,
@@ -96,11 +103,6 @@ pub fn run(args: &SnapshotArgs) -> Result<String, Failure> {
         "summary": summary,
     })
     .to_string())
-}
-
-fn model(s: &PageState) -> Result<Model, Error> {
-    let k = (s.links > 1).then(|| Stiffness::PerJoint(s.k.clone()));
-    Model::new(s.links, s.b, k)
 }
 
 fn mean(v: &[f64]) -> f64 {
@@ -146,7 +148,7 @@ fn map_view(s: &PageState) -> Result<(String, String), Failure> {
         BOUNDARY_COLUMNS,
         k_search,
     )?;
-    let spectrum = stability::spectrum(&model(s)?)?;
+    let spectrum = stability::spectrum(&s.model()?)?;
     let k = mean(&s.k);
     let marks = [Mark {
         b: s.b,
@@ -246,7 +248,7 @@ fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
 }
 
 fn run_view(s: &PageState, view: &str) -> Result<(String, String), Failure> {
-    let run = Run::new(mean(&s.k), model(s)?, s.theta0.clone(), s.speed, s.t_end)?;
+    let run = Run::new(mean(&s.k), s.model()?, s.theta0.clone(), s.speed, s.t_end)?;
     let stopped = run.trajectory.error.as_ref().map(|e| e.to_string());
     let title = format!(
         "{}, theta0 = {:?}, t = 0 to {}",
@@ -334,7 +336,7 @@ fn draw_strobe(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> P
 }
 
 fn verdict_view(s: &PageState) -> Result<(String, String), Failure> {
-    let sp = stability::spectrum(&model(s)?)?;
+    let sp = stability::spectrum(&s.model()?)?;
     let word = verdict_text(sp.verdict, sp.growth_rate);
     let colour = figures::verdict_hue(sp.verdict);
     let line = format!("{word} — {}", params(s));
