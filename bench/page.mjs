@@ -1,6 +1,7 @@
 // The explorer page in headless Chromium, for `npm run bench` (driven by bench/run.sh).
 //
 //   node bench/page.mjs [--out FILE] [--reps N] [--quick] [--root DIR (another site, to test)]
+//                       [--only first|long|coupled (one group of cases, to rerun or profile it)]
 //
 // Serves the repository with scripts/serve.mjs on a free loopback port and opens index.html in
 // /usr/bin/chromium (via playwright-core), a fresh profile per repetition. It measures only what
@@ -40,13 +41,16 @@ const opt = (name, dflt) => {
   return i >= 0 ? args[i + 1] : dflt;
 };
 const quick = args.includes('--quick');
+const only = opt('--only');
+if (only && !['first', 'long', 'coupled'].includes(only)) throw new Error(`--only takes first, long or coupled, not ${only}`);
+const inGroup = (group) => !only || only === group;
 const reps = Number(opt('--reps', quick ? 1 : 5));
 const out = opt('--out');
 const log = (msg) => process.stderr.write(`bench page: ${msg}\n`);
 
 const FIRST_MAP_TIMEOUT_MS = 20000;
 /** Long chains timed as a new user would open them (see the header). */
-const LONG_CHAINS = quick ? [16] : [16, 32, 64];
+const LONG_CHAINS = !inGroup('long') ? [] : quick ? [16] : [16, 32, 64];
 const LONG_TIMEOUT_MS = 180000;
 const LONG_WATCH_MS = 60000;
 const RECOMPUTE_TIMEOUT_MS = 20000;
@@ -289,7 +293,9 @@ async function oneRun(url, withRecompute) {
 }
 
 /** The coupled maps timed like the long chains: [links, query]. */
-const COUPLED = quick
+const COUPLED = !inGroup('coupled')
+  ? []
+  : quick
   ? [[2, 'n=2&hydro=coupled&gap=0.1&bmin=0.1']]
   : [
       [2, 'n=2&hydro=coupled&gap=0.1&bmin=0.1'],
@@ -367,7 +373,7 @@ try {
   const probe = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS });
   result.chromium = probe.version();
   await probe.close();
-  for (let i = 0; i < reps; i++) {
+  for (let i = 0; i < (inGroup('first') ? reps : 0); i++) {
     const r = await oneRun(server.url, true);
     result.runs.push(r);
     log(`run ${i + 1}/${reps}: page ready ${r.page_ready_ms?.toFixed(0) ?? '-'} ms, first map ` +

@@ -1,7 +1,7 @@
 // linkfish's WebAssembly build under Node, for `npm run bench` (driven by bench/run.sh).
 //
 //   node bench/wasm.mjs maps|boundaries|sim|coupled [--pkg target/bench-pkg] [--out FILE] [--quick]
-//                       [--procs P]
+//                       [--procs P] [--links N (only the rows of that chain length)]
 //
 // Loads the package that `wasm-pack build --release --target nodejs --out-dir
 // target/bench-pkg` writes and calls the public API exactly as a page or a notebook would:
@@ -34,6 +34,8 @@ const cas = args[0];
 const pkgDir = resolve(opt('--pkg', 'target/bench-pkg'));
 const out = opt('--out');
 const procs = Number(opt('--procs', quick ? 1 : 3));
+const onlyLinks = opt('--links') === undefined ? null : Number(opt('--links'));
+const wants = (links) => onlyLinks === null || links === onlyLinks;
 const require = createRequire(import.meta.url);
 
 const log = (msg) => process.stderr.write(`bench wasm: ${msg}\n`);
@@ -135,7 +137,7 @@ const axisValue = (lo, hi, n, i) => (n === 1 ? lo : lo + ((hi - lo) * i) / (n - 
 
 function maps() {
   const rows = [];
-  for (const [links, side0, kHi] of MAP_CASES) {
+  for (const [links, side0, kHi] of MAP_CASES.filter((c) => wants(c[0]))) {
     const side = quick ? Math.floor(side0 / 8) : side0;
     const req = { links, b: [B_LO, B_HI, side], k: [0, kHi, side] };
     let stable = 0;
@@ -300,7 +302,7 @@ if (child || procs === 1) {
       log(`${cas}: process ${i + 1} of ${procs}`);
       const file = join(dir, `${i}.json`);
       execFileSync(process.execPath, [fileURLToPath(import.meta.url), cas, '--pkg', pkgDir, '--out', file,
-        '--child', ...(quick ? ['--quick'] : [])], { stdio: ['ignore', 'ignore', 'inherit'] });
+        '--child', ...(quick ? ['--quick'] : []), ...(onlyLinks === null ? [] : ['--links', String(onlyLinks)])], { stdio: ['ignore', 'ignore', 'inherit'] });
       parts.push(JSON.parse(readFileSync(file, 'utf8')));
     }
   } finally {

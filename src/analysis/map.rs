@@ -242,7 +242,15 @@ impl PolynomialColumn {
     }
 
     /// The verdict and growth rate at stiffness `k`.
+    ///
+    /// `q(mu) = mu^N + e2 mu^(N-1) + e4 mu^(N-2) [+ e6]` with `e2 = -p2 / 2`,
+    /// `e4 = (p2^2 / 2 - p4) / 4` and `e6 = -(e4 p2 + e2 p4 + p6) / 6` (Newton's identities);
+    /// the growth rate is `max Re sqrt(mu)` over its roots `mu = lambda^2`, counted where it
+    /// exceeds the rounding allowance `POLYNOMIAL_TOLERANCE_FACTOR * eps * (1 + |p2| / 2)`.
     pub fn judge(&self, k: f64) -> (Verdict, f64) {
+        if self.links == 2 {
+            return self.judge_two(k);
+        }
         let (p2, p4) = (poly(&self.p2, k), poly(&self.p4, k));
         let e2 = -0.5 * p2;
         let e4 = 0.25 * (0.5 * p2 * p2 - p4);
@@ -251,29 +259,7 @@ impl PolynomialColumn {
         let s2 = 0.5 * p2.abs();
         let s4 = 0.25 * (0.5 * p2 * p2 + p4.abs());
         let mut roots = [Complex::new(0.0, 0.0); 3];
-        let count = if self.links == 2 {
-            let disc = e2 * e2 - 4.0 * e4;
-            let disc_scale = e2 * e2 + 4.0 * s4;
-            let clean = |x: f64, scale: f64| if x.abs() <= tol * scale { 0.0 } else { x };
-            let (e2c, e4c, disc) = (clean(e2, s2), clean(e4, s4), clean(disc, disc_scale));
-            if disc >= 0.0 {
-                let r = disc.sqrt();
-                // Stable-sign formulas for the two real roots.
-                let q = -0.5 * (e2c + if e2c >= 0.0 { r } else { -r });
-                let (m1, m2) = if q != 0.0 {
-                    (q, e4c / q)
-                } else {
-                    (0.5 * r, -0.5 * r)
-                };
-                roots[0] = Complex::new(m1, 0.0);
-                roots[1] = Complex::new(m2, 0.0);
-            } else {
-                let im = 0.5 * (-disc).sqrt();
-                roots[0] = Complex::new(-0.5 * e2c, im);
-                roots[1] = Complex::new(-0.5 * e2c, -im);
-            }
-            2
-        } else {
+        let count = {
             let p6 = poly(&self.p6, k);
             let e6 = -(e4 * p2 + e2 * p4 + p6) / 6.0;
             let s6 = (s4 * p2.abs() + s2 * p4.abs() + p6.abs()) / 6.0;
@@ -303,6 +289,55 @@ impl PolynomialColumn {
             }
         };
         judge_mu(&roots[..count], tol * (1.0 + s2))
+    }
+
+    /// N = 2: `q(mu) = mu^2 + e2 mu + e4`, its roots by the stable-sign formulas. The same
+    /// operations as the roots and [`judge_mu`] of the general path, so the same bits, with
+    /// what a case does not need left out: a stable cell (real roots, both `<= 0`: the
+    /// discriminant, `e2` and `e4` all `>= 0` after rounding) takes no square root of a root,
+    /// a divergence one (of the larger root: `sqrt` is monotone), and a flutter one complex
+    /// square root (its conjugate's has the same real part).
+    fn judge_two(&self, k: f64) -> (Verdict, f64) {
+        let (p2, p4) = (poly(&self.p2, k), poly(&self.p4, k));
+        let e2 = -0.5 * p2;
+        let e4 = 0.25 * (0.5 * p2 * p2 - p4);
+        let tol = POLYNOMIAL_TOLERANCE_FACTOR * f64::EPSILON;
+        // Scales of the coefficients (magnitudes of the terms they were formed from).
+        let s2 = 0.5 * p2.abs();
+        let s4 = 0.25 * (0.5 * p2 * p2 + p4.abs());
+        let disc = e2 * e2 - 4.0 * e4;
+        let disc_scale = e2 * e2 + 4.0 * s4;
+        let clean = |x: f64, scale: f64| if x.abs() <= tol * scale { 0.0 } else { x };
+        let (e2c, e4c, disc) = (clean(e2, s2), clean(e4, s4), clean(disc, disc_scale));
+        let floor = tol * (1.0 + s2);
+        if disc >= 0.0 {
+            if e2c >= 0.0 && e4c >= 0.0 {
+                return (Verdict::Stable, 0.0);
+            }
+            let r = disc.sqrt();
+            let q = -0.5 * (e2c + if e2c >= 0.0 { r } else { -r });
+            let (m1, m2) = if q != 0.0 {
+                (q, e4c / q)
+            } else {
+                (0.5 * r, -0.5 * r)
+            };
+            // Re sqrt(mu) of a real root: sqrt(mu) for mu > 0, else 0 (NaN never counts).
+            let m = m1.max(m2);
+            let g = if m > 0.0 { m.sqrt() } else { 0.0 };
+            if g > floor {
+                (Verdict::Divergence, g)
+            } else {
+                (Verdict::Stable, 0.0)
+            }
+        } else {
+            let im = 0.5 * (-disc).sqrt();
+            let g = Complex::new(-0.5 * e2c, im).sqrt().re.abs();
+            if g > floor {
+                (Verdict::Flutter, g)
+            } else {
+                (Verdict::Stable, 0.0)
+            }
+        }
     }
 }
 
@@ -460,18 +495,58 @@ pub fn stability_map_with_stats(
     b: &Axis,
     k: &Axis,
 ) -> Result<(StabilityMap, SweepStats)> {
+    if let Some(closed) = closed_form_map(links, b, k, crate::params::Fluid::default())? {
+        return Ok(closed);
+    }
     map_by(links, b, k, |bv, ks, out, stats| {
-        if let Some(col) = PolynomialColumn::new(links, bv)? {
-            for (o, &kv) in out.iter_mut().zip(ks) {
-                *o = col.judge(kv);
-            }
-            stats.closed_form += ks.len();
-            Ok(())
-        } else {
-            stats.add(ColumnSweep::new(links, bv)?.run(ks, out)?);
-            Ok(())
-        }
+        stats.add(ColumnSweep::new(links, bv)?.run(ks, out)?);
+        Ok(())
     })
+}
+
+/// The map of N = 2 or 3 links by the closed form of [`PolynomialColumn`] (`None` for other
+/// N): one column object per `b`, then the cells row by row (`k` outer, `b` inner), so that
+/// both arrays are written in their own order, front to back. Each cell is
+/// [`PolynomialColumn::judge`], so the map is the same bit for bit in any order.
+fn closed_form_map(
+    links: usize,
+    b: &Axis,
+    k: &Axis,
+    fluid: crate::params::Fluid,
+) -> Result<Option<(StabilityMap, SweepStats)>> {
+    if !(2..=3).contains(&links) {
+        return Ok(None);
+    }
+    check_map_cost(links, b, k)?;
+    let mut columns = Vec::with_capacity(b.count);
+    for ib in 0..b.count {
+        match PolynomialColumn::with_fluid(links, b.value(ib), fluid)? {
+            Some(col) => columns.push(col),
+            None => return Ok(None),
+        }
+    }
+    let ks = k.values();
+    let cells = b.count * k.count;
+    let mut growth_rate = Vec::with_capacity(cells);
+    let mut verdict = Vec::with_capacity(cells);
+    for &kv in &ks {
+        for col in &columns {
+            let (v, g) = col.judge(kv);
+            verdict.push(v);
+            growth_rate.push(g);
+        }
+    }
+    let stats = SweepStats {
+        closed_form: cells,
+        ..SweepStats::default()
+    };
+    let map = StabilityMap {
+        b: b.values(),
+        k: ks,
+        growth_rate,
+        verdict,
+    };
+    Ok(Some((map, stats)))
 }
 
 /// [`stability_map`] in the fluid model `fluid`. The paper's model takes the fast paths above;
@@ -486,19 +561,15 @@ pub fn stability_map_in(
     if fluid == crate::params::Fluid::default() {
         return stability_map(links, b, k);
     }
+    if let Some((map, _)) = closed_form_map(links, b, k, fluid)? {
+        return Ok(map);
+    }
     Ok(map_by(links, b, k, |bv, ks, out, stats| {
-        if let Some(col) = PolynomialColumn::with_fluid(links, bv, fluid)? {
-            for (o, &kv) in out.iter_mut().zip(ks) {
-                *o = col.judge(kv);
-            }
-            stats.closed_form += ks.len();
-        } else {
-            let line = KLine::with_fluid(links, bv, fluid)?;
-            for (o, &kv) in out.iter_mut().zip(ks) {
-                *o = line.judge(kv)?;
-            }
-            stats.dense += ks.len();
+        let line = KLine::with_fluid(links, bv, fluid)?;
+        for (o, &kv) in out.iter_mut().zip(ks) {
+            *o = line.judge(kv)?;
         }
+        stats.dense += ks.len();
         Ok(())
     })?
     .0)
@@ -1083,6 +1154,86 @@ mod tests {
                     crate::stability::spectrum(&crate::Model::uniform(2, bv, kv).unwrap()).unwrap();
                 assert_eq!(s.verdict, m.verdict[ik * 3 + ib]);
                 assert!((s.growth_rate - m.growth_rate[ik * 3 + ib]).abs() < 1e-9);
+            }
+        }
+    }
+
+    /// The N = 2 closed form as it was first written (both roots, each through its complex
+    /// square root and `judge_mu`): the oracle of `judge_two`, which must give the same bits.
+    fn judge_two_by_roots(col: &PolynomialColumn, k: f64) -> (Verdict, f64) {
+        let (p2, p4) = (poly(&col.p2, k), poly(&col.p4, k));
+        let e2 = -0.5 * p2;
+        let e4 = 0.25 * (0.5 * p2 * p2 - p4);
+        let tol = POLYNOMIAL_TOLERANCE_FACTOR * f64::EPSILON;
+        let s2 = 0.5 * p2.abs();
+        let s4 = 0.25 * (0.5 * p2 * p2 + p4.abs());
+        let disc = e2 * e2 - 4.0 * e4;
+        let disc_scale = e2 * e2 + 4.0 * s4;
+        let clean = |x: f64, scale: f64| if x.abs() <= tol * scale { 0.0 } else { x };
+        let (e2c, e4c, disc) = (clean(e2, s2), clean(e4, s4), clean(disc, disc_scale));
+        let roots = if disc >= 0.0 {
+            let r = disc.sqrt();
+            let q = -0.5 * (e2c + if e2c >= 0.0 { r } else { -r });
+            let (m1, m2) = if q != 0.0 {
+                (q, e4c / q)
+            } else {
+                (0.5 * r, -0.5 * r)
+            };
+            [Complex::new(m1, 0.0), Complex::new(m2, 0.0)]
+        } else {
+            let im = 0.5 * (-disc).sqrt();
+            [Complex::new(-0.5 * e2c, im), Complex::new(-0.5 * e2c, -im)]
+        };
+        judge_mu(&roots, tol * (1.0 + s2))
+    }
+
+    #[test]
+    fn two_links_closed_form_is_the_root_by_root_test_bit_for_bit() {
+        let mut seen = [0usize; 3];
+        // The benchmark's range and beyond it (a flutter region at low k, divergence beyond
+        // the stable window), the edges of every region included.
+        for ib in 0..300 {
+            let b = 0.01 + (1.5 - 0.01) * ib as f64 / 299.0;
+            let col = PolynomialColumn::new(2, b).unwrap().unwrap();
+            for ik in 0..2000 {
+                let k = 6.0 * ik as f64 / 1999.0;
+                let (v, g) = col.judge(k);
+                let (v0, g0) = judge_two_by_roots(&col, k);
+                assert_eq!(v, v0, "b={b} k={k}");
+                assert_eq!(g.to_bits(), g0.to_bits(), "b={b} k={k}: {g} vs {g0}");
+                seen[v.code() as usize] += 1;
+            }
+        }
+        // Every kind of cell was compared.
+        assert!(seen.iter().all(|&n| n > 10_000), "{seen:?}");
+    }
+
+    #[test]
+    fn closed_form_maps_are_their_columns_cell_by_cell() {
+        for (links, fluid) in [
+            (2, crate::params::Fluid::default()),
+            (3, crate::params::Fluid::default()),
+            (
+                2,
+                crate::params::Fluid {
+                    hydro: crate::params::Hydro::Coupled,
+                    gap: 0.1,
+                },
+            ),
+        ] {
+            let b = Axis::b(0.15, 1.4, 7).unwrap();
+            let k = Axis::k(0.0, 3.0, 11).unwrap();
+            let m = stability_map_in(links, &b, &k, fluid).unwrap();
+            assert_eq!((m.b.len(), m.k.len()), (7, 11));
+            for ib in 0..7 {
+                let col = PolynomialColumn::with_fluid(links, m.b[ib], fluid)
+                    .unwrap()
+                    .unwrap();
+                for ik in 0..11 {
+                    let (v, g) = col.judge(m.k[ik]);
+                    assert_eq!(m.verdict[ik * 7 + ib], v, "N={links} ib={ib} ik={ik}");
+                    assert_eq!(m.growth_rate[ik * 7 + ib].to_bits(), g.to_bits());
+                }
             }
         }
     }
