@@ -124,12 +124,44 @@ fn finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-/// Feeds one JSON text to every request type, as the wasm API would after conversion, and
-/// runs the accepted ones when they are cheap (text that is not JSON stops at the parser).
-fn check_request(text: &str) -> Result<(), TestCaseError> {
+/// How far one request text got.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Reached {
+    /// Not JSON: refused by every request type's parser.
+    NotJson,
+    /// JSON, but of no request's shape (a missing, unknown or mistyped key).
+    NotARequest,
+    /// A request's shape: on to the core's validation (and the run, when cheap).
+    Validation,
+}
+
+/// Feeds one text to every request type through its deserializer (the one the wasm binding
+/// reads a JavaScript object with): a text that is not JSON, or not that request, must be
+/// refused with one clear line, never a panic. JSON text then goes on to [`check_value`].
+fn check_request(text: &str) -> Result<Reached, TestCaseError> {
+    let refused = [
+        serde_json::from_str::<EigenRequest>(text).err(),
+        serde_json::from_str::<IntervalsRequest>(text).err(),
+        serde_json::from_str::<MapRequest>(text).err(),
+        serde_json::from_str::<SimulationRequest>(text).err(),
+    ];
+    for e in refused.iter().flatten() {
+        let message = e.to_string();
+        prop_assert!(
+            !message.is_empty() && message.lines().count() == 1,
+            "{text}: {message}"
+        );
+    }
     match serde_json::from_str::<Value>(text) {
-        Ok(value) => check_value(&value).map(|_| ()),
-        Err(_) => Ok(()),
+        Err(_) => {
+            prop_assert!(refused.iter().all(Option::is_some), "{text}: accepted");
+            Ok(Reached::NotJson)
+        }
+        Ok(value) => Ok(if check_value(&value)? {
+            Reached::Validation
+        } else {
+            Reached::NotARequest
+        }),
     }
 }
 
@@ -244,17 +276,42 @@ fn fuzz_wasm_argument_conversion() {
     for s in &seeds {
         check_request(s).unwrap();
     }
+    // Text mutants: each stops somewhere, counted. Most break the JSON (about 77% here), and
+    // those must be refused by the parser with one line; about 4% keep a request's shape and go
+    // on to the core's validation (the value-level mutants below reach it far more often). Both
+    // shares are asserted, with room for the randomness of the cases (at 1%, 5 of 512, more than
+    // three standard deviations below the 4% measured).
+    let tally = std::cell::RefCell::new(Vec::new());
     let mut runner = TestRunner::new(Config {
         cases: cases(512),
         failure_persistence: None,
         ..Config::default()
     });
     runner
-        .run(&mutated(seeds.clone()), |text| check_request(&text))
+        .run(&mutated(seeds.clone()), |text| {
+            tally.borrow_mut().push(check_request(&text)?);
+            Ok(())
+        })
         .unwrap();
+    let tally = tally.into_inner();
+    let count = |r: Reached| tally.iter().filter(|&&x| x == r).count();
+    let (not_json, not_request, validated) = (
+        count(Reached::NotJson),
+        count(Reached::NotARequest),
+        count(Reached::Validation),
+    );
+    println!(
+        "text mutants: {not_json} not JSON, {not_request} not a request, {validated} validated \
+         (of {})",
+        tally.len()
+    );
+    assert!(
+        not_json * 2 >= tally.len() && validated * 100 >= tally.len(),
+        "text mutants: {not_json} not JSON, {validated} validated of {}",
+        tally.len()
+    );
     // Value-level mutants of the seeds that are requests: at least a quarter must still parse
-    // (about 38% do), so that the checks past the parser run; the text mutants above mostly
-    // stop at the parser.
+    // (about 38% do), so that the checks past the parser run.
     let objects: Vec<Value> = seeds
         .iter()
         .filter_map(|s| serde_json::from_str::<Value>(s).ok())
