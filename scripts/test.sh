@@ -3,7 +3,8 @@
 # order and stops at the first failure:
 #   1. cargo fmt --check
 #   2. cargo clippy --all-targets -- -D warnings                         (native)
-#   3. cargo clippy --lib --target wasm32-unknown-unknown -- -D warnings  (wasm)
+#   3. cargo clippy --lib --test wasm_node --target wasm32-unknown-unknown -- -D warnings
+#      (wasm: the library and its Node test)
 #   4. cargo test                                    (fails if no test at all was executed)
 #   5. wasm-pack test --node -- --test wasm_node     (fails unless at least one test passed:
 #      wasm-pack silently skips run_in_browser files and still exits 0)
@@ -77,8 +78,8 @@ run 01-fmt cargo fmt --check
 header "cargo clippy --all-targets -- -D warnings"
 run 02-clippy-native cargo clippy --all-targets -- -D warnings
 
-header "cargo clippy --lib --target wasm32-unknown-unknown -- -D warnings"
-run 03-clippy-wasm cargo clippy --lib --target wasm32-unknown-unknown -- -D warnings
+header "cargo clippy --lib --test wasm_node --target wasm32-unknown-unknown -- -D warnings"
+run 03-clippy-wasm cargo clippy --lib --test wasm_node --target wasm32-unknown-unknown -- -D warnings
 
 header "cargo test"
 run 04-cargo-test cargo test

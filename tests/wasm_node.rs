@@ -183,10 +183,9 @@ fn simulation_method_is_selectable() {
     let limits = wasm::limits().map_err(message).unwrap();
     assert_eq!(get(&limits, "maxLinks").as_f64(), Some(128.0));
     assert_eq!(get(&limits, "maxLinksPage").as_f64(), Some(64.0));
-    let ev: JsValue = wasm::eigen(js(r#"{"links": 100, "b": 0.2, "k": 700}"#))
+    let ev = wasm::eigen(js(r#"{"links": 100, "b": 0.2, "k": 700}"#))
         .map_err(message)
-        .unwrap()
-        .into();
+        .unwrap();
     assert_eq!(f64s(&get(&ev, "eigenvalues")).len(), 2 * 201);
     let e = wasm::stability_map(js(r#"{"links": 65, "b": [0.1, 1, 2], "k": [0, 1, 2]}"#))
         .map(|_| ())
@@ -280,6 +279,8 @@ fn url_state_parses_and_round_trips() {
             .unwrap();
     let state = get(&out, "state");
     assert_eq!(get(&state, "links").as_f64(), Some(3.0));
+    // A page state has no view of its own (an element's has, parseEmbed).
+    assert!(get(&out, "view").is_undefined());
     // The hostile second `b` is rejected and the first, valid one stays.
     assert_eq!(get(&state, "b").as_f64(), Some(0.25));
     let errors: js_sys::Array = get(&out, "errors").dyn_into().unwrap();
@@ -300,6 +301,15 @@ fn eigen_sweep_is_pointwise_eigen() {
     assert_eq!(get(&out, "perPoint").as_f64(), Some(5.0));
     let ev = f64s(&get(&out, "eigenvalues"));
     assert_eq!(ev.len(), 3 * 5 * 2);
+    // The four non-zero eigenvalues of each point by rank, from the largest part down.
+    for key in ["rankedRe", "rankedIm"] {
+        let ranked = f64s(&get(&out, key));
+        assert_eq!(ranked.len(), 3 * 4, "{key}");
+        assert!(
+            ranked.chunks(4).all(|r| r.windows(2).all(|w| w[0] >= w[1])),
+            "{key}"
+        );
+    }
     let verdict = get(&out, "verdict")
         .dyn_into::<Uint8Array>()
         .unwrap()

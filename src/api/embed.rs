@@ -8,7 +8,7 @@
 //! page-only keys `embed` and `views` are refused: an element shows one view and is always
 //! compact.
 
-use crate::error::Error;
+use crate::error::{Error, quoted};
 use crate::state::{FieldError, KEYS, PageState, VIEWS};
 
 /// The page-only keys an element does not take.
@@ -73,7 +73,7 @@ impl EmbedState {
                             field: "view".into(),
                             message: Error::input(
                                 "view",
-                                format!("'{value}'"),
+                                quoted(&value),
                                 format!("must be one of {}", known.join(", ")),
                             )
                             .to_string(),
@@ -84,7 +84,7 @@ impl EmbedState {
                     field: key.into(),
                     message: Error::input(
                         "key",
-                        format!("'{key}'"),
+                        quoted(key),
                         "belongs to the explorer page; an embedded element shows one view, named by view",
                     )
                     .to_string(),
@@ -94,7 +94,7 @@ impl EmbedState {
                     field: "query".into(),
                     message: Error::input(
                         "key",
-                        format!("'{}'", crate::state::decode(key)),
+                        quoted(&crate::state::decode(key)),
                         format!("is not one of {}", keys().join(", ")),
                     )
                     .to_string(),

@@ -200,6 +200,11 @@ pub struct SweepResult {
     pub per_point: usize,
     /// The index of each `k`'s structural zero, `-1` if absent.
     pub zero_index: Array<f64>,
+    /// `count x ranks`: the real parts of each `k`'s non-zero eigenvalues by rank ([`ranked`]),
+    /// from the largest down (`NaN` past a point's own count, never in practice).
+    pub ranked_re: Array<f64>,
+    /// The imaginary parts by rank, as `ranked_re`.
+    pub ranked_im: Array<f64>,
     /// The stable intervals `[lo0, hi0, lo1, hi1, ...]` of the interval search, when one was
     /// asked for and succeeded.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -214,7 +219,19 @@ impl SweepResult {
     pub fn new(k: Vec<f64>, spectra: &[Spectrum]) -> Self {
         let per_point = spectra.first().map_or(0, |s| s.eigenvalues.len());
         let pairs: Vec<[f64; 2]> = spectra.iter().flat_map(eigenvalue_pairs).collect();
+        let nonzero: Vec<_> = spectra.iter().map(Spectrum::nonzero_eigenvalues).collect();
+        let ranks = nonzero.iter().map(Vec::len).max().unwrap_or(0);
+        let by_rank = |part| {
+            let rows = nonzero.iter().flat_map(|ev| {
+                let mut row = ranked(ev, part);
+                row.resize(ranks, f64::NAN);
+                row
+            });
+            Array::new(&[spectra.len(), ranks], rows.collect())
+        };
         SweepResult {
+            ranked_re: by_rank(0),
+            ranked_im: by_rank(1),
             k: Array::list(k),
             eigenvalues: Array::new(
                 &[spectra.len(), per_point, 2],
@@ -311,6 +328,74 @@ impl MapResult {
             k: Array::list(m.k),
         }
     }
+}
+
+/// Part `part` (0 real, 1 imaginary) of each of `eigenvalues` (`[re, im]`), sorted from the
+/// largest down: the rule by which a sweep in `k` is drawn (the paper's Fig. 2, `linkfish
+/// figures`, the page's eigenvalue view). Line `j` joins the `j`-th largest at every `k`; sorted
+/// parts are continuous in `k` (order statistics of continuous functions), so each rank draws as
+/// one line.
+pub fn ranked(eigenvalues: &[[f64; 2]], part: usize) -> Vec<f64> {
+    let mut values: Vec<f64> = eigenvalues.iter().map(|z| z[part]).collect();
+    values.sort_by(|a, b| b.total_cmp(a));
+    values
+}
+
+/// A number as the CSV files write it: rounded to 12 significant digits (far below every
+/// quantity's accuracy but the grid coordinates'), then in the shortest form that reads back
+/// the same; `NaN`, `inf` and `-inf` spelled out.
+pub fn csv_number(v: f64) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return format!("{}", if v == 0.0 { 0.0 } else { v });
+    }
+    let rounded: f64 = format!("{v:.11e}").parse().unwrap_or(v);
+    format!("{rounded}")
+}
+
+/// A stability map as CSV: `b,k,verdict,growth_rate`, one line per cell, `b` fastest (the
+/// layout of [`StabilityMap`]: cell `ik * b.len() + ib`). The map files of `linkfish figures`
+/// and the page's map export (the wasm `mapCsv`). An error if the lengths do not fit.
+pub fn map_csv(
+    b: &[f64],
+    k: &[f64],
+    verdict: &[Verdict],
+    growth_rate: &[f64],
+) -> crate::Result<String> {
+    let cells = b.len() * k.len();
+    if verdict.len() != cells || growth_rate.len() != cells {
+        return Err(crate::Error::input(
+            "map",
+            format!(
+                "{} b x {} k values, {} verdicts, {} growth rates",
+                b.len(),
+                k.len(),
+                verdict.len(),
+                growth_rate.len()
+            ),
+            "needs one verdict and one growth rate per cell",
+        ));
+    }
+    let mut out = String::from("b,k,verdict,growth_rate\n");
+    let rows = k.iter().flat_map(|k| b.iter().map(move |b| (b, k)));
+    for (i, (b, k)) in rows.enumerate() {
+        let (v, g) = (verdict[i].as_str(), csv_number(growth_rate[i]));
+        out.push_str(&format!("{},{},{v},{g}\n", csv_number(*b), csv_number(*k)));
+    }
+    Ok(out)
+}
+
+/// The verdicts of bulk verdict codes ([`Verdict::code`]); an error naming the first unknown
+/// code.
+pub fn verdicts_of_codes(codes: &[u8]) -> crate::Result<Vec<Verdict>> {
+    const ALL: [Verdict; 3] = [Verdict::Stable, Verdict::Divergence, Verdict::Flutter];
+    codes
+        .iter()
+        .map(|&c| {
+            ALL.into_iter()
+                .find(|v| v.code() == c)
+                .ok_or_else(|| crate::Error::input("verdict code", c, "must be 0 (stable), 1 or 2"))
+        })
+        .collect()
 }
 
 /// Columns of stable intervals (`stabilityBoundaries()`, `kappaRegion()`,
@@ -561,5 +646,23 @@ mod tests {
                 assert_eq!(v["verdict"][ik][ib], m.verdict[ik * 3 + ib].as_str());
             }
         }
+    }
+
+    #[test]
+    fn a_map_as_csv_lists_its_cells_b_fastest() {
+        let codes = [Verdict::Stable.code(), Verdict::Flutter.code()];
+        let verdict = verdicts_of_codes(&codes).unwrap();
+        assert_eq!(verdict, [Verdict::Stable, Verdict::Flutter]);
+        let csv = map_csv(&[0.1, 0.2], &[1.0], &verdict, &[0.0, 0.25]).unwrap();
+        assert_eq!(
+            csv,
+            "b,k,verdict,growth_rate\n0.1,1,stable,0\n0.2,1,flutter,0.25\n"
+        );
+        // Rounded to 12 significant digits, as every CSV file of linkfish.
+        assert_eq!(csv_number(0.1 + 0.2), "0.3");
+        assert_eq!(csv_number(f64::NAN), "NaN");
+        assert!(map_csv(&[0.1], &[1.0], &[], &[]).is_err());
+        let e = verdicts_of_codes(&[0, 3]).unwrap_err().to_string();
+        assert_eq!(e, "invalid verdict code = 3: must be 0 (stable), 1 or 2");
     }
 }

@@ -68,7 +68,8 @@ pub fn links_from_page(value: f64) -> Result<usize> {
 }
 
 /// Declares a request: a `Deserialize` struct whose keys are its fields in camelCase, unknown
-/// keys refused by serde (no list of keys kept by hand). `+ fluid` adds the fields of every
+/// keys refused by serde (no list of keys kept by hand); `Serialize` with the same keys, for
+/// the requests the core builds itself (a page state's, [`crate::state::PageState`]). `+ fluid` adds the fields of every
 /// request that takes a fluid model, `hydro` and `gap`, and [`fluid`](EigenRequest::fluid),
 /// their validated [`Fluid`].
 macro_rules! request {
@@ -94,7 +95,7 @@ macro_rules! request {
     };
     ($(#[$m:meta])* pub struct $name:ident { $($body:tt)* }) => {
         $(#[$m])*
-        #[derive(Debug, Clone, PartialEq, Deserialize)]
+        #[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
         #[serde(rename_all = "camelCase", deny_unknown_fields)]
         pub struct $name { $($body)* }
     };
@@ -168,8 +169,15 @@ fn check_interval_search(links: usize, k_max: f64) -> Result<()> {
 /// An axis as `[lo, hi, count]`.
 pub type AxisSpec = [f64; 3];
 
+/// The axis `spec` of the input `name`: ends in `[min, max]`, at most
+/// [`limits::GRID_AXIS_MAX`] values.
 fn axis(name: &str, spec: AxisSpec, min: f64, max: f64) -> Result<Axis> {
-    let count = count_from(&format!("{name} count"), spec[2], 1, limits::GRID_AXIS_MAX)?;
+    axis_up_to(name, spec, min, max, limits::GRID_AXIS_MAX)
+}
+
+/// [`axis`] with at most `max_count` values.
+fn axis_up_to(name: &str, spec: AxisSpec, min: f64, max: f64, max_count: usize) -> Result<Axis> {
+    let count = count_from(&format!("{name} count"), spec[2], 1, max_count)?;
     Axis::new(name, spec[0], spec[1], count, min, max)
 }
 
@@ -494,14 +502,12 @@ pub struct ContinuumBoundariesRequest {
 impl ContinuumBoundariesRequest {
     /// Runs the beam's interval search at every `b`: its stable `kappa`-intervals per column.
     pub fn run(&self) -> Result<Vec<crate::map::BoundaryColumn>> {
-        let count = count_from("b count", self.b[2], 1, CONTINUUM_COLUMNS_MAX)?;
-        let b = Axis::new(
+        let b = axis_up_to(
             "b",
-            self.b[0],
-            self.b[1],
-            count,
+            self.b,
             limits::B_MIN,
             limits::B_MAX,
+            CONTINUUM_COLUMNS_MAX,
         )?;
         b.values()
             .into_iter()

@@ -25,7 +25,9 @@
 
 use crate::error::{Error, quoted};
 use crate::paper;
-use crate::params::{Hydro, check_gap, check_positive, check_range, fmt_value, limits};
+use crate::params::{
+    Hydro, JointValues, Model, check_gap, check_positive, check_range, fmt_value, limits,
+};
 use crate::request::{self, links_from_page};
 
 /// Longest query string accepted; longer ones are rejected whole.
@@ -326,13 +328,9 @@ impl PageState {
         state.k_range = ranges.1;
         if state.hydro == Hydro::Coupled {
             // The coupled model's own ranges (b and gap), for the point and the map's b range.
-            let check = |b: f64| {
-                crate::params::Model::uniform(state.links, b, 0.0)
-                    .and_then(|m| m.with_hydro(Hydro::Coupled, state.gap))
-            };
             let bad = [state.b, state.b_range[0], state.b_range[1]]
                 .into_iter()
-                .find_map(|b| check(b).err());
+                .find_map(|b| state.model_at(b).err());
             if let Some(e) = bad {
                 errors.push(field_error("hydro", e));
                 state.hydro = Hydro::Decoupled;
@@ -356,9 +354,20 @@ impl PageState {
 
     /// The state's body in its fluid, validated by the core (what the state's run and verdict
     /// are of).
-    pub fn model(&self) -> Result<crate::params::Model, Error> {
+    pub fn model(&self) -> Result<Model, Error> {
+        self.model_at(self.b)
+    }
+
+    /// [`PageState::model`] at another aspect ratio `b` (the ends of the map's range).
+    pub fn model_at(&self, b: f64) -> Result<Model, Error> {
         let k = (self.links > 1).then(|| self.k.clone().into());
-        crate::params::Model::new(self.links, self.b, k)?.with_hydro(self.hydro, self.gap)
+        Model::new(self.links, b, k)?.with_hydro(self.hydro, self.gap)
+    }
+
+    /// The one value of `k` that the views of uniform `k` (the map, the sweep) mark for this
+    /// state: `k`, or the mean of per-joint values ([`JointValues::mean`]); `None` for one link.
+    pub fn k_mark(&self) -> Option<f64> {
+        JointValues::of(&self.k).mean()
     }
 
     /// The samples of the state's run as the page draws it: about [`RUN_SAMPLES_PER_TIME`] per
@@ -379,6 +388,69 @@ impl PageState {
     /// cells over the map's `k` range ([`crate::map::Axis::k_cells`]).
     pub fn sweep_axis(&self) -> Result<crate::map::Axis, Error> {
         crate::map::Axis::k_cells(self.k_range, SWEEP_POINTS)
+    }
+
+    /// The fluid fields of the state's requests: none for the paper's model (decoupled, touching
+    /// tips), and none for one link (a rigid ellipse alone has no neighbour: no coupling, no gap).
+    fn fluid_fields(&self) -> (Option<String>, Option<f64>) {
+        if self.links < 2 {
+            return (None, None);
+        }
+        let hydro = (self.hydro != Hydro::Decoupled).then(|| self.hydro.as_str().to_string());
+        (hydro, (self.gap != 0.0).then_some(self.gap))
+    }
+
+    /// The state's stiffness as its requests give it: one value if uniform, else the list; none
+    /// for one link.
+    fn k_field(&self) -> Option<JointValues> {
+        (self.links > 1).then(|| JointValues::of(&self.k))
+    }
+
+    /// The verdict's request (the wasm `eigen`): the state's body in its fluid.
+    pub fn eigen_request(&self) -> request::EigenRequest {
+        let (hydro, gap) = self.fluid_fields();
+        request::EigenRequest {
+            links: self.links as f64,
+            b: self.b,
+            k: self.k_field(),
+            hydro,
+            gap,
+        }
+    }
+
+    /// The run's request (the wasm `Simulation` and `simulate`): the state's body, initial
+    /// shape, speed and length, with the samples the page draws ([`PageState::run_samples`]).
+    pub fn simulation_request(&self) -> request::SimulationRequest {
+        let (hydro, gap) = self.fluid_fields();
+        request::SimulationRequest {
+            links: self.links as f64,
+            b: self.b,
+            k: self.k_field(),
+            theta0: (self.links > 1).then(|| JointValues::of(&self.theta0)),
+            t_end: self.t_end,
+            samples: Some(self.run_samples() as f64),
+            rtol: None,
+            speed: Some(self.speed),
+            method: None,
+            hydro,
+            gap,
+        }
+    }
+
+    /// The eigenvalue view's request (the wasm `eigenSweep`, `linkfish snapshot --view eigen`):
+    /// the state's chain and fluid along [`PageState::sweep_axis`], with the interval search up
+    /// to [`PageState::k_search`].
+    pub fn sweep_request(&self) -> Result<request::SweepRequest, Error> {
+        let k = self.sweep_axis()?;
+        let (hydro, gap) = self.fluid_fields();
+        Ok(request::SweepRequest {
+            links: self.links as f64,
+            b: self.b,
+            k: [k.lo, k.hi, k.count as f64],
+            k_max: Some(self.k_search()),
+            hydro,
+            gap,
+        })
     }
 
     /// A snapshot time typed as `text` in a run of this state: `None` for the empty text (the
@@ -418,22 +490,18 @@ impl PageState {
             }
             _ => return out,
         };
-        let uniform = |v: &[f64]| !v.is_empty() && v.iter().all(|&x| x == v[0]);
-        let mut k = match self.k.as_slice() {
-            [] => last_k,
-            ks if uniform(ks) => ks[0],
-            ks => ks.iter().sum::<f64>() / ks.len() as f64,
-        };
+        let given = JointValues::of(&self.k);
+        let mut k = given.mean().unwrap_or(last_k);
         if self.links >= 2 && self.k_range == default_k_range(self.links) {
             out.push(("kmax", Some(format!("{}", default_k_range(n)[1]))));
-            if uniform(&self.k) {
+            if let JointValues::Uniform(_) = given {
                 let scaled = k * crate::limit::k_ref(n) / crate::limit::k_ref(self.links);
                 k = format!("{scaled:.3e}").parse().unwrap_or(scaled);
             }
         }
         out[1].1 = Some(format!("{k}"));
-        if uniform(&self.theta0) {
-            out[2].1 = Some(vec![format!("{}", self.theta0[0]); n - 1].join(","));
+        if let JointValues::Uniform(theta0) = JointValues::of(&self.theta0) {
+            out[2].1 = Some(vec![format!("{theta0}"); n - 1].join(","));
         }
         out
     }
@@ -497,10 +565,9 @@ impl PageState {
                 .collect::<Vec<_>>()
                 .join(",")
         };
-        let k = if !self.k.is_empty() && self.k.iter().all(|&x| x == self.k[0]) {
-            format!("{}", self.k[0])
-        } else {
-            list(&self.k)
+        let k = match JointValues::of(&self.k) {
+            JointValues::Uniform(k) => format!("{k}"),
+            JointValues::PerJoint(ks) => list(&ks),
         };
         let shape = if self.links > 1 {
             format!("&k={k}&theta0={}", list(&self.theta0))
@@ -618,6 +685,30 @@ mod tests {
         let c = own.links_changes("3", 0.4);
         assert_eq!(get(&c, "kmax"), None);
         assert_eq!(get(&c, "k"), Some(Some("0.4".into())));
+        // Per-joint values carry over as their mean, unscaled; per-joint angles reset.
+        let per_joint = PageState {
+            links: 3,
+            k: vec![0.25, 0.75],
+            theta0: vec![0.01, -0.02],
+            k_range: default_k_range(3),
+            ..PageState::default()
+        };
+        assert_eq!(per_joint.k_mark(), Some(0.5));
+        let c = per_joint.links_changes("4", 9.0);
+        assert_eq!(get(&c, "k"), Some(Some("0.5".into())));
+        assert_eq!(get(&c, "theta0"), Some(None));
+        // One link has no k: the last one comes back.
+        let one = PageState {
+            links: 1,
+            k: vec![],
+            theta0: vec![],
+            ..PageState::default()
+        };
+        assert_eq!(one.k_mark(), None);
+        assert_eq!(
+            get(&one.links_changes("2", 0.7), "k"),
+            Some(Some("0.7".into()))
+        );
     }
 
     #[test]
@@ -636,6 +727,30 @@ mod tests {
             ..PageState::default()
         };
         assert_eq!(far.k_search(), limits::K_MAX_SEARCH);
+    }
+
+    #[test]
+    fn the_requests_of_a_state_are_of_its_model() {
+        let (s, e) =
+            PageState::parse("n=3&b=0.3&k=0.5,0.9&theta0=0.01&hydro=coupled&gap=0.1&bmin=0.1");
+        assert!(e.is_empty(), "{e:?}");
+        // The verdict's request builds the state's own model.
+        assert_eq!(s.eigen_request().model(), s.model());
+        let run = s.simulation_request().config().unwrap();
+        assert_eq!(run.model, s.model().unwrap());
+        assert_eq!(run.theta0, vec![0.01, 0.01]);
+        assert_eq!(
+            (run.speed, run.t_end, run.samples),
+            (s.speed, s.t_end, s.run_samples())
+        );
+        let sweep = s.sweep_request().unwrap();
+        assert_eq!(sweep.fluid().unwrap(), s.model().unwrap().fluid());
+        assert_eq!(sweep.k_max, Some(s.k_search()));
+        // The paper's model sends no fluid fields, one link no k (as JavaScript sent them).
+        let one = PageState::parse("n=1").0.eigen_request();
+        assert_eq!((one.k, one.hydro, one.gap), (None, None, None));
+        let k = PageState::parse("n=4&k=0.5").0.eigen_request().k;
+        assert_eq!(k, Some(JointValues::Uniform(0.5)));
     }
 
     #[test]

@@ -191,6 +191,20 @@ pub fn stability_map(args: JsValue) -> Result<JsValue, JsError> {
     result(&MapResult::new(links, fluid, m))
 }
 
+/// `mapCsv(b, k, verdict, growthRate)`: a stability map (the cell centres `b` and `k`, the
+/// verdict codes and growth rates, row-major as `stabilityMap` returns them) as the CSV of
+/// `linkfish figures`: `b,k,verdict,growth_rate`, one line per cell.
+#[wasm_bindgen(js_name = mapCsv)]
+pub fn map_csv(
+    b: &[f64],
+    k: &[f64],
+    verdict: &[u8],
+    growth_rate: &[f64],
+) -> Result<String, JsError> {
+    let verdict = crate::output::verdicts_of_codes(verdict).map_err(js_error)?;
+    crate::output::map_csv(b, k, &verdict, growth_rate).map_err(js_error)
+}
+
 /// `stabilityBoundaries({links, b: [lo, hi, count], kMax})`: the stable intervals at every `b`.
 ///
 /// Returns `{b: Float64Array, counts: Uint32Array, intervals: Float64Array}`: column `i` has
@@ -283,19 +297,29 @@ pub fn kappa_region(args: JsValue) -> Result<JsValue, JsError> {
     result(&ColumnsResult::new(&req.run().map_err(js_error)?))
 }
 
+/// A parsed query as JavaScript sees it: `{state, errors}` (`parseState`) or `{state, view,
+/// errors}` (`parseEmbed`), every rejected value listed and kept at its default.
+#[derive(serde::Serialize)]
+struct Parsed {
+    state: crate::state::PageState,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    view: Option<String>,
+    errors: Vec<crate::state::FieldError>,
+}
+
 /// `parseState(query)`: the page state from a URL query string (see `state.rs` for the keys).
 ///
-/// Returns `{state: {links, b, k, theta0, speed, tEnd, bRange, kRange, embed, views},
-/// errors: [{field, message}]}`; every rejected value keeps its default and is listed.
+/// Returns `{state: {links, b, k, theta0, speed, tEnd, bRange, kRange, embed, views, hydro,
+/// gap}, errors: [{field, message}]}`.
 #[wasm_bindgen(js_name = parseState)]
 pub fn parse_state(query: &str) -> Result<JsValue, JsError> {
-    #[derive(serde::Serialize)]
-    struct Parsed {
-        state: crate::state::PageState,
-        errors: Vec<crate::state::FieldError>,
-    }
     let (state, errors) = crate::state::PageState::parse(query);
-    result(&Parsed { state, errors })
+    let view = None;
+    result(&Parsed {
+        state,
+        view,
+        errors,
+    })
 }
 
 /// `parseEmbed(query)`: the attributes of one `<linkfish-view>` element, given as a query string
@@ -305,16 +329,11 @@ pub fn parse_state(query: &str) -> Result<JsValue, JsError> {
 /// Returns `{state: {...as parseState...}, view, errors: [{field, message}]}`.
 #[wasm_bindgen(js_name = parseEmbed)]
 pub fn parse_embed(query: &str) -> Result<JsValue, JsError> {
-    #[derive(serde::Serialize)]
-    struct Parsed {
-        state: crate::state::PageState,
-        view: String,
-        errors: Vec<crate::state::FieldError>,
-    }
-    let (embed, errors) = crate::embed::EmbedState::parse(query);
+    let (crate::embed::EmbedState { state, view }, errors) = crate::embed::EmbedState::parse(query);
+    let view = Some(view);
     result(&Parsed {
-        state: embed.state,
-        view: embed.view,
+        state,
+        view,
         errors,
     })
 }
@@ -376,6 +395,31 @@ pub fn defaults() -> Result<JsValue, JsError> {
     })
 }
 
+/// `stateRequests(state)`: the requests the views of a state send, built by the core
+/// ([`crate::state::PageState::eigen_request`] and its siblings): `{eigen, simulation, sweep}`,
+/// the arguments of `eigen`, `Simulation` / `simulate` and `eigenSweep` (`sweep` is `null`
+/// below 2 links, which have no `k` to sweep).
+#[wasm_bindgen(js_name = stateRequests)]
+pub fn state_requests(state: JsValue) -> Result<JsValue, JsError> {
+    let s = page_state(state)?;
+    #[derive(serde::Serialize)]
+    struct Requests {
+        eigen: EigenRequest,
+        simulation: SimulationRequest,
+        sweep: Option<SweepRequest>,
+    }
+    let sweep = if s.links >= 2 {
+        Some(s.sweep_request().map_err(js_error)?)
+    } else {
+        None
+    };
+    result(&Requests {
+        eigen: s.eigen_request(),
+        simulation: s.simulation_request(),
+        sweep,
+    })
+}
+
 /// `runSamples(state)`: the samples of a state's run as the page draws it
 /// ([`crate::state::PageState::run_samples`]).
 #[wasm_bindgen(js_name = runSamples)]
@@ -388,17 +432,16 @@ pub fn run_samples(state: JsValue) -> Result<usize, JsError> {
 /// `kMax` of `stableIntervals` ([`crate::state::PageState::k_search`]).
 #[wasm_bindgen(js_name = sweepGrid)]
 pub fn sweep_grid(state: JsValue) -> Result<JsValue, JsError> {
-    let s = page_state(state)?;
-    let k = s.sweep_axis().map_err(js_error)?;
+    let req = page_state(state)?.sweep_request().map_err(js_error)?;
     #[derive(serde::Serialize)]
     #[serde(rename_all = "camelCase")]
     struct Grid {
         k: [f64; 3],
-        k_max: f64,
+        k_max: Option<f64>,
     }
     result(&Grid {
-        k: [k.lo, k.hi, k.count as f64],
-        k_max: s.k_search(),
+        k: req.k,
+        k_max: req.k_max,
     })
 }
 

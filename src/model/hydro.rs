@@ -204,6 +204,16 @@ pub fn min_gap(b: f64) -> f64 {
     g.max(crate::params::limits::GAP_MIN_COUPLED)
 }
 
+/// The largest aspect ratio, to two decimals, at which [`min_gap`] is still its floor
+/// [`GAP_MIN_COUPLED`](crate::params::limits::GAP_MIN_COUPLED) (0.85): the tip rule of
+/// [`min_gap`] solved for `b` at that gap, rounded down. The help texts quote it.
+pub fn b_max_at_gap_floor() -> f64 {
+    let cap = MAX_POINTS as f64;
+    let floor = crate::params::limits::GAP_MIN_COUPLED;
+    let b = (cap / 32.0 * floor.powf(TIP_POWER)).min(floor / (40.0 / cap).powi(2));
+    (b * 100.0).floor() / 100.0
+}
+
 /// One ellipse's mesh in its own frame and its configuration-independent blocks.
 #[derive(Debug)]
 struct Mesh {

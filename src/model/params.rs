@@ -257,7 +257,7 @@ pub fn check_gap(gap: f64) -> Result<f64> {
 /// for every joint, or one per joint. The CLI, JavaScript (a number or an array) and the URL
 /// (`0.4` or `0.4,0.5`) all give this form, and [`JointValues::for_links`] holds the one rule
 /// they are all checked by.
-#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(untagged)]
 pub enum JointValues {
     /// The same value at every joint.
@@ -291,6 +291,27 @@ pub fn joint_rule(links: usize) -> String {
 }
 
 impl JointValues {
+    /// The shortest form of per-joint values: [`JointValues::Uniform`] when there is at least
+    /// one value and every value equals the first, else the list. The one "all values equal"
+    /// rule of the page's URL, its controls and the CLI's pictures.
+    pub fn of(values: &[f64]) -> Self {
+        match values {
+            [first, rest @ ..] if rest.iter().all(|x| x == first) => JointValues::Uniform(*first),
+            _ => JointValues::PerJoint(values.to_vec()),
+        }
+    }
+
+    /// The one value that a view of uniform `k` (a map, a sweep) marks for these values: the
+    /// uniform value, or the mean `(x_1 + ... + x_{N-1}) / (N - 1)` of a list; `None` for no
+    /// value (one link).
+    pub fn mean(&self) -> Option<f64> {
+        match self {
+            JointValues::Uniform(x) => Some(*x),
+            JointValues::PerJoint(v) if v.is_empty() => None,
+            JointValues::PerJoint(v) => Some(v.iter().sum::<f64>() / v.len() as f64),
+        }
+    }
+
     /// The `links - 1` values, each checked to be finite and in `[lo, hi]`: a uniform value
     /// stands for every joint, a list must have one value per joint (one link takes none). The
     /// error names the input as `name` (one value) or `name[i]` (joint `i` of a list).
@@ -504,6 +525,27 @@ mod tests {
         assert!(Model::new(1, 0.2, Some(Stiffness::Uniform(1.0))).is_err());
         assert!(Model::new(2, 0.2, None).is_err());
         assert!(Model::new(1, 0.2, None).is_ok());
+    }
+
+    #[test]
+    fn joint_values_are_uniform_only_when_all_equal() {
+        assert_eq!(JointValues::of(&[0.4, 0.4]), JointValues::Uniform(0.4));
+        assert_eq!(JointValues::of(&[0.4]), JointValues::Uniform(0.4));
+        assert_eq!(
+            JointValues::of(&[0.4, 0.5]),
+            JointValues::PerJoint(vec![0.4, 0.5])
+        );
+        assert_eq!(JointValues::of(&[]), JointValues::PerJoint(vec![]));
+        assert_eq!(JointValues::of(&[0.25, 0.5, 0.75]).mean(), Some(0.5));
+        assert_eq!(JointValues::Uniform(0.3).mean(), Some(0.3));
+        assert_eq!(JointValues::of(&[]).mean(), None);
+    }
+
+    #[test]
+    fn the_gap_floor_holds_up_to_the_b_quoted_for_it() {
+        let b = crate::hydro::b_max_at_gap_floor();
+        assert_eq!(crate::hydro::min_gap(b), limits::GAP_MIN_COUPLED);
+        assert!(crate::hydro::min_gap(b + 0.01) > limits::GAP_MIN_COUPLED);
     }
 
     #[test]

@@ -146,6 +146,25 @@ fn one_value_stands_for_every_joint_as_in_the_url_and_javascript() {
 }
 
 #[test]
+fn help_texts_quote_the_core_tables() {
+    // --gap: the coupled model's floor and the b up to which it holds (hydro::min_gap).
+    let (_, out, _) = linkfish(&["eig", "--help"]);
+    let floor = format!(
+        "at least {} for b <= {}",
+        linkfish::params::limits::GAP_MIN_COUPLED,
+        linkfish::hydro::b_max_at_gap_floor()
+    );
+    assert!(out.contains(&floor), "{out}");
+    // snapshot: every view an element shows and every key of its state.
+    let (_, out, _) = linkfish(&["snapshot", "--help"]);
+    assert!(out.contains(&linkfish::embed::views().join(", ")), "{out}");
+    assert!(
+        out.contains(&linkfish::embed::keys()[1..].join(", ")),
+        "{out}"
+    );
+}
+
+#[test]
 fn every_subcommand_has_help() {
     for sub in ["eig", "intervals", "map", "simulate", "limit"] {
         let (code, out, _) = linkfish(&[sub, "--help"]);

@@ -12,7 +12,7 @@ use linkfish::request::{
     joint_values, number,
 };
 use linkfish::simulate::DEFAULT_RTOL;
-use linkfish::{Error, map, simulate, stability};
+use linkfish::{Error, hydro, map, simulate, stability};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -45,8 +45,9 @@ enum Command {
     /// Every figure of the paper (SVG + CSV) and its Table 1 into a directory; prints a JSON
     /// list of the files written
     Figures(crate::figures::FiguresArgs),
-    /// One view (map, eigen, animation, energy, snapshots, verdict) for one state as SVG, the
-    /// static copy of a <linkfish-view> element; prints a JSON line about the file written
+    #[command(about = format!(
+        "One view ({}) for one state as SVG, the static copy of a <linkfish-view> element; \
+         prints a JSON line about the file written", linkfish::embed::views().join(", ")))]
     Snapshot(crate::snapshot::SnapshotArgs),
 }
 
@@ -103,9 +104,9 @@ struct FluidArgs {
     hydro: Option<String>,
     #[arg(long, value_name = "G", allow_hyphen_values = true, help = format!(
         "Gap between neighbouring tips in the straight chain, hinges midway (0 to {}, default 0; \
-         the coupled model needs at least {} for b <= 0.8, rising with b to {} at \
-         b = {})", limits::GAP_MAX, linkfish::hydro::min_gap(0.8),
-         linkfish::hydro::min_gap(linkfish::hydro::B_MAX_COUPLED), linkfish::hydro::B_MAX_COUPLED))]
+         the coupled model needs at least {} for b <= {}, rising with b to {} at \
+         b = {})", limits::GAP_MAX, limits::GAP_MIN_COUPLED, hydro::b_max_at_gap_floor(),
+         hydro::min_gap(hydro::B_MAX_COUPLED), hydro::B_MAX_COUPLED))]
     gap: Option<String>,
 }
 

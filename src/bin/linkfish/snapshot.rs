@@ -23,11 +23,11 @@ use crate::figures::{
     draw_body, draw_map, equal_aspect, font, min_max, svg,
 };
 use clap::Args;
-use linkfish::embed::EmbedState;
+use linkfish::embed::{self, EmbedState};
 use linkfish::kinematics::SEMI_MAJOR;
+use linkfish::params::JointValues;
 use linkfish::stability::{self, Verdict};
 use linkfish::state::PageState;
-use linkfish::{Model, boundary};
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use serde_json::json;
@@ -35,15 +35,16 @@ use std::path::PathBuf;
 
 /// Renders one view for one state to SVG (a static copy of a `<linkfish-view>` element).
 #[derive(Args, Debug)]
-#[command(
-    after_help = "The state takes the explorer URL's keys (n, b, k, theta0, speed, t, bmin, bmax, \
-kmin, kmax), with the same defaults and checks, e.g. --state 'n=3&b=0.2&k=0.8&theta0=0.01,-0.02&t=100'. \
-Output: on success, stdout carries one JSON object {\"file\", \"bytes\", \"view\", \"state\", \
-\"summary\"}. Bad input exits with status 2 and one error line on stderr."
-)]
+#[command(after_help = format!(
+    "The state takes the explorer URL's keys ({}), with the same defaults and checks, e.g. \
+     --state 'n=3&b=0.2&k=0.8&theta0=0.01,-0.02&t=100'. Output: on success, stdout carries one \
+     JSON object {{\"file\", \"bytes\", \"view\", \"state\", \"summary\"}}. Bad input exits \
+     with status 2 and one error line on stderr.",
+    embed::keys()[1..].join(", ")
+))]
 pub struct SnapshotArgs {
-    /// The view: map, eigen, animation, energy, snapshots, limit or verdict
-    #[arg(long, value_name = "VIEW", default_value = "map")]
+    #[arg(long, value_name = "VIEW", default_value = embed::DEFAULT_VIEW,
+          help = format!("The view: {}", embed::views().join(", ")))]
     pub view: String,
     /// The state as a URL query (the element's attributes), e.g. 'n=2&b=0.2&k=0.4'
     #[arg(
@@ -74,7 +75,7 @@ pub fn run(args: &SnapshotArgs) -> Result<String, Failure> {
         return Err(Failure::input(all.join("; ")));
     }
     let s = &embed.state;
-    let decoupled_only = ["map", "eigen", "limit"].contains(&embed.view.as_str());
+    let decoupled_only = ["map", "limit"].contains(&embed.view.as_str());
     if decoupled_only && s.hydro != linkfish::Hydro::Decoupled {
         return Err(Failure::input(format!(
             "view: the static {} view computes the decoupled model only (hydro = decoupled)",
@@ -85,7 +86,7 @@ pub fn run(args: &SnapshotArgs) -> Result<String, Failure> {
         "map" => map_view(s)?,
         "eigen" => eigen_view(s)?,
         "animation" | "energy" | "snapshots" => run_view(s, &embed.view)?,
-        "limit" => figures::limit::view(s.links, s.b, mean(&s.k), s.b_range)?,
+        "limit" => figures::limit::view(s.links, s.b, mean(s), s.b_range)?,
         "verdict" => verdict_view(s)?,
         other => {
             return Err(Failure::input(format!(
@@ -105,16 +106,18 @@ pub fn run(args: &SnapshotArgs) -> Result<String, Failure> {
     .to_string())
 }
 
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len().max(1) as f64
+/// The state's `k` as a view of uniform `k` marks it ([`PageState::k_mark`]; 0 for one link,
+/// which has none).
+fn mean(s: &PageState) -> f64 {
+    s.k_mark().unwrap_or(0.0)
 }
 
 /// "N = 2, b = 0.2, k = 0.4" (or the per-joint list).
 fn params(s: &PageState) -> String {
-    let k = match s.k.as_slice() {
-        [] => "no joint".to_string(),
-        [first, rest @ ..] if rest.iter().all(|x| x == first) => format!("k = {first}"),
-        ks => format!(
+    let k = match JointValues::of(&s.k) {
+        JointValues::Uniform(k) => format!("k = {k}"),
+        JointValues::PerJoint(ks) if ks.is_empty() => "no joint".to_string(),
+        JointValues::PerJoint(ks) => format!(
             "k = [{}]",
             ks.iter()
                 .map(|k| k.to_string())
@@ -148,14 +151,10 @@ fn map_view(s: &PageState) -> Result<(String, String), Failure> {
         BOUNDARY_COLUMNS,
         k_search,
     )?;
-    let spectrum = stability::spectrum(&s.model()?)?;
-    let k = mean(&s.k);
-    let marks = [Mark {
-        b: s.b,
-        k,
-        filled: spectrum.verdict.is_stable(),
-        text: verdict_text(spectrum.verdict, spectrum.growth_rate),
-    }];
+    let (mark, spectrum) = Mark::of(&s.model()?, mean(s), |sp| {
+        verdict_text(sp.verdict, sp.growth_rate)
+    })?;
+    let marks = [mark];
     let title = format!("Stability map, N = {}", s.links);
     let doc = svg((900, 680), |root| {
         draw_map(
@@ -189,17 +188,19 @@ fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
         ));
     }
     let [k0, k1] = s.k_range;
-    let ks = s.sweep_axis()?.values();
-    let mut rows = Vec::with_capacity(ks.len());
-    for &k in &ks {
-        let sp = stability::spectrum(&Model::uniform(s.links, s.b, k)?)?;
-        rows.push(sp.nonzero_eigenvalues());
-    }
-    let window = boundary::stable_intervals(s.links, s.b, s.k_search())?;
+    // The page's sweep of this state (its eigenSweep request).
+    let sweep = s.sweep_request()?.run()?;
+    let ks = sweep.k.values();
+    let rows: Vec<_> = sweep
+        .spectra
+        .iter()
+        .map(|sp| sp.nonzero_eigenvalues())
+        .collect();
+    let window = sweep.intervals.unwrap_or(Ok(Vec::new()))?;
     let ranked =
         |part| figures::ranked_lines(ks.iter().copied().zip(rows.iter().map(Vec::as_slice)), part);
     let (re, im) = (ranked(0), ranked(1));
-    let k_now = mean(&s.k);
+    let k_now = mean(s);
     let title = format!(
         "Eigenvalues against uniform k, N = {}, b = {}",
         s.links, s.b
@@ -248,7 +249,7 @@ fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
 }
 
 fn run_view(s: &PageState, view: &str) -> Result<(String, String), Failure> {
-    let run = Run::new(mean(&s.k), s.model()?, s.theta0.clone(), s.speed, s.t_end)?;
+    let run = Run::new(mean(s), s.model()?, s.theta0.clone(), s.speed, s.t_end)?;
     let stopped = run.trajectory.error.as_ref().map(|e| e.to_string());
     let title = format!(
         "{}, theta0 = {:?}, t = 0 to {}",

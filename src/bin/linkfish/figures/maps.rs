@@ -2,9 +2,9 @@
 
 use super::*;
 
-/// Maps: `b` in `(0, MAP_B_MAX]`, cells centred on an even grid (so `b = 1`, the circle,
-/// is never a cell centre).
-pub(crate) const MAP_B_MAX: f64 = 1.5;
+/// Maps: `b` in `(0, MAP_B_MAX]` (the upper end of the paper's [`paper::MAP_B_RANGE`]), cells
+/// centred on an even grid (so `b = 1`, the circle, is never a cell centre).
+pub(crate) const MAP_B_MAX: f64 = paper::MAP_B_RANGE[1];
 
 pub(crate) const MAP_B_CELLS: usize = 120;
 
@@ -39,9 +39,11 @@ pub(crate) struct Region {
     pub(crate) k_max: f64,
 }
 
+/// Fig. `number`: the stability map of `links` links over `b` in `(0, MAP_B_MAX]` and `k` in
+/// `(0, k_max]`, with the paper's runs `runs` marked (SVG, the cells and the boundaries as CSV).
 pub(crate) fn stability_figure(
     out: &mut Output,
-    name: &str,
+    number: u32,
     links: usize,
     k_max: f64,
     runs: &RunSet,
@@ -60,21 +62,7 @@ pub(crate) fn stability_figure(
         .map(|c| c.b)
         .fold(0.0, f64::max);
 
-    let nb = m.b.len();
-    let mut csv = String::from("b,k,verdict,growth_rate\n");
-    for (ik, k) in m.k.iter().enumerate() {
-        for (ib, b) in m.b.iter().enumerate() {
-            let i = ik * nb + ib;
-            let _ = writeln!(
-                csv,
-                "{},{},{},{}",
-                num(*b),
-                num(*k),
-                m.verdict[i].as_str(),
-                num(m.growth_rate[i])
-            );
-        }
-    }
+    let csv = linkfish::output::map_csv(&m.b, &m.k, &m.verdict, &m.growth_rate)?;
     let mut bcsv = String::from("b,lo,hi\n");
     for c in &curves {
         for iv in &c.intervals {
@@ -83,35 +71,24 @@ pub(crate) fn stability_figure(
     }
     let counts = [Verdict::Stable, Verdict::Divergence, Verdict::Flutter]
         .map(|v| m.verdict.iter().filter(|&&x| x == v).count());
-    let paper_verdicts: Vec<String> = runs
+    let (marks, paper_verdicts): (Vec<Mark>, Vec<String>) = runs
         .ks
         .iter()
         .map(|&k| {
-            stability::spectrum(&Model::uniform(links, PAPER_B, k)?)
-                .map(|s| format!("k = {k}: {}", s.verdict.as_str()))
+            let (mark, s) = Mark::of(&Model::uniform(links, PAPER_B, k)?, k, |_| {
+                format!("k = {k}")
+            })?;
+            Ok((mark, format!("k = {k}: {}", s.verdict.as_str())))
         })
-        .collect::<Result<_, _>>()?;
+        .collect::<Result<Vec<_>, Error>>()?
+        .into_iter()
+        .unzip();
 
-    let number = if name == "fig3" { 3 } else { 5 };
+    let name = format!("fig{number}");
     let title = format!(
         "Fig. {number}: {} links: linear stability of steady swimming in the (b, k) plane",
         if links == 2 { "two" } else { "three" }
     );
-    let marks = runs
-        .ks
-        .iter()
-        .map(|&k| {
-            let v = Model::uniform(runs.links, PAPER_B, k)
-                .and_then(|m| stability::spectrum(&m))?
-                .verdict;
-            Ok(Mark {
-                b: PAPER_B,
-                k,
-                filled: v.is_stable(),
-                text: format!("k = {k}"),
-            })
-        })
-        .collect::<Result<Vec<_>, Error>>()?;
     let doc = svg((900, 680), |root| {
         draw_map(
             root,
@@ -170,6 +147,26 @@ pub(crate) struct Mark {
     pub(crate) k: f64,
     pub(crate) filled: bool,
     pub(crate) text: String,
+}
+
+impl Mark {
+    /// The point of `model` on a map of uniform `k`, at `(b, k)` (`k`: the model's uniform
+    /// stiffness, or the mean of its joints'), filled when the core finds it stable, with the
+    /// text `text(spectrum)`; and the spectrum.
+    pub(crate) fn of(
+        model: &Model,
+        k: f64,
+        text: impl FnOnce(&Spectrum) -> String,
+    ) -> Result<(Mark, Spectrum), Error> {
+        let spectrum = stability::spectrum(model)?;
+        let mark = Mark {
+            b: model.b(),
+            k,
+            filled: spectrum.verdict.is_stable(),
+            text: text(&spectrum),
+        };
+        Ok((mark, spectrum))
+    }
 }
 
 /// Draws a stability map of cells over `b_range` x `k_range` (the map's axes are their cell

@@ -47,7 +47,7 @@ use linkfish::kinematics::{Landmarks, SEMI_MAJOR};
 use linkfish::map::{self, Axis, BoundaryColumn, StabilityMap};
 use linkfish::paper::{self, FIG4, FIG6, RunSet};
 use linkfish::simulate::{self, DEFAULT_RTOL, SimulationConfig, Trajectory};
-use linkfish::stability::{self, Verdict};
+use linkfish::stability::{self, Spectrum, Verdict};
 use linkfish::{Error, Model};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
@@ -145,9 +145,9 @@ pub fn run(args: &FiguresArgs) -> Result<String, Failure> {
         files: Vec::new(),
     };
     figure_2(&mut out)?;
-    let two = stability_figure(&mut out, "fig3", 2, paper::MAP_K_RANGE[1], &FIG4)?;
+    let two = stability_figure(&mut out, 3, 2, paper::MAP_K_RANGE[1], &FIG4)?;
     run_figures(&mut out, &FIG4)?;
-    let three = stability_figure(&mut out, "fig5", 3, paper::MAP_K_MAX_THREE, &FIG6)?;
+    let three = stability_figure(&mut out, 5, 3, paper::MAP_K_MAX_THREE, &FIG6)?;
     run_figures(&mut out, &FIG6)?;
     table_1(&mut out, &[two, three])?;
     limit::limit_figures(&mut out)?;
@@ -163,15 +163,8 @@ fn prepare(dir: &Path) -> Result<(), Failure> {
     })
 }
 
-/// A number for CSV: rounded to 12 significant digits (far below every quantity's accuracy
-/// but the grid coordinates'), then printed in the shortest form that reads back the same.
-pub(crate) fn num(v: f64) -> String {
-    if !v.is_finite() || v == 0.0 {
-        return format!("{}", if v == 0.0 { 0.0 } else { v });
-    }
-    let rounded: f64 = format!("{v:.11e}").parse().unwrap_or(v);
-    format!("{rounded}")
-}
+/// A number for CSV, as every CSV of linkfish writes it.
+pub(crate) use linkfish::output::csv_number as num;
 
 /// An interval for display.
 fn interval(iv: &[f64; 2]) -> String {

@@ -189,17 +189,15 @@ pub(crate) fn equal_aspect(c: (f64, f64), half: f64, px: (u32, u32)) -> (Range<f
 }
 
 /// The eigenvalues of a sweep in `k` as lines by rank: `points` are `(k, eigenvalues as
-/// [re, im])`, and line `j` joins the `j`-th largest `part` (0 real, 1 imaginary) at every `k`.
-/// Sorted parts are continuous in `k` (order statistics of continuous functions), so each rank
-/// is drawn as one line.
+/// [re, im])`, and line `j` joins the `j`-th largest `part` (0 real, 1 imaginary) at every `k`
+/// (the core's rule, [`linkfish::output::ranked`]).
 pub(crate) fn ranked_lines<'a>(
     points: impl Iterator<Item = (f64, &'a [[f64; 2]])>,
     part: usize,
 ) -> Vec<Vec<(f64, f64)>> {
     let mut lines: Vec<Vec<(f64, f64)>> = Vec::new();
     for (k, ev) in points {
-        let mut vals: Vec<f64> = ev.iter().map(|z| z[part]).collect();
-        vals.sort_by(|a, b| b.total_cmp(a));
+        let vals = linkfish::output::ranked(ev, part);
         lines.resize_with(lines.len().max(vals.len()), Vec::new);
         for (line, v) in lines.iter_mut().zip(vals) {
             line.push((k, v));
