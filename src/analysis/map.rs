@@ -434,6 +434,10 @@ pub struct SweepStats {
     pub tracked: usize,
     /// Cells judged by the closed form of [`PolynomialColumn`] (N = 2, 3).
     pub closed_form: usize,
+    /// Of the inferred cells, those where a gap between frequencies on the imaginary axis
+    /// changed too much between the anchors and was verified at the cell (not counted again in
+    /// the total).
+    pub gaps_verified: usize,
 }
 
 impl SweepStats {
@@ -442,6 +446,7 @@ impl SweepStats {
         self.stable_between += o.stable_between;
         self.tracked += o.tracked;
         self.closed_form += o.closed_form;
+        self.gaps_verified += o.gaps_verified;
     }
 }
 
@@ -555,8 +560,10 @@ fn map_by(
 
 /// Dense anchors of [`ColumnSweep`]: every `ANCHOR_SPACING`-th cell of a column (and its last)
 /// is judged by the dense test; the cells between are inferred when the two anchors allow it,
-/// otherwise the gap is bisected with further dense cells.
-pub const ANCHOR_SPACING: usize = 16;
+/// otherwise the gap gets further dense cells. (32 rather than 16: with the gaps of moving slow
+/// modes verified cell by cell, fewer anchors cost fewer dense cells on the benchmark's and the
+/// page's grids, N = 16 to 64.)
+pub const ANCHOR_SPACING: usize = 32;
 
 /// An eigenvalue may move between two anchors by at most this fraction of its distance to
 /// every other eigenvalue (at either anchor) for the gap to be inferred.
@@ -579,6 +586,11 @@ pub const MAX_TRACKED: usize = 4;
 /// otherwise: near a boundary the gap is bisected down to dense cells.
 pub const CLEAR_MARGIN: f64 = 1e3;
 
+/// At most this many gaps between frequencies on the imaginary axis that change by more than
+/// [`SPECTRAL_MATCH_FRACTION`] between two anchors are verified at every cell between (two
+/// inverse iterations per gap and cell); a gap with more is bisected.
+pub const MAX_VERIFIED_GAPS: usize = 4;
+
 /// When two tracked eigenvalues of different kinds (real / complex) have growth rates within
 /// this relative distance, the verdict's kind is left to the dense test.
 pub const KIND_MARGIN: f64 = 1e-6;
@@ -590,6 +602,12 @@ pub const REFINE_ITERATIONS: usize = 8;
 /// (`|x| = 1`, `s` the anchors' balanced norm): the backward error of a dense solve is
 /// `~dim * eps * s`, so this is as accurate as the dense growth rate for simple eigenvalues.
 pub const REFINE_RESIDUAL: f64 = 1e-12;
+
+/// Inverse iteration whose residual stalls above `POLISH_RESIDUAL * s` is restarted once with
+/// its Rayleigh quotient as the shift: a tenth of [`REFINE_RESIDUAL`], so that an accepted
+/// growth rate is not left at the acceptance limit, where it differs from the dense solve's by
+/// about that much.
+pub const POLISH_RESIDUAL: f64 = 0.1 * REFINE_RESIDUAL;
 
 /// The dense spectrum at one anchor, split as the gap inference needs it.
 #[derive(Debug, Clone)]
@@ -608,12 +626,16 @@ struct Anchor {
 /// The cells of one map column (one `b`, N >= 4) by dense anchors and inference between them.
 ///
 /// 1. Every [`ANCHOR_SPACING`]-th cell (and the last) is judged by the dense test and keeps its
-///    whole spectrum.
+///    whole spectrum; a column that starts at `k = 0` (free joints, a degenerate spectrum that
+///    no gap can be inferred from) starts its anchors again at the next cell.
 /// 2. A gap between two anchors is inferred when (a) both have the same number of unstable
 ///    eigenvalues, at most [`MAX_TRACKED`], each clearly unstable ([`CLEAR_MARGIN`]); (b) every
 ///    eigenvalue moves between the anchors by at most [`SPECTRAL_MATCH_FRACTION`] of its
 ///    distance to the others, so that eigenvalues are matched one to one, none can collide
-///    and none can leave or reach the axis; (c) the certified sign of `det A'(k)`
+///    and none can leave or reach the axis, except that at most [`MAX_VERIFIED_GAPS`] gaps
+///    between neighbouring frequencies on the axis may change by more if their two
+///    eigenvalues, refined at every cell between, are on the axis and apart there (see
+///    `match_spectra`); (c) the certified sign of `det A'(k)`
 ///    ([`KLine::determinant_sign`], `O(N)` a cell from the eigenvalues of the symmetric `W`)
 ///    is the anchors' at every cell between (`det A' = prod(-mu)` over `mu = lambda^2`: a sign
 ///    change is a root `mu` crossing 0, a divergence appearing or vanishing); and (d)
@@ -622,8 +644,10 @@ struct Anchor {
 ///    within the same neighbourhood and stays clearly off the axis. Then the cells between are
 ///    stable when there is no unstable eigenvalue, and otherwise take the growth rate and kind
 ///    of the fastest refined eigenvalue ([`KIND_MARGIN`]).
-/// 3. Any other gap is bisected: its middle cell becomes a dense anchor, down to adjacent
-///    cells.
+/// 3. Any other gap gets further dense anchors: the two cells about the place where its
+///    spectrum is predicted to change (`ColumnSweep::split`: a zero of `det A'`, or where the
+///    growth rate extrapolates to 0), or its middle cell, down to adjacent cells. The
+///    placement changes only how many cells are solved densely, never a verdict.
 ///
 /// The stable intervals of [`crate::boundary`] decide which cells are stable, but not the kind
 /// of the others: `det A' < 0` proves an odd number of real pairs, not that one of them grows
@@ -687,7 +711,13 @@ impl ColumnSweep {
             return Ok(stats);
         }
         let mut anchors: Vec<Option<Anchor>> = vec![None; m];
-        let mut idx: Vec<usize> = (0..m).step_by(ANCHOR_SPACING).collect();
+        // At `k = 0` the joints are free and the spectrum degenerate (zero eigenvalues of
+        // every free joint): no gap starting there can be inferred, so the anchors start again
+        // at the next cell.
+        let first = usize::from(ks[0] == 0.0 && m > 1);
+        let mut idx: Vec<usize> = (0..first)
+            .chain((first..m).step_by(ANCHOR_SPACING))
+            .collect();
         if *idx.last().unwrap() != m - 1 {
             idx.push(m - 1);
         }
@@ -697,14 +727,20 @@ impl ColumnSweep {
             anchors[i] = Some(a);
             stats.dense += 1;
         }
-        let mut stack: Vec<(usize, usize)> = idx.windows(2).map(|w| (w[0], w[1])).collect();
-        while let Some((i, j)) = stack.pop() {
+        // Gaps to infer, and whether a failure may place its anchors by prediction (not
+        // within a gap that a prediction made: every other split halves).
+        let mut stack: Vec<(usize, usize, bool)> =
+            idx.windows(2).map(|w| (w[0], w[1], true)).collect();
+        while let Some((i, j, predict)) = stack.pop() {
             if j - i <= 1 {
                 continue;
             }
             let (a, b) = (anchors[i].as_ref().unwrap(), anchors[j].as_ref().unwrap());
-            if let Some(cells) = self.infer(a, b, ks[i], ks[j], &ks[i + 1..j])? {
+            if let Some((cells, verified)) = self.infer(a, b, ks[i], ks[j], &ks[i + 1..j])? {
                 let tracked = !a.unstable.is_empty();
+                if verified {
+                    stats.gaps_verified += j - i - 1;
+                }
                 for (o, c) in out[i + 1..j].iter_mut().zip(cells) {
                     *o = c;
                 }
@@ -715,15 +751,109 @@ impl ColumnSweep {
                 }
                 continue;
             }
-            let mid = (i + j) / 2;
-            let an = self.anchor(ks[mid])?;
-            out[mid] = (an.verdict, an.growth);
-            anchors[mid] = Some(an);
-            stats.dense += 1;
-            stack.push((i, mid));
-            stack.push((mid, j));
+            let predicted = if predict {
+                self.split(&anchors, a, b, i, j, ks)?
+            } else {
+                None
+            };
+            let cuts = predicted.clone().unwrap_or_else(|| vec![(i + j) / 2]);
+            let mut from = i;
+            for &c in cuts.iter().chain([&j]) {
+                if c != j {
+                    let an = self.anchor(ks[c])?;
+                    out[c] = (an.verdict, an.growth);
+                    anchors[c] = Some(an);
+                    stats.dense += 1;
+                }
+                stack.push((from, c, predicted.is_none()));
+                from = c;
+            }
         }
         Ok(stats)
+    }
+
+    /// Where a gap `(i, j)` that could not be inferred gets its next dense anchors: the two
+    /// cells about the predicted place where the number of unstable eigenvalues changes, if
+    /// that can be predicted, else the middle cell. Only the placement of anchors depends on
+    /// it (every cell is still judged densely or inferred between two dense anchors), so a
+    /// poor prediction costs dense cells, never a verdict.
+    ///
+    /// The prediction: where `det A'` changes sign between the anchors at exactly one zero
+    /// of it ([`KLine::divergence_stiffnesses`]), that zero; otherwise, between a stable and an
+    /// unstable anchor, the zero of the straight line through the growth rates squared at the
+    /// unstable one and the next anchor beyond it (near a divergence or a Krein collision at
+    /// `k*` the growth rate squared grows like `k - k*`), when that anchor is unstable the same
+    /// way. The two cells are dense anchors whose own gaps are bisected at their middle if
+    /// they still cannot be inferred.
+    fn split(
+        &self,
+        anchors: &[Option<Anchor>],
+        a: &Anchor,
+        b: &Anchor,
+        i: usize,
+        j: usize,
+        ks: &[f64],
+    ) -> Result<Option<Vec<usize>>> {
+        let divergence = a.det_sign != b.det_sign && a.det_sign != 0.0 && b.det_sign != 0.0;
+        if j - i < 4 || (a.unstable.len() == b.unstable.len() && !divergence) {
+            return Ok(None);
+        }
+        let (ka, kb) = (ks[i], ks[j]);
+        let predicted = if divergence {
+            let zeros: Vec<f64> = self
+                .line
+                .divergence_stiffnesses()
+                .iter()
+                .copied()
+                .filter(|&z| z > ka && z < kb)
+                .collect();
+            match zeros.as_slice() {
+                [z] => Some(*z),
+                _ => None,
+            }
+        } else {
+            None
+        };
+        // Otherwise from the growth rates: between a stable and an unstable anchor, the
+        // straight line through `g^2` at the unstable one and the next anchor beyond it.
+        let predicted = predicted.or_else(|| {
+            let (u, ku, beyond) = match (a.verdict.is_stable(), b.verdict.is_stable()) {
+                (true, false) => (
+                    b,
+                    kb,
+                    anchors[j + 1..]
+                        .iter()
+                        .zip(&ks[j + 1..])
+                        .find(|x| x.0.is_some()),
+                ),
+                (false, true) => (
+                    a,
+                    ka,
+                    anchors[..i]
+                        .iter()
+                        .zip(&ks[..i])
+                        .rev()
+                        .find(|x| x.0.is_some()),
+                ),
+                _ => return None,
+            };
+            let (far, kf) = beyond?;
+            let far = far.as_ref()?;
+            if far.verdict != u.verdict {
+                return None;
+            }
+            let (g0, g1) = (u.growth * u.growth, far.growth * far.growth);
+            let slope = (g1 - g0) / (kf - ku);
+            let k = ku - g0 / slope;
+            (slope.is_finite() && slope != 0.0 && k.is_finite()).then_some(k)
+        });
+        let Some(k) = predicted.filter(|&k| k > ka && k < kb) else {
+            return Ok(None);
+        };
+        // The cells about `k`, strictly inside the gap.
+        let c = ks[i + 1..j].partition_point(|&x| x < k) + i;
+        let cuts: Vec<usize> = [c, c + 1].into_iter().filter(|&x| x > i && x < j).collect();
+        Ok((!cuts.is_empty()).then_some(cuts))
     }
 
     /// The cells strictly between anchors `a` (at `ka`) and `b` (at `kb`), or `None` when the
@@ -735,32 +865,32 @@ impl ColumnSweep {
         ka: f64,
         kb: f64,
         between: &[f64],
-    ) -> Result<Option<Vec<(Verdict, f64)>>> {
+    ) -> Result<Option<InferredGap>> {
         let scale = a.scale.max(b.scale).max(f64::MIN_POSITIVE);
         let clear = CLEAR_MARGIN * stability::LINEAR_TOLERANCE * scale;
         let n_unstable = a.unstable.len();
         if n_unstable != b.unstable.len()
-            || n_unstable > MAX_TRACKED
             || a.all.len() != b.all.len()
             || a.det_sign != b.det_sign
             || a.det_sign == 0.0
         {
             return Ok(None);
         }
-        // Every unstable anchor eigenvalue clearly off the axis (and a complex one clearly
-        // off the real line, so that its kind is certain).
-        let clearly = |z: &Complex<f64>| z.re > clear && (z.im == 0.0 || z.im > clear);
-        if !a.unstable.iter().chain(&b.unstable).all(clearly) {
-            return Ok(None);
-        }
         // Match the spectra one to one: sorted by (Im, Re) after rounding-level Re on the axis
         // was set to 0 by the dense test, each eigenvalue of `a` must be the nearest of `b` and
         // move by at most a fraction of its distance to every other one.
-        let Some(pairs) = match_spectra(&a.all, &b.all) else {
+        let Some((pairs, verified)) = match_spectra(&a.all, &b.all) else {
             return Ok(None);
         };
+        // The certified sign of `det A'` at every cell first (`O(N)` each).
+        if between
+            .iter()
+            .any(|&k| self.line.determinant_sign(k) != Some(a.det_sign))
+        {
+            return Ok(None);
+        }
         // Unstable eigenvalues: their partners at `b` and neighbourhood radii.
-        let mut tracks = Vec::with_capacity(n_unstable);
+        let mut unstable = Vec::with_capacity(n_unstable);
         for &za in &a.unstable {
             let Some(&(_, zb, radius)) = pairs.iter().find(|p| p.0 == za) else {
                 return Ok(None);
@@ -768,20 +898,56 @@ impl ColumnSweep {
             if zb.re <= 0.0 || (za.im == 0.0) != (zb.im == 0.0) {
                 return Ok(None);
             }
-            tracks.push((za, zb, radius));
+            unstable.push((za, zb, radius));
         }
+        if unstable.len() > MAX_TRACKED {
+            return Ok(None);
+        }
+        // Every unstable anchor eigenvalue clearly off the axis (and a complex one clearly
+        // off the real line, so that its kind is certain).
+        let clearly = |z: &Complex<f64>| z.re > clear && (z.im == 0.0 || z.im > clear);
+        if !unstable
+            .iter()
+            .all(|(za, zb, _)| clearly(za) && clearly(zb))
+        {
+            return Ok(None);
+        }
+        let tracks = unstable;
+        let n_unstable = tracks.len();
         let mut cells = Vec::with_capacity(between.len());
         let mut vectors: Vec<Option<DVector<Complex<f64>>>> = vec![None; n_unstable];
+        let mut gap_vectors: Vec<Option<DVector<Complex<f64>>>> = vec![None; 2 * verified.len()];
+        let tol_lin = stability::LINEAR_TOLERANCE * scale;
         for &k in between {
-            if self.line.determinant_sign(k) != Some(a.det_sign) {
-                return Ok(None);
-            }
-            if tracks.is_empty() {
+            if tracks.is_empty() && verified.is_empty() {
                 cells.push((Verdict::Stable, 0.0));
                 continue;
             }
             let pencil = QuadraticPencil::of_reduced(&self.reduced(k))?;
             let t = (k - ka) / (kb - ka);
+            // The two frequencies of each verified gap: refined from their interpolated
+            // values, they must be on the axis (to the dense test's linear tolerance) and each
+            // the nearest to its prediction (within a quarter of its interpolated gaps to
+            // both neighbours), so that the gap is open at this cell.
+            for (c, (wa, wb)) in verified.iter().enumerate() {
+                let w: Vec<f64> = (0..4).map(|l| wa[l] + (wb[l] - wa[l]) * t).collect();
+                for (slot, l) in [1usize, 2].into_iter().enumerate() {
+                    let reach = 0.25 * (w[l] - w[l - 1]).min(w[l + 1] - w[l]);
+                    let shift = Complex::new(0.0, w[l]);
+                    let start = gap_vectors[2 * c + slot].take();
+                    let Some((theta, x)) = refine(&pencil, shift, start, false, scale) else {
+                        return Ok(None);
+                    };
+                    if !(theta.re.abs() <= tol_lin && (theta.im - w[l]).abs() <= reach) {
+                        return Ok(None);
+                    }
+                    gap_vectors[2 * c + slot] = Some(x);
+                }
+            }
+            if tracks.is_empty() {
+                cells.push((Verdict::Stable, 0.0));
+                continue;
+            }
             let mut best: Option<(f64, bool)> = None;
             let mut rates: Vec<(f64, bool)> = Vec::with_capacity(n_unstable);
             for (c, &(za, zb, radius)) in tracks.iter().enumerate() {
@@ -815,27 +981,45 @@ impl ColumnSweep {
             };
             cells.push((v, g));
         }
-        Ok(Some(cells))
+        Ok(Some((cells, !verified.is_empty())))
     }
 }
 
+/// The inferred cells of a gap, and whether a gap between frequencies on the axis was verified
+/// cell by cell for them ([`SweepStats::gaps_verified`]).
+type InferredGap = (Vec<(Verdict, f64)>, bool);
+
 /// An eigenvalue at one anchor, its partner at the next, and the radius it must stay within.
 type MatchedPair = (Complex<f64>, Complex<f64>, f64);
+
+/// A gap between neighbouring frequencies on the imaginary axis that changes by more than
+/// [`SPECTRAL_MATCH_FRACTION`] between two anchors: `[below, lo, hi, above]` at each anchor
+/// (`lo`, `hi` the frequencies bounding the gap, `below` and `above` their other neighbours,
+/// the mirror image `-lo` or infinity at the ends).
+type VerifiedGap = ([f64; 4], [f64; 4]);
 
 /// Matches two spectra of the same size one to one for [`ColumnSweep`], or `None`.
 ///
 /// * Eigenvalues on the imaginary axis (`Re = 0` exactly: the dense test sets the rounding-level
 ///   real parts of those it judged on the axis to 0), `lambda = i omega` with `omega > 0`, are
 ///   matched in sorted order. Two of them can only collide where their gap closes, so every gap
-///   between neighbours (and `2 omega` of the lowest, its distance to its mirror image) must be
-///   positive at both anchors and change between them by at most
+///   between neighbours must be positive at both anchors and change between them by at most
 ///   [`SPECTRAL_MATCH_FRACTION`] of its smaller value: the gaps then stay open unless one
-///   shrinks and grows again within the gap (see the constant's docs).
+///   shrinks and grows again within the gap (see the constant's docs). A gap that changes by
+///   more (the slow modes near a divergence end move by large fractions of their spacing) is
+///   returned, with its neighbours, as a [`VerifiedGap`] (at most [`MAX_VERIFIED_GAPS`]): the
+///   caller refines its two eigenvalues at every cell between and requires them on the axis
+///   and apart, so that the gap is open at every cell. The lowest frequency's distance `2
+///   omega` to its mirror image needs neither: it closes only in a divergence, which changes
+///   the certified sign of `det A'` that the caller checks at every cell.
 /// * Every other eigenvalue `za` of `a` in the closed upper half plane off the axis is paired
 ///   with its nearest `zb` of `b`; the pairing must be one to one and each must move by at most
 ///   [`SPECTRAL_MATCH_FRACTION`] of its distance `d` to every other eigenvalue of either
 ///   spectrum; returns `(za, zb, radius)` with `radius = SPECTRAL_MATCH_FRACTION * d` for them.
-fn match_spectra(a: &[Complex<f64>], b: &[Complex<f64>]) -> Option<Vec<MatchedPair>> {
+fn match_spectra(
+    a: &[Complex<f64>],
+    b: &[Complex<f64>],
+) -> Option<(Vec<MatchedPair>, Vec<VerifiedGap>)> {
     let axis = |s: &[Complex<f64>]| -> Option<Vec<f64>> {
         if s.iter().any(|z| z.re == 0.0 && z.im == 0.0) {
             return None;
@@ -852,10 +1036,26 @@ fn match_spectra(a: &[Complex<f64>], b: &[Complex<f64>]) -> Option<Vec<MatchedPa
     if wa.len() != wb.len() {
         return None;
     }
+    let mut risky = Vec::new();
     for j in 0..wa.len() {
         let gap = |w: &[f64]| if j == 0 { 2.0 * w[0] } else { w[j] - w[j - 1] };
         let (ga, gb) = (gap(&wa), gap(&wb));
-        if !(ga > 0.0 && gb > 0.0 && (gb - ga).abs() <= SPECTRAL_MATCH_FRACTION * ga.min(gb)) {
+        if !(ga > 0.0 && gb > 0.0) {
+            return None;
+        }
+        // The lowest pair meets its mirror image only in a divergence, which changes the sign
+        // of `det A'` at the first cell past it: the caller checks that sign at every cell.
+        if j == 0 || (gb - ga).abs() <= SPECTRAL_MATCH_FRACTION * ga.min(gb) {
+            continue;
+        }
+        // A gap that changes more: its two eigenvalues are verified at every cell between.
+        let around = |w: &[f64]| -> [f64; 4] {
+            let below = if j >= 2 { w[j - 2] } else { -w[j - 1] };
+            let above = w.get(j + 1).copied().unwrap_or(f64::INFINITY);
+            [below, w[j - 1], w[j], above]
+        };
+        risky.push((around(&wa), around(&wb)));
+        if risky.len() > MAX_VERIFIED_GAPS {
             return None;
         }
     }
@@ -894,7 +1094,7 @@ fn match_spectra(a: &[Complex<f64>], b: &[Complex<f64>]) -> Option<Vec<MatchedPa
         }
         out.push((za, zb, radius));
     }
-    Some(out)
+    Some((out, risky))
 }
 
 /// Refines an eigenvalue of `A'` near `shift` by inverse iteration with that fixed shift (one
@@ -933,30 +1133,42 @@ fn inverse_iteration<T>(
 where
     T: nalgebra::ComplexField<RealField = f64> + Copy,
 {
-    let lu = pencil.factor(shift);
     let norm = x.norm();
     if !(norm.is_finite() && norm > 0.0) {
         return None;
     }
     x.unscale_mut(norm);
-    // Iterate while the residual keeps falling markedly; keep the best iterate.
+    // Iterate while the residual keeps falling markedly; keep the best iterate. If that
+    // stalls above `POLISH_RESIDUAL * scale` (a shift far from the eigenvalue against its
+    // neighbours), once more from the best iterate with its Rayleigh quotient as the shift.
     let mut best: Option<(f64, T, DVector<T>)> = None;
-    for _ in 0..REFINE_ITERATIONS {
-        let y = lu.solve(x)?;
-        let norm = y.norm();
-        if !(norm.is_finite() && norm > 0.0) {
-            return None;
+    let mut shift = shift;
+    for round in 0..2 {
+        let lu = pencil.factor(shift);
+        for _ in 0..REFINE_ITERATIONS {
+            let y = lu.solve(x)?;
+            let norm = y.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                return None;
+            }
+            *x = y.unscale(norm);
+            let ax = pencil.apply(x);
+            let theta = x.dotc(&ax);
+            let residual = (ax - &*x * theta).norm();
+            let improved = best.as_ref().is_none_or(|b| residual < 0.5 * b.0);
+            if best.as_ref().is_none_or(|b| residual < b.0) {
+                best = Some((residual, theta, x.clone()));
+            }
+            if !improved {
+                break;
+            }
         }
-        *x = y.unscale(norm);
-        let ax = pencil.apply(x);
-        let theta = x.dotc(&ax);
-        let residual = (ax - &*x * theta).norm();
-        let improved = best.as_ref().is_none_or(|b| residual < 0.5 * b.0);
-        if best.as_ref().is_none_or(|b| residual < b.0) {
-            best = Some((residual, theta, x.clone()));
-        }
-        if !improved {
-            break;
+        match &best {
+            Some((residual, theta, v)) if round == 0 && *residual > POLISH_RESIDUAL * scale => {
+                shift = *theta;
+                *x = v.clone();
+            }
+            _ => break,
         }
     }
     best.filter(|b| b.0 <= REFINE_RESIDUAL * scale)
@@ -1166,6 +1378,39 @@ mod tests {
             );
             eprintln!("N={links}: {stats:?} of {cells}");
         }
+    }
+
+    #[test]
+    fn swept_maps_on_page_sized_columns_equal_the_dense_map() {
+        // Columns of 128 rows over [0, 4 k_ref(N)] (the page's default k range): cell centres
+        // as the page lays them out, or from k = 0 as the benchmark's grids do, at b across
+        // the window, its flutter and divergence sides and b = 1.
+        let mut total = SweepStats::default();
+        for (links, b, from_zero) in [
+            (16, (0.05, 1.3, 5), false),
+            (16, (0.15, 0.85, 3), true),
+            (32, (0.1, 1.2, 3), true),
+            (64, (0.2, 0.95, 2), false),
+        ] {
+            let rows = 128;
+            let top = 4.0 * crate::limit::k_ref(links);
+            let h = top / rows as f64;
+            let k = if from_zero {
+                (0.0, top, rows)
+            } else {
+                (0.5 * h, top - 0.5 * h, rows)
+            };
+            let stats = sweep_equals_dense(links, b, k);
+            let cells = b.2 * rows;
+            assert!(
+                (stats.stable_between + stats.tracked) * 2 > cells,
+                "N={links}: {stats:?} of {cells} cells"
+            );
+            eprintln!("N={links}: {stats:?} of {cells}");
+            total.add(stats);
+        }
+        // Gaps whose frequencies on the axis moved too much were verified cell by cell.
+        assert!(total.gaps_verified > 0, "{total:?}");
     }
 
     #[test]
