@@ -26,10 +26,11 @@ const sameList = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]
 
 /**
  * Applies a validated state: controls, URL, the map, then the views that depend on what changed.
- * `mapFirst` (the page's first state): the map is drawn and painted before the other views are
- * given the state; the returned promise settles once they have it.
+ * `mapFirst` (the page's first state, `mapFirst()` building the other views): the map is drawn
+ * and painted before the other views are built and given the state; the returned promise
+ * settles once they have it.
  */
-function commit(page, next, { source = null, url = true, mapFirst = false } = {}) {
+function commit(page, next, { source = null, url = true, mapFirst = null } = {}) {
   const prev = page.state;
   page.state = next;
   if (next.k.length) page.lastK = next.k[0];
@@ -40,8 +41,12 @@ function commit(page, next, { source = null, url = true, mapFirst = false } = {}
   // The map first: its work starts in the workers while this thread finds the verdict.
   page.views.map.setState(next);
   if (!mapFirst) return commitViews(page, prev);
-  // Whatever state is current by then (a commit meanwhile has done this for its own).
-  return afterPaint().then(() => commitViews(page, null));
+  return afterPaint().then(() => {
+    mapFirst();
+    applyLayout(page);
+    // Whatever state is current by then.
+    commitViews(page, null);
+  });
 }
 
 /** Gives the views but the map the current state, those that depend on what changed since `prev`. */
@@ -104,7 +109,8 @@ function applyLayout(page) {
     if (el) el.hidden = !state.views.includes(view);
   }
   $('energy-hint').hidden = !state.views.includes('animation');
-  page.views.limit.setActive(state.views.includes('limit'));
+  // (Not built yet while the page's first map is drawn: see main.)
+  page.views.limit?.setActive(state.views.includes('limit'));
   $('open-full').href = urlFor(page, { embed: false });
 }
 
@@ -113,29 +119,44 @@ function pick(page, changes) {
   page.apply(changes, { keys: Object.keys(changes) });
 }
 
-/** The views of the page, on its elements. */
-function buildViews(page) {
-  const pool = page.runners.pool;
-  const views = page.views;
-  views.map = new MapView({
+/**
+ * The map view, on its elements, of the page `pageOf()` (built first, while the wasm compiles:
+ * the page's first map needs nothing else; it calls the core only once given a state).
+ */
+function buildMap(pageOf, pool) {
+  let computation = 0;
+  return new MapView({
     plotEl: $('map-plot'),
     hoverEl: $('map-hover'),
     statusEl: $('map-status'),
     legendEl: $('map-legend'),
     pool: pool.client(),
     core,
-    describe: (b, k) => describePoint(core, page.state.links, b, k, fluidArgs(page.state)),
-    onPick: (b, k, bStep, kStep) => pick(page, core.mapPick(page.state, b, k, bStep, kStep)),
+    describe: (b, k) => describePoint(core, pageOf().state.links, b, k, fluidArgs(pageOf().state)),
+    onPick: (b, k, bStep, kStep) => pick(pageOf(), core.mapPick(pageOf().state, b, k, bStep, kStep)),
     // data-map-ready: "1" once the first full map of the current N and ranges is drawn;
     // removed while a new one is being computed.
     onStart: () => {
+      computation++;
       delete document.body.dataset.mapReady;
     },
+    // The plot draws in a microtask queued before this one (uPlot's commit): the map is on
+    // the canvas when the mark and the attribute are set (unless a new map was asked for).
     onReady: () => {
-      if (!performance.getEntriesByName('linkfish:map-ready').length) performance.mark('linkfish:map-ready');
-      document.body.dataset.mapReady = '1';
+      const current = computation;
+      queueMicrotask(() => {
+        if (current !== computation) return;
+        if (!performance.getEntriesByName('linkfish:map-ready').length) performance.mark('linkfish:map-ready');
+        document.body.dataset.mapReady = '1';
+      });
     },
   });
+}
+
+/** The other views of the page, on their elements. */
+function buildViews(page) {
+  const pool = page.runners.pool;
+  const views = page.views;
   views.limit = new LimitView({
     plotEl: $('limit-plot'),
     statusEl: $('limit-status'),
@@ -177,27 +198,34 @@ function buildViews(page) {
 
 /**
  * Starts the page. Its start-up sets performance marks `linkfish:NAME` (read by
- * bench/page.mjs): `modules` (every module evaluated), `compiled` (the wasm), `instantiated`,
- * `views` (built and bound), `map-start` and `map-computed` (the first map on this thread,
- * www/mapview.js), `map-ready` (the first complete map drawn), `committed` (the first state
+ * bench/page.mjs): `modules` (every module evaluated), `map-view` (the map's view built, while
+ * the wasm compiles), `compiled` (the wasm), `instantiated`, `map-start` and `map-computed`
+ * (the first map on this thread, www/mapview.js), `map-ready` (the first complete map drawn
+ * on the plot's canvas), `views` (the other
+ * views built and the controls bound, once the map is painted), `committed` (the first state
  * applied) and `ready`.
  */
 async function main() {
   performance.mark('linkfish:modules');
+  // One pool of workers for everything (the map, the sweep, the runs, the long-chains view);
+  // each user is a client whose cancelling stops only its own work. The workers get the
+  // compiled module (none of them compiles the wasm again). They start loading once it is
+  // compiled if the first map needs them, else once it is drawn: a first map computed on this
+  // thread has the cores to itself. While the wasm compiles, the map's view is built.
+  const workers = workerCount();
+  const pool = new SharedPool(null, workers);
+  let page = null;
+  const mapView = buildMap(() => page, pool);
+  performance.mark('linkfish:map-view');
   const module = await wasmModule();
   performance.mark('linkfish:compiled');
   core.initSync({ module });
+  pool.setWasm(module);
   performance.mark('linkfish:instantiated');
   const { state: initial, errors } = core.parseState(location.search);
-  // One pool of workers for everything (the map, the sweep, the runs, the long-chains view);
-  // each user is a client whose cancelling stops only its own work. The workers get the
-  // compiled module (none of them compiles the wasm again). They start loading now if the
-  // first map needs them, else once it is drawn: a first map computed on this thread has the
-  // cores to itself.
-  const workers = workerCount();
-  const pool = new SharedPool(module, workers);
   if (!firstMapOnThisThread(initial)) pool.warm();
-  const page = newPage(core);
+  page = newPage(core);
+  page.views.map = mapView;
   page.apply = (changes, opts) => apply(page, changes, opts);
   page.applyPreset = (p) => applyPreset(page, p);
   const { limits } = page;
@@ -207,13 +235,17 @@ async function main() {
   $('b-hint').textContent = `${limits.bMin} to ${limits.bMax}`;
 
   page.runners = { pool, sweeper: pool.client(), simulator: pool.client(), comparer: pool.client(), limiter: pool.client() };
-  buildViews(page);
-  bindControls(page);
-  bindShare(page);
-  performance.mark('linkfish:views');
 
   showUrlErrors(errors);
-  await commit(page, initial, { url: errors.length === 0 && location.search.length > 1, mapFirst: true });
+  // The first map is drawn and painted before the other views are built and the controls
+  // bound (nothing on the page answers a control before data-ready anyway).
+  const buildTheRest = () => {
+    buildViews(page);
+    bindControls(page);
+    bindShare(page);
+    performance.mark('linkfish:views');
+  };
+  await commit(page, initial, { url: errors.length === 0 && location.search.length > 1, mapFirst: buildTheRest });
   performance.mark('linkfish:committed');
   pool.warm();
   // Each rejected value of the link next to its control (the control shows the default).

@@ -40,6 +40,19 @@ export function tracksOf(columns) {
 /** One RGBA pixel (as a little-endian 32-bit word) per verdict and shade step. */
 let pixels = null;
 
+/** Fills `pixels` once (SHADES steps per verdict: finer than the 8 bits of a channel). */
+function shadeTable() {
+  if (pixels) return;
+  pixels = new Uint32Array(3 * (SHADES + 1));
+  const bytes = new Uint8Array(pixels.buffer);
+  for (let code = 0; code < 3; code++) {
+    for (let q = 0; q <= SHADES; q++) {
+      const c = cellColor(code, q / SHADES);
+      bytes.set([c[0], c[1], c[2], 255], 4 * (code * (SHADES + 1) + q));
+    }
+  }
+}
+
 /** The cells of a level as an image, one pixel a cell (row 0 at the top: the largest k). */
 function raster(level) {
   const { nb, nk, growth, verdict } = level;
@@ -47,29 +60,21 @@ function raster(level) {
   for (let i = 0; i < growth.length; i++) {
     if (verdict[i] !== 0 && growth[i] > gMax) gMax = growth[i];
   }
-  if (!pixels) {
-    // SHADES steps per verdict: finer than the 8 bits of a channel.
-    pixels = new Uint32Array(3 * (SHADES + 1));
-    const bytes = new Uint8Array(pixels.buffer);
-    for (let code = 0; code < 3; code++) {
-      for (let q = 0; q <= SHADES; q++) {
-        const c = cellColor(code, q / SHADES);
-        bytes.set([c[0], c[1], c[2], 255], 4 * (code * (SHADES + 1) + q));
-      }
-    }
-  }
+  shadeTable();
   const canvas = document.createElement('canvas');
   canvas.width = nb;
   canvas.height = nk;
   const ctx = canvas.getContext('2d');
   const img = ctx.createImageData(nb, nk);
   const out = new Uint32Array(img.data.buffer);
+  // Stable cells have one colour whatever their shade: only the unstable ones need it.
+  const stable = pixels[0];
   for (let ik = 0; ik < nk; ik++) {
     const row = (nk - 1 - ik) * nb;
+    const first = ik * nb;
     for (let ib = 0; ib < nb; ib++) {
-      const i = ik * nb + ib;
-      const code = verdict[i] <= 2 ? verdict[i] : 0;
-      out[row + ib] = pixels[code * (SHADES + 1) + Math.round(growthShade(growth[i], gMax) * SHADES)];
+      const code = verdict[first + ib];
+      out[row + ib] = code === 1 || code === 2 ? pixels[code * (SHADES + 1) + Math.round(growthShade(growth[first + ib], gMax) * SHADES)] : stable;
     }
   }
   ctx.putImageData(img, 0, 0);
@@ -100,6 +105,9 @@ export class MapRenderer {
     this.dragging = false;
     this.u = null;
     this.build();
+    // The colours of the cells, before any map is given (the page builds this view while its
+    // wasm compiles).
+    shadeTable();
   }
 
   size() {
@@ -185,10 +193,23 @@ export class MapRenderer {
 
   /** Draws the cells of `level` ({nb, nk, b, k, growth, verdict, range}). */
   setLevel(level) {
-    Object.assign(level, raster(level));
+    this.rasterize(level);
     this.level = level;
     this.redraw();
     this.legend();
+  }
+
+  /**
+   * Makes the image of `level`'s cells (one pixel a cell) ahead of `setLevel`, so that a caller
+   * can spread the work of showing a large map over several tasks.
+   */
+  rasterize(level) {
+    if (!level.canvas) Object.assign(level, raster(level));
+  }
+
+  /** Builds the staircase of `level`'s cells for the current plot frame ahead of `setContour`. */
+  prepareContour(level) {
+    this.contourOf(this.u, level);
   }
 
   /** The stable region's edges: boundary columns [{b, intervals}] searched up to `kMax`. */
@@ -335,6 +356,11 @@ export class MapRenderer {
    * built once per level and plot frame, stroked at every redraw).
    */
   drawContour(u, c) {
+    u.ctx.stroke(this.contourOf(u, c));
+  }
+
+  /** The staircase path of `c`'s cells in the plot frame of `u` (built once per level and frame). */
+  contourOf(u, c) {
     const frame = [u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height, ...this.bRange, ...this.kRange].join();
     if (this.contourPath?.level !== c || this.contourPath.frame !== frame) {
       const [[b0, b1], [k0, k1]] = c.range;
@@ -358,7 +384,7 @@ export class MapRenderer {
       }
       this.contourPath = { level: c, frame, path };
     }
-    u.ctx.stroke(this.contourPath.path);
+    return this.contourPath.path;
   }
 
   drawMarker(u, p, px) {
