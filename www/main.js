@@ -26,10 +26,11 @@ const sameList = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]
 
 /**
  * Applies a validated state: controls, URL, the map, then the views that depend on what changed.
- * `mapFirst` (the page's first state): the map is drawn and painted before the other views are
- * given the state; the returned promise settles once they have it.
+ * `mapFirst` (the page's first state, `mapFirst()` building the other views): the map is drawn
+ * and painted before the other views are built and given the state; the returned promise
+ * settles once they have it.
  */
-function commit(page, next, { source = null, url = true, mapFirst = false } = {}) {
+function commit(page, next, { source = null, url = true, mapFirst = null } = {}) {
   const prev = page.state;
   page.state = next;
   if (next.k.length) page.lastK = next.k[0];
@@ -40,8 +41,12 @@ function commit(page, next, { source = null, url = true, mapFirst = false } = {}
   // The map first: its work starts in the workers while this thread finds the verdict.
   page.views.map.setState(next);
   if (!mapFirst) return commitViews(page, prev);
-  // Whatever state is current by then (a commit meanwhile has done this for its own).
-  return afterPaint().then(() => commitViews(page, null));
+  return afterPaint().then(() => {
+    mapFirst();
+    applyLayout(page);
+    // Whatever state is current by then.
+    commitViews(page, null);
+  });
 }
 
 /** Gives the views but the map the current state, those that depend on what changed since `prev`. */
@@ -104,7 +109,8 @@ function applyLayout(page) {
     if (el) el.hidden = !state.views.includes(view);
   }
   $('energy-hint').hidden = !state.views.includes('animation');
-  page.views.limit.setActive(state.views.includes('limit'));
+  // (Not built yet while the page's first map is drawn: see main.)
+  page.views.limit?.setActive(state.views.includes('limit'));
   $('open-full').href = urlFor(page, { embed: false });
 }
 
@@ -113,16 +119,14 @@ function pick(page, changes) {
   page.apply(changes, { keys: Object.keys(changes) });
 }
 
-/** The views of the page, on its elements. */
-function buildViews(page) {
-  const pool = page.runners.pool;
-  const views = page.views;
-  views.map = new MapView({
+/** The map view, on its elements (built first: the page's first map needs nothing else). */
+function buildMap(page) {
+  page.views.map = new MapView({
     plotEl: $('map-plot'),
     hoverEl: $('map-hover'),
     statusEl: $('map-status'),
     legendEl: $('map-legend'),
-    pool: pool.client(),
+    pool: page.runners.pool.client(),
     core,
     describe: (b, k) => describePoint(core, page.state.links, b, k, fluidArgs(page.state)),
     onPick: (b, k, bStep, kStep) => pick(page, core.mapPick(page.state, b, k, bStep, kStep)),
@@ -136,6 +140,12 @@ function buildViews(page) {
       document.body.dataset.mapReady = '1';
     },
   });
+}
+
+/** The other views of the page, on their elements. */
+function buildViews(page) {
+  const pool = page.runners.pool;
+  const views = page.views;
   views.limit = new LimitView({
     plotEl: $('limit-plot'),
     statusEl: $('limit-status'),
@@ -178,8 +188,9 @@ function buildViews(page) {
 /**
  * Starts the page. Its start-up sets performance marks `linkfish:NAME` (read by
  * bench/page.mjs): `modules` (every module evaluated), `compiled` (the wasm), `instantiated`,
- * `views` (built and bound), `map-start` and `map-computed` (the first map on this thread,
- * www/mapview.js), `map-ready` (the first complete map drawn), `committed` (the first state
+ * `map-view` (the map's view built), `map-start` and `map-computed` (the first map on this
+ * thread, www/mapview.js), `map-ready` (the first complete map drawn), `views` (the other
+ * views built and the controls bound, once the map is painted), `committed` (the first state
  * applied) and `ready`.
  */
 async function main() {
@@ -207,13 +218,19 @@ async function main() {
   $('b-hint').textContent = `${limits.bMin} to ${limits.bMax}`;
 
   page.runners = { pool, sweeper: pool.client(), simulator: pool.client(), comparer: pool.client(), limiter: pool.client() };
-  buildViews(page);
-  bindControls(page);
-  bindShare(page);
-  performance.mark('linkfish:views');
+  buildMap(page);
+  performance.mark('linkfish:map-view');
 
   showUrlErrors(errors);
-  await commit(page, initial, { url: errors.length === 0 && location.search.length > 1, mapFirst: true });
+  // The first map is drawn and painted before the other views are built and the controls
+  // bound (nothing on the page answers a control before data-ready anyway).
+  const buildTheRest = () => {
+    buildViews(page);
+    bindControls(page);
+    bindShare(page);
+    performance.mark('linkfish:views');
+  };
+  await commit(page, initial, { url: errors.length === 0 && location.search.length > 1, mapFirst: buildTheRest });
   performance.mark('linkfish:committed');
   pool.warm();
   // Each rejected value of the link next to its control (the control shows the default).

@@ -64,12 +64,14 @@ function raster(level) {
   const ctx = canvas.getContext('2d');
   const img = ctx.createImageData(nb, nk);
   const out = new Uint32Array(img.data.buffer);
+  // Stable cells have one colour whatever their shade: only the unstable ones need it.
+  const stable = pixels[0];
   for (let ik = 0; ik < nk; ik++) {
     const row = (nk - 1 - ik) * nb;
+    const first = ik * nb;
     for (let ib = 0; ib < nb; ib++) {
-      const i = ik * nb + ib;
-      const code = verdict[i] <= 2 ? verdict[i] : 0;
-      out[row + ib] = pixels[code * (SHADES + 1) + Math.round(growthShade(growth[i], gMax) * SHADES)];
+      const code = verdict[first + ib];
+      out[row + ib] = code === 1 || code === 2 ? pixels[code * (SHADES + 1) + Math.round(growthShade(growth[first + ib], gMax) * SHADES)] : stable;
     }
   }
   ctx.putImageData(img, 0, 0);
@@ -185,10 +187,23 @@ export class MapRenderer {
 
   /** Draws the cells of `level` ({nb, nk, b, k, growth, verdict, range}). */
   setLevel(level) {
-    Object.assign(level, raster(level));
+    this.rasterize(level);
     this.level = level;
     this.redraw();
     this.legend();
+  }
+
+  /**
+   * Makes the image of `level`'s cells (one pixel a cell) ahead of `setLevel`, so that a caller
+   * can spread the work of showing a large map over several tasks.
+   */
+  rasterize(level) {
+    if (!level.canvas) Object.assign(level, raster(level));
+  }
+
+  /** Builds the staircase of `level`'s cells for the current plot frame ahead of `setContour`. */
+  prepareContour(level) {
+    this.contourOf(this.u, level);
   }
 
   /** The stable region's edges: boundary columns [{b, intervals}] searched up to `kMax`. */
@@ -335,6 +350,11 @@ export class MapRenderer {
    * built once per level and plot frame, stroked at every redraw).
    */
   drawContour(u, c) {
+    u.ctx.stroke(this.contourOf(u, c));
+  }
+
+  /** The staircase path of `c`'s cells in the plot frame of `u` (built once per level and frame). */
+  contourOf(u, c) {
     const frame = [u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height, ...this.bRange, ...this.kRange].join();
     if (this.contourPath?.level !== c || this.contourPath.frame !== frame) {
       const [[b0, b1], [k0, k1]] = c.range;
@@ -358,7 +378,7 @@ export class MapRenderer {
       }
       this.contourPath = { level: c, frame, path };
     }
-    u.ctx.stroke(this.contourPath.path);
+    return this.contourPath.path;
   }
 
   drawMarker(u, p, px) {

@@ -189,15 +189,25 @@ export class MapView {
     this.directUsed = true;
     // In the workers, the first complete map goes before the other views' work (the sweep and
     // the run would otherwise take workers from it).
+    const key = this.computed;
     if (direct) performance.mark('linkfish:map-start');
     const full = direct ? this.levelDirect(links, want.nb, want.nk) : await this.pool.urgently(() => this.runLevel(links, want.nb, want.nk));
     if (direct) performance.mark('linkfish:map-computed');
+    else {
+      // A map from the workers is shown in one go, its image and its cells' edges made in
+      // tasks of their own before it, so that an animation running meanwhile keeps its frames.
+      this.render.rasterize(full);
+      await afterPaint();
+      if (this.computed !== key) return;
+      this.render.prepareContour(full);
+      await afterPaint();
+      if (this.computed !== key) return;
+    }
     this.render.setContour(full);
     this.ready(full);
     // The page's first map is painted before the workers are started for its edges (unless a
     // new map has been asked for meanwhile).
     if (direct) {
-      const key = this.computed;
       await afterPaint();
       if (this.computed !== key) return;
     }
@@ -282,7 +292,8 @@ export class MapView {
 
   statusOf(level, label, final) {
     const counts = [0, 0, 0];
-    for (const v of level.verdict) counts[v]++;
+    const verdict = level.verdict;
+    for (let i = 0; i < verdict.length; i++) counts[verdict[i]]++;
     const share = (c) => `${Math.round((100 * c) / level.verdict.length)}%`;
     this.status(
       `${final ? 'Map' : 'Refining the map'}: ${label} cells for N = ${this.links}; ` +

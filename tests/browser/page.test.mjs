@@ -228,6 +228,42 @@ test('play advances the animation and the body moves; pause stops it', async () 
   }
 });
 
+test("a recomputed map comes from the workers: the page keeps answering requestAnimationFrame until it is drawn", async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin });
+  try {
+    await page.goto(served());
+    await expectReady(page, problems);
+    // Frames of the page's own loop, from just before the request to the recomputed map.
+    const frames = await page.evaluate(
+      () =>
+        new Promise((resolve) => {
+          const seen = [];
+          let requested = 0;
+          const tick = (ts) => {
+            seen.push(ts);
+            if (!requested) {
+              // Ask as a user would, by the map's range (a recompute, not the first map).
+              requested = performance.now();
+              const input = document.getElementById('in-bmin');
+              input.value = '0.02';
+              input.dispatchEvent(new Event('input', { bubbles: true }));
+              input.dispatchEvent(new Event('change', { bubbles: true }));
+            }
+            if (document.body.dataset.mapReady === '1') resolve({ requested, frames: seen.filter((t) => t > requested).length, ready: performance.now() });
+            else requestAnimationFrame(tick);
+          };
+          requestAnimationFrame(tick);
+        }),
+    );
+    assert.ok(frames.frames >= 2, `frames while the map was recomputed (${(frames.ready - frames.requested).toFixed(0)} ms): ${frames.frames}`);
+    assert.equal((await stateOf(page)).bRange[0], 0.02);
+    await checkMapColours(page);
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
 test("each preset gives the paper's verdict", async () => {
   const { context, page, problems } = await open({ allowed: sameOrigin });
   try {
