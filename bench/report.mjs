@@ -543,8 +543,8 @@ ${ready != null ? `${sig(ready, 3)} ms` : NM} and its first complete map at ${si
 computed at the plot's size in one call on the page's thread (a whole 1000 × 1000 N = 2 map costs
 ${w2 ? secs(med(w2.time)) : NM} in wasm under Node) and drawn with the edges of its cells at once; the located
 edges (\`stabilityBoundaries\`) follow from the workers after the map is declared complete. What
-remains before it is the page's own start (fetching and compiling the wasm, building the views),
-which grows with the load of the machine (see the load average above).`);
+remains before it is the page's own start (fetching and compiling the wasm, building the map's
+view), which grows with the load of the machine (see the load average above).${pg?.phases_ms && Object.keys(pg.phases_ms).length ? ` The page's start-up, in ms from navigation (medians; \`linkfish:*\` marks of www/main.js and www/mapview.js, downloads by resource timing): ${Object.entries(pg.phases_ms).map(([k, v]) => `${k} ${sig(v, 3)}`).join(', ')}.` : ''}`);
 }
 if (notMet.has('page64')) {
   const r64 = mapRatio[64];

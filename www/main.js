@@ -119,25 +119,36 @@ function pick(page, changes) {
   page.apply(changes, { keys: Object.keys(changes) });
 }
 
-/** The map view, on its elements (built first: the page's first map needs nothing else). */
-function buildMap(page) {
-  page.views.map = new MapView({
+/**
+ * The map view, on its elements, of the page `pageOf()` (built first, while the wasm compiles:
+ * the page's first map needs nothing else; it calls the core only once given a state).
+ */
+function buildMap(pageOf, pool) {
+  let computation = 0;
+  return new MapView({
     plotEl: $('map-plot'),
     hoverEl: $('map-hover'),
     statusEl: $('map-status'),
     legendEl: $('map-legend'),
-    pool: page.runners.pool.client(),
+    pool: pool.client(),
     core,
-    describe: (b, k) => describePoint(core, page.state.links, b, k, fluidArgs(page.state)),
-    onPick: (b, k, bStep, kStep) => pick(page, core.mapPick(page.state, b, k, bStep, kStep)),
+    describe: (b, k) => describePoint(core, pageOf().state.links, b, k, fluidArgs(pageOf().state)),
+    onPick: (b, k, bStep, kStep) => pick(pageOf(), core.mapPick(pageOf().state, b, k, bStep, kStep)),
     // data-map-ready: "1" once the first full map of the current N and ranges is drawn;
     // removed while a new one is being computed.
     onStart: () => {
+      computation++;
       delete document.body.dataset.mapReady;
     },
+    // The plot draws in a microtask queued before this one (uPlot's commit): the map is on
+    // the canvas when the mark and the attribute are set (unless a new map was asked for).
     onReady: () => {
-      if (!performance.getEntriesByName('linkfish:map-ready').length) performance.mark('linkfish:map-ready');
-      document.body.dataset.mapReady = '1';
+      const current = computation;
+      queueMicrotask(() => {
+        if (current !== computation) return;
+        if (!performance.getEntriesByName('linkfish:map-ready').length) performance.mark('linkfish:map-ready');
+        document.body.dataset.mapReady = '1';
+      });
     },
   });
 }
@@ -187,28 +198,34 @@ function buildViews(page) {
 
 /**
  * Starts the page. Its start-up sets performance marks `linkfish:NAME` (read by
- * bench/page.mjs): `modules` (every module evaluated), `compiled` (the wasm), `instantiated`,
- * `map-view` (the map's view built), `map-start` and `map-computed` (the first map on this
- * thread, www/mapview.js), `map-ready` (the first complete map drawn), `views` (the other
+ * bench/page.mjs): `modules` (every module evaluated), `map-view` (the map's view built, while
+ * the wasm compiles), `compiled` (the wasm), `instantiated`, `map-start` and `map-computed`
+ * (the first map on this thread, www/mapview.js), `map-ready` (the first complete map drawn
+ * on the plot's canvas), `views` (the other
  * views built and the controls bound, once the map is painted), `committed` (the first state
  * applied) and `ready`.
  */
 async function main() {
   performance.mark('linkfish:modules');
+  // One pool of workers for everything (the map, the sweep, the runs, the long-chains view);
+  // each user is a client whose cancelling stops only its own work. The workers get the
+  // compiled module (none of them compiles the wasm again). They start loading once it is
+  // compiled if the first map needs them, else once it is drawn: a first map computed on this
+  // thread has the cores to itself. While the wasm compiles, the map's view is built.
+  const workers = workerCount();
+  const pool = new SharedPool(null, workers);
+  let page = null;
+  const mapView = buildMap(() => page, pool);
+  performance.mark('linkfish:map-view');
   const module = await wasmModule();
   performance.mark('linkfish:compiled');
   core.initSync({ module });
+  pool.setWasm(module);
   performance.mark('linkfish:instantiated');
   const { state: initial, errors } = core.parseState(location.search);
-  // One pool of workers for everything (the map, the sweep, the runs, the long-chains view);
-  // each user is a client whose cancelling stops only its own work. The workers get the
-  // compiled module (none of them compiles the wasm again). They start loading now if the
-  // first map needs them, else once it is drawn: a first map computed on this thread has the
-  // cores to itself.
-  const workers = workerCount();
-  const pool = new SharedPool(module, workers);
   if (!firstMapOnThisThread(initial)) pool.warm();
-  const page = newPage(core);
+  page = newPage(core);
+  page.views.map = mapView;
   page.apply = (changes, opts) => apply(page, changes, opts);
   page.applyPreset = (p) => applyPreset(page, p);
   const { limits } = page;
@@ -218,8 +235,6 @@ async function main() {
   $('b-hint').textContent = `${limits.bMin} to ${limits.bMax}`;
 
   page.runners = { pool, sweeper: pool.client(), simulator: pool.client(), comparer: pool.client(), limiter: pool.client() };
-  buildMap(page);
-  performance.mark('linkfish:map-view');
 
   showUrlErrors(errors);
   // The first map is drawn and painted before the other views are built and the controls

@@ -40,6 +40,19 @@ export function tracksOf(columns) {
 /** One RGBA pixel (as a little-endian 32-bit word) per verdict and shade step. */
 let pixels = null;
 
+/** Fills `pixels` once (SHADES steps per verdict: finer than the 8 bits of a channel). */
+function shadeTable() {
+  if (pixels) return;
+  pixels = new Uint32Array(3 * (SHADES + 1));
+  const bytes = new Uint8Array(pixels.buffer);
+  for (let code = 0; code < 3; code++) {
+    for (let q = 0; q <= SHADES; q++) {
+      const c = cellColor(code, q / SHADES);
+      bytes.set([c[0], c[1], c[2], 255], 4 * (code * (SHADES + 1) + q));
+    }
+  }
+}
+
 /** The cells of a level as an image, one pixel a cell (row 0 at the top: the largest k). */
 function raster(level) {
   const { nb, nk, growth, verdict } = level;
@@ -47,17 +60,7 @@ function raster(level) {
   for (let i = 0; i < growth.length; i++) {
     if (verdict[i] !== 0 && growth[i] > gMax) gMax = growth[i];
   }
-  if (!pixels) {
-    // SHADES steps per verdict: finer than the 8 bits of a channel.
-    pixels = new Uint32Array(3 * (SHADES + 1));
-    const bytes = new Uint8Array(pixels.buffer);
-    for (let code = 0; code < 3; code++) {
-      for (let q = 0; q <= SHADES; q++) {
-        const c = cellColor(code, q / SHADES);
-        bytes.set([c[0], c[1], c[2], 255], 4 * (code * (SHADES + 1) + q));
-      }
-    }
-  }
+  shadeTable();
   const canvas = document.createElement('canvas');
   canvas.width = nb;
   canvas.height = nk;
@@ -102,6 +105,9 @@ export class MapRenderer {
     this.dragging = false;
     this.u = null;
     this.build();
+    // The colours of the cells, before any map is given (the page builds this view while its
+    // wasm compiles).
+    shadeTable();
   }
 
   size() {

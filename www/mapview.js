@@ -81,7 +81,7 @@ export class MapView {
     this.statusEl = statusEl;
     this.pool = pool;
     this.core = core;
-    this.limits = core.limits();
+    this.limitsCache = null;
     this.onStart = onStart;
     this.onReady = onReady;
     this.links = 2;
@@ -92,6 +92,12 @@ export class MapView {
     this.fullSize = null;
     this.directUsed = false;
     this.bar = new Progress(statusEl, 'Progress of the map computation', 'progress map-progress');
+  }
+
+  /** The core's `limits()`, read when first needed (the view may be built before the core starts). */
+  get limits() {
+    this.limitsCache ??= this.core.limits();
+    return this.limitsCache;
   }
 
   /** Re-creates the plot (theme change). */

@@ -13,7 +13,10 @@ export function workerCount() {
 }
 
 export class SharedPool {
-  /** `wasm`: the compiled module (or its bytes), as WorkerHandle takes it; `size` workers at most. */
+  /**
+   * `wasm`: the compiled module (or its bytes), as WorkerHandle takes it, or null until
+   * `setWasm` gives it (before any call); `size` workers at most.
+   */
   constructor(wasm, size) {
     this.handles = Array.from({ length: Math.max(1, size) }, () => new WorkerHandle(wasm));
     /** handle -> the job it runs */
@@ -22,6 +25,11 @@ export class SharedPool {
     this.turns = [];
     /** Cores kept free for the page's own drawing (see `keepFree`). */
     this.free = 0;
+  }
+
+  /** Gives the workers their module (a pool made before the module was compiled). */
+  setWasm(wasm) {
+    for (const handle of this.handles) handle.wasm = wasm;
   }
 
   get size() {
