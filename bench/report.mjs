@@ -444,18 +444,22 @@ for (const [id, n, goal] of [['map16', 16, 5], ['map64', 64, 10]]) {
 
 numpy needs ${secs(perCell(r.pa))} per cell (one dense LAPACK \`dgeev\` of ${2 * n} × ${2 * n}, OpenBLAS ${blas[0]?.architecture ?? ''} kernel,
 eigenvalues only); linkfish ${secs(perCell(r.na))} native and ${secs(perCell(r.wa))} in wasm, on average over the grid. linkfish sweeps each column
-(\`map::ColumnSweep\`): dense anchors every ${16} cells, gaps between two anchors inferred when their
+(\`map::ColumnSweep\`): dense anchors every ${32} cells, gaps between two anchors inferred when their
 spectra match one to one (stable: no cell solved; unstable: each unstable eigenvalue refined by
-inverse iteration, one LU factorisation), bisected with more dense cells otherwise. On this grid
+inverse iteration, one LU factorisation; up to 4 gaps between frequencies on the axis that change
+by more than half verified cell by cell the same way), otherwise given further dense cells (about
+the predicted change, or in the middle). On this grid
 ${dense != null ? `${dense} of ${na.points} cells (${sig((100 * dense) / na.points, 3)} %) still needed the dense solve` : 'the share of dense cells was not recorded'}, each one
 ${secs(med(eig?.eigenvalues))} natively (case 5, the eigen-solve alone: nalgebra's Hessenberg reduction and Francis QR sweeps, now without
 accumulating the Schur vectors, \`stability::schur_form\`, the same T bit for bit at 1.3-1.7× less
 work per solve at N = 64), and they dominate the time (native perf profile of an N = 64 map,
 4 × 128 cells, k ∈ [0, 480], commit 7bed780: the QR sweeps ~52 %, the Hessenberg reduction
 ~18 %, the inverse iterations of the tracked gaps ~13 %, the per-column linearisation ~8 %):
-the anchors themselves, the bisection down to single cells at each boundary of the column,
-and the low-k flutter rows, where more than \`MAX_TRACKED\` = 4 eigenvalues are unstable or
-the spectrum moves by more than half its gaps between anchors. Stable gaps cost O(N) a cell
+the anchors themselves, the dense cells down to single cells at each change of the unstable
+spectrum (the boundaries of the column, and where a divergence and a flutter take turns in its
+unstable stretches: the count of unstable eigenvalues or the sign of det A' differs between the
+anchors), and the gaps where an eigenvalue off the axis moves by more than half its distance to
+the others or more than 4 gaps on the axis change by more than half. Stable gaps cost O(N) a cell
 (the certified sign of det A' from the eigenvalues of \`W\`, no factorisation). The lever left
 is the eigen-solve itself: a structure-preserving reduction to an N × N problem in μ = λ²
 (Van Loan's square-reduced method or a Hamiltonian Schur form, ~8× on the QR; it loses
@@ -554,8 +558,8 @@ The page sizes its first complete map of a long chain to a time budget of about 
 cost per cell of its 32 × 32 first pass, and refines it afterwards. Its default k range now
 follows the window (\`state::default_k_range\`: [0, 1700] at N = 64, the window near
 k ≈ 260..400), and \`map::ColumnSweep\` infers the stable stretches and the cleanly tracked
-unstable ones, but ${r64?.na?.cells_dense != null ? `${sig((100 * r64.na.cells_dense) / r64.na.points, 2)} %` : 'a large share'} of the cells of the benchmark's N = 64 grid (the anchors, the bisection at each
-boundary, the low-k rows with many unstable eigenvalues) are still one dense 128 × 128
+unstable ones, but ${r64?.na?.cells_dense != null ? `${sig((100 * r64.na.cells_dense) / r64.na.points, 2)} %` : 'a large share'} of the cells of the benchmark's N = 64 grid (the anchors, the dense cells at each
+change of the unstable spectrum, the gaps whose spectrum moves too much) are still one dense 128 × 128
 eigen-solve each, ${secs(med(scaleOf(64)?.eigenvalues))} natively (case 5, with the per-column linearisation of ${secs(med(scaleOf(64)?.jacobian))} on top) and
 about 1.5× that in wasm, on the two cores of this machine: a quarter of 128 × 128 cells alone is
 some 4,000 of them, ${secs(4000 * 1.5 * (med(scaleOf(64)?.eigenvalues) ?? NaN))} of one core in wasm. The eigen-solve itself must become several
@@ -789,11 +793,14 @@ ${nc ? table(['N', 'k', 'theta0', 't_end', 'time', 'steps', 'energy error', 'max
 - **Eigen-solves without Schur vectors** (\`src/analysis/stability.rs\`, \`schur_form\`): nalgebra's
   capped Francis QR step for step, the same T bit for bit (tested), but the orthogonal factor
   is never formed (the verdict needs only T): 1.3-1.7× less work per dense solve at N = 64.
-- **Map columns of long chains** (\`src/analysis/map.rs\`, \`ColumnSweep\`): dense anchors every 16
+- **Map columns of long chains** (\`src/analysis/map.rs\`, \`ColumnSweep\`): dense anchors every 32
   cells; a gap between two anchors is inferred when their spectra match one to one and the
   certified sign of det A' (from the eigenvalues of the symmetric W, O(N) a cell) stays the
-  anchors' at every cell; unstable eigenvalues followed by inverse iteration; every cell's
-  verdict equal to the dense test's (tested on full grids, N = 4 to 64).
+  anchors' at every cell; unstable eigenvalues followed by inverse iteration, and up to 4 gaps
+  between frequencies on the axis that move by more than half their size verified at every cell
+  the same way (on the axis and apart); gaps that fail get dense cells about the predicted
+  change; every cell's verdict equal to the dense test's (tested on full grids and on columns of
+  128 rows, N = 4 to 64).
 - **Boundaries by continuation in b** (\`boundary::continued_intervals\`): each end predicted from
   the previous columns (quadratic extrapolation in b) and corrected by the same test functions,
   a flutter end bracketed from the prediction on the side the sign of its Krein test points
