@@ -295,8 +295,7 @@ impl PolynomialColumn {
     /// operations as the roots and [`judge_mu`] of the general path, so the same bits, with
     /// what a case does not need left out: a stable cell (real roots, both `<= 0`: the
     /// discriminant, `e2` and `e4` all `>= 0` after rounding) takes no square root of a root,
-    /// a divergence one (of the larger root: `sqrt` is monotone), and a flutter one complex
-    /// square root (its conjugate's has the same real part).
+    /// and a flutter one complex square root (its conjugate's has the same real part).
     fn judge_two(&self, k: f64) -> (Verdict, f64) {
         let (p2, p4) = (poly(&self.p2, k), poly(&self.p4, k));
         let e2 = -0.5 * p2;
@@ -321,9 +320,11 @@ impl PolynomialColumn {
             } else {
                 (0.5 * r, -0.5 * r)
             };
-            // Re sqrt(mu) of a real root: sqrt(mu) for mu > 0, else 0 (NaN never counts).
-            let m = m1.max(m2);
-            let g = if m > 0.0 { m.sqrt() } else { 0.0 };
+            // Re sqrt(mu) of a real root: sqrt(mu) for mu > 0, else 0 (NaN never counts); the
+            // larger counts, as in judge_mu (no f64::max: a libm call in wasm).
+            let re_sqrt = |m: f64| if m > 0.0 { m.sqrt() } else { 0.0 };
+            let (g1, g2) = (re_sqrt(m1), re_sqrt(m2));
+            let g = if g2 > g1 { g2 } else { g1 };
             if g > floor {
                 (Verdict::Divergence, g)
             } else {
