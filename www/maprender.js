@@ -57,7 +57,7 @@ function shadeTable() {
 function raster(level) {
   const { nb, nk, growth, verdict } = level;
   let gMax = 0;
-  for (let i = 0; i < growth.length; i++) {
+  for (let i = 0, n = growth.length; i < n; i++) {
     if (verdict[i] !== 0 && growth[i] > gMax) gMax = growth[i];
   }
   shadeTable();
@@ -367,18 +367,23 @@ export class MapRenderer {
       const xs = Array.from({ length: c.nb + 1 }, (_, i) => u.valToPos(b0 + ((b1 - b0) * i) / c.nb, 'x', true));
       const ys = Array.from({ length: c.nk + 1 }, (_, j) => u.valToPos(k0 + ((k1 - k0) * j) / c.nk, 'k', true));
       const path = new Path2D();
-      const v = c.verdict;
-      for (let ik = 0; ik < c.nk; ik++) {
-        for (let ib = 0; ib < c.nb; ib++) {
-          const i = ik * c.nb + ib;
+      // (Locals for what the loop reads at every cell: it often runs while still cold.)
+      const { nb, nk, verdict: v } = c;
+      for (let ik = 0; ik < nk; ik++) {
+        const row = ik * nb;
+        const y0 = ys[ik];
+        const y1 = ys[ik + 1];
+        const below = ik + 1 < nk;
+        for (let ib = 0; ib < nb; ib++) {
+          const i = row + ib;
           const here = v[i] === 0;
-          if (ib + 1 < c.nb && (v[i + 1] === 0) !== here) {
-            path.moveTo(xs[ib + 1], ys[ik]);
-            path.lineTo(xs[ib + 1], ys[ik + 1]);
+          if (ib + 1 < nb && (v[i + 1] === 0) !== here) {
+            path.moveTo(xs[ib + 1], y0);
+            path.lineTo(xs[ib + 1], y1);
           }
-          if (ik + 1 < c.nk && (v[i + c.nb] === 0) !== here) {
-            path.moveTo(xs[ib], ys[ik + 1]);
-            path.lineTo(xs[ib + 1], ys[ik + 1]);
+          if (below && (v[i + nb] === 0) !== here) {
+            path.moveTo(xs[ib], y1);
+            path.lineTo(xs[ib + 1], y1);
           }
         }
       }
