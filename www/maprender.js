@@ -212,12 +212,15 @@ export class MapRenderer {
     this.contourOf(this.u, level);
   }
 
-  /** The stable region's edges: boundary columns [{b, intervals}] searched up to `kMax`. */
-  setBoundaries(columns, kMax) {
+  /**
+   * The stable region's edges: boundary columns [{b, intervals}] searched up to `kMax`; drawn
+   * now, or with the next redraw (`redraw: false`: the caller adds to them first).
+   */
+  setBoundaries(columns, kMax, { redraw = true } = {}) {
     this.columns = columns;
     this.kMaxSearched = kMax;
     this.tracks = tracksOf(columns);
-    this.redraw();
+    if (redraw) this.redraw();
   }
 
   /** No edges but those of the cells of `level` (or none at all). */

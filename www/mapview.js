@@ -221,7 +221,8 @@ export class MapView {
     const fine = this.render.edgeColumns();
     for (const cols of fine > 48 ? [48, fine] : [fine]) {
       const bnd = await this.runBoundaries(links, cols, kMax);
-      this.render.setBoundaries(bnd.columns, kMax);
+      // Drawn once, with the ends of their tracks located (one redraw of the plot less).
+      this.render.setBoundaries(bnd.columns, kMax, { redraw: false });
       await this.locateTrackEnds(links);
     }
   }
@@ -260,7 +261,8 @@ export class MapView {
     const cols = Math.min(this.render.edgeColumns(), affordable);
     if (cols >= 16) {
       const bnd = await this.runBoundaries(links, cols, kMax);
-      this.render.setBoundaries(bnd.columns, kMax);
+      // Drawn once, with the ends of their tracks located (one redraw of the plot less).
+      this.render.setBoundaries(bnd.columns, kMax, { redraw: false });
       await this.locateTrackEnds(links);
     } else {
       this.render.setContour(full);
@@ -317,7 +319,7 @@ export class MapView {
    * Where a track of stable intervals starts or ends between two boundary columns, its end in
    * b is located by the core (`edgeInB`: bisection on its verdict, to 2^-30 of the column
    * spacing) at the middle k of the nearest interval, so that the edge is drawn where the
-   * region ends rather than at the last column computed.
+   * region ends rather than at the last column computed. Redraws the plot at the end.
    */
   async locateTrackEnds(links) {
     const cols = this.render.columns;
@@ -332,7 +334,10 @@ export class MapView {
         tasks.push({ op: 'edgeInB', track: t, key, args: { links, k, bStable: p.b, bUnstable: outside, ...this.fluid } });
       }
     }
-    if (!tasks.length) return;
+    if (!tasks.length) {
+      this.render.redraw();
+      return;
+    }
     this.say('Locating the ends of the stable region in b…');
     let done = 0;
     await this.pool.runAll(tasks, (task, res) => {
