@@ -12,11 +12,12 @@ const TRAIL_SHADES = 12;
 
 export class AnimationView {
   /**
-   * `canvas`: where the body is drawn; `timeEl`, `scrub`, `playBtn`, `warnEl`, `infoEl`: its
-   * optional controls and captions; `onTime(t)`: the shown sample's time changed;
-   * `onPlaying(playing)`: the animation started or stopped.
+   * `canvas`: where the body is drawn (its keys: `key`); `timeEl`, `scrub`, `playBtn`,
+   * `backBtn`, `stepBtn`, `resetBtn`, `warnEl`, `infoEl`: its optional controls (wired here) and
+   * captions; `onTime(t)`: the shown sample's time changed; `onPlaying(playing)`: the
+   * animation started or stopped.
    */
-  constructor({ canvas, timeEl, scrub, playBtn, warnEl, infoEl, onTime, onPlaying }) {
+  constructor({ canvas, timeEl, scrub, playBtn, backBtn, stepBtn, resetBtn, warnEl, infoEl, onTime, onPlaying }) {
     this.onPlaying = onPlaying;
     this.canvas = canvas;
     this.timeEl = timeEl;
@@ -34,6 +35,13 @@ export class AnimationView {
     this.frame = 0;
     this.lastStamp = null;
     this.scrub?.addEventListener('input', () => this.seekIndex(Number(this.scrub.value)));
+    playBtn?.addEventListener('click', () => this.toggle());
+    backBtn?.addEventListener('click', () => this.step(-1));
+    stepBtn?.addEventListener('click', () => this.step(1));
+    resetBtn?.addEventListener('click', () => this.reset());
+    canvas.addEventListener('keydown', (event) => {
+      if (this.key(event)) event.preventDefault();
+    });
   }
 
   /** A finished run (the core's trajectory object) for aspect ratio `b`. */

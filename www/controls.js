@@ -88,35 +88,24 @@ const list = (xs) => xs.map((x) => String(x)).join(', ');
 export function syncControls(page, source) {
   const s = page.state;
   const skip = (el) => el === source;
-  const n = $('in-n');
-  if (!skip(n)) setText(n, String(s.links));
   $('slider-n').value = String(s.links);
-  if (!skip($('in-b'))) setText($('in-b'), String(s.b));
   $('slider-b').value = valueToSlider(s.b, s.bRange);
-  const kIn = $('in-k');
-  const th = $('in-theta0');
   const joints = s.links - 1;
-  kIn.disabled = joints === 0;
   $('slider-k').disabled = joints === 0;
-  th.disabled = joints === 0;
-  if (joints === 0) {
-    kIn.value = '';
-    kIn.placeholder = 'no joint';
-    th.value = '';
-    th.placeholder = 'no joint';
-  } else {
-    kIn.placeholder = '';
-    th.placeholder = '';
-    if (!skip(kIn)) setText(kIn, uniform(s.k) ? String(s.k[0]) : list(s.k), uniform(s.k));
-    $('slider-k').value = valueToSlider(mean(s.k), s.kRange);
-    if (!skip(th)) setText(th, uniform(s.theta0) ? String(s.theta0[0]) : list(s.theta0), uniform(s.theta0));
+  if (joints) $('slider-k').value = valueToSlider(mean(s.k), s.kRange);
+  // The per-joint inputs: one value if uniform, else the list; none for one link.
+  for (const [input, values] of [[$('in-k'), s.k], [$('in-theta0'), s.theta0]]) {
+    input.disabled = joints === 0;
+    input.placeholder = joints === 0 ? 'no joint' : '';
+    if (joints === 0) input.value = '';
+    else if (!skip(input)) setText(input, uniform(values) ? String(values[0]) : list(values), uniform(values));
   }
   $('k-note').textContent =
     joints === 0 ? 'One link: no joint, no stiffness.'
       : !uniform(s.k) ? 'Per-joint stiffness: the map and the sweep are for uniform k, their markers show the mean.'
         : joints === 1 ? 'One joint.' : `The same k at all ${joints} joints.`;
   $('in-hydro').value = s.hydro;
-  for (const [id, value] of [['in-gap', s.gap], ['in-speed', s.speed], ['in-t', s.tEnd], ['in-bmin', s.bRange[0]], ['in-bmax', s.bRange[1]], ['in-kmin', s.kRange[0]], ['in-kmax', s.kRange[1]]]) {
+  for (const [id, value] of [['in-n', s.links], ['in-b', s.b], ['in-gap', s.gap], ['in-speed', s.speed], ['in-t', s.tEnd], ['in-bmin', s.bRange[0]], ['in-bmax', s.bRange[1]], ['in-kmin', s.kRange[0]], ['in-kmax', s.kRange[1]]]) {
     if (!skip($(id))) setText($(id), String(value));
   }
   syncJointTable(page, source);
@@ -204,7 +193,7 @@ function applySnapshotTime(page, input, j) {
 /** Wires every control of the page to `page.apply` and the views. */
 export function bindControls(page) {
   const apply = (changes, opts) => page.apply(changes, opts);
-  const { animation, map } = page.views;
+  const { animation } = page.views;
   onCommit($('in-n'), (input) => applyLinks(page, input));
   $('slider-n').addEventListener('input', (event) => {
     $('in-n').value = event.target.value;
@@ -223,9 +212,12 @@ export function bindControls(page) {
     const [kmin, kmax] = defaultKRange(page, page.state.links);
     apply({ bmin: String(bmin), bmax: String(bmax), kmin: String(kmin), kmax: String(kmax) }, { keys: ['bmin', 'bmax', 'kmin', 'kmax'] });
   });
-  for (const box of document.querySelectorAll('input[name="view"]')) {
+  // One checkbox for each of the core's views, labelled by its section (`data-label`).
+  const boxes = page.defaults.views.map((view) => h('input', { type: 'checkbox', name: 'view', value: view }));
+  $('view-checks').replaceChildren(...boxes.map((box) => h('label', {}, box, ` ${document.querySelector(`[data-view="${box.value}"]`)?.dataset.label ?? box.value}`)));
+  for (const box of boxes) {
     box.addEventListener('change', () => {
-      const views = [...document.querySelectorAll('input[name="view"]')].filter((b) => b.checked).map((b) => b.value);
+      const views = boxes.filter((b) => b.checked).map((b) => b.value);
       if (!apply({ views: views.join(',') }, { keys: ['views'] })) box.checked = !box.checked;
     });
   }
@@ -239,19 +231,8 @@ export function bindControls(page) {
     }),
   );
 
-  // The animation.
-  $('play').addEventListener('click', () => animation.toggle());
-  $('step-back').addEventListener('click', () => animation.step(-1));
-  $('step').addEventListener('click', () => animation.step(1));
-  $('reset').addEventListener('click', () => animation.reset());
+  // The animation's speed (its buttons and keys are its own).
   $('rate').addEventListener('change', (event) => animation.setRate(Number(event.target.value)));
-  $('anim-canvas').addEventListener('keydown', (event) => {
-    if (animation.key(event)) event.preventDefault();
-  });
   document.querySelectorAll('.snap-time').forEach((input, j) => onCommit(input, () => applySnapshotTime(page, input, j)));
 
-  // The map's keyboard.
-  $('map-plot').addEventListener('keydown', (event) => {
-    if (map.render.key(event)) event.preventDefault();
-  });
 }

@@ -1,8 +1,8 @@
-// What the explorer page and the <linkfish-view> element say about a state, and the arguments
-// both send the core for it: one place for the verdict wording, the parameter summary, the
-// hover line of the map, the simulation's sample count and the eigenvalue sweep (run and drawn
-// alike by both), and which state keys each computation depends on. Nothing here computes
-// physics; every number comes from the wasm core.
+// What the explorer page and the <linkfish-view> element say about a state and how both run its
+// views: one place for the verdict wording, the parameter summary, the hover line of the map,
+// the eigenvalue sweep and the run (their requests are the core's, stateRequests), and which
+// state keys each computation depends on. Nothing here computes physics; every number comes
+// from the wasm core.
 import { fmt, h, mean, messageOf, uniform } from './format.js';
 import { Cancelled } from './pool.js';
 
@@ -24,14 +24,6 @@ export function fluidArgs(s) {
   if (s.hydro && s.hydro !== 'decoupled') out.hydro = s.hydro;
   if (s.gap) out.gap = s.gap;
   return out;
-}
-
-/**
- * The stiffness arguments of a state for the core: none for one link, a number if uniform;
- * with the fluid arguments (one rigid ellipse has no neighbour, so no coupling and no gap).
- */
-export function kArgs(s) {
-  return s.links > 1 ? { k: uniform(s.k) ? s.k[0] : s.k.slice(), ...fluidArgs(s) } : {};
 }
 
 /** "N = 2, b = 0.2, k = 0.4" (or the per-joint list, or "no joint"). */
@@ -67,7 +59,7 @@ function verdictNodes(result, s) {
  */
 export function showVerdict(core, el, s) {
   try {
-    const result = core.eigen({ links: s.links, b: s.b, ...kArgs(s) });
+    const result = core.eigen(core.stateRequests(s).eigen);
     el.replaceChildren(...verdictNodes(result, s));
     el.dataset.verdict = result.verdict;
     el.dataset.growthRate = String(result.growthRate);
@@ -85,33 +77,14 @@ export function showVerdict(core, el, s) {
  * coupled model).
  */
 export function describePoint(core, links, b, k, fluid = {}) {
-  if (links < 2) {
-    try {
-      return `b = ${fmt(b, 4)}: ${verdictWord(core.eigen({ links: 1, b }))} (one link: no k)`;
-    } catch (err) {
-      return `b = ${fmt(b, 4)}: ${err instanceof Error ? err.message : String(err)}`;
-    }
-  }
+  const [where, args] = links < 2 ? [`b = ${fmt(b, 4)}`, { links: 1, b }] : [`b = ${fmt(b, 4)}, k = ${fmt(k, 4)}`, { links, b, k, ...fluid }];
+  let what;
   try {
-    return `b = ${fmt(b, 4)}, k = ${fmt(k, 4)}: ${verdictWord(core.eigen({ links, b, k, ...fluid }))}`;
+    what = `${verdictWord(core.eigen(args))}${links < 2 ? ' (one link: no k)' : ''}`;
   } catch (err) {
-    return `b = ${fmt(b, 4)}, k = ${fmt(k, 4)}: ${err instanceof Error ? err.message : String(err)}`;
+    what = messageOf(err);
   }
-}
-
-/** The Simulation arguments of a state (`core`: the wasm API, for the state's samples). */
-export function simulationArgs(s, core) {
-  const args = { links: s.links, b: s.b, tEnd: s.tEnd, speed: s.speed, samples: core.runSamples(s) };
-  if (s.links > 1) {
-    Object.assign(args, kArgs(s));
-    args.theta0 = s.theta0.slice();
-  }
-  return args;
-}
-
-/** The worker's 'sweep' arguments of a state: eigenvalues along k and the stable intervals (the core's grid). */
-export function sweepArgs(s, core) {
-  return { links: s.links, b: s.b, ...core.sweepGrid(s), ...fluidArgs(s) };
+  return `${where}: ${what}`;
 }
 
 /** The eigenvalue view's status line once the sweep of state `s` is drawn. */
@@ -148,7 +121,7 @@ export async function sweepInto({ core, client, view, bar, statusEl, isCurrent, 
   statusEl.textContent = 'Computing the eigenvalues along k…';
   bar.start();
   try {
-    const sweep = await client.run('sweep', sweepArgs(s, core));
+    const sweep = await client.run('sweep', core.stateRequests(s).sweep);
     if (!isCurrent(s)) return;
     bar.end();
     view.setSweep(sweep, s.kRange);
@@ -170,7 +143,7 @@ export async function sweepInto({ core, client, view, bar, statusEl, isCurrent, 
  * `isCurrent(s)` is false by then.
  */
 export async function runInto({ core, client, bar, statusEl, isCurrent, onRun, onFail }, s) {
-  const args = simulationArgs(s, core);
+  const args = core.stateRequests(s).simulation;
   statusEl.textContent = `Simulating ${describeParams(s)} up to t = ${fmt(s.tEnd, 6)}…`;
   bar.start();
   try {

@@ -15,29 +15,12 @@ function axes(th, xLabel, yLabel) {
   ];
 }
 
-/** Splits one sweep into the Re and Im series of its non-zero eigenvalues. */
+/** The Re and Im series of one sweep's non-zero eigenvalues: the core's lines by rank. */
 export function sweepSeries(sweep) {
   const n = sweep.k.length;
-  const per = sweep.perPoint;
-  const keep = Math.max(0, per - 1);
-  const re = Array.from({ length: keep }, () => new Array(n));
-  const im = Array.from({ length: keep }, () => new Array(n));
-  for (let i = 0; i < n; i++) {
-    const list = [];
-    for (let j = 0; j < per; j++) {
-      const p = 2 * (i * per + j);
-      list.push([sweep.eigenvalues[p], sweep.eigenvalues[p + 1]]);
-    }
-    // The structural zero (the family of equilibria parametrised by the speed), as the core
-    // marks it.
-    if (sweep.zeroIndex[i] >= 0) list.splice(sweep.zeroIndex[i], 1);
-    list.sort((a, b) => a[0] - b[0] || a[1] - b[1]);
-    list.forEach(([r, m], j) => {
-      re[j][i] = r;
-      im[j][i] = m;
-    });
-  }
-  return { k: Array.from(sweep.k), re, im };
+  const ranks = n ? sweep.rankedRe.length / n : 0;
+  const lines = (flat) => Array.from({ length: ranks }, (_, j) => Array.from({ length: n }, (_, i) => flat[i * ranks + j]));
+  return { k: Array.from(sweep.k), re: lines(sweep.rankedRe), im: lines(sweep.rankedIm) };
 }
 
 export class EigenView {
@@ -59,7 +42,7 @@ export class EigenView {
   }
 
   /**
-   * A sweep result from the worker (eigenSweep's {k, eigenvalues, perPoint, zeroIndex} with the
+   * A sweep result from the worker (eigenSweep's {k, rankedRe, rankedIm, ...} with the
    * core's stable intervals, or its intervalsError).
    */
   setSweep(sweep, kRange) {

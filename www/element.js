@@ -20,7 +20,7 @@ import * as core from './pkg/linkfish.js';
 import { BUILD, stylesheet, wasmModule } from './env.js';
 import { LIGHT, useFixedTheme } from './colors.js';
 import { AnimationView } from './animview.js';
-import { changed, DEPENDS, describePoint, fluidArgs, kArgs, runInto, runLabel, showVerdict, sweepInto } from './describe.js';
+import { changed, DEPENDS, describePoint, fluidArgs, runInto, runLabel, showVerdict, sweepInto } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { LimitView } from './limitview.js';
@@ -31,7 +31,7 @@ import { Progress } from './progress.js';
 import { SnapshotView } from './snapview.js';
 
 /** Attributes that carry the state: the explorer URL's keys. */
-export const STATE_ATTRIBUTES = ['n', 'b', 'k', 'theta0', 'speed', 't', 'bmin', 'bmax', 'kmin', 'kmax'];
+export const STATE_ATTRIBUTES = ['n', 'b', 'k', 'theta0', 'speed', 't', 'bmin', 'bmax', 'kmin', 'kmax', 'hydro', 'gap'];
 /** The element's own attributes besides the state: the view and the link group. */
 const OWN_ATTRIBUTES = ['view', 'linked'];
 
@@ -98,9 +98,6 @@ function mapRenderer(host, root, rt) {
     onStart: () => host.busy(),
     onReady: () => host.drawn(),
   });
-  plotEl.addEventListener('keydown', (event) => {
-    if (view.render.key(event)) event.preventDefault();
-  });
   return {
     update(s) {
       state = s;
@@ -128,7 +125,7 @@ function eigenRenderer(host, root, rt) {
       current = s;
       host.busy();
       try {
-        view.setSpectrum(rt.core.eigen({ links: s.links, b: s.b, ...kArgs(s) }));
+        view.setSpectrum(rt.core.eigen(rt.core.stateRequests(s).eigen));
       } catch (err) {
         statusEl.textContent = `No spectrum: ${messageOf(err)}`;
       }
@@ -154,21 +151,14 @@ function runRenderer(kind) {
       parts.canvas = h('canvas', { class: 'anim', tabindex: '0', 'aria-label': 'Animation of the chain of ellipses. Space plays or pauses, arrow keys step, Home goes back to the start.' });
       parts.warnEl = h('p', { class: 'overlap-warning', role: 'alert', hidden: true });
       parts.playBtn = h('button', { type: 'button', class: 'play', 'aria-pressed': 'false' }, 'Play');
-      const back = h('button', { type: 'button', 'aria-label': 'Step back one sample' }, '◀ step');
-      const fwd = h('button', { type: 'button', 'aria-label': 'Step forward one sample' }, 'step ▶');
-      const reset = h('button', { type: 'button' }, 'Reset');
+      parts.backBtn = h('button', { type: 'button', 'aria-label': 'Step back one sample' }, '◀ step');
+      parts.stepBtn = h('button', { type: 'button', 'aria-label': 'Step forward one sample' }, 'step ▶');
+      parts.resetBtn = h('button', { type: 'button' }, 'Reset');
       parts.timeEl = h('output', {}, 't = 0');
       parts.scrub = h('input', { type: 'range', min: '0', max: '0', step: '1', value: '0', 'aria-label': 'Time' });
       parts.infoEl = h('p', { class: 'readout' });
-      root.append(h('div', { class: 'stage' }, parts.canvas, parts.warnEl), h('div', { class: 'controls' }, parts.playBtn, back, fwd, reset, parts.timeEl), parts.scrub, parts.infoEl);
+      root.append(h('div', { class: 'stage' }, parts.canvas, parts.warnEl), h('div', { class: 'controls' }, parts.playBtn, parts.backBtn, parts.stepBtn, parts.resetBtn, parts.timeEl), parts.scrub, parts.infoEl);
       view = new AnimationView(parts);
-      parts.playBtn.addEventListener('click', () => view.toggle());
-      back.addEventListener('click', () => view.step(-1));
-      fwd.addEventListener('click', () => view.step(1));
-      reset.addEventListener('click', () => view.reset());
-      parts.canvas.addEventListener('keydown', (event) => {
-        if (view.key(event)) event.preventDefault();
-      });
     } else if (kind === 'energy') {
       parts.plotEl = h('div', { class: 'plot', 'aria-hidden': 'true' });
       parts.legendEl = h('p', { class: 'legend' });
@@ -193,7 +183,7 @@ function runRenderer(kind) {
         statusEl.classList.remove('error-text');
         let verdict = null;
         try {
-          verdict = rt.core.eigen({ links: s.links, b: s.b, ...kArgs(s) }).verdict;
+          verdict = rt.core.eigen(rt.core.stateRequests(s).eigen).verdict;
         } catch {
           // The run's own error, if any, is reported by runInto.
         }

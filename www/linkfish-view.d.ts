@@ -14,10 +14,12 @@ export interface LinkfishState {
   kRange: [number, number];
   embed: boolean;
   views: string[];
+  hydro: 'decoupled' | 'coupled';
+  gap: number;
 }
 
 /** Attributes that carry the state (the explorer URL's keys). */
-export declare const STATE_ATTRIBUTES: readonly ['n', 'b', 'k', 'theta0', 'speed', 't', 'bmin', 'bmax', 'kmin', 'kmax'];
+export declare const STATE_ATTRIBUTES: readonly ['n', 'b', 'k', 'theta0', 'speed', 't', 'bmin', 'bmax', 'kmin', 'kmax', 'hydro', 'gap'];
 
 /**
  * `<linkfish-view view="map" n="2" b="0.2" k="0.4" linked="group">`: one view of linkfish.

@@ -87,20 +87,20 @@ export class MapRenderer {
    * `describe(b, k)`: the hover line for (b, k); `onPick(b, k, bStep, kStep)`: the user picked
    * a point (click, drag or arrow keys), with the resolution of the gesture.
    */
-  constructor({ plotEl, hoverEl, legendEl, describe, onPick }) {
+  constructor({ plotEl, hoverEl, legendEl, describe, onPick, links, bRange, kRange }) {
     this.plotEl = plotEl;
     this.hoverEl = hoverEl;
     this.legendEl = legendEl;
     this.describe = describe;
     this.onPick = onPick;
-    this.links = 2;
-    this.bRange = [0.01, 1.5];
-    this.kRange = [0, 2];
+    this.links = links;
+    this.bRange = bRange.slice();
+    this.kRange = kRange.slice();
     this.point = null; // {b, k, perJoint}
     this.level = null; // {nb, nk, b, k, growth, verdict, range, canvas, gMax}
     this.columns = [];
     this.tracks = [];
-    this.kMaxSearched = 2;
+    this.kMaxSearched = kRange[1];
     this.contour = null; // a level whose cells' edges are drawn when there are no tracks
     this.dragging = false;
     this.u = null;
@@ -108,6 +108,9 @@ export class MapRenderer {
     // The colours of the cells, before any map is given (the page builds this view while its
     // wasm compiles).
     shadeTable();
+    plotEl.addEventListener('keydown', (event) => {
+      if (this.key(event)) event.preventDefault();
+    });
   }
 
   size() {
@@ -255,9 +258,7 @@ export class MapRenderer {
       return c;
     };
     this.legendEl.replaceChildren(
-      h('span', { class: 'legend-item' }, swatch(0), ' stable'),
-      h('span', { class: 'legend-item' }, swatch(1), ' divergence'),
-      h('span', { class: 'legend-item' }, swatch(2), ' flutter'),
+      ...VERDICTS.map((verdict, code) => h('span', { class: 'legend-item' }, swatch(code), ` ${verdict}`)),
       h('span', { class: 'legend-note' }, `unstable cells: pale = slow growth, dark = fast (up to ${fmt(gMax, 3)}); black lines: edges of the stable region; ring: current (b, k)`),
     );
   }
@@ -471,7 +472,7 @@ export class MapRenderer {
     over.addEventListener('pointercancel', end);
   }
 
-  /** Keyboard: arrows move the point by 1% of the range (10% with Shift). */
+  /** Keyboard (the plot's own keydown): arrows move the point by 1% of the range (10% with Shift). */
   key(event) {
     if (!this.point) return false;
     const frac = event.shiftKey ? 0.1 : 0.01;
@@ -504,19 +505,5 @@ export class MapRenderer {
 
   canvas() {
     return this.u.ctx.canvas;
-  }
-
-  /** The shown cells as CSV (b, k, verdict, growth rate), or null before the first map. */
-  csv() {
-    const level = this.level;
-    if (!level) return null;
-    const lines = ['b,k,verdict,growth_rate'];
-    for (let ik = 0; ik < level.nk; ik++) {
-      for (let ib = 0; ib < level.nb; ib++) {
-        const i = ik * level.nb + ib;
-        lines.push(`${level.b[ib]},${level.k[ik]},${VERDICTS[level.verdict[i]]},${level.growth[i]}`);
-      }
-    }
-    return lines.join('\n') + '\n';
   }
 }

@@ -71,12 +71,15 @@ export class MapView {
    * `statusEl`: the status line (a progress bar is put before it); `pool`: a Pool of workers;
    * `onStart()`: a new computation started; `onReady()`: its first full map was drawn;
    * `core`: the wasm API on this thread, for the map of one link (`eigen`) and the first
-   * closed-form map (`stabilityMap`), and its `limits()` (the largest upper end of an interval
-   * search; the dense eigen-solves of an interval search and of each further column of the
-   * boundaries by continuation in b, for their cost).
+   * closed-form map (`stabilityMap`), its `defaults()` (the frame before the first state),
+   * `sweepGrid(state).kMax` (the upper end of the interval searches) and its `limits()` (the
+   * dense eigen-solves of an interval search and of each further column of the boundaries by
+   * continuation in b, for their cost).
    */
   constructor({ plotEl, hoverEl, statusEl, legendEl, pool, onPick, describe, onReady, onStart, core }) {
-    this.render = new MapRenderer({ plotEl, hoverEl, legendEl, describe, onPick });
+    // Until the first state: the core's default state.
+    const { links, bRange, kRange } = core.defaults().state;
+    this.render = new MapRenderer({ plotEl, hoverEl, legendEl, describe, onPick, links, bRange, kRange });
     this.plotEl = plotEl;
     this.statusEl = statusEl;
     this.pool = pool;
@@ -84,9 +87,10 @@ export class MapView {
     this.limitsCache = null;
     this.onStart = onStart;
     this.onReady = onReady;
-    this.links = 2;
-    this.bRange = [0.01, 1.5];
-    this.kRange = [0, 2];
+    this.links = links;
+    this.bRange = bRange.slice();
+    this.kRange = kRange.slice();
+    this.kMax = this.kRange[1];
     this.fluid = {};
     this.computed = null; // key of the last started computation
     this.fullSize = null;
@@ -119,6 +123,8 @@ export class MapView {
     this.links = state.links;
     this.bRange = state.bRange.slice();
     this.kRange = state.kRange.slice();
+    // The upper end of the interval searches of the edges (the core's, as the sweep's).
+    this.kMax = this.core.sweepGrid(state).kMax;
     this.fluid = state.links > 1 ? fluidArgs(state) : {};
     this.render.setFrame(this.links, this.bRange, this.kRange);
     this.render.setPoint({ b: state.b, k: mean(state.k), perJoint: !uniform(state.k) });
@@ -217,7 +223,7 @@ export class MapView {
       await afterPaint();
       if (this.computed !== key) return;
     }
-    const kMax = Math.min(this.kRange[1], this.limits.kMaxSearch);
+    const kMax = this.kMax;
     const fine = this.render.edgeColumns();
     for (const cols of fine > 48 ? [48, fine] : [fine]) {
       const bnd = await this.runBoundaries(links, cols, kMax);
@@ -233,7 +239,7 @@ export class MapView {
     const workers = this.pool.size;
     const started = performance.now();
     const want = this.render.fullGrid();
-    const kMax = Math.min(this.kRange[1], this.limits.kMaxSearch);
+    const kMax = this.kMax;
     const first = await this.runLevel(links, 32, 32);
     this.show(first, '32 × 32');
     this.render.setContour(first);

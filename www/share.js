@@ -80,7 +80,8 @@ export function bindShare(page) {
   $('copy-embed').addEventListener('click', () => copy(embedCode(page), 'Embed code'));
   $('export-json').addEventListener('click', () => exportJson(page));
   $('export-map-csv').addEventListener('click', () => {
-    const csv = page.views.map.render.csv();
+    const cells = page.views.map.render.level;
+    const csv = cells && page.core.mapCsv(cells.b, cells.k, cells.verdict, cells.growth);
     if (csv) downloadText(`linkfish-map-n${page.state.links}.csv`, csv, 'text/csv');
     else say('No map to export yet.');
   });

@@ -166,6 +166,13 @@ test('a click on a linked map moves the point of the others; attributes redraw; 
     });
     assert.match(urlMessage, /^invalid b = -0\.2: /);
     assert.equal(shown, `b: ${urlMessage}`, 'the element shows the message the URL gets');
+    // The attributes the element observes are the core's keys of an embedded view.
+    const keys = await page.evaluate(async () => {
+      const { ready, STATE_ATTRIBUTES } = await import('./linkfish-view.js');
+      const message = (await ready()).parseEmbed('zz=1').errors[0].message;
+      return { core: message.split('is not one of ')[1], element: ['view', ...STATE_ATTRIBUTES].join(', ') };
+    });
+    assert.equal(keys.element, keys.core);
 
     // A click on the linked map: the verdict and the animation move with it; the eigenvalue
     // view (not linked) stays.
