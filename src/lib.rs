@@ -9,7 +9,7 @@
 //! * [`model`]: the chain and its motion ([`params`], [`kinematics`], [`dynamics`],
 //!   [`articulated`], [`hydro`], [`contact`]);
 //! * [`analysis`]: what is computed from the model ([`linearize`], [`stability`],
-//!   [`boundary`], [`map`], [`simulate`], [`limit`], [`continuum`], [`paper`]);
+//!   [`boundary`], [`map`], [`tracks`], [`simulate`], [`limit`], [`continuum`], [`paper`]);
 //! * [`api`]: the adapters' contract ([`request`], [`output`], [`state`], [`embed`], and the `wasm`
 //!   binding on `wasm32`), which the `linkfish` binary (a thin command-line front end) and the
 //!   page use.
@@ -29,7 +29,7 @@ pub mod error;
 pub mod model;
 
 pub use analysis::{
-    boundary, continuum, krein, limit, linearize, map, paper, pencil, simulate, stability,
+    boundary, continuum, krein, limit, linearize, map, paper, pencil, simulate, stability, tracks,
 };
 pub use api::{embed, output, request, state};
 pub use model::{articulated, contact, dynamics, hydro, kinematics, params};

@@ -678,3 +678,34 @@ fn the_long_chains_view_and_the_run_object_come_from_the_core() {
         .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
     assert!(close(variation, (hi - lo) / ke[0], 1e-15), "{variation}");
 }
+
+#[wasm_bindgen_test]
+fn boundary_tracks_join_the_columns_of_stability_boundaries() {
+    // Two links over b in [0.1, 0.3]: one stable window in k at every b, so one track.
+    let cols = wasm::stability_boundaries(js(r#"{"links": 2, "b": [0.1, 0.3, 5], "kMax": 2}"#))
+        .map_err(message)
+        .unwrap();
+    let b = f64s(&get(&cols, "b"));
+    let counts = get(&cols, "counts")
+        .dyn_into::<Uint32Array>()
+        .unwrap()
+        .to_vec();
+    let ends = f64s(&get(&cols, "intervals"));
+    assert_eq!(counts, vec![1; 5]);
+    let tracks = js_sys::Array::from(
+        &wasm::boundary_tracks(&b, &counts, &ends)
+            .map_err(message)
+            .unwrap(),
+    );
+    assert_eq!(tracks.length(), 1);
+    let track = tracks.get(0);
+    assert_eq!(get(&track, "start").as_f64(), Some(0.0));
+    assert_eq!(get(&track, "end").as_f64(), Some(4.0));
+    let points = js_sys::Array::from(&get(&track, "points"));
+    assert_eq!(get(&points.get(2), "lo").as_f64(), Some(ends[4]));
+    let e = wasm::boundary_tracks(&b, &counts, &ends[1..])
+        .map(|_| ())
+        .map_err(message)
+        .unwrap_err();
+    assert!(e.starts_with("invalid boundaryTracks arguments"), "{e}");
+}

@@ -10,33 +10,6 @@ import { fmt, h } from './format.js';
 /** Shade steps of the cell colours (precomputed per verdict). */
 const SHADES = 1024;
 
-/** Groups the stable intervals of consecutive columns into tracks (one per region edge pair). */
-export function tracksOf(columns) {
-  const tracks = [];
-  let active = [];
-  columns.forEach((col, i) => {
-    const used = new Set();
-    const next = [];
-    for (const [lo, hi] of col.intervals) {
-      const t = active.find((tr) => !used.has(tr) && lo <= tr.last[1] && hi >= tr.last[0]);
-      const point = { b: col.b, lo, hi };
-      if (t) {
-        used.add(t);
-        t.points.push(point);
-        t.last = [lo, hi];
-        t.end = i;
-        next.push(t);
-      } else {
-        const fresh = { points: [point], last: [lo, hi], start: i, end: i };
-        tracks.push(fresh);
-        next.push(fresh);
-      }
-    }
-    active = next;
-  });
-  return tracks;
-}
-
 /** One RGBA pixel (as a little-endian 32-bit word) per verdict and shade step. */
 let pixels = null;
 
@@ -85,9 +58,12 @@ export class MapRenderer {
   /**
    * `plotEl`: the plot's container; `hoverEl`, `legendEl`: the readout and the legend;
    * `describe(b, k)`: the hover line for (b, k); `onPick(b, k, bStep, kStep)`: the user picked
-   * a point (click, drag or arrow keys), with the resolution of the gesture.
+   * a point (click, drag or arrow keys), with the resolution of the gesture; `core`: the wasm
+   * API (the default state's frame before the first, the edges' tracks: boundaryTracks).
    */
-  constructor({ plotEl, hoverEl, legendEl, describe, onPick, links, bRange, kRange }) {
+  constructor({ plotEl, hoverEl, legendEl, describe, onPick, core }) {
+    const { links, bRange, kRange } = core.defaults().state;
+    this.core = core;
     this.plotEl = plotEl;
     this.hoverEl = hoverEl;
     this.legendEl = legendEl;
@@ -222,7 +198,8 @@ export class MapRenderer {
   setBoundaries(columns, kMax, { redraw = true } = {}) {
     this.columns = columns;
     this.kMaxSearched = kMax;
-    this.tracks = tracksOf(columns);
+    // The core joins the columns' intervals into the region's edges.
+    this.tracks = this.core.boundaryTracks(columns.map((c) => c.b), columns.map((c) => c.intervals.length), columns.flatMap((c) => c.intervals.flat()));
     if (redraw) this.redraw();
   }
 

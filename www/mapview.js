@@ -70,16 +70,13 @@ export class MapView {
    * `plotEl`, `hoverEl`, `legendEl`, `describe`, `onPick`: the renderer's (maprender.js);
    * `statusEl`: the status line (a progress bar is put before it); `pool`: a Pool of workers;
    * `onStart()`: a new computation started; `onReady()`: its first full map was drawn;
-   * `core`: the wasm API on this thread, for the map of one link (`eigen`) and the first
-   * closed-form map (`stabilityMap`), its `defaults()` (the frame before the first state),
-   * `sweepGrid(state).kMax` (the upper end of the interval searches) and its `limits()` (the
-   * dense eigen-solves of an interval search and of each further column of the boundaries by
-   * continuation in b, for their cost).
+   * `core`: the wasm API on this thread, the renderer's too, for the map of one link (`eigen`)
+   * and the first closed-form map (`stabilityMap`), `sweepGrid(state).kMax` (the upper end of
+   * the interval searches) and its `limits()` (the dense eigen-solves of an interval search and
+   * of each further column of the boundaries by continuation in b, for their cost).
    */
   constructor({ plotEl, hoverEl, statusEl, legendEl, pool, onPick, describe, onReady, onStart, core }) {
-    // Until the first state: the core's default state.
-    const { links, bRange, kRange } = core.defaults().state;
-    this.render = new MapRenderer({ plotEl, hoverEl, legendEl, describe, onPick, links, bRange, kRange });
+    this.render = new MapRenderer({ plotEl, hoverEl, legendEl, describe, onPick, core });
     this.plotEl = plotEl;
     this.statusEl = statusEl;
     this.pool = pool;
@@ -87,9 +84,10 @@ export class MapView {
     this.limitsCache = null;
     this.onStart = onStart;
     this.onReady = onReady;
-    this.links = links;
-    this.bRange = bRange.slice();
-    this.kRange = kRange.slice();
+    // Until the first state: the renderer's frame, the core's default state.
+    this.links = this.render.links;
+    this.bRange = this.render.bRange.slice();
+    this.kRange = this.render.kRange.slice();
     this.kMax = this.kRange[1];
     this.fluid = {};
     this.computed = null; // key of the last started computation

@@ -9,6 +9,7 @@
 //! * [`pencil`]: shifted solves and determinants of the Jacobian through its second-order
 //!   structure (one factorisation of size N + 1 instead of 2N);
 //! * [`map`]: stability maps over a `(b, k)` grid and boundary curves;
+//! * [`tracks`]: the boundary curves' intervals joined into the region's edges;
 //! * [`simulate`]: nonlinear simulation with an adaptive 8th-order integrator;
 //! * [`limit`]: the stable region as `N -> infinity`: `k_ref(N)`, the ladder of chains and its
 //!   extrapolation;
@@ -27,3 +28,4 @@ pub mod paper;
 pub mod pencil;
 pub mod simulate;
 pub mod stability;
+pub mod tracks;

@@ -218,6 +218,34 @@ pub fn stability_boundaries(args: JsValue) -> Result<JsValue, JsError> {
     result(&ColumnsResult::new(&cols))
 }
 
+/// `boundaryTracks(b, counts, intervals)`: boundary columns in the layout of
+/// `stabilityBoundaries` (column `i` at `b[i]` has `counts[i]` intervals, `[lo, hi]` pairs in
+/// `intervals`) joined into the stable region's edges ([`crate::tracks::tracks`]):
+/// `[{start, end, points: [{b, lo, hi}]}]`, one track per pair of edges.
+#[wasm_bindgen(js_name = boundaryTracks)]
+pub fn boundary_tracks(b: &[f64], counts: &[u32], intervals: &[f64]) -> Result<JsValue, JsError> {
+    let total: usize = counts.iter().map(|&n| n as usize).sum();
+    if counts.len() != b.len() || intervals.len() != 2 * total {
+        return Err(JsError::new(&format!(
+            "invalid boundaryTracks arguments: {} b values, {} counts and {} interval ends \
+             (needs one count a column and two ends an interval)",
+            b.len(),
+            counts.len(),
+            intervals.len()
+        )));
+    }
+    let mut ends = intervals.chunks_exact(2).map(|p| [p[0], p[1]]);
+    let columns: Vec<crate::map::BoundaryColumn> = b
+        .iter()
+        .zip(counts)
+        .map(|(&b, &n)| crate::map::BoundaryColumn {
+            b,
+            intervals: ends.by_ref().take(n as usize).collect(),
+        })
+        .collect();
+    result(&crate::tracks::tracks(&columns))
+}
+
 /// `edgeInB({links, k, bStable, bUnstable, steps, hydro, gap})`: the `b` where a stable region
 /// ends at the fixed stiffness `k`, between a stable `bStable` and an unstable `bUnstable`,
 /// located by `steps` (default 30) bisections on the verdict of `eigen`.

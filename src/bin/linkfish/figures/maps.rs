@@ -1,6 +1,7 @@
 //! Figs. 3 and 5: stability maps in the `(b, k)` plane with the boundaries of the stable region.
 
 use super::*;
+use linkfish::tracks::TrackPoint;
 
 /// Maps: `b` in `(0, MAP_B_MAX]` (the upper end of the paper's [`paper::MAP_B_RANGE`]), cells
 /// centred on an even grid (so `b = 1`, the circle, is never a cell centre).
@@ -245,28 +246,22 @@ pub(crate) fn draw_map(
             DashedPathElement::new(vec![(x, y), (x + 18, y)], 6, 4, GREY.stroke_width(1))
         });
 
-    // Boundary curves: interval ends strictly inside (0, k_max), joined between neighbouring
-    // b values with the same number of intervals.
+    // Boundary curves: the lower and the upper ends of each track of stable intervals (the
+    // core's edges, as the page draws them: linkfish::tracks) where strictly inside (0, k_max).
     let inner = |k: f64| k > k0.max(0.0) && k < k_max;
     let mut polylines: Vec<Vec<(f64, f64)>> = Vec::new();
-    let mut open: Vec<Option<usize>> = Vec::new();
-    for (i, c) in curves.iter().enumerate() {
-        let ends: Vec<f64> = c.intervals.iter().flat_map(|iv| [iv[0], iv[1]]).collect();
-        let same = i > 0 && curves[i - 1].intervals.len() == c.intervals.len();
-        if !same {
-            open = vec![None; ends.len()];
-        }
-        for (j, &e) in ends.iter().enumerate() {
-            if !inner(e) {
-                open[j] = None;
-                continue;
-            }
-            match open[j] {
-                Some(p) => polylines[p].push((c.b, e)),
-                None => {
-                    polylines.push(vec![(c.b, e)]);
-                    open[j] = Some(polylines.len() - 1);
+    for track in linkfish::tracks::tracks(curves) {
+        for end in [|p: &TrackPoint| p.lo, |p: &TrackPoint| p.hi] {
+            let mut line = Vec::new();
+            for p in &track.points {
+                if inner(end(p)) {
+                    line.push((p.b, end(p)));
+                } else if !line.is_empty() {
+                    polylines.push(std::mem::take(&mut line));
                 }
+            }
+            if !line.is_empty() {
+                polylines.push(line);
             }
         }
     }
