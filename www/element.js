@@ -20,7 +20,7 @@ import * as core from './pkg/linkfish.js';
 import { BUILD, stylesheet, wasmModule } from './env.js';
 import { LIGHT, useFixedTheme } from './colors.js';
 import { AnimationView } from './animview.js';
-import { changed, DEPENDS, describePoint, fluidArgs, runInto, runLabel, showVerdict, sweepInto } from './describe.js';
+import { changed, DEPENDS, runInto, runLabel, showVerdict, sweepInto } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { LimitView } from './limitview.js';
@@ -85,24 +85,19 @@ function mapRenderer(host, root, rt) {
   const legendEl = h('div', { class: 'legend' });
   const statusEl = h('p', { class: 'status-line' });
   root.append(plotEl, hoverEl, legendEl, statusEl);
-  let state = null;
   const view = new MapView({
     plotEl,
     hoverEl,
     statusEl,
     legendEl,
     pool: rt.pool.client(),
-    describe: (b, k) => describePoint(rt.core, state.links, b, k, fluidArgs(state)),
     core: rt.core,
     onPick: (b, k, bStep, kStep) => host.pick((s) => rt.core.mapPick(s, b, k, bStep, kStep)),
     onStart: () => host.busy(),
     onReady: () => host.drawn(),
   });
   return {
-    update(s) {
-      state = s;
-      view.setState(s);
-    },
+    update: (s) => view.setState(s),
     resize: () => view.resize(),
     destroy: () => view.cancel(),
     probe: { canvas: () => view.render.canvas(), pixelOf: (b, k) => view.render.pixelOf(b, k) },

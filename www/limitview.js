@@ -6,7 +6,6 @@
 // curves in data coordinates.
 /* global uPlot */
 import { axisStyle, plotBase, theme } from './colors.js';
-import { boundaryColumns } from './edges.js';
 import { fmt, h, mean } from './format.js';
 import { Progress } from './progress.js';
 
@@ -18,12 +17,6 @@ const PAGE_N_MAX = 32;
 // Okabe-Ito hues by N, in the order of the core's viewLinks(), then the current N if it is
 // another.
 const N_COLORS = ['#e69f00', '#009e73', '#0072b2', '#cc79a7', '#d55e00'];
-
-/** `[{b, intervals}]` columns (edges.js) as the view draws them: `{b: [...], intervals: [...]}`. */
-function curve(res) {
-  const cols = boundaryColumns(res);
-  return { b: cols.map((c) => c.b), intervals: cols.map((c) => c.intervals) };
-}
 
 export class LimitView {
   /**
@@ -44,10 +37,12 @@ export class LimitView {
     /** The k a click at (b, kappa) sets in state `s` (the core's limitPick; null for one link). */
     this.pickedK = (s, b, kappa) => core.limitPick(s, b, kappa).k ?? null;
     this.viewColumns = (links) => core.viewColumns({ links });
+    /** A region's boundary columns joined into its edges by the core, as the map's. */
+    this.tracksOf = (res) => core.boundaryTracks(res.b, res.counts, res.intervals);
     /** The chains always shown (the current N is added). */
     this.viewLinks = Array.from(core.viewLinks());
     this.onPick = onPick;
-    this.curves = new Map(); // N -> {b: [...], intervals: [[[lo, hi], ...], ...]} in kappa
+    this.curves = new Map(); // N -> the tracks of its region in kappa (boundaryTracks)
     this.continuum = null;
     this.limit = null;
     this.key = '';
@@ -113,13 +108,13 @@ export class LimitView {
         this.say('Computing the continuum model…');
         const cont = await this.runner.run('continuumBoundaries', { b: [b0, b1, this.viewColumns(2)] });
         if (s !== this.state) return;
-        this.continuum = curve(cont);
+        this.continuum = this.tracksOf(cont);
         this.u?.redraw(false);
         for (const n of this.ns(s.links)) {
           this.say(`Computing the stable region of N = ${n}…`);
           const res = await this.runner.run('kappaRegion', { links: n, b: [b0, b1, this.viewColumns(n)] });
           if (s !== this.state) return;
-          this.curves.set(n, curve(res));
+          this.curves.set(n, this.tracksOf(res));
           this.u?.redraw(false);
         }
       }
@@ -184,6 +179,7 @@ export class LimitView {
       },
     };
     this.u = new uPlot(opts, [[0, 1], [null, null]], this.plotEl);
+    this.hover(this.u);
     this.u.over.addEventListener('click', (event) => {
       const rect = this.u.over.getBoundingClientRect();
       const b = this.u.posToVal(event.clientX - rect.left, 'x');
@@ -227,49 +223,28 @@ export class LimitView {
     ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
     ctx.clip();
     const current = this.state?.links ?? 0;
-    // Intervals are counted from the last of each column (the main window, under the first
-    // buckling load); small b also has narrow windows below the higher loads.
-    const nth = (list, r) => list[list.length - 1 - r];
-    const depth = (col) => col.intervals.reduce((m, l) => Math.max(m, l.length), 0);
-    const edges = (col, stroke, width, dash = []) => {
+    // Each track of a region: its lower and upper ends (the beam's above KAPPA_MAX = 2 cut).
+    const line = (points) => {
+      ctx.beginPath();
+      points.forEach(([b, kappa], i) => ctx[i ? 'lineTo' : 'moveTo'](...this.px(u, b, Math.min(kappa, 2))));
+    };
+    const edges = (tracks, stroke, width, dash = []) => {
       ctx.strokeStyle = stroke;
       ctx.lineWidth = width * dpr;
       ctx.setLineDash(dash.map((d) => d * dpr));
-      for (let r = 0; r < depth(col); r++) {
-        for (const end of [0, 1]) {
-          ctx.beginPath();
-          let pen = false;
-          for (let i = 0; i < col.b.length; i++) {
-            const iv = nth(col.intervals[i], r);
-            if (!iv) {
-              pen = false;
-              continue;
-            }
-            const [x, y] = this.px(u, col.b[i], Math.min(iv[end], 2));
-            if (pen) ctx.lineTo(x, y);
-            else ctx.moveTo(x, y);
-            pen = true;
-          }
+      for (const t of tracks) {
+        for (const end of ['lo', 'hi']) {
+          line(t.points.map((p) => [p.b, p[end]]));
           ctx.stroke();
         }
       }
       ctx.setLineDash([]);
     };
-    if (this.continuum) {
-      // The continuum region, filled.
-      const col = this.continuum;
-      ctx.fillStyle = th.grid;
-      for (let r = 0; r < depth(col); r++) for (let i = 0; i + 1 < col.b.length; i++) {
-        const a = nth(col.intervals[i], r);
-        const c = nth(col.intervals[i + 1], r);
-        if (!a || !c) continue;
-        const p = [this.px(u, col.b[i], a[0]), this.px(u, col.b[i + 1], c[0]), this.px(u, col.b[i + 1], Math.min(c[1], 2)), this.px(u, col.b[i], Math.min(a[1], 2))];
-        ctx.beginPath();
-        ctx.moveTo(...p[0]);
-        for (const q of p.slice(1)) ctx.lineTo(...q);
-        ctx.closePath();
-        ctx.fill();
-      }
+    // The continuum region, filled: each track's lower ends, then its upper ends back.
+    ctx.fillStyle = th.grid;
+    for (const t of this.continuum ?? []) {
+      line([...t.points.map((p) => [p.b, p.lo]), ...t.points.map((p) => [p.b, p.hi]).reverse()]);
+      ctx.fill();
     }
     for (const [n, col] of this.curves) edges(col, this.color(n), n === current ? 3.5 : 1.5);
     if (this.continuum) edges(this.continuum, th.fg, 2, [6, 3]);

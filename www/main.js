@@ -9,7 +9,7 @@ import { AnimationView } from './animview.js';
 import { HUES } from './colors.js';
 import { scheduleSimulation, scheduleSweep, updateVerdict } from './compute.js';
 import { bindControls, clearErrors, ERROR_SLOT, showErrors, showUrlErrors, syncControls } from './controls.js';
-import { changed, DEPENDS, describePoint, fluidArgs } from './describe.js';
+import { changed, DEPENDS } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { BUILD, wasmModule } from './env.js';
@@ -132,7 +132,6 @@ function buildMap(pageOf, pool) {
     legendEl: $('map-legend'),
     pool: pool.client(),
     core,
-    describe: (b, k) => describePoint(core, pageOf().state.links, b, k, fluidArgs(pageOf().state)),
     onPick: (b, k, bStep, kStep) => pick(pageOf(), core.mapPick(pageOf().state, b, k, bStep, kStep)),
     // data-map-ready: "1" once the first full map of the current N and ranges is drawn;
     // removed while a new one is being computed.

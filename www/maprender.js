@@ -59,10 +59,11 @@ export class MapRenderer {
    * `plotEl`: the plot's container; `hoverEl`, `legendEl`: the readout and the legend;
    * `describe(b, k)`: the hover line for (b, k); `onPick(b, k, bStep, kStep)`: the user picked
    * a point (click, drag or arrow keys), with the resolution of the gesture; `core`: the wasm
-   * API (the default state's frame before the first, the edges' tracks: boundaryTracks).
+   * API, for the edges' tracks (boundaryTracks). The view may be built before the core starts:
+   * until the first `setFrame` its frame is the unit square, with nothing drawn in it.
    */
   constructor({ plotEl, hoverEl, legendEl, describe, onPick, core }) {
-    const { links, bRange, kRange } = core.defaults().state;
+    const [links, bRange, kRange] = [0, [0, 1], [0, 1]];
     this.core = core;
     this.plotEl = plotEl;
     this.hoverEl = hoverEl;
@@ -122,6 +123,7 @@ export class MapRenderer {
     this.u = new uPlot(opts, [this.bRange.slice(), [null, null]], this.plotEl);
     this.u.root.setAttribute('aria-hidden', 'true');
     this.attachPointer();
+    this.hover(this.u);
   }
 
   /** Re-creates the plot (theme change). */

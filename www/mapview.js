@@ -14,7 +14,7 @@
 // progress bar appears when anything takes longer than half a second; a new N, new ranges or a
 // new fluid model cancel the work in flight.
 import { VERDICTS } from './colors.js';
-import { fluidArgs } from './describe.js';
+import { describePoint, fluidArgs } from './describe.js';
 import { boundaryColumns } from './edges.js';
 import { afterPaint, mean, messageOf, uniform } from './format.js';
 import { MapRenderer } from './maprender.js';
@@ -67,7 +67,7 @@ const COUPLED_COLUMNS_PER_TASK = 4;
 
 export class MapView {
   /**
-   * `plotEl`, `hoverEl`, `legendEl`, `describe`, `onPick`: the renderer's (maprender.js);
+   * `plotEl`, `hoverEl`, `legendEl`, `onPick`: the renderer's (maprender.js);
    * `statusEl`: the status line (a progress bar is put before it); `pool`: a Pool of workers;
    * `onStart()`: a new computation started; `onReady()`: its first full map was drawn;
    * `core`: the wasm API on this thread, the renderer's too, for the map of one link (`eigen`)
@@ -75,7 +75,9 @@ export class MapView {
    * the interval searches) and its `limits()` (the dense eigen-solves of an interval search and
    * of each further column of the boundaries by continuation in b, for their cost).
    */
-  constructor({ plotEl, hoverEl, statusEl, legendEl, pool, onPick, describe, onReady, onStart, core }) {
+  constructor({ plotEl, hoverEl, statusEl, legendEl, pool, onPick, onReady, onStart, core }) {
+    // The hover line: the core's verdict at (b, k) for the map's N and fluid.
+    const describe = (b, k) => describePoint(core, this.links, b, k, this.fluid);
     this.render = new MapRenderer({ plotEl, hoverEl, legendEl, describe, onPick, core });
     this.plotEl = plotEl;
     this.statusEl = statusEl;
@@ -84,7 +86,7 @@ export class MapView {
     this.limitsCache = null;
     this.onStart = onStart;
     this.onReady = onReady;
-    // Until the first state: the renderer's frame, the core's default state.
+    // Until the first state: the renderer's frame.
     this.links = this.render.links;
     this.bRange = this.render.bRange.slice();
     this.kRange = this.render.kRange.slice();
