@@ -10,33 +10,6 @@ import { fmt, h } from './format.js';
 /** Shade steps of the cell colours (precomputed per verdict). */
 const SHADES = 1024;
 
-/** Groups the stable intervals of consecutive columns into tracks (one per region edge pair). */
-export function tracksOf(columns) {
-  const tracks = [];
-  let active = [];
-  columns.forEach((col, i) => {
-    const used = new Set();
-    const next = [];
-    for (const [lo, hi] of col.intervals) {
-      const t = active.find((tr) => !used.has(tr) && lo <= tr.last[1] && hi >= tr.last[0]);
-      const point = { b: col.b, lo, hi };
-      if (t) {
-        used.add(t);
-        t.points.push(point);
-        t.last = [lo, hi];
-        t.end = i;
-        next.push(t);
-      } else {
-        const fresh = { points: [point], last: [lo, hi], start: i, end: i };
-        tracks.push(fresh);
-        next.push(fresh);
-      }
-    }
-    active = next;
-  });
-  return tracks;
-}
-
 /** One RGBA pixel (as a little-endian 32-bit word) per verdict and shade step. */
 let pixels = null;
 
@@ -85,22 +58,26 @@ export class MapRenderer {
   /**
    * `plotEl`: the plot's container; `hoverEl`, `legendEl`: the readout and the legend;
    * `describe(b, k)`: the hover line for (b, k); `onPick(b, k, bStep, kStep)`: the user picked
-   * a point (click, drag or arrow keys), with the resolution of the gesture.
+   * a point (click, drag or arrow keys), with the resolution of the gesture; `core`: the wasm
+   * API, for the edges' tracks (boundaryTracks). The view may be built before the core starts:
+   * until the first `setFrame` its frame is the unit square, with nothing drawn in it.
    */
-  constructor({ plotEl, hoverEl, legendEl, describe, onPick }) {
+  constructor({ plotEl, hoverEl, legendEl, describe, onPick, core }) {
+    const [links, bRange, kRange] = [0, [0, 1], [0, 1]];
+    this.core = core;
     this.plotEl = plotEl;
     this.hoverEl = hoverEl;
     this.legendEl = legendEl;
     this.describe = describe;
     this.onPick = onPick;
-    this.links = 2;
-    this.bRange = [0.01, 1.5];
-    this.kRange = [0, 2];
+    this.links = links;
+    this.bRange = bRange.slice();
+    this.kRange = kRange.slice();
     this.point = null; // {b, k, perJoint}
     this.level = null; // {nb, nk, b, k, growth, verdict, range, canvas, gMax}
     this.columns = [];
     this.tracks = [];
-    this.kMaxSearched = 2;
+    this.kMaxSearched = kRange[1];
     this.contour = null; // a level whose cells' edges are drawn when there are no tracks
     this.dragging = false;
     this.u = null;
@@ -108,6 +85,9 @@ export class MapRenderer {
     // The colours of the cells, before any map is given (the page builds this view while its
     // wasm compiles).
     shadeTable();
+    plotEl.addEventListener('keydown', (event) => {
+      if (this.key(event)) event.preventDefault();
+    });
   }
 
   size() {
@@ -143,6 +123,7 @@ export class MapRenderer {
     this.u = new uPlot(opts, [this.bRange.slice(), [null, null]], this.plotEl);
     this.u.root.setAttribute('aria-hidden', 'true');
     this.attachPointer();
+    this.hover(this.u);
   }
 
   /** Re-creates the plot (theme change). */
@@ -219,7 +200,8 @@ export class MapRenderer {
   setBoundaries(columns, kMax, { redraw = true } = {}) {
     this.columns = columns;
     this.kMaxSearched = kMax;
-    this.tracks = tracksOf(columns);
+    // The core joins the columns' intervals into the region's edges.
+    this.tracks = this.core.boundaryTracks(columns.map((c) => c.b), columns.map((c) => c.intervals.length), columns.flatMap((c) => c.intervals.flat()));
     if (redraw) this.redraw();
   }
 
@@ -255,9 +237,7 @@ export class MapRenderer {
       return c;
     };
     this.legendEl.replaceChildren(
-      h('span', { class: 'legend-item' }, swatch(0), ' stable'),
-      h('span', { class: 'legend-item' }, swatch(1), ' divergence'),
-      h('span', { class: 'legend-item' }, swatch(2), ' flutter'),
+      ...VERDICTS.map((verdict, code) => h('span', { class: 'legend-item' }, swatch(code), ` ${verdict}`)),
       h('span', { class: 'legend-note' }, `unstable cells: pale = slow growth, dark = fast (up to ${fmt(gMax, 3)}); black lines: edges of the stable region; ring: current (b, k)`),
     );
   }
@@ -471,7 +451,7 @@ export class MapRenderer {
     over.addEventListener('pointercancel', end);
   }
 
-  /** Keyboard: arrows move the point by 1% of the range (10% with Shift). */
+  /** Keyboard (the plot's own keydown): arrows move the point by 1% of the range (10% with Shift). */
   key(event) {
     if (!this.point) return false;
     const frac = event.shiftKey ? 0.1 : 0.01;
@@ -504,19 +484,5 @@ export class MapRenderer {
 
   canvas() {
     return this.u.ctx.canvas;
-  }
-
-  /** The shown cells as CSV (b, k, verdict, growth rate), or null before the first map. */
-  csv() {
-    const level = this.level;
-    if (!level) return null;
-    const lines = ['b,k,verdict,growth_rate'];
-    for (let ik = 0; ik < level.nk; ik++) {
-      for (let ib = 0; ib < level.nb; ib++) {
-        const i = ik * level.nb + ib;
-        lines.push(`${level.b[ib]},${level.k[ik]},${VERDICTS[level.verdict[i]]},${level.growth[i]}`);
-      }
-    }
-    return lines.join('\n') + '\n';
   }
 }

@@ -14,7 +14,7 @@
 // progress bar appears when anything takes longer than half a second; a new N, new ranges or a
 // new fluid model cancel the work in flight.
 import { VERDICTS } from './colors.js';
-import { fluidArgs } from './describe.js';
+import { describePoint, fluidArgs } from './describe.js';
 import { boundaryColumns } from './edges.js';
 import { afterPaint, mean, messageOf, uniform } from './format.js';
 import { MapRenderer } from './maprender.js';
@@ -67,16 +67,18 @@ const COUPLED_COLUMNS_PER_TASK = 4;
 
 export class MapView {
   /**
-   * `plotEl`, `hoverEl`, `legendEl`, `describe`, `onPick`: the renderer's (maprender.js);
+   * `plotEl`, `hoverEl`, `legendEl`, `onPick`: the renderer's (maprender.js);
    * `statusEl`: the status line (a progress bar is put before it); `pool`: a Pool of workers;
    * `onStart()`: a new computation started; `onReady()`: its first full map was drawn;
-   * `core`: the wasm API on this thread, for the map of one link (`eigen`) and the first
-   * closed-form map (`stabilityMap`), and its `limits()` (the largest upper end of an interval
-   * search; the dense eigen-solves of an interval search and of each further column of the
-   * boundaries by continuation in b, for their cost).
+   * `core`: the wasm API on this thread, the renderer's too, for the map of one link (`eigen`)
+   * and the first closed-form map (`stabilityMap`), `sweepGrid(state).kMax` (the upper end of
+   * the interval searches) and its `limits()` (the dense eigen-solves of an interval search and
+   * of each further column of the boundaries by continuation in b, for their cost).
    */
-  constructor({ plotEl, hoverEl, statusEl, legendEl, pool, onPick, describe, onReady, onStart, core }) {
-    this.render = new MapRenderer({ plotEl, hoverEl, legendEl, describe, onPick });
+  constructor({ plotEl, hoverEl, statusEl, legendEl, pool, onPick, onReady, onStart, core }) {
+    // The hover line: the core's verdict at (b, k) for the map's N and fluid.
+    const describe = (b, k) => describePoint(core, this.links, b, k, this.fluid);
+    this.render = new MapRenderer({ plotEl, hoverEl, legendEl, describe, onPick, core });
     this.plotEl = plotEl;
     this.statusEl = statusEl;
     this.pool = pool;
@@ -84,9 +86,11 @@ export class MapView {
     this.limitsCache = null;
     this.onStart = onStart;
     this.onReady = onReady;
-    this.links = 2;
-    this.bRange = [0.01, 1.5];
-    this.kRange = [0, 2];
+    // Until the first state: the renderer's frame.
+    this.links = this.render.links;
+    this.bRange = this.render.bRange.slice();
+    this.kRange = this.render.kRange.slice();
+    this.kMax = this.kRange[1];
     this.fluid = {};
     this.computed = null; // key of the last started computation
     this.fullSize = null;
@@ -119,6 +123,8 @@ export class MapView {
     this.links = state.links;
     this.bRange = state.bRange.slice();
     this.kRange = state.kRange.slice();
+    // The upper end of the interval searches of the edges (the core's, as the sweep's).
+    this.kMax = this.core.sweepGrid(state).kMax;
     this.fluid = state.links > 1 ? fluidArgs(state) : {};
     this.render.setFrame(this.links, this.bRange, this.kRange);
     this.render.setPoint({ b: state.b, k: mean(state.k), perJoint: !uniform(state.k) });
@@ -217,7 +223,7 @@ export class MapView {
       await afterPaint();
       if (this.computed !== key) return;
     }
-    const kMax = Math.min(this.kRange[1], this.limits.kMaxSearch);
+    const kMax = this.kMax;
     const fine = this.render.edgeColumns();
     for (const cols of fine > 48 ? [48, fine] : [fine]) {
       const bnd = await this.runBoundaries(links, cols, kMax);
@@ -233,7 +239,7 @@ export class MapView {
     const workers = this.pool.size;
     const started = performance.now();
     const want = this.render.fullGrid();
-    const kMax = Math.min(this.kRange[1], this.limits.kMaxSearch);
+    const kMax = this.kMax;
     const first = await this.runLevel(links, 32, 32);
     this.show(first, '32 × 32');
     this.render.setContour(first);
