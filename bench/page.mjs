@@ -26,7 +26,7 @@
 //   the map view) first became visible, and the finest grid reached within LONG_WATCH_MS;
 // * the coupled hydrodynamics as a researcher would open it: N = 2 and 3 with
 //   `hydro=coupled&gap=0.1&bmin=0.1` (the page's b range when coupled is chosen), measured as
-//   the long chains are, in a 400 x 900 viewport, where the page's map is about 283 x 265
+//   the long chains are, in a 420 x 900 viewport, where the page's map is about 278 x 267
 //   cells (the targets' 256 x 256; at 1280 x 900 it computes 512 x 464).
 import { chromium } from 'playwright-core';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
@@ -302,8 +302,8 @@ const COUPLED = !inGroup('coupled')
       [3, 'n=3&hydro=coupled&gap=0.1&bmin=0.1&kmax=3'],
     ];
 
-/** Viewport of the coupled runs (a map of at least 256 x 256 cells). */
-const COUPLED_VIEWPORT = { width: 400, height: 900 };
+/** Viewport of the coupled runs: a map of at least 256 x 256 cells (278 x 267 in Chromium 156.0.8078.159; at 400 wide it was 258 x 248, short of the target's 256 rows). */
+const COUPLED_VIEWPORT = { width: 420, height: 900 };
 
 async function longRun(base, links, query = `n=${links}`, viewport = { width: 1280, height: 900 }) {
   const profile = mkdtempSync(join(tmpdir(), 'linkfish-bench-chromium-'));
