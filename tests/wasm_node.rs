@@ -563,6 +563,15 @@ fn presets_and_defaults_come_from_the_core() {
     assert_eq!(get(&state, "b").as_f64(), Some(0.2));
     let views: js_sys::Array = get(&defaults, "views").dyn_into().unwrap();
     assert_eq!(views.length(), 6);
+    let keys: Vec<String> = js_sys::Array::from(&get(&defaults, "keys"))
+        .iter()
+        .filter_map(|v| v.as_string())
+        .collect();
+    assert_eq!(keys, linkfish::state::KEYS);
+    // The verdicts' colours, by code: the figures' (sky blue, orange, reddish purple).
+    let flutter = js_sys::Array::from(&js_sys::Array::from(&get(&defaults, "palette")).get(2));
+    let rgb: Vec<f64> = flutter.iter().filter_map(|v| v.as_f64()).collect();
+    assert_eq!(rgb, [204.0, 121.0, 167.0]);
     // The rules of the page's controls: a new N keeps kappa, the coupled fluid gets a gap.
     let state = get(&defaults, "state");
     let c = wasm::links_changes(state.clone(), "3", 0.4)

@@ -1,16 +1,17 @@
-// Colours: Okabe and Ito's palette (safe for the common colour-vision deficiencies), the same
-// hues as the figures of `linkfish figures`; the page's light and dark themes come from CSS
-// custom properties (style.css), read here for what is drawn on canvases.
+// Colours: Okabe and Ito's palette (safe for the common colour-vision deficiencies), the verdicts'
+// hues from the core; the themes from CSS custom properties (style.css), read for the canvases.
 /* global uPlot */
 
 export const VERDICTS = ['stable', 'divergence', 'flutter'];
 
 /** Base hue of each verdict code (0 stable, 1 divergence, 2 flutter), as [r, g, b]. */
-export const HUES = [
-  [86, 180, 233], // sky blue: stable
-  [230, 159, 0], // orange: divergence
-  [204, 121, 167], // reddish purple: flutter
-];
+export let HUES = [];
+
+/** Takes the core's verdict hues (`defaults().palette`), also as `el`'s CSS `--stable` etc. */
+export function usePalette(palette, el) {
+  HUES = palette;
+  VERDICTS.forEach((verdict, code) => el.style.setProperty(`--${verdict}`, css(palette[code])));
+}
 
 const mix = (a, b, t) => a.map((x, i) => Math.round(x + (b[i] - x) * t));
 const WHITE = [255, 255, 255];

@@ -5,8 +5,6 @@
 import { axisStyle, HUES, plotBase, theme, vline } from './colors.js';
 import { fmt } from './format.js';
 
-const STABLE_BAND = `rgba(${HUES[0][0]}, ${HUES[0][1]}, ${HUES[0][2]}, 0.28)`;
-
 function axes(th, xLabel, yLabel) {
   const common = axisStyle(th);
   return [
@@ -125,7 +123,7 @@ export class EigenView {
     const { ctx } = u;
     const { top, height } = u.bbox;
     ctx.save();
-    ctx.fillStyle = STABLE_BAND;
+    ctx.fillStyle = `rgba(${HUES[0].join(', ')}, 0.28)`;
     for (const [a, b] of this.bands) {
       const x0 = u.valToPos(Math.max(a, this.kRange[0]), 'x', true);
       const x1 = u.valToPos(Math.min(b, this.kRange[1]), 'x', true);

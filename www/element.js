@@ -18,7 +18,7 @@
 // linkfish-view.inline.js): './env.js' is then www/env-embed.js, and uPlot is inside the bundle.
 import * as core from './pkg/linkfish.js';
 import { BUILD, stylesheet, wasmModule } from './env.js';
-import { LIGHT, useFixedTheme } from './colors.js';
+import { LIGHT, useFixedTheme, usePalette } from './colors.js';
 import { AnimationView } from './animview.js';
 import { changed, DEPENDS, runInto, runLabel, showVerdict, sweepInto } from './describe.js';
 import { EigenView } from './eigenview.js';
@@ -63,7 +63,7 @@ function startRuntime() {
     runtime = (async () => {
       const module = await wasmModule();
       core.initSync({ module });
-      return { core, limits: core.limits(), pool: new SharedPool(module, workerCount()) };
+      return { core, limits: core.limits(), palette: core.defaults().palette, pool: new SharedPool(module, workerCount()) };
     })();
   }
   return runtime;
@@ -361,6 +361,7 @@ export class LinkfishView extends HTMLElement {
     }
     if (!this.isConnected) return;
     this.loadingEl.hidden = true;
+    usePalette(rt.palette, this.body);
     const { state, view, errors } = rt.core.parseEmbed(this.query());
     if (errors.length) {
       // The last good view (if any) stays; the errors say what was not applied.

@@ -6,7 +6,7 @@
 // with textContent or as an input's value.
 import * as core from './pkg/linkfish.js';
 import { AnimationView } from './animview.js';
-import { HUES } from './colors.js';
+import { usePalette } from './colors.js';
 import { scheduleSimulation, scheduleSweep, updateVerdict } from './compute.js';
 import { bindControls, clearErrors, ERROR_SLOT, showErrors, showUrlErrors, syncControls } from './controls.js';
 import { changed, DEPENDS } from './describe.js';
@@ -227,6 +227,7 @@ async function main() {
   const { state: initial, errors } = core.parseState(location.search);
   if (!firstMapOnThisThread(initial)) pool.warm();
   page = newPage(core);
+  usePalette(page.defaults.palette, document.documentElement);
   page.views.map = mapView;
   page.apply = (changes, opts) => apply(page, changes, opts);
   page.applyPreset = (p) => applyPreset(page, p);
@@ -283,7 +284,7 @@ async function main() {
     state: () => JSON.parse(JSON.stringify(page.state)),
     presets: () => JSON.parse(JSON.stringify(page.presets)),
     query: () => queryOf(page),
-    palette: HUES.map((c) => c.slice()),
+    palette: page.defaults.palette,
     mapCanvas: () => map.render.canvas(),
     mapPixel: (b, k) => map.render.pixelOf(b, k),
     // The drawn edges' tracks: the b of their first and last boundary columns and where their

@@ -13,7 +13,7 @@ const SHADES = 1024;
 /** One RGBA pixel (as a little-endian 32-bit word) per verdict and shade step. */
 let pixels = null;
 
-/** Fills `pixels` once (SHADES steps per verdict: finer than the 8 bits of a channel). */
+/** Fills `pixels` once, with the core's hues (SHADES steps per verdict: finer than 8 bits). */
 function shadeTable() {
   if (pixels) return;
   pixels = new Uint32Array(3 * (SHADES + 1));
@@ -82,9 +82,6 @@ export class MapRenderer {
     this.dragging = false;
     this.u = null;
     this.build();
-    // The colours of the cells, before any map is given (the page builds this view while its
-    // wasm compiles).
-    shadeTable();
     plotEl.addEventListener('keydown', (event) => {
       if (this.key(event)) event.preventDefault();
     });

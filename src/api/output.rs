@@ -47,6 +47,12 @@ impl Element for Verdict {
     }
 }
 
+/// The colour of each verdict as `[r, g, b]`, by [`Verdict::code`]: sky blue (stable), orange
+/// (divergence) and reddish purple (flutter) of Okabe and Ito's palette, safe for the common
+/// colour-vision deficiencies. The figures of `linkfish figures` and the page (`defaults()`'s
+/// `palette`) both draw with it.
+pub const VERDICT_RGB: [[u8; 3]; 3] = [[86, 180, 233], [230, 159, 0], [204, 121, 167]];
+
 /// Bulk data with its shape, row-major: nested JSON arrays of that shape, or one flat typed
 /// array in JavaScript.
 #[derive(Debug, Clone, PartialEq)]

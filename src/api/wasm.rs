@@ -404,22 +404,28 @@ pub fn presets() -> Result<JsValue, JsError> {
     result(&list)
 }
 
-/// `defaults()`: the page's default state (as `parseState` returns it), the views it can show
-/// and those shown when the URL names none: `{state, views, defaultViews}`.
+/// `defaults()`: the page's default state (as `parseState` returns it), its URL keys
+/// ([`crate::state::KEYS`]), the views it can show and those shown when the URL names none, and
+/// the verdicts' colours by verdict code ([`crate::output::VERDICT_RGB`]):
+/// `{state, keys, views, defaultViews, palette}`.
 #[wasm_bindgen]
 pub fn defaults() -> Result<JsValue, JsError> {
-    use crate::state::{DEFAULT_VIEWS, PageState, VIEWS};
+    use crate::state::{DEFAULT_VIEWS, KEYS, PageState, VIEWS};
     #[derive(serde::Serialize)]
     #[serde(rename_all = "camelCase")]
     struct Defaults {
         state: PageState,
+        keys: &'static [&'static str; 14],
         views: &'static [&'static str; 6],
         default_views: &'static [&'static str; 5],
+        palette: &'static [[u8; 3]; 3],
     }
     result(&Defaults {
         state: PageState::default(),
+        keys: &KEYS,
         views: &VIEWS,
         default_views: &DEFAULT_VIEWS,
+        palette: &crate::output::VERDICT_RGB,
     })
 }
 

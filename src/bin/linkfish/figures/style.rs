@@ -2,6 +2,7 @@
 //! colours and the drawing of a link.
 
 use super::*;
+use linkfish::output::VERDICT_RGB;
 
 /// The result of drawing one plot.
 pub(crate) type Plot = Result<(), Box<dyn std::error::Error>>;
@@ -16,18 +17,24 @@ pub(crate) type Chart<'a, 'b> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
-// Okabe and Ito's palette, safe for the common colour-vision deficiencies.
+/// An `[r, g, b]` colour of the core as a plotters colour.
+const fn rgb(c: [u8; 3]) -> RGBColor {
+    RGBColor(c[0], c[1], c[2])
+}
+
+// Okabe and Ito's palette, safe for the common colour-vision deficiencies; its sky blue, orange
+// and reddish purple are the verdicts' colours, the core's (`linkfish::output::VERDICT_RGB`).
 pub(crate) const BLUE: RGBColor = RGBColor(0, 114, 178);
 
-pub(crate) const ORANGE: RGBColor = RGBColor(230, 159, 0);
+pub(crate) const ORANGE: RGBColor = rgb(VERDICT_RGB[1]);
 
 pub(crate) const VERMILLION: RGBColor = RGBColor(213, 94, 0);
 
 pub(crate) const BLUISH_GREEN: RGBColor = RGBColor(0, 158, 115);
 
-pub(crate) const SKY_BLUE: RGBColor = RGBColor(86, 180, 233);
+pub(crate) const SKY_BLUE: RGBColor = rgb(VERDICT_RGB[0]);
 
-pub(crate) const REDDISH_PURPLE: RGBColor = RGBColor(204, 121, 167);
+pub(crate) const REDDISH_PURPLE: RGBColor = rgb(VERDICT_RGB[2]);
 
 pub(crate) const GREY: RGBColor = RGBColor(120, 120, 120);
 
@@ -86,11 +93,7 @@ pub(crate) fn tint(c: RGBColor, alpha: f64) -> RGBColor {
 
 /// The colour of a verdict at full strength (the verdict swatch of a snapshot).
 pub(crate) fn verdict_hue(v: Verdict) -> RGBColor {
-    match v {
-        Verdict::Stable => SKY_BLUE,
-        Verdict::Divergence => ORANGE,
-        Verdict::Flutter => REDDISH_PURPLE,
-    }
+    rgb(VERDICT_RGB[v.code() as usize])
 }
 
 /// The colour of a verdict's map cells: its hue, tinted.
