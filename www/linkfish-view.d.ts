@@ -32,8 +32,8 @@ export declare class LinkfishView extends HTMLElement {
   static readonly observedAttributes: string[];
   /** The validated state now shown, or null before the first valid one. */
   readonly state: LinkfishState | null;
-  /** Sets b (and k) on this element and its linked group, as a click on the map does. */
-  pick(b: number, k: number, bStep: number, kStep: number): void;
+  /** A pick on its view: sets the keys `changesOf(state)` gives (mapPick, limitPick) here and on its group. */
+  pick(changesOf: (state: LinkfishState) => { b: string; k?: string | null }): void;
 }
 
 /** Resolves to the wasm API, initialised once and shared by every element of the page. */
