@@ -4,17 +4,13 @@
 import { $, h, mean, messageOf, uniform } from './format.js';
 import { defaultKRange } from './pagestate.js';
 
-/** The URL keys that have an input of their own, `in-KEY`. */
-const INPUT_KEYS = ['hydro', 'gap', 'n', 'b', 'k', 'theta0', 'speed', 't', 'bmin', 'bmax', 'kmin', 'kmax'];
-const INPUT_OF = Object.fromEntries(INPUT_KEYS.map((key) => [key, `in-${key}`]));
-/** Which element shows the errors of each URL key: `err-KEY`, one for each range of the map. */
-export const ERROR_SLOT = {
-  ...Object.fromEntries([...INPUT_KEYS, 'views'].map((key) => [key, `err-${key}`])),
-  bmin: 'err-brange',
-  bmax: 'err-brange',
-  kmin: 'err-krange',
-  kmax: 'err-krange',
-};
+/** The input of a URL key (of the core's `defaults().keys`), `in-KEY`, if it has one. */
+const inputOf = (key) => document.getElementById(`in-${key}`);
+/** The id of the element that shows a URL key's errors: the `err-` one its input names, else `err-KEY`. */
+export function errorSlot(key) {
+  const named = inputOf(key)?.getAttribute('aria-describedby')?.split(' ').find((id) => id.startsWith('err-'));
+  return named ?? (document.getElementById(`err-${key}`) ? `err-${key}` : null);
+}
 const SLIDER_STEPS = 1000;
 
 // ---------------------------------------------------------------------------------------------
@@ -22,14 +18,13 @@ const SLIDER_STEPS = 1000;
 
 export function clearErrors(keys) {
   for (const key of keys) {
-    const slot = ERROR_SLOT[key];
+    const slot = errorSlot(key);
     if (slot) {
       const el = $(slot);
       el.textContent = '';
       el.hidden = true;
     }
-    const input = INPUT_OF[key] && document.getElementById(INPUT_OF[key]);
-    input?.removeAttribute('aria-invalid');
+    inputOf(key)?.removeAttribute('aria-invalid');
   }
 }
 
@@ -38,15 +33,14 @@ export function showErrors(errors, { inputs = [] } = {}) {
   const bySlot = new Map();
   const general = [];
   for (const e of errors) {
-    const slot = ERROR_SLOT[e.field];
+    const slot = errorSlot(e.field);
     if (!slot) {
       general.push(e);
       continue;
     }
     if (!bySlot.has(slot)) bySlot.set(slot, []);
     bySlot.get(slot).push(e.message);
-    const input = INPUT_OF[e.field] && document.getElementById(INPUT_OF[e.field]);
-    input?.setAttribute('aria-invalid', 'true');
+    inputOf(e.field)?.setAttribute('aria-invalid', 'true');
   }
   for (const [slot, messages] of bySlot) {
     const el = $(slot);
@@ -200,7 +194,7 @@ export function bindControls(page) {
     $('in-n').dispatchEvent(new Event('change'));
   });
   // The inputs of one URL key each (n: applyLinks; hydro and gap: the fluid's rules).
-  for (const key of INPUT_KEYS.filter((key) => !['n', 'hydro', 'gap'].includes(key))) {
+  for (const key of page.defaults.keys.filter((key) => !['n', 'hydro', 'gap'].includes(key) && inputOf(key))) {
     onCommit($(`in-${key}`), (input) => apply({ [key]: input.value.trim() }, { source: input }));
   }
   $('in-hydro').addEventListener('change', (event) => applyHydro(page, event.target));

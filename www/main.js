@@ -8,7 +8,7 @@ import * as core from './pkg/linkfish.js';
 import { AnimationView } from './animview.js';
 import { usePalette } from './colors.js';
 import { scheduleSimulation, scheduleSweep, updateVerdict } from './compute.js';
-import { bindControls, clearErrors, ERROR_SLOT, showErrors, showUrlErrors, syncControls } from './controls.js';
+import { bindControls, clearErrors, errorSlot, showErrors, showUrlErrors, syncControls } from './controls.js';
 import { changed, DEPENDS } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
@@ -92,7 +92,7 @@ function applyPreset(page, p) {
     showUrlErrors(errors, 'The preset was not applied:');
     return;
   }
-  clearErrors(Object.keys(ERROR_SLOT));
+  clearErrors(page.defaults.keys);
   $('url-errors').hidden = true;
   page.compare = p.compare ? { ks: p.compare, key: compareKey(next) } : null;
   commit(page, next);
@@ -253,7 +253,7 @@ async function main() {
   pool.warm();
   // Each rejected value of the link next to its control (the control shows the default).
   for (const e of errors) {
-    const slot = ERROR_SLOT[e.field];
+    const slot = errorSlot(e.field);
     if (slot) {
       $(slot).textContent = `From the link: ${e.message}`;
       $(slot).hidden = false;
