@@ -183,6 +183,14 @@ fn simulation_method_is_selectable() {
     let limits = wasm::limits().map_err(message).unwrap();
     assert_eq!(get(&limits, "maxLinks").as_f64(), Some(128.0));
     assert_eq!(get(&limits, "maxLinksPage").as_f64(), Some(64.0));
+    assert_eq!(
+        get(&limits, "kappaMax").as_f64(),
+        Some(linkfish::limit::KAPPA_MAX)
+    );
+    assert_eq!(
+        get(&limits, "kappaAxisMax").as_f64(),
+        Some(linkfish::limit::KAPPA_AXIS_MAX)
+    );
     let ev = wasm::eigen(js(r#"{"links": 100, "b": 0.2, "k": 700}"#))
         .map_err(message)
         .unwrap();

@@ -9,8 +9,6 @@ import { axisStyle, plotBase, theme } from './colors.js';
 import { fmt, h, mean } from './format.js';
 import { Progress } from './progress.js';
 
-/** The kappa axis. */
-const KAPPA_RANGE = [0, 1.1];
 /** Largest N of the ladder extrapolated in the page (a 32-link ladder takes about 2 s). */
 const PAGE_N_MAX = 32;
 
@@ -37,6 +35,8 @@ export class LimitView {
     /** The k a click at (b, kappa) sets in state `s` (the core's limitPick; null for one link). */
     this.pickedK = (s, b, kappa) => core.limitPick(s, b, kappa).k ?? null;
     this.viewColumns = (links) => core.viewColumns({ links });
+    /** The kappa axis (the core's, the figures'). */
+    this.kappaAxis = [0, core.limits().kappaAxisMax];
     /** A region's boundary columns joined into its edges by the core, as the map's. */
     this.tracksOf = (res) => core.boundaryTracks(res.b, res.counts, res.intervals);
     /** The chains always shown (the current N is added). */
@@ -166,7 +166,7 @@ export class LimitView {
       ...plotBase(),
       scales: {
         x: { time: false, auto: false, range: () => (this.state ? this.bRange(this.state) : [0, 1]) },
-        y: { auto: false, range: () => KAPPA_RANGE },
+        y: { auto: false, range: () => this.kappaAxis },
       },
       axes: [
         { ...common, label: 'b (aspect ratio)' },
@@ -223,10 +223,10 @@ export class LimitView {
     ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
     ctx.clip();
     const current = this.state?.links ?? 0;
-    // Each track of a region: its lower and upper ends (the beam's above KAPPA_MAX = 2 cut).
+    // Each track of a region: its lower and upper ends (searched up to the core's kappaMax).
     const line = (points) => {
       ctx.beginPath();
-      points.forEach(([b, kappa], i) => ctx[i ? 'lineTo' : 'moveTo'](...this.px(u, b, Math.min(kappa, 2))));
+      points.forEach(([b, kappa], i) => ctx[i ? 'lineTo' : 'moveTo'](...this.px(u, b, kappa)));
     };
     const edges = (tracks, stroke, width, dash = []) => {
       ctx.strokeStyle = stroke;
@@ -276,7 +276,7 @@ export class LimitView {
     // The current point (b, k / k_ref(N)).
     if (this.state && current >= 2) {
       const kappa = mean(this.state.k) / this.kRef(current);
-      const [x, y] = this.px(u, this.state.b, Math.min(kappa, KAPPA_RANGE[1]));
+      const [x, y] = this.px(u, this.state.b, Math.min(kappa, this.kappaAxis[1]));
       ctx.strokeStyle = th.fg;
       ctx.lineWidth = 2 * dpr;
       ctx.beginPath();

@@ -41,6 +41,10 @@ pub const DEFAULT_N_MAX: usize = 64;
 pub const MIN_N_MAX: usize = 8;
 /// The window is searched for `kappa` in `(0, KAPPA_MAX]`, i.e. `k` up to `KAPPA_MAX k_ref(N)`.
 pub const KAPPA_MAX: f64 = continuum::KAPPA_MAX;
+/// Top of the `kappa` axis the regions are drawn on (`limit.svg` of `linkfish figures`, the
+/// long-chains view of the page and of `linkfish snapshot`): just above the window's divergence
+/// end, `kappa = 1 - b^2 <= 1`.
+pub const KAPPA_AXIS_MAX: f64 = 1.05;
 /// Successive values of an end that differ by less than this (relative) are equal: the end
 /// does not depend on `N` (the divergence end, exactly `1 - b^2`) and has no order to measure.
 pub const CONVERGED_RELATIVE: f64 = 1e-10;

@@ -93,7 +93,7 @@ pub fn version() -> String {
 #[wasm_bindgen]
 pub fn limits() -> Result<JsValue, JsError> {
     use crate::params::limits as l;
-    let table: [(&str, f64); 20] = [
+    let table: [(&str, f64); 22] = [
         ("maxLinks", l::MAX_LINKS as f64),
         ("maxLinksPage", l::MAX_LINKS_PAGE as f64),
         ("bMin", l::B_MIN),
@@ -112,6 +112,8 @@ pub fn limits() -> Result<JsValue, JsError> {
         ("gapMinCoupled", l::GAP_MIN_COUPLED),
         ("bMinCoupled", crate::hydro::B_MIN_COUPLED),
         ("bMaxCoupled", crate::hydro::B_MAX_COUPLED),
+        ("kappaMax", crate::limit::KAPPA_MAX),
+        ("kappaAxisMax", crate::limit::KAPPA_AXIS_MAX),
         (
             "solvesPerIntervalSearch",
             crate::map::SOLVES_PER_INTERVAL_SEARCH,

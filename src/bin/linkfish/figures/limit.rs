@@ -8,7 +8,7 @@ use super::{
     TITLE_SIZE, VERMILLION, draw_axes, draw_legend, font, num, svg,
 };
 use linkfish::continuum;
-use linkfish::limit::{self, Body, k_ref};
+use linkfish::limit::{self, Body, KAPPA_AXIS_MAX, k_ref};
 use linkfish::map::Axis;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -307,7 +307,7 @@ fn draw(
         .margin(14)
         .x_label_area_size(50)
         .y_label_area_size(60)
-        .build_cartesian_2d(frame.b.0..frame.b.1, 0.0..1.05)?;
+        .build_cartesian_2d(frame.b.0..frame.b.1, 0.0..KAPPA_AXIS_MAX)?;
     let desc = ["b (aspect ratio b/a of each link)", "kappa = k / k_ref(N)"];
     draw_axes(&mut chart, desc, [1, 1], false, Grid::Grey)?;
     // Each end of each interval, counted from the last (the main window, under the first
@@ -319,7 +319,7 @@ fn draw(
             let mut line = Vec::new();
             for (b, ivs) in cols {
                 match ivs.len().checked_sub(r + 1).map(|i| ivs[i]) {
-                    Some(iv) if iv[e] < 1.05 => line.push((*b, iv[e])),
+                    Some(iv) if iv[e] < KAPPA_AXIS_MAX => line.push((*b, iv[e])),
                     _ => out.push(std::mem::take(&mut line)),
                 }
             }
@@ -388,7 +388,7 @@ fn draw(
     if let Some((b, kappa)) = frame.point {
         chart
             .draw_series(std::iter::once(Cross::new(
-                (b, kappa.min(1.05)),
+                (b, kappa.min(KAPPA_AXIS_MAX)),
                 7,
                 BLACK.stroke_width(2),
             )))?
