@@ -1,7 +1,7 @@
 //! The edges of a stable region as curves: the stable intervals of neighbouring boundary
 //! columns ([`crate::map::BoundaryColumn`]) joined into tracks, one track per pair of edges
-//! (its lower ends and its upper ends). The one rule by which the figures' maps and the page's
-//! map draw the region's edges.
+//! (its lower ends and its upper ends). The one rule by which the figures and the page draw the
+//! region's edges, on the maps and in the long-chains views.
 
 use crate::map::BoundaryColumn;
 

@@ -9,7 +9,8 @@ use super::{
 };
 use linkfish::continuum;
 use linkfish::limit::{self, Body, KAPPA_AXIS_MAX, k_ref};
-use linkfish::map::Axis;
+use linkfish::map::{Axis, BoundaryColumn};
+use linkfish::tracks::tracks;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::fmt::Write as _;
@@ -38,7 +39,7 @@ const CLOSING_NS: [usize; 7] = [2, 3, 4, 8, 16, 32, 64];
 const CLOSING_BRACKET: (f64, f64, f64) = (0.5, 0.95, 1e-7);
 
 /// One region: per `b` column, its stable `kappa`-intervals.
-type Columns = Vec<(f64, Vec<[f64; 2]>)>;
+type Columns = Vec<BoundaryColumn>;
 
 fn ladder_text(iv: &[[f64; 2]]) -> String {
     if iv.is_empty() {
@@ -57,7 +58,7 @@ pub(super) fn limit_figures(out: &mut Output) -> Result<(), Failure> {
     let axis = Axis::b(lo, hi, count)?;
     let mut chains = Vec::new();
     for &n in &REGION_NS {
-        chains.push((n, columns(limit::kappa_region(n, &axis)?)));
+        chains.push((n, limit::kappa_region(n, &axis)?));
     }
     let (clo, chi, ccount) = CONTINUUM_B;
     let beam_cols = beam_columns(&Axis::b(clo, chi, ccount)?)?;
@@ -73,15 +74,15 @@ pub(super) fn limit_figures(out: &mut Output) -> Result<(), Failure> {
 
     let mut csv = String::from("b,links,kappa_lo,kappa_hi\n");
     for (n, cols) in &chains {
-        for (b, ivs) in cols {
-            for iv in ivs {
-                let _ = writeln!(csv, "{},{n},{},{}", num(*b), num(iv[0]), num(iv[1]));
+        for c in cols {
+            for iv in &c.intervals {
+                let _ = writeln!(csv, "{},{n},{},{}", num(c.b), num(iv[0]), num(iv[1]));
             }
         }
     }
-    for (b, ivs) in &beam_cols {
-        for iv in ivs {
-            let _ = writeln!(csv, "{},inf,{},{}", num(*b), num(iv[0]), num(iv[1]));
+    for c in &beam_cols {
+        for iv in &c.intervals {
+            let _ = writeln!(csv, "{},inf,{},{}", num(c.b), num(iv[0]), num(iv[1]));
         }
     }
     let title = "The stable region as N grows, in kappa = k / k_ref(N)";
@@ -224,17 +225,15 @@ pub(super) fn limit_figures(out: &mut Output) -> Result<(), Failure> {
     out.write("table2.md", &md, summary.join("; "))
 }
 
-/// A region's columns as `(b, kappa-intervals)` pairs.
-fn columns(cols: Vec<linkfish::map::BoundaryColumn>) -> Columns {
-    cols.into_iter().map(|c| (c.b, c.intervals)).collect()
-}
-
 /// The beam's stable `kappa`-intervals at every `b` of `axis`.
 fn beam_columns(axis: &Axis) -> Result<Columns, Failure> {
     Ok(axis
         .values()
         .into_iter()
-        .map(|b| Ok((b, continuum::limit_intervals(b)?)))
+        .map(|b| {
+            let intervals = continuum::limit_intervals(b)?;
+            Ok(BoundaryColumn { b, intervals })
+        })
         .collect::<Result<_, linkfish::Error>>()?)
 }
 
@@ -265,7 +264,7 @@ pub(crate) fn view(
     let mut chains = Vec::new();
     for &n in &ns {
         let axis = Axis::b(b_range[0], b_range[1], limit::view_columns(n))?;
-        chains.push((n, columns(limit::kappa_region(n, &axis)?)));
+        chains.push((n, limit::kappa_region(n, &axis)?));
     }
     let beam = beam_columns(&Axis::b(b_range[0], b_range[1], limit::view_columns(2))?)?;
     let point = (links >= 2).then(|| (b, k_mean / k_ref(links)));
@@ -310,17 +309,18 @@ fn draw(
         .build_cartesian_2d(frame.b.0..frame.b.1, 0.0..KAPPA_AXIS_MAX)?;
     let desc = ["b (aspect ratio b/a of each link)", "kappa = k / k_ref(N)"];
     draw_axes(&mut chart, desc, [1, 1], false, Grid::Grey)?;
-    // Each end of each interval, counted from the last (the main window, under the first
-    // buckling load), as polylines over neighbouring columns that have it.
+    // The lower (e = 0) or upper ends of each track of the region (the core's tracks, as the
+    // page's), as polylines broken where they leave the axis.
     let lines = |cols: &Columns, e: usize| -> Vec<Vec<(f64, f64)>> {
-        let depth = cols.iter().map(|c| c.1.len()).max().unwrap_or(0);
         let mut out = Vec::new();
-        for r in 0..depth {
+        for t in tracks(cols) {
             let mut line = Vec::new();
-            for (b, ivs) in cols {
-                match ivs.len().checked_sub(r + 1).map(|i| ivs[i]) {
-                    Some(iv) if iv[e] < KAPPA_AXIS_MAX => line.push((*b, iv[e])),
-                    _ => out.push(std::mem::take(&mut line)),
+            for p in t.points {
+                let v = if e == 0 { p.lo } else { p.hi };
+                if v < KAPPA_AXIS_MAX {
+                    line.push((p.b, v));
+                } else {
+                    out.push(std::mem::take(&mut line));
                 }
             }
             out.push(line);
