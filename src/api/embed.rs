@@ -52,22 +52,20 @@ impl EmbedState {
     pub fn parse(query: &str) -> (EmbedState, Vec<FieldError>) {
         let mut view = DEFAULT_VIEW.to_string();
         let mut errors = Vec::new();
-        let mut rest = Vec::new();
+        let mut rest = form_urlencoded::Serializer::new(String::new());
         let trimmed = query.trim_start_matches(['?', '#']);
         // Longer queries are refused whole by PageState::parse (MAX_QUERY_LENGTH).
-        let pairs: Vec<&str> = if query.len() > crate::state::MAX_QUERY_LENGTH {
-            Vec::new()
+        let pairs = if query.len() > crate::state::MAX_QUERY_LENGTH {
+            ""
         } else {
-            trimmed.split('&').filter(|p| !p.is_empty()).collect()
+            trimmed
         };
-        for pair in pairs {
-            let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
-            match key {
+        for (key, value) in form_urlencoded::parse(pairs.as_bytes()) {
+            match &*key {
                 "view" => {
-                    let value = crate::state::decode(value);
                     let known = views();
-                    if known.contains(&value.as_str()) {
-                        view = value;
+                    if known.contains(&&*value) {
+                        view = value.into_owned();
                     } else {
                         errors.push(FieldError {
                             field: "view".into(),
@@ -81,20 +79,22 @@ impl EmbedState {
                     }
                 }
                 k if PAGE_ONLY.contains(&k) => errors.push(FieldError {
-                    field: key.into(),
+                    field: k.into(),
                     message: Error::input(
                         "key",
-                        quoted(key),
+                        quoted(k),
                         "belongs to the explorer page; an embedded element shows one view, named by view",
                     )
                     .to_string(),
                 }),
-                k if KEYS.contains(&k) => rest.push(pair),
+                k if KEYS.contains(&k) => {
+                    rest.append_pair(k, &value);
+                }
                 _ => errors.push(FieldError {
                     field: "query".into(),
                     message: Error::input(
                         "key",
-                        quoted(&crate::state::decode(key)),
+                        quoted(&key),
                         format!("is not one of {}", keys().join(", ")),
                     )
                     .to_string(),
@@ -104,7 +104,7 @@ impl EmbedState {
         let joined = if query.len() > crate::state::MAX_QUERY_LENGTH {
             query.to_string()
         } else {
-            rest.join("&")
+            rest.finish()
         };
         let (state, page_errors) = PageState::parse(&joined);
         errors.extend(page_errors);

@@ -160,34 +160,6 @@ fn field_error(field: &str, e: Error) -> FieldError {
     }
 }
 
-/// Decodes `%XX` escapes and `+`; invalid escapes are kept literally. The result is only ever
-/// parsed as numbers or compared with fixed words, never displayed as markup.
-pub(crate) fn decode(s: &str) -> String {
-    let bytes = s.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        match bytes[i] {
-            b'+' => out.push(b' '),
-            b'%' if i + 2 < bytes.len() => {
-                let hex = std::str::from_utf8(&bytes[i + 1..i + 3])
-                    .ok()
-                    .and_then(|h| u8::from_str_radix(h, 16).ok());
-                match hex {
-                    Some(v) => {
-                        out.push(v);
-                        i += 2;
-                    }
-                    None => out.push(b'%'),
-                }
-            }
-            c => out.push(c),
-        }
-        i += 1;
-    }
-    String::from_utf8_lossy(&out).into_owned()
-}
-
 /// Per-joint values from the query (`k`, `theta0`), by the core's rule for `links` links.
 fn per_joint(field: &str, text: &str, links: usize, lo: f64, hi: f64) -> Result<Vec<f64>, Error> {
     request::joint_values(field, text).and_then(|v| v.for_links(field, links, lo, hi))
@@ -215,11 +187,10 @@ impl PageState {
         let mut theta_text: Option<String> = None;
         let mut ranges = (state.b_range, state.k_range);
         let mut kmax_given = false;
-        for pair in query.split('&').filter(|p| !p.is_empty()) {
-            let (key, value) = match pair.split_once('=') {
-                Some((k, v)) => (decode(k), decode(v)),
-                None => (decode(pair), String::new()),
-            };
+        // `%XX` escapes and `+` decoded (invalid escapes kept literally); the values are only
+        // ever parsed as numbers or compared with fixed words, never displayed as markup.
+        for (key, value) in form_urlencoded::parse(query.as_bytes()) {
+            let (key, value) = (key.into_owned(), value.into_owned());
             let number = |name: &str| request::number(name, &value);
             let result: Result<(), Error> = (|| {
                 match key.as_str() {
@@ -851,6 +822,22 @@ mod tests {
         );
         let (_, e) = PageState::parse(&"n=2&".repeat(2000));
         assert_eq!(e[0].field, "query");
+    }
+
+    #[test]
+    fn escapes_are_decoded_and_malformed_ones_kept_as_text() {
+        let (s, e) = PageState::parse("n=3&b=0%2E3&k=0.4%2C0.5&speed=+2");
+        assert!(e.is_empty(), "{e:?}");
+        assert_eq!(
+            (s.links, s.b, s.k.clone(), s.speed),
+            (3, 0.3, vec![0.4, 0.5], 2.0)
+        );
+        let (s, e) = PageState::parse("n=2&b=0.3%zz&t=%");
+        assert_eq!((s.b, s.t_end), (0.2, 50.0));
+        let messages: Vec<&str> = e.iter().map(|f| f.message.as_str()).collect();
+        assert_eq!(messages.len(), 2, "{e:?}");
+        assert!(messages[0].contains("'0.3%zz'"), "{}", messages[0]);
+        assert!(messages[1].contains("'%'"), "{}", messages[1]);
     }
 
     #[test]
