@@ -183,6 +183,14 @@ fn simulation_method_is_selectable() {
     let limits = wasm::limits().map_err(message).unwrap();
     assert_eq!(get(&limits, "maxLinks").as_f64(), Some(128.0));
     assert_eq!(get(&limits, "maxLinksPage").as_f64(), Some(64.0));
+    assert_eq!(
+        get(&limits, "kappaMax").as_f64(),
+        Some(linkfish::limit::KAPPA_MAX)
+    );
+    assert_eq!(
+        get(&limits, "kappaAxisMax").as_f64(),
+        Some(linkfish::limit::KAPPA_AXIS_MAX)
+    );
     let ev = wasm::eigen(js(r#"{"links": 100, "b": 0.2, "k": 700}"#))
         .map_err(message)
         .unwrap();
@@ -563,6 +571,15 @@ fn presets_and_defaults_come_from_the_core() {
     assert_eq!(get(&state, "b").as_f64(), Some(0.2));
     let views: js_sys::Array = get(&defaults, "views").dyn_into().unwrap();
     assert_eq!(views.length(), 6);
+    let keys: Vec<String> = js_sys::Array::from(&get(&defaults, "keys"))
+        .iter()
+        .filter_map(|v| v.as_string())
+        .collect();
+    assert_eq!(keys, linkfish::state::KEYS);
+    // The verdicts' colours, by code: the figures' (sky blue, orange, reddish purple).
+    let flutter = js_sys::Array::from(&js_sys::Array::from(&get(&defaults, "palette")).get(2));
+    let rgb: Vec<f64> = flutter.iter().filter_map(|v| v.as_f64()).collect();
+    assert_eq!(rgb, [204.0, 121.0, 167.0]);
     // The rules of the page's controls: a new N keeps kappa, the coupled fluid gets a gap.
     let state = get(&defaults, "state");
     let c = wasm::links_changes(state.clone(), "3", 0.4)

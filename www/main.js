@@ -6,9 +6,9 @@
 // with textContent or as an input's value.
 import * as core from './pkg/linkfish.js';
 import { AnimationView } from './animview.js';
-import { HUES } from './colors.js';
+import { usePalette } from './colors.js';
 import { scheduleSimulation, scheduleSweep, updateVerdict } from './compute.js';
-import { bindControls, clearErrors, ERROR_SLOT, showErrors, showUrlErrors, syncControls } from './controls.js';
+import { bindControls, clearErrors, errorSlot, showErrors, showUrlErrors, syncControls } from './controls.js';
 import { changed, DEPENDS } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
@@ -92,7 +92,7 @@ function applyPreset(page, p) {
     showUrlErrors(errors, 'The preset was not applied:');
     return;
   }
-  clearErrors(Object.keys(ERROR_SLOT));
+  clearErrors(page.defaults.keys);
   $('url-errors').hidden = true;
   page.compare = p.compare ? { ks: p.compare, key: compareKey(next) } : null;
   commit(page, next);
@@ -227,6 +227,7 @@ async function main() {
   const { state: initial, errors } = core.parseState(location.search);
   if (!firstMapOnThisThread(initial)) pool.warm();
   page = newPage(core);
+  usePalette(page.defaults.palette, document.documentElement);
   page.views.map = mapView;
   page.apply = (changes, opts) => apply(page, changes, opts);
   page.applyPreset = (p) => applyPreset(page, p);
@@ -252,7 +253,7 @@ async function main() {
   pool.warm();
   // Each rejected value of the link next to its control (the control shows the default).
   for (const e of errors) {
-    const slot = ERROR_SLOT[e.field];
+    const slot = errorSlot(e.field);
     if (slot) {
       $(slot).textContent = `From the link: ${e.message}`;
       $(slot).hidden = false;
@@ -283,7 +284,7 @@ async function main() {
     state: () => JSON.parse(JSON.stringify(page.state)),
     presets: () => JSON.parse(JSON.stringify(page.presets)),
     query: () => queryOf(page),
-    palette: HUES.map((c) => c.slice()),
+    palette: page.defaults.palette,
     mapCanvas: () => map.render.canvas(),
     mapPixel: (b, k) => map.render.pixelOf(b, k),
     // The drawn edges' tracks: the b of their first and last boundary columns and where their

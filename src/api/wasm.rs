@@ -93,7 +93,7 @@ pub fn version() -> String {
 #[wasm_bindgen]
 pub fn limits() -> Result<JsValue, JsError> {
     use crate::params::limits as l;
-    let table: [(&str, f64); 20] = [
+    let table: [(&str, f64); 22] = [
         ("maxLinks", l::MAX_LINKS as f64),
         ("maxLinksPage", l::MAX_LINKS_PAGE as f64),
         ("bMin", l::B_MIN),
@@ -112,6 +112,8 @@ pub fn limits() -> Result<JsValue, JsError> {
         ("gapMinCoupled", l::GAP_MIN_COUPLED),
         ("bMinCoupled", crate::hydro::B_MIN_COUPLED),
         ("bMaxCoupled", crate::hydro::B_MAX_COUPLED),
+        ("kappaMax", crate::limit::KAPPA_MAX),
+        ("kappaAxisMax", crate::limit::KAPPA_AXIS_MAX),
         (
             "solvesPerIntervalSearch",
             crate::map::SOLVES_PER_INTERVAL_SEARCH,
@@ -404,22 +406,28 @@ pub fn presets() -> Result<JsValue, JsError> {
     result(&list)
 }
 
-/// `defaults()`: the page's default state (as `parseState` returns it), the views it can show
-/// and those shown when the URL names none: `{state, views, defaultViews}`.
+/// `defaults()`: the page's default state (as `parseState` returns it), its URL keys
+/// ([`crate::state::KEYS`]), the views it can show and those shown when the URL names none, and
+/// the verdicts' colours by verdict code ([`crate::output::VERDICT_RGB`]):
+/// `{state, keys, views, defaultViews, palette}`.
 #[wasm_bindgen]
 pub fn defaults() -> Result<JsValue, JsError> {
-    use crate::state::{DEFAULT_VIEWS, PageState, VIEWS};
+    use crate::state::{DEFAULT_VIEWS, KEYS, PageState, VIEWS};
     #[derive(serde::Serialize)]
     #[serde(rename_all = "camelCase")]
     struct Defaults {
         state: PageState,
+        keys: &'static [&'static str; 14],
         views: &'static [&'static str; 6],
         default_views: &'static [&'static str; 5],
+        palette: &'static [[u8; 3]; 3],
     }
     result(&Defaults {
         state: PageState::default(),
+        keys: &KEYS,
         views: &VIEWS,
         default_views: &DEFAULT_VIEWS,
+        palette: &crate::output::VERDICT_RGB,
     })
 }
 
