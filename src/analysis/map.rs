@@ -297,18 +297,7 @@ impl PolynomialColumn {
     /// discriminant, `e2` and `e4` all `>= 0` after rounding) takes no square root of a root,
     /// and a flutter one complex square root (its conjugate's has the same real part).
     fn judge_two(&self, k: f64) -> (Verdict, f64) {
-        let (p2, p4) = (poly(&self.p2, k), poly(&self.p4, k));
-        let e2 = -0.5 * p2;
-        let e4 = 0.25 * (0.5 * p2 * p2 - p4);
-        let tol = POLYNOMIAL_TOLERANCE_FACTOR * f64::EPSILON;
-        // Scales of the coefficients (magnitudes of the terms they were formed from).
-        let s2 = 0.5 * p2.abs();
-        let s4 = 0.25 * (0.5 * p2 * p2 + p4.abs());
-        let disc = e2 * e2 - 4.0 * e4;
-        let disc_scale = e2 * e2 + 4.0 * s4;
-        let clean = |x: f64, scale: f64| if x.abs() <= tol * scale { 0.0 } else { x };
-        let (e2c, e4c, disc) = (clean(e2, s2), clean(e4, s4), clean(disc, disc_scale));
-        let floor = tol * (1.0 + s2);
+        let (e2c, e4c, disc, floor) = self.two_link_cell(k);
         if disc >= 0.0 {
             if e2c >= 0.0 && e4c >= 0.0 {
                 return (Verdict::Stable, 0.0);
@@ -339,6 +328,25 @@ impl PolynomialColumn {
                 (Verdict::Stable, 0.0)
             }
         }
+    }
+
+    /// N = 2 at stiffness `k`: `(e2, e4, e2^2 - 4 e4, floor)`, the coefficients of `q(mu) =
+    /// mu^2 + e2 mu + e4` and its discriminant, each set to 0 where it is within the rounding
+    /// allowance of the terms it was formed from, and the growth-rate floor `tol (1 + |p2| / 2)`
+    /// below which a root counts as on the axis.
+    fn two_link_cell(&self, k: f64) -> (f64, f64, f64, f64) {
+        let (p2, p4) = (poly(&self.p2, k), poly(&self.p4, k));
+        let e2 = -0.5 * p2;
+        let e4 = 0.25 * (0.5 * p2 * p2 - p4);
+        let tol = POLYNOMIAL_TOLERANCE_FACTOR * f64::EPSILON;
+        // Scales of the coefficients (magnitudes of the terms they were formed from).
+        let s2 = 0.5 * p2.abs();
+        let s4 = 0.25 * (0.5 * p2 * p2 + p4.abs());
+        let disc = e2 * e2 - 4.0 * e4;
+        let disc_scale = e2 * e2 + 4.0 * s4;
+        let clean = |x: f64, scale: f64| if x.abs() <= tol * scale { 0.0 } else { x };
+        let floor = tol * (1.0 + s2);
+        (clean(e2, s2), clean(e4, s4), clean(disc, disc_scale), floor)
     }
 }
 
@@ -1374,16 +1382,7 @@ mod tests {
     /// The N = 2 closed form as it was first written (both roots, each through its complex
     /// square root and `judge_mu`): the oracle of `judge_two`, which must give the same bits.
     fn judge_two_by_roots(col: &PolynomialColumn, k: f64) -> (Verdict, f64) {
-        let (p2, p4) = (poly(&col.p2, k), poly(&col.p4, k));
-        let e2 = -0.5 * p2;
-        let e4 = 0.25 * (0.5 * p2 * p2 - p4);
-        let tol = POLYNOMIAL_TOLERANCE_FACTOR * f64::EPSILON;
-        let s2 = 0.5 * p2.abs();
-        let s4 = 0.25 * (0.5 * p2 * p2 + p4.abs());
-        let disc = e2 * e2 - 4.0 * e4;
-        let disc_scale = e2 * e2 + 4.0 * s4;
-        let clean = |x: f64, scale: f64| if x.abs() <= tol * scale { 0.0 } else { x };
-        let (e2c, e4c, disc) = (clean(e2, s2), clean(e4, s4), clean(disc, disc_scale));
+        let (e2c, e4c, disc, floor) = col.two_link_cell(k);
         let roots = if disc >= 0.0 {
             let r = disc.sqrt();
             let q = -0.5 * (e2c + if e2c >= 0.0 { r } else { -r });
@@ -1397,7 +1396,7 @@ mod tests {
             let im = 0.5 * (-disc).sqrt();
             [Complex::new(-0.5 * e2c, im), Complex::new(-0.5 * e2c, -im)]
         };
-        judge_mu(&roots, tol * (1.0 + s2))
+        judge_mu(&roots, floor)
     }
 
     #[test]
