@@ -251,13 +251,8 @@ impl PolynomialColumn {
         if self.links == 2 {
             return self.judge_two(k);
         }
-        let (p2, p4) = (poly(&self.p2, k), poly(&self.p4, k));
-        let e2 = -0.5 * p2;
-        let e4 = 0.25 * (0.5 * p2 * p2 - p4);
+        let (p2, p4, e2, e4, s2, s4) = self.coefficients(k);
         let tol = POLYNOMIAL_TOLERANCE_FACTOR * f64::EPSILON;
-        // Scales of the coefficients (magnitudes of the terms they were formed from).
-        let s2 = 0.5 * p2.abs();
-        let s4 = 0.25 * (0.5 * p2 * p2 + p4.abs());
         let mut roots = [Complex::new(0.0, 0.0); 3];
         let count = {
             let p6 = poly(&self.p6, k);
@@ -330,18 +325,29 @@ impl PolynomialColumn {
         }
     }
 
+    /// `(p2, p4, e2, e4, s2, s4)` at stiffness `k`: the power sums, the first two coefficients
+    /// of `q(mu)` by Newton's identities (`e2 = -p2 / 2`, `e4 = (p2^2 / 2 - p4) / 4`) and their
+    /// scales (the magnitudes of the terms they were formed from).
+    fn coefficients(&self, k: f64) -> (f64, f64, f64, f64, f64, f64) {
+        let (p2, p4) = (poly(&self.p2, k), poly(&self.p4, k));
+        let s4 = 0.25 * (0.5 * p2 * p2 + p4.abs());
+        (
+            p2,
+            p4,
+            -0.5 * p2,
+            0.25 * (0.5 * p2 * p2 - p4),
+            0.5 * p2.abs(),
+            s4,
+        )
+    }
+
     /// N = 2 at stiffness `k`: `(e2, e4, e2^2 - 4 e4, floor)`, the coefficients of `q(mu) =
     /// mu^2 + e2 mu + e4` and its discriminant, each set to 0 where it is within the rounding
     /// allowance of the terms it was formed from, and the growth-rate floor `tol (1 + |p2| / 2)`
     /// below which a root counts as on the axis.
     fn two_link_cell(&self, k: f64) -> (f64, f64, f64, f64) {
-        let (p2, p4) = (poly(&self.p2, k), poly(&self.p4, k));
-        let e2 = -0.5 * p2;
-        let e4 = 0.25 * (0.5 * p2 * p2 - p4);
+        let (_, _, e2, e4, s2, s4) = self.coefficients(k);
         let tol = POLYNOMIAL_TOLERANCE_FACTOR * f64::EPSILON;
-        // Scales of the coefficients (magnitudes of the terms they were formed from).
-        let s2 = 0.5 * p2.abs();
-        let s4 = 0.25 * (0.5 * p2 * p2 + p4.abs());
         let disc = e2 * e2 - 4.0 * e4;
         let disc_scale = e2 * e2 + 4.0 * s4;
         let clean = |x: f64, scale: f64| if x.abs() <= tol * scale { 0.0 } else { x };
