@@ -359,8 +359,9 @@ pub fn csv_number(v: f64) -> String {
 }
 
 /// A stability map as CSV: `b,k,verdict,growth_rate`, one line per cell, `b` fastest (the
-/// layout of [`StabilityMap`]: cell `ik * b.len() + ib`). The map files of `linkfish figures`
-/// and the page's map export (the wasm `mapCsv`). An error if the lengths do not fit.
+/// layout of [`StabilityMap`]: cell `ik * b.len() + ib`). The map files of `linkfish figures`,
+/// `linkfish map --format csv` and the page's map export (the wasm `mapCsv`). An error if the
+/// lengths do not fit.
 pub fn map_csv(
     b: &[f64],
     k: &[f64],

@@ -70,8 +70,16 @@ fn intervals_map_simulate_contracts() {
         "csv",
     ]);
     assert_eq!(code, 0);
-    assert_eq!(csv.lines().next().unwrap(), "b,k,growth_rate,verdict");
+    assert_eq!(csv.lines().next().unwrap(), "b,k,verdict,growth_rate");
     assert_eq!(csv.lines().count(), 16);
+    // The cell the JSON calls stable (row k = 0.4, column b = 0.2), b fastest.
+    assert!(
+        csv.lines()
+            .nth(1 + 2 * 3 + 1)
+            .unwrap()
+            .starts_with("0.2,0.4,stable,")
+    );
+    assert!(csv.ends_with("\n") && !csv.ends_with("\n\n"));
     let v = json(&[
         "simulate",
         "--links",

@@ -5,6 +5,7 @@ use crate::Failure;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use linkfish::output::{
     AddedMassResult, IntervalsResult, LimitResult, MapResult, SpectrumResult, TrajectoryResult,
+    map_csv,
 };
 use linkfish::params::{JointValues, limits};
 use linkfish::request::{
@@ -178,7 +179,7 @@ struct MapArgs {
         "k axis as LO:HI:COUNT (0 to {}, at most {} values; at most {} cells in all)",
         limits::K_MAX, limits::GRID_AXIS_MAX, limits::GRID_CELLS_MAX))]
     k: String,
-    /// Output format
+    /// Output format (csv: b,k,verdict,growth_rate, one line per cell, as the figures' map files)
     #[arg(long, value_enum, default_value = "json")]
     format: Format,
     #[command(flatten)]
@@ -291,15 +292,9 @@ fn run(cli: Cli) -> Result<String, Failure> {
             let m = map::stability_map_in(links, &b, &k, fluid)?;
             match a.format {
                 Format::Json => Ok(to_json(&MapResult::new(links, fluid, m))),
-                Format::Csv => {
-                    let mut out = String::from("b,k,growth_rate,verdict");
-                    let cells = m.k.iter().flat_map(|k| m.b.iter().map(move |b| (b, k)));
-                    for (i, (b, k)) in cells.enumerate() {
-                        let (g, v) = (m.growth_rate[i], m.verdict[i].as_str());
-                        out += &format!("\n{b},{k},{g},{v}");
-                    }
-                    Ok(out)
-                }
+                Format::Csv => Ok(map_csv(&m.b, &m.k, &m.verdict, &m.growth_rate)?
+                    .trim_end()
+                    .to_string()),
             }
         }
         Command::Simulate(a) => {
