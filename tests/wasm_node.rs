@@ -580,6 +580,11 @@ fn presets_and_defaults_come_from_the_core() {
     let flutter = js_sys::Array::from(&js_sys::Array::from(&get(&defaults, "palette")).get(2));
     let rgb: Vec<f64> = flutter.iter().filter_map(|v| v.as_f64()).collect();
     assert_eq!(rgb, [204.0, 121.0, 167.0]);
+    let verdicts: Vec<String> = js_sys::Array::from(&get(&defaults, "verdicts"))
+        .iter()
+        .filter_map(|v| v.as_string())
+        .collect();
+    assert_eq!(verdicts, ["stable", "divergence", "flutter"]);
     // The rules of the page's controls: a new N keeps kappa, the coupled fluid gets a gap.
     let state = get(&defaults, "state");
     let c = wasm::links_changes(state.clone(), "3", 0.4)

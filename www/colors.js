@@ -2,15 +2,14 @@
 // hues from the core; the themes from CSS custom properties (style.css), read for the canvases.
 /* global uPlot */
 
-export const VERDICTS = ['stable', 'divergence', 'flutter'];
-
-/** Base hue of each verdict code (0 stable, 1 divergence, 2 flutter), as [r, g, b]. */
+/** The verdicts' names by code (0 stable, 1 divergence, 2 flutter), and their base hues as [r, g, b]. */
+export let VERDICTS = [];
 export let HUES = [];
 
-/** Takes the core's verdict hues (`defaults().palette`), also as `el`'s CSS `--stable` etc. */
-export function usePalette(palette, el) {
-  HUES = palette;
-  VERDICTS.forEach((verdict, code) => el.style.setProperty(`--${verdict}`, css(palette[code])));
+/** Takes the core's verdicts and hues (`defaults()`), also as `el`'s CSS `--stable` etc. */
+export function usePalette({ verdicts, palette }, el) {
+  [VERDICTS, HUES] = [verdicts, palette];
+  verdicts.forEach((verdict, code) => el.style.setProperty(`--${verdict}`, css(palette[code])));
 }
 
 const mix = (a, b, t) => a.map((x, i) => Math.round(x + (b[i] - x) * t));

@@ -63,7 +63,7 @@ function startRuntime() {
     runtime = (async () => {
       const module = await wasmModule();
       core.initSync({ module });
-      return { core, limits: core.limits(), palette: core.defaults().palette, pool: new SharedPool(module, workerCount()) };
+      return { core, limits: core.limits(), defaults: core.defaults(), pool: new SharedPool(module, workerCount()) };
     })();
   }
   return runtime;
@@ -361,7 +361,7 @@ export class LinkfishView extends HTMLElement {
     }
     if (!this.isConnected) return;
     this.loadingEl.hidden = true;
-    usePalette(rt.palette, this.body);
+    usePalette(rt.defaults, this.body);
     const { state, view, errors } = rt.core.parseEmbed(this.query());
     if (errors.length) {
       // The last good view (if any) stays; the errors say what was not applied.

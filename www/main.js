@@ -227,7 +227,7 @@ async function main() {
   const { state: initial, errors } = core.parseState(location.search);
   if (!firstMapOnThisThread(initial)) pool.warm();
   page = newPage(core);
-  usePalette(page.defaults.palette, document.documentElement);
+  usePalette(page.defaults, document.documentElement);
   page.views.map = mapView;
   page.apply = (changes, opts) => apply(page, changes, opts);
   page.applyPreset = (p) => applyPreset(page, p);

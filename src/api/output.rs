@@ -53,6 +53,10 @@ impl Element for Verdict {
 /// `palette`) both draw with it.
 pub const VERDICT_RGB: [[u8; 3]; 3] = [[86, 180, 233], [230, 159, 0], [204, 121, 167]];
 
+/// The verdicts by [`Verdict::code`] (0 stable, 1 divergence, 2 flutter): the page reads their
+/// names from `defaults()`'s `verdicts`.
+pub const VERDICTS: [Verdict; 3] = [Verdict::Stable, Verdict::Divergence, Verdict::Flutter];
+
 /// Bulk data with its shape, row-major: nested JSON arrays of that shape, or one flat typed
 /// array in JavaScript.
 #[derive(Debug, Clone, PartialEq)]
@@ -394,12 +398,12 @@ pub fn map_csv(
 /// The verdicts of bulk verdict codes ([`Verdict::code`]); an error naming the first unknown
 /// code.
 pub fn verdicts_of_codes(codes: &[u8]) -> crate::Result<Vec<Verdict>> {
-    const ALL: [Verdict; 3] = [Verdict::Stable, Verdict::Divergence, Verdict::Flutter];
     codes
         .iter()
         .map(|&c| {
-            ALL.into_iter()
-                .find(|v| v.code() == c)
+            VERDICTS
+                .get(usize::from(c))
+                .copied()
                 .ok_or_else(|| crate::Error::input("verdict code", c, "must be 0 (stable), 1 or 2"))
         })
         .collect()
@@ -657,6 +661,9 @@ mod tests {
 
     #[test]
     fn a_map_as_csv_lists_its_cells_b_fastest() {
+        for (code, v) in VERDICTS.iter().enumerate() {
+            assert_eq!(usize::from(v.code()), code, "{v:?}");
+        }
         let codes = [Verdict::Stable.code(), Verdict::Flutter.code()];
         let verdict = verdicts_of_codes(&codes).unwrap();
         assert_eq!(verdict, [Verdict::Stable, Verdict::Flutter]);

@@ -408,8 +408,8 @@ pub fn presets() -> Result<JsValue, JsError> {
 
 /// `defaults()`: the page's default state (as `parseState` returns it), its URL keys
 /// ([`crate::state::KEYS`]), the views it can show and those shown when the URL names none, and
-/// the verdicts' colours by verdict code ([`crate::output::VERDICT_RGB`]):
-/// `{state, keys, views, defaultViews, palette}`.
+/// the verdicts' names and colours by verdict code ([`crate::output::VERDICTS`],
+/// [`crate::output::VERDICT_RGB`]): `{state, keys, views, defaultViews, verdicts, palette}`.
 #[wasm_bindgen]
 pub fn defaults() -> Result<JsValue, JsError> {
     use crate::state::{DEFAULT_VIEWS, KEYS, PageState, VIEWS};
@@ -420,6 +420,7 @@ pub fn defaults() -> Result<JsValue, JsError> {
         keys: &'static [&'static str; 14],
         views: &'static [&'static str; 6],
         default_views: &'static [&'static str; 5],
+        verdicts: &'static [crate::stability::Verdict; 3],
         palette: &'static [[u8; 3]; 3],
     }
     result(&Defaults {
@@ -427,6 +428,7 @@ pub fn defaults() -> Result<JsValue, JsError> {
         keys: &KEYS,
         views: &VIEWS,
         default_views: &DEFAULT_VIEWS,
+        verdicts: &crate::output::VERDICTS,
         palette: &crate::output::VERDICT_RGB,
     })
 }
