@@ -5,16 +5,12 @@
 // and columns of the view: viewLinks, viewColumns); uPlot draws the axes and a hook draws the
 // curves in data coordinates.
 /* global uPlot */
-import { axisStyle, plotBase, theme } from './colors.js';
+import { axisStyle, css, plotBase, theme } from './colors.js';
 import { fmt, h, mean } from './format.js';
 import { Progress } from './progress.js';
 
 /** Largest N of the ladder extrapolated in the page (a 32-link ladder takes about 2 s). */
 const PAGE_N_MAX = 32;
-
-// Okabe-Ito hues by N, in the order of the core's viewLinks(), then the current N if it is
-// another.
-const N_COLORS = ['#e69f00', '#009e73', '#0072b2', '#cc79a7', '#d55e00'];
 
 export class LimitView {
   /**
@@ -41,6 +37,7 @@ export class LimitView {
     this.tracksOf = (res) => core.boundaryTracks(res.b, res.counts, res.intervals);
     /** The chains always shown (the current N is added). */
     this.viewLinks = Array.from(core.viewLinks());
+    this.chainPalette = core.defaults().chainPalette;
     this.onPick = onPick;
     this.curves = new Map(); // N -> the tracks of its region in kappa (boundaryTracks)
     this.continuum = null;
@@ -71,9 +68,10 @@ export class LimitView {
     return list.sort((a, b) => a - b);
   }
 
+  /** Chain `n`'s colour: the core's `i`-th chain colour for the `i`-th chain drawn, as the figures'. */
   color(n) {
-    const i = this.viewLinks.indexOf(n);
-    return N_COLORS[i >= 0 ? i : N_COLORS.length - 1];
+    const i = this.ns(this.state?.links ?? 0).indexOf(n);
+    return css(this.chainPalette[i >= 0 ? i : this.chainPalette.length - 1]);
   }
 
   bRange(s) {

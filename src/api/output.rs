@@ -57,6 +57,19 @@ pub const VERDICT_RGB: [[u8; 3]; 3] = [[86, 180, 233], [230, 159, 0], [204, 121,
 /// names from `defaults()`'s `verdicts`.
 pub const VERDICTS: [Verdict; 3] = [Verdict::Stable, Verdict::Divergence, Verdict::Flutter];
 
+/// The colours of the chains overlaid in the long-chains `(b, kappa)` plane, as `[r, g, b]`:
+/// the `i`-th chain drawn (by increasing `N`) takes colour `i`, in `limit.svg`, in
+/// `linkfish snapshot --view limit` and on the page (`defaults()`'s `chainPalette`). Okabe and
+/// Ito's orange, bluish green, sky blue, blue, reddish purple and vermillion.
+pub const CHAIN_RGB: [[u8; 3]; 6] = [
+    [230, 159, 0],
+    [0, 158, 115],
+    [86, 180, 233],
+    [0, 114, 178],
+    [204, 121, 167],
+    [213, 94, 0],
+];
+
 /// Bulk data with its shape, row-major: nested JSON arrays of that shape, or one flat typed
 /// array in JavaScript.
 #[derive(Debug, Clone, PartialEq)]

@@ -409,7 +409,9 @@ pub fn presets() -> Result<JsValue, JsError> {
 /// `defaults()`: the page's default state (as `parseState` returns it), its URL keys
 /// ([`crate::state::KEYS`]), the views it can show and those shown when the URL names none, and
 /// the verdicts' names and colours by verdict code ([`crate::output::VERDICTS`],
-/// [`crate::output::VERDICT_RGB`]): `{state, keys, views, defaultViews, verdicts, palette}`.
+/// [`crate::output::VERDICT_RGB`]) and the long-chains view's chain colours
+/// ([`crate::output::CHAIN_RGB`]): `{state, keys, views, defaultViews, verdicts, palette,
+/// chainPalette}`.
 #[wasm_bindgen]
 pub fn defaults() -> Result<JsValue, JsError> {
     use crate::state::{DEFAULT_VIEWS, KEYS, PageState, VIEWS};
@@ -422,6 +424,7 @@ pub fn defaults() -> Result<JsValue, JsError> {
         default_views: &'static [&'static str; 5],
         verdicts: &'static [crate::stability::Verdict; 3],
         palette: &'static [[u8; 3]; 3],
+        chain_palette: &'static [[u8; 3]; 6],
     }
     result(&Defaults {
         state: PageState::default(),
@@ -430,6 +433,7 @@ pub fn defaults() -> Result<JsValue, JsError> {
         default_views: &DEFAULT_VIEWS,
         verdicts: &crate::output::VERDICTS,
         palette: &crate::output::VERDICT_RGB,
+        chain_palette: &crate::output::CHAIN_RGB,
     })
 }
 

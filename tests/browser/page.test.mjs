@@ -405,6 +405,14 @@ test('the long-chains view (views=limit, embedded): N overlaid, the continuum an
     const legend = await page.locator('#limit-legend').textContent();
     assert.match(legend, /N = 4 \(current\)/);
     assert.match(legend, /continuum/);
+    // The chains' colours: the core's, the i-th chain drawn taking the i-th, as in the figures.
+    const colours = await page.evaluate(async () => {
+      const core = await import(new URL('www/pkg/linkfish.js', document.baseURI).href);
+      await core.default();
+      const drawn = [...document.querySelectorAll('#limit-legend [data-n] .swatch')].map((el) => getComputedStyle(el).backgroundColor);
+      return { drawn, palette: core.defaults().chainPalette.slice(0, drawn.length).map(([r, g, b]) => `rgb(${r}, ${g}, ${b})`) };
+    });
+    assert.deepEqual(colours.drawn, colours.palette);
     // A click at (b, kappa) = (0.5, 0.72) sets b and k = 0.72 k_ref(4) for the current N.
     const p = await page.evaluate(() => window.linkfishDebug.limitPixel(0.5, 0.72));
     await page.mouse.click(p.x, p.y);

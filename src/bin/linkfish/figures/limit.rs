@@ -4,12 +4,13 @@
 //! and the summary table (`table2.md`), all recomputed by the core.
 
 use super::{
-    Area, BLACK, BLUE, BLUISH_GREEN, Failure, Grid, ORANGE, Output, Plot, REDDISH_PURPLE, SKY_BLUE,
-    TITLE_SIZE, VERMILLION, draw_axes, draw_legend, font, num, svg,
+    Area, BLACK, Failure, Grid, Output, Plot, TITLE_SIZE, draw_axes, draw_legend, font, num, rgb,
+    svg,
 };
 use linkfish::continuum;
 use linkfish::limit::{self, Body, KAPPA_AXIS_MAX, k_ref};
 use linkfish::map::{Axis, BoundaryColumn};
+use linkfish::output::CHAIN_RGB;
 use linkfish::tracks::tracks;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -17,14 +18,6 @@ use std::fmt::Write as _;
 
 /// The chains drawn in `limit.svg`.
 const REGION_NS: [usize; 6] = [2, 3, 4, 8, 16, 32];
-const REGION_COLOURS: [RGBColor; 6] = [
-    ORANGE,
-    BLUISH_GREEN,
-    SKY_BLUE,
-    BLUE,
-    REDDISH_PURPLE,
-    VERMILLION,
-];
 /// `b` columns of each chain's region: `(lo, hi, count)`.
 const REGION_B: (f64, f64, usize) = (0.02, 0.9, 45);
 /// `b` columns of the beam's region.
@@ -328,7 +321,7 @@ fn draw(
         out.retain(|l| l.len() > 1);
         out
     };
-    for ((n, cols), colour) in chains.iter().zip(REGION_COLOURS) {
+    for ((n, cols), colour) in chains.iter().zip(CHAIN_RGB.map(rgb)) {
         let tip = tips.iter().find(|t| t.0 == *n).map(|t| t.1);
         let width = if frame.highlight == Some(*n) { 4 } else { 2 };
         for e in 0..2 {

@@ -34,9 +34,9 @@ pub(crate) use eigen::*;
 pub(crate) use maps::*;
 pub(crate) use runs::*;
 pub(crate) use style::{
-    Area, BLUE, BLUISH_GREEN, Chart, GREY, Grid, ORANGE, Plot, REDDISH_PURPLE, RUN_COLOURS,
-    SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_axes, draw_body, draw_legend, equal_aspect,
-    font, min_max, ranked_lines, svg, verdict_colour, verdict_hue,
+    Area, BLUE, Chart, GREY, Grid, Plot, RUN_COLOURS, SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION,
+    draw_axes, draw_body, draw_legend, equal_aspect, font, min_max, ranked_lines, rgb, svg,
+    verdict_colour, verdict_hue,
 };
 pub(crate) use table::*;
 

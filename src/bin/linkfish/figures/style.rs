@@ -18,23 +18,20 @@ pub(crate) type Chart<'a, 'b> = ChartContext<
 >;
 
 /// An `[r, g, b]` colour of the core as a plotters colour.
-const fn rgb(c: [u8; 3]) -> RGBColor {
+pub(crate) const fn rgb(c: [u8; 3]) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
 
 // Okabe and Ito's palette, safe for the common colour-vision deficiencies; its sky blue, orange
-// and reddish purple are the verdicts' colours, the core's (`linkfish::output::VERDICT_RGB`).
+// and reddish purple are the verdicts' colours, the core's (`linkfish::output::VERDICT_RGB`), and
+// the long-chains plane's colours are the core's `CHAIN_RGB`.
 pub(crate) const BLUE: RGBColor = RGBColor(0, 114, 178);
-
-pub(crate) const ORANGE: RGBColor = rgb(VERDICT_RGB[1]);
 
 pub(crate) const VERMILLION: RGBColor = RGBColor(213, 94, 0);
 
 pub(crate) const BLUISH_GREEN: RGBColor = RGBColor(0, 158, 115);
 
 pub(crate) const SKY_BLUE: RGBColor = rgb(VERDICT_RGB[0]);
-
-pub(crate) const REDDISH_PURPLE: RGBColor = rgb(VERDICT_RGB[2]);
 
 pub(crate) const GREY: RGBColor = RGBColor(120, 120, 120);
 
