@@ -53,6 +53,23 @@ impl Element for Verdict {
 /// `palette`) both draw with it.
 pub const VERDICT_RGB: [[u8; 3]; 3] = [[86, 180, 233], [230, 159, 0], [204, 121, 167]];
 
+/// The verdicts by [`Verdict::code`] (0 stable, 1 divergence, 2 flutter): the page reads their
+/// names from `defaults()`'s `verdicts`.
+pub const VERDICTS: [Verdict; 3] = [Verdict::Stable, Verdict::Divergence, Verdict::Flutter];
+
+/// The colours of the chains overlaid in the long-chains `(b, kappa)` plane, as `[r, g, b]`:
+/// the `i`-th chain drawn (by increasing `N`) takes colour `i`, in `limit.svg`, in
+/// `linkfish snapshot --view limit` and on the page (`defaults()`'s `chainPalette`). Okabe and
+/// Ito's orange, bluish green, sky blue, blue, reddish purple and vermillion.
+pub const CHAIN_RGB: [[u8; 3]; 6] = [
+    [230, 159, 0],
+    [0, 158, 115],
+    [86, 180, 233],
+    [0, 114, 178],
+    [204, 121, 167],
+    [213, 94, 0],
+];
+
 /// Bulk data with its shape, row-major: nested JSON arrays of that shape, or one flat typed
 /// array in JavaScript.
 #[derive(Debug, Clone, PartialEq)]
@@ -359,8 +376,9 @@ pub fn csv_number(v: f64) -> String {
 }
 
 /// A stability map as CSV: `b,k,verdict,growth_rate`, one line per cell, `b` fastest (the
-/// layout of [`StabilityMap`]: cell `ik * b.len() + ib`). The map files of `linkfish figures`
-/// and the page's map export (the wasm `mapCsv`). An error if the lengths do not fit.
+/// layout of [`StabilityMap`]: cell `ik * b.len() + ib`). The map files of `linkfish figures`,
+/// `linkfish map --format csv` and the page's map export (the wasm `mapCsv`). An error if the
+/// lengths do not fit.
 pub fn map_csv(
     b: &[f64],
     k: &[f64],
@@ -393,12 +411,12 @@ pub fn map_csv(
 /// The verdicts of bulk verdict codes ([`Verdict::code`]); an error naming the first unknown
 /// code.
 pub fn verdicts_of_codes(codes: &[u8]) -> crate::Result<Vec<Verdict>> {
-    const ALL: [Verdict; 3] = [Verdict::Stable, Verdict::Divergence, Verdict::Flutter];
     codes
         .iter()
         .map(|&c| {
-            ALL.into_iter()
-                .find(|v| v.code() == c)
+            VERDICTS
+                .get(usize::from(c))
+                .copied()
                 .ok_or_else(|| crate::Error::input("verdict code", c, "must be 0 (stable), 1 or 2"))
         })
         .collect()
@@ -656,6 +674,9 @@ mod tests {
 
     #[test]
     fn a_map_as_csv_lists_its_cells_b_fastest() {
+        for (code, v) in VERDICTS.iter().enumerate() {
+            assert_eq!(usize::from(v.code()), code, "{v:?}");
+        }
         let codes = [Verdict::Stable.code(), Verdict::Flutter.code()];
         let verdict = verdicts_of_codes(&codes).unwrap();
         assert_eq!(verdict, [Verdict::Stable, Verdict::Flutter]);
