@@ -1,5 +1,5 @@
 // Colours: Okabe and Ito's palette (safe for the common colour-vision deficiencies), the verdicts'
-// hues from the core; the themes from CSS custom properties (style.css), read for the canvases.
+// hues from the core; the themes from CSS custom properties (theme.css), read for the canvases.
 /* global uPlot */
 
 /** The verdicts' names by code (0 stable, 1 divergence, 2 flutter), and their base hues as [r, g, b]. */
@@ -36,22 +36,7 @@ export function growthShade(g, gMax) {
 
 export const css = (rgb) => `rgb(${rgb[0]}, ${rgb[1]}, ${rgb[2]})`;
 
-/** The light theme's colours: the fallbacks of the page's CSS properties. */
-export const LIGHT = Object.freeze({
-  bg: '#fff',
-  fg: '#1b1f24',
-  muted: '#5a6270',
-  grid: 'rgba(0,0,0,0.1)',
-  panel: '#f6f7f9',
-  accent: '#0072b2',
-  warn: '#d55e00',
-  re: '#0072b2',
-  im: '#d55e00',
-  link: '#0072b2',
-  linkAlt: '#56b4e9',
-  trail: '#009e73',
-});
-
+/** The theme's colours and the CSS custom properties (theme.css) that hold them. */
 const PROPERTY = {
   bg: '--bg',
   fg: '--fg',
@@ -69,22 +54,23 @@ const PROPERTY = {
 
 let fixedTheme = null;
 
+/** The theme's colours as `el` has them (theme.css's custom properties). */
+export function themeOf(el) {
+  const s = getComputedStyle(el);
+  return Object.fromEntries(Object.entries(PROPERTY).map(([key, name]) => [key, s.getPropertyValue(name).trim()]));
+}
+
 /**
- * Draws with `colours` (such as LIGHT) from now on instead of the page's CSS properties: the
- * <linkfish-view> element does so, since the host page's own `--bg` or `--fg` mean something
- * else there.
+ * Draws with `colours` from now on instead of the page's: the <linkfish-view> element fixes the
+ * light ones its :host has, since the host page's `--bg` or `--fg` mean something else.
  */
 export function useFixedTheme(colours) {
   fixedTheme = colours;
 }
 
-/** The current theme's colours (from the CSS custom properties, or the fixed theme). */
+/** The current theme's colours (the page's, or the fixed theme). */
 export function theme() {
-  if (fixedTheme) return fixedTheme;
-  const s = getComputedStyle(document.documentElement);
-  const out = {};
-  for (const [key, name] of Object.entries(PROPERTY)) out[key] = s.getPropertyValue(name).trim() || LIGHT[key];
-  return out;
+  return fixedTheme ?? themeOf(document.documentElement);
 }
 
 /**

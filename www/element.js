@@ -18,7 +18,7 @@
 // linkfish-view.inline.js): './env.js' is then www/env-embed.js, and uPlot is inside the bundle.
 import * as core from './pkg/linkfish.js';
 import { BUILD, stylesheet, wasmModule } from './env.js';
-import { LIGHT, useFixedTheme, usePalette } from './colors.js';
+import { themeOf, useFixedTheme, usePalette } from './colors.js';
 import { AnimationView } from './animview.js';
 import { changed, DEPENDS, runInto, runLabel, showVerdict, sweepInto } from './describe.js';
 import { EigenView } from './eigenview.js';
@@ -52,8 +52,6 @@ function isGlobalAttribute(name) {
   }
   return globalNames.has(name);
 }
-
-useFixedTheme(LIGHT);
 
 let runtime = null;
 
@@ -361,6 +359,7 @@ export class LinkfishView extends HTMLElement {
     }
     if (!this.isConnected) return;
     this.loadingEl.hidden = true;
+    if (!rt.theme) useFixedTheme((rt.theme = themeOf(this)));
     usePalette(rt.defaults, this.body);
     const { state, view, errors } = rt.core.parseEmbed(this.query());
     if (errors.length) {

@@ -149,6 +149,26 @@ test('the notes page: every element draws, shares one wasm instance, fetches not
   }
 });
 
+test("on a dark host page the elements keep theme.css's light colours", async () => {
+  const light = Object.fromEntries([...readFileSync(join(repoRoot, 'www', 'theme.css'), 'utf8').match(/:root, :host \{([^}]*)\}/)[1].matchAll(/(--[\w-]+):\s*([^;]+);/g)].map((m) => [m[1], m[2].trim()]));
+  assert.ok(Object.keys(light).length >= 10, JSON.stringify(light));
+  const { context, page, problems } = await openPage(browser, { allowed: sameOrigin, colorScheme: 'dark' });
+  try {
+    await page.goto(new URL('dist/examples/notes.html', server.url).href);
+    await waitFor(page, () => document.getElementById('map2')?.dataset.status === 'ready', 'the map to draw');
+    const seen = await page.evaluate((names) => {
+      const el = document.getElementById('map2');
+      const s = getComputedStyle(el);
+      return { props: Object.fromEntries(names.map((n) => [n, s.getPropertyValue(n).trim()])), frame: getComputedStyle(el.shadowRoot.querySelector('.frame')).backgroundColor };
+    }, Object.keys(light));
+    assert.deepEqual(seen.props, light);
+    assert.equal(seen.frame, 'rgb(255, 255, 255)');
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
 test('a click on a linked map moves the point of the others; attributes redraw; the bad one shows its error', async () => {
   const { context, page, problems } = await openPage(browser, { allowed: sameOrigin });
   try {
