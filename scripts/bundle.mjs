@@ -24,7 +24,7 @@
 import { createHash } from 'node:crypto';
 import { copyFileSync, existsSync, mkdirSync, readFileSync, readdirSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import { basename, dirname, join, posix, relative, resolve } from 'node:path';
-import { fileURLToPath } from 'node:url';
+import { fileURLToPath, pathToFileURL } from 'node:url';
 import * as esbuild from 'esbuild';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
@@ -230,8 +230,16 @@ function site() {
 //   dist/examples/                      examples/*.html and their images, with the element
 //   dist/npm/                           the npm package (npm pack dist/npm)
 
+/** The element's attributes: the core's (`embedKeys()`), read from the wasm it carries. */
+async function embedKeys() {
+  const core = await import(pathToFileURL(join(www, 'pkg', 'linkfish.js')).href);
+  core.initSync({ module: readFileSync(join(www, 'pkg', 'linkfish_bg.wasm')) });
+  return Array.from(core.embedKeys());
+}
+
 /** The element's two scripts: `{ module, inline, modules }`. */
 async function elementScripts() {
+  const keys = JSON.stringify(await embedKeys());
   const workerCode = `(function () {\n'use strict';\n${(await bundle('worker.js')).code}\n})();\n`;
   const app = await bundle('element.js', { env: 'env-embed.js', format: 'esm' });
   const classic = await bundle('element.js', { env: 'env-embed.js' });
@@ -243,7 +251,7 @@ async function elementScripts() {
     `/*! linkfish-view ${version}: the <linkfish-view> element of linkfish (${what}); MIT OR Apache-2.0.\n` +
     ` * Contains uPlot 1.6.32 (https://github.com/leeoniya/uPlot, MIT) and the linkfish wasm bindings. */\n`;
   const env = (scriptUrl, inlineWasm) =>
-    `const LINKFISH_EMBED = { build: '${inlineWasm === 'null' ? 'element' : 'element-inline'}', scriptUrl: ${scriptUrl}, wasm: ${inlineWasm}, worker: ${JSON.stringify(workerCode)}, css: ${JSON.stringify(css)} };\n`;
+    `const LINKFISH_EMBED = { build: '${inlineWasm === 'null' ? 'element' : 'element-inline'}', scriptUrl: ${scriptUrl}, wasm: ${inlineWasm}, worker: ${JSON.stringify(workerCode)}, css: ${JSON.stringify(css)}, keys: ${keys} };\n`;
   const module =
     head('ES module; fetches linkfish_bg.wasm from next to itself') +
     `${env('import.meta.url', 'null')}${uplot}\n${app.code}`;

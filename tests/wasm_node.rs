@@ -455,6 +455,12 @@ fn embed_attributes_parse_like_the_url() {
         .map(|v| v.as_string().unwrap())
         .collect();
     assert!(views.contains(&"map".to_string()) && views.contains(&"verdict".to_string()));
+    let keys: Vec<String> = wasm::embed_keys()
+        .iter()
+        .map(|v| v.as_string().unwrap())
+        .collect();
+    assert_eq!(keys, linkfish::embed::keys());
+    assert!(keys[0] == "view" && !keys.iter().any(|k| k == "embed" || k == "views"));
 }
 
 #[wasm_bindgen_test]

@@ -3,10 +3,10 @@
 //
 //   <linkfish-view view="map" n="2" b="0.2" k="0.4" linked="fig3"></linkfish-view>
 //
-// The attributes are the explorer URL's keys (n, b, k, theta0, speed, t, bmin, bmax, kmin,
-// kmax) plus `view`; they are parsed and validated by the wasm core (parseEmbed, the URL's own
-// parser), so a bad value shows the URL's one-line message inside the element, and the rest of
-// the page goes on. Changing an attribute updates the view. Elements with the same `linked`
+// The attributes are the core's (embedKeys(): `view`, then the explorer URL's keys but `embed`
+// and `views`, carried by the bundle from its build), parsed and validated by the wasm core
+// (parseEmbed, the URL's own parser), so a bad value shows the URL's one-line message inside
+// the element, and the rest of the page goes on. Changing an attribute updates the view. Elements with the same `linked`
 // value form a group: a click (or drag, or arrow key) on one map sets b and k on all of them.
 // All elements of a page share one wasm instance and one pool of compute workers. Light-DOM
 // children (an <img> made by `linkfish snapshot`, best inside <noscript>) are the fallback:
@@ -17,7 +17,7 @@
 // This module is only used bundled (scripts/bundle.mjs writes linkfish-view.js and
 // linkfish-view.inline.js): './env.js' is then www/env-embed.js, and uPlot is inside the bundle.
 import * as core from './pkg/linkfish.js';
-import { BUILD, stylesheet, wasmModule } from './env.js';
+import { BUILD, EMBED_KEYS, stylesheet, wasmModule } from './env.js';
 import { themeOf, useFixedTheme, usePalette } from './colors.js';
 import { AnimationView } from './animview.js';
 import { changed, DEPENDS, runInto, runLabel, showVerdict, sweepInto } from './describe.js';
@@ -30,10 +30,8 @@ import { SharedPool, workerCount } from './scheduler.js';
 import { Progress } from './progress.js';
 import { SnapshotView } from './snapview.js';
 
-/** Attributes that carry the state: the explorer URL's keys. */
-export const STATE_ATTRIBUTES = ['n', 'b', 'k', 'theta0', 'speed', 't', 'bmin', 'bmax', 'kmin', 'kmax', 'hydro', 'gap'];
-/** The element's own attributes besides the state: the view and the link group. */
-const OWN_ATTRIBUTES = ['view', 'linked'];
+/** Attributes that carry the state: the explorer URL's keys (the core's, all but `view`). */
+export const STATE_ATTRIBUTES = EMBED_KEYS.filter((name) => name !== 'view');
 
 let globalNames = null;
 
@@ -274,7 +272,7 @@ function adoptStyles(shadow) {
 
 export class LinkfishView extends HTMLElement {
   static get observedAttributes() {
-    return [...STATE_ATTRIBUTES, 'view'];
+    return EMBED_KEYS;
   }
 
   constructor() {
@@ -336,11 +334,12 @@ export class LinkfishView extends HTMLElement {
   /** The attributes as a query for the core (URLSearchParams encodes every value). */
   query() {
     const params = new URLSearchParams();
-    for (const name of ['view', ...STATE_ATTRIBUTES]) {
+    for (const name of EMBED_KEYS) {
       if (this.hasAttribute(name)) params.set(name, this.getAttribute(name));
     }
+    // Any other attribute but the link group's is the core's to name as unknown.
     for (const { name, value } of this.attributes) {
-      if (!STATE_ATTRIBUTES.includes(name) && !OWN_ATTRIBUTES.includes(name) && !isGlobalAttribute(name)) params.append(name, value);
+      if (!EMBED_KEYS.includes(name) && name !== 'linked' && !isGlobalAttribute(name)) params.append(name, value);
     }
     return params.toString();
   }

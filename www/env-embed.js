@@ -7,9 +7,13 @@
 //              file), else null: then the bytes are fetched from linkfish_bg.wasm next to the script
 //   worker     the compute worker's bundled code, started from a Blob URL
 //   css        uPlot's stylesheet, theme.css and the element's, for its shadow root
+//   keys       the element's attributes, the core's embedKeys() when it was built
 // and pool.js reaches the workers through this module, as the site's through env.js.
 
 export const BUILD = LINKFISH_EMBED.build;
+
+/** The attributes of <linkfish-view> (the core's embedKeys(): `view`, then the URL's keys). */
+export const EMBED_KEYS = LINKFISH_EMBED.keys;
 
 /** Where the wasm is fetched from (next to the element's script). */
 export function wasmUrl() {

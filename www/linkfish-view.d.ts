@@ -18,8 +18,8 @@ export interface LinkfishState {
   gap: number;
 }
 
-/** Attributes that carry the state (the explorer URL's keys). */
-export declare const STATE_ATTRIBUTES: readonly ['n', 'b', 'k', 'theta0', 'speed', 't', 'bmin', 'bmax', 'kmin', 'kmax', 'hydro', 'gap'];
+/** Attributes that carry the state: the explorer URL's keys, the core's `embedKeys()` but `view`. */
+export declare const STATE_ATTRIBUTES: readonly string[];
 
 /**
  * `<linkfish-view view="map" n="2" b="0.2" k="0.4" linked="group">`: one view of linkfish.

@@ -368,6 +368,17 @@ pub fn parse_embed(query: &str) -> Result<JsValue, JsError> {
     })
 }
 
+/// `embedKeys()`: the attributes a `<linkfish-view>` element takes ([`crate::embed::keys`]:
+/// `view`, then the page's URL keys but `embed` and `views`), in order; the element's script
+/// carries them from its build.
+#[wasm_bindgen(js_name = embedKeys)]
+pub fn embed_keys() -> js_sys::Array {
+    crate::embed::keys()
+        .into_iter()
+        .map(JsValue::from_str)
+        .collect()
+}
+
 /// `embedViews()`: the views a `<linkfish-view>` element can show, in order.
 #[wasm_bindgen(js_name = embedViews)]
 pub fn embed_views() -> js_sys::Array {

@@ -169,6 +169,25 @@ test("on a dark host page the elements keep theme.css's light colours", async ()
   }
 });
 
+test('attributes set before the element is defined and after both apply', async () => {
+  const { context, page, problems } = await openPage(browser, { allowed: sameOrigin });
+  try {
+    // A page of the examples' origin that loads the element's script only after its markup.
+    const url = new URL('dist/examples/late.html', server.url).href;
+    await page.route(url, (route) => route.fulfill({ contentType: 'text/html', body: '<!doctype html><main><linkfish-view id="late" view="verdict" n="2" b="0.2" k="0.6"></linkfish-view></main>' }));
+    await page.goto(url);
+    assert.equal(await page.evaluate(() => customElements.get('linkfish-view')), undefined);
+    await page.evaluate(() => import('./linkfish-view.js'));
+    const verdict = (want) => document.getElementById('late').shadowRoot?.querySelector('.verdict')?.dataset.verdict === want;
+    await waitFor(page, verdict, 'the upgraded element to draw its attributes (k = 0.6)', 'divergence');
+    await page.evaluate(() => document.getElementById('late').setAttribute('k', '0.34'));
+    await waitFor(page, verdict, 'the changed k to redraw', 'stable');
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
 test('a click on a linked map moves the point of the others; attributes redraw; the bad one shows its error', async () => {
   const { context, page, problems } = await openPage(browser, { allowed: sameOrigin });
   try {
