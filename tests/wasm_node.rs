@@ -128,6 +128,19 @@ fn stability_map_agrees_with_pointwise_eigen() {
         growth[0] > 0.4 && growth[1] == 0.0 && growth[2] > 0.1,
         "{growth:?}"
     );
+    // The summary the page draws with: one cell of each verdict, the fastest growth, and how
+    // the cells were evaluated (N = 2: the closed form).
+    let stats = get(&out, "stats");
+    let counts = js_sys::Array::from(&get(&stats, "verdictCounts"));
+    let counts: Vec<f64> = counts.iter().map(|v| v.as_f64().unwrap()).collect();
+    assert_eq!(counts, vec![1.0, 1.0, 1.0]);
+    assert_eq!(
+        get(&stats, "maxGrowth").as_f64().unwrap(),
+        growth[0].max(growth[2])
+    );
+    let sweep = get(&stats, "sweep");
+    assert_eq!(get(&sweep, "closedForm").as_f64().unwrap(), 3.0);
+    assert_eq!(get(&sweep, "dense").as_f64().unwrap(), 0.0);
 }
 
 #[wasm_bindgen_test]

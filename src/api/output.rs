@@ -8,9 +8,10 @@
 //!   `Uint8Array` of verdict codes, `Uint32Array`), absent values as `null`.
 //!
 //! Each result is built from the core's own result types by one constructor; nothing here
-//! computes anything but layouts.
+//! computes anything but layouts (and a map's summary, [`MapStats`]: counts and a maximum
+//! over its cells).
 
-use crate::map::{BoundaryColumn, StabilityMap};
+use crate::map::{BoundaryColumn, StabilityMap, SweepStats};
 use crate::params::{Fluid, Model};
 use crate::simulate::{SimulationConfig, Trajectory};
 use crate::stability::{Spectrum, Verdict};
@@ -335,6 +336,10 @@ pub struct MapResult {
     pub growth_rate: Array<f64>,
     /// Verdicts, same layout.
     pub verdict: Array<Verdict>,
+    /// The map's summary ([`MapResult::with_stats`]; the page's maps have it, the CLI's JSON
+    /// leaves it out).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stats: Option<MapStats>,
 }
 
 impl MapResult {
@@ -349,6 +354,76 @@ impl MapResult {
             verdict: Array::new(&shape, m.verdict),
             b: Array::list(m.b),
             k: Array::list(m.k),
+            stats: None,
+        }
+    }
+
+    /// The same result with its summary ([`MapStats::new`]), `sweep` saying how the cells were
+    /// evaluated when that is known.
+    pub fn with_stats(mut self, sweep: Option<SweepStats>) -> Self {
+        self.stats = Some(MapStats::new(
+            &self.verdict.data,
+            &self.growth_rate.data,
+            sweep,
+        ));
+        self
+    }
+}
+
+/// A map's summary: what the page needs to draw a map and estimate the cost of a finer one
+/// without a pass of its own over every cell.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
+pub struct MapStats {
+    /// Cells of each verdict, `[stable, divergence, flutter]` (indexed by [`Verdict::code`]).
+    pub verdict_counts: [usize; 3],
+    /// The largest growth rate of an unstable cell (0 when none is unstable): the top of the
+    /// map's colour scale.
+    pub max_growth: f64,
+    /// How the cells were evaluated ([`SweepStats`]), when known (the paper's fluid model).
+    pub sweep: Option<SweepCounts>,
+}
+
+impl MapStats {
+    /// The summary of the cells `verdict` and their growth rates `growth` (same layout).
+    pub fn new(verdict: &[Verdict], growth: &[f64], sweep: Option<SweepStats>) -> Self {
+        let mut verdict_counts = [0; 3];
+        let mut max_growth: f64 = 0.0;
+        for (&v, &g) in verdict.iter().zip(growth) {
+            verdict_counts[v.code() as usize] += 1;
+            if !v.is_stable() {
+                max_growth = max_growth.max(g);
+            }
+        }
+        MapStats {
+            verdict_counts,
+            max_growth,
+            sweep: sweep.map(SweepCounts::from),
+        }
+    }
+}
+
+/// [`SweepStats`] as handed out: how many cells of a map were evaluated each way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
+pub struct SweepCounts {
+    /// Cells judged by a dense eigen-solve ([`SweepStats::dense`]).
+    pub dense: usize,
+    /// Cells found stable between two stable anchors ([`SweepStats::stable_between`]).
+    pub stable_between: usize,
+    /// Unstable cells whose growth rate was tracked from the anchors ([`SweepStats::tracked`]).
+    pub tracked: usize,
+    /// Cells of the closed form of N = 2, 3 ([`SweepStats::closed_form`]).
+    pub closed_form: usize,
+}
+
+impl From<SweepStats> for SweepCounts {
+    fn from(s: SweepStats) -> Self {
+        SweepCounts {
+            dense: s.dense,
+            stable_between: s.stable_between,
+            tracked: s.tracked,
+            closed_form: s.closed_form,
         }
     }
 }
@@ -670,6 +745,38 @@ mod tests {
                 assert_eq!(v["verdict"][ik][ib], m.verdict[ik * 3 + ib].as_str());
             }
         }
+    }
+
+    #[test]
+    fn a_map_summary_counts_its_verdicts_and_how_its_cells_were_evaluated() {
+        let links = 5;
+        let b = crate::map::Axis::b(0.1, 1.4, 6).unwrap();
+        let k = crate::map::Axis::k(0.0, 20.0, 40).unwrap();
+        let (m, sweep) = crate::map::stability_map_with_stats(links, &b, &k).unwrap();
+        let r = MapResult::new(links, Fluid::default(), m.clone()).with_stats(Some(sweep));
+        let stats = r.stats.unwrap();
+        let mut counts = [0; 3];
+        for v in &m.verdict {
+            counts[v.code() as usize] += 1;
+        }
+        assert_eq!(stats.verdict_counts, counts);
+        assert!(counts[0] > 0 && counts[0] < m.verdict.len(), "{counts:?}");
+        let fastest = m
+            .verdict
+            .iter()
+            .zip(&m.growth_rate)
+            .filter(|(v, _)| !v.is_stable())
+            .map(|(_, &g)| g)
+            .fold(0.0, f64::max);
+        assert!(fastest > 0.0);
+        assert_eq!(stats.max_growth, fastest);
+        // Every cell is evaluated exactly one way.
+        let s = stats.sweep.unwrap();
+        assert_eq!(s.dense + s.stable_between + s.tracked + s.closed_form, 240);
+        assert!(s.dense > 0 && s.dense < 240, "{s:?}");
+        // The CLI's JSON has no summary.
+        let v = serde_json::to_value(MapResult::new(links, Fluid::default(), m)).unwrap();
+        assert!(v.get("stats").is_none());
     }
 
     #[test]

@@ -181,16 +181,26 @@ pub fn stable_intervals(args: JsValue) -> Result<Float64Array, JsError> {
 
 /// `stabilityMap({links, b: [lo, hi, count], k: [lo, hi, count]})`.
 ///
-/// Returns `{b: Float64Array, k: Float64Array, growthRate: Float64Array, verdict: Uint8Array}`,
-/// row-major with one row per `k` value (`index = ik * b.length + ib`); verdict codes are
-/// 0 stable, 1 divergence, 2 flutter.
+/// Returns `{b: Float64Array, k: Float64Array, growthRate: Float64Array, verdict: Uint8Array,
+/// stats}`, row-major with one row per `k` value (`index = ik * b.length + ib`); verdict codes
+/// are 0 stable, 1 divergence, 2 flutter. `stats` summarises the cells
+/// ([`crate::output::MapStats`]): `{verdictCounts: [stable, divergence, flutter], maxGrowth,
+/// sweep}`, `sweep` (`{dense, stableBetween, tracked, closedForm}`: how many cells were judged
+/// by a dense eigen-solve, inferred stable, tracked, or by the closed form) in the paper's
+/// fluid model, `null` in the others.
 #[wasm_bindgen(js_name = stabilityMap)]
 pub fn stability_map(args: JsValue) -> Result<JsValue, JsError> {
     let req: MapRequest = parse("stabilityMap", args)?;
     let (links, b, k) = req.parts().map_err(js_error)?;
     let fluid = req.fluid().map_err(js_error)?;
-    let m = crate::map::stability_map_in(links, &b, &k, fluid).map_err(js_error)?;
-    result(&MapResult::new(links, fluid, m))
+    let (m, sweep) = if fluid == crate::params::Fluid::default() {
+        let (m, s) = crate::map::stability_map_with_stats(links, &b, &k).map_err(js_error)?;
+        (m, Some(s))
+    } else {
+        let m = crate::map::stability_map_in(links, &b, &k, fluid).map_err(js_error)?;
+        (m, None)
+    };
+    result(&MapResult::new(links, fluid, m).with_stats(sweep))
 }
 
 /// `mapCsv(b, k, verdict, growthRate)`: a stability map (the cell centres `b` and `k`, the
