@@ -287,6 +287,11 @@ async function main() {
     palette: page.defaults.palette,
     mapCanvas: () => map.render.canvas(),
     mapPixel: (b, k) => map.render.pixelOf(b, k),
+    // The map on screen: its cell centres and verdict codes.
+    mapLevel: () => {
+      const l = map.render.level;
+      return l && { nb: l.nb, nk: l.nk, b: Array.from(l.b), k: Array.from(l.k), verdict: Array.from(l.verdict) };
+    },
     // The drawn edges' tracks: the b of their first and last boundary columns and where their
     // ends in b were located (MapView.locateTrackEnds).
     mapEdges: () => map.render.tracks.map((t) => ({ firstB: t.points[0].b, lastB: t.points[t.points.length - 1].b, capStart: t.capStart ?? null, capEnd: t.capEnd ?? null })),

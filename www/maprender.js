@@ -26,12 +26,19 @@ function shadeTable() {
   }
 }
 
-/** The cells of a level as an image, one pixel a cell (row 0 at the top: the largest k). */
+/**
+ * The cells of a level as an image, one pixel a cell (row 0 at the top: the largest k), shaded
+ * up to the largest growth rate of its unstable cells (the core's `maxGrowth` when the level
+ * has it).
+ */
 function raster(level) {
   const { nb, nk, growth, verdict } = level;
-  let gMax = 0;
-  for (let i = 0, n = growth.length; i < n; i++) {
-    if (verdict[i] !== 0 && growth[i] > gMax) gMax = growth[i];
+  let gMax = level.maxGrowth;
+  if (gMax === undefined) {
+    gMax = 0;
+    for (let i = 0, n = growth.length; i < n; i++) {
+      if (verdict[i] !== 0 && growth[i] > gMax) gMax = growth[i];
+    }
   }
   shadeTable();
   const canvas = document.createElement('canvas');

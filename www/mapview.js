@@ -6,13 +6,17 @@
 // root-finding (stabilityBoundaries) follow. The paper's model (closed form, well under a
 // microsecond a cell) computes the page's first map on its own thread (no worker round trip
 // before it is on screen); the coupled fluid's (milliseconds a column) and every later map go
-// to the workers, with a progress bar. Longer chains start with 32 x 32 in the workers, which
-// measures the cost per cell; the first complete map is then the largest grid
-// that fits a time budget, refined to the plot's size afterwards, and the edges are those of
-// the computed cells or, where affordable, stabilityBoundaries. The ends of each edge in b are
-// located by bisection on the core's verdict, not left at the nearest computed column. A
-// progress bar appears when anything takes longer than half a second; a new N, new ranges or a
-// new fluid model cancel the work in flight.
+// to the workers, with a progress bar. Longer chains compute their first complete map at
+// 128 rows and NEST x 43 = 129 columns (fewer when the plot has fewer), ahead of the other
+// views' work: first a preview of every NEST-th column, which measures the cost of a column,
+// then the columns between (the preview's are reused); the preview stands as the first
+// complete map only if the rest would end past FIRST_MAP_BUDGET_MS. The edges drawn are first
+// those of the computed cells (exactly where the colours change); stabilityBoundaries follow
+// in the background where affordable at the plot's edge resolution, then budgeted refinements
+// towards the plot's size. The ends of each edge in b are located by bisection on the core's
+// verdict, not left at the nearest computed column. A progress bar appears when anything takes
+// longer than half a second; a new N, new ranges or a new fluid model cancel the work in
+// flight.
 import { VERDICTS } from './colors.js';
 import { describePoint, fluidArgs } from './describe.js';
 import { boundaryColumns } from './edges.js';
@@ -58,12 +62,134 @@ export function firstMapOnThisThread(state) {
   return state.links < 2 || (state.links <= 3 && !fluidArgs(state).hydro);
 }
 
-/** Time budget (ms of wall-clock time) of the first complete map; refinement comes after. */
-const FIRST_MAP_BUDGET_MS = 7000;
+/**
+ * Time budget (ms of wall-clock time from the start of a long chain's map) of its first
+ * complete map at FIRST_MAP_CELLS: past it, the preview is the first complete map. (About a
+ * second of the page's start-up comes before: 10 s from navigation in all.)
+ */
+export const FIRST_MAP_BUDGET_MS = 9000;
+/** Time budget of the located edges of a long chain, in the background after its first map. */
+const EDGE_BUDGET_MS = 8000;
 /** Time budget of each later refinement step. */
 const REFINE_BUDGET_MS = 30000;
 /** Columns of b per worker task of a coupled-fluid map. */
 const COUPLED_COLUMNS_PER_TASK = 4;
+/** The first complete map of a long chain has this many rows and columns (or the plot's, if fewer). */
+export const FIRST_MAP_CELLS = 128;
+/**
+ * Columns of successive maps nest by this factor: the cell centres of n columns are the
+ * centres (NEST * i + (NEST - 1) / 2) of NEST * n columns over the same range (odd NEST), so
+ * a finer map reuses every column of the coarser one.
+ */
+const NEST = 3;
+/**
+ * Columns of b per worker task of a long chain's map, every one a uniform sample of the whole
+ * range (columns j, j + T, j + 2T, ...): the first tasks done tell the cost of the whole map.
+ */
+const COLUMNS_PER_TASK = 4;
+
+/**
+ * The first maps of a long chain for a plot of `want` ({nb, nk}) cells: `rows`, the preview's
+ * columns `coarse` and the first complete map's `columns` (NEST * coarse), at least
+ * FIRST_MAP_CELLS each (or the plot's size when smaller).
+ */
+export function firstLevels(want) {
+  const coarse = Math.ceil(Math.min(want.nb, FIRST_MAP_CELLS) / NEST);
+  return { rows: Math.min(want.nk, FIRST_MAP_CELLS), coarse, columns: NEST * coarse };
+}
+
+/**
+ * When (ms from its start, `elapsed` ms ago) a map ends whose columns `left` cost `msPerColumn`
+ * worker-ms each (measured on the columns done) over `workers`.
+ */
+export function projectedEnd({ elapsed, left, msPerColumn, workers }) {
+  return elapsed + (left * msPerColumn) / workers;
+}
+
+/**
+ * Worker-ms per column of the later half of `tasks` ([{ms, columns}] in the order they ended):
+ * the first tasks of fresh workers run while their wasm is still being optimised (bench/README.md)
+ * and cost more than the rest will.
+ */
+export function msPerColumnOf(tasks) {
+  const later = tasks.slice(Math.floor(tasks.length / 2));
+  const ms = later.reduce((sum, t) => sum + t.ms, 0);
+  const columns = later.reduce((sum, t) => sum + t.columns, 0);
+  return ms / Math.max(1, columns);
+}
+
+/**
+ * The next refinement of a map of `current` ({nb, nk}) cells towards the plot's `want`: the
+ * largest grid of the plot's proportions whose projected time fits `budget` ms on `workers`,
+ * or null if it has not 1.5 times the cells (or has fewer rows or columns). A column of nk rows
+ * is projected at `msPerColumn` (measured at `rows`) times max(1, nk / rows): an upper bound
+ * for more rows (the column's linearisation and the dense solves about each change of verdict do
+ * not grow with them), and none is cheaper with fewer.
+ */
+export function refinedGrid({ want, current, rows, msPerColumn, workers, budget }) {
+  const time = (nb, nk) => (nb * msPerColumn * Math.max(1, nk / rows)) / workers;
+  for (let s = 1; s > 0; s -= 0.01) {
+    const nb = Math.max(32, Math.floor(want.nb * s));
+    const nk = Math.max(32, Math.floor(want.nk * s));
+    if (nb < current.nb || nk < current.nk || nb * nk < 1.5 * current.nb * current.nk) return null;
+    if (time(nb, nk) <= budget) return { nb, nk };
+  }
+  return null;
+}
+
+/** An empty level of nb x nk cells over the ranges `bRange`, `kRange` (see `runColumns`). */
+function newLevel(bRange, kRange, nb, nk) {
+  return {
+    nb,
+    nk,
+    b: centres(bRange[0], bRange[1], nb),
+    k: centres(kRange[0], kRange[1], nk),
+    growth: new Float64Array(nb * nk),
+    verdict: new Uint8Array(nb * nk),
+    cpu: 0,
+    columnsDone: 0,
+    counts: [0, 0, 0],
+    maxGrowth: 0,
+    dense: 0,
+    range: [bRange.slice(), kRange.slice()],
+  };
+}
+
+/**
+ * Puts the columns of `src` ({b, growth, verdict, counts, maxGrowth, dense, cpu: a map of
+ * `width` columns and `level.nk` rows}) into `level` at columns first, first + step, ...
+ */
+function putColumns(level, first, step, width, src) {
+  const { nb, nk, growth, verdict } = level;
+  for (let ik = 0; ik < nk; ik++) {
+    const to = ik * nb + first;
+    const from = ik * width;
+    for (let j = 0; j < width; j++) {
+      growth[to + j * step] = src.growth[from + j];
+      verdict[to + j * step] = src.verdict[from + j];
+    }
+  }
+  for (let j = 0; j < width; j++) level.b[first + j * step] = src.b[j];
+  for (let v = 0; v < 3; v++) level.counts[v] += src.counts[v];
+  level.maxGrowth = Math.max(level.maxGrowth, src.maxGrowth);
+  level.dense += src.dense;
+  level.cpu += src.cpu;
+  level.columnsDone += width;
+}
+
+/** A `stabilityMap` result as `putColumns` takes it. */
+function columnsOf(res) {
+  return {
+    b: res.b,
+    growth: res.growthRate,
+    verdict: res.verdict,
+    counts: res.stats.verdictCounts,
+    maxGrowth: res.stats.maxGrowth,
+    // Every cell is a dense solve when the core does not say (the coupled fluid of N >= 4).
+    dense: res.stats.sweep ? res.stats.sweep.dense : res.verdict.length,
+    cpu: res.elapsed,
+  };
+}
 
 export class MapView {
   /**
@@ -233,59 +359,126 @@ export class MapView {
     }
   }
 
-  /** Longer chains: a coarse map measures the cost; budgets size the rest. */
+  /**
+   * Longer chains: the preview and the first complete map (`firstLevels`), measured as they
+   * go; the edges of its cells at once, the located edges where affordable, then budgeted
+   * refinements.
+   */
   async computeBudgeted() {
     const links = this.links;
+    const key = this.computed;
     const workers = this.pool.size;
     const started = performance.now();
     const want = this.render.fullGrid();
     const kMax = this.kMax;
-    const first = await this.runLevel(links, 32, 32);
-    this.show(first, '32 × 32');
-    this.render.setContour(first);
-    const perCell = Math.max(first.cpu / (32 * 32), 1e-4); // worker-ms per cell
-    const fit = (budgetMs) => {
-      let { nb, nk } = want;
-      const cells = Math.min(nb * nk, (budgetMs * workers) / perCell);
-      if (cells < nb * nk) {
-        const scale = Math.sqrt(cells / (nb * nk));
-        nb = Math.max(32, Math.floor(nb * scale));
-        nk = Math.max(32, Math.floor(nk * scale));
-      }
-      return { nb, nk };
+    const plan = firstLevels(want);
+    delete this.plotEl.dataset.mapProjected;
+    const coarse = newLevel(this.bRange, this.kRange, plan.coarse, plan.rows);
+    let full = newLevel(this.bRange, this.kRange, plan.columns, plan.rows);
+    const total = plan.columns;
+    let readyAt = null;
+    const ended = [];
+    const progress = (task) => {
+      ended.push(task);
+      const done = coarse.columnsDone + full.columnsDone;
+      this.bar.set(done / total);
+      this.say(`Computing the map, ${full.nb} × ${full.nk} cells: ${Math.round((100 * done) / total)}%`);
     };
-    let size = fit(Math.max(0, FIRST_MAP_BUDGET_MS - (performance.now() - started)));
-    let full = first;
-    if (size.nb * size.nk >= 1.5 * 32 * 32) full = await this.runLevel(links, size.nb, size.nk);
-    // The edges: boundaries by continuation in b where affordable (one full interval search
-    // per worker's share of the columns, the core's estimate of dense solves for each further
-    // column, a dense solve costing at most about twice a swept cell) at as many columns as
-    // half the budget allows, else the computed cells'.
-    const solve = 2 * perCell;
+    this.say(`Computing the map, ${full.nb} × ${full.nk} cells…`);
+    // The first complete map goes before the other views' work (the sweep and the run would
+    // otherwise take workers from it).
+    await this.pool.urgently(async () => {
+      const mid = (NEST - 1) / 2;
+      const first = this.runColumns(links, coarse, [[0, 1, plan.coarse]], progress);
+      const rest = [];
+      for (let r = 0; r < NEST; r++) if (r !== mid) rest.push([r, NEST, plan.coarse]);
+      const between = this.runColumns(links, full, rest, progress);
+      between.catch(() => {}); // awaited below; a cancelled preview rejects both
+      await first;
+      if (this.computed !== key) return;
+      this.show(coarse, `${coarse.nb} × ${coarse.nk}`);
+      this.render.setContour(coarse);
+      const done = coarse.columnsDone + full.columnsDone;
+      const end = projectedEnd({ elapsed: performance.now() - started, left: total - done, msPerColumn: msPerColumnOf(ended), workers });
+      // The projection the choice rests on, for the tests.
+      this.plotEl.dataset.mapProjected = String(end);
+      if (end > FIRST_MAP_BUDGET_MS) {
+        // Past the budget: the preview is the first complete map; the rest refines it.
+        this.ready(coarse);
+        readyAt = coarse;
+        this.bar.start();
+      }
+      await between;
+    });
+    if (this.computed !== key) return;
+    putColumns(full, (NEST - 1) / 2, NEST, coarse.nb, coarse);
+    this.render.rasterize(full);
+    this.render.setContour(full);
+    if (readyAt) this.show(full, `${full.nb} × ${full.nk}`, true);
+    else this.ready(full);
+    this.fullSize = { nb: full.nb, nk: full.nk };
+    this.plotEl.dataset.mapGrid = `${full.nb}x${full.nk}`;
+    this.bar.end();
+    // The located edges, in the background, where affordable at the plot's edge resolution
+    // (one full interval search per worker's share of the columns, the core's estimate of
+    // dense solves for each further column; a dense solve costing at most the map's time per
+    // dense cell), else the computed cells' stay.
+    const solve = full.cpu / Math.max(1, full.dense);
     const { solvesPerIntervalSearch, solvesPerContinuedColumn } = this.limits;
-    const affordable = Math.floor(((0.5 * FIRST_MAP_BUDGET_MS * workers) / solve - workers * solvesPerIntervalSearch) / solvesPerContinuedColumn);
-    const cols = Math.min(this.render.edgeColumns(), affordable);
-    if (cols >= 16) {
+    const affordable = Math.floor(((EDGE_BUDGET_MS * workers) / solve - workers * solvesPerIntervalSearch) / solvesPerContinuedColumn);
+    const cols = this.render.edgeColumns();
+    if (affordable >= cols) {
+      this.bar.start();
       const bnd = await this.runBoundaries(links, cols, kMax);
       // Drawn once, with the ends of their tracks located (one redraw of the plot less).
       this.render.setBoundaries(bnd.columns, kMax, { redraw: false });
       await this.locateTrackEnds(links);
-    } else {
-      this.render.setContour(full);
+      this.bar.end();
     }
-    this.ready(full);
-    // Refine towards the plot's size, a budgeted step at a time.
+    // Refine towards the plot's size, a budgeted step at a time, each from the cost of the
+    // columns of the step before.
+    let tasks = ended;
     for (;;) {
-      size = fit(REFINE_BUDGET_MS);
-      if (size.nb * size.nk < 1.5 * full.nb * full.nk) break;
+      const size = refinedGrid({ want, current: full, rows: full.nk, msPerColumn: msPerColumnOf(tasks), workers, budget: REFINE_BUDGET_MS });
+      if (!size) break;
       this.bar.start();
-      full = await this.runLevel(links, size.nb, size.nk);
+      const next = newLevel(this.bRange, this.kRange, size.nb, size.nk);
+      tasks = [];
+      await this.runColumns(links, next, [[0, 1, size.nb]], (task) => {
+        tasks.push(task);
+        this.bar.set(next.columnsDone / next.nb);
+      });
+      if (this.computed !== key) return;
+      full = next;
       if (this.render.contour) this.render.setContour(full);
       this.show(full, `${full.nb} × ${full.nk}`, true);
       this.fullSize = { nb: full.nb, nk: full.nk };
       this.plotEl.dataset.mapGrid = `${full.nb}x${full.nk}`;
       this.bar.end();
     }
+  }
+
+  /**
+   * Computes the columns `progressions` ([first, step, count]: columns first, first + step,
+   * ...) of `level` in the workers, in tasks of about COLUMNS_PER_TASK columns each spread
+   * over the whole progression, calling `onTask({ms, columns})` as each is put in.
+   */
+  async runColumns(links, level, progressions, onTask) {
+    const { nk, k } = level;
+    const tasks = [];
+    for (const [first, step, count] of progressions) {
+      const parts = Math.max(1, Math.ceil(count / COLUMNS_PER_TASK));
+      for (let j = 0; j < parts; j++) {
+        const f = first + j * step;
+        const st = step * parts;
+        const c = Math.ceil((count - j) / parts);
+        tasks.push({ op: 'map', first: f, step: st, args: { links, b: [level.b[f], level.b[f + st * (c - 1)], c], k: [k[0], k[nk - 1], nk], ...this.fluid } });
+      }
+    }
+    await this.pool.runAll(tasks, (task, res) => {
+      putColumns(level, task.first, task.step, task.args.b[2], columnsOf(res));
+      onTask?.({ ms: res.elapsed, columns: task.args.b[2] });
+    });
   }
 
   /** The first complete map is on screen. */
@@ -305,9 +498,13 @@ export class MapView {
   }
 
   statusOf(level, label, final) {
-    const counts = [0, 0, 0];
-    const verdict = level.verdict;
-    for (let i = 0; i < verdict.length; i++) counts[verdict[i]]++;
+    // The core's counts when the level has them (no pass over the cells here).
+    let counts = level.counts;
+    if (!counts) {
+      counts = [0, 0, 0];
+      const verdict = level.verdict;
+      for (let i = 0; i < verdict.length; i++) counts[verdict[i]]++;
+    }
     const share = (c) => `${Math.round((100 * c) / level.verdict.length)}%`;
     this.status(
       `${final ? 'Map' : 'Refining the map'}: ${label} cells for N = ${this.links}; ` +
@@ -359,7 +556,8 @@ export class MapView {
     const kc = centres(this.kRange[0], this.kRange[1], nk);
     const started = performance.now();
     const res = this.core.stabilityMap({ links, b: [bs[0], bs[nb - 1], nb], k: [kc[0], kc[nk - 1], nk], ...this.fluid });
-    return { nb, nk, b: bs, k: kc, growth: res.growthRate, verdict: res.verdict, cpu: performance.now() - started, range: [this.bRange.slice(), this.kRange.slice()] };
+    const { verdictCounts: counts, maxGrowth } = res.stats;
+    return { nb, nk, b: bs, k: kc, growth: res.growthRate, verdict: res.verdict, counts, maxGrowth, cpu: performance.now() - started, range: [this.bRange.slice(), this.kRange.slice()] };
   }
 
   async runLevel(links, nb, nk) {
@@ -375,6 +573,8 @@ export class MapView {
     const parts = coupled ? endsFirst(chunks(nb, Math.ceil(nb / COUPLED_COLUMNS_PER_TASK))) : chunks(nb, nb >= 128 ? workers * 6 : workers);
     let done = 0;
     let cpu = 0;
+    const counts = [0, 0, 0];
+    let maxGrowth = 0;
     const tasks = parts.map(([i0, i1]) => ({
       op: 'map',
       i0,
@@ -389,11 +589,13 @@ export class MapView {
         verdict.set(res.verdict.subarray(ik * w, (ik + 1) * w), ik * nb + task.i0);
       }
       cpu += res.elapsed;
+      for (let v = 0; v < 3; v++) counts[v] += res.stats.verdictCounts[v];
+      maxGrowth = Math.max(maxGrowth, res.stats.maxGrowth);
       done += w;
       this.bar.set(done / nb);
       this.say(`Computing the map, ${nb} × ${nk} cells: ${Math.round((100 * done) / nb)}%`);
     });
-    return { nb, nk, b: bs, k: kc, growth, verdict, cpu, range: [this.bRange.slice(), this.kRange.slice()] };
+    return { nb, nk, b: bs, k: kc, growth, verdict, counts, maxGrowth, cpu, range: [this.bRange.slice(), this.kRange.slice()] };
   }
 
   async runBoundaries(links, count, kMax) {

@@ -158,6 +158,70 @@ test('the stable region of b > 1 is drawn from b = 1, not from its first boundar
   }
 });
 
+test("a long chain's first complete map: 128 x 128 cells unless its preview projected the rest past the budget, equal to the core's map of that grid", async () => {
+  const { context, page, problems } = await open({ allowed: sameOrigin });
+  try {
+    await page.goto(served('?n=8'));
+    await expectReady(page, problems);
+    // Read at once: the first map, and the grid, projection and plot size it was chosen from.
+    const seen = await page.evaluate(() => {
+      const plot = document.getElementById('map-plot');
+      const canvas = window.linkfishDebug.mapCanvas().dataset;
+      return { level: window.linkfishDebug.mapLevel(), grid: plot.dataset.mapGrid, projected: Number(plot.dataset.mapProjected), plotWidth: Number(canvas.plotWidth), plotHeight: Number(canvas.plotHeight) };
+    });
+    const rules = await page.evaluate(async () => {
+      const m = await import('./www/mapview.js');
+      const clamp = (v) => Math.max(32, Math.min(512, Math.round(v)));
+      const canvas = window.linkfishDebug.mapCanvas().dataset;
+      return {
+        budget: m.FIRST_MAP_BUDGET_MS,
+        cells: m.FIRST_MAP_CELLS,
+        plan: m.firstLevels({ nb: clamp(Number(canvas.plotWidth)), nk: clamp(Number(canvas.plotHeight)) }),
+        narrow: m.firstLevels({ nb: 100, nk: 90 }),
+        wide: m.firstLevels({ nb: 278, nk: 267 }),
+        onTime: m.projectedEnd({ elapsed: 2000, left: 86, msPerColumn: 100, workers: 2 }),
+        later: m.msPerColumnOf([{ ms: 900, columns: 3 }, { ms: 500, columns: 4 }, { ms: 200, columns: 2 }, { ms: 330, columns: 3 }]),
+        cheap: m.refinedGrid({ want: { nb: 278, nk: 267 }, current: { nb: 129, nk: 128 }, rows: 128, msPerColumn: 10, workers: 2, budget: 30000 }),
+        dear: m.refinedGrid({ want: { nb: 278, nk: 267 }, current: { nb: 129, nk: 128 }, rows: 128, msPerColumn: 400, workers: 2, budget: 30000 }),
+        priced: m.refinedGrid({ want: { nb: 512, nk: 464 }, current: { nb: 129, nk: 128 }, rows: 128, msPerColumn: 150, workers: 2, budget: 30000 }),
+      };
+    });
+    // The sizing rules.
+    assert.deepEqual(rules.wide, { rows: 128, coarse: 43, columns: 129 });
+    assert.deepEqual(rules.narrow, { rows: 90, coarse: 34, columns: 102 }, 'a plot of fewer cells: its rows, and its columns rounded up to the nesting');
+    assert.equal(rules.onTime, 2000 + 4300);
+    assert.equal(rules.later, 530 / 5, 'the later half of the tasks');
+    assert.deepEqual(rules.cheap, { nb: 278, nk: 267 }, 'affordable: the plot itself');
+    assert.equal(rules.dear, null, 'nothing finer fits the budget');
+    const { nb, nk } = rules.priced;
+    assert.ok((nb * 150 * (nk / 128)) / 2 <= 30000 && nb >= 129 && nk >= 128 && nb * nk >= 1.5 * 129 * 128, JSON.stringify(rules.priced));
+    assert.ok(((nb + 10) * 150 * ((nk + 10) / 128)) / 2 > 30000, `the largest that fits: ${JSON.stringify(rules.priced)}`);
+    // The page followed them: the first complete map is the plan's (at least 128 x 128 on this
+    // plot) unless the projection from its preview ran past the budget.
+    assert.ok(rules.plan.columns >= rules.cells && rules.plan.rows >= rules.cells, JSON.stringify(rules.plan));
+    assert.ok(Number.isFinite(seen.projected), 'the projection is recorded');
+    const columns = seen.projected <= rules.budget ? rules.plan.columns : rules.plan.coarse;
+    assert.equal(seen.grid, `${columns}x${rules.plan.rows}`, `projected ${seen.projected} ms against ${rules.budget} ms`);
+    const { level } = seen;
+    assert.equal(`${level.nb}x${level.nk}`, seen.grid);
+    // Every cell as the core computes that grid in one call (the preview's columns reused at
+    // their places among the others).
+    const direct = await page.evaluate(async (l) => {
+      const core = await import('./www/pkg/linkfish.js');
+      await core.default();
+      const r = core.stabilityMap({ links: 8, b: [l.b[0], l.b[l.nb - 1], l.nb], k: [l.k[0], l.k[l.nk - 1], l.nk] });
+      return { b: Array.from(r.b), verdict: Array.from(r.verdict) };
+    }, level);
+    direct.b.forEach((b, i) => assert.ok(Math.abs(b - level.b[i]) <= 1e-12, `column ${i}: b = ${level.b[i]}, the core's ${b}`));
+    const differ = direct.verdict.flatMap((v, i) => (v === level.verdict[i] ? [] : [i]));
+    assert.deepEqual(differ, [], 'cells whose verdict differs from the core map of the same grid');
+    assert.ok(new Set(level.verdict).size >= 2, 'the map shows more than one verdict');
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
 test('clicking the map moves the current point, the verdict and the URL; a reload restores them', async () => {
   const { context, page, problems } = await open({ allowed: sameOrigin });
   try {
