@@ -24,7 +24,7 @@ use crate::error::{Error, Result};
 use crate::linearize::StiffnessFamily;
 use crate::params::Model;
 use crate::params::{check_count, check_range, limits};
-use crate::pencil::QuadraticPencil;
+use crate::pencil::{AffinePencil, SLOPE_STIFFNESS};
 use crate::stability;
 use crate::stability::Verdict;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -748,23 +748,35 @@ struct Anchor {
 #[derive(Debug, Clone)]
 pub struct ColumnSweep {
     line: KLine,
+    /// The quadratic pencils of `A'(k)` ([`AffinePencil`]), formed at the first gap that needs
+    /// them (a column with only stable gaps whose frequencies stay apart never does).
+    family: std::cell::OnceCell<AffinePencil>,
 }
 
 impl ColumnSweep {
     /// The sweep of `links` links of aspect ratio `b` (validated).
     pub fn new(links: usize, b: f64) -> Result<Self> {
-        Ok(ColumnSweep {
-            line: KLine::new(links, b)?,
-        })
+        Ok(Self::from_line(KLine::new(links, b)?))
     }
 
     /// The sweep of the `k`-line `line` (any fluid model).
     pub fn from_line(line: KLine) -> Self {
-        ColumnSweep { line }
+        ColumnSweep {
+            line,
+            family: std::cell::OnceCell::new(),
+        }
     }
 
-    fn reduced(&self, k: f64) -> DMatrix<f64> {
-        self.line.reduced_jacobian(k)
+    /// The pencils of the column: `A'(0)` and `A'(`[`SLOPE_STIFFNESS`]`)` formed once.
+    fn family(&self) -> Result<&AffinePencil> {
+        if let Some(f) = self.family.get() {
+            return Ok(f);
+        }
+        let f = AffinePencil::of_reduced(
+            &self.line.reduced_jacobian(0.0),
+            &self.line.reduced_jacobian(SLOPE_STIFFNESS),
+        )?;
+        Ok(self.family.get_or_init(|| f))
     }
 
     fn anchor(&self, k: f64) -> Result<Anchor> {
@@ -1001,15 +1013,24 @@ impl ColumnSweep {
         let tracks = unstable;
         let n_unstable = tracks.len();
         let mut cells = Vec::with_capacity(between.len());
+        if tracks.is_empty() && verified.is_empty() {
+            cells.resize(between.len(), (Verdict::Stable, 0.0));
+            return Ok(Some((cells, false)));
+        }
         let mut vectors: Vec<Option<DVector<Complex<f64>>>> = vec![None; n_unstable];
         let mut gap_vectors: Vec<Option<DVector<Complex<f64>>>> = vec![None; 2 * verified.len()];
+        // The converged eigenvalues so far, from the anchor at `ka`: the shifts of the next
+        // cell ([`Path::shift`]).
+        let mut paths: Vec<Path> = tracks.iter().map(|t| Path::new(ka, t.0)).collect();
+        let mut gap_paths: Vec<Path> = verified
+            .iter()
+            .flat_map(|(wa, _)| [1, 2].map(|l| Path::new(ka, Complex::new(0.0, wa[l]))))
+            .collect();
         let tol_lin = stability::LINEAR_TOLERANCE * scale;
+        let family = self.family()?;
+        let mut pencil = family.at(ka);
         for &k in between {
-            if tracks.is_empty() && verified.is_empty() {
-                cells.push((Verdict::Stable, 0.0));
-                continue;
-            }
-            let pencil = QuadraticPencil::of_reduced(&self.reduced(k))?;
+            family.set(k, &mut pencil);
             let t = (k - ka) / (kb - ka);
             // The two frequencies of each verified gap: refined from their interpolated
             // values, they must be on the axis (to the dense test's linear tolerance) and each
@@ -1019,7 +1040,8 @@ impl ColumnSweep {
                 let w: Vec<f64> = (0..4).map(|l| wa[l] + (wb[l] - wa[l]) * t).collect();
                 for (slot, l) in [1usize, 2].into_iter().enumerate() {
                     let reach = 0.25 * (w[l] - w[l - 1]).min(w[l + 1] - w[l]);
-                    let shift = Complex::new(0.0, w[l]);
+                    let path = &mut gap_paths[2 * c + slot];
+                    let shift = Complex::new(0.0, path.shift(k, Complex::new(0.0, w[l])).im);
                     let start = gap_vectors[2 * c + slot].take();
                     let Some((theta, x)) = refine(&pencil, shift, start, false, scale) else {
                         return Ok(None);
@@ -1027,6 +1049,7 @@ impl ColumnSweep {
                     if !(theta.re.abs() <= tol_lin && (theta.im - w[l]).abs() <= reach) {
                         return Ok(None);
                     }
+                    path.push(k, theta);
                     gap_vectors[2 * c + slot] = Some(x);
                 }
             }
@@ -1037,15 +1060,19 @@ impl ColumnSweep {
             let mut best: Option<(f64, bool)> = None;
             let mut rates: Vec<(f64, bool)> = Vec::with_capacity(n_unstable);
             for (c, &(za, zb, radius)) in tracks.iter().enumerate() {
+                // The neighbourhood's centre (interpolated between the anchors) and the shift
+                // (extrapolated from the converged values at the cells before).
                 let predicted = za + (zb - za) * t;
                 let real = za.im == 0.0;
-                let Some((theta, x)) = refine(&pencil, predicted, vectors[c].take(), real, scale)
+                let shift = paths[c].shift(k, predicted);
+                let Some((theta, x)) = refine(&pencil, shift, vectors[c].take(), real, scale)
                 else {
                     return Ok(None);
                 };
                 if (theta - predicted).norm() > radius || !clearly(&theta) {
                     return Ok(None);
                 }
+                paths[c].push(k, theta);
                 vectors[c] = Some(x);
                 rates.push((theta.re, real));
                 if best.is_none_or(|(g, _)| theta.re > g) {
@@ -1068,6 +1095,56 @@ impl ColumnSweep {
             cells.push((v, g));
         }
         Ok(Some((cells, !verified.is_empty())))
+    }
+}
+
+/// The last three converged values `(k, lambda)` of an eigenvalue followed through a gap (the
+/// anchor's first), for the shift of its inverse iteration at the next cell: a smooth
+/// eigenvalue path is extrapolated to `O(h^3)` by the parabola through three cells `h` apart,
+/// where the straight line between the anchors (`32 h` apart) misses it by `O((32 h)^2)`; a
+/// shift that close lets inverse iteration converge in a step or two. Only the shift comes from
+/// here: the neighbourhood an eigenvalue must stay in is still centred on the interpolation
+/// between the anchors, so a poor extrapolation costs iterations, never a verdict.
+#[derive(Debug, Clone, Copy)]
+struct Path {
+    points: [(f64, Complex<f64>); 3],
+    len: usize,
+}
+
+impl Path {
+    fn new(k: f64, z: Complex<f64>) -> Self {
+        Path {
+            points: [(k, z); 3],
+            len: 1,
+        }
+    }
+
+    fn push(&mut self, k: f64, z: Complex<f64>) {
+        self.points.rotate_left(1);
+        self.points[2] = (k, z);
+        self.len = (self.len + 1).min(3);
+    }
+
+    /// The shift at `k`: `fallback` (the interpolation between the anchors) from the anchor
+    /// alone, else the line through the last two values or the parabola through the last three
+    /// (Lagrange form).
+    fn shift(&self, k: f64, fallback: Complex<f64>) -> Complex<f64> {
+        let [(k0, z0), (k1, z1), (k2, z2)] = self.points;
+        let z = match self.len {
+            1 => fallback,
+            2 => z2 + (z2 - z1) * ((k - k2) / (k2 - k1)),
+            _ => {
+                let l0 = (k - k1) * (k - k2) / ((k0 - k1) * (k0 - k2));
+                let l1 = (k - k0) * (k - k2) / ((k1 - k0) * (k1 - k2));
+                let l2 = (k - k0) * (k - k1) / ((k2 - k0) * (k2 - k1));
+                z0 * l0 + z1 * l1 + z2 * l2
+            }
+        };
+        if z.re.is_finite() && z.im.is_finite() {
+            z
+        } else {
+            fallback
+        }
     }
 }
 
@@ -1189,7 +1266,7 @@ fn match_spectra(
 /// generic vector; returns the Rayleigh quotient and the unit eigenvector once the residual
 /// `|A' x - theta x|` is below [`REFINE_RESIDUAL`]` * scale`, or `None`.
 fn refine(
-    pencil: &QuadraticPencil,
+    pencil: &crate::pencil::QuadraticPencil,
     shift: Complex<f64>,
     start: Option<DVector<Complex<f64>>>,
     real: bool,
@@ -1211,7 +1288,7 @@ fn refine(
 }
 
 fn inverse_iteration<T>(
-    pencil: &QuadraticPencil,
+    pencil: &crate::pencil::QuadraticPencil,
     shift: T,
     x: &mut DVector<T>,
     scale: f64,

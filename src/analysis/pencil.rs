@@ -174,6 +174,81 @@ impl QuadraticPencil {
     }
 }
 
+/// The quadratic pencils of a Jacobian family affine in the joint stiffness,
+/// `A(k) = A(0) + k A_1`, where `k` enters only the joint-angle columns `G` of the top rows
+/// ([`crate::linearize::StiffnessFamily`]: `A(k) = A0 - sum_j k_j C^-1 e_(p_theta_j)
+/// e_(theta_j)^T`). The top rows are formed once; [`AffinePencil::set`] writes those of
+/// `P` at another `k` into an existing pencil (`n_u x m` multiply-adds, no allocation and no
+/// structure check), so a map column gets its pencil at every cell without forming the
+/// Jacobian there.
+#[derive(Debug, Clone)]
+pub struct AffinePencil {
+    /// The pencil at `k = 0`.
+    base: QuadraticPencil,
+    /// `d top / dk` in the joint-angle columns (`n_u x m`).
+    slope: DMatrix<f64>,
+}
+
+/// The stiffness of the second point [`AffinePencil::from_jacobians`] is given: a power of two,
+/// so that the slope `(A(K) - A(0)) / K` is formed with one rounding relative to `K |A_1|`
+/// (the entries of `A(0)` are absorbed as `K |A_1| >> |A(0)|`), that is to the relative
+/// accuracy of `A_1` itself, and `A(0) + k slope` equals `A(k)` to its own rounding.
+pub const SLOPE_STIFFNESS: f64 = 1_048_576.0;
+
+impl AffinePencil {
+    /// The family through `a0 = A(0)` and `ak = A(`[`SLOPE_STIFFNESS`]`)` (both with the
+    /// structure of [`QuadraticPencil::new`], `joints` joints); refused unless the two differ
+    /// only in the joint-angle columns of their top rows.
+    pub fn from_jacobians(a0: &DMatrix<f64>, ak: &DMatrix<f64>, joints: usize) -> Result<Self> {
+        let base = QuadraticPencil::new(a0, joints)?;
+        let other = QuadraticPencil::new(ak, joints)?;
+        let nu = base.top.nrows();
+        if other.top.shape() != base.top.shape() {
+            return Err(Error::Singular {
+                what: "the stiffness family of the Jacobian (its shape)",
+            });
+        }
+        // Outside the joint-angle columns the two must agree exactly.
+        if (0..nu).any(|c| other.top.column(c) != base.top.column(c)) {
+            return Err(Error::Singular {
+                what: "the stiffness family of the Jacobian (k outside the joint-angle columns)",
+            });
+        }
+        let slope = DMatrix::from_fn(nu, joints, |r, j| {
+            (other.top[(r, nu + j)] - base.top[(r, nu + j)]) / SLOPE_STIFFNESS
+        });
+        Ok(AffinePencil { base, slope })
+    }
+
+    /// The family of reduced Jacobians `A'(0)`, `A'(`[`SLOPE_STIFFNESS`]`)` (size `2N`, as
+    /// [`QuadraticPencil::of_reduced`]).
+    pub fn of_reduced(a0: &DMatrix<f64>, ak: &DMatrix<f64>) -> Result<Self> {
+        let joints = a0.nrows().saturating_sub(2) / 2;
+        Self::from_jacobians(a0, ak, joints)
+    }
+
+    /// The pencil at `k`.
+    pub fn at(&self, k: f64) -> QuadraticPencil {
+        let mut p = self.base.clone();
+        self.set(k, &mut p);
+        p
+    }
+
+    /// Overwrites the joint-angle columns of `pencil` (one of this family's, from
+    /// [`AffinePencil::at`]) with those at `k`: `top(k) = top(0) + k slope`.
+    pub fn set(&self, k: f64, pencil: &mut QuadraticPencil) {
+        let nu = self.base.top.nrows();
+        debug_assert_eq!(pencil.top.shape(), self.base.top.shape());
+        for j in 0..self.slope.ncols() {
+            let (base, slope) = (self.base.top.column(nu + j), self.slope.column(j));
+            let mut out = pencil.top.column_mut(nu + j);
+            for r in 0..nu {
+                out[r] = base[r] + k * slope[r];
+            }
+        }
+    }
+}
+
 /// The factorisation of `P(lambda)` at one shift: solves `(A - lambda I) x = r` and gives
 /// `det(A - lambda I)`.
 #[derive(Debug, Clone)]
@@ -360,6 +435,54 @@ mod tests {
             }
         }
         eprintln!("worst relative solve error {worst_solve:e}, det {worst_det:e}");
+    }
+
+    #[test]
+    fn affine_pencils_are_those_of_the_jacobian_at_each_stiffness() {
+        // N = 2..64, several b and reference links, per-joint k in the family's span (one k
+        // for every joint, as the maps use it), from k = 0 to far beyond the stable window.
+        for links in [2usize, 4, 9, 16, 33, 64] {
+            for (i, &b) in [0.2, 0.7, 1.3].iter().enumerate() {
+                let joints = links - 1;
+                let r = [0, (links - 1) / 2, links - 1][(links + i) % 3];
+                let model = Model::new(links, b, Some(Stiffness::PerJoint(vec![0.0; joints])));
+                let lin =
+                    Linearization::at_equilibrium(&Dynamics::new(&model.unwrap(), r).unwrap());
+                let fam = crate::linearize::StiffnessFamily::from_linearization(&lin).unwrap();
+                let at = |k: f64| stability::reduce(&fam.jacobian(&vec![k; joints]));
+                let family = AffinePencil::of_reduced(&at(0.0), &at(SLOPE_STIFFNESS)).unwrap();
+                let mut reused = family.at(0.0);
+                for k in [0.0, 1e-3, 0.37, 1.0, 7.5, 0.3 * (links * links) as f64, 5e3] {
+                    let want = QuadraticPencil::of_reduced(&at(k)).unwrap();
+                    family.set(k, &mut reused);
+                    let got = family.at(k);
+                    assert_eq!(got.top, reused.top);
+                    assert_eq!((got.rigid, got.joints), (want.rigid, want.joints));
+                    // Equal to the rounding of the entries (of size |A(0)| + k |A_1|).
+                    let err = (&got.top - &want.top).amax();
+                    let size = want.top.amax() + k * family.slope.amax();
+                    assert!(
+                        err <= 8.0 * f64::EPSILON * size,
+                        "N={links} b={b} k={k}: {err:e} of {size:e}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn affine_pencils_refuse_jacobians_outside_the_family() {
+        let a0 = reduced(4, 0.3, &[0.0; 3], 1);
+        let ak = reduced(4, 0.3, &[1e5; 3], 1);
+        assert!(AffinePencil::of_reduced(&a0, &ak).is_ok());
+        // Another geometry differs in the velocity columns too.
+        let other = reduced(4, 0.5, &[1e5; 3], 1);
+        assert!(AffinePencil::of_reduced(&a0, &other).is_err());
+        // Another size, or a matrix without the structure.
+        assert!(AffinePencil::of_reduced(&a0, &reduced(5, 0.3, &[0.0; 4], 1)).is_err());
+        let mut bad = ak.clone();
+        bad[(7, 0)] = 1e-300;
+        assert!(AffinePencil::of_reduced(&a0, &bad).is_err());
     }
 
     #[test]
