@@ -689,6 +689,12 @@ pub const REFINE_ITERATIONS: usize = 8;
 /// `~dim * eps * s`, so this is as accurate as the dense growth rate for simple eigenvalues.
 pub const REFINE_RESIDUAL: f64 = 1e-12;
 
+/// Inverse iteration stops once `|A' x - theta x| <= REFINE_CONVERGED * s`: the backward error
+/// of the dense solve the refined value stands for is itself `~dim * eps * s` (at least
+/// `1.8e-15 s` for `dim >= 8`), so further steps could not bring the two closer. (Otherwise it
+/// stops when a step no longer halves the residual.)
+pub const REFINE_CONVERGED: f64 = 1e-3 * REFINE_RESIDUAL;
+
 /// Inverse iteration whose residual stalls above `POLISH_RESIDUAL * s` is restarted once with
 /// its Rayleigh quotient as the shift: a tenth of [`REFINE_RESIDUAL`], so that an accepted
 /// growth rate is not left at the acceptance limit, where it differs from the dense solve's by
@@ -1322,7 +1328,7 @@ where
             if best.as_ref().is_none_or(|b| residual < b.0) {
                 best = Some((residual, theta, x.clone()));
             }
-            if !improved {
+            if !improved || residual <= REFINE_CONVERGED * scale {
                 break;
             }
         }
