@@ -593,6 +593,11 @@ fn presets_and_defaults_come_from_the_core() {
     assert_eq!(verdicts, ["stable", "divergence", "flutter"]);
     let chains = js_sys::Array::from(&get(&defaults, "chainPalette"));
     assert_eq!(chains.length() as usize, linkfish::output::CHAIN_RGB.len());
+    let labels: Vec<String> = js_sys::Array::from(&get(&defaults, "snapshotLabels"))
+        .iter()
+        .filter_map(|v| v.as_string())
+        .collect();
+    assert_eq!(labels, ["0", "T/3", "2T/3", "T"]);
     // The rules of the page's controls: a new N keeps kappa, the coupled fluid gets a gap.
     let state = get(&defaults, "state");
     let c = wasm::links_changes(state.clone(), "3", 0.4)

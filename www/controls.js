@@ -227,6 +227,6 @@ export function bindControls(page) {
 
   // The animation's speed (its buttons and keys are its own).
   $('rate').addEventListener('change', (event) => animation.setRate(Number(event.target.value)));
-  document.querySelectorAll('.snap-time').forEach((input, j) => onCommit(input, () => applySnapshotTime(page, input, j)));
+  page.views.snapshots.inputs.forEach((input, j) => onCommit(input, () => applySnapshotTime(page, input, j)));
 
 }

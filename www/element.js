@@ -157,7 +157,7 @@ function runRenderer(kind) {
       root.append(parts.plotEl, parts.legendEl, parts.noteEl);
       view = new EnergyView(parts);
     } else {
-      parts.canvas = h('canvas', { class: 'snap', role: 'img', 'aria-label': 'The body at four times (0, T/3, 2T/3, T), each centred on itself, at one scale.' });
+      parts.canvas = h('canvas', { class: 'snap', role: 'img', 'aria-label': `The body at t = ${rt.defaults.snapshotLabels.join(', ')}, each centred on itself, at one scale.` });
       root.append(parts.canvas);
       view = new SnapshotView(parts);
     }

@@ -13,7 +13,7 @@ import { changed, DEPENDS } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { BUILD, wasmModule } from './env.js';
-import { $, afterPaint, messageOf, mean } from './format.js';
+import { $, afterPaint, h, messageOf, mean } from './format.js';
 import { LimitView } from './limitview.js';
 import { firstMapOnThisThread, MapView } from './mapview.js';
 import { compareKey, newPage, propose, queryOf, urlFor, writeUrl } from './pagestate.js';
@@ -190,7 +190,10 @@ function buildViews(page) {
       views.animation.seekTime(t);
     },
   });
-  views.snapshots = new SnapshotView({ canvas: $('snap-canvas'), inputs: [...document.querySelectorAll('.snap-time')], nearest: (times, t) => core.nearestSample(times, t) });
+  // One time input a snapshot, labelled by the core's time of it (0, T/3, ...).
+  const snapInputs = page.defaults.snapshotLabels.map((label, j) => h('input', { class: 'snap-time', type: 'text', inputmode: 'decimal', spellcheck: 'false', 'aria-label': `snapshot ${j + 1} time (empty: ${label})`, 'aria-describedby': 'err-snap' }));
+  $('snap-times').append(...snapInputs);
+  views.snapshots = new SnapshotView({ canvas: $('snap-canvas'), inputs: snapInputs, nearest: (times, t) => core.nearestSample(times, t) });
   views.animation.setRate(Number($('rate').value));
   page.progress = {
     sweep: new Progress($('eigen-status'), 'Progress of the eigenvalue sweep'),

@@ -1,6 +1,6 @@
-// (e) Snapshots: the body at four times of a run, each centred on itself, at one scale. The
-// times are the core's (the run's `snapshotIndices`: t = 0, T/3, 2T/3, T, as in the paper's
-// Figs. 4b and 6b and `linkfish snapshot --view snapshots`) unless the user picks others.
+// (e) Snapshots: the body at the core's snapshot times of a run (the run's `snapshotIndices`,
+// as in the paper's Figs. 4b and 6b and `linkfish snapshot --view snapshots`) unless the user
+// picks others, each centred on itself, at one scale.
 import { centroid, drawBody, fitCanvas, overlapsAt } from './body.js';
 import { theme } from './colors.js';
 import { fmt } from './format.js';
@@ -16,8 +16,8 @@ export class SnapshotView {
     this.nearest = nearest;
     this.run = null;
     this.b = 0.2;
-    /** The user's times, one per snapshot (null: the core's). */
-    this.chosen = [null, null, null, null];
+    /** The user's times by snapshot (none or null: the core's). */
+    this.chosen = [];
   }
 
   setRun(run, b) {
@@ -35,7 +35,7 @@ export class SnapshotView {
   /** The sample of each snapshot. */
   samples() {
     const run = this.run;
-    return this.chosen.map((t, j) => (t === null ? run.snapshotIndices[j] : this.nearest(run.t, t)));
+    return Array.from(run.snapshotIndices, (i, j) => (this.chosen[j] == null ? i : this.nearest(run.t, this.chosen[j])));
   }
 
   draw() {
@@ -73,7 +73,7 @@ export class SnapshotView {
       ctx.fillText(`centre (${one(cx)}, ${one(cy)})`, x0 + 10, y0 + ph - 12);
     });
     this.inputs.forEach((input, j) => {
-      if (document.activeElement !== input && this.chosen[j] === null) input.placeholder = fmt(run.t[samples[j]], 4);
+      if (document.activeElement !== input && this.chosen[j] == null) input.placeholder = fmt(run.t[samples[j]], 4);
     });
   }
 

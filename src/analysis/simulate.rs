@@ -305,6 +305,20 @@ pub struct Trajectory {
 /// paper's Figs. 4b and 6b, the page's snapshots view, `linkfish snapshot --view snapshots`).
 pub const SNAPSHOTS: usize = 4;
 
+/// The label of snapshot `j`'s time `j T / 3`: `0`, `T/3`, `2T/3`, `T` (the page's), or with
+/// the run's length `t_end` for `T`: `0`, `50/3`, `100/3`, `50` (the paper's figures).
+pub fn snapshot_label(j: usize, t_end: Option<f64>) -> String {
+    let last = SNAPSHOTS - 1;
+    match (j, t_end) {
+        (0, _) => "0".into(),
+        (j, Some(t)) if j == last => format!("{t}"),
+        (j, Some(t)) => format!("{}/{last}", j as f64 * t),
+        (j, None) if j == last => "T".into(),
+        (1, None) => format!("T/{last}"),
+        (j, None) => format!("{j}T/{last}"),
+    }
+}
+
 /// The number of equally spaced samples of a run to `t_end` with about `per_time` samples per
 /// unit of time and at most `max` (at least 4): `3m + 1`, so that the snapshots at `T/3` and
 /// `2T/3` are samples ([`Trajectory::snapshot_indices`]).
@@ -933,6 +947,12 @@ mod tests {
         assert_eq!(snapshot_samples(0.01, 40.0, 10_000), 4);
         assert_eq!(snapshot_samples(1000.0, 40.0, 10_000), 10_000);
         assert_eq!(snapshot_samples(1000.0, 40.0, 2), 4);
+        let page: Vec<String> = (0..SNAPSHOTS).map(|j| snapshot_label(j, None)).collect();
+        assert_eq!(page, ["0", "T/3", "2T/3", "T"]);
+        let paper: Vec<String> = (0..SNAPSHOTS)
+            .map(|j| snapshot_label(j, Some(50.0)))
+            .collect();
+        assert_eq!(paper, ["0", "50/3", "100/3", "50"]);
     }
 
     #[test]

@@ -421,8 +421,9 @@ pub fn presets() -> Result<JsValue, JsError> {
 /// ([`crate::state::KEYS`]), the views it can show and those shown when the URL names none, and
 /// the verdicts' names and colours by verdict code ([`crate::output::VERDICTS`],
 /// [`crate::output::VERDICT_RGB`]) and the long-chains view's chain colours
-/// ([`crate::output::CHAIN_RGB`]): `{state, keys, views, defaultViews, verdicts, palette,
-/// chainPalette}`.
+/// ([`crate::output::CHAIN_RGB`]), and the labels of the snapshots' times
+/// ([`crate::simulate::snapshot_label`]: `0`, `T/3`, ...): `{state, keys, views, defaultViews,
+/// verdicts, palette, chainPalette, snapshotLabels}`.
 #[wasm_bindgen]
 pub fn defaults() -> Result<JsValue, JsError> {
     use crate::state::{DEFAULT_VIEWS, KEYS, PageState, VIEWS};
@@ -436,6 +437,7 @@ pub fn defaults() -> Result<JsValue, JsError> {
         verdicts: &'static [crate::stability::Verdict; 3],
         palette: &'static [[u8; 3]; 3],
         chain_palette: &'static [[u8; 3]; 6],
+        snapshot_labels: Vec<String>,
     }
     result(&Defaults {
         state: PageState::default(),
@@ -445,6 +447,9 @@ pub fn defaults() -> Result<JsValue, JsError> {
         verdicts: &crate::output::VERDICTS,
         palette: &crate::output::VERDICT_RGB,
         chain_palette: &crate::output::CHAIN_RGB,
+        snapshot_labels: (0..crate::simulate::SNAPSHOTS)
+            .map(|j| crate::simulate::snapshot_label(j, None))
+            .collect(),
     })
 }
 

@@ -506,6 +506,9 @@ test('hostile URL values show an error, run no injected script and leave the pag
     }
     assert.ok((await page.locator('#err-b').textContent()).includes('<img src=x'), 'the message quotes the value as text');
     assert.match(await page.locator('#err-snap').textContent(), /snapshot 2 = '51': must be a time from 0 to 50/, "the core's message");
+    // One time input a snapshot, each named by the core's label of its time.
+    const labels = await page.locator('.snap-time').evaluateAll((inputs) => inputs.map((el) => el.getAttribute('aria-label')));
+    assert.deepEqual(labels, ['0', 'T/3', '2T/3', 'T'].map((t, j) => `snapshot ${j + 1} time (empty: ${t})`));
     await page.fill('#in-b', '0.3');
     await page.press('#in-b', 'Enter');
     await waitFor(page, () => window.linkfishDebug.state().b === 0.3, 'a good b to apply');

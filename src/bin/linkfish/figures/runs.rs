@@ -19,20 +19,12 @@ pub(crate) fn simulate_set(set: &RunSet) -> Result<Vec<Run>, Failure> {
         .collect()
 }
 
-/// The paper's labels of the snapshot times `0, T/3, 2T/3, T` (`"50/3"`, ...).
-pub(crate) fn snapshot_labels(t_end: f64) -> [String; 4] {
-    [
-        "0".into(),
-        format!("{t_end}/3"),
-        format!("{}/3", 2.0 * t_end),
-        format!("{t_end}"),
-    ]
-}
-
 pub(crate) fn run_figures(out: &mut Output, set: &RunSet) -> Result<(), Failure> {
     let runs = simulate_set(set)?;
     let number = set.figure;
-    let times = snapshot_labels(set.t_end);
+    let times: Vec<String> = (0..simulate::SNAPSHOTS)
+        .map(|j| simulate::snapshot_label(j, Some(set.t_end)))
+        .collect();
     let links_word = if set.links == 2 { "two" } else { "three" };
     let theta0 = set
         .theta0
@@ -200,7 +192,11 @@ pub(crate) fn draw_snapshots(
         for (col, &i) in idx.iter().enumerate() {
             let area = &panels[row * idx.len() + col];
             let area = area.titled(
-                &format!("{}, t = {}", r.label(), snapshot_labels(set.t_end)[col]),
+                &format!(
+                    "{}, t = {}",
+                    r.label(),
+                    simulate::snapshot_label(col, Some(set.t_end))
+                ),
                 font(TICK_SIZE + 1),
             )?;
             let poses = &r.trajectory.poses[i];
