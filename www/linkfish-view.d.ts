@@ -2,21 +2,8 @@
 // "linkfish/element"). The wasm API's own types are in linkfish.d.ts (wasm-bindgen's).
 import type * as linkfish from './linkfish.js';
 
-/** The state of an element, as the core's parseState / parseEmbed return it. */
-export interface LinkfishState {
-  links: number;
-  b: number;
-  k: number[];
-  theta0: number[];
-  speed: number;
-  tEnd: number;
-  bRange: [number, number];
-  kRange: [number, number];
-  embed: boolean;
-  views: string[];
-  hydro: 'decoupled' | 'coupled';
-  gap: number;
-}
+/** The state of an element, as the core's parseState / parseEmbed return it (its serde type's declaration). */
+export type LinkfishState = linkfish.PageState;
 
 /** Attributes that carry the state: the explorer URL's keys, the core's `embedKeys()` but `view`. */
 export declare const STATE_ATTRIBUTES: readonly string[];

@@ -69,8 +69,10 @@ pub fn default_k_range(links: usize) -> [f64; 2] {
     }
 }
 
-/// The explorer's state.
+/// The explorer's state: the `state` that `parseState` and `parseEmbed` return, declared for
+/// TypeScript from this type (`PageState` in `linkfish.d.ts`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify_next::Tsify))]
 #[serde(rename_all = "camelCase")]
 pub struct PageState {
     /// Number of links.

@@ -190,6 +190,7 @@ impl Inertia {
 
 /// How the fluid's added mass couples the links.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(target_arch = "wasm32", derive(tsify_next::Tsify))]
 #[serde(rename_all = "lowercase")]
 pub enum Hydro {
     /// Each ellipse carries the added mass of an ellipse alone (the paper's assumption,

@@ -48,6 +48,9 @@ test('npm pack gives a tarball with the API, the element, the wasm and their typ
   assert.equal(manifest.exports['./element'].types, './linkfish-view.d.ts');
   const types = readFileSync(join(app, 'node_modules', 'linkfish', 'linkfish.d.ts'), 'utf8');
   for (const name of ['eigen', 'stabilityMap', 'parseState', 'parseEmbed', 'Simulation']) assert.match(types, new RegExp(`\\b${name}\\b`), `linkfish.d.ts declares ${name}`);
+  // The state's type, declared from the core's serde type (the element's LinkfishState is it).
+  assert.match(types, /export interface PageState \{[\s\S]*?\btEnd: number;[\s\S]*?\bhydro\?: Hydro;/);
+  assert.match(readFileSync(join(app, 'node_modules', 'linkfish', 'linkfish-view.d.ts'), 'utf8'), /LinkfishState = linkfish\.PageState;/);
   const bytes = statSync(tarball).size;
   const unpacked = JSON.parse(npm(['pack', join(repoRoot, 'dist', 'npm'), '--dry-run', '--json'], work))[0];
   console.log(`npm package: ${(bytes / 1024).toFixed(0)} KiB tarball, ${(unpacked.unpackedSize / 1024).toFixed(0)} KiB unpacked, ${unpacked.entryCount} files`);
