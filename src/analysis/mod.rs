@@ -26,6 +26,7 @@ pub mod linearize;
 pub mod map;
 pub mod paper;
 pub mod pencil;
+pub(crate) mod schur;
 pub mod simulate;
 pub mod stability;
 pub mod tracks;

@@ -41,7 +41,11 @@
 //! it is real exactly when the real pairs seen elsewhere leave the parity of `det A'` odd.
 //!
 //! Tolerances (all scaled by `s`, the Frobenius norm of `A'` after Parlett-Reinsch balancing,
-//! which bounds the backward error of the Schur form computed from it): simple eigenvalues are
+//! which bounds the backward error of the Schur form computed from it: the Hessenberg
+//! reduction and the double-shift QR iteration of `crate::analysis::schur` are orthogonal
+//! similarity transforms with deflations below `eps` times the neighbouring diagonal, so the
+//! computed eigenvalues are exact for a matrix within `~ dim eps s` of the balanced `A'`,
+//! measured at N = 1..64 below `0.1 dim eps s`): simple eigenvalues are
 //! on the axis when `|Re lambda| <= `[`LINEAR_TOLERANCE`]` * s` (their mirror `-conj(lambda)` is
 //! farther than the cluster radius, so they are on the axis up to their own rounding);
 //! pairs as above, never looser than `Re d^2 <= `[`QUADRATIC_TOLERANCE_FACTOR`]` * dim * eps * s^2`.
@@ -63,8 +67,8 @@ use crate::linearize::Linearization;
 use crate::params::Model;
 use nalgebra::{Complex, DMatrix};
 
-/// Iterations the Schur decomposition may take per row of the matrix before giving up
-/// (LAPACK's `dhseqr` allows 30 per eigenvalue; this is generous).
+/// Double-shift QR sweeps the Schur decomposition may take per row of the matrix before giving
+/// up (LAPACK's `dlahqr` allows 30 per eigenvalue; this is generous).
 pub const EIGEN_ITERATIONS_PER_ROW: usize = 100;
 
 /// Eigenvalues closer than this, relative to `|A'|_F`, are judged together as a cluster.
@@ -211,8 +215,10 @@ pub fn reduce(a: &DMatrix<f64>) -> DMatrix<f64> {
 }
 
 /// Eigenvalues of a real square matrix, after Parlett-Reinsch balancing, by the real Schur
-/// form with an iteration cap ([`EIGEN_ITERATIONS_PER_ROW`] per row): non-convergence (or a
-/// non-finite input) is an error, never a hang or a NaN.
+/// form (Householder-Hessenberg reduction and LAPACK's double-shift QR iteration, backward
+/// stable: the exact eigenvalues of the balanced matrix plus `E`, `|E|_F ~ dim eps` times its
+/// norm) with an iteration cap ([`EIGEN_ITERATIONS_PER_ROW`] sweeps per row): non-convergence
+/// (or a non-finite input) is an error, never a hang or a NaN.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     Ok(eigenvalues_and_scale(a)?.0)
 }
@@ -236,7 +242,7 @@ fn schur_eigenvalues(
     schur_eigenvalues_capped(a, EIGEN_ITERATIONS_PER_ROW * a.nrows(), want_t)
 }
 
-/// [`schur_eigenvalues`] with the iteration cap `max_iterations` of every attempt.
+/// [`schur_eigenvalues`] with the cap `max_iterations` on the QR sweeps of every attempt.
 fn schur_eigenvalues_capped(
     a: &DMatrix<f64>,
     max_iterations: usize,
@@ -253,10 +259,9 @@ fn schur_eigenvalues_capped(
     if !a.iter().all(|v| v.is_finite()) {
         return Err(fail);
     }
-    // nalgebra's Francis iteration occasionally stagnates on a particular matrix (seen here
-    // after balancing, near defective eigenvalues). The same spectrum is sought, each attempt
-    // with the cap, from the balanced matrix, the original, and their transposes; only if all
-    // stagnate is it an error.
+    // Should the iteration stagnate on a particular matrix (LAPACK's exceptional shifts make
+    // that rare), the same spectrum is sought, each attempt with the cap, from the balanced
+    // matrix, the original, and their transposes; only if all stagnate is it an error.
     let mut balanced = a.clone();
     nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
     let scale = balanced.norm();
@@ -267,220 +272,37 @@ fn schur_eigenvalues_capped(
             2 => balanced.transpose(),
             _ => a.transpose(),
         };
-        if let Some(t) = schur_form(m, f64::EPSILON, max_iterations, want_t) {
-            let ev = quasi_triangular_eigenvalues(&t);
-            if ev.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
-                return Ok((ev, scale, t));
-            }
+        if let Some((t, ev)) = schur_form(m, max_iterations, want_t) {
+            return Ok((ev, scale, t));
         }
     }
     Err(fail)
 }
 
-/// The real Schur form `T` of `m` (upper quasi-triangular, `m = Q T Q^T` with `Q` orthogonal)
-/// by nalgebra's implicit double-shift (Francis) QR iteration, with its iteration cap
-/// `max_niter`, but without accumulating the Schur vectors `Q`, which the verdict never uses.
-///
-/// This is the algorithm of `nalgebra::linalg::Schur::try_new` step for step (the same
-/// scaling, Hessenberg reduction, shifts, reflections, deflation test and standardisation of
-/// 2 x 2 blocks), so `T` is the one `Schur::try_new(m, eps, max_niter)` returns, bit for bit
-/// (`tests::schur_form_is_nalgebras`); `Q` costs about half of the work of the QR sweeps plus
-/// the explicit Hessenberg factor, and nalgebra offers no capped decomposition without it
-/// (`complex_eigenvalues` has no iteration cap). `None` when the cap is reached.
+/// The real Schur form `T` of `m` (upper quasi-triangular, `m = Q T Q^T` with `Q` orthogonal,
+/// its `2 x 2` blocks in standard form) and its eigenvalues in the order of its diagonal, by
+/// Householder reduction to Hessenberg form and LAPACK's double-shift QR iteration
+/// ([`crate::analysis::schur`]: backward stable, `T` is the exact Schur form of `m + E` with
+/// `|E|_F ~ dim eps |m|_F`), with at most `max_sweeps` sweeps; `Q` is not accumulated (the
+/// verdict never uses it). `None` when the cap is reached.
 ///
 /// Without `want_t` (LAPACK's `dhseqr` with `WANTT = false`) every transformation is applied
-/// to the active block `start..=end` only, not to the rows above it and the columns right of
-/// it: the block never reads those, so every iteration, the diagonal blocks of `T` and the
-/// eigenvalues are the same bit for bit, while the entries of `T` outside its diagonal blocks
-/// are left incomplete. That saves about a third of the work of the sweeps (the active block
-/// shrinks from the bottom as eigenvalues deflate).
+/// to the active window only: the iterations, the diagonal blocks of `T` and the eigenvalues
+/// are the same bit for bit, while the entries of `T` outside its diagonal blocks are left
+/// incomplete. That saves about a quarter of the work of the sweeps.
 fn schur_form(
-    mut m: DMatrix<f64>,
-    eps: f64,
-    max_niter: usize,
+    m: DMatrix<f64>,
+    max_sweeps: usize,
     want_t: bool,
-) -> Option<DMatrix<f64>> {
-    use nalgebra::linalg::givens::GivensRotation;
-    use nalgebra::{Const, Dyn, Reflection, Unit, Vector2, Vector3};
-    let dim = m.nrows();
-    if dim <= 2 {
-        return nalgebra::linalg::Schur::try_new(m, eps, max_niter).map(|s| s.unpack().1);
-    }
-    let amax = m.camax();
-    if amax != 0.0 {
-        m.unscale_mut(amax);
-    }
-    let mut work = nalgebra::DVector::<f64>::zeros(dim);
-    let mut t = nalgebra::linalg::Hessenberg::new_with_workspace(m, &mut work).unpack_h();
-    let mut niter = 0;
-    let (mut start, mut end) = delimit_subproblem(&mut t, eps, dim - 1);
-    while end != start {
-        let subdim = end - start + 1;
-        // The rows above and the columns right of the active block `start..=end` take part in
-        // `T` only: the block itself never reads them.
-        let (first_row, last_col) = if want_t { (0, dim) } else { (start, end + 1) };
-        if subdim > 2 {
-            let m = end - 1;
-            let n = end;
-            let h11 = t[(start, start)];
-            let h12 = t[(start, start + 1)];
-            let h21 = t[(start + 1, start)];
-            let h22 = t[(start + 1, start + 1)];
-            let h32 = t[(start + 2, start + 1)];
-            let hnn = t[(n, n)];
-            let hmm = t[(m, m)];
-            let hnm = t[(n, m)];
-            let hmn = t[(m, n)];
-            let tra = hnn + hmm;
-            let det = hnn * hmm - hnm * hmn;
-            let mut axis = Vector3::new(
-                h11 * h11 + h12 * h21 - tra * h11 + det,
-                h21 * (h11 + h22 - tra),
-                h21 * h32,
-            );
-            for k in start..n - 1 {
-                let (norm, not_zero) =
-                    nalgebra::linalg::householder::reflection_axis_mut(&mut axis);
-                if not_zero {
-                    if k > start {
-                        t[(k, k - 1)] = norm;
-                        t[(k + 1, k - 1)] = 0.0;
-                        t[(k + 2, k - 1)] = 0.0;
-                    }
-                    let refl = Reflection::new(Unit::new_unchecked(axis), 0.0);
-                    let krows = (k + 4).min(end + 1);
-                    let mut work = work.rows_mut(0, krows - first_row);
-                    refl.reflect(&mut t.generic_view_mut((k, k), (Const::<3>, Dyn(last_col - k))));
-                    refl.reflect_rows(
-                        &mut t
-                            .generic_view_mut((first_row, k), (Dyn(krows - first_row), Const::<3>)),
-                        &mut work,
-                    );
-                }
-                axis.x = t[(k + 1, k)];
-                axis.y = t[(k + 2, k)];
-                if k < n - 2 {
-                    axis.z = t[(k + 3, k)];
-                }
-            }
-            let mut axis = Vector2::new(axis.x, axis.y);
-            let (norm, not_zero) = nalgebra::linalg::householder::reflection_axis_mut(&mut axis);
-            if not_zero {
-                let refl = Reflection::new(Unit::new_unchecked(axis), 0.0);
-                t[(m, m - 1)] = norm;
-                t[(n, m - 1)] = 0.0;
-                let mut work = work.rows_mut(0, end + 1 - first_row);
-                refl.reflect(&mut t.generic_view_mut((m, m), (Const::<2>, Dyn(last_col - m))));
-                refl.reflect_rows(
-                    &mut t.generic_view_mut((first_row, m), (Dyn(end + 1 - first_row), Const::<2>)),
-                    &mut work,
-                );
-            }
-        } else {
-            // Decouple the 2 x 2 block if it has real eigenvalues.
-            let h10 = t[(start + 1, start)];
-            if h10 != 0.0 {
-                let (h00, h01, h11) = (
-                    t[(start, start)],
-                    t[(start, start + 1)],
-                    t[(start + 1, start + 1)],
-                );
-                let val = (h00 - h11) * 0.5;
-                let discr = h10 * h01 + val * val;
-                if discr >= 0.0 {
-                    let sqrt_discr = discr.sqrt();
-                    let half_tra = (h00 + h11) * 0.5;
-                    let (x1, x2) = (half_tra + sqrt_discr - h11, half_tra - sqrt_discr - h11);
-                    let x = if x1.abs() > x2.abs() { x1 } else { x2 };
-                    let rot = GivensRotation::new(x, h10).0;
-                    rot.inverse().rotate(
-                        &mut t
-                            .generic_view_mut((start, start), (Const::<2>, Dyn(last_col - start))),
-                    );
-                    rot.rotate_rows(&mut t.generic_view_mut(
-                        (first_row, start),
-                        (Dyn(end + 1 - first_row), Const::<2>),
-                    ));
-                    t[(end, start)] = 0.0;
-                }
-            }
-            if end > 2 {
-                end -= 2;
-            } else {
-                break;
-            }
-        }
-        (start, end) = delimit_subproblem(&mut t, eps, end);
-        niter += 1;
-        if niter == max_niter {
-            return None;
-        }
-    }
-    t.scale_mut(amax);
-    Some(t)
-}
-
-/// nalgebra's deflation test of [`schur_form`]: sets negligible subdiagonal entries to zero
-/// and returns the last unreduced block `(start, end)` ending at or before `end`.
-fn delimit_subproblem(t: &mut DMatrix<f64>, eps: f64, end: usize) -> (usize, usize) {
-    let mut n = end;
-    let absolute_threshold = eps * eps;
-    while n > 0 {
-        let m = n - 1;
-        let off = t[(n, m)].abs();
-        if off <= absolute_threshold || off <= eps * (t[(n, n)].abs() + t[(m, m)].abs()) {
-            t[(n, m)] = 0.0;
-        } else {
-            break;
-        }
-        n -= 1;
-    }
-    if n == 0 {
-        return (0, 0);
-    }
-    let mut new_start = n - 1;
-    while new_start > 0 {
-        let m = new_start - 1;
-        let off_diag = t[(new_start, m)];
-        let off = off_diag.abs();
-        if off_diag == 0.0
-            || off <= absolute_threshold
-            || off <= eps * (t[(new_start, new_start)].abs() + t[(m, m)].abs())
-        {
-            t[(new_start, m)] = 0.0;
-            break;
-        }
-        new_start -= 1;
-    }
-    (new_start, n)
-}
-
-/// The eigenvalues of an upper quasi-triangular `t` (a real Schur form), in the order of its
-/// diagonal, as nalgebra's `Schur::complex_eigenvalues` computes them.
-fn quasi_triangular_eigenvalues(t: &DMatrix<f64>) -> Vec<Complex<f64>> {
-    let dim = t.nrows();
-    let mut out = Vec::with_capacity(dim);
-    let mut m = 0;
-    while m + 1 < dim {
-        let n = m + 1;
-        if t[(n, m)] == 0.0 {
-            out.push(Complex::new(t[(m, m)], 0.0));
-            m += 1;
-        } else {
-            let (hmm, hnm, hmn, hnn) = (t[(m, m)], t[(n, m)], t[(m, n)], t[(n, n)]);
-            let val = (hmm - hnn) * 0.5;
-            let discr = hnm * hmn + val * val;
-            let sqrt_discr = Complex::new(0.0, (-discr).sqrt());
-            let half_tra = (hnn + hmm) * 0.5;
-            out.push(Complex::new(half_tra, 0.0) + sqrt_discr);
-            out.push(Complex::new(half_tra, 0.0) - sqrt_discr);
-            m += 2;
-        }
-    }
-    if m + 1 == dim {
-        out.push(Complex::new(t[(m, m)], 0.0));
-    }
-    out
+) -> Option<(DMatrix<f64>, Vec<Complex<f64>>)> {
+    let n = m.nrows();
+    let s = crate::analysis::schur::real_schur(m.data.into(), n, max_sweeps, want_t, false)?;
+    let ev =
+        s.wr.iter()
+            .zip(&s.wi)
+            .map(|(&re, &im)| Complex::new(re, im))
+            .collect();
+    Some((DMatrix::from_vec(n, n, s.t), ev))
 }
 
 /// The amended-potential stiffness of steady swimming: the symmetric `N x N` matrix whose
@@ -730,8 +552,16 @@ fn judge_reduced(
         }
         i
     }
-    for i in 0..n {
-        for j in i + 1..n {
+    // Only eigenvalues whose real parts are within `radius` can be: in the order of the real
+    // part, each is compared with the following ones up to that distance (the same pairs, in
+    // O(n log n) plus their number rather than O(n^2)).
+    let mut by_re: Vec<usize> = (0..n).collect();
+    by_re.sort_by(|&x, &y| ev[x].re.total_cmp(&ev[y].re));
+    for (p, &i) in by_re.iter().enumerate() {
+        for &j in &by_re[p + 1..] {
+            if ev[j].re - ev[i].re > radius {
+                break;
+            }
             if (ev[i] - ev[j]).norm() <= radius {
                 let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
                 parent[ri] = rj;
@@ -1009,50 +839,11 @@ mod tests {
         }
     }
 
-    #[test]
-    fn schur_form_is_nalgebras() {
-        // The Q-free Schur form is nalgebra's T bit for bit, and so are its eigenvalues, on
-        // reduced Jacobians of N = 2..32 (balanced and not, across the stable window, b = 1
-        // and the small-k flutter region) and on random matrices.
-        let mut compared = 0;
-        let mut check = |m: DMatrix<f64>| {
-            let cap = EIGEN_ITERATIONS_PER_ROW * m.nrows();
-            let ours = schur_form(m.clone(), f64::EPSILON, cap, true);
-            let blocks_only = schur_form(m.clone(), f64::EPSILON, cap, false);
-            assert_eq!(ours.is_some(), blocks_only.is_some());
-            let theirs = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, cap);
-            match (ours, theirs) {
-                (Some(t), Some(s)) => {
-                    let ev: Vec<Complex<f64>> = s.complex_eigenvalues().iter().copied().collect();
-                    let (_, t2) = s.unpack();
-                    assert!(
-                        t.iter()
-                            .zip(t2.iter())
-                            .all(|(x, y)| x.to_bits() == y.to_bits())
-                    );
-                    assert_eq!(quasi_triangular_eigenvalues(&t), ev);
-                    // Without T: the same diagonal blocks (hence eigenvalues) bit for bit.
-                    let d = blocks_only.unwrap();
-                    let n = t.nrows();
-                    for i in 0..n {
-                        for j in i.saturating_sub(1)..(i + 2).min(n) {
-                            let in_block = j <= i || t[(j, i)] != 0.0;
-                            if in_block {
-                                assert_eq!(t[(i, j)].to_bits(), d[(i, j)].to_bits(), "({i}, {j})");
-                            }
-                        }
-                    }
-                    assert_eq!(quasi_triangular_eigenvalues(&d), ev);
-                }
-                (None, None) => {}
-                (a, b) => panic!(
-                    "one converged, the other not: {:?} {:?}",
-                    a.is_some(),
-                    b.is_some()
-                ),
-            }
-            compared += 1;
-        };
+    /// The matrices the Schur tests run on: reduced Jacobians of N = 2..64 (across the stable
+    /// window, b = 1, the small-k flutter region and long chains at their stable windows),
+    /// each as it is, balanced, and transposed; and random matrices of orders 1..128.
+    fn schur_test_matrices() -> Vec<(String, DMatrix<f64>)> {
+        let mut out = Vec::new();
         for (links, b, k) in [
             (2, 0.2, 0.4),
             (3, 0.2, 0.8),
@@ -1063,13 +854,16 @@ mod tests {
             (16, 0.2, 20.0),
             (16, 0.6, 2.0),
             (32, 0.3, 80.0),
+            (64, 0.2, 330.0),
+            (64, 0.7, 40.0),
         ] {
             let a = reduce(&linearize::jacobian(&Model::uniform(links, b, k).unwrap()).unwrap());
             let mut balanced = a.clone();
             nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
-            check(a.transpose());
-            check(a);
-            check(balanced);
+            let name = format!("N = {links}, b = {b}, k = {k}");
+            out.push((format!("{name}, transposed"), a.transpose()));
+            out.push((name.clone(), a));
+            out.push((format!("{name}, balanced"), balanced));
         }
         let mut state = 12345u64;
         let mut next = || {
@@ -1078,10 +872,147 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
-        for n in [3, 5, 9, 20, 41] {
-            check(DMatrix::from_fn(n, n, |_, _| next()));
+        for n in [1, 2, 3, 5, 9, 20, 41, 77, 128] {
+            out.push((format!("random {n}"), DMatrix::from_fn(n, n, |_, _| next())));
         }
-        assert_eq!(compared, 32);
+        out
+    }
+
+    #[test]
+    fn schur_form_is_a_backward_stable_real_schur_form() {
+        // For every test matrix m: T is upper quasi-triangular with its 2 x 2 blocks in
+        // standard form, Q is orthogonal and Q T Q^T = m to a small multiple of dim eps |m|_F
+        // (backward stability); the eigenvalues are those of T's diagonal blocks, and without T
+        // the diagonal blocks and eigenvalues are the same bit for bit.
+        for (name, m) in schur_test_matrices() {
+            let n = m.nrows();
+            let norm = m.norm();
+            let cap = EIGEN_ITERATIONS_PER_ROW * n;
+            let s = crate::analysis::schur::real_schur(m.as_slice().to_vec(), n, cap, true, true)
+                .unwrap_or_else(|| panic!("{name}: no convergence"));
+            let t = DMatrix::from_vec(n, n, s.t.clone());
+            let q = DMatrix::from_vec(n, n, s.q.clone().unwrap());
+            for j in 0..n {
+                for i in j + 2..n {
+                    assert_eq!(t[(i, j)], 0.0, "{name}: T({i}, {j})");
+                }
+            }
+            let mut i = 0;
+            while i < n {
+                if i + 1 < n && t[(i + 1, i)] != 0.0 {
+                    assert!(i + 2 >= n || t[(i + 2, i + 1)] == 0.0, "{name}: {i}");
+                    assert_eq!(t[(i, i)], t[(i + 1, i + 1)], "{name}: block {i}");
+                    assert!(t[(i, i + 1)] * t[(i + 1, i)] < 0.0, "{name}: block {i}");
+                    let im = t[(i, i + 1)].abs().sqrt() * t[(i + 1, i)].abs().sqrt();
+                    assert_eq!((s.wr[i], s.wi[i]), (t[(i, i)], im), "{name}: {i}");
+                    assert_eq!((s.wr[i + 1], s.wi[i + 1]), (t[(i, i)], -im), "{name}");
+                    i += 2;
+                } else {
+                    assert_eq!((s.wr[i], s.wi[i]), (t[(i, i)], 0.0), "{name}: {i}");
+                    i += 1;
+                }
+            }
+            let eps = f64::EPSILON;
+            let orth = (q.transpose() * &q - DMatrix::<f64>::identity(n, n)).norm();
+            assert!(
+                orth <= 10.0 * n as f64 * eps,
+                "{name}: |Q^T Q - I| = {orth:e}"
+            );
+            let back = (&q * &t * q.transpose() - &m).norm();
+            assert!(
+                back <= 10.0 * n as f64 * eps * norm,
+                "{name}: |Q T Q^T - m| = {:e} |m|",
+                back / norm
+            );
+            let blocks =
+                crate::analysis::schur::real_schur(m.as_slice().to_vec(), n, cap, false, false)
+                    .unwrap();
+            assert!(
+                s.wr.iter()
+                    .zip(&blocks.wr)
+                    .all(|(x, y)| x.to_bits() == y.to_bits())
+                    && s.wi
+                        .iter()
+                        .zip(&blocks.wi)
+                        .all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{name}: eigenvalues without T differ"
+            );
+            let d = DMatrix::from_vec(n, n, blocks.t);
+            for i in 0..n {
+                if i + 1 < n {
+                    assert_eq!(t[(i + 1, i)].to_bits(), d[(i + 1, i)].to_bits(), "{name}");
+                }
+                assert_eq!(t[(i, i)].to_bits(), d[(i, i)].to_bits(), "{name}");
+                if i + 1 < n && t[(i + 1, i)] != 0.0 {
+                    assert_eq!(t[(i, i + 1)].to_bits(), d[(i, i + 1)].to_bits(), "{name}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn schur_eigenvalues_have_a_small_backward_error_and_match_nalgebras() {
+        // Each computed eigenvalue l is an exact eigenvalue of m + E with
+        // |E|_2 = sigma_min(m - l I): that backward error stays below dim eps |m|_F. And the
+        // spectrum, sorted and matched one to one, agrees with nalgebra's (`Schur`,
+        // `complex_eigenvalues`) within sqrt(dim eps) |m|_F, the worst case of two
+        // backward-stable solvers at a defective eigenvalue (a simple eigenvalue agrees far
+        // closer; the largest distance seen is printed).
+        let mut worst_backward = 0.0_f64;
+        let mut worst_distance = 0.0_f64;
+        for (name, m) in schur_test_matrices() {
+            let n = m.nrows();
+            let norm = m.norm();
+            let cap = EIGEN_ITERATIONS_PER_ROW * n;
+            let (_, ours) = schur_form(m.clone(), cap, false).unwrap();
+            let mc = m.map(|v| Complex::new(v, 0.0));
+            for z in ours.iter().filter(|z| z.im >= 0.0) {
+                let shifted = &mc - DMatrix::<Complex<f64>>::identity(n, n) * *z;
+                let sigma = shifted
+                    .singular_values()
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min);
+                let rel = sigma / (n as f64 * f64::EPSILON * norm);
+                worst_backward = worst_backward.max(rel);
+                assert!(
+                    rel <= 1.0,
+                    "{name}: {z} has backward error {rel} dim eps |m|"
+                );
+            }
+            // nalgebra's iteration stagnates on some balanced Jacobians: then on the transpose
+            // (the same spectrum).
+            let theirs: Vec<Complex<f64>> =
+                nalgebra::linalg::Schur::try_new(m.clone(), f64::EPSILON, cap)
+                    .or_else(|| nalgebra::linalg::Schur::try_new(m.transpose(), f64::EPSILON, cap))
+                    .unwrap_or_else(|| panic!("{name}: nalgebra's Schur does not converge"))
+                    .complex_eigenvalues()
+                    .iter()
+                    .copied()
+                    .collect();
+            assert_eq!(ours.len(), theirs.len());
+            let key = |a: &Complex<f64>, b: &Complex<f64>| {
+                a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im))
+            };
+            let mut ours = ours.clone();
+            ours.sort_by(key);
+            let mut unused = theirs.clone();
+            let bound = (n as f64 * f64::EPSILON).sqrt() * norm;
+            for z in &ours {
+                let (j, d) = unused
+                    .iter()
+                    .enumerate()
+                    .map(|(j, w)| (j, (w - z).norm()))
+                    .min_by(|x, y| x.1.total_cmp(&y.1))
+                    .unwrap();
+                unused.swap_remove(j);
+                worst_distance = worst_distance.max(d / norm);
+                assert!(d <= bound, "{name}: {z} is {d:e} from nalgebra's nearest");
+            }
+        }
+        eprintln!(
+            "worst backward error {worst_backward:.3} dim eps |m|, worst distance to nalgebra {worst_distance:.3e} |m|"
+        );
     }
 
     #[test]
