@@ -12,11 +12,11 @@
 // then the columns between (the preview's are reused); the preview stands as the first
 // complete map only if the rest would end past FIRST_MAP_BUDGET_MS. The edges drawn are first
 // those of the computed cells (exactly where the colours change); stabilityBoundaries follow
-// in the background where affordable at the plot's edge resolution, then budgeted refinements
-// towards the plot's size. The ends of each edge in b are located by bisection on the core's
-// verdict, not left at the nearest computed column. A progress bar appears when anything takes
-// longer than half a second; a new N, new ranges or a new fluid model cancel the work in
-// flight.
+// in the background where affordable at no fewer columns than the map's (else after the
+// refinements), then budgeted refinements towards the plot's size. The ends of each edge in b
+// are located by bisection on the core's verdict, not left at the nearest computed column. A
+// progress bar appears when anything takes longer than half a second; a new N, new ranges or a
+// new fluid model cancel the work in flight.
 import { VERDICTS } from './colors.js';
 import { describePoint, fluidArgs } from './describe.js';
 import { boundaryColumns } from './edges.js';
@@ -68,7 +68,10 @@ export function firstMapOnThisThread(state) {
  * second of the page's start-up comes before: 10 s from navigation in all.)
  */
 export const FIRST_MAP_BUDGET_MS = 9000;
-/** Time budget of the located edges of a long chain, in the background after its first map. */
+/**
+ * Time budget of the located edges of a long chain, in the background after its first map
+ * (REFINE_BUDGET_MS after the refinements if they did not fit it).
+ */
 const EDGE_BUDGET_MS = 8000;
 /** Time budget of each later refinement step. */
 const REFINE_BUDGET_MS = 30000;
@@ -419,24 +422,14 @@ export class MapView {
     this.fullSize = { nb: full.nb, nk: full.nk };
     this.plotEl.dataset.mapGrid = `${full.nb}x${full.nk}`;
     this.bar.end();
-    // The located edges, in the background, where affordable at the plot's edge resolution
-    // (one full interval search per worker's share of the columns, the core's estimate of
-    // dense solves for each further column; a dense solve costing at most the map's time per
-    // dense cell), else the computed cells' stay.
+    // The located edges, in the background, where affordable; else after the refinements,
+    // on a larger budget.
     const solve = full.cpu / Math.max(1, full.dense);
-    const { solvesPerIntervalSearch, solvesPerContinuedColumn } = this.limits;
-    const affordable = Math.floor(((EDGE_BUDGET_MS * workers) / solve - workers * solvesPerIntervalSearch) / solvesPerContinuedColumn);
-    const cols = this.render.edgeColumns();
-    if (affordable >= cols) {
-      this.bar.start();
-      const bnd = await this.runBoundaries(links, cols, kMax);
-      // Drawn once, with the ends of their tracks located (one redraw of the plot less).
-      this.render.setBoundaries(bnd.columns, kMax, { redraw: false });
-      await this.locateTrackEnds(links);
-      this.bar.end();
-    }
+    let edges = await this.locatedEdges(links, kMax, solve, EDGE_BUDGET_MS, full.nb);
     // Refine towards the plot's size, a budgeted step at a time, each from the cost of the
-    // columns of the step before.
+    // columns of the step before. A finer map is shown in one go, its image and its cells'
+    // edges made in tasks of their own before it (an animation running meanwhile keeps its
+    // frames).
     let tasks = ended;
     for (;;) {
       const size = refinedGrid({ want, current: full, rows: full.nk, msPerColumn: msPerColumnOf(tasks), workers, budget: REFINE_BUDGET_MS });
@@ -449,13 +442,42 @@ export class MapView {
         this.bar.set(next.columnsDone / next.nb);
       });
       if (this.computed !== key) return;
+      this.render.rasterize(next);
+      await afterPaint();
+      if (this.computed !== key) return;
+      this.render.prepareContour(next);
+      await afterPaint();
+      if (this.computed !== key) return;
       full = next;
-      if (this.render.contour) this.render.setContour(full);
+      this.render.setContour(full);
       this.show(full, `${full.nb} × ${full.nk}`, true);
       this.fullSize = { nb: full.nb, nk: full.nk };
       this.plotEl.dataset.mapGrid = `${full.nb}x${full.nk}`;
       this.bar.end();
     }
+    if (!edges) edges = await this.locatedEdges(links, kMax, solve, REFINE_BUDGET_MS, full.nb);
+  }
+
+  /**
+   * The edges by continuation in b (`stabilityBoundaries`) at up to the plot's edge resolution,
+   * if at least `fewest` columns of them fit `budget` ms of the workers (one full interval
+   * search per worker's share of the columns, the core's estimate of dense solves for each
+   * further column, a dense solve costing `solve` ms: the map's time per dense cell, an upper
+   * bound), drawn with the ends of their tracks located; true if they were.
+   */
+  async locatedEdges(links, kMax, solve, budget, fewest) {
+    const workers = this.pool.size;
+    const { solvesPerIntervalSearch, solvesPerContinuedColumn } = this.limits;
+    const affordable = Math.floor(((budget * workers) / solve - workers * solvesPerIntervalSearch) / solvesPerContinuedColumn);
+    const cols = Math.min(this.render.edgeColumns(), affordable);
+    if (cols < Math.min(fewest, this.render.edgeColumns())) return false;
+    this.bar.start();
+    const bnd = await this.runBoundaries(links, cols, kMax);
+    // Drawn once, with the ends of their tracks located (one redraw of the plot less).
+    this.render.setBoundaries(bnd.columns, kMax, { redraw: false });
+    await this.locateTrackEnds(links);
+    this.bar.end();
+    return true;
   }
 
   /**
