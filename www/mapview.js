@@ -282,6 +282,8 @@ export class MapView {
     this.pool.cancel();
     this.fullSize = null;
     this.render.clearEdges();
+    // Set again by a long chain's map (computeBudgeted) only.
+    delete this.plotEl.dataset.mapProjected;
     this.onStart?.();
     if (this.links < 2) {
       this.computeOneLink();
@@ -375,7 +377,6 @@ export class MapView {
     const want = this.render.fullGrid();
     const kMax = this.kMax;
     const plan = firstLevels(want);
-    delete this.plotEl.dataset.mapProjected;
     const coarse = newLevel(this.bRange, this.kRange, plan.coarse, plan.rows);
     let full = newLevel(this.bRange, this.kRange, plan.columns, plan.rows);
     const total = plan.columns;
