@@ -731,9 +731,10 @@ struct Anchor {
 ///    ([`KLine::determinant_sign`], `O(N)` a cell from the eigenvalues of the symmetric `W`)
 ///    is the anchors' at every cell between (`det A' = prod(-mu)` over `mu = lambda^2`: a sign
 ///    change is a root `mu` crossing 0, a divergence appearing or vanishing); and (d)
-///    each unstable eigenvalue, refined at every cell between by inverse iteration from its
-///    value interpolated between the anchors, converges ([`REFINE_RESIDUAL`]) to a point
-///    within the same neighbourhood and stays clearly off the axis. Then the cells between are
+///    each unstable eigenvalue, refined at every cell between by inverse iteration (shifted to
+///    its values at the cells before, extrapolated: `Path`), converges ([`REFINE_RESIDUAL`])
+///    within its neighbourhood about its value interpolated between the anchors, and stays
+///    clearly off the axis. Then the cells between are
 ///    stable when there is no unstable eigenvalue, and otherwise take the growth rate and kind
 ///    of the fastest refined eigenvalue ([`KIND_MARGIN`]).
 /// 3. Any other gap gets further dense anchors: the two cells about the place where its
@@ -1038,10 +1039,11 @@ impl ColumnSweep {
         for &k in between {
             family.set(k, &mut pencil);
             let t = (k - ka) / (kb - ka);
-            // The two frequencies of each verified gap: refined from their interpolated
-            // values, they must be on the axis (to the dense test's linear tolerance) and each
-            // the nearest to its prediction (within a quarter of its interpolated gaps to
-            // both neighbours), so that the gap is open at this cell.
+            // The two frequencies of each verified gap: refined (shifted to their values at
+            // the cells before, extrapolated), they must be on the axis (to the dense test's
+            // linear tolerance) and each the nearest to its interpolated value (within a
+            // quarter of its interpolated gaps to both neighbours), so that the gap is open at
+            // this cell.
             for (c, (wa, wb)) in verified.iter().enumerate() {
                 let w: Vec<f64> = (0..4).map(|l| wa[l] + (wb[l] - wa[l]) * t).collect();
                 for (slot, l) in [1usize, 2].into_iter().enumerate() {
