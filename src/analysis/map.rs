@@ -488,6 +488,11 @@ pub struct SweepStats {
     /// changed too much between the anchors and was verified at the cell (not counted again in
     /// the total).
     pub gaps_verified: usize,
+    /// Of the inferred cells, those of gaps where a gap between frequencies on the axis changed
+    /// by more than [`SPECTRAL_MATCH_FRACTION`] but not once scaled by `k^(-1/2)` (the slow
+    /// modes of a soft chain, whose frequencies all grow like `k^(1/2)`; not counted again in
+    /// the total).
+    pub gaps_scaled: usize,
 }
 
 impl SweepStats {
@@ -497,6 +502,7 @@ impl SweepStats {
         self.tracked += o.tracked;
         self.closed_form += o.closed_form;
         self.gaps_verified += o.gaps_verified;
+        self.gaps_scaled += o.gaps_scaled;
     }
 }
 
@@ -841,10 +847,15 @@ impl ColumnSweep {
                 continue;
             }
             let (a, b) = (anchors[i].as_ref().unwrap(), anchors[j].as_ref().unwrap());
-            if let Some((cells, verified)) = self.infer(a, b, ks[i], ks[j], &ks[i + 1..j])? {
+            if let Some((cells, verified, scaled)) =
+                self.infer(a, b, ks[i], ks[j], &ks[i + 1..j])?
+            {
                 let tracked = !a.unstable.is_empty();
                 if verified {
                     stats.gaps_verified += j - i - 1;
+                }
+                if scaled {
+                    stats.gaps_scaled += j - i - 1;
                 }
                 for (o, c) in out[i + 1..j].iter_mut().zip(cells) {
                     *o = c;
@@ -984,7 +995,7 @@ impl ColumnSweep {
         // Match the spectra one to one: sorted by (Im, Re) after rounding-level Re on the axis
         // was set to 0 by the dense test, each eigenvalue of `a` must be the nearest of `b` and
         // move by at most a fraction of its distance to every other one.
-        let Some((pairs, verified)) = match_spectra(&a.all, &b.all) else {
+        let Some((pairs, verified, scaled)) = match_spectra(&a.all, &b.all, [ka, kb]) else {
             return Ok(None);
         };
         // The certified sign of `det A'` at every cell first (`O(N)` each).
@@ -1022,7 +1033,7 @@ impl ColumnSweep {
         let mut cells = Vec::with_capacity(between.len());
         if tracks.is_empty() && verified.is_empty() {
             cells.resize(between.len(), (Verdict::Stable, 0.0));
-            return Ok(Some((cells, false)));
+            return Ok(Some((cells, false, scaled)));
         }
         let mut vectors: Vec<Option<DVector<Complex<f64>>>> = vec![None; n_unstable];
         let mut gap_vectors: Vec<Option<DVector<Complex<f64>>>> = vec![None; 2 * verified.len()];
@@ -1102,7 +1113,7 @@ impl ColumnSweep {
             };
             cells.push((v, g));
         }
-        Ok(Some((cells, !verified.is_empty())))
+        Ok(Some((cells, !verified.is_empty(), scaled)))
     }
 }
 
@@ -1157,8 +1168,9 @@ impl Path {
 }
 
 /// The inferred cells of a gap, and whether a gap between frequencies on the axis was verified
-/// cell by cell for them ([`SweepStats::gaps_verified`]).
-type InferredGap = (Vec<(Verdict, f64)>, bool);
+/// cell by cell for them ([`SweepStats::gaps_verified`]), and whether a gap passed only once
+/// scaled by `k^(-1/2)` ([`SweepStats::gaps_scaled`]).
+type InferredGap = (Vec<(Verdict, f64)>, bool, bool);
 
 /// An eigenvalue at one anchor, its partner at the next, and the radius it must stay within.
 type MatchedPair = (Complex<f64>, Complex<f64>, f64);
@@ -1183,6 +1195,11 @@ type VerifiedGap = ([f64; 4], [f64; 4]);
 ///   and apart, so that the gap is open at every cell. The lowest frequency's distance `2
 ///   omega` to its mirror image needs neither: it closes only in a divergence, which changes
 ///   the certified sign of `det A'` that the caller checks at every cell.
+///   A gap `g` may instead pass the same test as `g / k^(1/2)` at the anchors' stiffnesses
+///   `ks` (both positive): it closes exactly where the scaled gap does, and on a soft chain
+///   (small `k`) every frequency of the joint modes grows like `k^(1/2)`, so their gaps grow
+///   by large fractions while their scaled gaps hardly move. The third value returned says
+///   whether some gap passed only so.
 /// * Every other eigenvalue `za` of `a` in the closed upper half plane off the axis is paired
 ///   with its nearest `zb` of `b`; the pairing must be one to one and each must move by at most
 ///   [`SPECTRAL_MATCH_FRACTION`] of its distance `d` to every other eigenvalue of either
@@ -1190,7 +1207,8 @@ type VerifiedGap = ([f64; 4], [f64; 4]);
 fn match_spectra(
     a: &[Complex<f64>],
     b: &[Complex<f64>],
-) -> Option<(Vec<MatchedPair>, Vec<VerifiedGap>)> {
+    ks: [f64; 2],
+) -> Option<(Vec<MatchedPair>, Vec<VerifiedGap>, bool)> {
     let axis = |s: &[Complex<f64>]| -> Option<Vec<f64>> {
         if s.iter().any(|z| z.re == 0.0 && z.im == 0.0) {
             return None;
@@ -1208,6 +1226,9 @@ fn match_spectra(
         return None;
     }
     let mut risky = Vec::new();
+    let mut scaled = false;
+    // The gaps divided by `k^(1/2)` at each anchor.
+    let (ra, rb) = (ks[0].sqrt(), ks[1].sqrt());
     for j in 0..wa.len() {
         let gap = |w: &[f64]| if j == 0 { 2.0 * w[0] } else { w[j] - w[j - 1] };
         let (ga, gb) = (gap(&wa), gap(&wb));
@@ -1217,6 +1238,11 @@ fn match_spectra(
         // The lowest pair meets its mirror image only in a divergence, which changes the sign
         // of `det A'` at the first cell past it: the caller checks that sign at every cell.
         if j == 0 || (gb - ga).abs() <= SPECTRAL_MATCH_FRACTION * ga.min(gb) {
+            continue;
+        }
+        let (sa, sb) = (ga / ra, gb / rb);
+        if ra > 0.0 && rb > 0.0 && (sb - sa).abs() <= SPECTRAL_MATCH_FRACTION * sa.min(sb) {
+            scaled = true;
             continue;
         }
         // A gap that changes more: its two eigenvalues are verified at every cell between.
@@ -1265,7 +1291,7 @@ fn match_spectra(
         }
         out.push((za, zb, radius));
     }
-    Some((out, risky))
+    Some((out, risky, scaled))
 }
 
 /// Refines an eigenvalue of `A'` near `shift` by inverse iteration with that fixed shift (one
@@ -1620,6 +1646,21 @@ mod tests {
             );
             eprintln!("N={links}: {stats:?} of {cells}");
         }
+    }
+
+    #[test]
+    fn soft_chains_with_scaled_gaps_equal_the_dense_map() {
+        // Columns from k = 0 (as the benchmark's grids start) at b inside the window, beyond it
+        // and beyond b = 1 (stable at every k): near k = 0 the frequencies of the joint modes
+        // grow like k^(1/2), and their gaps are matched once scaled by it.
+        let mut total = SweepStats::default();
+        for (links, rows) in [(4, 97), (8, 129), (16, 129), (32, 97), (64, 65)] {
+            let top = 2.0 * crate::limit::k_ref(links);
+            let stats = sweep_equals_dense(links, (0.3, 1.45, 3), (0.0, top, rows));
+            eprintln!("N={links}: {stats:?} of {}", 3 * rows);
+            total.add(stats);
+        }
+        assert!(total.gaps_scaled > 0, "{total:?}");
     }
 
     #[test]
