@@ -1,29 +1,24 @@
 // What the explorer page and the <linkfish-view> element say about a state and how both run its
 // views: one place for the verdict wording, the parameter summary, the hover line of the map,
-// the eigenvalue sweep and the run (their requests are the core's, stateRequests), and which
-// state keys each computation depends on. Nothing here computes physics; every number comes
+// the eigenvalue sweep and the run (their requests are the core's, stateRequests, and redone
+// when those change). Nothing here computes physics; every number comes
 // from the wasm core.
 import { fmt, h, mean, messageOf, uniform } from './format.js';
 import { Cancelled } from './pool.js';
 
-/** The state's keys each computation depends on (a change of any of them redoes it). */
-export const DEPENDS = {
-  verdict: ['links', 'b', 'k', 'hydro', 'gap'],
-  sweep: ['links', 'b', 'kRange', 'hydro', 'gap'],
-  run: ['links', 'b', 'k', 'theta0', 'speed', 'tEnd', 'hydro', 'gap'],
-};
-
-/** Whether any of `keys` differs between the states `prev` (null: none yet) and `next`. */
-export function changed(prev, next, keys) {
-  return !prev || keys.some((key) => JSON.stringify(prev[key]) !== JSON.stringify(next[key]));
+/**
+ * Whether the core's request `kind` of a computation ('eigen', 'sweep' or 'simulation', as
+ * stateRequests names them) differs between the states `prev` (null: none yet) and `next`:
+ * a computation is redone exactly when what it asks the core changes.
+ */
+export function changed(core, prev, next, kind) {
+  return !prev || JSON.stringify(core.stateRequests(prev)[kind]) !== JSON.stringify(core.stateRequests(next)[kind]);
 }
 
-/** The fluid arguments of a state for the core (`hydro`, `gap`): none for the paper's model. */
-export function fluidArgs(s) {
-  const out = {};
-  if (s.hydro && s.hydro !== 'decoupled') out.hydro = s.hydro;
-  if (s.gap) out.gap = s.gap;
-  return out;
+/** The fluid fields of a state's requests, the core's (none for the paper's model or one link). */
+export function fluidOf(core, s) {
+  const { hydro, gap } = core.stateRequests(s).eigen;
+  return { hydro, gap };
 }
 
 /** "N = 2, b = 0.2, k = 0.4" (or the per-joint list, or "no joint"). */
@@ -73,7 +68,7 @@ export function showVerdict(core, el, s) {
 
 /**
  * The map's hover line for (b, k) with `links` links, from the core's eigen() for the fluid
- * model of the map (`fluid`: `fluidArgs` of the state, so a coupled map is described by the
+ * model of the map (`fluid`: `fluidOf` the state, so a coupled map is described by the
  * coupled model).
  */
 export function describePoint(core, links, b, k, fluid = {}) {

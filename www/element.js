@@ -20,7 +20,7 @@ import * as core from './pkg/linkfish.js';
 import { BUILD, EMBED_KEYS, stylesheet, wasmModule } from './env.js';
 import { themeOf, useFixedTheme, usePalette } from './colors.js';
 import { AnimationView } from './animview.js';
-import { changed, DEPENDS, runInto, runLabel, showVerdict, sweepInto } from './describe.js';
+import { changed, runInto, runLabel, showVerdict, sweepInto } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { LimitView } from './limitview.js';
@@ -121,7 +121,7 @@ function eigenRenderer(host, root, rt) {
         statusEl.textContent = `No spectrum: ${messageOf(err)}`;
       }
       view.setK(s.links > 1 ? mean(s.k) : NaN);
-      if (!changed(prev, s, DEPENDS.sweep)) {
+      if (!changed(rt.core, prev, s, 'sweep')) {
         host.drawn();
         return;
       }
@@ -169,7 +169,7 @@ function runRenderer(kind) {
     return {
       update(s, prev) {
         current = s;
-        if (!changed(prev, s, DEPENDS.run)) return;
+        if (!changed(rt.core, prev, s, 'simulation')) return;
         host.busy();
         statusEl.classList.remove('error-text');
         let verdict = null;

@@ -9,7 +9,7 @@ import { AnimationView } from './animview.js';
 import { usePalette } from './colors.js';
 import { scheduleSimulation, scheduleSweep, updateVerdict } from './compute.js';
 import { bindControls, clearErrors, errorSlot, showErrors, showUrlErrors, syncControls } from './controls.js';
-import { changed, DEPENDS } from './describe.js';
+import { changed } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { BUILD, wasmModule } from './env.js';
@@ -53,11 +53,11 @@ function commit(page, next, { source = null, url = true, mapFirst = null } = {})
 function commitViews(page, prev) {
   const state = page.state;
   const { limit, eigen } = page.views;
-  if (changed(prev, state, DEPENDS.verdict)) updateVerdict(page);
+  if (changed(core, prev, state, 'eigen')) updateVerdict(page);
   limit.setState(state);
   eigen.setK(state.k.length ? mean(state.k) : NaN);
-  if (changed(prev, state, DEPENDS.sweep)) scheduleSweep(page);
-  if (changed(prev, state, DEPENDS.run)) scheduleSimulation(page);
+  if (changed(core, prev, state, 'sweep')) scheduleSweep(page);
+  if (changed(core, prev, state, 'simulation')) scheduleSimulation(page);
   document.body.dataset.state = queryOf(page);
 }
 

@@ -18,7 +18,7 @@
 // progress bar appears when anything takes longer than half a second; a new N, new ranges or a
 // new fluid model cancel the work in flight.
 import { VERDICTS } from './colors.js';
-import { describePoint, fluidArgs } from './describe.js';
+import { describePoint, fluidOf } from './describe.js';
 import { boundaryColumns } from './edges.js';
 import { afterPaint, mean, messageOf, uniform } from './format.js';
 import { MapRenderer } from './maprender.js';
@@ -59,7 +59,7 @@ function endsFirst(list) {
  * model for N = 2, 3: see `computeFull`) rather than in the workers.
  */
 export function firstMapOnThisThread(state) {
-  return state.links < 2 || (state.links <= 3 && !fluidArgs(state).hydro);
+  return state.links < 2 || (state.links <= 3 && state.hydro === 'decoupled');
 }
 
 /**
@@ -254,7 +254,7 @@ export class MapView {
     this.kRange = state.kRange.slice();
     // The upper end of the interval searches of the edges (the core's, as the sweep's).
     this.kMax = this.core.sweepGrid(state).kMax;
-    this.fluid = state.links > 1 ? fluidArgs(state) : {};
+    this.fluid = fluidOf(this.core, state);
     this.render.setFrame(this.links, this.bRange, this.kRange);
     this.render.setPoint({ b: state.b, k: mean(state.k), perJoint: !uniform(state.k) });
     this.compute();
