@@ -628,6 +628,11 @@ fn presets_and_defaults_come_from_the_core() {
     assert_eq!(get(&c, "gap").as_string().as_deref(), Some("0.1"));
     let e = message(wasm::hydro_changes(state.clone(), "exact").unwrap_err());
     assert!(e.contains("hydro"), "{e}");
+    // The k that the views of uniform k mark: the mean of per-joint values, none for one link.
+    let per_joint = get(&wasm::parse_state("n=3&k=0.2,0.6").unwrap(), "state");
+    assert_eq!(wasm::k_mark(per_joint).map_err(message).unwrap(), Some(0.4));
+    let one = get(&wasm::parse_state("n=1").unwrap(), "state");
+    assert_eq!(wasm::k_mark(one).map_err(message).unwrap(), None);
     // The eigenvalue view's sweep (cell centres of k in [0, 2]) and a typed snapshot time.
     let grid = wasm::sweep_grid(state.clone()).map_err(message).unwrap();
     let k: Vec<f64> = js_sys::Array::from(&get(&grid, "k"))

@@ -1,7 +1,7 @@
 // The controls: the inputs and sliders of the state, the per-joint table, the presets, the
 // animation's buttons and the snapshot times; each error shown next to the control it belongs
 // to. A control proposes URL keys to `page.apply` (main.js), which the core validates.
-import { $, h, mean, messageOf, uniform } from './format.js';
+import { $, h, messageOf, uniform } from './format.js';
 import { defaultKRange } from './pagestate.js';
 
 /** The input of a URL key (of the core's `defaults().keys`), `in-KEY`, if it has one. */
@@ -86,7 +86,7 @@ export function syncControls(page, source) {
   $('slider-b').value = valueToSlider(s.b, s.bRange);
   const joints = s.links - 1;
   $('slider-k').disabled = joints === 0;
-  if (joints) $('slider-k').value = valueToSlider(mean(s.k), s.kRange);
+  if (joints) $('slider-k').value = valueToSlider(page.core.kMark(s), s.kRange);
   // The per-joint inputs: one value if uniform, else the list; none for one link.
   for (const [input, values] of [[$('in-k'), s.k], [$('in-theta0'), s.theta0]]) {
     input.disabled = joints === 0;

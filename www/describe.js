@@ -3,7 +3,7 @@
 // the eigenvalue sweep and the run (their requests are the core's, stateRequests, and redone
 // when those change). Nothing here computes physics; every number comes
 // from the wasm core.
-import { fmt, h, mean, messageOf, uniform } from './format.js';
+import { fmt, h, messageOf, uniform } from './format.js';
 import { Cancelled } from './pool.js';
 
 /**
@@ -120,7 +120,7 @@ export async function sweepInto({ core, client, view, bar, statusEl, isCurrent, 
     if (!isCurrent(s)) return;
     bar.end();
     view.setSweep(sweep, s.kRange);
-    view.setK(mean(s.k));
+    view.setK(core.kMark(s));
     statusEl.textContent = sweepStatus(s);
     onDrawn();
   } catch (err) {

@@ -24,7 +24,7 @@ import { changed, runInto, runLabel, showVerdict, sweepInto } from './describe.j
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { LimitView } from './limitview.js';
-import { h, mean, messageOf } from './format.js';
+import { h, messageOf } from './format.js';
 import { MapView } from './mapview.js';
 import { SharedPool, workerCount } from './scheduler.js';
 import { Progress } from './progress.js';
@@ -120,7 +120,7 @@ function eigenRenderer(host, root, rt) {
       } catch (err) {
         statusEl.textContent = `No spectrum: ${messageOf(err)}`;
       }
-      view.setK(s.links > 1 ? mean(s.k) : NaN);
+      view.setK(rt.core.kMark(s) ?? NaN);
       if (!changed(rt.core, prev, s, 'sweep')) {
         host.drawn();
         return;

@@ -46,14 +46,6 @@ export function messageOf(err) {
   return String(err);
 }
 
-/** The arithmetic mean of a non-empty list (NaN for an empty one). */
-export function mean(values) {
-  if (!values.length) return NaN;
-  let s = 0;
-  for (const v of values) s += v;
-  return s / values.length;
-}
-
 /** Whether every value of the list equals the first. */
 export function uniform(values) {
   return values.every((v) => v === values[0]);

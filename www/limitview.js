@@ -6,7 +6,7 @@
 // curves in data coordinates.
 /* global uPlot */
 import { axisStyle, css, plotBase, theme } from './colors.js';
-import { fmt, h, mean } from './format.js';
+import { fmt, h } from './format.js';
 import { Progress } from './progress.js';
 
 /** Largest N of the ladder extrapolated in the page (a 32-link ladder takes about 2 s). */
@@ -28,6 +28,8 @@ export class LimitView {
     this.runner = runner;
     this.bar = new Progress(statusEl, 'Progress of the long-chains view');
     this.kRef = (links) => core.kRef({ links });
+    /** The k the current point marks (the core's kMark: the mean of per-joint values). */
+    this.kMarkOf = (s) => core.kMark(s) ?? NaN;
     /** The k a click at (b, kappa) sets in state `s` (the core's limitPick; null for one link). */
     this.pickedK = (s, b, kappa) => core.limitPick(s, b, kappa).k ?? null;
     this.viewColumns = (links) => core.viewColumns({ links });
@@ -81,6 +83,7 @@ export class LimitView {
   /** Follows the page state: recomputes what changed (N, the b range, b), redraws the marker. */
   setState(s, { force = false } = {}) {
     this.state = s;
+    this.kMark = this.kMarkOf(s);
     if (!this.u) this.build();
     const key = `${s.links}|${s.bRange.join(',')}`;
     const limitKey = `${s.b}`;
@@ -273,7 +276,7 @@ export class LimitView {
     }
     // The current point (b, k / k_ref(N)).
     if (this.state && current >= 2) {
-      const kappa = mean(this.state.k) / this.kRef(current);
+      const kappa = this.kMark / this.kRef(current);
       const [x, y] = this.px(u, this.state.b, Math.min(kappa, this.kappaAxis[1]));
       ctx.strokeStyle = th.fg;
       ctx.lineWidth = 2 * dpr;

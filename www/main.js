@@ -13,7 +13,7 @@ import { changed } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { BUILD, wasmModule } from './env.js';
-import { $, afterPaint, h, messageOf, mean } from './format.js';
+import { $, afterPaint, h, messageOf } from './format.js';
 import { LimitView } from './limitview.js';
 import { firstMapOnThisThread, MapView } from './mapview.js';
 import { compareKey, newPage, propose, queryOf, urlFor, writeUrl } from './pagestate.js';
@@ -55,7 +55,7 @@ function commitViews(page, prev) {
   const { limit, eigen } = page.views;
   if (changed(core, prev, state, 'eigen')) updateVerdict(page);
   limit.setState(state);
-  eigen.setK(state.k.length ? mean(state.k) : NaN);
+  eigen.setK(core.kMark(state) ?? NaN);
   if (changed(core, prev, state, 'sweep')) scheduleSweep(page);
   if (changed(core, prev, state, 'simulation')) scheduleSimulation(page);
   document.body.dataset.state = queryOf(page);

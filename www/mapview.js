@@ -20,7 +20,7 @@
 import { VERDICTS } from './colors.js';
 import { describePoint, fluidOf } from './describe.js';
 import { boundaryColumns } from './edges.js';
-import { afterPaint, mean, messageOf, uniform } from './format.js';
+import { afterPaint, messageOf, uniform } from './format.js';
 import { MapRenderer } from './maprender.js';
 import { Progress } from './progress.js';
 import { Cancelled } from './pool.js';
@@ -256,7 +256,7 @@ export class MapView {
     this.kMax = this.core.sweepGrid(state).kMax;
     this.fluid = fluidOf(this.core, state);
     this.render.setFrame(this.links, this.bRange, this.kRange);
-    this.render.setPoint({ b: state.b, k: mean(state.k), perJoint: !uniform(state.k) });
+    this.render.setPoint({ b: state.b, k: this.core.kMark(state) ?? NaN, perJoint: !uniform(state.k) });
     this.compute();
   }
 

@@ -463,6 +463,14 @@ pub fn defaults() -> Result<JsValue, JsError> {
     })
 }
 
+/// `kMark(state)`: the one `k` that the views of uniform `k` (the map, the eigenvalue sweep, the
+/// long-chains view, the `k` slider) mark for a state ([`crate::state::PageState::k_mark`]: `k`,
+/// or the mean of per-joint values); `undefined` for one link.
+#[wasm_bindgen(js_name = kMark)]
+pub fn k_mark(state: JsValue) -> Result<Option<f64>, JsError> {
+    Ok(page_state(state)?.k_mark())
+}
+
 /// `stateRequests(state)`: the requests the views of a state send, built by the core
 /// ([`crate::state::PageState::eigen_request`] and its siblings): `{eigen, simulation, sweep}`,
 /// the arguments of `eigen`, `Simulation` / `simulate` and `eigenSweep` (`sweep` is `null`
