@@ -633,6 +633,21 @@ fn presets_and_defaults_come_from_the_core() {
     assert_eq!(wasm::k_mark(per_joint).map_err(message).unwrap(), Some(0.4));
     let one = get(&wasm::parse_state("n=1").unwrap(), "state");
     assert_eq!(wasm::k_mark(one).map_err(message).unwrap(), None);
+    // Each URL key's text as the controls show it, uniform joint values as one value.
+    let three = get(
+        &wasm::parse_state("n=3&k=0.8,0.8&theta0=0.01,-0.02").unwrap(),
+        "state",
+    );
+    let values = wasm::state_values(three).map_err(message).unwrap();
+    assert_eq!(get(&values, "k").as_string().as_deref(), Some("0.8"));
+    assert_eq!(
+        get(&values, "theta0").as_string().as_deref(),
+        Some("0.01,-0.02")
+    );
+    assert_eq!(
+        get(&values, "hydro").as_string().as_deref(),
+        Some("decoupled")
+    );
     // The eigenvalue view's sweep (cell centres of k in [0, 2]) and a typed snapshot time.
     let grid = wasm::sweep_grid(state.clone()).map_err(message).unwrap();
     let k: Vec<f64> = js_sys::Array::from(&get(&grid, "k"))

@@ -76,8 +76,6 @@ function setText(input, text, numeric = true) {
   input.removeAttribute('aria-invalid');
 }
 
-const list = (xs) => xs.map((x) => String(x)).join(', ');
-
 /** Shows the state in every control but `source` (the one being typed in). */
 export function syncControls(page, source) {
   const s = page.state;
@@ -87,20 +85,21 @@ export function syncControls(page, source) {
   const joints = s.links - 1;
   $('slider-k').disabled = joints === 0;
   if (joints) $('slider-k').value = valueToSlider(page.core.kMark(s), s.kRange);
-  // The per-joint inputs: one value if uniform, else the list; none for one link.
-  for (const [input, values] of [[$('in-k'), s.k], [$('in-theta0'), s.theta0]]) {
+  for (const input of [$('in-k'), $('in-theta0')]) {
     input.disabled = joints === 0;
     input.placeholder = joints === 0 ? 'no joint' : '';
-    if (joints === 0) input.value = '';
-    else if (!skip(input)) setText(input, uniform(values) ? String(values[0]) : list(values), uniform(values));
   }
   $('k-note').textContent =
     joints === 0 ? 'One link: no joint, no stiffness.'
       : !uniform(s.k) ? 'Per-joint stiffness: the map and the sweep are for uniform k, their markers show the mean.'
         : joints === 1 ? 'One joint.' : `The same k at all ${joints} joints.`;
-  $('in-hydro').value = s.hydro;
-  for (const [id, value] of [['in-n', s.links], ['in-b', s.b], ['in-gap', s.gap], ['in-speed', s.speed], ['in-t', s.tEnd], ['in-bmin', s.bRange[0]], ['in-bmax', s.bRange[1]], ['in-kmin', s.kRange[0]], ['in-kmax', s.kRange[1]]]) {
-    if (!skip($(id))) setText($(id), String(value));
+  // Each URL key's input shows the core's text of it (k and theta0: one value if uniform, else
+  // the list, spaced for reading; none for one link).
+  const values = page.core.stateValues(s);
+  for (const key of page.defaults.keys.filter((key) => inputOf(key) && !skip(inputOf(key)))) {
+    const text = values[key] ?? '';
+    if (inputOf(key).tagName === 'SELECT') inputOf(key).value = text;
+    else setText(inputOf(key), text.replaceAll(',', ', '), text !== '' && !text.includes(','));
   }
   syncJointTable(page, source);
   for (const box of document.querySelectorAll('input[name="view"]')) box.checked = s.views.includes(box.value);

@@ -530,49 +530,62 @@ impl PageState {
         out
     }
 
-    /// The query string that [`PageState::parse`] turns back into this state (without `?`).
-    pub fn to_query(&self) -> String {
-        let list = |v: &[f64]| {
-            v.iter()
-                .map(|x| format!("{x}"))
-                .collect::<Vec<_>>()
-                .join(",")
+    /// The text of each URL key for this state, in the order of its URL, as [`PageState::parse`] reads
+    /// it back and the page's controls show it: `k` and `theta0` one value when uniform, else
+    /// the list (neither for one link); `views` comma-separated; `embed` only when on.
+    pub fn values(&self) -> Vec<(&'static str, String)> {
+        let joints = |v: &[f64]| match JointValues::of(v) {
+            JointValues::Uniform(x) => format!("{x}"),
+            JointValues::PerJoint(xs) => {
+                let texts: Vec<String> = xs.iter().map(|x| format!("{x}")).collect();
+                texts.join(",")
+            }
         };
-        let k = match JointValues::of(&self.k) {
-            JointValues::Uniform(k) => format!("{k}"),
-            JointValues::PerJoint(ks) => list(&ks),
-        };
-        let shape = if self.links > 1 {
-            format!("&k={k}&theta0={}", list(&self.theta0))
-        } else {
-            String::new()
-        };
-        let mut q = format!(
-            "n={}&b={}{shape}&speed={}&t={}&bmin={}&bmax={}&kmin={}&kmax={}",
-            self.links,
-            self.b,
-            self.speed,
-            self.t_end,
-            self.b_range[0],
-            self.b_range[1],
-            self.k_range[0],
-            self.k_range[1]
-        );
-        if self.views.iter().map(String::as_str).ne(DEFAULT_VIEWS) {
-            q.push_str("&views=");
-            q.push_str(&self.views.join(","));
+        let mut out = vec![("n", self.links.to_string()), ("b", format!("{}", self.b))];
+        if self.links > 1 {
+            out.extend([("k", joints(&self.k)), ("theta0", joints(&self.theta0))]);
         }
-        if self.hydro != Hydro::Decoupled {
-            q.push_str("&hydro=");
-            q.push_str(self.hydro.as_str());
-        }
-        if self.gap != 0.0 {
-            q.push_str(&format!("&gap={}", self.gap));
-        }
+        let [bmin, bmax] = self.b_range.map(|x| format!("{x}"));
+        let [kmin, kmax] = self.k_range.map(|x| format!("{x}"));
+        out.extend([
+            ("speed", format!("{}", self.speed)),
+            ("t", format!("{}", self.t_end)),
+            ("bmin", bmin),
+            ("bmax", bmax),
+            ("kmin", kmin),
+            ("kmax", kmax),
+        ]);
+        out.extend([
+            ("views", self.views.join(",")),
+            ("hydro", self.hydro.as_str().to_string()),
+            ("gap", format!("{}", self.gap)),
+        ]);
         if self.embed {
-            q.push_str("&embed");
+            out.push(("embed", String::new()));
         }
-        q
+        out
+    }
+
+    /// The query string that [`PageState::parse`] turns back into this state (without `?`):
+    /// [`PageState::values`] but the keys at their defaults (the views, the fluid).
+    pub fn to_query(&self) -> String {
+        let written = |key: &str| match key {
+            "views" => self.views.iter().map(String::as_str).ne(DEFAULT_VIEWS),
+            "hydro" => self.hydro != Hydro::Decoupled,
+            "gap" => self.gap != 0.0,
+            _ => true,
+        };
+        let pairs = self.values().into_iter().filter(|(key, _)| written(key));
+        let texts: Vec<String> = pairs
+            .map(|(key, v)| {
+                if v.is_empty() {
+                    key.to_string()
+                } else {
+                    format!("{key}={v}")
+                }
+            })
+            .collect();
+        texts.join("&")
     }
 }
 
@@ -806,6 +819,35 @@ mod tests {
         let (again, e) = PageState::parse(&s.to_query());
         assert!(e.is_empty(), "{e:?}");
         assert_eq!(again, s);
+        // Every key's text reads back; uniform joint values as one value, the fluid always.
+        let (s, e) =
+            PageState::parse("n=4&k=0.5,0.5,0.5&theta0=0.01&hydro=coupled&gap=0.1&bmin=0.05");
+        assert!(e.is_empty(), "{e:?}");
+        let values = s.values();
+        let text = |key| {
+            values
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, v)| v.as_str())
+        };
+        assert_eq!((text("k"), text("theta0")), (Some("0.5"), Some("0.01")));
+        assert_eq!(
+            (text("hydro"), text("gap"), text("embed")),
+            (Some("coupled"), Some("0.1"), None)
+        );
+        let q: Vec<String> = values.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        assert_eq!(PageState::parse(&q.join("&")), (s.clone(), vec![]));
+        assert!(
+            s.to_query().contains("&k=0.5&theta0=0.01&"),
+            "{}",
+            s.to_query()
+        );
+        let (one, _) = PageState::parse("n=1");
+        assert!(
+            one.values()
+                .iter()
+                .all(|(k, _)| *k != "k" && *k != "theta0")
+        );
     }
 
     #[test]

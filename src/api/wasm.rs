@@ -591,6 +591,19 @@ pub fn hydro_changes(state: JsValue, hydro: &str) -> Result<JsValue, JsError> {
     changes(page_state(state)?.hydro_changes(hydro))
 }
 
+/// `stateValues(state)`: the text of each URL key for a state, as its control shows it
+/// ([`crate::state::PageState::values`]): `{n, b, k, theta0, speed, t, ...}`, `k` and `theta0`
+/// one value when uniform and absent for one link.
+#[wasm_bindgen(js_name = stateValues)]
+pub fn state_values(state: JsValue) -> Result<JsValue, JsError> {
+    let values = page_state(state)?.values();
+    result(
+        &values
+            .into_iter()
+            .collect::<std::collections::BTreeMap<_, _>>(),
+    )
+}
+
 /// `stateToQuery(state)`: the query string (without `?`) for a state object as returned by
 /// `parseState`; the state is validated by parsing the result again.
 #[wasm_bindgen(js_name = stateToQuery)]
