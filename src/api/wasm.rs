@@ -463,6 +463,14 @@ pub fn defaults() -> Result<JsValue, JsError> {
     })
 }
 
+/// `kMark(state)`: the one `k` that the views of uniform `k` (the map, the eigenvalue sweep, the
+/// long-chains view, the `k` slider) mark for a state ([`crate::state::PageState::k_mark`]: `k`,
+/// or the mean of per-joint values); `undefined` for one link.
+#[wasm_bindgen(js_name = kMark)]
+pub fn k_mark(state: JsValue) -> Result<Option<f64>, JsError> {
+    Ok(page_state(state)?.k_mark())
+}
+
 /// `stateRequests(state)`: the requests the views of a state send, built by the core
 /// ([`crate::state::PageState::eigen_request`] and its siblings): `{eigen, simulation, sweep}`,
 /// the arguments of `eigen`, `Simulation` / `simulate` and `eigenSweep` (`sweep` is `null`
@@ -581,6 +589,19 @@ pub fn links_changes(state: JsValue, text: &str, last_k: f64) -> Result<JsValue,
 pub fn hydro_changes(state: JsValue, hydro: &str) -> Result<JsValue, JsError> {
     let hydro = crate::params::Hydro::parse(hydro).map_err(js_error)?;
     changes(page_state(state)?.hydro_changes(hydro))
+}
+
+/// `stateValues(state)`: the text of each URL key for a state, as its control shows it
+/// ([`crate::state::PageState::values`]): `{n, b, k, theta0, speed, t, ...}`, `k` and `theta0`
+/// one value when uniform and absent for one link.
+#[wasm_bindgen(js_name = stateValues)]
+pub fn state_values(state: JsValue) -> Result<JsValue, JsError> {
+    let values = page_state(state)?.values();
+    result(
+        &values
+            .into_iter()
+            .collect::<std::collections::BTreeMap<_, _>>(),
+    )
 }
 
 /// `stateToQuery(state)`: the query string (without `?`) for a state object as returned by
