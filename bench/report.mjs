@@ -450,9 +450,9 @@ inverse iteration, one LU factorisation; up to 4 gaps between frequencies on the
 by more than half verified cell by cell the same way), otherwise given further dense cells (about
 the predicted change, or in the middle). On this grid
 ${dense != null ? `${dense} of ${na.points} cells (${sig((100 * dense) / na.points, 3)} %) still needed the dense solve` : 'the share of dense cells was not recorded'}, each one
-${secs(med(eig?.eigenvalues))} natively (case 5, the eigen-solve alone: nalgebra's Hessenberg reduction and Francis QR sweeps, now without
-accumulating the Schur vectors, \`stability::schur_form\`, the same T bit for bit at 1.3-1.7× less
-work per solve at N = 64), and they dominate the time (native perf profile of an N = 64 map,
+${secs(med(eig?.eigenvalues))} natively (case 5, the eigen-solve alone: faer's Householder reduction to Hessenberg form and LAPACK's double-shift
+QR sweeps, \`dlahqr\`, on one column-major buffer without accumulating the Schur vectors,
+\`src/analysis/schur.rs\`), and they dominate the time (native perf profile of an N = 64 map,
 4 × 128 cells, k ∈ [0, 480], commit 7bed780: the QR sweeps ~52 %, the Hessenberg reduction
 ~18 %, the inverse iterations of the tracked gaps ~13 %, the per-column linearisation ~8 %):
 the anchors themselves, the dense cells down to single cells at each change of the unstable
@@ -790,9 +790,11 @@ ${nc ? table(['N', 'k', 'theta0', 't_end', 'time', 'steps', 'energy error', 'max
   mass matrix M0 (C = diag(M0, I)) per b column, with the decoupled shape block of D in closed form
   (O(N²); the coupled one by exact hyper-dual numbers, which also check the closed form in a test);
   every k of the column or of an interval search costs only an assembly.
-- **Eigen-solves without Schur vectors** (\`src/analysis/stability.rs\`, \`schur_form\`): nalgebra's
-  capped Francis QR step for step, the same T bit for bit (tested), but the orthogonal factor
-  is never formed (the verdict needs only T): 1.3-1.7× less work per dense solve at N = 64.
+- **Eigen-solves without Schur vectors** (\`src/analysis/schur.rs\`): faer's Householder-Hessenberg and
+  LAPACK's capped double-shift QR (\`dlahqr\`: Ahues-Kressner deflation, exceptional shifts) on one
+  contiguous buffer, the orthogonal factor never formed (the verdict needs only T) and, for
+  eigenvalues only, each sweep confined to the active window; backward stable (tested against
+  nalgebra's eigenvalues and by each eigenvalue's backward error).
 - **Map columns of long chains** (\`src/analysis/map.rs\`, \`ColumnSweep\`): dense anchors every 32
   cells; a gap between two anchors is inferred when their spectra match one to one and the
   certified sign of det A' (from the eigenvalues of the symmetric W, O(N) a cell) stays the

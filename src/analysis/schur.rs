@@ -1,16 +1,18 @@
 //! The real Schur form of a dense matrix: Householder reduction to Hessenberg form, then the
 //! implicit double-shift (Francis) QR iteration of LAPACK's `dlahqr`, on one contiguous
-//! column-major buffer (no allocation per step; plain slice loops).
+//! column-major buffer (no allocation per step; plain slice loops; an odd leading dimension,
+//! so that the rows a sweep walks along do not share a few cache sets).
 //!
 //! # Algorithm
-//! * Hessenberg reduction (`dgehd2`): for `i = 0..n - 2` a Householder reflector
-//!   `P_i = I - tau v v^T` annihilates column `i` below its subdiagonal, applied as
-//!   `H <- P_i H P_i`.
+//! * Hessenberg reduction by faer's Householder reduction (`faer::linalg::evd::hessenberg`,
+//!   LAPACK's `dgehrd` with fused, vectorised updates): reflectors `P_i = I - tau v v^T`
+//!   annihilate column `i` below its subdiagonal, `H <- P_i H P_i`.
 //! * Double-shift QR sweeps (`dlahqr`): the shifts are the eigenvalues of the trailing `2 x 2`
 //!   block of the active window, with LAPACK's exceptional shifts after every 10 sweeps without
 //!   a deflation (alternately from the bottom and the top of the window). A sweep starts where
 //!   two consecutive subdiagonal entries are small enough, and chases a `3 x 3` bulge down by
-//!   reflectors. A subdiagonal entry `h(k, k-1)` is set to zero when
+//!   reflectors (applied in blocks of `SWEEP_BLOCK` to the columns beyond the bulge, one
+//!   contiguous piece of each column at a time). A subdiagonal entry `h(k, k-1)` is set to zero when
 //!   `|h(k, k-1)| <= eps (|h(k-1, k-1)| + |h(k, k)|)` and Ahues and Kressner's conservative
 //!   test also holds (`min(|h(k,k-1)|, |h(k-1,k)|) * max(..)/s <= eps min(|h(k,k)|,
 //!   |h(k-1,k-1) - h(k,k)|) * max(..)/s`, LAPACK 3.1 onwards), which keeps the relative
@@ -32,6 +34,8 @@
 //! the diagonal blocks of `T` and the eigenvalues are the same bit for bit as with `want_t`,
 //! while the entries of `T` outside the diagonal blocks are left incomplete.
 
+/// Reflectors of a QR sweep applied together to the columns beyond the bulge.
+const SWEEP_BLOCK: usize = 16;
 /// LAPACK's `dlahqr`: sweeps without a deflation before an exceptional shift.
 const EXCEPTIONAL_SHIFT_PERIOD: usize = 10;
 /// LAPACK's `dlahqr`: the exceptional shift `h(i, i) + 0.75 s` ...
@@ -76,12 +80,20 @@ pub(crate) fn real_schur(
         }
         q
     });
-    hessenberg(&mut a, n, q.as_deref_mut());
+    // The leading dimension is odd: with an even one (a power of two, say) the rows of the
+    // sweeps, `ld` doubles apart, fall into a few cache sets and evict each other.
+    let ld = n | 1;
+    let mut h = vec![0.0; ld * n];
+    for j in 0..n {
+        h[j * ld..j * ld + n].copy_from_slice(&a[j * n..j * n + n]);
+    }
+    hessenberg(&mut h, n, ld, q.as_deref_mut());
     let mut wr = vec![0.0; n];
     let mut wi = vec![0.0; n];
     if !hqr(
-        &mut a,
+        &mut h,
         n,
+        ld,
         want_t,
         max_sweeps,
         &mut wr,
@@ -89,6 +101,9 @@ pub(crate) fn real_schur(
         q.as_deref_mut(),
     ) {
         return None;
+    }
+    for j in 0..n {
+        a[j * n..j * n + n].copy_from_slice(&h[j * ld..j * ld + n]);
     }
     if !(wr.iter().all(|v| v.is_finite()) && wi.iter().all(|v| v.is_finite())) {
         return None;
@@ -122,69 +137,98 @@ fn small_reflector(v: &mut [f64; 3], nr: usize) -> f64 {
     tau
 }
 
-/// Reduces the column-major `a` to upper Hessenberg form in place by Householder reflectors
-/// (LAPACK's `dgehd2`), zeroing the entries below the subdiagonal; accumulates the reflectors
-/// into `q` (`q <- q P_i`) when given.
-fn hessenberg(a: &mut [f64], n: usize, mut q: Option<&mut [f64]>) {
-    let mut v = vec![0.0; n];
-    let mut w = vec![0.0; n];
-    for i in 0..n.saturating_sub(2) {
-        let col = i * n;
-        let len = n - i - 1;
-        let (beta, tau) = {
-            let (head, tail) = a[col + i + 1..col + n].split_at_mut(1);
-            reflector(head[0], tail)
-        };
-        if tau == 0.0 {
-            continue;
-        }
-        // v = [1, a[i+2.., i]] on rows i+1..n; column i becomes (beta, 0, ...).
-        v[0] = 1.0;
-        v[1..len].copy_from_slice(&a[col + i + 2..col + n]);
-        a[col + i + 1] = beta;
-        a[col + i + 2..col + n].fill(0.0);
-        let v = &v[..len];
-        // From the right on all rows: A[:, i+1..] -= tau (A[:, i+1..] v) v^T.
-        apply_right(a, n, n, i + 1, v, tau, &mut w);
-        // From the left on rows i+1..: A[i+1.., j] -= tau v (v . A[i+1.., j]).
-        for j in i + 1..n {
-            let c = &mut a[j * n + i + 1..j * n + n];
-            let s: f64 = c.iter().zip(v).map(|(x, y)| x * y).sum();
-            let s = tau * s;
-            for (x, y) in c.iter_mut().zip(v) {
-                *x -= s * y;
-            }
-        }
-        if let Some(q) = q.as_deref_mut() {
-            apply_right(q, n, n, i + 1, v, tau, &mut w);
+/// Reduces the column-major `h` (leading dimension `ld`) to upper Hessenberg form in place by
+/// faer's Householder reduction (`faer::linalg::evd::hessenberg`, blocked and vectorised),
+/// zeroing the entries below the subdiagonal; accumulates the orthogonal factor into `q`
+/// (the identity on entry) when given.
+fn hessenberg(h: &mut [f64], n: usize, ld: usize, q: Option<&mut [f64]>) {
+    use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+    use faer::linalg::{evd::hessenberg as hess, householder};
+    use faer::reborrow::{Reborrow, ReborrowMut};
+    use faer::{Conj, MatMut, Par};
+    if n < 3 {
+        return;
+    }
+    let bs = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
+    let mut factor = faer::Mat::<f64>::zeros(bs, n - 1);
+    let req = StackReq::any_of(&[
+        hess::hessenberg_in_place_scratch::<f64>(n, bs, Par::Seq, Default::default()),
+        householder::apply_block_householder_sequence_on_the_right_in_place_scratch::<f64>(
+            n - 1,
+            bs,
+            n - 1,
+        ),
+    ]);
+    let mut buf = MemBuffer::new(req);
+    let stack = MemStack::new(&mut buf);
+    let mut a = MatMut::from_column_major_slice_with_stride_mut(h, n, n, ld);
+    hess::hessenberg_in_place(
+        a.rb_mut(),
+        factor.as_mut(),
+        Par::Seq,
+        stack,
+        Default::default(),
+    );
+    if let Some(q) = q {
+        let mut qm = MatMut::from_column_major_slice_mut(q, n, n);
+        householder::apply_block_householder_sequence_on_the_right_in_place_with_conj(
+            a.rb().submatrix(1, 0, n - 1, n - 1),
+            factor.as_ref(),
+            Conj::No,
+            qm.rb_mut().submatrix_mut(1, 1, n - 1, n - 1),
+            Par::Seq,
+            stack,
+        );
+    }
+    for j in 0..n {
+        for i in j + 2..n {
+            h[i + j * ld] = 0.0;
         }
     }
 }
 
-/// `m[0..rows, first..first + v.len()] -= tau (m[..] v) v^T` for column-major `m` of leading
-/// dimension `ld`, with the workspace `w` (length at least `rows`).
-fn apply_right(
-    m: &mut [f64],
+/// The reflectors `block` (order, `v2`, `v3`, `tau`; reflector `r` acting on rows
+/// `r, r + 1 (, r + 2)` of the piece) from the left, in order, on the pieces
+/// `h[k0..k0 + len, j..j + L]` of `L` columns: the two rows a reflector passes on to the next
+/// are carried in registers rather than stored and reloaded.
+fn far_columns<const L: usize>(
+    h: &mut [f64],
     ld: usize,
-    rows: usize,
-    first: usize,
-    v: &[f64],
-    tau: f64,
-    w: &mut [f64],
+    j: usize,
+    k0: usize,
+    len: usize,
+    block: &[(usize, f64, f64, f64)],
 ) {
-    let w = &mut w[..rows];
-    w.fill(0.0);
-    for (jj, &vj) in v.iter().enumerate() {
-        let c = &m[(first + jj) * ld..(first + jj) * ld + rows];
-        for (x, y) in w.iter_mut().zip(c) {
-            *x += vj * y;
+    let base = |q: usize| (j + q) * ld + k0;
+    let mut a0 = [0.0; L];
+    let mut a1 = [0.0; L];
+    for q in 0..L {
+        a0[q] = h[base(q)];
+        a1[q] = h[base(q) + 1];
+    }
+    for (r, &(nr, v2, v3, t1)) in block.iter().enumerate() {
+        let (t2, t3) = (t1 * v2, t1 * v3);
+        if nr == 3 {
+            for q in 0..L {
+                let a2 = h[base(q) + r + 2];
+                let sum = a0[q] + v2 * a1[q] + v3 * a2;
+                h[base(q) + r] = a0[q] - sum * t1;
+                a0[q] = a1[q] - sum * t2;
+                a1[q] = a2 - sum * t3;
+            }
+        } else {
+            for q in 0..L {
+                let sum = a0[q] + v2 * a1[q];
+                h[base(q) + r] = a0[q] - sum * t1;
+                a0[q] = a1[q] - sum * t2;
+            }
         }
     }
-    for (jj, &vj) in v.iter().enumerate() {
-        let s = tau * vj;
-        let c = &mut m[(first + jj) * ld..(first + jj) * ld + rows];
-        for (x, y) in c.iter_mut().zip(w.iter()) {
-            *x -= s * y;
+    let r = block.len();
+    for q in 0..L {
+        h[base(q) + r] = a0[q];
+        if r + 1 < len {
+            h[base(q) + r + 1] = a1[q];
         }
     }
 }
@@ -337,13 +381,16 @@ pub(crate) fn standardize(a: f64, b: f64, c: f64, d: f64) -> ([f64; 4], [f64; 4]
     ([a, b, c, d], [a, rt1i, d, rt2i], (cs, sn))
 }
 
-/// LAPACK's `dlahqr` on the upper Hessenberg column-major `h` (`ilo = 0`, `ihi = n - 1`), with
+/// LAPACK's `dlahqr` on the upper Hessenberg column-major `h` (leading dimension `ld`,
+/// `ilo = 0`, `ihi = n - 1`), with
 /// at most `max_sweeps` double-shift sweeps in all: the eigenvalues into `wr`, `wi`, and `h`
 /// overwritten by `T` (its diagonal blocks only unless `want_t`), `z <- z Q` when given.
 /// `false` when the cap is reached.
+#[allow(clippy::too_many_arguments)] // dlahqr's own argument list
 fn hqr(
     h: &mut [f64],
     n: usize,
+    ld: usize,
     want_t: bool,
     max_sweeps: usize,
     wr: &mut [f64],
@@ -353,7 +400,7 @@ fn hqr(
     if n == 0 {
         return true;
     }
-    let at = |i: usize, j: usize| i + j * n;
+    let at = |i: usize, j: usize| i + j * ld;
     // Clear out the trash below the subdiagonal.
     for j in 0..n.saturating_sub(3) {
         h[at(j + 2, j)] = 0.0;
@@ -368,6 +415,8 @@ fn hqr(
     let mut sweeps = 0;
     let mut kdefl = 0;
     let mut i = n - 1;
+    // The reflectors of one block of a sweep: (order, v2, v3, tau).
+    let mut block = [(0usize, 0.0, 0.0, 0.0); SWEEP_BLOCK];
     loop {
         let mut l = 0;
         // Iterate on the active window l..=i until a block of order 1 or 2 splits off.
@@ -496,75 +545,102 @@ fn hqr(
                 }
                 m -= 1;
             }
-            // The double-shift sweep: chase the bulge from row m to the bottom of the window.
-            for k in m..i {
-                let nr = 3.min(i - k + 1);
-                if k > m {
-                    v[..nr].copy_from_slice(&h[at(k, k - 1)..at(k, k - 1) + nr]);
-                }
-                let t1 = small_reflector(&mut v, nr);
-                if k > m {
-                    h[at(k, k - 1)] = v[0];
-                    h[at(k + 1, k - 1)] = 0.0;
-                    if k + 1 < i {
-                        h[at(k + 2, k - 1)] = 0.0;
+            // The double-shift sweep: chase the bulge from row m to the bottom of the window,
+            // in blocks of reflectors. A block's reflectors are applied from the left at once
+            // to the columns right of the bulge's reach (those no reflector of the block reads
+            // or transforms from the right), one contiguous piece of each column at a time,
+            // instead of a row triple across all columns per reflector: every entry sees the
+            // same operations in the same order, so the result is the same bit for bit.
+            let mut k0 = m;
+            while k0 < i {
+                let kend = (k0 + SWEEP_BLOCK).min(i);
+                let near_end = (kend + 1).min(i2);
+                for k in k0..kend {
+                    let nr = 3.min(i - k + 1);
+                    if k > m {
+                        v[..nr].copy_from_slice(&h[at(k, k - 1)..at(k, k - 1) + nr]);
                     }
-                } else if m > l {
-                    // LAPACK's form of h(k, k-1) = -h(k, k-1) (safe when v[1], v[2] underflow).
-                    h[at(k, k - 1)] *= 1.0 - t1;
-                }
-                let v2 = v[1];
-                let t2 = t1 * v2;
-                if nr == 3 {
-                    let v3 = v[2];
+                    let t1 = small_reflector(&mut v, nr);
+                    if k > m {
+                        h[at(k, k - 1)] = v[0];
+                        h[at(k + 1, k - 1)] = 0.0;
+                        if k + 1 < i {
+                            h[at(k + 2, k - 1)] = 0.0;
+                        }
+                    } else if m > l {
+                        // LAPACK's form of h(k, k-1) = -h(k, k-1) (safe when v[1], v[2]
+                        // underflow).
+                        h[at(k, k - 1)] *= 1.0 - t1;
+                    }
+                    let v2 = v[1];
+                    let t2 = t1 * v2;
+                    let v3 = if nr == 3 { v[2] } else { 0.0 };
                     let t3 = t1 * v3;
-                    // From the left: rows k..k+2, columns k..=i2.
-                    for j in k..=i2 {
-                        let c = &mut h[at(k, j)..at(k, j) + 3];
-                        let sum = c[0] + v2 * c[1] + v3 * c[2];
-                        c[0] -= sum * t1;
-                        c[1] -= sum * t2;
-                        c[2] -= sum * t3;
-                    }
-                    // From the right: columns k..k+2, rows i1..=min(k+3, i).
-                    let (c0, c1, c2) = three_columns(h, n, k, i1..(k + 3).min(i) + 1);
-                    for ((x, y), w) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()) {
-                        let sum = *x + v2 * *y + v3 * *w;
-                        *x -= sum * t1;
-                        *y -= sum * t2;
-                        *w -= sum * t3;
-                    }
-                    if let Some(z) = z.as_deref_mut() {
-                        let (c0, c1, c2) = three_columns(z, n, k, 0..n);
+                    block[k - k0] = (nr, v2, v3, t1);
+                    if nr == 3 {
+                        // From the left: rows k..k+2, columns k..=near_end.
+                        for j in k..=near_end {
+                            let c = &mut h[at(k, j)..at(k, j) + 3];
+                            let sum = c[0] + v2 * c[1] + v3 * c[2];
+                            c[0] -= sum * t1;
+                            c[1] -= sum * t2;
+                            c[2] -= sum * t3;
+                        }
+                        // From the right: columns k..k+2, rows i1..=min(k+3, i).
+                        let (c0, c1, c2) = three_columns(h, ld, k, i1..(k + 3).min(i) + 1);
                         for ((x, y), w) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()) {
                             let sum = *x + v2 * *y + v3 * *w;
                             *x -= sum * t1;
                             *y -= sum * t2;
                             *w -= sum * t3;
                         }
-                    }
-                } else if nr == 2 {
-                    for j in k..=i2 {
-                        let c = &mut h[at(k, j)..at(k, j) + 2];
-                        let sum = c[0] + v2 * c[1];
-                        c[0] -= sum * t1;
-                        c[1] -= sum * t2;
-                    }
-                    let (c0, c1) = two_columns(h, n, k, i1..i + 1);
-                    for (x, y) in c0.iter_mut().zip(c1.iter_mut()) {
-                        let sum = *x + v2 * *y;
-                        *x -= sum * t1;
-                        *y -= sum * t2;
-                    }
-                    if let Some(z) = z.as_deref_mut() {
-                        let (c0, c1) = two_columns(z, n, k, 0..n);
+                        if let Some(z) = z.as_deref_mut() {
+                            let (c0, c1, c2) = three_columns(z, n, k, 0..n);
+                            for ((x, y), w) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()) {
+                                let sum = *x + v2 * *y + v3 * *w;
+                                *x -= sum * t1;
+                                *y -= sum * t2;
+                                *w -= sum * t3;
+                            }
+                        }
+                    } else if nr == 2 {
+                        for j in k..=near_end {
+                            let c = &mut h[at(k, j)..at(k, j) + 2];
+                            let sum = c[0] + v2 * c[1];
+                            c[0] -= sum * t1;
+                            c[1] -= sum * t2;
+                        }
+                        let (c0, c1) = two_columns(h, ld, k, i1..i + 1);
                         for (x, y) in c0.iter_mut().zip(c1.iter_mut()) {
                             let sum = *x + v2 * *y;
                             *x -= sum * t1;
                             *y -= sum * t2;
                         }
+                        if let Some(z) = z.as_deref_mut() {
+                            let (c0, c1) = two_columns(z, n, k, 0..n);
+                            for (x, y) in c0.iter_mut().zip(c1.iter_mut()) {
+                                let sum = *x + v2 * *y;
+                                *x -= sum * t1;
+                                *y -= sum * t2;
+                            }
+                        }
                     }
                 }
+                // The block's reflectors from the left on the far columns, rows k0..=last,
+                // four columns at a time (independent chains the processor overlaps).
+                let last = (kend + 1).min(i);
+                let len = last - k0 + 1;
+                let reflectors = &block[..kend - k0];
+                let mut j = near_end + 1;
+                while j + 4 <= i2 + 1 {
+                    far_columns::<4>(h, ld, j, k0, len, reflectors);
+                    j += 4;
+                }
+                while j <= i2 {
+                    far_columns::<1>(h, ld, j, k0, len, reflectors);
+                    j += 1;
+                }
+                k0 = kend;
             }
         }
         if l == i {
@@ -583,8 +659,8 @@ fn hqr(
             (wr[p], wi[p], wr[i], wi[i]) = (ev[0], ev[1], ev[2], ev[3]);
             if want_t {
                 // The rest of T: rows p, i right of the block, columns p, i above it.
-                rotate_rows(h, n, p, i + 1..n, cs, sn);
-                let (c0, c1) = two_columns(h, n, p, 0..p);
+                rotate_rows(h, ld, p, i + 1..n, cs, sn);
+                let (c0, c1) = two_columns(h, ld, p, 0..p);
                 rotate(c0, c1, cs, sn);
             }
             if let Some(z) = z.as_deref_mut() {

@@ -45,7 +45,7 @@
 //! reduction and the double-shift QR iteration of `crate::analysis::schur` are orthogonal
 //! similarity transforms with deflations below `eps` times the neighbouring diagonal, so the
 //! computed eigenvalues are exact for a matrix within `~ dim eps s` of the balanced `A'`,
-//! measured at N = 1..64 below `0.1 dim eps s`): simple eigenvalues are
+//! measured at N = 1..64 below `0.4 dim eps s`): simple eigenvalues are
 //! on the axis when `|Re lambda| <= `[`LINEAR_TOLERANCE`]` * s` (their mirror `-conj(lambda)` is
 //! farther than the cluster radius, so they are on the axis up to their own rounding);
 //! pairs as above, never looser than `Re d^2 <= `[`QUADRATIC_TOLERANCE_FACTOR`]` * dim * eps * s^2`.
