@@ -4,9 +4,10 @@
 //! so that the rows a sweep walks along do not share a few cache sets).
 //!
 //! # Algorithm
-//! * Hessenberg reduction by faer's Householder reduction (`faer::linalg::evd::hessenberg`,
-//!   LAPACK's `dgehrd` with fused, vectorised updates): reflectors `P_i = I - tau v v^T`
-//!   annihilate column `i` below its subdiagonal, `H <- P_i H P_i`.
+//! * Hessenberg reduction by Householder reflectors `P_i = I - tau v v^T` annihilating column
+//!   `i` below its subdiagonal, `H <- P_i H P_i`: faer's (`faer::linalg::evd::hessenberg`,
+//!   fused, vectorised updates) from order `FAER_HESSENBERG_MIN` on, LAPACK's plain `dgehd2`
+//!   below it.
 //! * Double-shift QR sweeps (`dlahqr`): the shifts are the eigenvalues of the trailing `2 x 2`
 //!   block of the active window, with LAPACK's exceptional shifts after every 10 sweeps without
 //!   a deflation (alternately from the bottom and the top of the window). A sweep starts where
@@ -34,6 +35,11 @@
 //! the diagonal blocks of `T` and the eigenvalues are the same bit for bit as with `want_t`,
 //! while the entries of `T` outside the diagonal blocks are left incomplete.
 
+/// From this order on the Hessenberg reduction is faer's (blocked, vectorised); below it the
+/// plain one (`dgehd2`), whose lower set-up cost wins there (measured on the maps: N = 16,
+/// n = 32: the plain one 20 % less CPU time; N = 32, n = 64: faer's 40 % less time; N = 64,
+/// n = 128: faer's 25 % less CPU time).
+const FAER_HESSENBERG_MIN: usize = 48;
 /// Reflectors of a QR sweep applied together to the columns beyond the bulge.
 const SWEEP_BLOCK: usize = 16;
 /// LAPACK's `dlahqr`: sweeps without a deflation before an exceptional shift.
@@ -87,7 +93,11 @@ pub(crate) fn real_schur(
     for j in 0..n {
         h[j * ld..j * ld + n].copy_from_slice(&a[j * n..j * n + n]);
     }
-    hessenberg(&mut h, n, ld, q.as_deref_mut());
+    if n >= FAER_HESSENBERG_MIN {
+        hessenberg(&mut h, n, ld, q.as_deref_mut());
+    } else {
+        hessenberg_householder(&mut h, n, ld, q.as_deref_mut());
+    }
     let mut wr = vec![0.0; n];
     let mut wi = vec![0.0; n];
     if !hqr(
@@ -183,6 +193,74 @@ fn hessenberg(h: &mut [f64], n: usize, ld: usize, q: Option<&mut [f64]>) {
     for j in 0..n {
         for i in j + 2..n {
             h[i + j * ld] = 0.0;
+        }
+    }
+}
+
+/// Reduces the column-major `a` (leading dimension `ld`) to upper Hessenberg form in place by
+/// Householder reflectors
+/// (LAPACK's `dgehd2`), zeroing the entries below the subdiagonal; accumulates the reflectors
+/// into `q` (`q <- q P_i`) when given.
+fn hessenberg_householder(a: &mut [f64], n: usize, ld: usize, mut q: Option<&mut [f64]>) {
+    let mut v = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    for i in 0..n.saturating_sub(2) {
+        let col = i * ld;
+        let len = n - i - 1;
+        let (beta, tau) = {
+            let (head, tail) = a[col + i + 1..col + n].split_at_mut(1);
+            reflector(head[0], tail)
+        };
+        if tau == 0.0 {
+            continue;
+        }
+        // v = [1, a[i+2.., i]] on rows i+1..n; column i becomes (beta, 0, ...).
+        v[0] = 1.0;
+        v[1..len].copy_from_slice(&a[col + i + 2..col + n]);
+        a[col + i + 1] = beta;
+        a[col + i + 2..col + n].fill(0.0);
+        let v = &v[..len];
+        // From the right on all rows: A[:, i+1..] -= tau (A[:, i+1..] v) v^T.
+        apply_right(a, ld, n, i + 1, v, tau, &mut w);
+        // From the left on rows i+1..: A[i+1.., j] -= tau v (v . A[i+1.., j]).
+        for j in i + 1..n {
+            let c = &mut a[j * ld + i + 1..j * ld + n];
+            let s: f64 = c.iter().zip(v).map(|(x, y)| x * y).sum();
+            let s = tau * s;
+            for (x, y) in c.iter_mut().zip(v) {
+                *x -= s * y;
+            }
+        }
+        if let Some(q) = q.as_deref_mut() {
+            apply_right(q, n, n, i + 1, v, tau, &mut w);
+        }
+    }
+}
+
+/// `m[0..rows, first..first + v.len()] -= tau (m[..] v) v^T` for column-major `m` of leading
+/// dimension `ld`, with the workspace `w` (length at least `rows`).
+fn apply_right(
+    m: &mut [f64],
+    ld: usize,
+    rows: usize,
+    first: usize,
+    v: &[f64],
+    tau: f64,
+    w: &mut [f64],
+) {
+    let w = &mut w[..rows];
+    w.fill(0.0);
+    for (jj, &vj) in v.iter().enumerate() {
+        let c = &m[(first + jj) * ld..(first + jj) * ld + rows];
+        for (x, y) in w.iter_mut().zip(c) {
+            *x += vj * y;
+        }
+    }
+    for (jj, &vj) in v.iter().enumerate() {
+        let s = tau * vj;
+        let c = &mut m[(first + jj) * ld..(first + jj) * ld + rows];
+        for (x, y) in c.iter_mut().zip(w.iter()) {
+            *x -= s * y;
         }
     }
 }
