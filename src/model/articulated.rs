@@ -335,7 +335,7 @@ impl Articulated {
     /// Each link has at most one child except the root, so the inward sweep carries the
     /// child's articulated inertia and bias force to its parent in registers rather than in
     /// per-link storage, and the articulated inertias are kept by their six distinct entries
-    /// ([`Sym`], updated by the closed-form congruence of `congruence`).
+    /// (`Sym`, updated by the closed-form congruence of `congruence`).
     ///
     /// Fails only if an articulated inertia is not positive definite (a non-finite state).
     pub fn rhs(&self, x: &[f64], x_dot: &mut [f64], ws: &mut Workspace) -> Result<()> {
