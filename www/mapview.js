@@ -337,14 +337,8 @@ export class MapView {
     const full = direct ? this.levelDirect(links, want.nb, want.nk) : await this.pool.urgently(() => this.runLevel(links, want.nb, want.nk));
     if (direct) performance.mark('linkfish:map-computed');
     else {
-      // A map from the workers is shown in one go, its image and its cells' edges made in
-      // tasks of their own before it, so that an animation running meanwhile keeps its frames.
-      this.render.rasterize(full);
-      await afterPaint();
-      if (this.computed !== key) return;
-      this.render.prepareContour(full);
-      await afterPaint();
-      if (this.computed !== key) return;
+      // A map from the workers is shown in one go, its image and its cells' edges made first.
+      if (!(await this.prepareInSteps(full, key))) return;
     }
     this.render.setContour(full);
     this.ready(full);
@@ -442,13 +436,7 @@ export class MapView {
         tasks.push(task);
         this.bar.set(next.columnsDone / next.nb);
       });
-      if (this.computed !== key) return;
-      this.render.rasterize(next);
-      await afterPaint();
-      if (this.computed !== key) return;
-      this.render.prepareContour(next);
-      await afterPaint();
-      if (this.computed !== key) return;
+      if (this.computed !== key || !(await this.prepareInSteps(next, key))) return;
       full = next;
       this.render.setContour(full);
       this.show(full, `${full.nb} × ${full.nk}`, true);
@@ -502,6 +490,20 @@ export class MapView {
       putColumns(level, task.first, task.step, task.args.b[2], columnsOf(res));
       onTask?.({ ms: res.elapsed, columns: task.args.b[2] });
     });
+  }
+
+  /**
+   * The image and the cells' edges of `level`, each made in a task of its own, so that an
+   * animation running meanwhile keeps its frames; false when a new map was asked for meanwhile
+   * (`key` is no longer the one computed).
+   */
+  async prepareInSteps(level, key) {
+    this.render.rasterize(level);
+    await afterPaint();
+    if (this.computed !== key) return false;
+    this.render.prepareContour(level);
+    await afterPaint();
+    return this.computed === key;
   }
 
   /** The first complete map is on screen. */
