@@ -20,15 +20,22 @@ export async function openPage(browser, { allowed, viewport = { width: 1100, hei
   };
   const transfers = [];
   // A navigation cancels what the document it replaces still had in flight (the icon Chromium
-  // fetches lazily, a worker that was starting): a request issued before the latest main-frame
-  // navigation and failing with net::ERR_ABORTED is the navigation's doing, not the page's.
-  let navigations = 0;
-  const issuedAt = new WeakMap();
+  // fetches lazily, a worker that was starting): a request issued by a document that has since
+  // been replaced, or failing so while the main frame navigates (the new document has issued
+  // nothing yet but the navigation request), with net::ERR_ABORTED is the navigation's doing,
+  // not the page's. The old document lives (and its workers issue requests) until the new one
+  // commits, after the navigation request, so documents are counted by commits: a main-frame
+  // `framenavigated` that follows a main-frame navigation request (a same-document change of
+  // the URL, such as `history.replaceState`, sends no request and replaces nothing). A
+  // navigation request that fails (a download, a refused URL) ends the navigation uncommitted.
+  let documents = 0;
+  let navigating = false;
+  const issuedBy = new WeakMap();
   const isMainNavigation = (req) => {
     try {
       return req.isNavigationRequest() && !req.frame().parentFrame();
     } catch {
-      return false; // a request of a worker has no frame
+      return false; // a request with no frame (a service worker's)
     }
   };
   const context = await browser.newContext({ viewport, javaScriptEnabled, colorScheme, acceptDownloads });
@@ -37,13 +44,14 @@ export async function openPage(browser, { allowed, viewport = { width: 1100, hei
     return route.abort();
   });
   context.on('request', (req) => {
-    if (isMainNavigation(req)) navigations += 1;
-    issuedAt.set(req, navigations);
+    if (isMainNavigation(req)) navigating = true;
+    issuedBy.set(req, documents);
     if (!allowed(req.url())) problem(`request outside the page's origin: ${req.url()}`);
   });
   context.on('requestfailed', (req) => {
     const error = req.failure()?.errorText ?? '?';
-    if (error === 'net::ERR_ABORTED' && (issuedAt.get(req) ?? navigations) < navigations) return;
+    if (isMainNavigation(req)) navigating = false;
+    if (error === 'net::ERR_ABORTED' && (navigating || (issuedBy.get(req) ?? documents) < documents)) return;
     problem(`request failed: ${req.url()} (${error})`);
   });
   context.on('response', (res) => {
@@ -62,6 +70,11 @@ export async function openPage(browser, { allowed, viewport = { width: 1100, hei
     }
   });
   const page = await context.newPage();
+  page.on('framenavigated', (frame) => {
+    if (frame !== page.mainFrame() || !navigating) return;
+    navigating = false;
+    documents += 1;
+  });
   page.on('console', (msg) => {
     if (msg.type() === 'error') problem(`console error: ${msg.text()}`);
   });
