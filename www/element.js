@@ -29,6 +29,7 @@ import { MapView } from './mapview.js';
 import { SharedPool, workerCount } from './scheduler.js';
 import { Progress } from './progress.js';
 import { SnapshotView } from './snapview.js';
+import { buildView } from './viewparts.js';
 
 /** Attributes that carry the state: the explorer URL's keys (the core's, all but `view`). */
 export const STATE_ATTRIBUTES = EMBED_KEYS.filter((name) => name !== 'view');
@@ -76,16 +77,8 @@ export async function ready() {
 // available in this build; adding it here is all an embeddable view needs.
 
 function mapRenderer(host, root, rt) {
-  const plotEl = h('div', { class: 'plot', tabindex: '0', role: 'group', 'aria-label': 'Stability map: click, drag or use the arrow keys (Shift: larger steps) to pick b and k.' });
-  const hoverEl = h('p', { class: 'readout' });
-  const legendEl = h('div', { class: 'legend' });
-  const statusEl = h('p', { class: 'status-line' });
-  root.append(plotEl, hoverEl, legendEl, statusEl);
   const view = new MapView({
-    plotEl,
-    hoverEl,
-    statusEl,
-    legendEl,
+    ...buildView('map', root),
     pool: rt.pool.client(),
     core: rt.core,
     onPick: (b, k, bStep, kStep) => host.pick((s) => rt.core.mapPick(s, b, k, bStep, kStep)),
@@ -101,13 +94,9 @@ function mapRenderer(host, root, rt) {
 }
 
 function eigenRenderer(host, root, rt) {
-  const reEl = h('div', { class: 'plot', 'aria-hidden': 'true' });
-  const imEl = h('div', { class: 'plot', 'aria-hidden': 'true' });
-  const noteEl = h('p', { class: 'readout' });
-  const planeEl = h('div', { class: 'plot', 'aria-hidden': 'true' });
-  const statusEl = h('p', { class: 'status-line' });
-  root.append(reEl, imEl, noteEl, h('p', { class: 'caption' }, 'Current spectrum'), planeEl, statusEl);
-  const view = new EigenView({ reEl, imEl, planeEl, noteEl });
+  const parts = buildView('eigen', root);
+  const { statusEl } = parts;
+  const view = new EigenView(parts);
   const bar = new Progress(statusEl, 'Progress of the eigenvalue sweep');
   const sweeper = rt.pool.client();
   let current = null;
@@ -133,36 +122,15 @@ function eigenRenderer(host, root, rt) {
   };
 }
 
+const RUN_VIEWS = { animation: AnimationView, energy: EnergyView, snapshots: SnapshotView };
+
 /** The three views of a run: `kind` is 'animation', 'energy' or 'snapshots'. */
 function runRenderer(kind) {
   return (host, root, rt) => {
-    const parts = {};
-    let view;
-    if (kind === 'animation') {
-      parts.canvas = h('canvas', { class: 'anim', tabindex: '0', 'aria-label': 'Animation of the chain of ellipses. Space plays or pauses, arrow keys step, Home goes back to the start.' });
-      parts.warnEl = h('p', { class: 'overlap-warning', role: 'alert', hidden: true });
-      parts.playBtn = h('button', { type: 'button', class: 'play', 'aria-pressed': 'false' }, 'Play');
-      parts.backBtn = h('button', { type: 'button', 'aria-label': 'Step back one sample' }, '◀ step');
-      parts.stepBtn = h('button', { type: 'button', 'aria-label': 'Step forward one sample' }, 'step ▶');
-      parts.resetBtn = h('button', { type: 'button' }, 'Reset');
-      parts.timeEl = h('output', {}, 't = 0');
-      parts.scrub = h('input', { type: 'range', min: '0', max: '0', step: '1', value: '0', 'aria-label': 'Time' });
-      parts.infoEl = h('p', { class: 'readout' });
-      root.append(h('div', { class: 'stage' }, parts.canvas, parts.warnEl), h('div', { class: 'controls' }, parts.playBtn, parts.backBtn, parts.stepBtn, parts.resetBtn, parts.timeEl), parts.scrub, parts.infoEl);
-      view = new AnimationView(parts);
-    } else if (kind === 'energy') {
-      parts.plotEl = h('div', { class: 'plot', 'aria-hidden': 'true' });
-      parts.legendEl = h('p', { class: 'legend' });
-      parts.noteEl = h('p', { class: 'readout' });
-      root.append(parts.plotEl, parts.legendEl, parts.noteEl);
-      view = new EnergyView(parts);
-    } else {
-      parts.canvas = h('canvas', { class: 'snap', role: 'img', 'aria-label': `The body at t = ${rt.defaults.snapshotLabels.join(', ')}, each centred on itself, at one scale.` });
-      root.append(parts.canvas);
-      view = new SnapshotView(parts);
-    }
-    const statusEl = h('p', { class: 'status-line' });
-    root.append(statusEl);
+    const parts = buildView(kind, root, { times: rt.defaults.snapshotLabels });
+    const view = new RUN_VIEWS[kind](parts);
+    // Every run view shows the run's progress (on the page, only the animation does).
+    const statusEl = parts.statusEl ?? root.appendChild(h('p', { class: 'status-line' }));
     const bar = new Progress(statusEl, 'Progress of the simulation');
     const simulator = rt.pool.client();
     let current = null;
@@ -213,16 +181,8 @@ function verdictRenderer(host, root, rt) {
 }
 
 function limitRenderer(host, root, rt) {
-  const plotEl = h('div', { class: 'plot', role: 'group', 'aria-label': 'Stable region in the (b, kappa) plane for several N: click to set b and k.' });
-  const hoverEl = h('p', { class: 'readout' });
-  const legendEl = h('div', { class: 'legend' });
-  const statusEl = h('p', { class: 'status-line' });
-  root.append(plotEl, hoverEl, legendEl, statusEl);
   const view = new LimitView({
-    plotEl,
-    statusEl,
-    legendEl,
-    readoutEl: hoverEl,
+    ...buildView('limit', root),
     runner: rt.pool.client(),
     core: rt.core,
     // A click sets b and the uniform k = kappa k_ref(N) of the current N (b alone for N = 1).

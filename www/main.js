@@ -21,6 +21,7 @@ import { Progress } from './progress.js';
 import { SharedPool, workerCount } from './scheduler.js';
 import { bindShare, say, updateShare } from './share.js';
 import { SnapshotView } from './snapview.js';
+import { buildView } from './viewparts.js';
 
 const sameList = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]);
 
@@ -123,13 +124,10 @@ function pick(page, changes) {
  * The map view, on its elements, of the page `pageOf()` (built first, while the wasm compiles:
  * the page's first map needs nothing else; it calls the core only once given a state).
  */
-function buildMap(pageOf, pool) {
+function buildMap(pageOf, pool, parts) {
   let computation = 0;
   return new MapView({
-    plotEl: $('map-plot'),
-    hoverEl: $('map-hover'),
-    statusEl: $('map-status'),
-    legendEl: $('map-legend'),
+    ...parts,
     pool: pool.client(),
     core,
     onPick: (b, k, bStep, kStep) => pick(pageOf(), core.mapPick(pageOf().state, b, k, bStep, kStep)),
@@ -152,39 +150,26 @@ function buildMap(pageOf, pool) {
   });
 }
 
-/** The other views of the page, on their elements. */
-function buildViews(page) {
+/** The other views of the page, on their elements (`parts`, by view). */
+function buildViews(page, parts) {
   const pool = page.runners.pool;
   const views = page.views;
   views.limit = new LimitView({
-    plotEl: $('limit-plot'),
-    statusEl: $('limit-status'),
-    legendEl: $('limit-legend'),
-    readoutEl: $('limit-hover'),
+    ...parts.limit,
     runner: page.runners.limiter,
     core,
     // A click sets b and the uniform k = kappa k_ref(N) of the current N.
     onPick: (b, kappa) => pick(page, core.limitPick(page.state, b, kappa)),
   });
-  views.eigen = new EigenView({ reEl: $('eigen-re'), imEl: $('eigen-im'), planeEl: $('eigen-plane'), noteEl: $('eigen-note') });
+  views.eigen = new EigenView(parts.eigen);
   views.animation = new AnimationView({
-    canvas: $('anim-canvas'),
-    timeEl: $('anim-time'),
-    scrub: $('anim-scrub'),
-    playBtn: $('play'),
-    backBtn: $('step-back'),
-    stepBtn: $('step'),
-    resetBtn: $('reset'),
-    warnEl: $('overlap-warning'),
-    infoEl: $('sim-info'),
+    ...parts.animation,
     onTime: (t) => views.energy?.setCursor(t),
     // While the body moves, one core stays free for drawing it.
     onPlaying: (playing) => pool.keepFree(playing ? 1 : 0),
   });
   views.energy = new EnergyView({
-    plotEl: $('energy-plot'),
-    noteEl: $('energy-note'),
-    legendEl: $('energy-legend'),
+    ...parts.energy,
     onSeek: (t) => {
       views.animation.pause();
       views.animation.seekTime(t);
@@ -193,11 +178,11 @@ function buildViews(page) {
   // One time input a snapshot, labelled by the core's time of it (0, T/3, ...).
   const snapInputs = page.defaults.snapshotLabels.map((label, j) => h('input', { class: 'snap-time', type: 'text', inputmode: 'decimal', spellcheck: 'false', 'aria-label': `snapshot ${j + 1} time (empty: ${label})`, 'aria-describedby': 'err-snap' }));
   $('snap-times').append(...snapInputs);
-  views.snapshots = new SnapshotView({ canvas: $('snap-canvas'), inputs: snapInputs, nearest: (times, t) => core.nearestSample(times, t) });
-  views.animation.setRate(Number($('rate').value));
+  views.snapshots = new SnapshotView({ canvas: parts.snapshots.canvas, inputs: snapInputs, nearest: (times, t) => core.nearestSample(times, t) });
+  views.animation.setRate(Number(parts.animation.rate.value));
   page.progress = {
-    sweep: new Progress($('eigen-status'), 'Progress of the eigenvalue sweep'),
-    simulation: new Progress($('sim-status'), 'Progress of the simulation'),
+    sweep: new Progress(parts.eigen.statusEl, 'Progress of the eigenvalue sweep'),
+    simulation: new Progress(parts.animation.statusEl, 'Progress of the simulation'),
   };
 }
 
@@ -220,7 +205,12 @@ async function main() {
   const workers = workerCount();
   const pool = new SharedPool(null, workers);
   let page = null;
-  const mapView = buildMap(() => page, pool);
+  // Every view's elements at once (the page's layout is final before the first map is drawn).
+  const parts = {};
+  for (const section of document.querySelectorAll('section[data-view]')) {
+    parts[section.dataset.view] = buildView(section.dataset.view, section.querySelector('.view-body'), { page: true });
+  }
+  const mapView = buildMap(() => page, pool, parts.map);
   performance.mark('linkfish:map-view');
   const module = await wasmModule();
   performance.mark('linkfish:compiled');
@@ -246,7 +236,7 @@ async function main() {
   // The first map is drawn and painted before the other views are built and the controls
   // bound (nothing on the page answers a control before data-ready anyway).
   const buildTheRest = () => {
-    buildViews(page);
+    buildViews(page, parts);
     bindControls(page);
     bindShare(page);
     performance.mark('linkfish:views');
