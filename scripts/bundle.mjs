@@ -6,7 +6,7 @@
 //                      instead of one per module); www/env.js stays apart, index.html runs it
 //                      first. scripts/serve.mjs rebuilds it whenever a module is newer.
 //   dist/              a static site any host can serve: index.html, www/ (page.bundle.js,
-//                      env.js, worker.js, theme.css, style.css, favicon.svg), www/pkg/ (linkfish.js,
+//                      env.js, worker.js, theme.css, views.css, style.css, favicon.svg), www/pkg/ (linkfish.js,
 //                      linkfish_bg.wasm), www/vendor/
 //   dist/linkfish.html one self-contained file that also works opened from disk (file://):
 //                      every script and stylesheet inline, the wasm inline as base64
@@ -159,7 +159,7 @@ async function singleFile() {
   const inline = `const LINKFISH_EMBED = { build: 'single-file', scriptUrl: null, wasm: ${JSON.stringify(wasm.toString('base64'))}, worker: ${JSON.stringify(workerCode).replace(/</g, '\\u003c')}, css: '' };\n`;
   const appScript = checkInline('the page bundle', `(function () {\n'use strict';\n${inline}${app.code}\n})();\n`);
   const uplotScript = checkInline('uPlot', read('www/vendor/uPlot.iife.min.js'));
-  const css = `${read('www/vendor/uPlot.min.css')}\n${read('www/theme.css')}\n${read('www/style.css')}`;
+  const css = ['www/vendor/uPlot.min.css', 'www/theme.css', 'www/views.css', 'www/style.css'].map(read).join('\n');
   if (/<\/style/i.test(css)) fail('the stylesheets contain </style');
   const favicon = `data:image/svg+xml;base64,${Buffer.from(read('www/favicon.svg')).toString('base64')}`;
 
@@ -181,6 +181,7 @@ async function singleFile() {
   html = replaceOnce(html, /<link rel="icon" href="www\/favicon\.svg" type="image\/svg\+xml">/, `<link rel="icon" href="${favicon}" type="image/svg+xml">`, 'the icon link');
   html = replaceOnce(html, /[ \t]*<link rel="stylesheet" href="www\/vendor\/uPlot\.min\.css">\n/, '', 'the uPlot stylesheet link');
   html = replaceOnce(html, /[ \t]*<link rel="stylesheet" href="www\/theme\.css">\n/, '', 'the theme stylesheet link');
+  html = replaceOnce(html, /[ \t]*<link rel="stylesheet" href="www\/views\.css">\n/, '', 'the views stylesheet link');
   html = replaceOnce(html, /<link rel="stylesheet" href="www\/style\.css">/, `<style>${css}</style>`, 'the stylesheet link');
   html = replaceOnce(html, /[ \t]*<script defer src="www\/vendor\/uPlot\.iife\.min\.js"><\/script>\n/, '', 'the uPlot script');
   html = replaceOnce(html, /[ \t]*<link rel="preload" href="www\/pkg\/linkfish_bg\.wasm"[^>]*>\n/, '', 'the wasm preload');
@@ -209,7 +210,7 @@ function copyTree(rel, filter = () => true) {
 }
 
 /** The files of www/ that the static site loads (the page's modules are in its bundle). */
-const SITE_FILES = [basename(PAGE_BUNDLE), 'env.js', 'worker.js', 'theme.css', 'style.css', 'favicon.svg'];
+const SITE_FILES = [basename(PAGE_BUNDLE), 'env.js', 'worker.js', 'theme.css', 'views.css', 'style.css', 'favicon.svg'];
 
 function site() {
   rmSync(dist, { recursive: true, force: true });
@@ -244,7 +245,7 @@ async function elementScripts() {
   const app = await bundle('element.js', { env: 'env-embed.js', format: 'esm' });
   const classic = await bundle('element.js', { env: 'env-embed.js' });
   const uplot = read('www/vendor/uPlot.iife.min.js');
-  const css = `${read('www/vendor/uPlot.min.css')}\n${read('www/theme.css')}\n${read('www/element.css')}`;
+  const css = ['www/vendor/uPlot.min.css', 'www/theme.css', 'www/views.css', 'www/element.css'].map(read).join('\n');
   const wasm = readFileSync(join(www, 'pkg', 'linkfish_bg.wasm')).toString('base64');
   const version = JSON.parse(read('package.json')).version;
   const head = (what) =>

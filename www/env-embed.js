@@ -6,7 +6,7 @@
 //   wasm       the wasm as base64 in the all-in-one builds (linkfish-view.inline.js, the single
 //              file), else null: then the bytes are fetched from linkfish_bg.wasm next to the script
 //   worker     the compute worker's bundled code, started from a Blob URL
-//   css        uPlot's stylesheet, theme.css and the element's, for its shadow root
+//   css        uPlot's stylesheet, theme.css, views.css and the element's, for its shadow root
 //   keys       the element's attributes, the core's embedKeys() when it was built
 // and pool.js reaches the workers through this module, as the site's through env.js.
 
@@ -52,7 +52,7 @@ export function newWorker() {
   return new Worker(workerUrl, { name: 'linkfish' });
 }
 
-/** The element's stylesheet text (uPlot's, theme.css, then the element's own). */
+/** The element's stylesheet text (uPlot's, theme.css, views.css, then the element's own). */
 export function stylesheet() {
   return LINKFISH_EMBED.css;
 }
