@@ -140,7 +140,7 @@ export function refinedGrid({ want, current, rows, msPerColumn, workers, budget 
   return null;
 }
 
-/** An empty level of nb x nk cells over the ranges `bRange`, `kRange` (see `runColumns`). */
+/** An empty level of nb x nk cells over the ranges `bRange`, `kRange`, filled by `putColumns`. */
 function newLevel(bRange, kRange, nb, nk) {
   return {
     nb,
@@ -302,16 +302,13 @@ export class MapView {
   /** One rigid ellipse: no joint, so k plays no role; the verdict depends on b alone. */
   computeOneLink() {
     try {
-      const nb = this.render.fullGrid().nb;
-      const bs = centres(this.bRange[0], this.bRange[1], nb);
-      const growth = new Float64Array(nb);
-      const verdict = new Uint8Array(nb);
-      bs.forEach((b, i) => {
+      const level = newLevel(this.bRange, this.kRange, this.render.fullGrid().nb, 1);
+      level.b.forEach((b, i) => {
         const r = this.core.eigen({ links: 1, b });
-        growth[i] = r.growthRate;
-        verdict[i] = Math.max(0, VERDICTS.indexOf(r.verdict));
+        level.growth[i] = r.growthRate;
+        level.verdict[i] = Math.max(0, VERDICTS.indexOf(r.verdict));
+        level.counts[level.verdict[i]]++;
       });
-      const level = { nb, nk: 1, b: bs, k: centres(this.kRange[0], this.kRange[1], 1), growth, verdict, cpu: 0, range: [this.bRange.slice(), this.kRange.slice()] };
       this.ready(level);
       this.status('One rigid ellipse has no joint, so k plays no role: it is unstable (divergence) for b < 1 and stable for b > 1, moving along its major axis.');
     } catch (err) {
@@ -412,11 +409,8 @@ export class MapView {
     putColumns(full, (NEST - 1) / 2, NEST, coarse.nb, coarse);
     this.render.rasterize(full);
     this.render.setContour(full);
-    if (readyAt) this.show(full, `${full.nb} × ${full.nk}`, true);
+    if (readyAt) this.showFull(full);
     else this.ready(full);
-    this.fullSize = { nb: full.nb, nk: full.nk };
-    this.plotEl.dataset.mapGrid = `${full.nb}x${full.nk}`;
-    this.bar.end();
     // The located edges, in the background, where affordable; else after the refinements,
     // on a larger budget.
     const solve = full.cpu / Math.max(1, full.dense);
@@ -439,10 +433,7 @@ export class MapView {
       if (this.computed !== key || !(await this.prepareInSteps(next, key))) return;
       full = next;
       this.render.setContour(full);
-      this.show(full, `${full.nb} × ${full.nk}`, true);
-      this.fullSize = { nb: full.nb, nk: full.nk };
-      this.plotEl.dataset.mapGrid = `${full.nb}x${full.nk}`;
-      this.bar.end();
+      this.showFull(full);
     }
     if (!edges) edges = await this.locatedEdges(links, kMax, solve, REFINE_BUDGET_MS, full.nb);
   }
@@ -506,14 +497,19 @@ export class MapView {
     return this.computed === key;
   }
 
-  /** The first complete map is on screen. */
-  ready(full) {
+  /** A complete map of the current frame on screen (the first, or a refinement of it). */
+  showFull(full) {
     this.fullSize = { nb: full.nb, nk: full.nk };
     if (this.render.level === full) this.statusOf(full, `${full.nb} × ${full.nk}`, true);
     else this.show(full, full.nk === 1 ? `${full.nb} values of b` : `${full.nb} × ${full.nk}`, true);
     this.plotEl.dataset.mapGrid = `${full.nb}x${full.nk}`;
-    this.plotEl.dataset.mapStatus = 'ready';
     this.bar.end();
+  }
+
+  /** The first complete map is on screen. */
+  ready(full) {
+    this.showFull(full);
+    this.plotEl.dataset.mapStatus = 'ready';
     this.onReady?.();
   }
 
@@ -523,13 +519,8 @@ export class MapView {
   }
 
   statusOf(level, label, final) {
-    // The core's counts when the level has them (no pass over the cells here).
-    let counts = level.counts;
-    if (!counts) {
-      counts = [0, 0, 0];
-      const verdict = level.verdict;
-      for (let i = 0; i < verdict.length; i++) counts[verdict[i]]++;
-    }
+    // The core's counts (no pass over the cells here).
+    const { counts } = level;
     const share = (c) => `${Math.round((100 * c) / level.verdict.length)}%`;
     this.status(
       `${final ? 'Map' : 'Refining the map'}: ${label} cells for N = ${this.links}; ` +
@@ -577,50 +568,36 @@ export class MapView {
 
   /** A level computed in one call on this thread (the closed form only: milliseconds). */
   levelDirect(links, nb, nk) {
-    const bs = centres(this.bRange[0], this.bRange[1], nb);
-    const kc = centres(this.kRange[0], this.kRange[1], nk);
+    const level = newLevel(this.bRange, this.kRange, nb, nk);
+    const { b: bs, k: kc } = level;
     const started = performance.now();
     const res = this.core.stabilityMap({ links, b: [bs[0], bs[nb - 1], nb], k: [kc[0], kc[nk - 1], nk], ...this.fluid });
+    // The core's arrays are the level's (no copy on the way to the page's first map).
     const { verdictCounts: counts, maxGrowth } = res.stats;
-    return { nb, nk, b: bs, k: kc, growth: res.growthRate, verdict: res.verdict, counts, maxGrowth, cpu: performance.now() - started, range: [this.bRange.slice(), this.kRange.slice()] };
+    return Object.assign(level, { growth: res.growthRate, verdict: res.verdict, counts, maxGrowth, cpu: performance.now() - started });
   }
 
   async runLevel(links, nb, nk) {
-    const bs = centres(this.bRange[0], this.bRange[1], nb);
-    const kc = centres(this.kRange[0], this.kRange[1], nk);
-    const growth = new Float64Array(nb * nk);
-    const verdict = new Uint8Array(nb * nk);
+    const level = newLevel(this.bRange, this.kRange, nb, nk);
+    const { b: bs, k: kc } = level;
     const workers = this.pool.size;
     // The coupled fluid's columns cost milliseconds each, and far more at the ends of the b
     // range (finer meshes) than in its middle: tasks of a few columns, the costly ends first,
     // keep every worker busy to the end. The closed form's columns are cheap: few tasks.
     const coupled = this.fluid.hydro === 'coupled';
     const parts = coupled ? endsFirst(chunks(nb, Math.ceil(nb / COUPLED_COLUMNS_PER_TASK))) : chunks(nb, nb >= 128 ? workers * 6 : workers);
-    let done = 0;
-    let cpu = 0;
-    const counts = [0, 0, 0];
-    let maxGrowth = 0;
     const tasks = parts.map(([i0, i1]) => ({
       op: 'map',
       i0,
-      i1,
       args: { links, b: [bs[i0], bs[i1 - 1], i1 - i0], k: [kc[0], kc[nk - 1], nk], ...this.fluid },
     }));
     this.say(`Computing the map, ${nb} × ${nk} cells…`);
     await this.pool.runAll(tasks, (task, res) => {
-      const w = task.i1 - task.i0;
-      for (let ik = 0; ik < nk; ik++) {
-        growth.set(res.growthRate.subarray(ik * w, (ik + 1) * w), ik * nb + task.i0);
-        verdict.set(res.verdict.subarray(ik * w, (ik + 1) * w), ik * nb + task.i0);
-      }
-      cpu += res.elapsed;
-      for (let v = 0; v < 3; v++) counts[v] += res.stats.verdictCounts[v];
-      maxGrowth = Math.max(maxGrowth, res.stats.maxGrowth);
-      done += w;
-      this.bar.set(done / nb);
-      this.say(`Computing the map, ${nb} × ${nk} cells: ${Math.round((100 * done) / nb)}%`);
+      putColumns(level, task.i0, 1, task.args.b[2], columnsOf(res));
+      this.bar.set(level.columnsDone / nb);
+      this.say(`Computing the map, ${nb} × ${nk} cells: ${Math.round((100 * level.columnsDone) / nb)}%`);
     });
-    return { nb, nk, b: bs, k: kc, growth, verdict, counts, maxGrowth, cpu, range: [this.bRange.slice(), this.kRange.slice()] };
+    return level;
   }
 
   async runBoundaries(links, count, kMax) {
