@@ -345,14 +345,8 @@ export class MapView {
       await afterPaint();
       if (this.computed !== key) return;
     }
-    const kMax = this.kMax;
     const fine = this.render.edgeColumns();
-    for (const cols of fine > 48 ? [48, fine] : [fine]) {
-      const bnd = await this.runBoundaries(links, cols, kMax);
-      // Drawn once, with the ends of their tracks located (one redraw of the plot less).
-      this.render.setBoundaries(bnd.columns, kMax, { redraw: false });
-      await this.locateTrackEnds(links);
-    }
+    for (const cols of fine > 48 ? [48, fine] : [fine]) await this.drawBoundaries(links, cols, this.kMax);
   }
 
   /**
@@ -452,24 +446,29 @@ export class MapView {
     const cols = Math.min(this.render.edgeColumns(), affordable);
     if (cols < Math.min(fewest, this.render.edgeColumns())) return false;
     this.bar.start();
-    const bnd = await this.runBoundaries(links, cols, kMax);
-    // Drawn once, with the ends of their tracks located (one redraw of the plot less).
-    this.render.setBoundaries(bnd.columns, kMax, { redraw: false });
-    await this.locateTrackEnds(links);
+    await this.drawBoundaries(links, cols, kMax);
     this.bar.end();
     return true;
   }
 
+  /** The edges by continuation in b at `count` columns, drawn once their tracks' ends are located. */
+  async drawBoundaries(links, count, kMax) {
+    const bnd = await this.runBoundaries(links, count, kMax);
+    // Drawn once, with the ends of their tracks located (one redraw of the plot less).
+    this.render.setBoundaries(bnd.columns, kMax, { redraw: false });
+    await this.locateTrackEnds(links);
+  }
+
   /**
    * Computes the columns `progressions` ([first, step, count]: columns first, first + step,
-   * ...) of `level` in the workers, in tasks of about COLUMNS_PER_TASK columns each spread
-   * over the whole progression, calling `onTask({ms, columns})` as each is put in.
+   * ...) of `level` in the workers, in tasks of about `perTask` columns each spread over the
+   * whole progression, calling `onTask({ms, columns})` as each is put in.
    */
-  async runColumns(links, level, progressions, onTask) {
+  async runColumns(links, level, progressions, onTask, perTask = COLUMNS_PER_TASK) {
     const { nk, k } = level;
     const tasks = [];
     for (const [first, step, count] of progressions) {
-      const parts = Math.max(1, Math.ceil(count / COLUMNS_PER_TASK));
+      const parts = Math.max(1, Math.ceil(count / perTask));
       for (let j = 0; j < parts; j++) {
         const f = first + j * step;
         const st = step * parts;
@@ -577,26 +576,21 @@ export class MapView {
     return Object.assign(level, { growth: res.growthRate, verdict: res.verdict, counts, maxGrowth, cpu: performance.now() - started });
   }
 
+  /** A level of nb x nk cells from the workers, one task a chunk of consecutive columns. */
   async runLevel(links, nb, nk) {
     const level = newLevel(this.bRange, this.kRange, nb, nk);
-    const { b: bs, k: kc } = level;
     const workers = this.pool.size;
     // The coupled fluid's columns cost milliseconds each, and far more at the ends of the b
     // range (finer meshes) than in its middle: tasks of a few columns, the costly ends first,
     // keep every worker busy to the end. The closed form's columns are cheap: few tasks.
     const coupled = this.fluid.hydro === 'coupled';
     const parts = coupled ? endsFirst(chunks(nb, Math.ceil(nb / COUPLED_COLUMNS_PER_TASK))) : chunks(nb, nb >= 128 ? workers * 6 : workers);
-    const tasks = parts.map(([i0, i1]) => ({
-      op: 'map',
-      i0,
-      args: { links, b: [bs[i0], bs[i1 - 1], i1 - i0], k: [kc[0], kc[nk - 1], nk], ...this.fluid },
-    }));
     this.say(`Computing the map, ${nb} × ${nk} cells…`);
-    await this.pool.runAll(tasks, (task, res) => {
-      putColumns(level, task.i0, 1, task.args.b[2], columnsOf(res));
+    const chunked = parts.map(([i0, i1]) => [i0, 1, i1 - i0]);
+    await this.runColumns(links, level, chunked, () => {
       this.bar.set(level.columnsDone / nb);
       this.say(`Computing the map, ${nb} × ${nk} cells: ${Math.round((100 * level.columnsDone) / nb)}%`);
-    });
+    }, Infinity);
     return level;
   }
 
