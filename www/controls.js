@@ -206,7 +206,7 @@ export function bindControls(page) {
     apply({ bmin: String(bmin), bmax: String(bmax), kmin: String(kmin), kmax: String(kmax) }, { keys: ['bmin', 'bmax', 'kmin', 'kmax'] });
   });
   // One checkbox for each of the core's views, labelled by its section (`data-label`).
-  const boxes = page.defaults.views.map((view) => h('input', { type: 'checkbox', name: 'view', value: view }));
+  const boxes = page.defaults.views.map((view) => h('input', { type: 'checkbox', name: 'view', value: view, checked: page.state.views.includes(view) }));
   $('view-checks').replaceChildren(...boxes.map((box) => h('label', {}, box, ` ${document.querySelector(`[data-view="${box.value}"]`)?.dataset.label ?? box.value}`)));
   for (const box of boxes) {
     box.addEventListener('change', () => {

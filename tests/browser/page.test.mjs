@@ -441,6 +441,9 @@ test('embed mode shows the chosen views only', async () => {
       assert.equal(await page.locator(selector).isVisible(), visible, `${selector} visible: ${visible}`);
     }
     assert.equal(await verdictOf(page), 'stable');
+    // The (hidden) view checkboxes show the link's views from the start.
+    const checked = await page.locator('input[name="view"]').evaluateAll((boxes) => boxes.filter((b) => b.checked).map((b) => b.value));
+    assert.deepEqual(checked, ['map', 'energy']);
     const full = new URL(await page.getAttribute('#open-full', 'href'));
     assert.equal(full.searchParams.has('embed'), false, 'the link out leaves embed mode');
     await page.screenshot({ path: join(screenshotDir, 'embed.png'), fullPage: true });
