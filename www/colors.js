@@ -36,7 +36,8 @@ export function growthShade(g, gMax) {
 
 export const css = (rgb) => `rgb(${rgb[0]}, ${rgb[1]}, ${rgb[2]})`;
 
-/** The theme's colours and the CSS custom properties (theme.css) that hold them. */
+/** The theme's colours by the custom properties (theme.css) that hold them: the eigenvalues'
+ * real parts and the links in the accent colour, their imaginary parts in the warning colour. */
 const PROPERTY = {
   bg: '--bg',
   fg: '--fg',
@@ -45,9 +46,9 @@ const PROPERTY = {
   panel: '--panel',
   accent: '--accent',
   warn: '--warn',
-  re: '--series-re',
-  im: '--series-im',
-  link: '--link-fill',
+  re: '--accent',
+  im: '--warn',
+  link: '--accent',
   linkAlt: '--link-fill-alt',
   trail: '--trail',
 };
