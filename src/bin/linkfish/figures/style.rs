@@ -2,7 +2,7 @@
 //! colours and the drawing of a link.
 
 use super::*;
-use linkfish::output::VERDICT_RGB;
+use linkfish::output::{CHAIN_RGB, VERDICT_RGB};
 
 /// The result of drawing one plot.
 pub(crate) type Plot = Result<(), Box<dyn std::error::Error>>;
@@ -22,14 +22,14 @@ pub(crate) const fn rgb(c: [u8; 3]) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
 
-// Okabe and Ito's palette, safe for the common colour-vision deficiencies; its sky blue, orange
-// and reddish purple are the verdicts' colours, the core's (`linkfish::output::VERDICT_RGB`), and
-// the long-chains plane's colours are the core's `CHAIN_RGB`.
-pub(crate) const BLUE: RGBColor = RGBColor(0, 114, 178);
+// Okabe and Ito's palette, safe for the common colour-vision deficiencies, as the core lists it:
+// the long-chains colours (`CHAIN_RGB`: orange, bluish green, sky blue, blue, reddish purple,
+// vermillion), of which the verdicts' (`VERDICT_RGB`) are sky blue, orange and reddish purple.
+pub(crate) const BLUE: RGBColor = rgb(CHAIN_RGB[3]);
 
-pub(crate) const VERMILLION: RGBColor = RGBColor(213, 94, 0);
+pub(crate) const VERMILLION: RGBColor = rgb(CHAIN_RGB[5]);
 
-pub(crate) const BLUISH_GREEN: RGBColor = RGBColor(0, 158, 115);
+pub(crate) const BLUISH_GREEN: RGBColor = rgb(CHAIN_RGB[1]);
 
 pub(crate) const SKY_BLUE: RGBColor = rgb(VERDICT_RGB[0]);
 
