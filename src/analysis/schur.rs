@@ -139,9 +139,38 @@ fn reflector(alpha: f64, rest: &mut [f64]) -> (f64, f64) {
     (beta, tau)
 }
 
+/// `2^-500`: the entries of a sweep's 2- or 3-vector whose tail reaches it and whose largest
+/// is at most [`SQUARES_SAFE_MAX`] have a sum of squares that neither overflows nor loses the
+/// tail to underflow.
+const SQUARES_SAFE_MIN: f64 = f64::from_bits((1023 - 500) << 52);
+/// `2^500` (see [`SQUARES_SAFE_MIN`]).
+const SQUARES_SAFE_MAX: f64 = f64::from_bits((1023 + 500) << 52);
+
 /// `dlarfg` for the 2- or 3-vectors of the QR sweeps (`v[..nr]`): `v[0]` becomes `beta`,
 /// `v[1..nr]` the reflector's tail; returns `tau`.
+///
+/// When the entries lie within `[SQUARES_SAFE_MIN, SQUARES_SAFE_MAX]` (always, but for
+/// matrices near the limits of the floating-point range) `|beta| = sqrt(v0^2 + v1^2 + v2^2)`
+/// directly, correctly rounded but for an ulp or two, as `hypot` is, without its cost (a
+/// library call per reflector, several per cent of an N = 64 solve) or the scaling of
+/// [`reflector`]; otherwise by [`reflector`].
 fn small_reflector(v: &mut [f64; 3], nr: usize) -> f64 {
+    let alpha = v[0];
+    let x2 = if nr == 3 { v[2] } else { 0.0 };
+    let tail = v[1].abs().max(x2.abs());
+    if tail >= SQUARES_SAFE_MIN && tail.max(alpha.abs()) <= SQUARES_SAFE_MAX {
+        let beta = -(alpha * alpha + v[1] * v[1] + x2 * x2)
+            .sqrt()
+            .copysign(alpha);
+        let tau = (beta - alpha) / beta;
+        let inv = 1.0 / (alpha - beta);
+        v[1] *= inv;
+        if nr == 3 {
+            v[2] *= inv;
+        }
+        v[0] = beta;
+        return tau;
+    }
     let (beta, tau) = reflector(v[0], &mut v[1..nr]);
     v[0] = beta;
     tau

@@ -552,17 +552,20 @@ fn judge_reduced(
         }
         i
     }
-    // Only eigenvalues whose real parts are within `radius` can be: in the order of the real
-    // part, each is compared with the following ones up to that distance (the same pairs, in
-    // O(n log n) plus their number rather than O(n^2)).
-    let mut by_re: Vec<usize> = (0..n).collect();
-    by_re.sort_by(|&x, &y| ev[x].re.total_cmp(&ev[y].re));
-    for (p, &i) in by_re.iter().enumerate() {
-        for &j in &by_re[p + 1..] {
-            if ev[j].re - ev[i].re > radius {
+    // Only eigenvalues whose imaginary parts are within `radius` can be: in the order of the
+    // imaginary part, each is compared with the following ones up to that distance (the same
+    // pairs, in O(n log n) plus their number rather than O(n^2)). The imaginary part, not the
+    // real one: where the verdict matters most nearly every eigenvalue is on the axis, all
+    // their real parts within `radius` of each other, while their frequencies are spread. The
+    // distance (a `hypot`) is taken only when the real parts are within `radius` as well.
+    let mut by_im: Vec<usize> = (0..n).collect();
+    by_im.sort_by(|&x, &y| ev[x].im.total_cmp(&ev[y].im));
+    for (p, &i) in by_im.iter().enumerate() {
+        for &j in &by_im[p + 1..] {
+            if ev[j].im - ev[i].im > radius {
                 break;
             }
-            if (ev[i] - ev[j]).norm() <= radius {
+            if (ev[j].re - ev[i].re).abs() <= radius && (ev[i] - ev[j]).norm() <= radius {
                 let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
                 parent[ri] = rj;
             }
