@@ -93,6 +93,15 @@ pub const INVERSE_ITERATIONS: usize = 8;
 /// `eta'' delta^2 / 2`).
 pub const FREQUENCY_TOLERANCE: f64 = 1e-4;
 
+/// Margin of [`KreinPencil::energy_definite`], relative to the unit diagonal of the scaled
+/// Hessian `D H D`: the Cholesky factorisation that certifies `H > 0` is run on
+/// `D H D - (c + ENERGY_MARGIN) I`, `c` the rounding bound of the factorisation itself. It
+/// covers the rounding of `H` (formed from `M0^-1`, `B` and `D`, and then scaled) and keeps the
+/// certified cells away from the edge of definiteness, where the slowest mode's frequency
+/// tends to 0 (near `b = 1`, say). At N = 64 the smallest eigenvalue of `D H D` is ~2e-9 of
+/// its largest at `b = 1.01` and ~1e-7 at `b = 1.5`.
+pub const ENERGY_MARGIN: f64 = 1e-10;
+
 /// The Hamiltonian form `(H, J)` of the linearisation of one body geometry (see the module
 /// docs), with `H` affine in a uniform stiffness added to the linearisation's own.
 #[derive(Debug, Clone)]
@@ -240,6 +249,43 @@ impl KreinPencil {
             h[(start + j, start + j)] += k;
         }
         h
+    }
+
+    /// Whether `H(k)` ([`KreinPencil::hessian_uniform`]) is certified positive definite: then
+    /// `E` has a strict minimum at the equilibrium (the energy-Casimir method), the
+    /// eigenvalues of `J H` (those of `A'(k)`) are all on the imaginary axis and semisimple
+    /// (`J H` is similar to the skew-symmetric `H^(1/2) J H^(1/2)`), and the linearisation is
+    /// stable; and so it is for every larger uniform stiffness, since `H(k') = H(k) + (k' - k)
+    /// P` with `P` the (positive semidefinite) projection on the `theta` block.
+    ///
+    /// The test: `H` is scaled to unit diagonal (`D H D`, `D = diag(H)^(-1/2)`, a congruence,
+    /// so that its inertia is kept; a non-positive diagonal entry is a failure), and the
+    /// Cholesky factorisation of `D H D - c I` must run to completion with positive pivots,
+    /// `c = gamma_(n+1) / (1 - gamma_(n+1)) tr(D H D) + `[`ENERGY_MARGIN`] (`gamma_m = m u /
+    /// (1 - m u)`, `u` the unit roundoff): by Rump's theorem ("Verification of positive
+    /// definiteness", BIT 46, 2006) the success of the floating-point factorisation of `A - c
+    /// I` with `c` at least that trace term proves `A` positive definite. `O(n^3 / 3)` flops
+    /// (about a thirtieth of a dense eigen-solve of `A'`), less when it fails early.
+    pub fn energy_definite(&self, k: f64) -> bool {
+        let mut h = self.hessian_uniform(k);
+        let n = h.nrows();
+        let mut d = Vec::with_capacity(n);
+        for i in 0..n {
+            let x = h[(i, i)];
+            if !(x.is_finite() && x > 0.0) {
+                return false;
+            }
+            d.push(1.0 / x.sqrt());
+        }
+        for c in 0..n {
+            for r in 0..n {
+                h[(r, c)] *= d[r] * d[c];
+            }
+        }
+        let u = 0.5 * f64::EPSILON;
+        let gamma = (n + 1) as f64 * u / (1.0 - (n + 1) as f64 * u);
+        let shift = gamma / (1.0 - gamma) * h.trace() + ENERGY_MARGIN;
+        cholesky_succeeds(&mut h, shift)
     }
 
     /// The canonical Poisson matrix `J` of the scaled coordinates.
@@ -424,6 +470,37 @@ fn real_times(a: &DMatrix<f64>, x: &DVector<Complex<f64>>) -> DVector<Complex<f6
     y
 }
 
+/// Whether the plain (right-looking, column by column) Cholesky factorisation of `a - shift I`
+/// (formed first, in floating point) runs to completion with positive, finite pivots; `a`
+/// (symmetric, only its lower triangle read) is overwritten by the factor.
+fn cholesky_succeeds(a: &mut DMatrix<f64>, shift: f64) -> bool {
+    let n = a.nrows();
+    for i in 0..n {
+        a[(i, i)] -= shift;
+    }
+    for j in 0..n {
+        let pivot = a[(j, j)];
+        if !(pivot.is_finite() && pivot > 0.0) {
+            return false;
+        }
+        let l = pivot.sqrt();
+        a[(j, j)] = l;
+        for r in j + 1..n {
+            a[(r, j)] /= l;
+        }
+        for c in j + 1..n {
+            let lc = a[(c, j)];
+            if lc == 0.0 {
+                continue;
+            }
+            for r in c..n {
+                a[(r, c)] -= a[(r, j)] * lc;
+            }
+        }
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -434,6 +511,50 @@ mod tests {
     fn sorted(mut ev: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
         ev.sort_by(|a, b| a.im.total_cmp(&b.im).then(a.re.total_cmp(&b.re)));
         ev
+    }
+
+    #[test]
+    fn energy_definite_is_the_inertia_of_the_scaled_hessian() {
+        // Beyond b = 1 the energy-Casimir Hessian is definite (every k), below it has one or
+        // two negative eigenvalues; the certificate must say so wherever the smallest
+        // eigenvalue of D H D is clearly on one side, and a certified k must be stable for the
+        // dense test there and at every larger k.
+        let mut certified = 0;
+        for links in [2, 3, 4, 8, 16] {
+            let top = 4.0 * crate::limit::k_ref(links);
+            for b in [0.2, 0.6, 0.95, 1.02, 1.2, 1.5] {
+                let line = crate::boundary::KLine::new(links, b).unwrap();
+                let form = line.pencil();
+                for i in 0..12 {
+                    let k = top * i as f64 / 11.0;
+                    let mut h = form.hessian_uniform(k);
+                    let n = h.nrows();
+                    let d: Vec<f64> = (0..n).map(|i| 1.0 / h[(i, i)].abs().sqrt()).collect();
+                    for r in 0..n {
+                        for c in 0..n {
+                            h[(r, c)] *= d[r] * d[c];
+                        }
+                    }
+                    let e = nalgebra::SymmetricEigen::new(h).eigenvalues;
+                    let definite = form.energy_definite(k);
+                    let at = format!("N={links} b={b} k={k}: eigenvalues of D H D {e:?}");
+                    if e.min() > 1e-8 * e.max() {
+                        assert!(definite, "{at}");
+                    }
+                    if e.min() < 0.0 {
+                        assert!(!definite, "{at}");
+                    }
+                    assert_eq!(definite, b > 1.0, "{at}");
+                    if definite {
+                        certified += 1;
+                        for kk in [k, 1.3 * k, 3.0 * k] {
+                            assert!(line.judge(kk).unwrap().0.is_stable(), "{at}, k' = {kk}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(certified > 100, "{certified}");
     }
 
     #[test]

@@ -477,7 +477,8 @@ fn judge_mu(mu: &[Complex<f64>], tol: f64) -> (Verdict, f64) {
 pub struct SweepStats {
     /// Cells judged by the dense eigen-solve ([`KLine::judge`] / [`KLine::spectrum`]).
     pub dense: usize,
-    /// Cells between two stable anchors found stable without an eigen-solve.
+    /// Cells found stable without an eigen-solve: between two stable anchors, or where the
+    /// energy is certified definite ([`SweepStats::energy_definite`]).
     pub stable_between: usize,
     /// Unstable cells whose growth rate came from refining the unstable eigenvalues of the
     /// neighbouring anchors (one factorisation of the quadratic pencil per tracked eigenvalue).
@@ -493,6 +494,11 @@ pub struct SweepStats {
     /// modes of a soft chain, whose frequencies all grow like `k^(1/2)`; not counted again in
     /// the total).
     pub gaps_scaled: usize,
+    /// Of the stable cells found without an eigen-solve, those at or beyond the first
+    /// stiffness of their column where the Hessian of the energy-Casimir function is certified
+    /// positive definite ([`crate::krein::KreinPencil::energy_definite`]; not counted again in
+    /// the total).
+    pub energy_definite: usize,
 }
 
 impl SweepStats {
@@ -503,6 +509,7 @@ impl SweepStats {
         self.closed_form += o.closed_form;
         self.gaps_verified += o.gaps_verified;
         self.gaps_scaled += o.gaps_scaled;
+        self.energy_definite += o.energy_definite;
     }
 }
 
@@ -723,6 +730,15 @@ struct Anchor {
 
 /// The cells of one map column (one `b`, N >= 4) by dense anchors and inference between them.
 ///
+/// 0. Where the Hessian `H(k)` of the energy-Casimir function is certified positive definite
+///    ([`crate::krein::KreinPencil::energy_definite`]) the linearisation is stable (every
+///    eigenvalue on the imaginary axis, semisimple), and so it is at every larger `k` (`H`
+///    grows with `k` by a positive semidefinite term): the cells from the first such one on
+///    are stable without an eigen-solve. That first cell is found by bisection over the
+///    column (`O(log m)` Cholesky factorisations of size 2N, each about a thirtieth of a dense
+///    solve); the column `b > 1` (`m1 > m2`) is definite at every `k` and needs no dense cell
+///    at all, and below `b = 1` `H` has one or two negative eigenvalues at every `k` (one
+///    failed factorisation a column). The cells before it are swept as follows.
 /// 1. Every [`ANCHOR_SPACING`]-th cell (and the last) is judged by the dense test and keeps its
 ///    whole spectrum; a column that starts at `k = 0` (free joints, a degenerate spectrum that
 ///    no gap can be inferred from) starts its anchors again at the next cell.
@@ -816,6 +832,43 @@ impl ColumnSweep {
 
     /// Verdicts and growth rates of the cells `ks` (increasing) into `out`.
     pub fn run(&self, ks: &[f64], out: &mut [(Verdict, f64)]) -> Result<SweepStats> {
+        let from = self.definite_from(ks);
+        let mut stats = self.sweep(&ks[..from], &mut out[..from])?;
+        out[from..].fill((Verdict::Stable, 0.0));
+        stats.stable_between += ks.len() - from;
+        stats.energy_definite += ks.len() - from;
+        Ok(stats)
+    }
+
+    /// The first index of `ks` (increasing) from which on the energy is certified definite
+    /// (step 0 of the type's docs), `ks.len()` if none: the last cell is tried first (were it
+    /// not certified, no earlier one could be in exact arithmetic, `H` growing with `k`), then
+    /// the first, then bisection between a cell that failed and one that passed. Every cell
+    /// from the returned one on is stable whatever the other probes said: the one returned
+    /// passed, and definiteness there implies it at every larger `k`.
+    fn definite_from(&self, ks: &[f64]) -> usize {
+        let m = ks.len();
+        let form = self.line.pencil();
+        if m == 0 || !form.energy_definite(ks[m - 1]) {
+            return m;
+        }
+        if form.energy_definite(ks[0]) {
+            return 0;
+        }
+        let (mut failed, mut passed) = (0, m - 1);
+        while passed - failed > 1 {
+            let mid = failed + (passed - failed) / 2;
+            if form.energy_definite(ks[mid]) {
+                passed = mid;
+            } else {
+                failed = mid;
+            }
+        }
+        passed
+    }
+
+    /// Steps 1 to 3 of the type's docs on the cells `ks` (increasing).
+    fn sweep(&self, ks: &[f64], out: &mut [(Verdict, f64)]) -> Result<SweepStats> {
         let mut stats = SweepStats::default();
         let m = ks.len();
         if m == 0 {
@@ -1646,6 +1699,32 @@ mod tests {
             );
             eprintln!("N={links}: {stats:?} of {cells}");
         }
+    }
+
+    #[test]
+    fn columns_of_definite_energy_equal_the_dense_map_without_eigen_solves() {
+        // Beyond b = 1 the energy-Casimir Hessian is definite at every k (k = 0 included):
+        // whole columns are stable without a dense cell, from k = 0 as the benchmark's grids
+        // and over cell centres as the page's, and they equal the dense map.
+        for (links, rows) in [(4, 97), (8, 65), (16, 65), (32, 33), (64, 33)] {
+            let top = 4.0 * crate::limit::k_ref(links);
+            let h = top / rows as f64;
+            for k in [(0.0, top, rows), (0.5 * h, top - 0.5 * h, rows)] {
+                let stats = sweep_equals_dense(links, (1.01, 1.5, 3), k);
+                assert_eq!(stats.dense, 0, "N={links}: {stats:?}");
+                assert_eq!(stats.energy_definite, 3 * rows, "N={links}: {stats:?}");
+            }
+        }
+        // Across b = 1: the columns below it are swept, those beyond it need no eigen-solve.
+        let mut total = SweepStats::default();
+        for (links, rows) in [(4, 97), (16, 65), (64, 33)] {
+            let top = 2.0 * crate::limit::k_ref(links);
+            let stats = sweep_equals_dense(links, (0.9, 1.1, 5), (0.0, top, rows));
+            eprintln!("N={links}: {stats:?} of {}", 5 * rows);
+            assert!(stats.energy_definite >= 2 * rows, "N={links}: {stats:?}");
+            total.add(stats);
+        }
+        assert!(total.dense > 0 && total.tracked > 0, "{total:?}");
     }
 
     #[test]
