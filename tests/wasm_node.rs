@@ -298,7 +298,7 @@ fn url_state_parses_and_round_trips() {
     let out =
         wasm::parse_state("?n=3&b=0.25&k=0.8&theta0=0.01,-0.02&t=100&embed&b=%3Cimg%20src=x%3E")
             .unwrap();
-    let state = get(&out, "state");
+    let state: wasm::State = get(&out, "state").unchecked_into();
     assert_eq!(get(&state, "links").as_f64(), Some(3.0));
     // A page state has no view of its own (an element's has, parseEmbed).
     assert!(get(&out, "view").is_undefined());
@@ -612,7 +612,7 @@ fn presets_and_defaults_come_from_the_core() {
         .collect();
     assert_eq!(labels, ["0", "T/3", "2T/3", "T"]);
     // The rules of the page's controls: a new N keeps kappa, the coupled fluid gets a gap.
-    let state = get(&defaults, "state");
+    let state: wasm::State = get(&defaults, "state").unchecked_into();
     let c = wasm::links_changes(state.clone(), "3", 0.4)
         .map_err(message)
         .unwrap();
@@ -629,15 +629,16 @@ fn presets_and_defaults_come_from_the_core() {
     let e = message(wasm::hydro_changes(state.clone(), "exact").unwrap_err());
     assert!(e.contains("hydro"), "{e}");
     // The k that the views of uniform k mark: the mean of per-joint values, none for one link.
-    let per_joint = get(&wasm::parse_state("n=3&k=0.2,0.6").unwrap(), "state");
+    let per_joint = get(&wasm::parse_state("n=3&k=0.2,0.6").unwrap(), "state").unchecked_into();
     assert_eq!(wasm::k_mark(per_joint).map_err(message).unwrap(), Some(0.4));
-    let one = get(&wasm::parse_state("n=1").unwrap(), "state");
+    let one = get(&wasm::parse_state("n=1").unwrap(), "state").unchecked_into();
     assert_eq!(wasm::k_mark(one).map_err(message).unwrap(), None);
     // Each URL key's text as the controls show it, uniform joint values as one value.
     let three = get(
         &wasm::parse_state("n=3&k=0.8,0.8&theta0=0.01,-0.02").unwrap(),
         "state",
-    );
+    )
+    .unchecked_into();
     let values = wasm::state_values(three).map_err(message).unwrap();
     assert_eq!(get(&values, "k").as_string().as_deref(), Some("0.8"));
     assert_eq!(

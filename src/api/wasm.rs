@@ -19,6 +19,7 @@ use crate::simulate;
 use crate::stability;
 use js_sys::{Float64Array, Uint32Array};
 use serde::de::DeserializeOwned;
+use std::collections::BTreeMap;
 use wasm_bindgen::prelude::*;
 
 /// Installs the panic hook (runs once when the module is instantiated).
@@ -123,11 +124,7 @@ pub fn limits() -> Result<JsValue, JsError> {
             crate::map::SOLVES_PER_CONTINUED_COLUMN,
         ),
     ];
-    result(
-        &table
-            .into_iter()
-            .collect::<std::collections::BTreeMap<_, _>>(),
-    )
+    by_key(table)
 }
 
 /// `minGap(b)`: the smallest gap between neighbouring tips that `hydro: "coupled"` accepts at
@@ -467,7 +464,7 @@ pub fn defaults() -> Result<JsValue, JsError> {
 /// long-chains view, the `k` slider) mark for a state ([`crate::state::PageState::k_mark`]: `k`,
 /// or the mean of per-joint values); `undefined` for one link.
 #[wasm_bindgen(js_name = kMark)]
-pub fn k_mark(state: JsValue) -> Result<Option<f64>, JsError> {
+pub fn k_mark(state: State) -> Result<Option<f64>, JsError> {
     Ok(page_state(state)?.k_mark())
 }
 
@@ -476,7 +473,7 @@ pub fn k_mark(state: JsValue) -> Result<Option<f64>, JsError> {
 /// the arguments of `eigen`, `Simulation` / `simulate` and `eigenSweep` (`sweep` is `null`
 /// below 2 links, which have no `k` to sweep).
 #[wasm_bindgen(js_name = stateRequests)]
-pub fn state_requests(state: JsValue) -> Result<JsValue, JsError> {
+pub fn state_requests(state: State) -> Result<JsValue, JsError> {
     let s = page_state(state)?;
     #[derive(serde::Serialize)]
     struct Requests {
@@ -484,11 +481,10 @@ pub fn state_requests(state: JsValue) -> Result<JsValue, JsError> {
         simulation: SimulationRequest,
         sweep: Option<SweepRequest>,
     }
-    let sweep = if s.links >= 2 {
-        Some(s.sweep_request().map_err(js_error)?)
-    } else {
-        None
-    };
+    let sweep = (s.links >= 2)
+        .then(|| s.sweep_request())
+        .transpose()
+        .map_err(js_error)?;
     result(&Requests {
         eigen: s.eigen_request(),
         simulation: s.simulation_request(),
@@ -499,7 +495,7 @@ pub fn state_requests(state: JsValue) -> Result<JsValue, JsError> {
 /// `runSamples(state)`: the samples of a state's run as the page draws it
 /// ([`crate::state::PageState::run_samples`]).
 #[wasm_bindgen(js_name = runSamples)]
-pub fn run_samples(state: JsValue) -> Result<usize, JsError> {
+pub fn run_samples(state: State) -> Result<usize, JsError> {
     Ok(page_state(state)?.run_samples())
 }
 
@@ -507,7 +503,7 @@ pub fn run_samples(state: JsValue) -> Result<usize, JsError> {
 /// kMax}`, the `k` axis of `eigenSweep` ([`crate::state::PageState::sweep_axis`]) and the
 /// `kMax` of `stableIntervals` ([`crate::state::PageState::k_search`]).
 #[wasm_bindgen(js_name = sweepGrid)]
-pub fn sweep_grid(state: JsValue) -> Result<JsValue, JsError> {
+pub fn sweep_grid(state: State) -> Result<JsValue, JsError> {
     let req = page_state(state)?.sweep_request().map_err(js_error)?;
     #[derive(serde::Serialize)]
     #[serde(rename_all = "camelCase")]
@@ -525,7 +521,7 @@ pub fn sweep_grid(state: JsValue) -> Result<JsValue, JsError> {
 /// of the state: `undefined` for the empty text (the core's snapshot); throws the core's
 /// message for anything but a time of the run ([`crate::state::PageState::snapshot_time`]).
 #[wasm_bindgen(js_name = snapshotTime)]
-pub fn snapshot_time(state: JsValue, j: usize, text: &str) -> Result<Option<f64>, JsError> {
+pub fn snapshot_time(state: State, j: usize, text: &str) -> Result<Option<f64>, JsError> {
     page_state(state)?.snapshot_time(j, text).map_err(js_error)
 }
 
@@ -534,21 +530,21 @@ pub fn snapshot_time(state: JsValue, j: usize, text: &str) -> Result<Option<f64>
 /// ([`crate::state::PageState::map_pick`]).
 #[wasm_bindgen(js_name = mapPick)]
 pub fn map_pick(
-    state: JsValue,
+    state: State,
     b: f64,
     k: f64,
     b_step: f64,
     k_step: f64,
 ) -> Result<JsValue, JsError> {
-    changes(page_state(state)?.map_pick(b, k, b_step, k_step))
+    by_key(page_state(state)?.map_pick(b, k, b_step, k_step))
 }
 
 /// `limitPick(state, b, kappa)`: the URL keys a click at `(b, kappa)` on the long-chains view
 /// sets, `{b, k}` with `k = kappa k_ref(N)` (`{b}` for one link)
 /// ([`crate::state::PageState::limit_pick`]).
 #[wasm_bindgen(js_name = limitPick)]
-pub fn limit_pick(state: JsValue, b: f64, kappa: f64) -> Result<JsValue, JsError> {
-    changes(page_state(state)?.limit_pick(b, kappa))
+pub fn limit_pick(state: State, b: f64, kappa: f64) -> Result<JsValue, JsError> {
+    by_key(page_state(state)?.limit_pick(b, kappa))
 }
 
 /// `roundToStep(x, step)`: `x` rounded for a control of resolution `step`, as picked points are
@@ -565,49 +561,56 @@ pub fn nearest_sample(times: &[f64], t: f64) -> usize {
     simulate::nearest_sample(times, t)
 }
 
-/// A state object as `parseState` returns it.
-fn page_state(state: JsValue) -> Result<crate::state::PageState, JsError> {
-    serde_wasm_bindgen::from_value(state).map_err(|e| JsError::new(&format!("invalid state: {e}")))
+#[wasm_bindgen]
+extern "C" {
+    /// A state object as `parseState` returns it (`PageState` in `linkfish.d.ts`), checked by
+    /// each function it is passed to.
+    #[wasm_bindgen(typescript_type = "PageState")]
+    #[derive(Clone)]
+    pub type State;
 }
 
-/// URL keys to change as one object, `null` for a key reset to its default.
-fn changes(c: crate::state::Changes) -> Result<JsValue, JsError> {
-    result(&c.into_iter().collect::<std::collections::BTreeMap<_, _>>())
+/// A [`State`] read as the core's page state.
+fn page_state(state: State) -> Result<crate::state::PageState, JsError> {
+    serde_wasm_bindgen::from_value(state.into())
+        .map_err(|e| JsError::new(&format!("invalid state: {e}")))
+}
+
+/// Values by name as one object (URL keys to change: `null` for a key reset to its default).
+fn by_key<K: Ord + serde::Serialize, V: serde::Serialize>(
+    pairs: impl IntoIterator<Item = (K, V)>,
+) -> Result<JsValue, JsError> {
+    result(&pairs.into_iter().collect::<BTreeMap<_, _>>())
 }
 
 /// `linksChanges(state, text, lastK)`: the URL keys that follow typing `text` as the number of
 /// links ([`crate::state::PageState::links_changes`]): `{n, k, theta0}` and `kmax` while the
 /// map shows the default `k` range.
 #[wasm_bindgen(js_name = linksChanges)]
-pub fn links_changes(state: JsValue, text: &str, last_k: f64) -> Result<JsValue, JsError> {
-    changes(page_state(state)?.links_changes(text, last_k))
+pub fn links_changes(state: State, text: &str, last_k: f64) -> Result<JsValue, JsError> {
+    by_key(page_state(state)?.links_changes(text, last_k))
 }
 
 /// `hydroChanges(state, hydro)`: the URL keys that follow choosing the fluid model `hydro`
 /// ([`crate::state::PageState::hydro_changes`]).
 #[wasm_bindgen(js_name = hydroChanges)]
-pub fn hydro_changes(state: JsValue, hydro: &str) -> Result<JsValue, JsError> {
+pub fn hydro_changes(state: State, hydro: &str) -> Result<JsValue, JsError> {
     let hydro = crate::params::Hydro::parse(hydro).map_err(js_error)?;
-    changes(page_state(state)?.hydro_changes(hydro))
+    by_key(page_state(state)?.hydro_changes(hydro))
 }
 
 /// `stateValues(state)`: the text of each URL key for a state, as its control shows it
 /// ([`crate::state::PageState::values`]): `{n, b, k, theta0, speed, t, ...}`, `k` and `theta0`
 /// one value when uniform and absent for one link.
 #[wasm_bindgen(js_name = stateValues)]
-pub fn state_values(state: JsValue) -> Result<JsValue, JsError> {
-    let values = page_state(state)?.values();
-    result(
-        &values
-            .into_iter()
-            .collect::<std::collections::BTreeMap<_, _>>(),
-    )
+pub fn state_values(state: State) -> Result<JsValue, JsError> {
+    by_key(page_state(state)?.values())
 }
 
 /// `stateToQuery(state)`: the query string (without `?`) for a state object as returned by
 /// `parseState`; the state is validated by parsing the result again.
 #[wasm_bindgen(js_name = stateToQuery)]
-pub fn state_to_query(state: JsValue) -> Result<String, JsError> {
+pub fn state_to_query(state: State) -> Result<String, JsError> {
     let query = page_state(state)?.to_query();
     let (_, errors) = crate::state::PageState::parse(&query);
     match errors.first() {

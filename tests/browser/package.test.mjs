@@ -50,6 +50,9 @@ test('npm pack gives a tarball with the API, the element, the wasm and their typ
   for (const name of ['eigen', 'stabilityMap', 'parseState', 'parseEmbed', 'Simulation']) assert.match(types, new RegExp(`\\b${name}\\b`), `linkfish.d.ts declares ${name}`);
   // The state's type, declared from the core's serde type (the element's LinkfishState is it).
   assert.match(types, /export interface PageState \{[\s\S]*?\btEnd: number;[\s\S]*?\bhydro\?: Hydro;/);
+  // The functions of a state take it as that type.
+  assert.match(types, /export function kMark\(state: PageState\)/);
+  assert.doesNotMatch(types, /\bstate: any\b/);
   assert.match(readFileSync(join(app, 'node_modules', 'linkfish', 'linkfish-view.d.ts'), 'utf8'), /LinkfishState = linkfish\.PageState;/);
   const bytes = statSync(tarball).size;
   const unpacked = JSON.parse(npm(['pack', join(repoRoot, 'dist', 'npm'), '--dry-run', '--json'], work))[0];
