@@ -1,6 +1,7 @@
 // The chain of ellipses as the simulation views draw it: sample lookups in a run and one pose
 // drawn on a canvas. Every point drawn is one the core returned (poses, hinges, tips and
 // centroids of the run's samples); nothing is interpolated or derived here.
+import { widthOf } from './format.js';
 
 /** Index of the last sample at or before time `t` (samples sorted by time). */
 export function sampleAt(times, t) {
@@ -36,7 +37,7 @@ export function overlapsAt(run, i) {
  */
 export function fitCanvas(canvas, cssHeight) {
   const dpr = window.devicePixelRatio || 1;
-  const w = Math.max(200, Math.floor(canvas.clientWidth || 480));
+  const w = widthOf(canvas, 200, 480);
   const hgt = cssHeight(w);
   if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(hgt * dpr)) {
     canvas.width = Math.round(w * dpr);

@@ -3,7 +3,7 @@
 // current k, and the current spectrum in the complex plane. uPlot draws every plot.
 /* global uPlot */
 import { axisStyle, HUES, plotBase, theme, vline } from './colors.js';
-import { fmt } from './format.js';
+import { fmt, widthOf } from './format.js';
 
 function axes(th, xLabel, yLabel) {
   const common = axisStyle(th);
@@ -33,10 +33,6 @@ export class EigenView {
     this.spectrum = null;
     this.plots = {};
     this.bands = [];
-  }
-
-  width(el) {
-    return Math.max(240, Math.floor(el.clientWidth || 400));
   }
 
   /**
@@ -79,7 +75,7 @@ export class EigenView {
     const make = (el, key, label, color) => {
       const values = s[key];
       const opts = {
-        width: this.width(el),
+        width: widthOf(el),
         height: 190,
         ...plotBase(),
         scales: {
@@ -165,7 +161,7 @@ export class EigenView {
     const xr = Math.max(reMax * 1.25, imMax * 0.3, 0.05);
     const yr = Math.max(imMax * 1.2, reMax * 0.3, 0.05);
     const opts = {
-      width: this.width(this.planeEl),
+      width: widthOf(this.planeEl),
       height: 230,
       legend: { show: false },
       cursor: { drag: { x: false, y: false, setScale: false } },
@@ -206,7 +202,7 @@ export class EigenView {
   resize() {
     for (const [key, el] of [['re', this.reEl], ['im', this.imEl], ['plane', this.planeEl]]) {
       const p = this.plots[key];
-      if (p && p.width !== this.width(el)) p.setSize({ width: this.width(el), height: p.height });
+      if (p && p.width !== widthOf(el)) p.setSize({ width: widthOf(el), height: p.height });
     }
   }
 

@@ -3,7 +3,7 @@
 // the cursor is an element over the plot, moved (not the plot redrawn) at every frame.
 /* global uPlot */
 import { axisStyle, plotBase, theme, vline } from './colors.js';
-import { fmt } from './format.js';
+import { fmt, widthOf } from './format.js';
 
 const COMPARISON_COLOURS = (th) => [th.warn, th.trail, '#cc79a7'];
 
@@ -85,7 +85,7 @@ export class EnergyView {
     }
     const common = axisStyle(th);
     const opts = {
-      width: this.width(),
+      width: widthOf(this.plotEl),
       height: 220,
       ...plotBase(),
       scales: {
@@ -129,13 +129,9 @@ export class EnergyView {
     if (sit !== null && sit !== undefined) vline(u, u.valToPos(sit, 'x', true), th.warn, 1.5, [4, 3]);
   }
 
-  width() {
-    return Math.max(240, Math.floor(this.plotEl.clientWidth || 400));
-  }
-
   resize() {
-    if (this.plot && this.width() !== this.plot.width) {
-      this.plot.setSize({ width: this.width(), height: this.plot.height });
+    if (this.plot && widthOf(this.plotEl) !== this.plot.width) {
+      this.plot.setSize({ width: widthOf(this.plotEl), height: this.plot.height });
       this.setCursor(this.cursor);
     }
   }

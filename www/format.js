@@ -40,6 +40,11 @@ export function h(tag, props = {}, ...children) {
   return el;
 }
 
+/** The CSS width to draw `el` at: its own, at least `min` (`fallback` while it has none). */
+export function widthOf(el, min = 240, fallback = 400) {
+  return Math.max(min, Math.floor(el.clientWidth || fallback));
+}
+
 /** The message of anything thrown. */
 export function messageOf(err) {
   if (err instanceof Error) return err.message;

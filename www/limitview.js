@@ -6,7 +6,7 @@
 // curves in data coordinates.
 /* global uPlot */
 import { axisStyle, css, plotBase, theme } from './colors.js';
-import { fmt, h } from './format.js';
+import { fmt, h, widthOf } from './format.js';
 import { Progress } from './progress.js';
 
 /** Largest N of the ladder extrapolated in the page (a 32-link ladder takes about 2 s). */
@@ -153,16 +153,12 @@ export class LimitView {
     this.statusEl.textContent = text;
   }
 
-  width() {
-    return Math.max(280, Math.floor(this.plotEl.clientWidth || 600));
-  }
-
   build() {
     const th = theme();
     this.u?.destroy();
     const common = axisStyle(th);
     const opts = {
-      width: this.width(),
+      width: widthOf(this.plotEl, 280, 600),
       height: 320,
       ...plotBase(),
       scales: {
@@ -194,7 +190,7 @@ export class LimitView {
   }
 
   resize() {
-    this.u?.setSize({ width: this.width(), height: 320 });
+    this.u?.setSize({ width: widthOf(this.plotEl, 280, 600), height: 320 });
   }
 
   hover(u) {

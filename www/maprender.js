@@ -5,7 +5,7 @@
 // mapview.js's; this module only draws what it is given.
 /* global uPlot */
 import { axisStyle, cellColor, css, growthShade, plotBase, theme, VERDICTS } from './colors.js';
-import { fmt, h } from './format.js';
+import { fmt, h, widthOf } from './format.js';
 
 /** Shade steps of the cell colours (precomputed per verdict). */
 const SHADES = 1024;
@@ -95,7 +95,7 @@ export class MapRenderer {
   }
 
   size() {
-    const width = Math.max(260, Math.floor(this.plotEl.clientWidth || 480));
+    const width = widthOf(this.plotEl, 260, 480);
     // Narrow screens get a taller map, so that the plot area stays near square.
     const height = Math.round(Math.min(560, Math.max(260, width < 520 ? width * 0.95 : width * 0.62)));
     return { width, height };
