@@ -50,15 +50,11 @@ export class EigenView {
     this.buildSweepPlots();
   }
 
+  /** No sweep (one link): the plots of k are removed, `note` says why. */
   clearSweep(note) {
     this.sweep = null;
     this.series = null;
-    for (const key of ['re', 'im']) {
-      this.plots[key]?.destroy();
-      delete this.plots[key];
-    }
-    this.reEl.hidden = true;
-    this.imEl.hidden = true;
+    this.buildSweepPlots();
     this.noteEl.textContent = note;
   }
 
@@ -68,9 +64,9 @@ export class EigenView {
       this.plots[key]?.destroy();
       delete this.plots[key];
     }
+    this.reEl.hidden = !this.series;
+    this.imEl.hidden = !this.series;
     if (!this.series) return;
-    this.reEl.hidden = false;
-    this.imEl.hidden = false;
     const s = this.series;
     const make = (el, key, label, color) => {
       const values = s[key];
