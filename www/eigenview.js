@@ -3,7 +3,7 @@
 // current k, and the current spectrum in the complex plane. uPlot draws every plot.
 /* global uPlot */
 import { axisStyle, HUES, plotBase, theme, vline } from './colors.js';
-import { fmt } from './format.js';
+import { fmt, widthOf } from './format.js';
 
 function axes(th, xLabel, yLabel) {
   const common = axisStyle(th);
@@ -35,10 +35,6 @@ export class EigenView {
     this.bands = [];
   }
 
-  width(el) {
-    return Math.max(240, Math.floor(el.clientWidth || 400));
-  }
-
   /**
    * A sweep result from the worker (eigenSweep's {k, rankedRe, rankedIm, ...} with the
    * core's stable intervals, or its intervalsError).
@@ -54,15 +50,11 @@ export class EigenView {
     this.buildSweepPlots();
   }
 
+  /** No sweep (one link): the plots of k are removed, `note` says why. */
   clearSweep(note) {
     this.sweep = null;
     this.series = null;
-    for (const key of ['re', 'im']) {
-      this.plots[key]?.destroy();
-      delete this.plots[key];
-    }
-    this.reEl.hidden = true;
-    this.imEl.hidden = true;
+    this.buildSweepPlots();
     this.noteEl.textContent = note;
   }
 
@@ -72,14 +64,14 @@ export class EigenView {
       this.plots[key]?.destroy();
       delete this.plots[key];
     }
+    this.reEl.hidden = !this.series;
+    this.imEl.hidden = !this.series;
     if (!this.series) return;
-    this.reEl.hidden = false;
-    this.imEl.hidden = false;
     const s = this.series;
     const make = (el, key, label, color) => {
       const values = s[key];
       const opts = {
-        width: this.width(el),
+        width: widthOf(el),
         height: 190,
         ...plotBase(),
         scales: {
@@ -165,7 +157,7 @@ export class EigenView {
     const xr = Math.max(reMax * 1.25, imMax * 0.3, 0.05);
     const yr = Math.max(imMax * 1.2, reMax * 0.3, 0.05);
     const opts = {
-      width: this.width(this.planeEl),
+      width: widthOf(this.planeEl),
       height: 230,
       legend: { show: false },
       cursor: { drag: { x: false, y: false, setScale: false } },
@@ -206,7 +198,7 @@ export class EigenView {
   resize() {
     for (const [key, el] of [['re', this.reEl], ['im', this.imEl], ['plane', this.planeEl]]) {
       const p = this.plots[key];
-      if (p && p.width !== this.width(el)) p.setSize({ width: this.width(el), height: p.height });
+      if (p && p.width !== widthOf(el)) p.setSize({ width: widthOf(el), height: p.height });
     }
   }
 
