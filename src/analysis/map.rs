@@ -761,8 +761,11 @@ struct Anchor {
 ///    of the fastest refined eigenvalue ([`KIND_MARGIN`]).
 /// 3. Any other gap gets further dense anchors: the two cells about the place where its
 ///    spectrum is predicted to change (`ColumnSweep::split`: a zero of `det A'`, or where the
-///    growth rate extrapolates to 0), or its middle cell, down to adjacent cells. The
-///    placement changes only how many cells are solved densely, never a verdict.
+///    growth rate extrapolates to 0); or, where an unstable eigenvalue moved by more than its
+///    neighbourhood allows, the cell as far from the end nearer to its neighbour as the
+///    neighbourhood there still reaches (`approach_cut`: divergence tails); or its middle
+///    cell, down to adjacent cells. The placement changes only how many cells are solved
+///    densely, never a verdict.
 ///
 /// The stable intervals of [`crate::boundary`] decide which cells are stable, but not the kind
 /// of the others: `det A' < 0` proves an odd number of real pairs, not that one of them grows
@@ -925,7 +928,22 @@ impl ColumnSweep {
             } else {
                 None
             };
-            let cuts = predicted.clone().unwrap_or_else(|| vec![(i + j) / 2]);
+            // A gap whose unstable eigenvalue came too near its nearest neighbour (its mirror
+            // image, its conjugate) is cut where the neighbourhood would still hold it; its
+            // parts keep the gap's own `predict`.
+            let approach = predicted
+                .is_none()
+                .then(|| approach_cut(a, b, i, j, ks))
+                .flatten();
+            let cuts = predicted
+                .clone()
+                .or_else(|| approach.map(|c| vec![c]))
+                .unwrap_or_else(|| vec![(i + j) / 2]);
+            let children_predict = if approach.is_some() {
+                predict
+            } else {
+                predicted.is_none()
+            };
             let mut from = i;
             for &c in cuts.iter().chain([&j]) {
                 if c != j {
@@ -934,7 +952,7 @@ impl ColumnSweep {
                     anchors[c] = Some(an);
                     stats.dense += 1;
                 }
-                stack.push((from, c, predicted.is_none()));
+                stack.push((from, c, children_predict));
                 from = c;
             }
         }
@@ -1168,6 +1186,68 @@ impl ColumnSweep {
         }
         Ok(Some((cells, !verified.is_empty(), scaled)))
     }
+}
+
+/// Keeps `approach_cut` inside the neighbourhood it aims for: the cut is placed where the
+/// model predicts this fraction of the largest move that the neighbourhood allows.
+pub const APPROACH_SAFETY: f64 = 0.8;
+
+/// Where a gap `(i, j)` whose anchors have the same unstable eigenvalues in number, but one of
+/// which moves between them by more than half its distance to its nearest neighbour (so that
+/// `match_spectra` refuses it), gets its next dense anchor: near the end where that distance
+/// `2 q` is smaller, at the last cell whose move the neighbourhood there still holds, when
+/// that is nearer than the middle. `None` otherwise (the caller halves the gap).
+///
+/// Near the place where such an eigenvalue meets its neighbour (a divergence just past its
+/// onset and its mirror image, both `~ sqrt(k - k*)`; a flutter eigenvalue near a collision
+/// with its conjugate or its mirror), `q^2` is close to affine in `k`. With `q^2` interpolated
+/// between the anchors and the move taken as the change of `q`, the move from the near end
+/// (`q_a < q_b`, say) stays within the neighbourhood `q_a` while `q <= 2 q_a`, that is up to
+/// the fraction `t = 3 q_a^2 / (q_b^2 - q_a^2)` of the gap (times [`APPROACH_SAFETY`]). A
+/// divergence tail then costs dense cells at distances growing fourfold from its onset
+/// rather than at every halving. Like [`ColumnSweep::split`] this only places dense cells:
+/// every cell is still judged densely or inferred between two dense anchors.
+fn approach_cut(a: &Anchor, b: &Anchor, i: usize, j: usize, ks: &[f64]) -> Option<usize> {
+    if j - i < 4
+        || a.unstable.is_empty()
+        || a.unstable.len() != b.unstable.len()
+        || a.det_sign != b.det_sign
+    {
+        return None;
+    }
+    let nearest = |s: &[Complex<f64>], z: Complex<f64>| {
+        s.iter()
+            .filter(|&&w| w != z)
+            .map(|w| (w - z).norm())
+            .fold(f64::INFINITY, f64::min)
+    };
+    // The first unstable eigenvalue whose move exceeds its neighbourhood: `t` from `a`'s end
+    // (`from_a`) or from `b`'s.
+    let (t, from_a) = a.unstable.iter().find_map(|&za| {
+        let zb = b
+            .unstable
+            .iter()
+            .copied()
+            .min_by(|x, y| (x - za).norm().total_cmp(&(y - za).norm()))?;
+        let (qa, qb) = (0.5 * nearest(&a.all, za), 0.5 * nearest(&b.all, zb));
+        if !(qa.is_finite() && qb.is_finite()) || (zb - za).norm() <= qa.min(qb) {
+            return None;
+        }
+        let (near, far) = (qa.min(qb), qa.max(qb));
+        let t = APPROACH_SAFETY * 3.0 * near * near / (far * far - near * near);
+        (t.is_finite() && t < 0.5).then_some((t, qa < qb))
+    })?;
+    let (ka, kb) = (ks[i], ks[j]);
+    let inside = &ks[i + 1..j];
+    let c = if from_a {
+        // The last cell at most `t` of the gap from `a` (the first cell if none is).
+        let k = ka + t * (kb - ka);
+        i + inside.partition_point(|&x| x <= k).max(1)
+    } else {
+        let k = kb - t * (kb - ka);
+        (i + 1 + inside.partition_point(|&x| x < k)).min(j - 1)
+    };
+    (c > i && c < j && c != (i + j) / 2).then_some(c)
 }
 
 /// The last three converged values `(k, lambda)` of an eigenvalue followed through a gap (the
@@ -1725,6 +1805,64 @@ mod tests {
             total.add(stats);
         }
         assert!(total.dense > 0 && total.tracked > 0, "{total:?}");
+    }
+
+    #[test]
+    fn approach_cuts_are_near_the_end_where_the_neighbour_is_near() {
+        // A divergence `lambda` with its mirror image `-lambda` and one frequency on the axis,
+        // growing tenfold across a gap of 32 cells: `q = lambda`, cut at `t = 0.8 * 3 / 99`
+        // of the gap from the small end, cell 1 of 32; the same gap reversed is cut at 31.
+        let anchor = |l: f64| Anchor {
+            verdict: Verdict::Divergence,
+            growth: l,
+            scale: 1.0,
+            unstable: vec![Complex::new(l, 0.0)],
+            all: vec![
+                Complex::new(l, 0.0),
+                Complex::new(-l, 0.0),
+                Complex::new(0.0, 0.5),
+                Complex::new(0.0, -0.5),
+            ],
+            det_sign: -1.0,
+        };
+        let ks: Vec<f64> = (0..=32).map(|i| i as f64).collect();
+        let (small, large) = (anchor(1e-3), anchor(1e-2));
+        assert_eq!(approach_cut(&small, &large, 0, 32, &ks), Some(1));
+        assert_eq!(approach_cut(&large, &small, 0, 32, &ks), Some(31));
+        // A slower approach (q doubling) is cut further in: t = 0.8 * 3 / 3 = 0.8 >= 1/2 is
+        // no better than halving, so no cut.
+        assert_eq!(approach_cut(&anchor(1e-3), &anchor(2e-3), 0, 32, &ks), None);
+        // q growing fourfold: t = 0.8 * 3 / 15 = 0.16 of the gap, cell 5.
+        assert_eq!(
+            approach_cut(&anchor(1e-3), &anchor(4e-3), 0, 32, &ks),
+            Some(5)
+        );
+        // Within the neighbourhood (no refusal to explain) or of another count: no cut.
+        assert_eq!(
+            approach_cut(&anchor(1e-3), &anchor(1.5e-3), 0, 32, &ks),
+            None
+        );
+        let mut other = anchor(1e-2);
+        other.unstable.clear();
+        assert_eq!(approach_cut(&small, &other, 0, 32, &ks), None);
+    }
+
+    #[test]
+    fn divergence_tails_equal_the_dense_map() {
+        // Columns from inside the stable window across its divergence end (det A' = 0 at
+        // (1 - b^2) k_ref roughly) deep into the divergence: the tail just past the onset,
+        // where the real pair moves by more than its distance to its mirror image, is cut by
+        // `approach_cut`.
+        for (links, b, rows) in [
+            (8, (0.2, 0.7, 4), 129),
+            (16, (0.2, 0.6, 3), 129),
+            (64, (0.2, 0.5, 2), 65),
+        ] {
+            let k_ref = crate::limit::k_ref(links);
+            let stats = sweep_equals_dense(links, b, (0.6 * k_ref, 2.0 * k_ref, rows));
+            eprintln!("N={links}: {stats:?} of {}", b.2 * rows);
+            assert!(stats.tracked > stats.dense, "N={links}: {stats:?}");
+        }
     }
 
     #[test]
