@@ -604,6 +604,11 @@ fn presets_and_defaults_come_from_the_core() {
         .filter_map(|v| v.as_string())
         .collect();
     assert_eq!(verdicts, ["stable", "divergence", "flutter"]);
+    let hydros = JSON::stringify(&get(&defaults, "hydros")).unwrap();
+    assert_eq!(
+        String::from(hydros),
+        r#"[["decoupled","the paper's"],["coupled","exact potential flow"]]"#
+    );
     let chains = js_sys::Array::from(&get(&defaults, "chainPalette"));
     assert_eq!(chains.length() as usize, linkfish::output::CHAIN_RGB.len());
     let labels: Vec<String> = js_sys::Array::from(&get(&defaults, "snapshotLabels"))

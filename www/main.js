@@ -229,6 +229,8 @@ async function main() {
   $('slider-n').max = String(limits.maxLinksPage);
   $('n-hint').textContent = `1 to ${limits.maxLinksPage}`;
   $('b-hint').textContent = `${limits.bMin} to ${limits.bMax}`;
+  // The core's added-mass models, the paper's first.
+  $('in-hydro').replaceChildren(...page.defaults.hydros.map(([name, summary]) => h('option', { value: name }, `${name} (${summary})`)));
 
   page.runners = { pool, sweeper: pool.client(), simulator: pool.client(), comparer: pool.client(), limiter: pool.client() };
 

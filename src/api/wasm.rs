@@ -429,8 +429,9 @@ pub fn presets() -> Result<JsValue, JsError> {
 /// the verdicts' names and colours by verdict code ([`crate::output::VERDICTS`],
 /// [`crate::output::VERDICT_RGB`]) and the long-chains view's chain colours
 /// ([`crate::output::CHAIN_RGB`]), and the labels of the snapshots' times
-/// ([`crate::simulate::snapshot_label`]: `0`, `T/3`, ...): `{state, keys, views, defaultViews,
-/// verdicts, palette, chainPalette, snapshotLabels}`.
+/// ([`crate::simulate::snapshot_label`]: `0`, `T/3`, ...), and the added-mass models as
+/// `[name, summary]` ([`crate::params::Hydro::ALL`]): `{state, keys, views, defaultViews,
+/// verdicts, palette, chainPalette, snapshotLabels, hydros}`.
 #[wasm_bindgen]
 pub fn defaults() -> Result<JsValue, JsError> {
     use crate::state::{DEFAULT_VIEWS, KEYS, PageState, VIEWS};
@@ -445,6 +446,7 @@ pub fn defaults() -> Result<JsValue, JsError> {
         palette: &'static [[u8; 3]; 3],
         chain_palette: &'static [[u8; 3]; 6],
         snapshot_labels: Vec<String>,
+        hydros: [[&'static str; 2]; 2],
     }
     result(&Defaults {
         state: PageState::default(),
@@ -457,6 +459,7 @@ pub fn defaults() -> Result<JsValue, JsError> {
         snapshot_labels: (0..crate::simulate::SNAPSHOTS)
             .map(|j| crate::simulate::snapshot_label(j, None))
             .collect(),
+        hydros: crate::params::Hydro::ALL.map(|h| [h.as_str(), h.summary()]),
     })
 }
 

@@ -203,6 +203,17 @@ pub enum Hydro {
 }
 
 impl Hydro {
+    /// Every added-mass model, the paper's first (the page's choice of them).
+    pub const ALL: [Hydro; 2] = [Hydro::Decoupled, Hydro::Coupled];
+
+    /// What the model is, in a few words, for a choice between them.
+    pub fn summary(self) -> &'static str {
+        match self {
+            Hydro::Decoupled => "the paper's",
+            Hydro::Coupled => "exact potential flow",
+        }
+    }
+
     /// The option's spelling on the command line, in JavaScript and in URLs.
     pub fn as_str(self) -> &'static str {
         match self {
