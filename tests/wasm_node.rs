@@ -617,21 +617,22 @@ fn presets_and_defaults_come_from_the_core() {
         .collect();
     assert_eq!(labels, ["0", "T/3", "2T/3", "T"]);
     // The rules of the page's controls: a new N keeps kappa, the coupled fluid gets a gap.
-    let state: wasm::State = get(&defaults, "state").unchecked_into();
-    let c = wasm::links_changes(state.clone(), "3", 0.4)
+    let default_state = get(&defaults, "state");
+    let state = || -> wasm::State { default_state.clone().unchecked_into() };
+    let c = wasm::links_changes(state(), "3", 0.4)
         .map_err(message)
         .unwrap();
     assert_eq!(get(&c, "k").as_string().as_deref(), Some("0.8"));
     assert_eq!(get(&c, "kmax").as_string().as_deref(), Some("3"));
-    let c = wasm::links_changes(state.clone(), "x", 0.4)
+    let c = wasm::links_changes(state(), "x", 0.4)
         .map_err(message)
         .unwrap();
     assert!(get(&c, "k").is_null());
-    let c = wasm::hydro_changes(state.clone(), "coupled")
+    let c = wasm::hydro_changes(state(), "coupled")
         .map_err(message)
         .unwrap();
     assert_eq!(get(&c, "gap").as_string().as_deref(), Some("0.1"));
-    let e = message(wasm::hydro_changes(state.clone(), "exact").unwrap_err());
+    let e = message(wasm::hydro_changes(state(), "exact").unwrap_err());
     assert!(e.contains("hydro"), "{e}");
     // The k that the views of uniform k mark: the mean of per-joint values, none for one link.
     let per_joint = get(&wasm::parse_state("n=3&k=0.2,0.6").unwrap(), "state").unchecked_into();
@@ -655,7 +656,7 @@ fn presets_and_defaults_come_from_the_core() {
         Some("decoupled")
     );
     // The eigenvalue view's sweep (cell centres of k in [0, 2]) and a typed snapshot time.
-    let grid = wasm::sweep_grid(state.clone()).map_err(message).unwrap();
+    let grid = wasm::sweep_grid(state()).map_err(message).unwrap();
     let k: Vec<f64> = js_sys::Array::from(&get(&grid, "k"))
         .iter()
         .filter_map(|v| v.as_f64())
@@ -667,18 +668,18 @@ fn presets_and_defaults_come_from_the_core() {
     );
     assert_eq!(get(&grid, "kMax").as_f64(), Some(2.0));
     assert_eq!(
-        wasm::snapshot_time(state.clone(), 0, "")
+        wasm::snapshot_time(state(), 0, "")
             .map_err(message)
             .unwrap(),
         None
     );
     assert_eq!(
-        wasm::snapshot_time(state.clone(), 0, "7")
+        wasm::snapshot_time(state(), 0, "7")
             .map_err(message)
             .unwrap(),
         Some(7.0)
     );
-    let e = message(wasm::snapshot_time(state, 1, "51").unwrap_err());
+    let e = message(wasm::snapshot_time(state(), 1, "51").unwrap_err());
     assert!(
         e.contains("snapshot 2") && e.contains("from 0 to 50"),
         "{e}"

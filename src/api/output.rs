@@ -152,11 +152,6 @@ impl<T: Element> Serialize for Array<T> {
     }
 }
 
-/// The fluid fields every result of a model carries.
-fn hydro_of(model: &Model) -> &'static str {
-    model.hydro().as_str()
-}
-
 /// The spectrum of steady swimming (`linkfish eig`, `eigen()`), the paper's Sec. 3.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[cfg_attr(target_arch = "wasm32", serde(rename_all = "camelCase"))]
@@ -198,7 +193,7 @@ impl SpectrumResult {
             links: model.links(),
             b: model.b(),
             k: Array::list(model.stiffness().to_vec()),
-            hydro: hydro_of(model),
+            hydro: model.hydro().as_str(),
             gap: model.gap(),
             eigenvalues: Array::of_items(&eigenvalue_pairs(s)),
             growth_rate: s.growth_rate,
@@ -646,7 +641,7 @@ impl AddedMassResult {
             links: model.links(),
             b: model.b(),
             gap: model.gap(),
-            hydro: hydro_of(model),
+            hydro: model.hydro().as_str(),
             theta: Array::list(theta),
             added_mass: Array::new(&[m.nrows(), m.ncols()], rows),
         }

@@ -569,7 +569,6 @@ extern "C" {
     /// A state object as `parseState` returns it (`PageState` in `linkfish.d.ts`), checked by
     /// each function it is passed to.
     #[wasm_bindgen(typescript_type = "PageState")]
-    #[derive(Clone)]
     pub type State;
 }
 
