@@ -1,8 +1,8 @@
 // The stability map's drawing (the paper's Figs. 3 and 5): the growth rate shaded per cell, the
 // verdicts told apart by hue, the stable region's edges over the cells, the current point, the
-// hover readout and the pointer and keyboard picking. uPlot draws the axes; the cell raster, the
-// curves and the marker are drawn here on uPlot's canvas. What to compute, and when, is
-// mapview.js's; this module only draws what it is given.
+// hover readout, the status line and the pointer and keyboard picking. uPlot draws the axes;
+// the cell raster, the curves and the marker are drawn here on uPlot's canvas. What to compute,
+// and when, is mapview.js's; this module only draws what it is given.
 /* global uPlot */
 import { axisStyle, cellColor, css, growthShade, plotBase, theme, VERDICTS } from './colors.js';
 import { fmt, h, widthOf } from './format.js';
@@ -63,18 +63,20 @@ function raster(level) {
 
 export class MapRenderer {
   /**
-   * `plotEl`: the plot's container; `hoverEl`, `legendEl`: the readout and the legend;
+   * `plotEl`: the plot's container; `hoverEl`, `legendEl`, `statusEl`: the readout, the legend
+   * and the status line;
    * `describe(b, k)`: the hover line for (b, k); `onPick(b, k, bStep, kStep)`: the user picked
    * a point (click, drag or arrow keys), with the resolution of the gesture; `core`: the wasm
    * API, for the edges' tracks (boundaryTracks). The view may be built before the core starts:
    * until the first `setFrame` its frame is the unit square, with nothing drawn in it.
    */
-  constructor({ plotEl, hoverEl, legendEl, describe, onPick, core }) {
+  constructor({ plotEl, hoverEl, legendEl, statusEl, describe, onPick, core }) {
     const [links, bRange, kRange] = [0, [0, 1], [0, 1]];
     this.core = core;
     this.plotEl = plotEl;
     this.hoverEl = hoverEl;
     this.legendEl = legendEl;
+    this.statusEl = statusEl;
     this.describe = describe;
     this.onPick = onPick;
     this.links = links;
@@ -224,6 +226,23 @@ export class MapRenderer {
 
   redraw() {
     this.u.redraw(false, false);
+  }
+
+  status(text, isError = false) {
+    this.statusEl.textContent = text;
+    this.statusEl.classList.toggle('error-text', isError);
+  }
+
+  /** The status line of a map of `label` cells, complete (`final`) or being refined. */
+  describeLevel(level, label, final) {
+    // The core's counts (no pass over the cells here).
+    const { counts } = level;
+    const share = (c) => `${Math.round((100 * c) / level.verdict.length)}%`;
+    this.status(
+      `${final ? 'Map' : 'Refining the map'}: ${label} cells for N = ${this.links}; ` +
+        `stable ${share(counts[0])}, divergence ${share(counts[1])}, flutter ${share(counts[2])}` +
+        `${final ? '.' : '…'}`,
+    );
   }
 
   legend() {

@@ -196,8 +196,8 @@ function columnsOf(res) {
 
 export class MapView {
   /**
-   * `plotEl`, `hoverEl`, `legendEl`, `onPick`: the renderer's (maprender.js);
-   * `statusEl`: the status line (a progress bar is put before it); `pool`: a Pool of workers;
+   * `plotEl`, `hoverEl`, `legendEl`, `statusEl`, `onPick`: the renderer's (maprender.js; a
+   * progress bar is put before the status line); `pool`: a Pool of workers;
    * `onStart()`: a new computation started; `onReady()`: its first full map was drawn;
    * `core`: the wasm API on this thread, the renderer's too, for the map of one link (`eigen`)
    * and the first closed-form map (`stabilityMap`), `sweepGrid(state).kMax` (the upper end of
@@ -207,9 +207,8 @@ export class MapView {
   constructor({ plotEl, hoverEl, statusEl, legendEl, pool, onPick, onReady, onStart, core }) {
     // The hover line: the core's verdict at (b, k) for the map's N and fluid.
     const describe = (b, k) => describePoint(core, this.links, b, k, this.fluid);
-    this.render = new MapRenderer({ plotEl, hoverEl, legendEl, describe, onPick, core });
+    this.render = new MapRenderer({ plotEl, hoverEl, legendEl, statusEl, describe, onPick, core });
     this.plotEl = plotEl;
-    this.statusEl = statusEl;
     this.pool = pool;
     this.core = core;
     this.limitsCache = null;
@@ -264,15 +263,10 @@ export class MapView {
     this.pool.cancel();
   }
 
-  status(text, isError = false) {
-    this.statusEl.textContent = text;
-    this.statusEl.classList.toggle('error-text', isError);
-  }
-
   failed(err) {
     this.bar.end();
     this.plotEl.dataset.mapStatus = 'error';
-    this.status(`The map could not be computed: ${messageOf(err)}`, true);
+    this.render.status(`The map could not be computed: ${messageOf(err)}`, true);
   }
 
   async compute(force = false) {
@@ -310,7 +304,7 @@ export class MapView {
         level.counts[level.verdict[i]]++;
       });
       this.ready(level);
-      this.status('One rigid ellipse has no joint, so k plays no role: it is unstable (divergence) for b < 1 and stable for b > 1, moving along its major axis.');
+      this.render.status('One rigid ellipse has no joint, so k plays no role: it is unstable (divergence) for b < 1 and stable for b > 1, moving along its major axis.');
     } catch (err) {
       this.failed(err);
     }
@@ -499,7 +493,7 @@ export class MapView {
   /** A complete map of the current frame on screen (the first, or a refinement of it). */
   showFull(full) {
     this.fullSize = { nb: full.nb, nk: full.nk };
-    if (this.render.level === full) this.statusOf(full, `${full.nb} × ${full.nk}`, true);
+    if (this.render.level === full) this.render.describeLevel(full, `${full.nb} × ${full.nk}`, true);
     else this.show(full, full.nk === 1 ? `${full.nb} values of b` : `${full.nb} × ${full.nk}`, true);
     this.plotEl.dataset.mapGrid = `${full.nb}x${full.nk}`;
     this.bar.end();
@@ -514,23 +508,12 @@ export class MapView {
 
   show(level, label, final = false) {
     this.render.setLevel(level);
-    this.statusOf(level, label, final);
-  }
-
-  statusOf(level, label, final) {
-    // The core's counts (no pass over the cells here).
-    const { counts } = level;
-    const share = (c) => `${Math.round((100 * c) / level.verdict.length)}%`;
-    this.status(
-      `${final ? 'Map' : 'Refining the map'}: ${label} cells for N = ${this.links}; ` +
-        `stable ${share(counts[0])}, divergence ${share(counts[1])}, flutter ${share(counts[2])}` +
-        `${final ? '.' : '…'}`,
-    );
+    this.render.describeLevel(level, label, final);
   }
 
   /** Background work leaves the status line alone once the map is declared complete. */
   say(text) {
-    if (this.plotEl.dataset.mapStatus !== 'ready') this.status(text);
+    if (this.plotEl.dataset.mapStatus !== 'ready') this.render.status(text);
   }
 
   /**
