@@ -3,7 +3,7 @@
 // current k, and the current spectrum in the complex plane. uPlot draws every plot.
 /* global uPlot */
 import { axisStyle, HUES, plotBase, theme, vline } from './colors.js';
-import { fmt, widthOf } from './format.js';
+import { fmt, pairs, widthOf } from './format.js';
 
 function axes(th, xLabel, yLabel) {
   const common = axisStyle(th);
@@ -43,9 +43,7 @@ export class EigenView {
     this.sweep = sweep;
     this.kRange = kRange.slice();
     this.series = sweep ? sweepSeries(sweep) : null;
-    const iv = sweep?.intervals ?? [];
-    this.bands = [];
-    for (let i = 0; i + 1 < iv.length; i += 2) this.bands.push([iv[i], iv[i + 1]]);
+    this.bands = pairs(sweep?.intervals ?? []);
     this.intervalsError = sweep?.intervalsError ?? null;
     this.buildSweepPlots();
   }
@@ -144,9 +142,7 @@ export class EigenView {
   buildPlane() {
     const th = theme();
     this.plots.plane?.destroy();
-    const ev = this.spectrum?.eigenvalues ?? [];
-    const pts = [];
-    for (let i = 0; i + 1 < ev.length; i += 2) pts.push([ev[i], ev[i + 1]]);
+    const pts = pairs(this.spectrum?.eigenvalues ?? []);
     pts.sort((a, b) => a[0] - b[0] || a[1] - b[1]);
     let reMax = 0;
     let imMax = 0;

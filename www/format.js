@@ -45,6 +45,11 @@ export function widthOf(el, min = 240, fallback = 400) {
   return Math.max(min, Math.floor(el.clientWidth || fallback));
 }
 
+/** [a0, b0, a1, b1, ...] (the core's flat pairs: intervals, eigenvalues) as [[a0, b0], ...]. */
+export function pairs(flat) {
+  return Array.from({ length: Math.floor(flat.length / 2) }, (_, i) => [flat[2 * i], flat[2 * i + 1]]);
+}
+
 /** The message of anything thrown. */
 export function messageOf(err) {
   if (err instanceof Error) return err.message;

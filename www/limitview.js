@@ -6,7 +6,7 @@
 // curves in data coordinates.
 /* global uPlot */
 import { axisStyle, css, plotBase, theme } from './colors.js';
-import { fmt, h, widthOf } from './format.js';
+import { fmt, h, pairs, widthOf } from './format.js';
 import { Progress } from './progress.js';
 
 /** Largest N of the ladder extrapolated in the page (a 32-link ladder takes about 2 s). */
@@ -294,13 +294,9 @@ export class LimitView {
     });
     items.push(h('span', { class: 'legend-item' }, h('span', { class: 'swatch swatch-dashed' }), 'continuum (N → ∞)'));
     if (this.limit && this.limit.kappaLimit.length) {
-      const lim = this.limit.kappaLimit;
-      const err = this.limit.kappaLimitError;
-      const parts = [];
-      for (let i = 0; i + 1 < lim.length; i += 2) parts.push(`[${fmt(lim[i], 6)} ± ${fmt(err[i], 2)}, ${fmt(lim[i + 1], 6)} ± ${fmt(err[i + 1], 2)}]`);
-      const cont = this.limit.continuumIntervals;
-      const cparts = [];
-      for (let i = 0; i + 1 < cont.length; i += 2) cparts.push(`[${fmt(cont[i], 6)}, ${fmt(cont[i + 1], 6)}]`);
+      const err = pairs(this.limit.kappaLimitError);
+      const parts = pairs(this.limit.kappaLimit).map(([lo, hi], i) => `[${fmt(lo, 6)} ± ${fmt(err[i][0], 2)}, ${fmt(hi, 6)} ± ${fmt(err[i][1], 2)}]`);
+      const cparts = pairs(this.limit.continuumIntervals).map(([lo, hi]) => `[${fmt(lo, 6)}, ${fmt(hi, 6)}]`);
       items.push(h('span', { class: 'legend-item' }, `◆ extrapolated from N ≤ ${PAGE_N_MAX} at b = ${fmt(this.state.b, 6)}: κ ∈ ${parts.join(' ∪ ')}; beam: ${cparts.join(' ∪ ') || 'none'}`));
     }
     this.legendEl.replaceChildren(...items);
