@@ -6,7 +6,8 @@
 //! # Algorithm
 //! * Hessenberg reduction by Householder reflectors `P_i = I - tau v v^T` annihilating column
 //!   `i` below its subdiagonal, `H <- P_i H P_i`: faer's (`faer::linalg::evd::hessenberg`,
-//!   fused, vectorised updates) from order `FAER_HESSENBERG_MIN` on, LAPACK's plain `dgehd2`
+//!   fused, vectorised updates; blocked, its panels applied as matrix products, from order
+//!   `FAER_BLOCKED_MIN` on) from order `FAER_HESSENBERG_MIN` on, LAPACK's plain `dgehd2`
 //!   below it.
 //! * Double-shift QR sweeps (`dlahqr`): the shifts are the eigenvalues of the trailing `2 x 2`
 //!   block of the active window, with LAPACK's exceptional shifts after every 10 sweeps without
@@ -40,6 +41,13 @@
 /// n = 32: the plain one 20 % less CPU time; N = 32, n = 64: faer's 40 % less time; N = 64,
 /// n = 128: faer's 25 % less CPU time).
 const FAER_HESSENBERG_MIN: usize = 48;
+/// From this order on faer's Hessenberg reduction takes its blocked path (panels of
+/// reflectors applied to the rest of the matrix as matrix products), which faer's defaults
+/// keep for orders of 256 and more. Instructions per dense solve of a map's anchor (the
+/// balanced reduced Jacobian, counted by callgrind), blocked against unblocked: order 48
+/// (N = 24) +0.2 %, 64 (N = 32) -7 %, 96 (N = 48) -15 %, 128 (N = 64) -19 %, the reduction
+/// itself 1 %, 19 %, 41 % and 50 % cheaper.
+const FAER_BLOCKED_MIN: usize = 64;
 /// Reflectors of a QR sweep applied together to the columns beyond the bulge.
 const SWEEP_BLOCK: usize = 16;
 /// LAPACK's `dlahqr`: sweeps without a deflation before an exceptional shift.
@@ -190,8 +198,11 @@ fn hessenberg(h: &mut [f64], n: usize, ld: usize, q: Option<&mut [f64]>) {
     }
     let bs = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
     let mut factor = faer::Mat::<f64>::zeros(bs, n - 1);
+    let mut params: faer::Spec<hess::HessenbergParams, f64> = Default::default();
+    // faer takes its unblocked path while n^2 < blocking_threshold.
+    params.blocking_threshold = FAER_BLOCKED_MIN * FAER_BLOCKED_MIN;
     let req = StackReq::any_of(&[
-        hess::hessenberg_in_place_scratch::<f64>(n, bs, Par::Seq, Default::default()),
+        hess::hessenberg_in_place_scratch::<f64>(n, bs, Par::Seq, params),
         householder::apply_block_householder_sequence_on_the_right_in_place_scratch::<f64>(
             n - 1,
             bs,
@@ -201,13 +212,7 @@ fn hessenberg(h: &mut [f64], n: usize, ld: usize, q: Option<&mut [f64]>) {
     let mut buf = MemBuffer::new(req);
     let stack = MemStack::new(&mut buf);
     let mut a = MatMut::from_column_major_slice_with_stride_mut(h, n, n, ld);
-    hess::hessenberg_in_place(
-        a.rb_mut(),
-        factor.as_mut(),
-        Par::Seq,
-        stack,
-        Default::default(),
-    );
+    hess::hessenberg_in_place(a.rb_mut(), factor.as_mut(), Par::Seq, stack, params);
     if let Some(q) = q {
         let mut qm = MatMut::from_column_major_slice_mut(q, n, n);
         householder::apply_block_householder_sequence_on_the_right_in_place_with_conj(
