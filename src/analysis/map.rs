@@ -844,11 +844,13 @@ impl ColumnSweep {
     }
 
     /// The first index of `ks` (increasing) from which on the energy is certified definite
-    /// (step 0 of the type's docs), `ks.len()` if none: the last cell is tried first (were it
-    /// not certified, no earlier one could be in exact arithmetic, `H` growing with `k`), then
-    /// the first, then bisection between a cell that failed and one that passed. Every cell
-    /// from the returned one on is stable whatever the other probes said: the one returned
-    /// passed, and definiteness there implies it at every larger `k`.
+    /// (step 0 of the type's docs), `ks.len()` if none: the last cell is tried first (`H`
+    /// growing with `k`, an earlier cell is definite only if the last one is, so a column whose
+    /// last cell fails is left to the sweep at the cost of one factorisation), then the first,
+    /// then bisection between a cell that failed and one that passed. The probes decide only
+    /// where the certified stretch starts: every cell from the returned one on is stable
+    /// whatever the other probes said, since the one returned passed and definiteness there
+    /// implies it at every larger `k`; a cell before it that might have passed is swept.
     fn definite_from(&self, ks: &[f64]) -> usize {
         let m = ks.len();
         let form = self.line.pencil();
