@@ -46,8 +46,14 @@ const FAER_HESSENBERG_MIN: usize = 48;
 /// keep for orders of 256 and more. Instructions per dense solve of a map's anchor (the
 /// balanced reduced Jacobian, counted by callgrind), blocked against unblocked: order 48
 /// (N = 24) +0.2 %, 64 (N = 32) -7 %, 96 (N = 48) -15 %, 128 (N = 64) -19 %, the reduction
-/// itself 1 %, 19 %, 41 % and 50 % cheaper.
+/// itself 1 %, 19 %, 41 % and 50 % cheaper. Natively only: in WebAssembly the blocked path
+/// made the N = 64 map 1.2 times slower (two packages called alternately in one Node
+/// process), so there it stays at faer's default (order 256).
+#[cfg(not(target_arch = "wasm32"))]
 const FAER_BLOCKED_MIN: usize = 64;
+/// See the native [`FAER_BLOCKED_MIN`]: faer's default in WebAssembly.
+#[cfg(target_arch = "wasm32")]
+const FAER_BLOCKED_MIN: usize = 256;
 /// Reflectors of a QR sweep applied together to the columns beyond the bulge.
 const SWEEP_BLOCK: usize = 16;
 /// LAPACK's `dlahqr`: sweeps without a deflation before an exceptional shift.
