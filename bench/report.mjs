@@ -444,7 +444,9 @@ for (const [id, n, goal] of [['map16', 16, 5], ['map64', 64, 10]]) {
 
 numpy needs ${secs(perCell(r.pa))} per cell (one dense LAPACK \`dgeev\` of ${2 * n} × ${2 * n}, OpenBLAS ${blas[0]?.architecture ?? ''} kernel,
 eigenvalues only); linkfish ${secs(perCell(r.na))} native and ${secs(perCell(r.wa))} in wasm, on average over the grid. linkfish sweeps each column
-(\`map::ColumnSweep\`): dense anchors every ${32} cells, gaps between two anchors inferred when their
+(\`map::ColumnSweep\`): the cells from the first stiffness where the energy-Casimir Hessian is certified
+positive definite (Cholesky with Rump's bound, found by bisection; every cell of a column beyond b = 1)
+stable without an eigen-solve, below it dense anchors every ${32} cells, gaps between two anchors inferred when their
 spectra match one to one (stable: no cell solved; unstable: each unstable eigenvalue refined by
 inverse iteration, one LU factorisation; up to 4 gaps between frequencies on the axis that change
 by more than half verified cell by cell the same way), otherwise given further dense cells (about
@@ -462,9 +464,12 @@ anchors), and the gaps where an eigenvalue off the axis moves by more than half 
 the others or more than 4 gaps on the axis change by more than half. Stable gaps cost O(N) a cell
 (the certified sign of det A' from the eigenvalues of \`W\`, no factorisation). The lever left
 is the eigen-solve itself: a structure-preserving reduction to an N × N problem in μ = λ²
-(Van Loan's square-reduced method or a Hamiltonian Schur form, ~8× on the QR; it loses
-accuracy in eigenvalues small against |A'|, so it could serve the growth rates of clearly
-unstable cells, not the anchors).`);
+(Van Loan's square-reduced method or a Hamiltonian Schur form) would make the QR sweeps ~8×
+cheaper, but forming A'² and its reduction cost about what the Hessenberg reduction of A' costs,
+so the whole solve would gain well under 2×; it also loses accuracy in eigenvalues small against
+|A'|, so it could serve the growth rates of clearly unstable cells, not the anchors. The other
+lever is fewer dense cells: most of those left lie about a change of the count of unstable
+eigenvalues, which a gap inferred around one local event (a collision, an onset) could cover.`);
 }
 if (notMet.has('map1000')) {
   limits.push(`### 1000 × 1000 N = 2 map in wasm (${w2 ? secs(med(w2.time)) : NM}, target 0.1 s)

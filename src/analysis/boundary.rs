@@ -513,9 +513,10 @@ impl KLine {
     /// The verdicts of the walk of [`intervals_from_scan`] towards `k = 0` (the first scan point
     /// halved again and again, [`ZERO_WALK_HALVINGS`] times), computed ahead for long chains
     /// when the scan starts stable and so does its first halving: a column stable down to 0
-    /// (most of them beyond `b = 1`) then costs a few dense anchors of one
-    /// [`crate::map::ColumnSweep`] rather than one eigen-solve a halving. Empty otherwise (the
-    /// walk judges its points itself).
+    /// (most of them beyond `b = 1`) then costs one [`crate::map::ColumnSweep`] (beyond
+    /// `b = 1` a few Cholesky factorisations of its energy certificate and no eigen-solve,
+    /// below it a few dense anchors) rather than one eigen-solve a halving. Empty otherwise
+    /// (the walk judges its points itself).
     fn zero_walk(&self, ks: &[f64], stable: &[bool]) -> Result<Vec<(f64, bool)>> {
         if self.family().links() < SWEEP_MIN_LINKS || stable.first() != Some(&true) {
             return Ok(Vec::new());

@@ -880,9 +880,10 @@ impl ColumnSweep {
             return Ok(stats);
         }
         let mut anchors: Vec<Option<Anchor>> = vec![None; m];
-        // At `k = 0` the joints are free and the spectrum degenerate (zero eigenvalues of
-        // every free joint): no gap starting there can be inferred, so the anchors start again
-        // at the next cell.
+        // At `k = 0` below `b = 1` the joints are free and the spectrum degenerate (zero
+        // eigenvalues of every free joint): no gap starting there can be inferred, so the
+        // anchors start again at the next cell. (Beyond `b = 1` the energy is definite from
+        // `k = 0` on and the column never comes here.)
         let first = usize::from(ks[0] == 0.0 && m > 1);
         let mut idx: Vec<usize> = (0..first)
             .chain((first..m).step_by(ANCHOR_SPACING))

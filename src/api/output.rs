@@ -404,7 +404,8 @@ impl MapStats {
 pub struct SweepCounts {
     /// Cells judged by a dense eigen-solve ([`SweepStats::dense`]).
     pub dense: usize,
-    /// Cells found stable between two stable anchors ([`SweepStats::stable_between`]).
+    /// Cells found stable without an eigen-solve: between two stable anchors, or where the
+    /// energy is certified definite ([`SweepStats::stable_between`]).
     pub stable_between: usize,
     /// Unstable cells whose growth rate was tracked from the anchors ([`SweepStats::tracked`]).
     pub tracked: usize,
