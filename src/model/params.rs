@@ -222,18 +222,20 @@ impl Hydro {
         }
     }
 
-    /// Parses `decoupled` or `coupled`; anything else is quoted in the one message every
-    /// adapter (CLI, wasm, URL) shows.
+    /// Parses the spelling ([`Hydro::as_str`]) of one of [`Hydro::ALL`]; anything else is
+    /// quoted in the one message every adapter (CLI, wasm, URL) shows, which names them all.
     pub fn parse(text: &str) -> Result<Self> {
-        match text {
-            "decoupled" => Ok(Hydro::Decoupled),
-            "coupled" => Ok(Hydro::Coupled),
-            _ => Err(Error::input(
-                "hydro",
-                crate::error::quoted(text),
-                "must be decoupled or coupled",
-            )),
-        }
+        Hydro::ALL
+            .into_iter()
+            .find(|h| h.as_str() == text)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Hydro::ALL.iter().map(|h| h.as_str()).collect();
+                Error::input(
+                    "hydro",
+                    crate::error::quoted(text),
+                    format!("must be {}", names.join(" or ")),
+                )
+            })
     }
 }
 

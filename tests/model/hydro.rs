@@ -344,6 +344,16 @@ fn gap_moves_the_hinges_in_both_models() {
 }
 
 #[test]
+fn every_added_mass_model_parses_from_its_spelling_and_a_refusal_names_them_all() {
+    for h in Hydro::ALL {
+        assert_eq!(Hydro::parse(h.as_str()).unwrap(), h);
+    }
+    let e = Hydro::parse("exact").unwrap_err().to_string();
+    assert!(e.contains("invalid hydro = 'exact'"), "{e}");
+    assert!(e.contains("must be decoupled or coupled"), "{e}");
+}
+
+#[test]
 fn bad_hydro_and_gap_values_are_refused_with_one_line() {
     let base = Model::uniform(2, 0.2, 0.4).unwrap();
     for (hydro, gap, needle) in [
