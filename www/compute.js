@@ -2,7 +2,7 @@
 // thread: one small eigen-solve), the eigenvalue sweep along k and the nonlinear run (in the
 // workers, debounced, the latest request winning), and the other runs of a Fig. 4 or 6 preset.
 import { runInto, runLabel, showVerdict, sweepInto } from './describe.js';
-import { $, fmt, messageOf, uniform } from './format.js';
+import { $, debounce, fmt, messageOf, uniform } from './format.js';
 import { compareKey } from './pagestate.js';
 import { Cancelled } from './pool.js';
 import { say } from './share.js';
@@ -13,17 +13,15 @@ export function updateVerdict(page) {
   if (page.spectrum) page.views.eigen.setSpectrum(page.spectrum);
 }
 
-export function scheduleSweep(page) {
-  clearTimeout(page.timers.sweep);
-  page.timers.sweep = setTimeout(() => {
-    const statusEl = $('eigen-status');
-    const { core, views, progress, runners } = page;
-    const onFail = (message) => {
-      statusEl.textContent = message;
-    };
-    sweepInto({ core, client: runners.sweeper, view: views.eigen, bar: progress.sweep, statusEl, isCurrent: (s) => s === page.state, onFail }, page.state);
-  }, 60);
-}
+/** The eigenvalue sweep of the page's state, once it has not changed for 60 ms. */
+export const scheduleSweep = debounce((page) => {
+  const statusEl = $('eigen-status');
+  const { core, views, progress, runners } = page;
+  const onFail = (message) => {
+    statusEl.textContent = message;
+  };
+  sweepInto({ core, client: runners.sweeper, view: views.eigen, bar: progress.sweep, statusEl, isCurrent: (s) => s === page.state, onFail }, page.state);
+}, 60);
 
 /** The other runs of the active Fig. 4 or 6 preset, for the energy plot. */
 async function runComparisons(page, s, args) {
@@ -49,10 +47,8 @@ async function runComparisons(page, s, args) {
   page.views.energy.setComparisons(list);
 }
 
-export function scheduleSimulation(page) {
-  clearTimeout(page.timers.simulation);
-  page.timers.simulation = setTimeout(() => runSimulation(page), 200);
-}
+/** The run of the page's state, once it has not changed for 200 ms. */
+export const scheduleSimulation = debounce((page) => runSimulation(page), 200);
 
 function runSimulation(page) {
   const s = page.state;

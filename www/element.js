@@ -24,7 +24,7 @@ import { changed, runInto, runLabel, showVerdict, sweepInto } from './describe.j
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { LimitView } from './limitview.js';
-import { h, messageOf } from './format.js';
+import { debounce, h, messageOf } from './format.js';
 import { MapView } from './mapview.js';
 import { SharedPool, workerCount } from './scheduler.js';
 import { Progress } from './progress.js';
@@ -250,11 +250,7 @@ export class LinkfishView extends HTMLElement {
     this.viewName = null;
     this.current = null;
     this.queued = false;
-    this.resizeTimer = 0;
-    this.observer = new ResizeObserver(() => {
-      clearTimeout(this.resizeTimer);
-      this.resizeTimer = setTimeout(() => this.renderer?.resize(), 120);
-    });
+    this.observer = new ResizeObserver(debounce(() => this.renderer?.resize(), 120));
   }
 
   connectedCallback() {

@@ -50,6 +50,15 @@ export function pairs(flat) {
   return Array.from({ length: Math.floor(flat.length / 2) }, (_, i) => [flat[2 * i], flat[2 * i + 1]]);
 }
 
+/** `fn` run `ms` after the last of a burst of calls (with that call's arguments). */
+export function debounce(fn, ms) {
+  let timer = 0;
+  return (...args) => {
+    clearTimeout(timer);
+    timer = setTimeout(() => fn(...args), ms);
+  };
+}
+
 /** The message of anything thrown. */
 export function messageOf(err) {
   if (err instanceof Error) return err.message;

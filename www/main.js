@@ -13,7 +13,7 @@ import { changed } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { BUILD, wasmModule } from './env.js';
-import { $, afterPaint, h, messageOf } from './format.js';
+import { $, afterPaint, debounce, h, messageOf } from './format.js';
 import { LimitView } from './limitview.js';
 import { firstMapOnThisThread, MapView } from './mapview.js';
 import { compareKey, newPage, propose, queryOf, urlFor, writeUrl } from './pagestate.js';
@@ -263,11 +263,7 @@ async function main() {
   });
 
   const views = Object.values(page.views);
-  let resizeTimer = 0;
-  new ResizeObserver(() => {
-    clearTimeout(resizeTimer);
-    resizeTimer = setTimeout(() => views.forEach((v) => v.resize()), 120);
-  }).observe($('views'));
+  new ResizeObserver(debounce(() => views.forEach((v) => v.resize()), 120)).observe($('views'));
   matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => {
     views.forEach((v) => v.rebuild());
     page.views.map.setState(page.state);

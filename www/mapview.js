@@ -20,7 +20,7 @@
 import { VERDICTS } from './colors.js';
 import { describePoint, fluidOf } from './describe.js';
 import { boundaryColumns } from './edges.js';
-import { afterPaint, messageOf, uniform } from './format.js';
+import { afterPaint, debounce, messageOf, uniform } from './format.js';
 import { MapRenderer } from './maprender.js';
 import { Progress } from './progress.js';
 import { Cancelled } from './pool.js';
@@ -224,6 +224,8 @@ export class MapView {
     this.fullSize = null;
     this.directUsed = false;
     this.bar = new Progress(statusEl, 'Progress of the map computation', 'progress map-progress');
+    // A larger plot's finer map, once the resizing stops.
+    this.recompute = debounce(() => this.compute(true), 400);
   }
 
   /** The core's `limits()`, read when first needed (the view may be built before the core starts). */
@@ -241,8 +243,7 @@ export class MapView {
     if (!this.render.resize()) return;
     const want = this.render.fullGrid();
     if (this.fullSize && (want.nb > this.fullSize.nb * 1.25 || want.nk > this.fullSize.nk * 1.25)) {
-      clearTimeout(this.resizeTimer);
-      this.resizeTimer = setTimeout(() => this.compute(true), 400);
+      this.recompute();
     }
   }
 

@@ -30,8 +30,6 @@ export function newPage(core) {
     runners: {},
     /** The progress bars of the sweep and the run (progress.js). */
     progress: {},
-    /** Pending debounced computations (setTimeout ids). */
-    timers: { sweep: 0, simulation: 0 },
   };
 }
 
