@@ -37,7 +37,8 @@ export function growthShade(g, gMax) {
 export const css = (rgb) => `rgb(${rgb[0]}, ${rgb[1]}, ${rgb[2]})`;
 
 /** The theme's colours by the custom properties (theme.css) that hold them: the eigenvalues'
- * real parts and the links in the accent colour, their imaginary parts in the warning colour. */
+ * real parts and the links in the accent colour, their imaginary parts in the warning colour;
+ * a preset's other runs beside the animated one in the warning, trail and third colours. */
 const PROPERTY = {
   bg: '--bg',
   fg: '--fg',
@@ -51,6 +52,7 @@ const PROPERTY = {
   link: '--accent',
   linkAlt: '--link-fill-alt',
   trail: '--trail',
+  third: '--third',
 };
 
 let fixedTheme = null;

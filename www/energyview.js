@@ -5,7 +5,7 @@
 import { axisStyle, plotBase, theme, vline } from './colors.js';
 import { fmt, widthOf } from './format.js';
 
-const COMPARISON_COLOURS = (th) => [th.warn, th.trail, '#cc79a7'];
+const COMPARISON_COLOURS = (th) => [th.warn, th.trail, th.third];
 
 export class EnergyView {
   /**
