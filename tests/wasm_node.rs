@@ -122,6 +122,15 @@ fn stability_map_agrees_with_pointwise_eigen() {
         .to_vec();
     // k = 0.2 flutter (2), 0.4 stable (0), 0.6 divergence (1): the paper's Fig. 2.
     assert_eq!(verdict, vec![2, 0, 1]);
+    // eigen's verdict code is the cell's (the page reads one-link maps from it).
+    for (k, code) in [0.2, 0.4, 0.6].into_iter().zip(&verdict) {
+        let one = wasm::eigen(js(&format!(r#"{{"links": 2, "b": 0.2, "k": {k}}}"#))).unwrap();
+        assert_eq!(
+            get(&one, "verdictCode").as_f64(),
+            Some(f64::from(*code)),
+            "k = {k}"
+        );
+    }
     let growth = f64s(&get(&out, "growthRate"));
     assert_eq!(growth.len(), 3);
     assert!(

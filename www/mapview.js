@@ -17,7 +17,6 @@
 // are located by bisection on the core's verdict, not left at the nearest computed column. A
 // progress bar appears when anything takes longer than half a second; a new N, new ranges or a
 // new fluid model cancel the work in flight.
-import { VERDICTS } from './colors.js';
 import { describePoint, fluidOf } from './describe.js';
 import { boundaryColumns } from './edges.js';
 import { afterPaint, messageOf, uniform } from './format.js';
@@ -300,7 +299,7 @@ export class MapView {
       level.b.forEach((b, i) => {
         const r = this.core.eigen({ links: 1, b });
         level.growth[i] = r.growthRate;
-        level.verdict[i] = Math.max(0, VERDICTS.indexOf(r.verdict));
+        level.verdict[i] = r.verdictCode;
         level.counts[level.verdict[i]]++;
       });
       this.ready(level);

@@ -127,6 +127,10 @@ pub enum Verdict {
 }
 
 impl Verdict {
+    /// Every verdict, by [`Verdict::code`]: the one list of them that the bulk arrays' codes,
+    /// the maps' counts, the figures' legends and the page (`defaults()`'s `verdicts`) follow.
+    pub const ALL: [Verdict; 3] = [Verdict::Stable, Verdict::Divergence, Verdict::Flutter];
+
     /// `"stable"`, `"divergence"` or `"flutter"`.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -136,7 +140,8 @@ impl Verdict {
         }
     }
 
-    /// Code used in bulk arrays: 0 stable, 1 divergence, 2 flutter.
+    /// Code used in bulk arrays and in a spectrum's `verdict_code`: the verdict's index in
+    /// [`Verdict::ALL`] (0 stable, 1 divergence, 2 flutter).
     pub fn code(self) -> u8 {
         self as u8
     }

@@ -54,10 +54,6 @@ impl Element for Verdict {
 /// `palette`) both draw with it.
 pub const VERDICT_RGB: [[u8; 3]; 3] = [[86, 180, 233], [230, 159, 0], [204, 121, 167]];
 
-/// The verdicts by [`Verdict::code`] (0 stable, 1 divergence, 2 flutter): the page reads their
-/// names from `defaults()`'s `verdicts`.
-pub const VERDICTS: [Verdict; 3] = [Verdict::Stable, Verdict::Divergence, Verdict::Flutter];
-
 /// The colours of the chains overlaid in the long-chains `(b, kappa)` plane, as `[r, g, b]`:
 /// the `i`-th chain drawn (by increasing `N`) takes colour `i`, in `limit.svg`, in
 /// `linkfish snapshot --view limit` and on the page (`defaults()`'s `chainPalette`). Okabe and
@@ -172,6 +168,9 @@ pub struct SpectrumResult {
     pub growth_rate: f64,
     /// The verdict.
     pub verdict: Verdict,
+    /// The verdict's code ([`Verdict::code`]: its index in [`Verdict::ALL`]), as the map's
+    /// cells hold it.
+    pub verdict_code: u8,
     /// The index of the structural zero among the eigenvalues, `-1` if absent.
     pub zero_index: i64,
 }
@@ -198,6 +197,7 @@ impl SpectrumResult {
             eigenvalues: Array::of_items(&eigenvalue_pairs(s)),
             growth_rate: s.growth_rate,
             verdict: s.verdict,
+            verdict_code: s.verdict.code(),
             zero_index: zero_index(s),
         }
     }
@@ -485,7 +485,7 @@ pub fn verdicts_of_codes(codes: &[u8]) -> crate::Result<Vec<Verdict>> {
     codes
         .iter()
         .map(|&c| {
-            VERDICTS
+            Verdict::ALL
                 .get(usize::from(c))
                 .copied()
                 .ok_or_else(|| crate::Error::input("verdict code", c, "must be 0 (stable), 1 or 2"))
@@ -777,7 +777,7 @@ mod tests {
 
     #[test]
     fn a_map_as_csv_lists_its_cells_b_fastest() {
-        for (code, v) in VERDICTS.iter().enumerate() {
+        for (code, v) in Verdict::ALL.iter().enumerate() {
             assert_eq!(usize::from(v.code()), code, "{v:?}");
         }
         let codes = [Verdict::Stable.code(), Verdict::Flutter.code()];

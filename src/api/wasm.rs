@@ -426,7 +426,7 @@ pub fn presets() -> Result<JsValue, JsError> {
 
 /// `defaults()`: the page's default state (as `parseState` returns it), its URL keys
 /// ([`crate::state::KEYS`]), the views it can show and those shown when the URL names none, and
-/// the verdicts' names and colours by verdict code ([`crate::output::VERDICTS`],
+/// the verdicts' names and colours by verdict code ([`crate::stability::Verdict::ALL`],
 /// [`crate::output::VERDICT_RGB`]) and the long-chains view's chain colours
 /// ([`crate::output::CHAIN_RGB`]), and the labels of the snapshots' times
 /// ([`crate::simulate::snapshot_label`]: `0`, `T/3`, ...), and the added-mass models as
@@ -453,7 +453,7 @@ pub fn defaults() -> Result<JsValue, JsError> {
         keys: &KEYS,
         views: &VIEWS,
         default_views: &DEFAULT_VIEWS,
-        verdicts: &crate::output::VERDICTS,
+        verdicts: &crate::stability::Verdict::ALL,
         palette: &crate::output::VERDICT_RGB,
         chain_palette: &crate::output::CHAIN_RGB,
         snapshot_labels: (0..crate::simulate::SNAPSHOTS)

@@ -30,11 +30,13 @@ fn eig_contract() {
     assert_eq!(v["k"], serde_json::json!([0.4]));
     assert_eq!(v["eigenvalues"].as_array().unwrap().len(), 5);
     assert_eq!(v["verdict"], "stable");
+    assert_eq!(v["verdict_code"], 0);
     assert_eq!(v["growth_rate"], 0.0);
     let v = json(&["eig", "--links", "3", "--b", "0.2", "--k", "0.4,1.2"]);
     assert_eq!(v["k"], serde_json::json!([0.4, 1.2]));
     let v = json(&["eig", "--links", "1", "--b", "0.2"]);
     assert_eq!(v["verdict"], "divergence");
+    assert_eq!(v["verdict_code"], 1);
     assert_eq!(v["k"], serde_json::json!([]));
 }
 

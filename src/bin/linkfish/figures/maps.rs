@@ -70,8 +70,7 @@ pub(crate) fn stability_figure(
             let _ = writeln!(bcsv, "{},{},{}", num(c.b), num(iv[0]), num(iv[1]));
         }
     }
-    let counts = [Verdict::Stable, Verdict::Divergence, Verdict::Flutter]
-        .map(|v| m.verdict.iter().filter(|&&x| x == v).count());
+    let counts = MapStats::new(&m.verdict, &m.growth_rate, None).verdict_counts;
     let (marks, paper_verdicts): (Vec<Mark>, Vec<String>) = runs
         .ks
         .iter()
@@ -216,7 +215,7 @@ pub(crate) fn draw_map(
             }
         }
     }
-    for v in [Verdict::Stable, Verdict::Divergence, Verdict::Flutter] {
+    for v in Verdict::ALL {
         let style = verdict_colour(v).filled();
         chart
             .draw_series(

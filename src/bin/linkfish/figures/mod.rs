@@ -45,6 +45,7 @@ use clap::Args;
 use linkfish::boundary;
 use linkfish::kinematics::{Landmarks, SEMI_MAJOR};
 use linkfish::map::{self, Axis, BoundaryColumn, StabilityMap};
+use linkfish::output::MapStats;
 use linkfish::paper::{self, FIG4, FIG6, RunSet};
 use linkfish::simulate::{self, DEFAULT_RTOL, SimulationConfig, Trajectory};
 use linkfish::stability::{self, Spectrum, Verdict};
