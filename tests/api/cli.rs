@@ -165,6 +165,19 @@ fn help_texts_quote_the_core_tables() {
         linkfish::hydro::b_max_at_gap_floor()
     );
     assert!(out.contains(&floor), "{out}");
+    // --hydro: every added-mass model by its spelling and summary (Hydro::ALL), in order.
+    use linkfish::params::Hydro;
+    assert!(out.contains(&format!(
+        "--hydro <{}>",
+        Hydro::ALL.map(Hydro::as_str).join("|")
+    )));
+    let mut at = 0;
+    for h in Hydro::ALL {
+        let model = format!("{} ({}", h.as_str(), h.summary());
+        at += out[at..]
+            .find(&model)
+            .unwrap_or_else(|| panic!("{model}: {out}"));
+    }
     // snapshot: every view an element shows and every key of its state.
     let (_, out, _) = linkfish(&["snapshot", "--help"]);
     assert!(out.contains(&linkfish::embed::views().join(", ")), "{out}");

@@ -7,7 +7,7 @@ use linkfish::output::{
     AddedMassResult, IntervalsResult, LimitResult, MapResult, SpectrumResult, TrajectoryResult,
     map_csv,
 };
-use linkfish::params::{JointValues, limits};
+use linkfish::params::{Hydro, JointValues, limits};
 use linkfish::request::{
     AddedMassRequest, EigenRequest, IntervalsRequest, LimitRequest, MapRequest, SimulationRequest,
     joint_values, number,
@@ -16,6 +16,7 @@ use linkfish::simulate::DEFAULT_RTOL;
 use linkfish::{Error, hydro, map, simulate, stability};
 use std::io::Write;
 use std::process::ExitCode;
+use std::sync::LazyLock;
 
 /// Stability of a passive, flexible swimmer: N ellipses hinged by torsional springs in ideal
 /// fluid (Jing & Kanso, DETC2009-86911). All quantities in paper units: lengths in a, masses in
@@ -96,12 +97,26 @@ fn opt_joints(name: &str, text: &Option<String>) -> Result<Option<JointValues>, 
     Ok(text.as_deref().map(|t| joint_values(name, t)).transpose()?)
 }
 
-/// The fluid model: `--hydro decoupled|coupled` and `--gap G`.
+/// The spellings of the added-mass models ([`Hydro::ALL`]), `--hydro`'s value name.
+static HYDRO_NAMES: LazyLock<String> = LazyLock::new(|| Hydro::ALL.map(Hydro::as_str).join("|"));
+
+/// `--hydro`'s help: each model's spelling and [`Hydro::summary`], the default marked.
+fn hydro_help() -> String {
+    let model = |h: Hydro| {
+        let default = if h == Hydro::default() {
+            "; default"
+        } else {
+            ""
+        };
+        format!("{} ({}{default})", h.as_str(), h.summary())
+    };
+    format!("Added mass: {}", Hydro::ALL.map(model).join(" or "))
+}
+
+/// The fluid model: `--hydro` ([`Hydro::ALL`]) and `--gap G`.
 #[derive(Args, Debug)]
 struct FluidArgs {
-    /// Added mass: decoupled (each ellipse alone, the paper's model; default) or coupled (exact
-    /// potential flow around all the ellipses)
-    #[arg(long, value_name = "decoupled|coupled", allow_hyphen_values = true)]
+    #[arg(long, value_name = HYDRO_NAMES.as_str(), allow_hyphen_values = true, help = hydro_help())]
     hydro: Option<String>,
     #[arg(long, value_name = "G", allow_hyphen_values = true, help = format!(
         "Gap between neighbouring tips in the straight chain, hinges midway (0 to {}, default 0; \
