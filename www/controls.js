@@ -180,13 +180,13 @@ function applySnapshotTime(page, input, j) {
   }
   input.removeAttribute('aria-invalid');
   err.hidden = true;
-  page.views.snapshots.setTime(j, t);
+  page.views.snapshots.view.setTime(j, t);
 }
 
 /** Wires every control of the page to `page.apply` and the views. */
 export function bindControls(page) {
   const apply = (changes, opts) => page.apply(changes, opts);
-  const { animation } = page.views;
+  const animation = page.views.animation.view;
   onCommit($('in-n'), (input) => applyLinks(page, input));
   $('slider-n').addEventListener('input', (event) => {
     $('in-n').value = event.target.value;
@@ -226,6 +226,6 @@ export function bindControls(page) {
 
   // The animation's speed (its buttons and keys are its own).
   $('rate').addEventListener('change', (event) => animation.setRate(Number(event.target.value)));
-  page.views.snapshots.inputs.forEach((input, j) => onCommit(input, () => applySnapshotTime(page, input, j)));
+  page.views.snapshots.view.inputs.forEach((input, j) => onCommit(input, () => applySnapshotTime(page, input, j)));
 
 }

@@ -1,19 +1,8 @@
-// What the explorer page and the <linkfish-view> element say about a state and how both run its
-// views: one place for the verdict wording, the parameter summary, the hover line of the map,
-// the eigenvalue sweep and the run (their requests are the core's, stateRequests, and redone
-// when those change). Nothing here computes physics; every number comes
-// from the wasm core.
+// What the explorer page and the <linkfish-view> element say about a state: one place for the
+// verdict wording, the parameter summary, the hover line of the map and the status lines of
+// the eigenvalue sweep and the run. Nothing here computes physics; every number comes from the
+// wasm core.
 import { fmt, h, messageOf, uniform } from './format.js';
-import { Cancelled } from './pool.js';
-
-/**
- * Whether the core's request `kind` of a computation ('eigen', 'sweep' or 'simulation', as
- * stateRequests names them) differs between the states `prev` (null: none yet) and `next`:
- * a computation is redone exactly when what it asks the core changes.
- */
-export function changed(core, prev, next, kind) {
-  return !prev || JSON.stringify(core.stateRequests(prev)[kind]) !== JSON.stringify(core.stateRequests(next)[kind]);
-}
 
 /** The fluid fields of a state's requests, the core's (none for the paper's model or one link). */
 export function fluidOf(core, s) {
@@ -49,20 +38,17 @@ function verdictNodes(result, s) {
 }
 
 /**
- * Shows the verdict of state `s` in `el` (the core's eigen(), its verdict and growth rate also
- * in `el.dataset`); returns the eigen() result, or null with the core's message shown.
+ * Shows the verdict of state `s` in `el`: its eigen() `result` (its verdict and growth rate also
+ * in `el.dataset`), or the core's message `error` (StateResults.spectrum).
  */
-export function showVerdict(core, el, s) {
-  try {
-    const result = core.eigen(core.stateRequests(s).eigen);
+export function showVerdict(el, s, { result, error }) {
+  if (result) {
     el.replaceChildren(...verdictNodes(result, s));
     el.dataset.verdict = result.verdict;
     el.dataset.growthRate = String(result.growthRate);
-    return result;
-  } catch (err) {
-    el.replaceChildren(h('strong', { class: 'verdict-word verdict-error' }, 'no verdict'), `: ${messageOf(err)}`);
+  } else {
+    el.replaceChildren(h('strong', { class: 'verdict-word verdict-error' }, 'no verdict'), `: ${error}`);
     el.dataset.verdict = 'error';
-    return null;
   }
 }
 
@@ -97,59 +83,4 @@ export function runLabel(s, verdict) {
 export function describeRun(s) {
   const theta = s.links < 2 ? '' : uniform(s.theta0) ? `, θ₀ = ${fmt(s.theta0[0], 4)} at every joint` : `, θ₀ = [${s.theta0.map((x) => fmt(x, 4)).join(', ')}]`;
   return `${describeParams(s)}${theta}, initial speed ${fmt(s.speed, 4)}.`;
-}
-
-/**
- * Computes the eigenvalue sweep of state `s` on the pool client `client` and draws it in the
- * EigenView `view`, with the progress bar `bar` and the status line `statusEl` (the page's and
- * the <linkfish-view> element's eigen view). Calls `onDrawn()` once drawn, `onFail(message)` if
- * it failed; nothing if it was cancelled or `isCurrent(s)` is false by the time it is done.
- */
-export async function sweepInto({ core, client, view, bar, statusEl, isCurrent, onDrawn = () => {}, onFail }, s) {
-  if (s.links < 2) {
-    client.cancel();
-    bar.end();
-    view.clearSweep('One rigid ellipse has no joint and no k: only its spectrum is shown.');
-    onDrawn();
-    return;
-  }
-  statusEl.textContent = 'Computing the eigenvalues along k…';
-  bar.start();
-  try {
-    const sweep = await client.run('sweep', core.stateRequests(s).sweep);
-    if (!isCurrent(s)) return;
-    bar.end();
-    view.setSweep(sweep, s.kRange);
-    view.setK(core.kMark(s));
-    statusEl.textContent = sweepStatus(s);
-    onDrawn();
-  } catch (err) {
-    if (err instanceof Cancelled) return;
-    bar.end();
-    onFail(`The eigenvalue sweep failed: ${messageOf(err)}`);
-  }
-}
-
-/**
- * Runs the simulation of state `s` on the pool client `client` (the page's and the
- * <linkfish-view> element's run views), with the progress bar `bar` and the status line
- * `statusEl`: `onRun(run, args)` once it is done (`args`: the Simulation arguments), then the
- * run's description; `onFail(message)` if it failed; nothing if it was cancelled or
- * `isCurrent(s)` is false by then.
- */
-export async function runInto({ core, client, bar, statusEl, isCurrent, onRun, onFail }, s) {
-  const args = core.stateRequests(s).simulation;
-  statusEl.textContent = `Simulating ${describeParams(s)} up to t = ${fmt(s.tEnd, 6)}…`;
-  bar.start();
-  try {
-    const run = await client.run('simulate', args);
-    if (!isCurrent(s)) return;
-    bar.end();
-    onRun(run, args);
-    statusEl.textContent = describeRun(s);
-  } catch (err) {
-    if (err instanceof Cancelled) return;
-    bar.end();
-    onFail(`The simulation failed: ${messageOf(err)}`);
-  }
 }

@@ -12,24 +12,16 @@
 // children (an <img> made by `linkfish snapshot`, best inside <noscript>) are the fallback:
 // shown by browsers without JavaScript and by the element if linkfish cannot start.
 //
-// The views are the explorer's own (MapView, EigenView, AnimationView, EnergyView,
-// SnapshotView, LimitView) in the element's shadow root.
+// The views are the explorer's own, set up by its renderers (renderers.js), in the element's
+// shadow root.
 // This module is only used bundled (scripts/bundle.mjs writes linkfish-view.js and
 // linkfish-view.inline.js): './env.js' is then www/env-embed.js, and uPlot is inside the bundle.
 import * as core from './pkg/linkfish.js';
 import { BUILD, EMBED_KEYS, stylesheet, wasmModule } from './env.js';
 import { themeOf, useFixedTheme, usePalette } from './colors.js';
-import { AnimationView } from './animview.js';
-import { changed, runInto, runLabel, showVerdict, sweepInto } from './describe.js';
-import { EigenView } from './eigenview.js';
-import { EnergyView } from './energyview.js';
-import { LimitView } from './limitview.js';
 import { debounce, h, messageOf } from './format.js';
-import { MapView } from './mapview.js';
+import { RENDERERS, StateResults } from './renderers.js';
 import { SharedPool, workerCount } from './scheduler.js';
-import { Progress } from './progress.js';
-import { SnapshotView } from './snapview.js';
-import { buildView } from './viewparts.js';
 
 /** Attributes that carry the state: the explorer URL's keys (the core's, all but `view`). */
 export const STATE_ATTRIBUTES = EMBED_KEYS.filter((name) => name !== 'view');
@@ -71,146 +63,8 @@ export async function ready() {
   return (await startRuntime()).core;
 }
 
-// ---------------------------------------------------------------------------------------------
-// One renderer per view: make(host, root, rt) -> { update(state, prev), resize(), destroy(), probe }.
-// A view the core accepts but this table lacks (one added to the page later) is reported as not
-// available in this build; adding it here is all an embeddable view needs.
-
-function mapRenderer(host, root, rt) {
-  const view = new MapView({
-    ...buildView('map', root),
-    pool: rt.pool.client(),
-    core: rt.core,
-    onPick: (b, k, bStep, kStep) => host.pick((s) => rt.core.mapPick(s, b, k, bStep, kStep)),
-    onStart: () => host.busy(),
-    onReady: () => host.drawn(),
-  });
-  return {
-    update: (s) => view.setState(s),
-    resize: () => view.resize(),
-    destroy: () => view.cancel(),
-    probe: { canvas: () => view.render.canvas(), pixelOf: (b, k) => view.render.pixelOf(b, k) },
-  };
-}
-
-function eigenRenderer(host, root, rt) {
-  const parts = buildView('eigen', root);
-  const { statusEl } = parts;
-  const view = new EigenView(parts);
-  const bar = new Progress(statusEl, 'Progress of the eigenvalue sweep');
-  const sweeper = rt.pool.client();
-  let current = null;
-  return {
-    update(s, prev) {
-      current = s;
-      host.busy();
-      try {
-        view.setSpectrum(rt.core.eigen(rt.core.stateRequests(s).eigen));
-      } catch (err) {
-        statusEl.textContent = `No spectrum: ${messageOf(err)}`;
-      }
-      view.setK(rt.core.kMark(s) ?? NaN);
-      if (!changed(rt.core, prev, s, 'sweep')) {
-        host.drawn();
-        return;
-      }
-      sweepInto({ core: rt.core, client: sweeper, view, bar, statusEl, isCurrent: (x) => x === current, onDrawn: () => host.drawn(), onFail: (m) => host.failed(statusEl, m) }, s);
-    },
-    resize: () => view.resize(),
-    destroy: () => sweeper.cancel(),
-    probe: { canvases: () => view.canvases() },
-  };
-}
-
-const RUN_VIEWS = { animation: AnimationView, energy: EnergyView, snapshots: SnapshotView };
-
-/** The three views of a run: `kind` is 'animation', 'energy' or 'snapshots'. */
-function runRenderer(kind) {
-  return (host, root, rt) => {
-    const parts = buildView(kind, root, { times: rt.defaults.snapshotLabels });
-    const view = new RUN_VIEWS[kind](parts);
-    // Every run view shows the run's progress (on the page, only the animation does).
-    const statusEl = parts.statusEl ?? root.appendChild(h('p', { class: 'status-line' }));
-    const bar = new Progress(statusEl, 'Progress of the simulation');
-    const simulator = rt.pool.client();
-    let current = null;
-    return {
-      update(s, prev) {
-        current = s;
-        if (!changed(rt.core, prev, s, 'simulation')) return;
-        host.busy();
-        statusEl.classList.remove('error-text');
-        let verdict = null;
-        try {
-          verdict = rt.core.eigen(rt.core.stateRequests(s).eigen).verdict;
-        } catch {
-          // The run's own error, if any, is reported by runInto.
-        }
-        const onRun = (run) => {
-          view.setRun(run, kind === 'energy' ? runLabel(s, verdict) : s.b);
-          host.drawn();
-        };
-        const onFail = (message) => {
-          view.clear?.(message, true);
-          host.failed(statusEl, message);
-        };
-        runInto({ core: rt.core, client: simulator, bar, statusEl, isCurrent: (x) => x === current, onRun, onFail }, s);
-      },
-      resize: () => view.resize(),
-      destroy() {
-        view.pause?.();
-        simulator.cancel();
-      },
-      probe: { animation: () => ({ time: view.time, index: view.index, playing: view.playing, centre: view.centre?.() }), canvas: () => parts.canvas ?? view.canvas() },
-    };
-  };
-}
-
-function verdictRenderer(host, root, rt) {
-  const el = h('p', { class: 'verdict', role: 'status', 'aria-live': 'polite', 'aria-atomic': 'true' });
-  root.append(el);
-  return {
-    update(s) {
-      showVerdict(rt.core, el, s);
-      host.drawn();
-    },
-    resize() {},
-    destroy() {},
-    probe: { verdict: () => el.dataset.verdict },
-  };
-}
-
-function limitRenderer(host, root, rt) {
-  const view = new LimitView({
-    ...buildView('limit', root),
-    runner: rt.pool.client(),
-    core: rt.core,
-    // A click sets b and the uniform k = kappa k_ref(N) of the current N (b alone for N = 1).
-    onPick: (b, kappa) => host.pick((s) => rt.core.limitPick(s, b, kappa)),
-    onStart: () => host.busy(),
-    onReady: () => host.drawn(),
-  });
-  view.setActive(true);
-  return {
-    update(s) {
-      view.setState(s);
-    },
-    resize: () => view.resize(),
-    destroy: () => view.setActive(false),
-    probe: { limit: () => view.summary() },
-  };
-}
-
-/** The renderers by view name (every view of the page's list, embed::views, and verdict). */
-export const RENDERERS = {
-  map: mapRenderer,
-  eigen: eigenRenderer,
-  animation: runRenderer('animation'),
-  energy: runRenderer('energy'),
-  snapshots: runRenderer('snapshots'),
-  limit: limitRenderer,
-  verdict: verdictRenderer,
-};
+/** The renderers by view name (renderers.js, the page's too). */
+export { RENDERERS };
 
 // ---------------------------------------------------------------------------------------------
 // The element
@@ -339,13 +193,13 @@ export class LinkfishView extends HTMLElement {
         this.dataset.error = 'attribute';
         return;
       }
-      this.renderer = make(this, this.body, rt);
+      // Its own computations: an element shows one view.
+      this.renderer = make(this.body, { ...rt, results: new StateResults(rt.core, rt.pool), host: this, page: false });
     }
     if (!this.renderer) return;
-    const prev = this.current;
     this.current = state;
     this.dataset.view = view;
-    this.renderer.update(state, prev);
+    this.renderer.update(state);
   }
 
   /**
@@ -367,7 +221,7 @@ export class LinkfishView extends HTMLElement {
     this.errorsEl.hidden = errors.length === 0;
   }
 
-  /** A computation for the view started. */
+  /** A computation for the view started (renderers.js: the host's busy, drawn and failed). */
   busy() {
     this.dataset.status = 'computing';
   }
@@ -379,9 +233,7 @@ export class LinkfishView extends HTMLElement {
     this.dispatchEvent(new CustomEvent('linkfish-drawn', { detail: { view: this.viewName }, bubbles: true, composed: true }));
   }
 
-  failed(statusEl, message) {
-    statusEl.textContent = message;
-    statusEl.classList.add('error-text');
+  failed() {
     this.dataset.status = 'error';
   }
 
@@ -405,7 +257,8 @@ export class LinkfishView extends HTMLElement {
 
   /** For tests and benchmarks: the view's drawing surfaces and read-outs. */
   get probe() {
-    return { build: BUILD, view: this.viewName, ...(this.renderer?.probe ?? {}) };
+    const canvases = () => this.renderer?.canvases() ?? [];
+    return { build: BUILD, view: this.viewName, canvases, canvas: () => canvases()[0], ...(this.renderer?.probe ?? {}) };
   }
 }
 

@@ -1,26 +1,20 @@
 // The explorer page: one state (pagestate.js) drives every view. This module starts the wasm
 // core and the workers, builds the views, and commits each new state: the controls
 // (controls.js), the URL and the share field (pagestate.js, share.js), the layout, and the
-// views that depend on what changed (the map's scheduler mapview.js, compute.js for the
-// verdict, the sweep and the run). Text from the URL or an input is only ever put on the page
+// views (renderers.js, the page's and the element's, which redo what changed; the runs of a Fig. 4
+// or 6 preset beside the animated one). Text from the URL or an input is only ever put on the page
 // with textContent or as an input's value.
 import * as core from './pkg/linkfish.js';
-import { AnimationView } from './animview.js';
 import { usePalette } from './colors.js';
-import { scheduleSimulation, scheduleSweep, updateVerdict } from './compute.js';
 import { bindControls, clearErrors, errorSlot, showErrors, showUrlErrors, syncControls } from './controls.js';
-import { changed } from './describe.js';
-import { EigenView } from './eigenview.js';
-import { EnergyView } from './energyview.js';
 import { BUILD, wasmModule } from './env.js';
-import { $, afterPaint, debounce, h, messageOf } from './format.js';
-import { LimitView } from './limitview.js';
-import { firstMapOnThisThread, MapView } from './mapview.js';
+import { $, afterPaint, debounce, fmt, h, messageOf, uniform } from './format.js';
+import { firstMapOnThisThread } from './mapview.js';
 import { compareKey, newPage, propose, queryOf, urlFor, writeUrl } from './pagestate.js';
-import { Progress } from './progress.js';
+import { Cancelled } from './pool.js';
+import { RENDERERS, StateResults } from './renderers.js';
 import { SharedPool, workerCount } from './scheduler.js';
 import { bindShare, say, updateShare } from './share.js';
-import { SnapshotView } from './snapview.js';
 import { buildView } from './viewparts.js';
 
 const sameList = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]);
@@ -32,7 +26,6 @@ const sameList = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]
  * settles once they have it.
  */
 function commit(page, next, { source = null, url = true, mapFirst = null } = {}) {
-  const prev = page.state;
   page.state = next;
   if (next.k.length) page.lastK = next.k[0];
   syncControls(page, source);
@@ -40,26 +33,51 @@ function commit(page, next, { source = null, url = true, mapFirst = null } = {})
   updateShare(page);
   applyLayout(page);
   // The map first: its work starts in the workers while this thread finds the verdict.
-  page.views.map.setState(next);
-  if (!mapFirst) return commitViews(page, prev);
+  page.views.map.update(next);
+  if (!mapFirst) return commitViews(page);
   return afterPaint().then(() => {
     mapFirst();
     applyLayout(page);
     // Whatever state is current by then.
-    commitViews(page, null);
+    commitViews(page);
   });
 }
 
-/** Gives the views but the map the current state, those that depend on what changed since `prev`. */
-function commitViews(page, prev) {
+/** Gives the views but the map the current state (each redoes what changed); a new run's comparisons. */
+function commitViews(page) {
   const state = page.state;
-  const { limit, eigen } = page.views;
-  if (changed(core, prev, state, 'eigen')) updateVerdict(page);
-  limit.setState(state);
-  eigen.setK(core.kMark(state) ?? NaN);
-  if (changed(core, prev, state, 'sweep')) scheduleSweep(page);
-  if (changed(core, prev, state, 'simulation')) scheduleSimulation(page);
+  for (const [name, r] of Object.entries(page.views)) if (name !== 'map') r.update(state);
+  const run = page.results.compute('simulation', state);
+  if (run !== page.compared) {
+    page.compared = run;
+    run.then(() => runComparisons(page, page.state), () => {});
+  }
   document.body.dataset.state = queryOf(page);
+}
+
+/** The other runs of the active Fig. 4 or 6 preset, for the energy plot. */
+async function runComparisons(page, s) {
+  const { comparer } = page;
+  if (!page.compare || page.compare.key !== compareKey(s) || !uniform(s.k)) {
+    page.compare = null;
+    comparer.cancel();
+    return;
+  }
+  const args = core.stateRequests(s).simulation;
+  const list = [];
+  try {
+    for (const k of page.compare.ks.filter((k) => k !== s.k[0])) {
+      const other = await comparer.run('simulate', { ...args, k });
+      if (s !== page.state) return;
+      const verdict = core.eigen({ links: s.links, b: s.b, k }).verdict;
+      list.push({ label: `k = ${fmt(k, 4)} (${verdict})`, k, t: other.t, kineticEnergy: other.kineticEnergy });
+    }
+  } catch (err) {
+    if (!(err instanceof Cancelled)) say(`The comparison runs failed: ${messageOf(err)}`);
+    return;
+  }
+  list.sort((a, b) => a.k - b.k);
+  page.views.energy.view.setComparisons(list);
 }
 
 /** Proposes changes from a control; shows the errors next to it or commits. */
@@ -96,8 +114,9 @@ function applyPreset(page, p) {
   clearErrors(page.defaults.keys);
   $('url-errors').hidden = true;
   page.compare = p.compare ? { ks: p.compare, key: compareKey(next) } : null;
+  // The comparisons, even of the run already shown.
+  page.compared = null;
   commit(page, next);
-  if (page.compare) scheduleSimulation(page);
   say(`${p.figure}: ${p.label}.`);
 }
 
@@ -111,35 +130,29 @@ function applyLayout(page) {
   }
   $('energy-hint').hidden = !state.views.includes('animation');
   // (Not built yet while the page's first map is drawn: see main.)
-  page.views.limit?.setActive(state.views.includes('limit'));
+  page.views.limit?.view.setActive(state.views.includes('limit'));
   $('open-full').href = urlFor(page, { embed: false });
 }
 
-/** Applies the URL keys of a point picked on a view (the core's mapPick or limitPick). */
-function pick(page, changes) {
-  page.apply(changes, { keys: Object.keys(changes) });
-}
-
 /**
- * The map view, on its elements, of the page `pageOf()` (built first, while the wasm compiles:
- * the page's first map needs nothing else; it calls the core only once given a state).
+ * What the page does when a view's computation starts, is drawn or failed, or a point is
+ * picked (renderers.js), for the page `pageOf()`: data-map-ready is "1" once the first full map
+ * of the current N and ranges is drawn (removed while a new one is computed); data-sim-ready
+ * once a run is drawn.
  */
-function buildMap(pageOf, pool, parts) {
+function pageHost(pageOf) {
   let computation = 0;
-  return new MapView({
-    ...parts,
-    pool: pool.client(),
-    core,
-    onPick: (b, k, bStep, kStep) => pick(pageOf(), core.mapPick(pageOf().state, b, k, bStep, kStep)),
-    // data-map-ready: "1" once the first full map of the current N and ranges is drawn;
-    // removed while a new one is being computed.
-    onStart: () => {
+  return {
+    busy(view) {
+      if (view !== 'map') return;
       computation++;
       delete document.body.dataset.mapReady;
     },
-    // The plot draws in a microtask queued before this one (uPlot's commit): the map is on
-    // the canvas when the mark and the attribute are set (unless a new map was asked for).
-    onReady: () => {
+    drawn(view) {
+      if (view === 'animation') document.body.dataset.simReady = '1';
+      if (view !== 'map') return;
+      // The plot draws in a microtask queued before this one (uPlot's commit): the map is on
+      // the canvas when the mark and the attribute are set (unless a new map was asked for).
       const current = computation;
       queueMicrotask(() => {
         if (current !== computation) return;
@@ -147,43 +160,36 @@ function buildMap(pageOf, pool, parts) {
         document.body.dataset.mapReady = '1';
       });
     },
-  });
+    failed() {},
+    pick: (changesOf) => pageOf().apply(changesOf(pageOf().state)),
+  };
 }
 
-/** The other views of the page, on their elements (`parts`, by view). */
-function buildViews(page, parts) {
-  const pool = page.runners.pool;
-  const views = page.views;
-  views.limit = new LimitView({
-    ...parts.limit,
-    runner: page.runners.limiter,
-    core,
-    // A click sets b and the uniform k = kappa k_ref(N) of the current N.
-    onPick: (b, kappa) => pick(page, core.limitPick(page.state, b, kappa)),
-  });
-  views.eigen = new EigenView(parts.eigen);
-  views.animation = new AnimationView({
-    ...parts.animation,
-    onTime: (t) => views.energy?.setCursor(t),
-    // While the body moves, one core stays free for drawing it.
-    onPlaying: (playing) => pool.keepFree(playing ? 1 : 0),
-  });
-  views.energy = new EnergyView({
-    ...parts.energy,
-    onSeek: (t) => {
-      views.animation.pause();
-      views.animation.seekTime(t);
-    },
-  });
+/** The views of the page but the map, on their sections' elements (`parts`), linked to one another. */
+function buildViews(page, parts, host) {
+  const { views } = page;
   // One time input a snapshot, labelled by the core's time of it (0, T/3, ...).
   const snapInputs = page.defaults.snapshotLabels.map((label, j) => h('input', { class: 'snap-time', type: 'text', inputmode: 'decimal', spellcheck: 'false', 'aria-label': `snapshot ${j + 1} time (empty: ${label})`, 'aria-describedby': 'err-snap' }));
   $('snap-times').append(...snapInputs);
-  views.snapshots = new SnapshotView({ canvas: parts.snapshots.canvas, inputs: snapInputs, nearest: (times, t) => core.nearestSample(times, t) });
-  views.animation.setRate(Number(parts.animation.rate.value));
-  page.progress = {
-    sweep: new Progress(parts.eigen.statusEl, 'Progress of the eigenvalue sweep'),
-    simulation: new Progress(parts.animation.statusEl, 'Progress of the simulation'),
+  const extra = {
+    animation: {
+      onTime: (t) => views.energy?.view.setCursor(t),
+      // While the body moves, one core stays free for drawing it.
+      onPlaying: (playing) => page.pool.keepFree(playing ? 1 : 0),
+    },
+    energy: {
+      onSeek: (t) => {
+        views.animation.view.pause();
+        views.animation.view.seekTime(t);
+      },
+    },
+    snapshots: { inputs: snapInputs },
   };
+  const ctx = { core, pool: page.pool, results: page.results, defaults: page.defaults, host, page: true };
+  for (const [name, viewParts] of Object.entries(parts)) {
+    // The verdict line is index.html's (it says what loads until the core has started).
+    if (name !== 'map') views[name] = RENDERERS[name](name === 'verdict' ? $('verdict') : null, { ...ctx, parts: viewParts, extra: extra[name] });
+  }
 }
 
 /**
@@ -206,11 +212,13 @@ async function main() {
   const pool = new SharedPool(null, workers);
   let page = null;
   // Every view's elements at once (the page's layout is final before the first map is drawn).
-  const parts = {};
+  const parts = { verdict: null };
   for (const section of document.querySelectorAll('section[data-view]')) {
     parts[section.dataset.view] = buildView(section.dataset.view, section.querySelector('.view-body'), { page: true });
   }
-  const mapView = buildMap(() => page, pool, parts.map);
+  const host = pageHost(() => page);
+  // The page's map calls the core only once given a state.
+  const map = RENDERERS.map(null, { core, pool, host, page: true, parts: parts.map });
   performance.mark('linkfish:map-view');
   const module = await wasmModule();
   performance.mark('linkfish:compiled');
@@ -221,7 +229,7 @@ async function main() {
   if (!firstMapOnThisThread(initial)) pool.warm();
   page = newPage(core);
   usePalette(page.defaults, document.documentElement);
-  page.views.map = mapView;
+  page.views.map = map;
   page.apply = (changes, opts) => apply(page, changes, opts);
   page.applyPreset = (p) => applyPreset(page, p);
   const { limits } = page;
@@ -232,13 +240,15 @@ async function main() {
   // The core's added-mass models, the paper's first.
   $('in-hydro').replaceChildren(...page.defaults.hydros.map(([name, summary]) => h('option', { value: name }, `${name} (${summary})`)));
 
-  page.runners = { pool, sweeper: pool.client(), simulator: pool.client(), comparer: pool.client(), limiter: pool.client() };
+  page.pool = pool;
+  page.results = new StateResults(core, pool, { sweep: 60, simulation: 200 });
+  page.comparer = pool.client();
 
   showUrlErrors(errors);
   // The first map is drawn and painted before the other views are built and the controls
   // bound (nothing on the page answers a control before data-ready anyway).
   const buildTheRest = () => {
-    buildViews(page, parts);
+    buildViews(page, parts, host);
     bindControls(page);
     bindShare(page);
     performance.mark('linkfish:views');
@@ -266,29 +276,30 @@ async function main() {
   new ResizeObserver(debounce(() => views.forEach((v) => v.resize()), 120)).observe($('views'));
   matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => {
     views.forEach((v) => v.rebuild());
-    page.views.map.setState(page.state);
-    page.views.limit.setState(page.state);
+    page.views.map.update(page.state);
+    page.views.limit.update(page.state);
   });
 
-  const { animation, limit, map } = page.views;
+  const [animation, limit, eigen] = ['animation', 'limit', 'eigen'].map((name) => page.views[name].view);
+  const mapView = map.view;
   window.linkfishDebug = {
     state: () => JSON.parse(JSON.stringify(page.state)),
     presets: () => JSON.parse(JSON.stringify(page.presets)),
     query: () => queryOf(page),
     palette: page.defaults.palette,
-    mapCanvas: () => map.render.canvas(),
-    mapPixel: (b, k) => map.render.pixelOf(b, k),
+    mapCanvas: () => mapView.render.canvas(),
+    mapPixel: (b, k) => mapView.render.pixelOf(b, k),
     // The map on screen: its cell centres and verdict codes.
     mapLevel: () => {
-      const l = map.render.level;
+      const l = mapView.render.level;
       return l && { nb: l.nb, nk: l.nk, b: Array.from(l.b), k: Array.from(l.k), verdict: Array.from(l.verdict) };
     },
     // The drawn edges' tracks: the b of their first and last boundary columns and where their
     // ends in b were located (MapView.locateTrackEnds).
-    mapEdges: () => map.render.tracks.map((t) => ({ firstB: t.points[0].b, lastB: t.points[t.points.length - 1].b, capStart: t.capStart ?? null, capEnd: t.capEnd ?? null })),
+    mapEdges: () => mapView.render.tracks.map((t) => ({ firstB: t.points[0].b, lastB: t.points[t.points.length - 1].b, capStart: t.capStart ?? null, capEnd: t.capEnd ?? null })),
     limit: () => limit.summary(),
     // The stable intervals the eigenvalue view shades along k (the core's interval search).
-    eigenBands: () => page.views.eigen.bands.map((band) => band.slice()),
+    eigenBands: () => eigen.bands.map((band) => band.slice()),
     limitPixel: (b, kappa) => {
       const u = limit.u;
       const r = u.over.getBoundingClientRect();

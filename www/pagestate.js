@@ -21,15 +21,15 @@ export function newPage(core) {
     state: null,
     /** The last uniform k, kept while N = 1 has none. */
     lastK: defaults.state.k[0],
-    /** The current state's eigen() result, or null. */
-    spectrum: null,
     /** The runs of a Fig. 4 or 6 preset, drawn together while only k differs: {ks, key}. */
     compare: null,
-    /** The views and the workers (set up by main.js). */
+    /** The views' renderers (renderers.js), what they compute (StateResults) and the runs
+     * of a preset's comparison (a pool client), set up by main.js. */
     views: {},
-    runners: {},
-    /** The progress bars of the sweep and the run (progress.js). */
-    progress: {},
+    results: null,
+    comparer: null,
+    /** The run whose comparisons were started (a StateResults promise). */
+    compared: null,
   };
 }
 

@@ -37,7 +37,8 @@ async function copy(text, what) {
 }
 
 function exportJson(page) {
-  const { core, state, spectrum } = page;
+  const { core, state } = page;
+  const spectrum = page.results.spectrum(state).result;
   const data = {
     generator: `linkfish ${core.version()}`,
     query: queryOf(page),
@@ -61,15 +62,7 @@ function runCsv(run) {
 }
 
 function exportPng(page, view) {
-  const v = page.views;
-  const canvases = {
-    map: () => [v.map.render.canvas()],
-    eigen: () => v.eigen.canvases(),
-    animation: () => [$('anim-canvas')],
-    energy: () => [v.energy.canvas()],
-    snapshots: () => [$('snap-canvas')],
-    limit: () => [v.limit.u?.ctx.canvas],
-  }[view]?.();
+  const canvases = page.views[view]?.canvases();
   const title = `linkfish — ${describeParams(page.state)}`;
   if (!canvases || !downloadPng(`linkfish-${view}-n${page.state.links}.png`, canvases, title)) say('Nothing to export yet.');
 }
@@ -80,13 +73,13 @@ export function bindShare(page) {
   $('copy-embed').addEventListener('click', () => copy(embedCode(page), 'Embed code'));
   $('export-json').addEventListener('click', () => exportJson(page));
   $('export-map-csv').addEventListener('click', () => {
-    const cells = page.views.map.render.level;
+    const cells = page.views.map.view.render.level;
     const csv = cells && page.core.mapCsv(cells.b, cells.k, cells.verdict, cells.growth);
     if (csv) downloadText(`linkfish-map-n${page.state.links}.csv`, csv, 'text/csv');
     else say('No map to export yet.');
   });
   $('export-run-csv').addEventListener('click', () => {
-    const run = page.views.animation.run;
+    const run = page.views.animation.view.run;
     if (run) downloadText(`linkfish-run-n${page.state.links}.csv`, runCsv(run), 'text/csv');
     else say('No simulation to export yet.');
   });
