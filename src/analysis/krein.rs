@@ -267,25 +267,20 @@ impl KreinPencil {
     /// I` with `c` at least that trace term proves `A` positive definite. `O(n^3 / 3)` flops
     /// (about a thirtieth of a dense eigen-solve of `A'`), less when it fails early.
     pub fn energy_definite(&self, k: f64) -> bool {
-        let mut h = self.hessian_uniform(k);
-        let n = h.nrows();
-        let mut d = Vec::with_capacity(n);
-        for i in 0..n {
-            let x = h[(i, i)];
-            if !(x.is_finite() && x > 0.0) {
-                return false;
-            }
-            d.push(1.0 / x.sqrt());
-        }
-        for c in 0..n {
-            for r in 0..n {
-                h[(r, c)] *= d[r] * d[c];
-            }
-        }
-        let u = 0.5 * f64::EPSILON;
-        let gamma = (n + 1) as f64 * u / (1.0 - (n + 1) as f64 * u);
-        let shift = gamma / (1.0 - gamma) * h.trace() + ENERGY_MARGIN;
-        cholesky_succeeds(&mut h, shift)
+        certified_definite(self.hessian_uniform(k))
+    }
+
+    /// Whether `H(k)` is certified to have at most one negative eigenvalue: `H` without its
+    /// `P_y` row and column passes the test of [`KreinPencil::energy_definite`], and by Cauchy's
+    /// interlacing theorem a symmetric matrix has at most one more negative eigenvalue than a
+    /// principal submatrix of order one less. (The momentum block of `H` is `M0'^-1` less a
+    /// multiple of `e_Py e_Py^T`, and `M0'^-1` without `P_y` is positive definite, so for `k`
+    /// large enough the test passes whenever `H` has one negative eigenvalue; like the energy
+    /// test it then passes at every larger `k`.) With the Hamiltonian-Krein index theorem
+    /// this bounds the unstable eigenvalues of `A'(k)` ([`crate::map::ColumnSweep`]).
+    pub fn negative_index_at_most_one(&self, k: f64) -> bool {
+        let h = self.hessian_uniform(k);
+        certified_definite(h.remove_row(1).remove_column(1))
     }
 
     /// The canonical Poisson matrix `J` of the scaled coordinates.
@@ -473,6 +468,29 @@ fn real_times(a: &DMatrix<f64>, x: &DVector<Complex<f64>>) -> DVector<Complex<f6
 /// Whether the plain (right-looking, column by column) Cholesky factorisation of `a - shift I`
 /// (formed first, in floating point) runs to completion with positive, finite pivots; `a`
 /// (symmetric, only its lower triangle read) is overwritten by the factor.
+/// The certificate of [`KreinPencil::energy_definite`] on the symmetric `h`: scaled to unit
+/// diagonal, the Cholesky factorisation of `h` less Rump's bound and [`ENERGY_MARGIN`] completes.
+fn certified_definite(mut h: DMatrix<f64>) -> bool {
+    let n = h.nrows();
+    let mut d = Vec::with_capacity(n);
+    for i in 0..n {
+        let x = h[(i, i)];
+        if !(x.is_finite() && x > 0.0) {
+            return false;
+        }
+        d.push(1.0 / x.sqrt());
+    }
+    for c in 0..n {
+        for r in 0..n {
+            h[(r, c)] *= d[r] * d[c];
+        }
+    }
+    let u = 0.5 * f64::EPSILON;
+    let gamma = (n + 1) as f64 * u / (1.0 - (n + 1) as f64 * u);
+    let shift = gamma / (1.0 - gamma) * h.trace() + ENERGY_MARGIN;
+    cholesky_succeeds(&mut h, shift)
+}
+
 fn cholesky_succeeds(a: &mut DMatrix<f64>, shift: f64) -> bool {
     let n = a.nrows();
     for i in 0..n {

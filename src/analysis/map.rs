@@ -499,10 +499,78 @@ pub struct SweepStats {
     /// positive definite ([`crate::krein::KreinPencil::energy_definite`]; not counted again in
     /// the total).
     pub energy_definite: usize,
+    /// Of the tracked cells, those inferred by the index walk (`ColumnSweep::walk`: the
+    /// unstable eigenvalues found exhaust the Hamiltonian-Krein index bound; not counted
+    /// again in the total).
+    pub walked: usize,
+    /// The dense cells by why they were solved ([`DenseReasons`]).
+    pub dense_by_reason: DenseReasons,
+}
+
+/// The dense cells of a [`ColumnSweep`] by the reason they were solved: the regular anchors,
+/// and the further cells placed in a gap between two anchors that could not be inferred, by
+/// the first test of `ColumnSweep::infer` that refused the gap. For benchmarks and tests.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DenseReasons {
+    /// Every [`ANCHOR_SPACING`]-th cell of a column, and its last.
+    pub anchors: usize,
+    /// The cell at `k = 0` of a column that starts there.
+    pub zero_row: usize,
+    /// Both anchors unstable with a different number of unstable eigenvalues.
+    pub count_unstable: usize,
+    /// One anchor stable and the other unstable.
+    pub count_stable_unstable: usize,
+    /// The same number of unstable eigenvalues, but `det A'` of another (or no certified) sign
+    /// at the anchors or at a cell between.
+    pub det_sign: usize,
+    /// The spectra do not match one to one (an eigenvalue moved too far, or too many gaps on the
+    /// axis changed by more than [`SPECTRAL_MATCH_FRACTION`]).
+    pub moved: usize,
+    /// A verified gap between frequencies on the axis failed its test at a cell.
+    pub verified_gap: usize,
+    /// A tracked unstable eigenvalue did not converge in its neighbourhood, came near the axis,
+    /// or a runner-up of the other kind was too close ([`KIND_MARGIN`]).
+    pub tracked: usize,
+}
+
+impl DenseReasons {
+    fn add(&mut self, o: DenseReasons) {
+        self.anchors += o.anchors;
+        self.zero_row += o.zero_row;
+        self.count_unstable += o.count_unstable;
+        self.count_stable_unstable += o.count_stable_unstable;
+        self.det_sign += o.det_sign;
+        self.moved += o.moved;
+        self.verified_gap += o.verified_gap;
+        self.tracked += o.tracked;
+    }
+
+    fn count(&mut self, reason: Refusal, cells: usize) {
+        *match reason {
+            Refusal::CountUnstable => &mut self.count_unstable,
+            Refusal::CountStableUnstable => &mut self.count_stable_unstable,
+            Refusal::DetSign => &mut self.det_sign,
+            Refusal::Moved => &mut self.moved,
+            Refusal::VerifiedGap => &mut self.verified_gap,
+            Refusal::Tracked => &mut self.tracked,
+        } += cells;
+    }
+}
+
+/// Why `ColumnSweep::infer` refused a gap (see [`DenseReasons`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Refusal {
+    CountUnstable,
+    CountStableUnstable,
+    DetSign,
+    Moved,
+    VerifiedGap,
+    Tracked,
 }
 
 impl SweepStats {
     fn add(&mut self, o: SweepStats) {
+        self.dense_by_reason.add(o.dense_by_reason);
         self.dense += o.dense;
         self.stable_between += o.stable_between;
         self.tracked += o.tracked;
@@ -510,6 +578,7 @@ impl SweepStats {
         self.gaps_verified += o.gaps_verified;
         self.gaps_scaled += o.gaps_scaled;
         self.energy_definite += o.energy_definite;
+        self.walked += o.walked;
     }
 }
 
@@ -759,7 +828,15 @@ struct Anchor {
 ///    clearly off the axis. Then the cells between are
 ///    stable when there is no unstable eigenvalue, and otherwise take the growth rate and kind
 ///    of the fastest refined eigenvalue ([`KIND_MARGIN`]).
-/// 3. Any other gap gets further dense anchors: the two cells about the place where its
+/// 3. A gap refused there is walked from each unstable end (`ColumnSweep::walk`): its unstable
+///    eigenvalues are followed cell by cell by inverse iteration, and a cell is inferred when
+///    the distinct, clearly unstable eigenvalues found there exhaust a certified bound on the
+///    negative index of the energy-Casimir Hessian (`ColumnSweep::index_bound`): by the
+///    Hamiltonian-Krein index theorem there is then no other unstable eigenvalue. Each walk
+///    stops at the first cell it cannot infer (an event: a quartet leaving or rejoining the
+///    axis, a divergence through 0); those cells become dense anchors, and the cells between
+///    them are a gap of their own.
+/// 4. Any other gap gets further dense anchors: the two cells about the place where its
 ///    spectrum is predicted to change (`ColumnSweep::split`: a zero of `det A'`, or where the
 ///    growth rate extrapolates to 0); or, where an unstable eigenvalue moved by more than its
 ///    neighbourhood allows, the cell as far from the end nearer to its neighbour as the
@@ -783,6 +860,9 @@ pub struct ColumnSweep {
     /// The quadratic pencils of `A'(k)` ([`AffinePencil`]), formed at the first gap that needs
     /// them (a column with only stable gaps whose frequencies stay apart never does).
     family: std::cell::OnceCell<AffinePencil>,
+    /// A stiffness above every zero of `det A'` at which `H` is certified to have at most one
+    /// negative eigenvalue (`ColumnSweep::index_bound`), found at the first gap that needs it.
+    index_top: std::cell::OnceCell<Option<f64>>,
 }
 
 impl ColumnSweep {
@@ -796,7 +876,156 @@ impl ColumnSweep {
         ColumnSweep {
             line,
             family: std::cell::OnceCell::new(),
+            index_top: std::cell::OnceCell::new(),
         }
+    }
+
+    /// An upper bound on the negative index `n(H(k))` of the energy-Casimir Hessian, hence on
+    /// `k_r + 2 k_c` (the Hamiltonian-Krein index theorem, see `ColumnSweep::walk`): `1 +` the
+    /// number of zeros `z_i` of `det A'` ([`KLine::divergence_stiffnesses`]) above `k`, or
+    /// `None` (no zeros known, or the certificate at the top failed).
+    ///
+    /// `H(k) = H(k') - (k' - k) P` with `P >= 0`, so each eigenvalue of `H` is a non-decreasing
+    /// (analytic) function of `k`; one that is negative at `k` and not at `k' > k` vanishes
+    /// in between, at a zero of `det H(k)`, a polynomial in `k` whose roots are the `z_i`
+    /// (`det H` and `det A'` differ by a factor that does not vanish). Hence `n(H(k)) <=
+    /// n(H(k')) + #{z_i in (k, k']}` with multiplicity. At `k' = 2 max z_i + 1` the certificate
+    /// of [`crate::krein::KreinPencil::negative_index_at_most_one`] gives `n(H(k')) <= 1`. The
+    /// `z_i` are the eigenvalues of the symmetric `W`, correct to ~1e-12 relative (Weyl); those
+    /// within [`INDEX_COUNT_SLACK`] below `k` are counted as above it, which can only raise the
+    /// bound.
+    fn index_bound(&self, k: f64) -> Option<usize> {
+        let zeros = self.line.divergence_stiffnesses();
+        self.index_top
+            .get_or_init(|| {
+                let top = 2.0 * zeros.last()?.abs() + 1.0;
+                self.line
+                    .pencil()
+                    .negative_index_at_most_one(top)
+                    .then_some(top)
+            })
+            .as_ref()?;
+        let slack = INDEX_COUNT_SLACK * (1.0 + k.abs());
+        Some(1 + zeros.iter().filter(|&&z| z > k - slack).count())
+    }
+
+    /// The cells `ks` (in the order given, away from the anchor `from` at `k_from`) that the
+    /// index walk infers, up to the first it cannot: each unstable eigenvalue of `from`
+    /// followed from cell to cell by inverse iteration (shifted as in `ColumnSweep::infer`),
+    /// and a cell inferred when the eigenvalues found there are distinct, clearly unstable
+    /// ([`CLEAR_MARGIN`], of a certain kind) and exhaust the index bound.
+    ///
+    /// The argument: `A'(k)` is similar to `J H(k)` with `J` invertible and skew
+    /// ([`crate::krein`]), and where `det H != 0` the Hamiltonian-Krein index theorem (Pontryagin;
+    /// MacKay 1986; Kapitula, Kevrekidis and Sandstede, Physica D 195, 2004) gives
+    /// `k_r + 2 k_c + 2 k_i^- = n(H)`: `k_r` positive real eigenvalues, `k_c` eigenvalues with
+    /// `Re, Im > 0`, `k_i^-` imaginary ones (`Im > 0`) of negative Krein signature. When the
+    /// eigenvalues found weigh (1 a real one, 2 a complex one) as much as the bound
+    /// `ColumnSweep::index_bound` on `n(H)`, there is no other eigenvalue with `Re > 0` (nor,
+    /// by the symmetry `lambda -> -lambda`, with `Re < 0` other than their mirrors): the rest
+    /// of the spectrum lies on the axis, and the cell's growth rate and kind are those of the
+    /// fastest found (unless one of the other kind is within [`KIND_MARGIN`]). No neighbourhood
+    /// or matching is needed: any distinct unstable eigenvalues that exhaust the bound are the
+    /// whole unstable spectrum, whichever ones inverse iteration converged to. The sign of
+    /// `det A'` (`(-1)^(k_r)`), certified at every cell, must agree. `scale` is the larger
+    /// balanced norm of the gap's two anchors, as in `ColumnSweep::infer`.
+    fn walk(
+        &self,
+        from: &Anchor,
+        k_from: f64,
+        ks: &[f64],
+        scale: f64,
+    ) -> Result<Vec<(Verdict, f64)>> {
+        let mut out = Vec::new();
+        if ks.is_empty() || from.unstable.is_empty() || from.unstable.len() > MAX_TRACKED {
+            return Ok(out);
+        }
+        if self.index_bound(k_from) != Some(index_weight(&from.unstable)) {
+            return Ok(out);
+        }
+        let clear = CLEAR_MARGIN * stability::LINEAR_TOLERANCE * scale;
+        let family = self.family()?;
+        let mut pencil = family.at(k_from);
+        let mut tracks: Vec<WalkTrack> = from
+            .unstable
+            .iter()
+            .map(|&z| (Path::new(k_from, z), None, z.im == 0.0))
+            .collect();
+        let mut found: Vec<Complex<f64>> = Vec::with_capacity(tracks.len());
+        for &k in ks {
+            let (Some(bound), Some(sign)) = (self.index_bound(k), self.line.determinant_sign(k))
+            else {
+                break;
+            };
+            family.set(k, &mut pencil);
+            found.clear();
+            for (path, vector, real) in tracks.iter_mut() {
+                let last = path.points[2].1;
+                let shift = path.shift(k, last);
+                let Some((theta, x)) = refine(&pencil, shift, vector.take(), *real, scale) else {
+                    break;
+                };
+                let theta = if theta.im < 0.0 { theta.conj() } else { theta };
+                // The step from the cell before stays within a fraction of the distance to the
+                // eigenvalue's own images (`-lambda`, its conjugate) at either cell: near its
+                // onset (a divergence leaving 0 like `(k - k*)^(1/2)`) an eigenvalue is too
+                // ill-conditioned for its growth rate to be the dense solve's.
+                let images = |z: Complex<f64>| {
+                    let d = 2.0 * z.re;
+                    if z.im == 0.0 { d } else { d.min(2.0 * z.im) }
+                };
+                let step = (theta - last).norm();
+                let reach = SPECTRAL_MATCH_FRACTION * images(theta).min(images(last));
+                if step.is_nan() || step > reach {
+                    break;
+                }
+                let kind_clear = if *real {
+                    theta.im == 0.0
+                } else {
+                    theta.im > clear
+                };
+                if !(theta.re > clear && kind_clear)
+                    || found.iter().any(|f| (f - theta).norm() <= clear)
+                {
+                    break;
+                }
+                path.push(k, theta);
+                *vector = Some(x);
+                found.push(theta);
+            }
+            if found.len() != tracks.len() || index_weight(&found) != bound {
+                break;
+            }
+            let real_pairs = found.iter().filter(|z| z.im == 0.0).count();
+            if sign
+                != if real_pairs.is_multiple_of(2) {
+                    1.0
+                } else {
+                    -1.0
+                }
+            {
+                break;
+            }
+            let best = found
+                .iter()
+                .copied()
+                .max_by(|x, y| x.re.total_cmp(&y.re))
+                .unwrap();
+            let (g, real) = (best.re, best.im == 0.0);
+            if found
+                .iter()
+                .any(|z| (z.im == 0.0) != real && g - z.re <= KIND_MARGIN * g)
+            {
+                break;
+            }
+            let v = if real {
+                Verdict::Divergence
+            } else {
+                Verdict::Flutter
+            };
+            out.push((v, g));
+        }
+        Ok(out)
     }
 
     /// The pencils of the column: `A'(0)` and `A'(`[`SLOPE_STIFFNESS`]`)` formed once.
@@ -872,7 +1101,7 @@ impl ColumnSweep {
         passed
     }
 
-    /// Steps 1 to 3 of the type's docs on the cells `ks` (increasing).
+    /// Steps 1 to 4 of the type's docs on the cells `ks` (increasing).
     fn sweep(&self, ks: &[f64], out: &mut [(Verdict, f64)]) -> Result<SweepStats> {
         let mut stats = SweepStats::default();
         let m = ks.len();
@@ -896,6 +1125,11 @@ impl ColumnSweep {
             out[i] = (a.verdict, a.growth);
             anchors[i] = Some(a);
             stats.dense += 1;
+            if i < first {
+                stats.dense_by_reason.zero_row += 1;
+            } else {
+                stats.dense_by_reason.anchors += 1;
+            }
         }
         // Gaps to infer, and whether a failure may place its anchors by prediction (not
         // within a gap that a prediction made: every other split halves).
@@ -906,23 +1140,62 @@ impl ColumnSweep {
                 continue;
             }
             let (a, b) = (anchors[i].as_ref().unwrap(), anchors[j].as_ref().unwrap());
-            if let Some((cells, verified, scaled)) =
-                self.infer(a, b, ks[i], ks[j], &ks[i + 1..j])?
-            {
-                let tracked = !a.unstable.is_empty();
-                if verified {
-                    stats.gaps_verified += j - i - 1;
+            let refused = match self.infer(a, b, ks[i], ks[j], &ks[i + 1..j])? {
+                Err(reason) => reason,
+                Ok((cells, verified, scaled)) => {
+                    let tracked = !a.unstable.is_empty();
+                    if verified {
+                        stats.gaps_verified += j - i - 1;
+                    }
+                    if scaled {
+                        stats.gaps_scaled += j - i - 1;
+                    }
+                    for (o, c) in out[i + 1..j].iter_mut().zip(cells) {
+                        *o = c;
+                    }
+                    if tracked {
+                        stats.tracked += j - i - 1;
+                    } else {
+                        stats.stable_between += j - i - 1;
+                    }
+                    continue;
                 }
-                if scaled {
-                    stats.gaps_scaled += j - i - 1;
-                }
-                for (o, c) in out[i + 1..j].iter_mut().zip(cells) {
+            };
+            // The index walk from either end (`ColumnSweep::walk`): the cells it infers are
+            // done, and the rest of the gap gets dense anchors at its ends.
+            let scale = a.scale.max(b.scale);
+            let forward = self.walk(a, ks[i], &ks[i + 1..j], scale)?;
+            let p = i + 1 + forward.len();
+            let backward = if p < j {
+                let rest: Vec<f64> = ks[p..j].iter().rev().copied().collect();
+                self.walk(b, ks[j], &rest, scale)?
+            } else {
+                Vec::new()
+            };
+            if !forward.is_empty() || !backward.is_empty() {
+                let q = j - 1 - backward.len();
+                stats.tracked += forward.len() + backward.len();
+                stats.walked += forward.len() + backward.len();
+                for (o, c) in out[i + 1..p].iter_mut().zip(forward) {
                     *o = c;
                 }
-                if tracked {
-                    stats.tracked += j - i - 1;
-                } else {
-                    stats.stable_between += j - i - 1;
+                for (o, c) in out[q + 1..j].iter_mut().rev().zip(backward) {
+                    *o = c;
+                }
+                // The cells left, between the first each walk could not infer.
+                let lo = if p > i + 1 { p } else { i };
+                let hi = if q + 1 < j { q } else { j };
+                for c in [lo, hi] {
+                    if anchors[c].is_none() && c <= q && c >= p {
+                        let an = self.anchor(ks[c])?;
+                        out[c] = (an.verdict, an.growth);
+                        anchors[c] = Some(an);
+                        stats.dense += 1;
+                        stats.dense_by_reason.count(refused, 1);
+                    }
+                }
+                if hi > lo + 1 {
+                    stack.push((lo, hi, predict));
                 }
                 continue;
             }
@@ -954,6 +1227,7 @@ impl ColumnSweep {
                     out[c] = (an.verdict, an.growth);
                     anchors[c] = Some(an);
                     stats.dense += 1;
+                    stats.dense_by_reason.count(refused, 1);
                 }
                 stack.push((from, c, children_predict));
                 from = c;
@@ -1055,43 +1329,49 @@ impl ColumnSweep {
         ka: f64,
         kb: f64,
         between: &[f64],
-    ) -> Result<Option<InferredGap>> {
+    ) -> Result<std::result::Result<InferredGap, Refusal>> {
         let scale = a.scale.max(b.scale).max(f64::MIN_POSITIVE);
         let clear = CLEAR_MARGIN * stability::LINEAR_TOLERANCE * scale;
         let n_unstable = a.unstable.len();
-        if n_unstable != b.unstable.len()
-            || a.all.len() != b.all.len()
-            || a.det_sign != b.det_sign
-            || a.det_sign == 0.0
-        {
-            return Ok(None);
+        if n_unstable != b.unstable.len() {
+            return Ok(Err(if a.verdict.is_stable() || b.verdict.is_stable() {
+                Refusal::CountStableUnstable
+            } else {
+                Refusal::CountUnstable
+            }));
+        }
+        if a.det_sign != b.det_sign || a.det_sign == 0.0 {
+            return Ok(Err(Refusal::DetSign));
+        }
+        if a.all.len() != b.all.len() {
+            return Ok(Err(Refusal::Moved));
         }
         // Match the spectra one to one: sorted by (Im, Re) after rounding-level Re on the axis
         // was set to 0 by the dense test, each eigenvalue of `a` must be the nearest of `b` and
         // move by at most a fraction of its distance to every other one.
         let Some((pairs, verified, scaled)) = match_spectra(&a.all, &b.all, [ka, kb]) else {
-            return Ok(None);
+            return Ok(Err(Refusal::Moved));
         };
         // The certified sign of `det A'` at every cell first (`O(N)` each).
         if between
             .iter()
             .any(|&k| self.line.determinant_sign(k) != Some(a.det_sign))
         {
-            return Ok(None);
+            return Ok(Err(Refusal::DetSign));
         }
         // Unstable eigenvalues: their partners at `b` and neighbourhood radii.
         let mut unstable = Vec::with_capacity(n_unstable);
         for &za in &a.unstable {
             let Some(&(_, zb, radius)) = pairs.iter().find(|p| p.0 == za) else {
-                return Ok(None);
+                return Ok(Err(Refusal::Moved));
             };
             if zb.re <= 0.0 || (za.im == 0.0) != (zb.im == 0.0) {
-                return Ok(None);
+                return Ok(Err(Refusal::Moved));
             }
             unstable.push((za, zb, radius));
         }
         if unstable.len() > MAX_TRACKED {
-            return Ok(None);
+            return Ok(Err(Refusal::Tracked));
         }
         // Every unstable anchor eigenvalue clearly off the axis (and a complex one clearly
         // off the real line, so that its kind is certain).
@@ -1100,14 +1380,14 @@ impl ColumnSweep {
             .iter()
             .all(|(za, zb, _)| clearly(za) && clearly(zb))
         {
-            return Ok(None);
+            return Ok(Err(Refusal::Tracked));
         }
         let tracks = unstable;
         let n_unstable = tracks.len();
         let mut cells = Vec::with_capacity(between.len());
         if tracks.is_empty() && verified.is_empty() {
             cells.resize(between.len(), (Verdict::Stable, 0.0));
-            return Ok(Some((cells, false, scaled)));
+            return Ok(Ok((cells, false, scaled)));
         }
         let mut vectors: Vec<Option<DVector<Complex<f64>>>> = vec![None; n_unstable];
         let mut gap_vectors: Vec<Option<DVector<Complex<f64>>>> = vec![None; 2 * verified.len()];
@@ -1137,10 +1417,10 @@ impl ColumnSweep {
                     let shift = Complex::new(0.0, path.shift(k, Complex::new(0.0, w[l])).im);
                     let start = gap_vectors[2 * c + slot].take();
                     let Some((theta, x)) = refine(&pencil, shift, start, false, scale) else {
-                        return Ok(None);
+                        return Ok(Err(Refusal::VerifiedGap));
                     };
                     if !(theta.re.abs() <= tol_lin && (theta.im - w[l]).abs() <= reach) {
-                        return Ok(None);
+                        return Ok(Err(Refusal::VerifiedGap));
                     }
                     path.push(k, theta);
                     gap_vectors[2 * c + slot] = Some(x);
@@ -1160,10 +1440,10 @@ impl ColumnSweep {
                 let shift = paths[c].shift(k, predicted);
                 let Some((theta, x)) = refine(&pencil, shift, vectors[c].take(), real, scale)
                 else {
-                    return Ok(None);
+                    return Ok(Err(Refusal::Tracked));
                 };
                 if (theta - predicted).norm() > radius || !clearly(&theta) {
-                    return Ok(None);
+                    return Ok(Err(Refusal::Tracked));
                 }
                 paths[c].push(k, theta);
                 vectors[c] = Some(x);
@@ -1178,7 +1458,7 @@ impl ColumnSweep {
                 .iter()
                 .any(|&(r, kind)| kind != real && (g - r) <= KIND_MARGIN * g)
             {
-                return Ok(None);
+                return Ok(Err(Refusal::Tracked));
             }
             let v = if real {
                 Verdict::Divergence
@@ -1187,9 +1467,27 @@ impl ColumnSweep {
             };
             cells.push((v, g));
         }
-        Ok(Some((cells, !verified.is_empty(), scaled)))
+        Ok(Ok((cells, !verified.is_empty(), scaled)))
     }
 }
+
+/// An eigenvalue followed by `ColumnSweep::walk`: its converged values, its last eigenvector,
+/// and whether it is real.
+type WalkTrack = (Path, Option<DVector<Complex<f64>>>, bool);
+
+/// The weight of unstable eigenvalues (`Re > 0`, `Im >= 0`) in the Hamiltonian-Krein index
+/// (`ColumnSweep::walk`): 1 for a real one (`k_r`), 2 for a complex one (`2 k_c`).
+fn index_weight(unstable: &[Complex<f64>]) -> usize {
+    unstable
+        .iter()
+        .map(|z| if z.im == 0.0 { 1 } else { 2 })
+        .sum()
+}
+
+/// Relative slack of the count of zeros of `det A'` above a stiffness in
+/// `ColumnSweep::index_bound`: far above the rounding of the eigenvalues of `W` (~1e-12
+/// relative), so that a zero just above `k` is never missed.
+pub const INDEX_COUNT_SLACK: f64 = 1e-6;
 
 /// Keeps `approach_cut` inside the neighbourhood it aims for: the cut is placed where the
 /// model predicts this fraction of the largest move that the neighbourhood allows.
@@ -1914,6 +2212,65 @@ mod tests {
         }
         // Gaps whose frequencies on the axis moved too much were verified cell by cell.
         assert!(total.gaps_verified > 0, "{total:?}");
+    }
+
+    #[test]
+    fn index_bounds_hold_the_inertia_and_the_unstable_spectrum() {
+        // At every cell: n(H) (counted from the eigenvalues of H) <= the bound, and the dense
+        // spectrum's k_r + 2 k_c has the bound's parity and is at most it (the index theorem
+        // with k_i^- >= 0); the bound is n(H) itself on these columns.
+        let mut cells = 0;
+        for (links, top) in [(4, 2.0), (8, 10.0), (16, 40.0), (64, 480.0)] {
+            for b in [0.05, 0.3, 0.6, 0.9] {
+                let sweep = ColumnSweep::new(links, b).unwrap();
+                for ik in 1..=24 {
+                    let k = top * ik as f64 / 24.0;
+                    let Some(bound) = sweep.index_bound(k) else {
+                        panic!("N={links} b={b}: no bound");
+                    };
+                    let h = sweep.line.pencil().hessian_uniform(k);
+                    let eig = nalgebra::SymmetricEigen::new(h);
+                    let negative = eig.eigenvalues.iter().filter(|&&x| x < 0.0).count();
+                    assert_eq!(negative, bound, "N={links} b={b} k={k}");
+                    let s = sweep.line.spectrum(k).unwrap();
+                    let unstable: Vec<Complex<f64>> = s
+                        .eigenvalues
+                        .iter()
+                        .copied()
+                        .filter(|z| z.re > 0.0 && z.im >= 0.0)
+                        .collect();
+                    let w = index_weight(&unstable);
+                    assert!(
+                        w <= bound && (bound - w).is_multiple_of(2),
+                        "N={links} b={b} k={k}: weight {w}, bound {bound}"
+                    );
+                    cells += 1;
+                }
+            }
+        }
+        assert_eq!(cells, 4 * 4 * 24);
+    }
+
+    #[test]
+    fn index_walks_equal_the_dense_map() {
+        // Columns below b = 1 from k = 0 over the benchmark's ranges (32 or 64 rows: events a
+        // few cells apart), where unstable stretches change their count of unstable
+        // eigenvalues (quartets leaving and rejoining the axis, divergences through 0) and
+        // the index walk infers most of them.
+        let mut total = SweepStats::default();
+        for (links, b, k) in [
+            (4, (0.02, 0.98, 9), (0.0, 3.0, 64)),
+            (8, (0.02, 0.98, 7), (0.0, 8.0, 64)),
+            (16, (0.02, 0.98, 7), (0.0, 30.0, 64)),
+            (32, (0.02, 0.98, 5), (0.0, 120.0, 48)),
+            (64, (0.01, 0.97, 11), (0.0, 480.0, 32)),
+        ] {
+            let stats = sweep_equals_dense(links, b, k);
+            eprintln!("N={links}: {stats:?} of {}", b.2 * k.2);
+            assert!(stats.walked > 0, "N={links}: {stats:?}");
+            total.add(stats);
+        }
+        assert!(total.walked * 4 > total.tracked, "{total:?}");
     }
 
     #[test]
