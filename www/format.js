@@ -50,6 +50,12 @@ export function pairs(flat) {
   return Array.from({ length: Math.floor(flat.length / 2) }, (_, i) => [flat[2 * i], flat[2 * i + 1]]);
 }
 
+/** Writes a view's status line `el`: `text`, as an error if `isError`. */
+export function showStatus(el, text, isError = false) {
+  el.textContent = text;
+  el.classList.toggle('error-text', isError);
+}
+
 /** `fn` run `ms` after the last of a burst of calls (with that call's arguments). */
 export function debounce(fn, ms) {
   let timer = 0;

@@ -4,9 +4,9 @@
 // comes from the core (kappaRegion, continuumBoundaries, continuumLimit, kRef, and the chains
 // and columns of the view: viewLinks, viewColumns); uPlot draws the axes and a hook draws the
 // curves in data coordinates.
-/* global uPlot */
-import { axisStyle, css, plotBase, theme } from './colors.js';
-import { fmt, h, pairs, widthOf } from './format.js';
+import { axisStyle, css, fitWidth, newPlot, theme } from './colors.js';
+import { fmt, h, messageOf, pairs, showStatus, widthOf } from './format.js';
+import { Cancelled } from './pool.js';
 import { Progress } from './progress.js';
 
 /** Largest N of the ladder extrapolated in the page (a 32-link ladder takes about 2 s). */
@@ -99,7 +99,6 @@ export class LimitView {
   async compute(s, everything) {
     const [b0, b1] = this.bRange(s);
     const started = performance.now();
-    delete document.body.dataset.limitReady;
     this.onStart();
     this.bar.start();
     try {
@@ -129,13 +128,12 @@ export class LimitView {
       this.u?.redraw(false);
       this.drawLegend();
       this.say(`N = ${this.ns(s.links).join(', ')} and the continuum model, in ${fmt((performance.now() - started) / 1000, 2)} s.`);
-      document.body.dataset.limitReady = '1';
       this.bar.end();
       this.onReady();
     } catch (err) {
-      if (err?.name === 'Cancelled') return;
+      if (err instanceof Cancelled) return;
       this.bar.end();
-      this.say(`The long-chains view failed: ${err instanceof Error ? err.message : String(err)}`);
+      this.say(`The long-chains view failed: ${messageOf(err)}`, true);
     }
   }
 
@@ -149,8 +147,8 @@ export class LimitView {
     };
   }
 
-  say(text) {
-    this.statusEl.textContent = text;
+  say(text, isError = false) {
+    showStatus(this.statusEl, text, isError);
   }
 
   build() {
@@ -158,9 +156,7 @@ export class LimitView {
     this.u?.destroy();
     const common = axisStyle(th);
     const opts = {
-      width: widthOf(this.plotEl, 280, 600),
       height: 320,
-      ...plotBase(),
       scales: {
         x: { time: false, auto: false, range: () => (this.state ? this.bRange(this.state) : [0, 1]) },
         y: { auto: false, range: () => this.kappaAxis },
@@ -175,7 +171,7 @@ export class LimitView {
         setCursor: [(u) => this.hover(u)],
       },
     };
-    this.u = new uPlot(opts, [[0, 1], [null, null]], this.plotEl);
+    this.u = newPlot(this.plotEl, opts, [[0, 1], [null, null]], widthOf(this.plotEl, 280, 600));
     this.hover(this.u);
     this.u.over.addEventListener('click', (event) => {
       const rect = this.u.over.getBoundingClientRect();
@@ -190,7 +186,7 @@ export class LimitView {
   }
 
   resize() {
-    this.u?.setSize({ width: widthOf(this.plotEl, 280, 600), height: 320 });
+    fitWidth(this.u, this.plotEl, widthOf(this.plotEl, 280, 600));
   }
 
   hover(u) {

@@ -137,19 +137,21 @@ function applyLayout(page) {
 /**
  * What the page does when a view's computation starts, is drawn or failed, or a point is
  * picked (renderers.js), for the page `pageOf()`: data-map-ready is "1" once the first full map
- * of the current N and ranges is drawn (removed while a new one is computed); data-sim-ready
- * once a run is drawn.
+ * of the current N and ranges is drawn (removed while a new one is computed), data-limit-ready
+ * the long-chains view's; data-sim-ready once a run is drawn.
  */
 function pageHost(pageOf) {
   let computation = 0;
   return {
     busy(view) {
+      if (view === 'limit') delete document.body.dataset.limitReady;
       if (view !== 'map') return;
       computation++;
       delete document.body.dataset.mapReady;
     },
     drawn(view) {
       if (view === 'animation') document.body.dataset.simReady = '1';
+      if (view === 'limit') document.body.dataset.limitReady = '1';
       if (view !== 'map') return;
       // The plot draws in a microtask queued before this one (uPlot's commit): the map is on
       // the canvas when the mark and the attribute are set (unless a new map was asked for).

@@ -4,8 +4,8 @@
 // the cell raster, the curves and the marker are drawn here on uPlot's canvas. What to compute,
 // and when, is mapview.js's; this module only draws what it is given.
 /* global uPlot */
-import { axisStyle, cellColor, css, growthShade, plotBase, theme, VERDICTS } from './colors.js';
-import { fmt, h, widthOf } from './format.js';
+import { axisStyle, cellColor, css, growthShade, newPlot, theme, VERDICTS } from './colors.js';
+import { fmt, h, showStatus, widthOf } from './format.js';
 
 /** Shade steps of the cell colours (precomputed per verdict). */
 const SHADES = 1024;
@@ -108,9 +108,9 @@ export class MapRenderer {
     this.u?.destroy();
     // No grid over the cells; ticks in the text colour.
     const axis = (label) => ({ ...axisStyle(th), label, grid: { show: false }, ticks: { stroke: th.fg, width: 1, size: 6 } });
+    const { width, height } = this.size();
     const opts = {
-      ...this.size(),
-      ...plotBase(),
+      height,
       scales: {
         x: { time: false, auto: false, range: () => this.bRange },
         k: { auto: false, range: () => this.kRange },
@@ -126,8 +126,7 @@ export class MapRenderer {
         setCursor: [(u) => this.hover(u)],
       },
     };
-    this.u = new uPlot(opts, [this.bRange.slice(), [null, null]], this.plotEl);
-    this.u.root.setAttribute('aria-hidden', 'true');
+    this.u = newPlot(this.plotEl, opts, [this.bRange.slice(), [null, null]], width);
     this.attachPointer();
     this.hover(this.u);
   }
@@ -229,8 +228,7 @@ export class MapRenderer {
   }
 
   status(text, isError = false) {
-    this.statusEl.textContent = text;
-    this.statusEl.classList.toggle('error-text', isError);
+    showStatus(this.statusEl, text, isError);
   }
 
   /** The status line of a map of `label` cells, complete (`final`) or being refined. */

@@ -18,7 +18,7 @@ import { AnimationView } from './animview.js';
 import { describeParams, describeRun, runLabel, showVerdict, sweepStatus } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
-import { fmt, h, messageOf } from './format.js';
+import { fmt, h, messageOf, showStatus } from './format.js';
 import { LimitView } from './limitview.js';
 import { MapView } from './mapview.js';
 import { Cancelled } from './pool.js';
@@ -106,11 +106,7 @@ const partsOf = (view, root, ctx) => ctx.parts ?? buildView(view, root, { page: 
  */
 function follower(ctx, name, kind, statusEl, { label, busy, done, onDone, onFail, failed }) {
   const bar = statusEl && new Progress(statusEl, label);
-  const say = (text, isError = false) => {
-    if (!statusEl) return;
-    statusEl.textContent = text;
-    statusEl.classList.toggle('error-text', isError);
-  };
+  const say = (text, isError = false) => statusEl && showStatus(statusEl, text, isError);
   let latest = null;
   let followed;
   let settled = false;
@@ -186,7 +182,7 @@ function eigenRenderer(root, ctx) {
       const spectrum = results.spectrum(s);
       if (spectrum !== shown) {
         if (spectrum.result) view.setSpectrum(spectrum.result);
-        else parts.statusEl.textContent = `No spectrum: ${spectrum.error}`;
+        else showStatus(parts.statusEl, `No spectrum: ${spectrum.error}`, true);
         shown = spectrum;
       }
       view.setK(core.kMark(s) ?? NaN);
