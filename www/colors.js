@@ -1,6 +1,7 @@
 // Colours: Okabe and Ito's palette (safe for the common colour-vision deficiencies), the verdicts'
 // hues from the core; the themes from CSS custom properties (theme.css), read for the canvases.
 /* global uPlot */
+import { widthOf } from './format.js';
 
 /** The verdicts' names by code (0 stable, 1 divergence, 2 flutter), and their base hues as [r, g, b]. */
 export let VERDICTS = [];
@@ -80,7 +81,24 @@ export function theme() {
  * The options every uPlot plot of the page shares (a fresh object each): no legend, no
  * drag-to-zoom, no cursor points.
  */
-export const plotBase = () => ({ legend: { show: false }, cursor: { drag: { x: false, y: false, setScale: false }, points: { show: false } } });
+const plotBase = () => ({ legend: { show: false }, cursor: { drag: { x: false, y: false, setScale: false }, points: { show: false } } });
+
+/**
+ * A uPlot plot of `data` in `el` (`plotBase()`, then `opts`), `width` wide (`el`'s by default),
+ * hidden from assistive technology: each view says in text what its plots show.
+ */
+export function newPlot(el, opts, data, width = widthOf(el)) {
+  const plot = new uPlot({ width, ...plotBase(), ...opts }, data, el);
+  plot.root.setAttribute('aria-hidden', 'true');
+  return plot;
+}
+
+/** Gives `plot` (if any) the `width` (`el`'s by default) at its height; whether it changed. */
+export function fitWidth(plot, el, width = widthOf(el)) {
+  if (!plot || plot.width === width) return false;
+  plot.setSize({ width, height: plot.height });
+  return true;
+}
 
 /** The axis style shared by every uPlot plot, in the theme `th`. */
 export function axisStyle(th) {

@@ -1,9 +1,8 @@
 // (b) Eigenvalues of the linearised motion: their real and imaginary parts against a uniform
 // stiffness k at the current b (the paper's Fig. 2), with the stable k shaded and a line at the
 // current k, and the current spectrum in the complex plane. uPlot draws every plot.
-/* global uPlot */
-import { axisStyle, HUES, plotBase, theme, vline } from './colors.js';
-import { fmt, pairs, widthOf } from './format.js';
+import { axisStyle, fitWidth, HUES, newPlot, theme, vline } from './colors.js';
+import { fmt, pairs } from './format.js';
 
 function axes(th, xLabel, yLabel) {
   const common = axisStyle(th);
@@ -69,9 +68,7 @@ export class EigenView {
     const make = (el, key, label, color) => {
       const values = s[key];
       const opts = {
-        width: widthOf(el),
         height: 190,
-        ...plotBase(),
         scales: {
           x: { time: false, auto: false, range: () => this.kRange },
           y: {
@@ -97,9 +94,7 @@ export class EigenView {
           draw: [(u) => this.drawMarker(u)],
         },
       };
-      const plot = new uPlot(opts, [s.k, ...values], el);
-      plot.root.setAttribute('aria-hidden', 'true');
-      return plot;
+      return newPlot(el, opts, [s.k, ...values]);
     };
     this.plots.re = make(this.reEl, 're', 'Re λ', th.re);
     this.plots.im = make(this.imEl, 'im', 'Im λ', th.im);
@@ -153,9 +148,8 @@ export class EigenView {
     const xr = Math.max(reMax * 1.25, imMax * 0.3, 0.05);
     const yr = Math.max(imMax * 1.2, reMax * 0.3, 0.05);
     const opts = {
-      width: widthOf(this.planeEl),
       height: 230,
-      legend: { show: false },
+      // (uPlot's cursor points: the eigenvalue under the pointer is marked.)
       cursor: { drag: { x: false, y: false, setScale: false } },
       scales: { x: { time: false, auto: false, range: [-xr, xr] }, y: { auto: false, range: [-yr, yr] } },
       axes: axes(th, 'Re λ', 'Im λ'),
@@ -181,8 +175,7 @@ export class EigenView {
         ],
       },
     };
-    this.plots.plane = new uPlot(opts, [pts.map((p) => p[0]), pts.map((p) => p[1])], this.planeEl);
-    this.plots.plane.root.setAttribute('aria-hidden', 'true');
+    this.plots.plane = newPlot(this.planeEl, opts, [pts.map((p) => p[0]), pts.map((p) => p[1])]);
   }
 
   rebuild() {
@@ -192,10 +185,7 @@ export class EigenView {
   }
 
   resize() {
-    for (const [key, el] of [['re', this.reEl], ['im', this.imEl], ['plane', this.planeEl]]) {
-      const p = this.plots[key];
-      if (p && p.width !== widthOf(el)) p.setSize({ width: widthOf(el), height: p.height });
-    }
+    for (const [key, el] of [['re', this.reEl], ['im', this.imEl], ['plane', this.planeEl]]) fitWidth(this.plots[key], el);
   }
 
   canvases() {

@@ -1,9 +1,8 @@
 // (d) The kinetic energy of a run against time, with a cursor at the animation's time and, for
 // the paper's Figs. 4a and 6a, the other runs of the figure drawn beside it. uPlot draws it;
 // the cursor is an element over the plot, moved (not the plot redrawn) at every frame.
-/* global uPlot */
-import { axisStyle, plotBase, theme, vline } from './colors.js';
-import { fmt, widthOf } from './format.js';
+import { axisStyle, fitWidth, newPlot, theme, vline } from './colors.js';
+import { fmt, h } from './format.js';
 
 const COMPARISON_COLOURS = (th) => [th.warn, th.trail, th.third];
 
@@ -70,13 +69,10 @@ export class EnergyView {
     const colours = COMPARISON_COLOURS(th);
     if (this.comparisons.length) {
       const item = (colour, text, dashed) => {
-        const line = document.createElement('span');
-        line.className = dashed ? 'legend-line dashed' : 'legend-line';
+        // Colours set through the CSSOM: the page's CSP allows no inline style attribute.
+        const line = h('span', { class: dashed ? 'legend-line dashed' : 'legend-line' });
         line.style.borderTopColor = colour;
-        const span = document.createElement('span');
-        span.className = 'legend-item';
-        span.append(line, text);
-        return span;
+        return h('span', { class: 'legend-item' }, line, text);
       };
       this.legendEl?.append(
         item(th.accent, `${this.label}, animated`, false),
@@ -85,9 +81,7 @@ export class EnergyView {
     }
     const common = axisStyle(th);
     const opts = {
-      width: widthOf(this.plotEl),
       height: 220,
-      ...plotBase(),
       scales: {
         x: { time: false },
         y: {
@@ -110,10 +104,8 @@ export class EnergyView {
       ],
       hooks: { draw: [(u) => this.drawMarks(u, th)] },
     };
-    this.plot = new uPlot(opts, [t, ...others, ke], this.plotEl);
-    this.plot.root.setAttribute('aria-hidden', 'true');
-    this.cursorEl = document.createElement('div');
-    this.cursorEl.className = 'energy-cursor';
+    this.plot = newPlot(this.plotEl, opts, [t, ...others, ke]);
+    this.cursorEl = h('div', { class: 'energy-cursor' });
     this.cursorEl.style.borderLeftColor = th.fg;
     this.plot.over.append(this.cursorEl);
     this.setCursor(this.cursor);
@@ -130,10 +122,7 @@ export class EnergyView {
   }
 
   resize() {
-    if (this.plot && widthOf(this.plotEl) !== this.plot.width) {
-      this.plot.setSize({ width: widthOf(this.plotEl), height: this.plot.height });
-      this.setCursor(this.cursor);
-    }
+    if (fitWidth(this.plot, this.plotEl)) this.setCursor(this.cursor);
   }
 
   rebuild() {
