@@ -63,9 +63,6 @@ const BUILDERS = {
   }),
 };
 
-/** Whether `view` has a builder here (every view of the page's list, embed::views). */
-export const hasView = (view) => Object.hasOwn(BUILDERS, view);
-
 /**
  * Appends the elements of `view` to `root` (in the order its builder names them; those inside
  * another are appended with it) and returns them by name. `page`: the explorer's
