@@ -6,42 +6,22 @@
 // attribute shows the URL's own message while the rest of the page works. The page's total
 // transfer and each element's time to first draw are printed and saved in
 // target/embed-figures.json.
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { gzipSync } from 'node:zlib';
-import { readFileSync } from 'node:fs';
-import { repoRoot, startServer } from '../../scripts/serve.mjs';
-import { launch, openPage } from './helpers.mjs';
+import { repoRoot } from '../../scripts/serve.mjs';
+import { openPage, screenshotDir, useBrowser } from './helpers.mjs';
 
-const screenshotDir = join(repoRoot, 'target', 'screenshots');
 const examples = join(repoRoot, 'dist', 'examples');
 /** The elements of examples/notes.html that must draw, and the one with a bad attribute. */
 const GOOD = ['map2', 'verdict2', 'anim2', 'eigen2', 'energy3', 'snap3'];
 const BAD = 'bad';
 
-let server;
-let browser;
-
-before(async () => {
-  assert.ok(existsSync(join(repoRoot, 'www/pkg/linkfish_bg.wasm')), 'www/pkg is missing: build the wasm first (npm run build)');
-  execFileSync(process.execPath, [join(repoRoot, 'scripts', 'bundle.mjs')], { cwd: repoRoot, stdio: 'pipe' });
-  mkdirSync(screenshotDir, { recursive: true });
-  server = await startServer({ port: 0 });
-  browser = await launch();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
-
-const origin = () => new URL(server.url).origin;
-const sameOrigin = (href) => href.startsWith(origin() + '/') || href.startsWith('blob:') || href.startsWith('data:');
-const fromDisk = (href) => href.startsWith('file:') || href.startsWith('blob:') || href.startsWith('data:');
+const suite = useBrowser();
+const { sameOrigin, fromDisk } = suite;
 
 async function waitFor(page, fn, what, arg, timeout = 120_000) {
   try {
@@ -94,7 +74,7 @@ const drawnOn = (page, id) =>
   }, id);
 
 test('the notes page: every element draws, shares one wasm instance, fetches nothing off the origin', async () => {
-  const { context, page, problems, transfers } = await openPage(browser, { allowed: sameOrigin });
+  const { context, page, problems, transfers } = await openPage(suite.browser, { allowed: sameOrigin });
   try {
     // Count the workers the page starts (all elements share one pool).
     await page.addInitScript(() => {
@@ -108,7 +88,7 @@ test('the notes page: every element draws, shares one wasm instance, fetches not
       };
     });
     const started = Date.now();
-    const response = await page.goto(new URL('dist/examples/notes.html', server.url).href);
+    const response = await page.goto(new URL('dist/examples/notes.html', suite.server.url).href);
     assert.equal(response?.status(), 200);
     await allDrawn(page);
     const wall = Date.now() - started;
@@ -152,9 +132,9 @@ test('the notes page: every element draws, shares one wasm instance, fetches not
 test("on a dark host page the elements keep theme.css's light colours", async () => {
   const light = Object.fromEntries([...readFileSync(join(repoRoot, 'www', 'theme.css'), 'utf8').match(/:root, :host \{([^}]*)\}/)[1].matchAll(/(--[\w-]+):\s*([^;]+);/g)].map((m) => [m[1], m[2].trim()]));
   assert.ok(Object.keys(light).length >= 10, JSON.stringify(light));
-  const { context, page, problems } = await openPage(browser, { allowed: sameOrigin, colorScheme: 'dark' });
+  const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin, colorScheme: 'dark' });
   try {
-    await page.goto(new URL('dist/examples/notes.html', server.url).href);
+    await page.goto(new URL('dist/examples/notes.html', suite.server.url).href);
     await waitFor(page, () => document.getElementById('map2')?.dataset.status === 'ready', 'the map to draw');
     const seen = await page.evaluate((names) => {
       const el = document.getElementById('map2');
@@ -170,10 +150,10 @@ test("on a dark host page the elements keep theme.css's light colours", async ()
 });
 
 test('attributes set before the element is defined and after both apply', async () => {
-  const { context, page, problems } = await openPage(browser, { allowed: sameOrigin });
+  const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin });
   try {
     // A page of the examples' origin that loads the element's script only after its markup.
-    const url = new URL('dist/examples/late.html', server.url).href;
+    const url = new URL('dist/examples/late.html', suite.server.url).href;
     await page.route(url, (route) => route.fulfill({ contentType: 'text/html', body: '<!doctype html><main><linkfish-view id="late" view="verdict" n="2" b="0.2" k="0.6"></linkfish-view></main>' }));
     await page.goto(url);
     assert.equal(await page.evaluate(() => customElements.get('linkfish-view')), undefined);
@@ -189,9 +169,9 @@ test('attributes set before the element is defined and after both apply', async 
 });
 
 test('a click on a linked map moves the point of the others; attributes redraw; the bad one shows its error', async () => {
-  const { context, page, problems } = await openPage(browser, { allowed: sameOrigin });
+  const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin });
   try {
-    await page.goto(new URL('dist/examples/notes.html', server.url).href);
+    await page.goto(new URL('dist/examples/notes.html', suite.server.url).href);
     await allDrawn(page);
 
     // The bad attribute: the URL's own message, inside the element, as text.
@@ -277,7 +257,7 @@ test('a click on a linked map moves the point of the others; attributes redraw; 
 test('the offline copy of the notes works opened from disk (linkfish-view.inline.js)', async () => {
   const file = join(examples, 'notes.offline.html');
   assert.ok(existsSync(file), 'scripts/bundle.mjs writes dist/examples/notes.offline.html');
-  const { context, page, problems, transfers } = await openPage(browser, { allowed: fromDisk });
+  const { context, page, problems, transfers } = await openPage(suite.browser, { allowed: fromDisk });
   try {
     await page.goto(pathToFileURL(file).href);
     await allDrawn(page);
@@ -291,9 +271,9 @@ test('the offline copy of the notes works opened from disk (linkfish-view.inline
 });
 
 test('without JavaScript the fallback images show', async () => {
-  const { context, page, problems } = await openPage(browser, { allowed: sameOrigin, javaScriptEnabled: false });
+  const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin, javaScriptEnabled: false });
   try {
-    await page.goto(new URL('dist/examples/notes.html', server.url).href);
+    await page.goto(new URL('dist/examples/notes.html', suite.server.url).href);
     const images = page.locator('linkfish-view > noscript > img');
     assert.equal(await images.count(), GOOD.length, 'every drawing element carries a fallback image');
     for (let i = 0; i < GOOD.length; i++) {
@@ -309,10 +289,10 @@ test('without JavaScript the fallback images show', async () => {
 });
 
 test('if linkfish cannot start, each element says why and shows its fallback image', async () => {
-  const { context, page, problems } = await openPage(browser, { allowed: sameOrigin });
+  const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin });
   try {
     await page.route('**/linkfish_bg.wasm', (route) => route.fulfill({ status: 404, body: 'not here' }));
-    await page.goto(new URL('dist/examples/notes.html', server.url).href);
+    await page.goto(new URL('dist/examples/notes.html', suite.server.url).href);
     await waitFor(page, (ids) => ids.every((id) => document.getElementById(id).dataset.status === 'error'), 'every element to report the failure', GOOD, 30_000);
     const text = await page.locator('#map2 .errors').textContent();
     assert.match(text, /^linkfish: could not start: cannot load the WebAssembly module \(HTTP 404 for .*linkfish_bg\.wasm\)/);

@@ -1,11 +1,53 @@
-// Shared by every browser test: a Chromium context that records every problem (console error, page
-// error, failed request, HTTP error status, request outside the allowed URLs) and the bytes
-// each response transferred.
+// Shared by every browser test: the set-up of a test file (the built page, the test server and
+// Chromium), and a Chromium context that records every problem (console error, page error,
+// failed request, HTTP error status, request outside the allowed URLs) and the bytes each
+// response transferred.
+import { after, before } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync } from 'node:fs';
+import { join } from 'node:path';
 import { chromium } from 'playwright-core';
 import { CHROMIUM, CHROMIUM_ARGS } from '../../scripts/chromium.mjs';
+import { repoRoot, startServer } from '../../scripts/serve.mjs';
+
+/** Where the browser tests put their screenshots. */
+export const screenshotDir = join(repoRoot, 'target', 'screenshots');
 
 export function launch() {
   return chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS, timeout: 60_000 });
+}
+
+/**
+ * The set-up of a browser test file (node:test's before and after): www/pkg and Chromium
+ * checked, dist/ and www/vendor written (scripts/bundle.mjs), the test server started
+ * (scripts/serve.mjs, on a free port) and Chromium launched (with a fresh temporary profile of
+ * its own, removed on close); both closed after the file's tests. Returns `suite`: its `server`
+ * and `browser` once started, and the URL filters `sameOrigin` (the server's pages, blob: and
+ * data:) and `fromDisk` (file:, blob: and data:) for `openPage`.
+ */
+export function useBrowser() {
+  const suite = {
+    server: null,
+    browser: null,
+    sameOrigin: (href) => href.startsWith(`${new URL(suite.server.url).origin}/`) || /^(blob|data):/.test(href),
+    fromDisk: (href) => /^(file|blob|data):/.test(href),
+  };
+  before(async () => {
+    for (const f of ['www/pkg/linkfish.js', 'www/pkg/linkfish_bg.wasm']) {
+      assert.ok(existsSync(join(repoRoot, f)), `${f} is missing: run bash scripts/wasm-build.sh`);
+    }
+    assert.ok(existsSync(CHROMIUM), `${CHROMIUM} is missing: run scripts/setup.sh --browser`);
+    execFileSync(process.execPath, [join(repoRoot, 'scripts', 'bundle.mjs')], { cwd: repoRoot, stdio: 'pipe' });
+    mkdirSync(screenshotDir, { recursive: true });
+    suite.server = await startServer({ port: 0 });
+    suite.browser = await launch();
+  });
+  after(async () => {
+    await suite.browser?.close();
+    await suite.server?.close();
+  });
+  return suite;
 }
 
 /**

@@ -8,51 +8,24 @@
 // www/vendor and write dist/. Screenshots go to target/screenshots/ (full.png, embed.png,
 // narrow.png, page.png); `npm run screenshot` also copies full.png to docs/screenshot.png for the
 // README (LINKFISH_SCREENSHOT names the file), which a test run never touches.
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { copyFileSync, existsSync, mkdirSync } from 'node:fs';
+import { copyFileSync, existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { CHROMIUM } from '../../scripts/chromium.mjs';
-import { launch, openPage } from './helpers.mjs';
-import { repoRoot, startServer } from '../../scripts/serve.mjs';
+import { openPage, screenshotDir, useBrowser } from './helpers.mjs';
+import { repoRoot } from '../../scripts/serve.mjs';
 
-const screenshotDir = join(repoRoot, 'target', 'screenshots');
 const singleFile = join(repoRoot, 'dist', 'linkfish.html');
 
-let server;
-let browser;
-
-before(async () => {
-  for (const f of ['www/pkg/linkfish.js', 'www/pkg/linkfish_bg.wasm']) {
-    assert.ok(
-      existsSync(join(repoRoot, f)),
-      `${f} is missing: run bash scripts/wasm-build.sh`,
-    );
-  }
-  assert.ok(existsSync(CHROMIUM), `${CHROMIUM} is missing: run scripts/setup.sh --browser`);
-  execFileSync(process.execPath, [join(repoRoot, 'scripts', 'bundle.mjs')], { cwd: repoRoot, stdio: 'pipe' });
-  mkdirSync(screenshotDir, { recursive: true });
-  server = await startServer({ port: 0 });
-  // launch() gives the browser a fresh temporary profile of its own and removes it on close.
-  browser = await launch();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const suite = useBrowser();
+const { sameOrigin, fromDisk } = suite;
 
 /** The explorer in a fresh context that records every problem (helpers.mjs). */
 const open = ({ allowed, viewport = { width: 1280, height: 900 }, colorScheme = 'light' }) =>
-  openPage(browser, { allowed, viewport, colorScheme });
+  openPage(suite.browser, { allowed, viewport, colorScheme });
 
-const origin = () => new URL(server.url).origin;
-const sameOrigin = (href) => href.startsWith(origin() + '/') || href.startsWith('blob:') || href.startsWith('data:');
-const fromDisk = (href) => href.startsWith('file:') || href.startsWith('blob:') || href.startsWith('data:');
-
-const served = (query = '') => new URL(`index.html${query}`, server.url).href;
+const served = (query = '') => new URL(`index.html${query}`, suite.server.url).href;
 
 async function waitFor(page, fn, what, timeout = 30_000, arg = undefined) {
   try {
