@@ -39,7 +39,8 @@ export const css = (rgb) => `rgb(${rgb[0]}, ${rgb[1]}, ${rgb[2]})`;
 
 /** The theme's colours by the custom properties (theme.css) that hold them: the eigenvalues'
  * real parts and the links in the accent colour, their imaginary parts in the warning colour;
- * a preset's other runs beside the animated one in the warning, trail and third colours. */
+ * a preset's other runs beside the animated one in the warning, trail and third colours; the
+ * unstable half of the complex plane on the warning background. */
 const PROPERTY = {
   bg: '--bg',
   fg: '--fg',
@@ -48,6 +49,7 @@ const PROPERTY = {
   panel: '--panel',
   accent: '--accent',
   warn: '--warn',
+  warnBg: '--warn-bg',
   re: '--accent',
   im: '--warn',
   link: '--accent',

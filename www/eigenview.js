@@ -167,7 +167,7 @@ export class EigenView {
             const { left, top, width, height } = u.bbox;
             const x0 = u.valToPos(0, 'x', true);
             u.ctx.save();
-            u.ctx.fillStyle = 'rgba(213, 94, 0, 0.08)';
+            u.ctx.fillStyle = th.warnBg;
             u.ctx.fillRect(x0, top, left + width - x0, height);
             u.ctx.restore();
             vline(u, x0, th.fg, 1.2);
