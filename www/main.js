@@ -15,7 +15,7 @@ import { Cancelled } from './pool.js';
 import { RENDERERS, StateResults } from './renderers.js';
 import { SharedPool, workerCount } from './scheduler.js';
 import { bindShare, say, updateShare } from './share.js';
-import { buildView } from './viewparts.js';
+import { buildView, pageFrame } from './viewparts.js';
 
 const sameList = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]);
 
@@ -216,7 +216,7 @@ async function main() {
   // Every view's elements at once (the page's layout is final before the first map is drawn).
   const parts = { verdict: null };
   for (const section of document.querySelectorAll('section[data-view]')) {
-    parts[section.dataset.view] = buildView(section.dataset.view, section.querySelector('.view-body'), { page: true });
+    parts[section.dataset.view] = buildView(section.dataset.view, pageFrame(section), { page: true });
   }
   const host = pageHost(() => page);
   // The page's map calls the core only once given a state.

@@ -4,8 +4,8 @@
 // SnapshotView, LimitView), with `statusEl` where the view has a status line. On the page
 // (`page: true`, into its section's `.view-body` in index.html) the elements carry the ids the
 // controls, the exports, the tests and the benchmarks find, and the animation has its speed
-// menu; in the element (its shadow root) they have no ids. The page's titles, map ranges and
-// snapshot times are its own, in index.html.
+// menu; in the element (its shadow root) they have no ids. The page's titles (each put beside
+// its view's PNG button by `pageFrame`), map ranges and snapshot times are its own, in index.html.
 import { h } from './format.js';
 
 /** The animation's speeds (the page's menu), and the one it starts at. */
@@ -62,6 +62,18 @@ const BUILDERS = {
     statusEl: h('p', { id: id('limit-status'), class: 'status-line' }),
   }),
 };
+
+/**
+ * The explorer's frame of a view around index.html's section of it: its title beside the view's
+ * PNG button (`data-png`, share.js); returns the section's `.view-body`, for `buildView`.
+ */
+export function pageFrame(section) {
+  const title = section.querySelector('h2');
+  const head = h('div', { class: 'view-head' });
+  title.replaceWith(head);
+  head.append(title, h('div', { class: 'view-tools' }, h('button', { type: 'button', 'data-png': section.dataset.view }, 'PNG')));
+  return section.querySelector('.view-body');
+}
 
 /**
  * Appends the elements of `view` to `root` (in the order its builder names them; those inside
