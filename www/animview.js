@@ -13,11 +13,11 @@ const TRAIL_SHADES = 12;
 export class AnimationView {
   /**
    * `canvas`: where the body is drawn (its keys: `key`); `timeEl`, `scrub`, `playBtn`,
-   * `backBtn`, `stepBtn`, `resetBtn`, `warnEl`, `infoEl`: its optional controls (wired here) and
-   * captions; `onTime(t)`: the shown sample's time changed; `onPlaying(playing)`: the
+   * `backBtn`, `stepBtn`, `resetBtn`, `rate` (the speed menu), `warnEl`, `infoEl`: its optional
+   * controls (wired here) and captions; `onTime(t)`: the shown sample's time changed; `onPlaying(playing)`: the
    * animation started or stopped.
    */
-  constructor({ canvas, timeEl, scrub, playBtn, backBtn, stepBtn, resetBtn, warnEl, infoEl, onTime, onPlaying }) {
+  constructor({ canvas, timeEl, scrub, playBtn, backBtn, stepBtn, resetBtn, rate, warnEl, infoEl, onTime, onPlaying }) {
     this.onPlaying = onPlaying;
     this.canvas = canvas;
     this.timeEl = timeEl;
@@ -31,7 +31,7 @@ export class AnimationView {
     this.index = 0;
     this.time = 0;
     this.playing = false;
-    this.rate = 2; // simulated time units per second
+    this.rate = rate ? Number(rate.value) : 2; // simulated time units per second
     this.frame = 0;
     this.lastStamp = null;
     this.scrub?.addEventListener('input', () => this.seekIndex(Number(this.scrub.value)));
@@ -39,6 +39,7 @@ export class AnimationView {
     backBtn?.addEventListener('click', () => this.step(-1));
     stepBtn?.addEventListener('click', () => this.step(1));
     resetBtn?.addEventListener('click', () => this.reset());
+    rate?.addEventListener('change', () => this.setRate(Number(rate.value)));
     canvas.addEventListener('keydown', (event) => {
       if (this.key(event)) event.preventDefault();
     });

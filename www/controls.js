@@ -1,6 +1,6 @@
-// The controls: the inputs and sliders of the state, the per-joint table, the presets, the
-// animation's buttons and the snapshot times; each error shown next to the control it belongs
-// to. A control proposes URL keys to `page.apply` (main.js), which the core validates.
+// The controls: the inputs and sliders of the state, the per-joint table, the presets and the
+// snapshot times (the animation wires its own buttons and speed menu); each error shown next to
+// the control it belongs to. A control proposes URL keys to `page.apply` (main.js), which the core validates.
 import { $, h, messageOf, uniform } from './format.js';
 import { defaultKRange } from './pagestate.js';
 
@@ -186,7 +186,6 @@ function applySnapshotTime(page, input, j) {
 /** Wires every control of the page to `page.apply` and the views. */
 export function bindControls(page) {
   const apply = (changes, opts) => page.apply(changes, opts);
-  const animation = page.views.animation.view;
   onCommit($('in-n'), (input) => applyLinks(page, input));
   $('slider-n').addEventListener('input', (event) => {
     $('in-n').value = event.target.value;
@@ -224,8 +223,5 @@ export function bindControls(page) {
     }),
   );
 
-  // The animation's speed (its buttons and keys are its own).
-  $('rate').addEventListener('change', (event) => animation.setRate(Number(event.target.value)));
   page.views.snapshots.view.inputs.forEach((input, j) => onCommit(input, () => applySnapshotTime(page, input, j)));
-
 }

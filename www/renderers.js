@@ -203,7 +203,6 @@ function runRenderer(kind) {
     const { core, results, page } = ctx;
     const parts = partsOf(kind, root, ctx);
     const view = new RUN_VIEWS[kind]({ ...parts, nearest: (times, t) => core.nearestSample(times, t), ...ctx.extra });
-    if (parts.rate) view.setRate(Number(parts.rate.value));
     // The run's progress: on every run view of an element, on the page on the animation's.
     const statusEl = parts.statusEl ?? (page ? null : root.appendChild(h('p', { class: 'status-line' })));
     const run = follower(ctx, kind, 'simulation', statusEl, {
