@@ -69,7 +69,8 @@ async function runComparisons(page, s) {
     for (const k of page.compare.ks.filter((k) => k !== s.k[0])) {
       const other = await comparer.run('simulate', { ...args, k });
       if (s !== page.state) return;
-      const verdict = core.eigen({ links: s.links, b: s.b, k }).verdict;
+      // The verdict of the run's own model (the state's fluid fields).
+      const verdict = core.eigen({ ...core.stateRequests(s).eigen, k }).verdict;
       list.push({ label: `k = ${fmt(k, 4)} (${verdict})`, k, t: other.t, kineticEnergy: other.kineticEnergy });
     }
   } catch (err) {
@@ -282,15 +283,16 @@ async function main() {
     page.views.limit.update(page.state);
   });
 
-  const [animation, limit, eigen] = ['animation', 'limit', 'eigen'].map((name) => page.views[name].view);
+  const [limit, eigen] = ['limit', 'eigen'].map((name) => page.views[name].view);
   const mapView = map.view;
+  // Where the element has them, the read-outs are the renderers' probes (renderers.js).
   window.linkfishDebug = {
     state: () => JSON.parse(JSON.stringify(page.state)),
     presets: () => JSON.parse(JSON.stringify(page.presets)),
     query: () => queryOf(page),
     palette: page.defaults.palette,
-    mapCanvas: () => mapView.render.canvas(),
-    mapPixel: (b, k) => mapView.render.pixelOf(b, k),
+    mapCanvas: () => map.canvases()[0],
+    mapPixel: map.probe.pixelOf,
     // The map on screen: its cell centres and verdict codes.
     mapLevel: () => {
       const l = mapView.render.level;
@@ -299,7 +301,7 @@ async function main() {
     // The drawn edges' tracks: the b of their first and last boundary columns and where their
     // ends in b were located (MapView.locateTrackEnds).
     mapEdges: () => mapView.render.tracks.map((t) => ({ firstB: t.points[0].b, lastB: t.points[t.points.length - 1].b, capStart: t.capStart ?? null, capEnd: t.capEnd ?? null })),
-    limit: () => limit.summary(),
+    limit: page.views.limit.probe.limit,
     // The stable intervals the eigenvalue view shades along k (the core's interval search).
     eigenBands: () => eigen.bands.map((band) => band.slice()),
     limitPixel: (b, kappa) => {
@@ -307,7 +309,7 @@ async function main() {
       const r = u.over.getBoundingClientRect();
       return { x: r.left + u.valToPos(b, 'x'), y: r.top + u.valToPos(kappa, 'y') };
     },
-    animation: () => ({ time: animation.time, index: animation.index, playing: animation.playing, sampleTime: animation.run ? animation.run.t[animation.index] : null, centre: animation.centre() }),
+    animation: page.views.animation.probe.animation,
     workers,
     build: BUILD,
   };

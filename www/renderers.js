@@ -221,7 +221,7 @@ function runRenderer(kind) {
         results.cancel();
       },
       canvases: () => [parts.canvas ?? view.canvas()],
-      probe: { animation: () => ({ time: view.time, index: view.index, playing: view.playing, centre: view.centre?.() }) },
+      probe: { animation: () => ({ time: view.time, index: view.index, playing: view.playing, sampleTime: view.run?.t[view.index] ?? null, centre: view.centre?.() ?? null }) },
     });
   };
 }
