@@ -168,6 +168,27 @@ test('attributes set before the element is defined and after both apply', async 
   }
 });
 
+test('a run still computing when an attribute it does not depend on changes (the map range) is drawn', async () => {
+  const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin });
+  try {
+    // A long run (t = 2000), so that it is still computing when the attribute changes.
+    const url = new URL('dist/examples/run.html', suite.server.url).href;
+    await page.route(url, (route) => route.fulfill({ contentType: 'text/html', body: '<!doctype html><main><linkfish-view id="run" view="energy" n="3" b="0.2" k="0.8" t="2000"></linkfish-view></main>' }));
+    await page.goto(url);
+    await page.evaluate(() => import('./linkfish-view.js'));
+    const status = (want) => document.getElementById('run').dataset.status === want;
+    await waitFor(page, status, 'the run to start', 'computing');
+    await page.evaluate(() => document.getElementById('run').setAttribute('kmax', '3'));
+    await waitFor(page, status, 'the run to be drawn after the new k range', 'ready');
+    const line = await page.evaluate(() => document.getElementById('run').shadowRoot.querySelector('.status-line').textContent);
+    assert.match(line, /^N = 3, b = 0\.2, k = 0\.8, θ₀ = .*, initial speed 1\.$/);
+    assert.equal(await page.evaluate(() => document.getElementById('run').state.kRange[1]), 3);
+    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
+  } finally {
+    await context.close();
+  }
+});
+
 test('a click on a linked map moves the point of the others; attributes redraw; the bad one shows its error', async () => {
   const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin });
   try {
