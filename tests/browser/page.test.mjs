@@ -82,9 +82,18 @@ async function checkMapColours(page) {
 const verdictOf = (page) => page.getAttribute('#verdict', 'data-verdict');
 const stateOf = (page) => page.evaluate(() => window.linkfishDebug.state());
 
-test('loads with no console error and no foreign request; the N = 2 map shows the stable window', async () => {
+test('loads with no console error and no foreign request; the N = 2 map shows the stable window; its three run views show one run', async () => {
   const { context, page, problems } = await open({ allowed: sameOrigin });
   try {
+    // The operations the page sends its workers.
+    await page.addInitScript(() => {
+      window.__ops = [];
+      const post = Worker.prototype.postMessage;
+      Worker.prototype.postMessage = function (msg, ...rest) {
+        if (msg?.op) window.__ops.push(msg.op);
+        return post.call(this, msg, ...rest);
+      };
+    });
     const wasmTypes = [];
     page.on('response', (res) => {
       if (res.url().endsWith('.wasm')) wasmTypes.push(res.headers()['content-type']);
@@ -104,6 +113,13 @@ test('loads with no console error and no foreign request; the N = 2 map shows th
     const status = await page.locator('#map-status').textContent();
     assert.match(status, /^Map: \d+ × \d+ cells for N = 2/);
     await simReady(page);
+    // One simulation and one sweep for the animation, the energy plot and the snapshots, the
+    // verdict line and the eigenvalue view.
+    const ops = await page.evaluate(() => window.__ops);
+    assert.deepEqual([ops.filter((op) => op === 'simulate').length, ops.filter((op) => op === 'sweep').length], [1, 1], `worker operations: ${ops.join(', ')}`);
+    const [energyNote, snapTimes] = await page.evaluate(() => [document.getElementById('energy-note').textContent, [...document.querySelectorAll('.snap-time')].map((input) => input.placeholder)]);
+    assert.match(energyNote, /^Kinetic energy varies by/, 'the energy plot has the run');
+    assert.equal(snapTimes.at(-1), '50', 'the snapshots have the run (its last at t_end)');
     assert.deepEqual(await page.evaluate(() => window.__trap), []);
     assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
   } finally {
