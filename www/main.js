@@ -15,7 +15,7 @@ import { Cancelled } from './pool.js';
 import { RENDERERS, StateResults } from './renderers.js';
 import { SharedPool, workerCount } from './scheduler.js';
 import { bindShare, say, updateShare } from './share.js';
-import { buildView } from './viewparts.js';
+import { buildView, pageFrame } from './viewparts.js';
 
 const sameList = (a, b) => a.length === b.length && a.every((x, i) => x === b[i]);
 
@@ -69,7 +69,8 @@ async function runComparisons(page, s) {
     for (const k of page.compare.ks.filter((k) => k !== s.k[0])) {
       const other = await comparer.run('simulate', { ...args, k });
       if (s !== page.state) return;
-      const verdict = core.eigen({ links: s.links, b: s.b, k }).verdict;
+      // The verdict of the run's own model (the state's fluid fields).
+      const verdict = core.eigen({ ...core.stateRequests(s).eigen, k }).verdict;
       list.push({ label: `k = ${fmt(k, 4)} (${verdict})`, k, t: other.t, kineticEnergy: other.kineticEnergy });
     }
   } catch (err) {
@@ -137,19 +138,21 @@ function applyLayout(page) {
 /**
  * What the page does when a view's computation starts, is drawn or failed, or a point is
  * picked (renderers.js), for the page `pageOf()`: data-map-ready is "1" once the first full map
- * of the current N and ranges is drawn (removed while a new one is computed); data-sim-ready
- * once a run is drawn.
+ * of the current N and ranges is drawn (removed while a new one is computed), data-limit-ready
+ * the long-chains view's; data-sim-ready once a run is drawn.
  */
 function pageHost(pageOf) {
   let computation = 0;
   return {
     busy(view) {
+      if (view === 'limit') delete document.body.dataset.limitReady;
       if (view !== 'map') return;
       computation++;
       delete document.body.dataset.mapReady;
     },
     drawn(view) {
       if (view === 'animation') document.body.dataset.simReady = '1';
+      if (view === 'limit') document.body.dataset.limitReady = '1';
       if (view !== 'map') return;
       // The plot draws in a microtask queued before this one (uPlot's commit): the map is on
       // the canvas when the mark and the attribute are set (unless a new map was asked for).
@@ -214,7 +217,7 @@ async function main() {
   // Every view's elements at once (the page's layout is final before the first map is drawn).
   const parts = { verdict: null };
   for (const section of document.querySelectorAll('section[data-view]')) {
-    parts[section.dataset.view] = buildView(section.dataset.view, section.querySelector('.view-body'), { page: true });
+    parts[section.dataset.view] = buildView(section.dataset.view, pageFrame(section), { page: true });
   }
   const host = pageHost(() => page);
   // The page's map calls the core only once given a state.
@@ -280,15 +283,16 @@ async function main() {
     page.views.limit.update(page.state);
   });
 
-  const [animation, limit, eigen] = ['animation', 'limit', 'eigen'].map((name) => page.views[name].view);
+  const [limit, eigen] = ['limit', 'eigen'].map((name) => page.views[name].view);
   const mapView = map.view;
+  // Where the element has them, the read-outs are the renderers' probes (renderers.js).
   window.linkfishDebug = {
     state: () => JSON.parse(JSON.stringify(page.state)),
     presets: () => JSON.parse(JSON.stringify(page.presets)),
     query: () => queryOf(page),
     palette: page.defaults.palette,
-    mapCanvas: () => mapView.render.canvas(),
-    mapPixel: (b, k) => mapView.render.pixelOf(b, k),
+    mapCanvas: () => map.canvases()[0],
+    mapPixel: map.probe.pixelOf,
     // The map on screen: its cell centres and verdict codes.
     mapLevel: () => {
       const l = mapView.render.level;
@@ -297,7 +301,7 @@ async function main() {
     // The drawn edges' tracks: the b of their first and last boundary columns and where their
     // ends in b were located (MapView.locateTrackEnds).
     mapEdges: () => mapView.render.tracks.map((t) => ({ firstB: t.points[0].b, lastB: t.points[t.points.length - 1].b, capStart: t.capStart ?? null, capEnd: t.capEnd ?? null })),
-    limit: () => limit.summary(),
+    limit: page.views.limit.probe.limit,
     // The stable intervals the eigenvalue view shades along k (the core's interval search).
     eigenBands: () => eigen.bands.map((band) => band.slice()),
     limitPixel: (b, kappa) => {
@@ -305,7 +309,7 @@ async function main() {
       const r = u.over.getBoundingClientRect();
       return { x: r.left + u.valToPos(b, 'x'), y: r.top + u.valToPos(kappa, 'y') };
     },
-    animation: () => ({ time: animation.time, index: animation.index, playing: animation.playing, sampleTime: animation.run ? animation.run.t[animation.index] : null, centre: animation.centre() }),
+    animation: page.views.animation.probe.animation,
     workers,
     build: BUILD,
   };

@@ -18,7 +18,7 @@ import { AnimationView } from './animview.js';
 import { describeParams, describeRun, runLabel, showVerdict, sweepStatus } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
-import { fmt, h, messageOf } from './format.js';
+import { fmt, h, messageOf, showStatus } from './format.js';
 import { LimitView } from './limitview.js';
 import { MapView } from './mapview.js';
 import { Cancelled } from './pool.js';
@@ -106,11 +106,7 @@ const partsOf = (view, root, ctx) => ctx.parts ?? buildView(view, root, { page: 
  */
 function follower(ctx, name, kind, statusEl, { label, busy, done, onDone, onFail, failed }) {
   const bar = statusEl && new Progress(statusEl, label);
-  const say = (text, isError = false) => {
-    if (!statusEl) return;
-    statusEl.textContent = text;
-    statusEl.classList.toggle('error-text', isError);
-  };
+  const say = (text, isError = false) => statusEl && showStatus(statusEl, text, isError);
   let latest = null;
   let followed;
   let settled = false;
@@ -186,7 +182,7 @@ function eigenRenderer(root, ctx) {
       const spectrum = results.spectrum(s);
       if (spectrum !== shown) {
         if (spectrum.result) view.setSpectrum(spectrum.result);
-        else parts.statusEl.textContent = `No spectrum: ${spectrum.error}`;
+        else showStatus(parts.statusEl, `No spectrum: ${spectrum.error}`, true);
         shown = spectrum;
       }
       view.setK(core.kMark(s) ?? NaN);
@@ -207,7 +203,6 @@ function runRenderer(kind) {
     const { core, results, page } = ctx;
     const parts = partsOf(kind, root, ctx);
     const view = new RUN_VIEWS[kind]({ ...parts, nearest: (times, t) => core.nearestSample(times, t), ...ctx.extra });
-    if (parts.rate) view.setRate(Number(parts.rate.value));
     // The run's progress: on every run view of an element, on the page on the animation's.
     const statusEl = parts.statusEl ?? (page ? null : root.appendChild(h('p', { class: 'status-line' })));
     const run = follower(ctx, kind, 'simulation', statusEl, {
@@ -226,7 +221,7 @@ function runRenderer(kind) {
         results.cancel();
       },
       canvases: () => [parts.canvas ?? view.canvas()],
-      probe: { animation: () => ({ time: view.time, index: view.index, playing: view.playing, centre: view.centre?.() }) },
+      probe: { animation: () => ({ time: view.time, index: view.index, playing: view.playing, sampleTime: view.run?.t[view.index] ?? null, centre: view.centre?.() ?? null }) },
     });
   };
 }

@@ -8,51 +8,24 @@
 // www/vendor and write dist/. Screenshots go to target/screenshots/ (full.png, embed.png,
 // narrow.png, page.png); `npm run screenshot` also copies full.png to docs/screenshot.png for the
 // README (LINKFISH_SCREENSHOT names the file), which a test run never touches.
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { copyFileSync, existsSync, mkdirSync } from 'node:fs';
+import { copyFileSync, existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { CHROMIUM } from '../../scripts/chromium.mjs';
-import { launch, openPage } from './helpers.mjs';
-import { repoRoot, startServer } from '../../scripts/serve.mjs';
+import { openPage, screenshotDir, useBrowser } from './helpers.mjs';
+import { repoRoot } from '../../scripts/serve.mjs';
 
-const screenshotDir = join(repoRoot, 'target', 'screenshots');
 const singleFile = join(repoRoot, 'dist', 'linkfish.html');
 
-let server;
-let browser;
-
-before(async () => {
-  for (const f of ['www/pkg/linkfish.js', 'www/pkg/linkfish_bg.wasm']) {
-    assert.ok(
-      existsSync(join(repoRoot, f)),
-      `${f} is missing: run bash scripts/wasm-build.sh`,
-    );
-  }
-  assert.ok(existsSync(CHROMIUM), `${CHROMIUM} is missing: run scripts/setup.sh --browser`);
-  execFileSync(process.execPath, [join(repoRoot, 'scripts', 'bundle.mjs')], { cwd: repoRoot, stdio: 'pipe' });
-  mkdirSync(screenshotDir, { recursive: true });
-  server = await startServer({ port: 0 });
-  // launch() gives the browser a fresh temporary profile of its own and removes it on close.
-  browser = await launch();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const suite = useBrowser();
+const { sameOrigin, fromDisk } = suite;
 
 /** The explorer in a fresh context that records every problem (helpers.mjs). */
 const open = ({ allowed, viewport = { width: 1280, height: 900 }, colorScheme = 'light' }) =>
-  openPage(browser, { allowed, viewport, colorScheme });
+  openPage(suite.browser, { allowed, viewport, colorScheme });
 
-const origin = () => new URL(server.url).origin;
-const sameOrigin = (href) => href.startsWith(origin() + '/') || href.startsWith('blob:') || href.startsWith('data:');
-const fromDisk = (href) => href.startsWith('file:') || href.startsWith('blob:') || href.startsWith('data:');
-
-const served = (query = '') => new URL(`index.html${query}`, server.url).href;
+const served = (query = '') => new URL(`index.html${query}`, suite.server.url).href;
 
 async function waitFor(page, fn, what, timeout = 30_000, arg = undefined) {
   try {
@@ -109,9 +82,18 @@ async function checkMapColours(page) {
 const verdictOf = (page) => page.getAttribute('#verdict', 'data-verdict');
 const stateOf = (page) => page.evaluate(() => window.linkfishDebug.state());
 
-test('loads with no console error and no foreign request; the N = 2 map shows the stable window', async () => {
+test('loads with no console error and no foreign request; the N = 2 map shows the stable window; its three run views show one run', async () => {
   const { context, page, problems } = await open({ allowed: sameOrigin });
   try {
+    // The operations the page sends its workers.
+    await page.addInitScript(() => {
+      window.__ops = [];
+      const post = Worker.prototype.postMessage;
+      Worker.prototype.postMessage = function (msg, ...rest) {
+        if (msg?.op) window.__ops.push(msg.op);
+        return post.call(this, msg, ...rest);
+      };
+    });
     const wasmTypes = [];
     page.on('response', (res) => {
       if (res.url().endsWith('.wasm')) wasmTypes.push(res.headers()['content-type']);
@@ -131,6 +113,13 @@ test('loads with no console error and no foreign request; the N = 2 map shows th
     const status = await page.locator('#map-status').textContent();
     assert.match(status, /^Map: \d+ × \d+ cells for N = 2/);
     await simReady(page);
+    // One simulation and one sweep for the animation, the energy plot and the snapshots, the
+    // verdict line and the eigenvalue view.
+    const ops = await page.evaluate(() => window.__ops);
+    assert.deepEqual([ops.filter((op) => op === 'simulate').length, ops.filter((op) => op === 'sweep').length], [1, 1], `worker operations: ${ops.join(', ')}`);
+    const [energyNote, snapTimes] = await page.evaluate(() => [document.getElementById('energy-note').textContent, [...document.querySelectorAll('.snap-time')].map((input) => input.placeholder)]);
+    assert.match(energyNote, /^Kinetic energy varies by/, 'the energy plot has the run');
+    assert.equal(snapTimes.at(-1), '50', 'the snapshots have the run (its last at t_end)');
     assert.deepEqual(await page.evaluate(() => window.__trap), []);
     assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
   } finally {
