@@ -242,30 +242,15 @@ impl Articulated {
         &self.chain
     }
 
-    /// Number of links.
-    pub fn links(&self) -> usize {
-        self.chain.links()
-    }
-
-    /// Length of the reduced velocity `u` (N + 2).
-    pub fn velocity_dim(&self) -> usize {
-        self.chain.velocity_dim()
-    }
-
-    /// Length of the state `x = (u, theta)` (2N + 1).
-    pub fn state_dim(&self) -> usize {
-        2 * self.links() + 1
-    }
-
     /// A workspace sized for this chain.
     pub fn workspace(&self) -> Workspace {
-        Workspace::new(self.links())
+        Workspace::new(self.chain.links())
     }
 
     /// Links in outward order from the root (the root itself excluded): the first branch
     /// `r + 1 .. N`, then the second `r - 1 down to 0`.
     fn outward(&self) -> impl Iterator<Item = usize> + use<> {
-        let (n, r) = (self.links(), self.chain.reference());
+        let (n, r) = (self.chain.links(), self.chain.reference());
         (r + 1..n).chain((0..r).rev())
     }
 
@@ -274,7 +259,7 @@ impl Articulated {
     fn velocities(&self, x: &[f64], ws: &mut Workspace) {
         let arm = self.chain.arm();
         let r = self.chain.reference();
-        let nv = self.velocity_dim();
+        let nv = self.chain.velocity_dim();
         let (u, theta) = x.split_at(nv);
         ws.rot[r] = [0.0, 1.0];
         ws.heading[r] = [0.0, 1.0];
@@ -305,7 +290,7 @@ impl Articulated {
 
     /// Spring energy `V = 1/2 sum k_j theta_j^2`.
     pub fn potential_energy(&self, x: &[f64]) -> f64 {
-        let theta = &x[self.velocity_dim()..];
+        let theta = &x[self.chain.velocity_dim()..];
         0.5 * self
             .k
             .iter()
@@ -343,8 +328,8 @@ impl Articulated {
             what: "an articulated inertia",
         };
         let arm = self.chain.arm();
-        let (n, r) = (self.links(), self.chain.reference());
-        let nv = self.velocity_dim();
+        let (n, r) = (self.chain.links(), self.chain.reference());
+        let nv = self.chain.velocity_dim();
         let (u, theta) = x.split_at(nv);
         let (qd, theta) = (&u[3..3 + n - 1], &theta[..n - 1]);
         let k = &self.k[..n - 1];

@@ -151,14 +151,14 @@ impl Dynamics {
         self.chain.links()
     }
 
-    /// Length of the reduced velocity `u` (N + 2).
+    /// Length of the reduced velocity `u` ([`Chain::velocity_dim`]).
     pub fn velocity_dim(&self) -> usize {
         self.chain.velocity_dim()
     }
 
-    /// Length of the state `x = (u, theta)` (2N + 1).
+    /// Length of the state `x = (u, theta)` ([`Chain::state_dim`]).
     pub fn state_dim(&self) -> usize {
-        2 * self.links() + 1
+        self.chain.state_dim()
     }
 
     /// Kinetic energy `T(theta, u)` of bodies plus fluid, for any scalar type.

@@ -112,6 +112,12 @@ impl Chain {
         self.links + 2
     }
 
+    /// Length of the state `x = (u, theta)`: the reduced velocity and the N - 1 joint angles,
+    /// `(N + 2) + (N - 1) = 2N + 1`.
+    pub fn state_dim(&self) -> usize {
+        self.velocity_dim() + self.links - 1
+    }
+
     /// `s_ij = d phi_i / d theta_j`: +1 if joint `j` lies between the reference link and a link
     /// `i` after it, -1 if between a link `i` before it and the reference, else 0.
     pub fn heading_sensitivity(&self, i: usize, j: usize) -> f64 {
@@ -433,6 +439,8 @@ mod tests {
     #[test]
     fn straight_chain_translating_moves_every_link_alike() {
         let chain = Chain::new(4, 1).unwrap();
+        // u = (Omega, v_x, v_y) of the reference link and 3 joint rates; x = (u, theta).
+        assert_eq!((chain.velocity_dim(), chain.state_dim()), (6, 9));
         let theta = [0.0; 3];
         let u = [0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
         for v in chain.link_velocities(&theta, &u) {

@@ -151,6 +151,7 @@ fn equilibrium_is_a_fixed_point_and_bad_states_are_errors() {
         let m = Model::uniform(links, 0.2, 3.0).unwrap();
         let fast = Articulated::with_default_reference(&m);
         let mut x = vec![0.0; 2 * links + 1];
+        assert_eq!(fast.chain().state_dim(), x.len());
         x[1] = 1.3;
         let mut f = vec![1.0; x.len()];
         fast.rhs(&x, &mut f, &mut fast.workspace()).unwrap();
