@@ -20,11 +20,10 @@
 
 use crate::figures::{
     self, BLUE, Failure, GREY, Grid, Mark, Plot, Run, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_axes,
-    draw_body, draw_map, equal_aspect, font, min_max, svg,
+    draw_body, draw_map, font, min_max, svg,
 };
 use clap::Args;
 use linkfish::embed::{self, EmbedState};
-use linkfish::kinematics::SEMI_MAJOR;
 use linkfish::params::JointValues;
 use linkfish::stability::{self, Verdict};
 use linkfish::state::PageState;
@@ -243,7 +242,7 @@ fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
             ks.len(),
             s.links,
             s.b,
-            figures::intervals_text(&window)
+            figures::intervals_text(&window, 4)
         ),
     ))
 }
@@ -280,20 +279,12 @@ fn draw_snapshots(root: &figures::Area, title: &str, run: &Run, s: &PageState) -
     let root = root.titled(title, font(TICK_SIZE + 3))?;
     let tr = &run.trajectory;
     let idx = tr.snapshot_indices();
-    let half = s.links as f64 * SEMI_MAJOR + 0.6;
+    let half = figures::body_reach(s.links);
     let panels = root.split_evenly((1, idx.len()));
     for (area, &i) in panels.iter().zip(&idx) {
         let area = area.titled(&format!("t = {:.4}", tr.t[i]), font(TICK_SIZE))?;
         let centre = figures::centroid(&tr.poses[i]);
-        let builder = |ranges: (std::ops::Range<f64>, std::ops::Range<f64>)| {
-            ChartBuilder::on(&area)
-                .margin(6)
-                .build_cartesian_2d(ranges.0, ranges.1)
-        };
-        let px = builder((0.0..1.0, 0.0..1.0))?
-            .plotting_area()
-            .dim_in_pixel();
-        let mut chart = builder(equal_aspect(centre, half, px))?;
+        let mut chart = figures::centred_chart(&area, centre, half, false)?;
         draw_body(&mut chart, &tr.poses[i], s.b, BLUE, 1.0)?;
     }
     Ok(())
@@ -303,7 +294,7 @@ fn draw_strobe(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> P
     let root = root.titled(title, font(TICK_SIZE + 3))?;
     let tr = &run.trajectory;
     let centres: Vec<(f64, f64)> = tr.poses.iter().map(|p| figures::centroid(p)).collect();
-    let reach = s.links as f64 * SEMI_MAJOR + 0.6;
+    let reach = figures::body_reach(s.links);
     let (x0, x1) = min_max(centres.iter().map(|c| c.0));
     let (y0, y1) = min_max(centres.iter().map(|c| c.1));
     let mid = (0.5 * (x0 + x1), 0.5 * (y0 + y1));

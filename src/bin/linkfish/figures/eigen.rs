@@ -83,7 +83,7 @@ pub(crate) fn figure_2(out: &mut Output) -> Result<(), Failure> {
 
     let ranked = |part| ranked_lines(rows.iter().map(|r| (r.0, r.3.as_slice())), part);
     let (re_lines, im_lines) = (ranked(0), ranked(1));
-    let window_label = format!("stable window {}", intervals_text(&window));
+    let window_label = format!("stable window {}", intervals_text(&window, 4));
     let doc = svg((900, 760), |root| {
         let root = root.titled(
             "Fig. 2: two links, b = 0.2: non-zero eigenvalues of the linearisation",

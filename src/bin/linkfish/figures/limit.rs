@@ -34,14 +34,9 @@ const CLOSING_BRACKET: (f64, f64, f64) = (0.5, 0.95, 1e-7);
 /// One region: per `b` column, its stable `kappa`-intervals.
 type Columns = Vec<BoundaryColumn>;
 
+/// Window ends as the ladder's files write them, to 9 decimals.
 fn ladder_text(iv: &[[f64; 2]]) -> String {
-    if iv.is_empty() {
-        return "none".into();
-    }
-    iv.iter()
-        .map(|[lo, hi]| format!("[{lo:.9}, {hi:.9}]"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    super::intervals_text(iv, 9)
 }
 
 /// Writes `limit.svg`, `limit.csv`, `limit_ladder.csv` and `table2.md`.
@@ -388,6 +383,6 @@ fn draw(
             .label(format!("the state: b = {b}, kappa = {kappa:.4}"))
             .legend(|(x, y)| Cross::new((x + 9, y), 5, BLACK.stroke_width(2)));
     }
-    draw_legend(&mut chart)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }

@@ -125,7 +125,7 @@ pub(crate) fn stability_figure(
     let at = curves
         .iter()
         .min_by(|x, y| (x.b - PAPER_B).abs().total_cmp(&(y.b - PAPER_B).abs()))
-        .map(|c| format!("at b = {}: {}", num(c.b), intervals_text(&c.intervals)))
+        .map(|c| format!("at b = {}: {}", num(c.b), intervals_text(&c.intervals, 4)))
         .unwrap_or_default();
     out.write(
         &format!("{name}_boundaries.csv"),
@@ -296,12 +296,5 @@ pub(crate) fn draw_map(
         .label(marks_label)
         .legend(|(x, y)| Circle::new((x + 9, y), 5, BLACK.filled()));
 
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font(font(TICK_SIZE))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .draw()?;
-    Ok(())
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
 }

@@ -35,8 +35,8 @@ pub(crate) use maps::*;
 pub(crate) use runs::*;
 pub(crate) use style::{
     Area, BLUE, Chart, GREY, Grid, Plot, RUN_COLOURS, SKY_BLUE, TICK_SIZE, TITLE_SIZE, VERMILLION,
-    draw_axes, draw_body, draw_legend, equal_aspect, font, min_max, ranked_lines, rgb, svg,
-    verdict_colour, verdict_hue,
+    body_reach, centred_chart, draw_axes, draw_body, draw_legend, font, min_max, ranked_lines, rgb,
+    svg, verdict_colour, verdict_hue,
 };
 pub(crate) use table::*;
 
@@ -167,15 +167,11 @@ fn prepare(dir: &Path) -> Result<(), Failure> {
 /// A number for CSV, as every CSV of linkfish writes it.
 pub(crate) use linkfish::output::csv_number as num;
 
-/// An interval for display.
-fn interval(iv: &[f64; 2]) -> String {
-    format!("[{:.4}, {:.4}]", iv[0], iv[1])
-}
-
-pub(crate) fn intervals_text(ivs: &[[f64; 2]]) -> String {
+/// Intervals for display, `[lo, hi], ...` with `decimals` decimals, or `none`.
+pub(crate) fn intervals_text(ivs: &[[f64; 2]], decimals: usize) -> String {
     if ivs.is_empty() {
-        "none".into()
-    } else {
-        ivs.iter().map(interval).collect::<Vec<_>>().join(", ")
+        return "none".into();
     }
+    let interval = |[lo, hi]: &[f64; 2]| format!("[{lo:.decimals$}, {hi:.decimals$}]");
+    ivs.iter().map(interval).collect::<Vec<_>>().join(", ")
 }

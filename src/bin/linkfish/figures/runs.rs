@@ -172,7 +172,7 @@ pub(crate) fn draw_energy(root: &Area, title: &str, runs: &[Run], t_end: f64) ->
                 PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
             });
     }
-    draw_legend(&mut chart)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 
@@ -185,8 +185,7 @@ pub(crate) fn draw_snapshots(
 ) -> Plot {
     let root = root.titled(title, font(TITLE_SIZE))?;
     let b = PAPER_B;
-    // Half-width of each panel's window: the body's half-length plus a margin.
-    let half = set.links as f64 * SEMI_MAJOR + 0.6;
+    let half = body_reach(set.links);
     let panels = root.split_evenly((runs.len(), idx.len()));
     for (row, (r, &colour)) in runs.iter().zip(&RUN_COLOURS).enumerate() {
         for (col, &i) in idx.iter().enumerate() {
@@ -201,18 +200,7 @@ pub(crate) fn draw_snapshots(
             )?;
             let poses = &r.trajectory.poses[i];
             let centre = centroid(poses);
-            let builder = |ranges: (Range<f64>, Range<f64>)| {
-                ChartBuilder::on(&area)
-                    .margin(6)
-                    .x_label_area_size(34)
-                    .y_label_area_size(44)
-                    .build_cartesian_2d(ranges.0, ranges.1)
-            };
-            // Build once to learn the plotting area's size, then with equal scales.
-            let px = builder((0.0..1.0, 0.0..1.0))?
-                .plotting_area()
-                .dim_in_pixel();
-            let mut chart = builder(equal_aspect(centre, half, px))?;
+            let mut chart = centred_chart(&area, centre, half, true)?;
             draw_axes(&mut chart, ["x", "y"], [1, 1], true, Grid::Faint)?;
             // The path of the body's centre so far (within the window).
             let path: Vec<(f64, f64)> = r.trajectory.poses[..=i]

@@ -179,6 +179,34 @@ pub(crate) fn draw_body(
     Ok(())
 }
 
+/// How far a picture of a chain of `links` links reaches from its centre: the straight body's
+/// half-length plus a margin (the half-width of a snapshot's window).
+pub(crate) fn body_reach(links: usize) -> f64 {
+    links as f64 * SEMI_MAJOR + 0.6
+}
+
+/// A chart on `area` centred on `centre`, covering `half` either way with equal scales on both
+/// axes (built once to learn its plotting area's size); with label areas for axes if `axes`.
+pub(crate) fn centred_chart<'a, 'b>(
+    area: &'a Area<'b>,
+    centre: (f64, f64),
+    half: f64,
+    axes: bool,
+) -> Result<Chart<'a, 'b>, Box<dyn std::error::Error>> {
+    let labels = if axes { (34, 44) } else { (0, 0) };
+    let builder = |ranges: (Range<f64>, Range<f64>)| {
+        ChartBuilder::on(area)
+            .margin(6)
+            .x_label_area_size(labels.0)
+            .y_label_area_size(labels.1)
+            .build_cartesian_2d(ranges.0, ranges.1)
+    };
+    let px = builder((0.0..1.0, 0.0..1.0))?
+        .plotting_area()
+        .dim_in_pixel();
+    Ok(builder(equal_aspect(centre, half, px))?)
+}
+
 /// Ranges centred on `c` covering at least `half` either way, with equal scales on both axes
 /// for a plotting area of `px` pixels.
 pub(crate) fn equal_aspect(c: (f64, f64), half: f64, px: (u32, u32)) -> (Range<f64>, Range<f64>) {
@@ -206,16 +234,17 @@ pub(crate) fn ranked_lines<'a>(
     lines
 }
 
-/// The legend box every figure uses: upper right, tick-size labels, white, black border.
+/// The legend box every figure uses: at `position`, tick-size labels, white, black border.
 pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
 ) -> Plot
 where
     DB::ErrorType: 'static,
 {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(position)
         .label_font(font(TICK_SIZE))
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)

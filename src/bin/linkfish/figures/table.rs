@@ -29,7 +29,7 @@ pub(crate) fn table_1(out: &mut Output, regions: &[Region]) -> Result<(), Failur
             n => format!("{n} links"),
         };
         let at_text = match (joint, at.is_empty()) {
-            (true, _) => intervals_text(&at),
+            (true, _) => intervals_text(&at, 4),
             (false, true) => "none (unstable; no joint)".into(),
             (false, false) => "stable (no joint)".into(),
         };
@@ -39,7 +39,7 @@ pub(crate) fn table_1(out: &mut Output, regions: &[Region]) -> Result<(), Failur
             (true, [[lo, hi]]) if *lo == 0.0 && *hi == k_max => {
                 format!("yes, every k in (0, {k_max}]")
             }
-            (true, _) => intervals_text(&bluff),
+            (true, _) => intervals_text(&bluff, 4),
         };
         let mean_k = stats
             .mean_k
@@ -51,7 +51,7 @@ pub(crate) fn table_1(out: &mut Output, regions: &[Region]) -> Result<(), Failur
         );
         summary.push(format!(
             "N = {links}: area {area:.4}, mean k {mean_k}, stable k at b = 0.2: {}",
-            intervals_text(&at)
+            intervals_text(&at, 4)
         ));
     }
     let _ = write!(
