@@ -56,6 +56,12 @@ pub fn count_from(name: &str, value: f64, lo: usize, hi: usize) -> Result<usize>
     check_count(name, value as usize, lo, hi)
 }
 
+/// The validated body of a request (`eigen`, `Simulation`): `links` links of aspect ratio `b`
+/// and stiffness `k` in `fluid`.
+fn body(links: f64, b: f64, k: &Option<JointValues>, fluid: Fluid) -> Result<Model> {
+    Model::new(links_from(links)?, b, k.clone())?.with_fluid(fluid)
+}
+
 /// Converts a number of links of one body (eigenvalues, intervals, simulations).
 pub fn links_from(value: f64) -> Result<usize> {
     count_from("links", value, 1, limits::MAX_LINKS)
@@ -130,8 +136,7 @@ pub struct EigenRequest {
 impl EigenRequest {
     /// The validated model.
     pub fn model(&self) -> Result<Model> {
-        let fluid = self.fluid()?;
-        Model::new(links_from(self.links)?, self.b, self.k.clone())?.with_fluid(fluid)
+        body(self.links, self.b, &self.k, self.fluid()?)
     }
 }
 
@@ -342,9 +347,7 @@ pub struct SimulationRequest {
 impl SimulationRequest {
     /// The validated configuration.
     pub fn config(&self) -> Result<SimulationConfig> {
-        let fluid = self.fluid()?;
-        let model =
-            Model::new(links_from(self.links)?, self.b, self.k.clone())?.with_fluid(fluid)?;
+        let model = body(self.links, self.b, &self.k, self.fluid()?)?;
         let theta0 = self
             .theta0
             .clone()
@@ -429,30 +432,18 @@ mod tests {
 
     #[test]
     fn map_request_validation() {
-        let ok = MapRequest {
+        let map = |b_count, k_count| MapRequest {
             links: 2.0,
-            b: [0.1, 1.0, 10.0],
-            k: [0.0, 1.0, 10.0],
+            b: [0.1, 1.0, b_count],
+            k: [0.0, 1.0, k_count],
             hydro: None,
             gap: None,
         };
-        assert!(ok.parts().is_ok());
-        let bad = MapRequest {
-            links: 2.0,
-            b: [0.1, 1.0, 10.5],
-            k: [0.0, 1.0, 10.0],
-            hydro: None,
-            gap: None,
-        };
-        assert!(bad.parts().unwrap_err().to_string().contains("b count"));
-        let huge = MapRequest {
-            links: 2.0,
-            b: [0.1, 1.0, 4096.0],
-            k: [0.0, 1.0, 4096.0],
-            hydro: None,
-            gap: None,
-        };
-        assert!(huge.parts().unwrap_err().to_string().contains("cells"));
+        assert!(map(10.0, 10.0).parts().is_ok());
+        let bad = map(10.5, 10.0).parts().unwrap_err().to_string();
+        assert!(bad.contains("b count"), "{bad}");
+        let huge = map(4096.0, 4096.0).parts().unwrap_err().to_string();
+        assert!(huge.contains("cells"), "{huge}");
     }
 }
 

@@ -373,10 +373,10 @@ impl PageState {
         (hydro, (self.gap != 0.0).then_some(self.gap))
     }
 
-    /// The state's stiffness as its requests give it: one value if uniform, else the list; none
-    /// for one link.
-    fn k_field(&self) -> Option<JointValues> {
-        (self.links > 1).then(|| JointValues::of(&self.k))
+    /// Per-joint values of the state (`k`, `theta0`) as its requests give them: one value if
+    /// uniform, else the list; none for one link.
+    fn joint_field(&self, values: &[f64]) -> Option<JointValues> {
+        (self.links > 1).then(|| JointValues::of(values))
     }
 
     /// The verdict's request (the wasm `eigen`): the state's body in its fluid.
@@ -385,7 +385,7 @@ impl PageState {
         request::EigenRequest {
             links: self.links as f64,
             b: self.b,
-            k: self.k_field(),
+            k: self.joint_field(&self.k),
             hydro,
             gap,
         }
@@ -398,8 +398,8 @@ impl PageState {
         request::SimulationRequest {
             links: self.links as f64,
             b: self.b,
-            k: self.k_field(),
-            theta0: (self.links > 1).then(|| JointValues::of(&self.theta0)),
+            k: self.joint_field(&self.k),
+            theta0: self.joint_field(&self.theta0),
             t_end: self.t_end,
             samples: Some(self.run_samples() as f64),
             rtol: None,
@@ -609,17 +609,17 @@ pub fn round_to_step(x: f64, step: f64) -> f64 {
 mod tests {
     use super::*;
 
+    /// The change of `key` in `c`: `None` if absent, `Some(None)` for a reset to the default.
+    fn change<'a>(c: &'a Changes, key: &str) -> Option<Option<&'a str>> {
+        c.iter().find(|(k, _)| *k == key).map(|(_, v)| v.as_deref())
+    }
+
     #[test]
     fn picked_points_are_rounded_one_digit_finer_than_their_step() {
         assert_eq!(round_to_step(0.123456789, 1e-4), 0.12346);
         assert_eq!(round_to_step(0.123456789, 0.003), 0.1235);
         assert_eq!(round_to_step(2.5, 0.0), 2.5);
         assert_eq!(round_to_step(1234.5678, 20.0), 1235.0);
-        let get = |c: &Changes, key: &str| {
-            c.iter()
-                .find(|(k, _)| *k == key)
-                .and_then(|(_, v)| v.clone())
-        };
         // The long-chains view: kappa in units of k_ref(N), k rounded to 1e-5 (6 decimals).
         let s = PageState {
             links: 5,
@@ -627,14 +627,14 @@ mod tests {
         };
         let kappa = 0.2;
         let c = s.limit_pick(0.2345678, kappa);
-        assert_eq!(get(&c, "b").as_deref(), Some("0.23457"));
-        let k: f64 = get(&c, "k").unwrap().parse().unwrap();
+        assert_eq!(change(&c, "b").flatten(), Some("0.23457"));
+        let k: f64 = change(&c, "k").flatten().unwrap().parse().unwrap();
         let exact = kappa * crate::limit::k_ref(s.links);
         assert!((k - exact).abs() <= 5e-7 && k != exact, "{k} vs {exact}");
         // The map: cell steps, k never below 0; one link picks b alone.
         let c = s.map_pick(0.5, -0.01, 0.01, 0.01);
         assert_eq!(
-            (get(&c, "b").as_deref(), get(&c, "k").as_deref()),
+            (change(&c, "b").flatten(), change(&c, "k").flatten()),
             (Some("0.5"), Some("0"))
         );
         let one = PageState {
@@ -650,27 +650,25 @@ mod tests {
     #[test]
     fn a_new_n_carries_k_over_in_kappa_and_the_window_range() {
         let s = PageState::default();
-        let get =
-            |c: &Changes, key: &str| c.iter().find(|(k, _)| *k == key).map(|(_, v)| v.clone());
         let c = s.links_changes("3", 0.4);
-        assert_eq!(get(&c, "n"), Some(Some("3".into())));
-        assert_eq!(get(&c, "k"), Some(Some("0.8".into())));
-        assert_eq!(get(&c, "kmax"), Some(Some("3".into())));
-        assert_eq!(get(&c, "theta0"), Some(Some("0.001,0.001".into())));
+        assert_eq!(change(&c, "n"), Some(Some("3")));
+        assert_eq!(change(&c, "k"), Some(Some("0.8")));
+        assert_eq!(change(&c, "kmax"), Some(Some("3")));
+        assert_eq!(change(&c, "theta0"), Some(Some("0.001,0.001")));
         let c = s.links_changes("64", 0.4);
-        assert_eq!(get(&c, "k"), Some(Some("332.1".into())));
+        assert_eq!(change(&c, "k"), Some(Some("332.1")));
         // Text that is no number of links resets k and theta0 for the core to report.
         let c = s.links_changes("x", 0.4);
-        assert_eq!(get(&c, "k"), Some(None));
-        assert_eq!(get(&c, "kmax"), None);
+        assert_eq!(change(&c, "k"), Some(None));
+        assert_eq!(change(&c, "kmax"), None);
         // A range of the user's own is kept, and k with it.
         let own = PageState {
             k_range: [0.0, 5.0],
             ..PageState::default()
         };
         let c = own.links_changes("3", 0.4);
-        assert_eq!(get(&c, "kmax"), None);
-        assert_eq!(get(&c, "k"), Some(Some("0.4".into())));
+        assert_eq!(change(&c, "kmax"), None);
+        assert_eq!(change(&c, "k"), Some(Some("0.4")));
         // Per-joint values carry over as their mean, unscaled; per-joint angles reset.
         let per_joint = PageState {
             links: 3,
@@ -681,8 +679,8 @@ mod tests {
         };
         assert_eq!(per_joint.k_mark(), Some(0.5));
         let c = per_joint.links_changes("4", 9.0);
-        assert_eq!(get(&c, "k"), Some(Some("0.5".into())));
-        assert_eq!(get(&c, "theta0"), Some(None));
+        assert_eq!(change(&c, "k"), Some(Some("0.5")));
+        assert_eq!(change(&c, "theta0"), Some(None));
         // One link has no k: the last one comes back.
         let one = PageState {
             links: 1,
@@ -691,10 +689,7 @@ mod tests {
             ..PageState::default()
         };
         assert_eq!(one.k_mark(), None);
-        assert_eq!(
-            get(&one.links_changes("2", 0.7), "k"),
-            Some(Some("0.7".into()))
-        );
+        assert_eq!(change(&one.links_changes("2", 0.7), "k"), Some(Some("0.7")));
     }
 
     #[test]
@@ -761,15 +756,10 @@ mod tests {
             ..PageState::default()
         };
         let c = s.hydro_changes(Hydro::Coupled);
-        let get = |key: &str| {
-            c.iter()
-                .find(|(k, _)| *k == key)
-                .and_then(|(_, v)| v.clone())
-        };
-        assert_eq!(get("hydro").as_deref(), Some("coupled"));
-        assert_eq!(get("gap").as_deref(), Some("0.1"));
-        assert_eq!(get("bmin").as_deref(), Some("0.1"));
-        assert_eq!(get("b").as_deref(), Some("0.1"));
+        assert_eq!(change(&c, "hydro").flatten(), Some("coupled"));
+        assert_eq!(change(&c, "gap").flatten(), Some("0.1"));
+        assert_eq!(change(&c, "bmin").flatten(), Some("0.1"));
+        assert_eq!(change(&c, "b").flatten(), Some("0.1"));
         // The result is a state the coupled model accepts.
         let mut pairs: Vec<(String, String)> = s
             .to_query()

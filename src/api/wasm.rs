@@ -139,8 +139,9 @@ pub fn min_gap(b: f64) -> Result<f64, JsError> {
 /// `eigen({links, b, k})`: the spectrum of steady swimming.
 ///
 /// Returns `{links, b, k: Float64Array, eigenvalues: Float64Array (re, im interleaved, 2N + 1
-/// values), growthRate, verdict: "stable" | "divergence" | "flutter", zeroIndex}` (`zeroIndex`:
-/// the index of the structural zero among the eigenvalues).
+/// values), growthRate, verdict: "stable" | "divergence" | "flutter", verdictCode, zeroIndex}`
+/// (`verdictCode`: 0, 1 or 2 as a map's cells, [`crate::stability::Verdict::code`];
+/// `zeroIndex`: the index of the structural zero among the eigenvalues).
 #[wasm_bindgen]
 pub fn eigen(args: JsValue) -> Result<JsValue, JsError> {
     let req: EigenRequest = parse("eigen", args)?;
@@ -380,19 +381,18 @@ pub fn parse_embed(query: &str) -> Result<JsValue, JsError> {
 /// carries them from its build.
 #[wasm_bindgen(js_name = embedKeys)]
 pub fn embed_keys() -> js_sys::Array {
-    crate::embed::keys()
-        .into_iter()
-        .map(JsValue::from_str)
-        .collect()
+    strings(crate::embed::keys())
 }
 
 /// `embedViews()`: the views a `<linkfish-view>` element can show, in order.
 #[wasm_bindgen(js_name = embedViews)]
 pub fn embed_views() -> js_sys::Array {
-    crate::embed::views()
-        .into_iter()
-        .map(JsValue::from_str)
-        .collect()
+    strings(crate::embed::views())
+}
+
+/// Names as a JavaScript array of strings.
+fn strings(names: Vec<&str>) -> js_sys::Array {
+    names.into_iter().map(JsValue::from_str).collect()
 }
 
 /// `presets()`: the page's one-click presets of the paper's Figs. 2 to 6
