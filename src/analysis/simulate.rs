@@ -134,28 +134,41 @@ pub enum Method {
 }
 
 impl Method {
-    /// The accepted names, as the CLI and JavaScript spell them.
-    pub const NAMES: &'static [&'static str] = &["dop853", "gauss"];
+    /// Every integrator, the default first.
+    pub const ALL: [Method; 2] = [Method::Dop853, Method::Gauss];
 
-    /// The method's name.
-    pub fn as_str(&self) -> &'static str {
+    /// The method's name, as the CLI and JavaScript spell it.
+    pub fn as_str(self) -> &'static str {
         match self {
             Method::Dop853 => "dop853",
             Method::Gauss => "gauss",
         }
     }
 
-    /// Parses a method name.
-    pub fn parse(text: &str) -> Result<Self> {
-        match text {
-            "dop853" => Ok(Method::Dop853),
-            "gauss" => Ok(Method::Gauss),
-            _ => Err(Error::input(
-                "method",
-                format!("'{text}'"),
-                format!("must be one of {}", Method::NAMES.join(", ")),
-            )),
+    /// What the method is, in a few words, for a choice between them (the CLI's help).
+    pub fn summary(self) -> &'static str {
+        match self {
+            Method::Dop853 => "adaptive explicit",
+            Method::Gauss => {
+                "Gauss-Legendre, order 6, fixed step: bounded energy error on very long runs"
+            }
         }
+    }
+
+    /// Parses the name ([`Method::as_str`]) of one of [`Method::ALL`]; the refusal names them
+    /// all.
+    pub fn parse(text: &str) -> Result<Self> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.as_str() == text)
+            .ok_or_else(|| {
+                let names = Method::ALL.map(Method::as_str).join(", ");
+                Error::input(
+                    "method",
+                    format!("'{text}'"),
+                    format!("must be one of {names}"),
+                )
+            })
     }
 }
 

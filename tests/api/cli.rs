@@ -165,18 +165,25 @@ fn help_texts_quote_the_core_tables() {
         linkfish::hydro::b_max_at_gap_floor()
     );
     assert!(out.contains(&floor), "{out}");
-    // --hydro: every added-mass model by its spelling and summary (Hydro::ALL), in order.
-    use linkfish::params::Hydro;
-    assert!(out.contains(&format!(
-        "--hydro <{}>",
-        Hydro::ALL.map(Hydro::as_str).join("|")
-    )));
-    let mut at = 0;
-    for h in Hydro::ALL {
-        let model = format!("{} ({}", h.as_str(), h.summary());
-        at += out[at..]
-            .find(&model)
-            .unwrap_or_else(|| panic!("{model}: {out}"));
+    // --hydro and --method: every model by its spelling and summary (Hydro::ALL, Method::ALL),
+    // in order.
+    use linkfish::{params::Hydro, simulate::Method};
+    let (_, sim, _) = linkfish(&["simulate", "--help"]);
+    let hydro = Hydro::ALL.map(|h| (h.as_str(), h.summary()));
+    let method = Method::ALL.map(|m| (m.as_str(), m.summary()));
+    for (help, option, models) in [(&out, "hydro", hydro), (&sim, "method", method)] {
+        let names: Vec<&str> = models.iter().map(|m| m.0).collect();
+        assert!(
+            help.contains(&format!("--{option} <{}>", names.join("|"))),
+            "{help}"
+        );
+        let mut at = 0;
+        for (name, summary) in models {
+            let model = format!("{name} ({summary}");
+            at += help[at..]
+                .find(&model)
+                .unwrap_or_else(|| panic!("{model}: {help}"));
+        }
     }
     // snapshot: every view an element shows and every key of its state.
     let (_, out, _) = linkfish(&["snapshot", "--help"]);

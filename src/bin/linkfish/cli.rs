@@ -12,7 +12,7 @@ use linkfish::request::{
     AddedMassRequest, EigenRequest, IntervalsRequest, LimitRequest, MapRequest, SimulationRequest,
     joint_values, number,
 };
-use linkfish::simulate::DEFAULT_RTOL;
+use linkfish::simulate::{DEFAULT_RTOL, Method};
 use linkfish::{Error, hydro, map, simulate, stability};
 use std::io::Write;
 use std::process::ExitCode;
@@ -97,26 +97,47 @@ fn opt_joints(name: &str, text: &Option<String>) -> Result<Option<JointValues>, 
     Ok(text.as_deref().map(|t| joint_values(name, t)).transpose()?)
 }
 
-/// The spellings of the added-mass models ([`Hydro::ALL`]), `--hydro`'s value name.
-static HYDRO_NAMES: LazyLock<String> = LazyLock::new(|| Hydro::ALL.map(Hydro::as_str).join("|"));
-
-/// `--hydro`'s help: each model's spelling and [`Hydro::summary`], the default marked.
-fn hydro_help() -> String {
-    let model = |h: Hydro| {
-        let default = if h == Hydro::default() {
-            "; default"
-        } else {
-            ""
-        };
-        format!("{} ({}{default})", h.as_str(), h.summary())
-    };
-    format!("Added mass: {}", Hydro::ALL.map(model).join(" or "))
+/// The value name and the help of a choice among the core's named models (`--hydro`,
+/// `--method`): their spellings joined by `|`, and `what` with each spelling and summary, the
+/// default marked.
+fn choice<T: Copy + PartialEq + Default>(
+    what: &str,
+    all: &[T],
+    name: fn(T) -> &'static str,
+    summary: fn(T) -> &'static str,
+) -> [String; 2] {
+    let names: Vec<&str> = all.iter().map(|&m| name(m)).collect();
+    let described: Vec<String> = all
+        .iter()
+        .map(|&m| {
+            let default = if m == T::default() { "; default" } else { "" };
+            format!("{} ({}{default})", name(m), summary(m))
+        })
+        .collect();
+    [
+        names.join("|"),
+        format!("{what}: {}", described.join(" or ")),
+    ]
 }
 
-/// The fluid model: `--hydro` ([`Hydro::ALL`]) and `--gap G`.
+/// `--hydro`: the added-mass models ([`Hydro::ALL`]).
+static HYDRO: LazyLock<[String; 2]> =
+    LazyLock::new(|| choice("Added mass", &Hydro::ALL, Hydro::as_str, Hydro::summary));
+
+/// `--method`: the time integrators ([`Method::ALL`]).
+static METHOD: LazyLock<[String; 2]> = LazyLock::new(|| {
+    choice(
+        "Time integrator",
+        &Method::ALL,
+        Method::as_str,
+        Method::summary,
+    )
+});
+
+/// The fluid model: `--hydro` and `--gap G`.
 #[derive(Args, Debug)]
 struct FluidArgs {
-    #[arg(long, value_name = HYDRO_NAMES.as_str(), allow_hyphen_values = true, help = hydro_help())]
+    #[arg(long, value_name = HYDRO[0].as_str(), help = HYDRO[1].as_str(), allow_hyphen_values = true)]
     hydro: Option<String>,
     #[arg(long, value_name = "G", allow_hyphen_values = true, help = format!(
         "Gap between neighbouring tips in the straight chain, hinges midway (0 to {}, default 0; \
@@ -227,9 +248,7 @@ struct SimulateArgs {
     speed: Option<String>,
     #[command(flatten)]
     fluid: FluidArgs,
-    /// Time integrator: dop853 (adaptive explicit, the default) or gauss (Gauss-Legendre,
-    /// order 6, fixed step: bounded energy error on very long runs)
-    #[arg(long, value_name = "METHOD", allow_hyphen_values = true)]
+    #[arg(long, value_name = METHOD[0].as_str(), help = METHOD[1].as_str(), allow_hyphen_values = true)]
     method: Option<String>,
 }
 
