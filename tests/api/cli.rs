@@ -22,6 +22,19 @@ fn json(args: &[&str]) -> Value {
     serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}: {out}"))
 }
 
+/// Runs `args` and checks the refusal: exit status 2, nothing on stdout, one `error: ` line on
+/// stderr that names `needle`. Returns that line.
+fn refused(args: &[&str], needle: &str) -> String {
+    let (code, out, err) = linkfish(args);
+    assert_eq!(code, 2, "{args:?}: {err}");
+    assert!(out.is_empty(), "{args:?} printed on stdout: {out}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "{args:?}: {err}");
+    assert!(lines[0].starts_with("error: "), "{args:?}: {err}");
+    assert!(lines[0].contains(needle), "{args:?}: {err} lacks {needle}");
+    lines[0].to_string()
+}
+
 #[test]
 fn eig_contract() {
     let v = json(&["eig", "--links", "2", "--b", "0.2", "--k", "0.4"]);
@@ -143,12 +156,14 @@ fn one_value_stands_for_every_joint_as_in_the_url_and_javascript() {
     assert_eq!(state.theta0, first);
     assert_eq!(state.k, vec![20.0; 15]);
     // The same wrong count gets the same message from the CLI and the URL.
-    let (code, _, err) = linkfish(&[
-        "simulate", "--links", "4", "--b", "0.2", "--k", "1", "--theta0", "0.1,0.2", "--t-end", "1",
-    ]);
-    assert_eq!(code, 2);
+    let err = refused(
+        &"simulate --links 4 --b 0.2 --k 1 --theta0 0.1,0.2 --t-end 1"
+            .split_whitespace()
+            .collect::<Vec<_>>(),
+        "theta0",
+    );
     let (_, errors) = linkfish::state::PageState::parse("n=4&theta0=0.1,0.2");
-    assert_eq!(err.trim_end(), format!("error: {}", errors[0].message));
+    assert_eq!(err, format!("error: {}", errors[0].message));
     assert_eq!(
         errors[0].message,
         "invalid theta0 = 2 values: 4 links need one value or exactly 3 values"
@@ -208,135 +223,53 @@ fn every_subcommand_has_help() {
 
 #[test]
 fn bad_input_exits_2_with_one_error_line_and_no_stdout() {
-    let cases: &[(&[&str], &str)] = &[
+    // Command lines (split at spaces) and what the error line must name.
+    let cases = [
+        ("eig --links 2 --b 0.2 --k 0.4 --bogus", "--bogus"),
+        ("eig --links 0 --b 0.2 --k 0.4", "links"),
+        ("eig --links 129 --b 0.2 --k 0.4", "links"),
+        ("eig --links two --b 0.2 --k 0.4", "links"),
+        ("eig --links 2 --b 0 --k 0.4", "b"),
+        ("eig --links 2 --b -0.2 --k 0.4", "b"),
+        ("eig --links 2 --b 0.2 --k -1", "k"),
+        ("eig --links 2 --b 0.2 --k nan", "NaN"),
+        ("eig --links 2 --b 0.2 --k inf", "inf"),
+        ("eig --links 3 --b 0.2 --k 0.4,0.5,0.6", "exactly 2 values"),
+        ("eig --links 1 --b 0.2 --k 0.4", "no joint"),
+        ("eig --links 2 --b 0.2", "k"),
+        ("intervals --links 2 --b 0.2 --k-max 0", "k_max"),
+        ("map --links 2 --b 0.1:0.3 --k 0:1:3", "LO:HI:COUNT"),
+        ("map --links 2 --b 0.3:0.1:3 --k 0:1:3", "b range"),
+        ("map --links 2 --b 0.1:0.3:2.5 --k 0:1:3", "b count"),
+        ("map --links 2 --b 0.1:1:4096 --k 0:1:4096", "cells"),
+        ("map --links 2 --b 0.1:1:3 --k 0:1:3 --format xml", "xml"),
+        ("simulate --links 2 --b 0.2 --k 0.4 --t-end 0", "t_end"),
         (
-            &["eig", "--links", "2", "--b", "0.2", "--k", "0.4", "--bogus"],
-            "--bogus",
-        ),
-        (
-            &["eig", "--links", "0", "--b", "0.2", "--k", "0.4"],
-            "links",
-        ),
-        (
-            &["eig", "--links", "129", "--b", "0.2", "--k", "0.4"],
-            "links",
-        ),
-        (
-            &["eig", "--links", "two", "--b", "0.2", "--k", "0.4"],
-            "links",
-        ),
-        (&["eig", "--links", "2", "--b", "0", "--k", "0.4"], "b"),
-        (&["eig", "--links", "2", "--b", "-0.2", "--k", "0.4"], "b"),
-        (&["eig", "--links", "2", "--b", "0.2", "--k", "-1"], "k"),
-        (&["eig", "--links", "2", "--b", "0.2", "--k", "nan"], "NaN"),
-        (&["eig", "--links", "2", "--b", "0.2", "--k", "inf"], "inf"),
-        (
-            &["eig", "--links", "3", "--b", "0.2", "--k", "0.4,0.5,0.6"],
-            "exactly 2 values",
-        ),
-        (
-            &["eig", "--links", "1", "--b", "0.2", "--k", "0.4"],
-            "no joint",
-        ),
-        (&["eig", "--links", "2", "--b", "0.2"], "k"),
-        (
-            &["intervals", "--links", "2", "--b", "0.2", "--k-max", "0"],
-            "k_max",
-        ),
-        (
-            &["map", "--links", "2", "--b", "0.1:0.3", "--k", "0:1:3"],
-            "LO:HI:COUNT",
-        ),
-        (
-            &["map", "--links", "2", "--b", "0.3:0.1:3", "--k", "0:1:3"],
-            "b range",
-        ),
-        (
-            &["map", "--links", "2", "--b", "0.1:0.3:2.5", "--k", "0:1:3"],
-            "b count",
-        ),
-        (
-            &[
-                "map",
-                "--links",
-                "2",
-                "--b",
-                "0.1:1:4096",
-                "--k",
-                "0:1:4096",
-            ],
-            "cells",
-        ),
-        (
-            &[
-                "map", "--links", "2", "--b", "0.1:1:3", "--k", "0:1:3", "--format", "xml",
-            ],
-            "xml",
-        ),
-        (
-            &[
-                "simulate", "--links", "2", "--b", "0.2", "--k", "0.4", "--t-end", "0",
-            ],
-            "t_end",
-        ),
-        (
-            &[
-                "simulate",
-                "--links",
-                "2",
-                "--b",
-                "0.2",
-                "--k",
-                "0.4",
-                "--t-end",
-                "1",
-                "--samples",
-                "1000000000",
-            ],
+            "simulate --links 2 --b 0.2 --k 0.4 --t-end 1 --samples 1000000000",
             "samples",
         ),
         (
-            &[
-                "simulate", "--links", "2", "--b", "0.2", "--k", "0.4", "--t-end", "1", "--theta0",
-                "0.1,0.2",
-            ],
+            "simulate --links 2 --b 0.2 --k 0.4 --t-end 1 --theta0 0.1,0.2",
             "theta0",
         ),
         (
-            &[
-                "simulate", "--links", "2", "--b", "0.2", "--k", "0.4", "--t-end", "1", "--rtol",
-                "1",
-            ],
+            "simulate --links 2 --b 0.2 --k 0.4 --t-end 1 --rtol 1",
             "rtol",
         ),
         (
-            &[
-                "simulate", "--links", "128", "--b", "0.2", "--k", "400", "--t-end", "100000",
-            ],
+            "simulate --links 128 --b 0.2 --k 400 --t-end 100000",
             "too costly",
         ),
         (
-            &[
-                "simulate", "--links", "3", "--b", "0.2", "--k", "0.8", "--t-end", "1", "--method",
-                "euler",
-            ],
+            "simulate --links 3 --b 0.2 --k 0.8 --t-end 1 --method euler",
             "method",
         ),
-        (
-            &["map", "--links", "65", "--b", "0.1:1:4", "--k", "0:1:4"],
-            "[1, 64]",
-        ),
-        (&[], "subcommand"),
-        (&["fly"], "fly"),
+        ("map --links 65 --b 0.1:1:4 --k 0:1:4", "[1, 64]"),
+        ("", "subcommand"),
+        ("fly", "fly"),
     ];
-    for (args, needle) in cases {
-        let (code, out, err) = linkfish(args);
-        assert_eq!(code, 2, "{args:?}: {err}");
-        assert!(out.is_empty(), "{args:?} printed on stdout: {out}");
-        let lines: Vec<&str> = err.lines().collect();
-        assert_eq!(lines.len(), 1, "{args:?}: {err}");
-        assert!(lines[0].starts_with("error: "), "{args:?}: {err}");
-        assert!(lines[0].contains(needle), "{args:?}: {err} lacks {needle}");
+    for (line, needle) in cases {
+        refused(&line.split_whitespace().collect::<Vec<_>>(), needle);
     }
 }
 
@@ -413,14 +346,7 @@ fn limit_contract() {
         (&["limit", "--b", "nan"][..], "b"),
         (&["limit"][..], "required"),
     ] {
-        let (code, out, err) = linkfish(args);
-        assert_eq!(code, 2, "{args:?}");
-        assert!(out.is_empty(), "{args:?}: {out}");
-        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-        assert!(
-            err.starts_with("error:") && err.contains(needle),
-            "{args:?}: {err}"
-        );
+        refused(args, needle);
     }
 }
 
@@ -512,14 +438,7 @@ fn snapshot_contract() {
         let out = dir.join("bad.svg");
         let mut all = vec!["snapshot", "--out", out.to_str().unwrap()];
         all.extend(args.iter());
-        let (code, stdout, stderr) = linkfish(&all);
-        assert_eq!(code, 2, "{args:?}: {stderr}");
-        assert!(stdout.is_empty(), "{args:?}: {stdout}");
-        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
-        assert!(
-            stderr.starts_with("error: ") && stderr.contains(needle),
-            "{args:?}: {stderr}"
-        );
+        refused(&all, needle);
         assert!(!out.exists(), "{args:?}: nothing is written on bad input");
     }
 }
