@@ -149,11 +149,26 @@ impl Reps {
         max_reps: 5,
         min_total: 0.0,
     };
-    const QUICK: Reps = Reps {
-        min_reps: 1,
-        max_reps: 1,
-        min_total: 0.0,
-    };
+    const QUICK: Reps = Reps::exactly(1);
+
+    /// Exactly `n` timed runs.
+    const fn exactly(n: usize) -> Reps {
+        Reps {
+            min_reps: n,
+            max_reps: n,
+            min_total: 0.0,
+        }
+    }
+
+    /// The policy of the per-call timings against N and its target seconds per sample: one
+    /// run of 0.01 s with `--quick`, else five of 0.2 s.
+    fn per_call(o: &Options) -> (Reps, f64) {
+        if o.quick {
+            (Reps::QUICK, 0.01)
+        } else {
+            (Reps::exactly(5), 0.2)
+        }
+    }
 }
 
 fn time_it<T>(reps: Reps, mut f: impl FnMut() -> T) -> Vec<f64> {
@@ -546,6 +561,21 @@ fn case_sim(o: &Options) -> Value {
     }})
 }
 
+/// The fitted exponent of `y` against `N` (`ns`) over the rows with `N >= min_n`: the
+/// least-squares slope of `ln y` against `ln N`, `NaN` with fewer than two rows.
+fn exponent(ns: &[usize], y: &[f64], min_n: usize) -> f64 {
+    let (x, y): (Vec<f64>, Vec<f64>) = ns
+        .iter()
+        .zip(y)
+        .filter(|&(&n, _)| n >= min_n)
+        .map(|(&n, &y)| (n as f64, y))
+        .unzip();
+    if x.len() < 2 {
+        return f64::NAN;
+    }
+    loglog_slope(&x, &y)
+}
+
 /// Least-squares slope of `ln y` against `ln x`.
 fn loglog_slope(x: &[f64], y: &[f64]) -> f64 {
     let lx: Vec<f64> = x.iter().map(|v| v.ln()).collect();
@@ -567,18 +597,7 @@ fn scaling_kmax(links: usize) -> f64 {
 
 fn case_scaling(o: &Options) -> Value {
     let b = 0.2;
-    let (reps, target) = if o.quick {
-        (Reps::QUICK, 0.01)
-    } else {
-        (
-            Reps {
-                min_reps: 5,
-                max_reps: 5,
-                min_total: 0.0,
-            },
-            0.2,
-        )
-    };
+    let (reps, target) = Reps::per_call(o);
     let mut rows = Vec::new();
     let mut cols: [Vec<f64>; 4] = Default::default();
     let ns: Vec<usize> = if o.quick {
@@ -609,24 +628,12 @@ fn case_scaling(o: &Options) -> Value {
             "spectrum": stats(&spec), "intervals": stats(&iv),
         }));
     }
-    let nsf: Vec<f64> = ns.iter().map(|&n| n as f64).collect();
-    let big: Vec<usize> = (0..ns.len()).filter(|&i| ns[i] >= 8).collect();
-    let fit = |c: &Vec<f64>, idx: &[usize]| {
-        let x: Vec<f64> = idx.iter().map(|&i| nsf[i]).collect();
-        let y: Vec<f64> = idx.iter().map(|&i| c[i]).collect();
-        if x.len() >= 2 {
-            loglog_slope(&x, &y)
-        } else {
-            f64::NAN
-        }
-    };
-    let all: Vec<usize> = (0..ns.len()).collect();
     let names = ["jacobian", "eigenvalues", "spectrum", "intervals"];
     let mut exps = serde_json::Map::new();
     for (name, c) in names.iter().zip(&cols) {
         exps.insert(
             name.to_string(),
-            json!({ "all": fit(c, &all), "n_ge_8": fit(c, &big) }),
+            json!({ "all": exponent(&ns, c, 0), "n_ge_8": exponent(&ns, c, 8) }),
         );
     }
     json!({ "scaling": { "rows": rows, "exponents": exps } })
@@ -634,18 +641,7 @@ fn case_scaling(o: &Options) -> Value {
 
 /// Seconds per right-hand side of both formulations against N, and the fitted exponents.
 fn case_rhs(o: &Options) -> Value {
-    let (reps, target) = if o.quick {
-        (Reps::QUICK, 0.01)
-    } else {
-        (
-            Reps {
-                min_reps: 5,
-                max_reps: 5,
-                min_total: 0.0,
-            },
-            0.2,
-        )
-    };
+    let (reps, target) = Reps::per_call(o);
     let ns: Vec<usize> = RHS_N.iter().copied().filter(|&n| o.wants(n)).collect();
     let (mut fast_t, mut dense_t) = (Vec::new(), Vec::new());
     let mut rows = Vec::new();
@@ -654,7 +650,7 @@ fn case_rhs(o: &Options) -> Value {
         let fast = Articulated::with_default_reference(&model);
         let dense = Dynamics::with_default_reference(&model);
         // A bent, moving state (not the equilibrium).
-        let mut x = vec![0.0; 2 * links + 1];
+        let mut x = vec![0.0; fast.chain().state_dim()];
         x[1] = 1.0;
         for (i, v) in x.iter_mut().enumerate().skip(3) {
             *v = 0.01 * ((i as f64) * 0.7).sin();
@@ -672,16 +668,7 @@ fn case_rhs(o: &Options) -> Value {
         dense_t.push(median(&td));
         rows.push(json!({ "links": links, "articulated": stats(&tf), "dense": stats(&td) }));
     }
-    let nsf: Vec<f64> = ns.iter().map(|&n| n as f64).collect();
-    let fit = |y: &[f64], min_n: usize| {
-        let idx: Vec<usize> = (0..ns.len()).filter(|&i| ns[i] >= min_n).collect();
-        if idx.len() < 2 {
-            return f64::NAN;
-        }
-        let x: Vec<f64> = idx.iter().map(|&i| nsf[i]).collect();
-        let yy: Vec<f64> = idx.iter().map(|&i| y[i]).collect();
-        loglog_slope(&x, &yy)
-    };
+    let fit = |y: &[f64], min_n| exponent(&ns, y, min_n);
     json!({ "rhs": { "rows": rows, "b": 0.2, "k": "0.1 N^2",
         "exponents": {
             "articulated": { "all": fit(&fast_t, 0), "n_ge_8": fit(&fast_t, 8) },
@@ -707,11 +694,7 @@ fn case_long(o: &Options) -> Value {
         let reps = if o.quick {
             Reps::QUICK
         } else {
-            Reps {
-                min_reps: 3,
-                max_reps: 3,
-                min_total: 0.0,
-            }
+            Reps::exactly(3)
         };
         let tr = simulate(&cfg);
         let samples = time_it(reps, || simulate(&cfg).steps);
@@ -864,13 +847,8 @@ fn case_coupled(o: &Options) -> Value {
             ),
             "coupled run",
         );
-        let one = Reps {
-            min_reps: 1,
-            max_reps: 1,
-            min_total: 0.0,
-        };
         let mut tr = None;
-        let t = time_it(one, || tr = Some(simulate(&cfg)));
+        let t = time_it(Reps::exactly(1), || tr = Some(simulate(&cfg)));
         let tr = tr.unwrap_or_else(|| simulate(&cfg));
         let theta_max = tr
             .theta
