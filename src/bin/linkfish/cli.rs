@@ -106,18 +106,14 @@ fn choice<T: Copy + PartialEq + Default>(
     name: fn(T) -> &'static str,
     summary: fn(T) -> &'static str,
 ) -> [String; 2] {
+    let default = |m| if m == T::default() { "; default" } else { "" };
     let names: Vec<&str> = all.iter().map(|&m| name(m)).collect();
     let described: Vec<String> = all
         .iter()
-        .map(|&m| {
-            let default = if m == T::default() { "; default" } else { "" };
-            format!("{} ({}{default})", name(m), summary(m))
-        })
+        .map(|&m| format!("{} ({}{})", name(m), summary(m), default(m)))
         .collect();
-    [
-        names.join("|"),
-        format!("{what}: {}", described.join(" or ")),
-    ]
+    let help = format!("{what}: {}", described.join(" or "));
+    [names.join("|"), help]
 }
 
 /// `--hydro`: the added-mass models ([`Hydro::ALL`]).

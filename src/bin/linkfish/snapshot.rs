@@ -116,13 +116,7 @@ fn params(s: &PageState) -> String {
     let k = match JointValues::of(&s.k) {
         JointValues::Uniform(k) => format!("k = {k}"),
         JointValues::PerJoint(ks) if ks.is_empty() => "no joint".to_string(),
-        JointValues::PerJoint(ks) => format!(
-            "k = [{}]",
-            ks.iter()
-                .map(|k| k.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
+        JointValues::PerJoint(ks) => format!("k = [{}]", figures::list(&ks)),
     };
     format!("N = {}, b = {}, {k}", s.links, s.b)
 }
@@ -135,12 +129,17 @@ fn verdict_text(v: Verdict, growth: f64) -> String {
     }
 }
 
-fn map_view(s: &PageState) -> Result<(String, String), Failure> {
-    if s.links < 2 {
-        return Err(Failure::input(
-            "view: the map needs at least 2 links (one rigid ellipse has no k)",
-        ));
+/// Refuses a view of uniform `k` (`what` names it) for one link, which has no joint.
+fn needs_joint(s: &PageState, what: &str) -> Result<(), Failure> {
+    if s.links >= 2 {
+        return Ok(());
     }
+    let why = format!("view: the {what} needs at least 2 links (one rigid ellipse has no k)");
+    Err(Failure::input(why))
+}
+
+fn map_view(s: &PageState) -> Result<(String, String), Failure> {
+    needs_joint(s, "map")?;
     let k_search = s.k_search();
     let (m, curves) = figures::region_map(
         s.links,
@@ -181,11 +180,7 @@ fn map_view(s: &PageState) -> Result<(String, String), Failure> {
 }
 
 fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
-    if s.links < 2 {
-        return Err(Failure::input(
-            "view: the eigenvalue sweep needs at least 2 links (one rigid ellipse has no k)",
-        ));
-    }
+    needs_joint(s, "eigenvalue sweep")?;
     let [k0, k1] = s.k_range;
     // The page's sweep of this state (its eigenSweep request).
     let sweep = s.sweep_request()?.run()?;
@@ -284,7 +279,7 @@ fn draw_snapshots(root: &figures::Area, title: &str, run: &Run, s: &PageState) -
     for (area, &i) in panels.iter().zip(&idx) {
         let area = area.titled(&format!("t = {:.4}", tr.t[i]), font(TICK_SIZE))?;
         let centre = figures::centroid(&tr.poses[i]);
-        let mut chart = figures::centred_chart(&area, centre, half, false)?;
+        let mut chart = figures::centred_chart(&area, centre, (half, half), 6, false)?;
         draw_body(&mut chart, &tr.poses[i], s.b, BLUE, 1.0)?;
     }
     Ok(())
@@ -298,21 +293,9 @@ fn draw_strobe(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> P
     let (x0, x1) = min_max(centres.iter().map(|c| c.0));
     let (y0, y1) = min_max(centres.iter().map(|c| c.1));
     let mid = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let builder = |ranges: (std::ops::Range<f64>, std::ops::Range<f64>)| {
-        ChartBuilder::on(&root)
-            .margin(10)
-            .x_label_area_size(34)
-            .y_label_area_size(44)
-            .build_cartesian_2d(ranges.0, ranges.1)
-    };
-    // Equal scales on both axes, the whole path and the body's reach inside.
-    let (w, h) = builder((0.0..1.0, 0.0..1.0))?
-        .plotting_area()
-        .dim_in_pixel();
-    let scale =
-        ((x1 - x0 + 2.0 * reach) / w.max(1) as f64).max((y1 - y0 + 2.0 * reach) / h.max(1) as f64);
-    let (hx, hy) = (0.5 * scale * w as f64, 0.5 * scale * h as f64);
-    let mut chart = builder(((mid.0 - hx)..(mid.0 + hx), (mid.1 - hy)..(mid.1 + hy)))?;
+    // The whole path and the body's reach inside.
+    let half = (0.5 * (x1 - x0) + reach, 0.5 * (y1 - y0) + reach);
+    let mut chart = figures::centred_chart(&root, mid, half, 10, true)?;
     draw_axes(&mut chart, ["x", "y"], [0, 0], true, Grid::Faint)?;
     chart.draw_series(std::iter::once(PathElement::new(
         centres.clone(),

@@ -62,17 +62,9 @@ pub(super) fn limit_figures(out: &mut Output) -> Result<(), Failure> {
 
     let mut csv = String::from("b,links,kappa_lo,kappa_hi\n");
     for (n, cols) in &chains {
-        for c in cols {
-            for iv in &c.intervals {
-                let _ = writeln!(csv, "{},{n},{},{}", num(c.b), num(iv[0]), num(iv[1]));
-            }
-        }
+        super::interval_rows(&mut csv, cols, &format!("{n},"));
     }
-    for c in &beam_cols {
-        for iv in &c.intervals {
-            let _ = writeln!(csv, "{},inf,{},{}", num(c.b), num(iv[0]), num(iv[1]));
-        }
-    }
+    super::interval_rows(&mut csv, &beam_cols, "inf,");
     let title = "The stable region as N grows, in kappa = k / k_ref(N)";
     let frame = Frame {
         b: (0.0, 0.9),

@@ -65,11 +65,7 @@ pub(crate) fn stability_figure(
 
     let csv = linkfish::output::map_csv(&m.b, &m.k, &m.verdict, &m.growth_rate)?;
     let mut bcsv = String::from("b,lo,hi\n");
-    for c in &curves {
-        for iv in &c.intervals {
-            let _ = writeln!(bcsv, "{},{},{}", num(c.b), num(iv[0]), num(iv[1]));
-        }
-    }
+    interval_rows(&mut bcsv, &curves, "");
     let counts = MapStats::new(&m.verdict, &m.growth_rate, None).verdict_counts;
     let (marks, paper_verdicts): (Vec<Mark>, Vec<String>) = runs
         .ks

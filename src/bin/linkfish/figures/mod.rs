@@ -167,6 +167,24 @@ fn prepare(dir: &Path) -> Result<(), Failure> {
 /// A number for CSV, as every CSV of linkfish writes it.
 pub(crate) use linkfish::output::csv_number as num;
 
+/// Numbers for display, `a, b, c`.
+pub(crate) fn list(values: &[f64]) -> String {
+    values
+        .iter()
+        .map(f64::to_string)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Appends the intervals of boundary columns to a CSV, one row `b,{tag}lo,hi` an interval.
+pub(crate) fn interval_rows(csv: &mut String, cols: &[BoundaryColumn], tag: &str) {
+    for c in cols {
+        for iv in &c.intervals {
+            let _ = writeln!(csv, "{},{tag}{},{}", num(c.b), num(iv[0]), num(iv[1]));
+        }
+    }
+}
+
 /// Intervals for display, `[lo, hi], ...` with `decimals` decimals, or `none`.
 pub(crate) fn intervals_text(ivs: &[[f64; 2]], decimals: usize) -> String {
     if ivs.is_empty() {

@@ -26,12 +26,7 @@ pub(crate) fn run_figures(out: &mut Output, set: &RunSet) -> Result<(), Failure>
         .map(|j| simulate::snapshot_label(j, Some(set.t_end)))
         .collect();
     let links_word = if set.links == 2 { "two" } else { "three" };
-    let theta0 = set
-        .theta0
-        .iter()
-        .map(|t| t.to_string())
-        .collect::<Vec<_>>()
-        .join(", ");
+    let theta0 = list(set.theta0);
 
     // (a) kinetic energy.
     let mut csv = String::from("t");
@@ -200,7 +195,7 @@ pub(crate) fn draw_snapshots(
             )?;
             let poses = &r.trajectory.poses[i];
             let centre = centroid(poses);
-            let mut chart = centred_chart(&area, centre, half, true)?;
+            let mut chart = centred_chart(&area, centre, (half, half), 6, true)?;
             draw_axes(&mut chart, ["x", "y"], [1, 1], true, Grid::Faint)?;
             // The path of the body's centre so far (within the window).
             let path: Vec<(f64, f64)> = r.trajectory.poses[..=i]

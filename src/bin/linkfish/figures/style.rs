@@ -185,18 +185,20 @@ pub(crate) fn body_reach(links: usize) -> f64 {
     links as f64 * SEMI_MAJOR + 0.6
 }
 
-/// A chart on `area` centred on `centre`, covering `half` either way with equal scales on both
-/// axes (built once to learn its plotting area's size); with label areas for axes if `axes`.
+/// A chart on `area` (`margin` pixels around it, label areas for axes if `axes`) centred on
+/// `c` with equal scales on both axes, covering at least `half` (x, y) either way: built once
+/// to learn its plotting area's size, then with the ranges that fit.
 pub(crate) fn centred_chart<'a, 'b>(
     area: &'a Area<'b>,
-    centre: (f64, f64),
-    half: f64,
+    c: (f64, f64),
+    half: (f64, f64),
+    margin: u32,
     axes: bool,
 ) -> Result<Chart<'a, 'b>, Box<dyn std::error::Error>> {
     let labels = if axes { (34, 44) } else { (0, 0) };
     let builder = |ranges: (Range<f64>, Range<f64>)| {
         ChartBuilder::on(area)
-            .margin(6)
+            .margin(margin)
             .x_label_area_size(labels.0)
             .y_label_area_size(labels.1)
             .build_cartesian_2d(ranges.0, ranges.1)
@@ -204,16 +206,10 @@ pub(crate) fn centred_chart<'a, 'b>(
     let px = builder((0.0..1.0, 0.0..1.0))?
         .plotting_area()
         .dim_in_pixel();
-    Ok(builder(equal_aspect(centre, half, px))?)
-}
-
-/// Ranges centred on `c` covering at least `half` either way, with equal scales on both axes
-/// for a plotting area of `px` pixels.
-pub(crate) fn equal_aspect(c: (f64, f64), half: f64, px: (u32, u32)) -> (Range<f64>, Range<f64>) {
     let (w, h) = (px.0.max(1) as f64, px.1.max(1) as f64);
-    let scale = 2.0 * half / w.min(h);
+    let scale = (2.0 * half.0 / w).max(2.0 * half.1 / h);
     let (hx, hy) = (0.5 * scale * w, 0.5 * scale * h);
-    ((c.0 - hx)..(c.0 + hx), (c.1 - hy)..(c.1 + hy))
+    Ok(builder(((c.0 - hx)..(c.0 + hx), (c.1 - hy)..(c.1 + hy)))?)
 }
 
 /// The eigenvalues of a sweep in `k` as lines by rank: `points` are `(k, eigenvalues as
