@@ -14,68 +14,22 @@ fn paper_two_link(b: f64, k: f64, corrected: bool) -> (DMatrix<f64>, DMatrix<f64
     let (a, u) = (1.0, 1.0);
     let beta = (m1 - m2) * u;
     let jj = j + m2 * a * a;
-    let c = DMatrix::from_row_slice(
-        5,
-        5,
-        &[
-            1.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            2.0 * m2,
-            0.0,
-            0.0,
-            if corrected { m2 * a } else { 0.0 },
-            0.0,
-            0.0,
-            2.0 * jj,
-            0.0,
-            jj,
-            0.0,
-            -m2 * a,
-            jj,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            1.0,
-            0.0,
-        ],
-    );
-    let d = DMatrix::from_row_slice(
-        5,
-        5,
-        &[
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            -2.0 * m1 * u,
-            0.0,
-            -beta,
-            0.0,
-            2.0 * beta,
-            0.0,
-            -beta * u,
-            0.0,
-            0.0,
-            beta,
-            m2 * a * u,
-            k,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            1.0,
-        ],
-    );
+    #[rustfmt::skip]
+    let c = DMatrix::from_row_slice(5, 5, &[
+        1.0, 0.0, 0.0, 0.0, 0.0,
+        0.0, 2.0 * m2, 0.0, 0.0, if corrected { m2 * a } else { 0.0 },
+        0.0, 0.0, 2.0 * jj, 0.0, jj,
+        0.0, -m2 * a, jj, 0.0, 0.0,
+        0.0, 0.0, 0.0, 1.0, 0.0,
+    ]);
+    #[rustfmt::skip]
+    let d = DMatrix::from_row_slice(5, 5, &[
+        0.0, 0.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, -2.0 * m1 * u, 0.0, -beta,
+        0.0, 2.0 * beta, 0.0, -beta * u, 0.0,
+        0.0, beta, m2 * a * u, k, 0.0,
+        0.0, 0.0, 0.0, 0.0, 1.0,
+    ]);
     (c, d)
 }
 
