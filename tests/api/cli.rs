@@ -22,6 +22,11 @@ fn json(args: &[&str]) -> Value {
     serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}: {out}"))
 }
 
+/// A command line's words (split at spaces).
+fn words(line: &str) -> Vec<&str> {
+    line.split_whitespace().collect()
+}
+
 /// Runs `args` and checks the refusal: exit status 2, nothing on stdout, one `error: ` line on
 /// stderr that names `needle`. Returns that line.
 fn refused(args: &[&str], needle: &str) -> String {
@@ -59,31 +64,15 @@ fn intervals_map_simulate_contracts() {
     assert_eq!(v["k_max"], 2.0);
     let iv = v["stable_intervals"].as_array().unwrap();
     assert_eq!(iv.len(), 1);
-    let v = json(&[
-        "map",
-        "--links",
-        "2",
-        "--b",
-        "0.1:0.3:3",
-        "--k",
-        "0.2:0.6:5",
-    ]);
+    let v = json(&words("map --links 2 --b 0.1:0.3:3 --k 0.2:0.6:5"));
     assert_eq!(v["b"].as_array().unwrap().len(), 3);
     assert_eq!(v["k"].as_array().unwrap().len(), 5);
     assert_eq!(v["growth_rate"].as_array().unwrap().len(), 5);
     assert_eq!(v["verdict"][0].as_array().unwrap().len(), 3);
     assert_eq!(v["verdict"][2][1], "stable");
-    let (code, csv, _) = linkfish(&[
-        "map",
-        "--links",
-        "2",
-        "--b",
-        "0.1:0.3:3",
-        "--k",
-        "0.2:0.6:5",
-        "--format",
-        "csv",
-    ]);
+    let (code, csv, _) = linkfish(&words(
+        "map --links 2 --b 0.1:0.3:3 --k 0.2:0.6:5 --format csv",
+    ));
     assert_eq!(code, 0);
     assert_eq!(csv.lines().next().unwrap(), "b,k,verdict,growth_rate");
     assert_eq!(csv.lines().count(), 16);
@@ -132,21 +121,9 @@ fn intervals_map_simulate_contracts() {
 fn one_value_stands_for_every_joint_as_in_the_url_and_javascript() {
     // The scalar-or-per-joint forms of k and theta0, by the one rule of the core
     // (`JointValues::for_links`), exactly as the page's URL accepts them.
-    let v = json(&[
-        "simulate",
-        "--links",
-        "16",
-        "--b",
-        "0.2",
-        "--k",
-        "20",
-        "--theta0",
-        "0.001",
-        "--t-end",
-        "0.5",
-        "--samples",
-        "3",
-    ]);
+    let v = json(&words(
+        "simulate --links 16 --b 0.2 --k 20 --theta0 0.001 --t-end 0.5 --samples 3",
+    ));
     let theta = v["theta"].as_array().unwrap();
     assert_eq!(theta.len(), 3);
     let first: Vec<f64> = serde_json::from_value(theta[0].clone()).unwrap();
@@ -157,9 +134,7 @@ fn one_value_stands_for_every_joint_as_in_the_url_and_javascript() {
     assert_eq!(state.k, vec![20.0; 15]);
     // The same wrong count gets the same message from the CLI and the URL.
     let err = refused(
-        &"simulate --links 4 --b 0.2 --k 1 --theta0 0.1,0.2 --t-end 1"
-            .split_whitespace()
-            .collect::<Vec<_>>(),
+        &words("simulate --links 4 --b 0.2 --k 1 --theta0 0.1,0.2 --t-end 1"),
         "theta0",
     );
     let (_, errors) = linkfish::state::PageState::parse("n=4&theta0=0.1,0.2");
@@ -269,7 +244,7 @@ fn bad_input_exits_2_with_one_error_line_and_no_stdout() {
         ("fly", "fly"),
     ];
     for (line, needle) in cases {
-        refused(&line.split_whitespace().collect::<Vec<_>>(), needle);
+        refused(&words(line), needle);
     }
 }
 
@@ -411,9 +386,9 @@ fn snapshot_contract() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    let eig = json(&[
-        "eig", "--links", "3", "--b", "0.2", "--k", "0.8", "--hydro", "coupled", "--gap", "0.1",
-    ]);
+    let eig = json(&words(
+        "eig --links 3 --b 0.2 --k 0.8 --hydro coupled --gap 0.1",
+    ));
     let word = eig["verdict"].as_str().unwrap();
     assert!(
         v["summary"].as_str().unwrap().starts_with(word),
