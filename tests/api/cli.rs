@@ -22,6 +22,24 @@ fn json(args: &[&str]) -> Value {
     serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}: {out}"))
 }
 
+/// A command line's words (split at spaces).
+fn words(line: &str) -> Vec<&str> {
+    line.split_whitespace().collect()
+}
+
+/// Runs `args` and checks the refusal: exit status 2, nothing on stdout, one `error: ` line on
+/// stderr that names `needle`. Returns that line.
+fn refused(args: &[&str], needle: &str) -> String {
+    let (code, out, err) = linkfish(args);
+    assert_eq!(code, 2, "{args:?}: {err}");
+    assert!(out.is_empty(), "{args:?} printed on stdout: {out}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "{args:?}: {err}");
+    assert!(lines[0].starts_with("error: "), "{args:?}: {err}");
+    assert!(lines[0].contains(needle), "{args:?}: {err} lacks {needle}");
+    lines[0].to_string()
+}
+
 #[test]
 fn eig_contract() {
     let v = json(&["eig", "--links", "2", "--b", "0.2", "--k", "0.4"]);
@@ -46,31 +64,15 @@ fn intervals_map_simulate_contracts() {
     assert_eq!(v["k_max"], 2.0);
     let iv = v["stable_intervals"].as_array().unwrap();
     assert_eq!(iv.len(), 1);
-    let v = json(&[
-        "map",
-        "--links",
-        "2",
-        "--b",
-        "0.1:0.3:3",
-        "--k",
-        "0.2:0.6:5",
-    ]);
+    let v = json(&words("map --links 2 --b 0.1:0.3:3 --k 0.2:0.6:5"));
     assert_eq!(v["b"].as_array().unwrap().len(), 3);
     assert_eq!(v["k"].as_array().unwrap().len(), 5);
     assert_eq!(v["growth_rate"].as_array().unwrap().len(), 5);
     assert_eq!(v["verdict"][0].as_array().unwrap().len(), 3);
     assert_eq!(v["verdict"][2][1], "stable");
-    let (code, csv, _) = linkfish(&[
-        "map",
-        "--links",
-        "2",
-        "--b",
-        "0.1:0.3:3",
-        "--k",
-        "0.2:0.6:5",
-        "--format",
-        "csv",
-    ]);
+    let (code, csv, _) = linkfish(&words(
+        "map --links 2 --b 0.1:0.3:3 --k 0.2:0.6:5 --format csv",
+    ));
     assert_eq!(code, 0);
     assert_eq!(csv.lines().next().unwrap(), "b,k,verdict,growth_rate");
     assert_eq!(csv.lines().count(), 16);
@@ -119,21 +121,9 @@ fn intervals_map_simulate_contracts() {
 fn one_value_stands_for_every_joint_as_in_the_url_and_javascript() {
     // The scalar-or-per-joint forms of k and theta0, by the one rule of the core
     // (`JointValues::for_links`), exactly as the page's URL accepts them.
-    let v = json(&[
-        "simulate",
-        "--links",
-        "16",
-        "--b",
-        "0.2",
-        "--k",
-        "20",
-        "--theta0",
-        "0.001",
-        "--t-end",
-        "0.5",
-        "--samples",
-        "3",
-    ]);
+    let v = json(&words(
+        "simulate --links 16 --b 0.2 --k 20 --theta0 0.001 --t-end 0.5 --samples 3",
+    ));
     let theta = v["theta"].as_array().unwrap();
     assert_eq!(theta.len(), 3);
     let first: Vec<f64> = serde_json::from_value(theta[0].clone()).unwrap();
@@ -143,12 +133,12 @@ fn one_value_stands_for_every_joint_as_in_the_url_and_javascript() {
     assert_eq!(state.theta0, first);
     assert_eq!(state.k, vec![20.0; 15]);
     // The same wrong count gets the same message from the CLI and the URL.
-    let (code, _, err) = linkfish(&[
-        "simulate", "--links", "4", "--b", "0.2", "--k", "1", "--theta0", "0.1,0.2", "--t-end", "1",
-    ]);
-    assert_eq!(code, 2);
+    let err = refused(
+        &words("simulate --links 4 --b 0.2 --k 1 --theta0 0.1,0.2 --t-end 1"),
+        "theta0",
+    );
     let (_, errors) = linkfish::state::PageState::parse("n=4&theta0=0.1,0.2");
-    assert_eq!(err.trim_end(), format!("error: {}", errors[0].message));
+    assert_eq!(err, format!("error: {}", errors[0].message));
     assert_eq!(
         errors[0].message,
         "invalid theta0 = 2 values: 4 links need one value or exactly 3 values"
@@ -165,18 +155,25 @@ fn help_texts_quote_the_core_tables() {
         linkfish::hydro::b_max_at_gap_floor()
     );
     assert!(out.contains(&floor), "{out}");
-    // --hydro: every added-mass model by its spelling and summary (Hydro::ALL), in order.
-    use linkfish::params::Hydro;
-    assert!(out.contains(&format!(
-        "--hydro <{}>",
-        Hydro::ALL.map(Hydro::as_str).join("|")
-    )));
-    let mut at = 0;
-    for h in Hydro::ALL {
-        let model = format!("{} ({}", h.as_str(), h.summary());
-        at += out[at..]
-            .find(&model)
-            .unwrap_or_else(|| panic!("{model}: {out}"));
+    // --hydro and --method: every model by its spelling and summary (Hydro::ALL, Method::ALL),
+    // in order.
+    use linkfish::{params::Hydro, simulate::Method};
+    let (_, sim, _) = linkfish(&["simulate", "--help"]);
+    let hydro = Hydro::ALL.map(|h| (h.as_str(), h.summary()));
+    let method = Method::ALL.map(|m| (m.as_str(), m.summary()));
+    for (help, option, models) in [(&out, "hydro", hydro), (&sim, "method", method)] {
+        let names: Vec<&str> = models.iter().map(|m| m.0).collect();
+        assert!(
+            help.contains(&format!("--{option} <{}>", names.join("|"))),
+            "{help}"
+        );
+        let mut at = 0;
+        for (name, summary) in models {
+            let model = format!("{name} ({summary}");
+            at += help[at..]
+                .find(&model)
+                .unwrap_or_else(|| panic!("{model}: {help}"));
+        }
     }
     // snapshot: every view an element shows and every key of its state.
     let (_, out, _) = linkfish(&["snapshot", "--help"]);
@@ -201,135 +198,53 @@ fn every_subcommand_has_help() {
 
 #[test]
 fn bad_input_exits_2_with_one_error_line_and_no_stdout() {
-    let cases: &[(&[&str], &str)] = &[
+    // Command lines (split at spaces) and what the error line must name.
+    let cases = [
+        ("eig --links 2 --b 0.2 --k 0.4 --bogus", "--bogus"),
+        ("eig --links 0 --b 0.2 --k 0.4", "links"),
+        ("eig --links 129 --b 0.2 --k 0.4", "links"),
+        ("eig --links two --b 0.2 --k 0.4", "links"),
+        ("eig --links 2 --b 0 --k 0.4", "b"),
+        ("eig --links 2 --b -0.2 --k 0.4", "b"),
+        ("eig --links 2 --b 0.2 --k -1", "k"),
+        ("eig --links 2 --b 0.2 --k nan", "NaN"),
+        ("eig --links 2 --b 0.2 --k inf", "inf"),
+        ("eig --links 3 --b 0.2 --k 0.4,0.5,0.6", "exactly 2 values"),
+        ("eig --links 1 --b 0.2 --k 0.4", "no joint"),
+        ("eig --links 2 --b 0.2", "k"),
+        ("intervals --links 2 --b 0.2 --k-max 0", "k_max"),
+        ("map --links 2 --b 0.1:0.3 --k 0:1:3", "LO:HI:COUNT"),
+        ("map --links 2 --b 0.3:0.1:3 --k 0:1:3", "b range"),
+        ("map --links 2 --b 0.1:0.3:2.5 --k 0:1:3", "b count"),
+        ("map --links 2 --b 0.1:1:4096 --k 0:1:4096", "cells"),
+        ("map --links 2 --b 0.1:1:3 --k 0:1:3 --format xml", "xml"),
+        ("simulate --links 2 --b 0.2 --k 0.4 --t-end 0", "t_end"),
         (
-            &["eig", "--links", "2", "--b", "0.2", "--k", "0.4", "--bogus"],
-            "--bogus",
-        ),
-        (
-            &["eig", "--links", "0", "--b", "0.2", "--k", "0.4"],
-            "links",
-        ),
-        (
-            &["eig", "--links", "129", "--b", "0.2", "--k", "0.4"],
-            "links",
-        ),
-        (
-            &["eig", "--links", "two", "--b", "0.2", "--k", "0.4"],
-            "links",
-        ),
-        (&["eig", "--links", "2", "--b", "0", "--k", "0.4"], "b"),
-        (&["eig", "--links", "2", "--b", "-0.2", "--k", "0.4"], "b"),
-        (&["eig", "--links", "2", "--b", "0.2", "--k", "-1"], "k"),
-        (&["eig", "--links", "2", "--b", "0.2", "--k", "nan"], "NaN"),
-        (&["eig", "--links", "2", "--b", "0.2", "--k", "inf"], "inf"),
-        (
-            &["eig", "--links", "3", "--b", "0.2", "--k", "0.4,0.5,0.6"],
-            "exactly 2 values",
-        ),
-        (
-            &["eig", "--links", "1", "--b", "0.2", "--k", "0.4"],
-            "no joint",
-        ),
-        (&["eig", "--links", "2", "--b", "0.2"], "k"),
-        (
-            &["intervals", "--links", "2", "--b", "0.2", "--k-max", "0"],
-            "k_max",
-        ),
-        (
-            &["map", "--links", "2", "--b", "0.1:0.3", "--k", "0:1:3"],
-            "LO:HI:COUNT",
-        ),
-        (
-            &["map", "--links", "2", "--b", "0.3:0.1:3", "--k", "0:1:3"],
-            "b range",
-        ),
-        (
-            &["map", "--links", "2", "--b", "0.1:0.3:2.5", "--k", "0:1:3"],
-            "b count",
-        ),
-        (
-            &[
-                "map",
-                "--links",
-                "2",
-                "--b",
-                "0.1:1:4096",
-                "--k",
-                "0:1:4096",
-            ],
-            "cells",
-        ),
-        (
-            &[
-                "map", "--links", "2", "--b", "0.1:1:3", "--k", "0:1:3", "--format", "xml",
-            ],
-            "xml",
-        ),
-        (
-            &[
-                "simulate", "--links", "2", "--b", "0.2", "--k", "0.4", "--t-end", "0",
-            ],
-            "t_end",
-        ),
-        (
-            &[
-                "simulate",
-                "--links",
-                "2",
-                "--b",
-                "0.2",
-                "--k",
-                "0.4",
-                "--t-end",
-                "1",
-                "--samples",
-                "1000000000",
-            ],
+            "simulate --links 2 --b 0.2 --k 0.4 --t-end 1 --samples 1000000000",
             "samples",
         ),
         (
-            &[
-                "simulate", "--links", "2", "--b", "0.2", "--k", "0.4", "--t-end", "1", "--theta0",
-                "0.1,0.2",
-            ],
+            "simulate --links 2 --b 0.2 --k 0.4 --t-end 1 --theta0 0.1,0.2",
             "theta0",
         ),
         (
-            &[
-                "simulate", "--links", "2", "--b", "0.2", "--k", "0.4", "--t-end", "1", "--rtol",
-                "1",
-            ],
+            "simulate --links 2 --b 0.2 --k 0.4 --t-end 1 --rtol 1",
             "rtol",
         ),
         (
-            &[
-                "simulate", "--links", "128", "--b", "0.2", "--k", "400", "--t-end", "100000",
-            ],
+            "simulate --links 128 --b 0.2 --k 400 --t-end 100000",
             "too costly",
         ),
         (
-            &[
-                "simulate", "--links", "3", "--b", "0.2", "--k", "0.8", "--t-end", "1", "--method",
-                "euler",
-            ],
+            "simulate --links 3 --b 0.2 --k 0.8 --t-end 1 --method euler",
             "method",
         ),
-        (
-            &["map", "--links", "65", "--b", "0.1:1:4", "--k", "0:1:4"],
-            "[1, 64]",
-        ),
-        (&[], "subcommand"),
-        (&["fly"], "fly"),
+        ("map --links 65 --b 0.1:1:4 --k 0:1:4", "[1, 64]"),
+        ("", "subcommand"),
+        ("fly", "fly"),
     ];
-    for (args, needle) in cases {
-        let (code, out, err) = linkfish(args);
-        assert_eq!(code, 2, "{args:?}: {err}");
-        assert!(out.is_empty(), "{args:?} printed on stdout: {out}");
-        let lines: Vec<&str> = err.lines().collect();
-        assert_eq!(lines.len(), 1, "{args:?}: {err}");
-        assert!(lines[0].starts_with("error: "), "{args:?}: {err}");
-        assert!(lines[0].contains(needle), "{args:?}: {err} lacks {needle}");
+    for (line, needle) in cases {
+        refused(&words(line), needle);
     }
 }
 
@@ -406,14 +321,7 @@ fn limit_contract() {
         (&["limit", "--b", "nan"][..], "b"),
         (&["limit"][..], "required"),
     ] {
-        let (code, out, err) = linkfish(args);
-        assert_eq!(code, 2, "{args:?}");
-        assert!(out.is_empty(), "{args:?}: {out}");
-        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-        assert!(
-            err.starts_with("error:") && err.contains(needle),
-            "{args:?}: {err}"
-        );
+        refused(args, needle);
     }
 }
 
@@ -478,9 +386,9 @@ fn snapshot_contract() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    let eig = json(&[
-        "eig", "--links", "3", "--b", "0.2", "--k", "0.8", "--hydro", "coupled", "--gap", "0.1",
-    ]);
+    let eig = json(&words(
+        "eig --links 3 --b 0.2 --k 0.8 --hydro coupled --gap 0.1",
+    ));
     let word = eig["verdict"].as_str().unwrap();
     assert!(
         v["summary"].as_str().unwrap().starts_with(word),
@@ -505,14 +413,7 @@ fn snapshot_contract() {
         let out = dir.join("bad.svg");
         let mut all = vec!["snapshot", "--out", out.to_str().unwrap()];
         all.extend(args.iter());
-        let (code, stdout, stderr) = linkfish(&all);
-        assert_eq!(code, 2, "{args:?}: {stderr}");
-        assert!(stdout.is_empty(), "{args:?}: {stdout}");
-        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
-        assert!(
-            stderr.starts_with("error: ") && stderr.contains(needle),
-            "{args:?}: {stderr}"
-        );
+        refused(&all, needle);
         assert!(!out.exists(), "{args:?}: nothing is written on bad input");
     }
 }

@@ -20,11 +20,10 @@
 
 use crate::figures::{
     self, BLUE, Failure, GREY, Grid, Mark, Plot, Run, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_axes,
-    draw_body, draw_map, equal_aspect, font, min_max, svg,
+    draw_body, draw_map, font, min_max, svg,
 };
 use clap::Args;
 use linkfish::embed::{self, EmbedState};
-use linkfish::kinematics::SEMI_MAJOR;
 use linkfish::params::JointValues;
 use linkfish::stability::{self, Verdict};
 use linkfish::state::PageState;
@@ -117,13 +116,7 @@ fn params(s: &PageState) -> String {
     let k = match JointValues::of(&s.k) {
         JointValues::Uniform(k) => format!("k = {k}"),
         JointValues::PerJoint(ks) if ks.is_empty() => "no joint".to_string(),
-        JointValues::PerJoint(ks) => format!(
-            "k = [{}]",
-            ks.iter()
-                .map(|k| k.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
+        JointValues::PerJoint(ks) => format!("k = [{}]", figures::list(&ks)),
     };
     format!("N = {}, b = {}, {k}", s.links, s.b)
 }
@@ -136,12 +129,17 @@ fn verdict_text(v: Verdict, growth: f64) -> String {
     }
 }
 
-fn map_view(s: &PageState) -> Result<(String, String), Failure> {
-    if s.links < 2 {
-        return Err(Failure::input(
-            "view: the map needs at least 2 links (one rigid ellipse has no k)",
-        ));
+/// Refuses a view of uniform `k` (`what` names it) for one link, which has no joint.
+fn needs_joint(s: &PageState, what: &str) -> Result<(), Failure> {
+    if s.links >= 2 {
+        return Ok(());
     }
+    let why = format!("view: the {what} needs at least 2 links (one rigid ellipse has no k)");
+    Err(Failure::input(why))
+}
+
+fn map_view(s: &PageState) -> Result<(String, String), Failure> {
+    needs_joint(s, "map")?;
     let k_search = s.k_search();
     let (m, curves) = figures::region_map(
         s.links,
@@ -182,11 +180,7 @@ fn map_view(s: &PageState) -> Result<(String, String), Failure> {
 }
 
 fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
-    if s.links < 2 {
-        return Err(Failure::input(
-            "view: the eigenvalue sweep needs at least 2 links (one rigid ellipse has no k)",
-        ));
-    }
+    needs_joint(s, "eigenvalue sweep")?;
     let [k0, k1] = s.k_range;
     // The page's sweep of this state (its eigenSweep request).
     let sweep = s.sweep_request()?.run()?;
@@ -243,7 +237,7 @@ fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
             ks.len(),
             s.links,
             s.b,
-            figures::intervals_text(&window)
+            figures::intervals_text(&window, 4)
         ),
     ))
 }
@@ -280,20 +274,12 @@ fn draw_snapshots(root: &figures::Area, title: &str, run: &Run, s: &PageState) -
     let root = root.titled(title, font(TICK_SIZE + 3))?;
     let tr = &run.trajectory;
     let idx = tr.snapshot_indices();
-    let half = s.links as f64 * SEMI_MAJOR + 0.6;
+    let half = figures::body_reach(s.links);
     let panels = root.split_evenly((1, idx.len()));
     for (area, &i) in panels.iter().zip(&idx) {
         let area = area.titled(&format!("t = {:.4}", tr.t[i]), font(TICK_SIZE))?;
         let centre = figures::centroid(&tr.poses[i]);
-        let builder = |ranges: (std::ops::Range<f64>, std::ops::Range<f64>)| {
-            ChartBuilder::on(&area)
-                .margin(6)
-                .build_cartesian_2d(ranges.0, ranges.1)
-        };
-        let px = builder((0.0..1.0, 0.0..1.0))?
-            .plotting_area()
-            .dim_in_pixel();
-        let mut chart = builder(equal_aspect(centre, half, px))?;
+        let mut chart = figures::centred_chart(&area, centre, (half, half), 6, false)?;
         draw_body(&mut chart, &tr.poses[i], s.b, BLUE, 1.0)?;
     }
     Ok(())
@@ -303,25 +289,13 @@ fn draw_strobe(root: &figures::Area, title: &str, run: &Run, s: &PageState) -> P
     let root = root.titled(title, font(TICK_SIZE + 3))?;
     let tr = &run.trajectory;
     let centres: Vec<(f64, f64)> = tr.poses.iter().map(|p| figures::centroid(p)).collect();
-    let reach = s.links as f64 * SEMI_MAJOR + 0.6;
+    let reach = figures::body_reach(s.links);
     let (x0, x1) = min_max(centres.iter().map(|c| c.0));
     let (y0, y1) = min_max(centres.iter().map(|c| c.1));
     let mid = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let builder = |ranges: (std::ops::Range<f64>, std::ops::Range<f64>)| {
-        ChartBuilder::on(&root)
-            .margin(10)
-            .x_label_area_size(34)
-            .y_label_area_size(44)
-            .build_cartesian_2d(ranges.0, ranges.1)
-    };
-    // Equal scales on both axes, the whole path and the body's reach inside.
-    let (w, h) = builder((0.0..1.0, 0.0..1.0))?
-        .plotting_area()
-        .dim_in_pixel();
-    let scale =
-        ((x1 - x0 + 2.0 * reach) / w.max(1) as f64).max((y1 - y0 + 2.0 * reach) / h.max(1) as f64);
-    let (hx, hy) = (0.5 * scale * w as f64, 0.5 * scale * h as f64);
-    let mut chart = builder(((mid.0 - hx)..(mid.0 + hx), (mid.1 - hy)..(mid.1 + hy)))?;
+    // The whole path and the body's reach inside.
+    let half = (0.5 * (x1 - x0) + reach, 0.5 * (y1 - y0) + reach);
+    let mut chart = figures::centred_chart(&root, mid, half, 10, true)?;
     draw_axes(&mut chart, ["x", "y"], [0, 0], true, Grid::Faint)?;
     chart.draw_series(std::iter::once(PathElement::new(
         centres.clone(),

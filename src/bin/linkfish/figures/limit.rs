@@ -34,14 +34,9 @@ const CLOSING_BRACKET: (f64, f64, f64) = (0.5, 0.95, 1e-7);
 /// One region: per `b` column, its stable `kappa`-intervals.
 type Columns = Vec<BoundaryColumn>;
 
+/// Window ends as the ladder's files write them, to 9 decimals.
 fn ladder_text(iv: &[[f64; 2]]) -> String {
-    if iv.is_empty() {
-        return "none".into();
-    }
-    iv.iter()
-        .map(|[lo, hi]| format!("[{lo:.9}, {hi:.9}]"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    super::intervals_text(iv, 9)
 }
 
 /// Writes `limit.svg`, `limit.csv`, `limit_ladder.csv` and `table2.md`.
@@ -67,17 +62,9 @@ pub(super) fn limit_figures(out: &mut Output) -> Result<(), Failure> {
 
     let mut csv = String::from("b,links,kappa_lo,kappa_hi\n");
     for (n, cols) in &chains {
-        for c in cols {
-            for iv in &c.intervals {
-                let _ = writeln!(csv, "{},{n},{},{}", num(c.b), num(iv[0]), num(iv[1]));
-            }
-        }
+        super::interval_rows(&mut csv, cols, &format!("{n},"));
     }
-    for c in &beam_cols {
-        for iv in &c.intervals {
-            let _ = writeln!(csv, "{},inf,{},{}", num(c.b), num(iv[0]), num(iv[1]));
-        }
-    }
+    super::interval_rows(&mut csv, &beam_cols, "inf,");
     let title = "The stable region as N grows, in kappa = k / k_ref(N)";
     let frame = Frame {
         b: (0.0, 0.9),
@@ -388,6 +375,6 @@ fn draw(
             .label(format!("the state: b = {b}, kappa = {kappa:.4}"))
             .legend(|(x, y)| Cross::new((x + 9, y), 5, BLACK.stroke_width(2)));
     }
-    draw_legend(&mut chart)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }

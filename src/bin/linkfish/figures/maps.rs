@@ -65,11 +65,7 @@ pub(crate) fn stability_figure(
 
     let csv = linkfish::output::map_csv(&m.b, &m.k, &m.verdict, &m.growth_rate)?;
     let mut bcsv = String::from("b,lo,hi\n");
-    for c in &curves {
-        for iv in &c.intervals {
-            let _ = writeln!(bcsv, "{},{},{}", num(c.b), num(iv[0]), num(iv[1]));
-        }
-    }
+    interval_rows(&mut bcsv, &curves, "");
     let counts = MapStats::new(&m.verdict, &m.growth_rate, None).verdict_counts;
     let (marks, paper_verdicts): (Vec<Mark>, Vec<String>) = runs
         .ks
@@ -125,7 +121,7 @@ pub(crate) fn stability_figure(
     let at = curves
         .iter()
         .min_by(|x, y| (x.b - PAPER_B).abs().total_cmp(&(y.b - PAPER_B).abs()))
-        .map(|c| format!("at b = {}: {}", num(c.b), intervals_text(&c.intervals)))
+        .map(|c| format!("at b = {}: {}", num(c.b), intervals_text(&c.intervals, 4)))
         .unwrap_or_default();
     out.write(
         &format!("{name}_boundaries.csv"),
@@ -296,12 +292,5 @@ pub(crate) fn draw_map(
         .label(marks_label)
         .legend(|(x, y)| Circle::new((x + 9, y), 5, BLACK.filled()));
 
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font(font(TICK_SIZE))
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .draw()?;
-    Ok(())
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
 }
