@@ -283,6 +283,29 @@ impl KreinPencil {
         certified_definite(h.remove_row(1).remove_column(1))
     }
 
+    /// The Krein slope of an eigenvector `x` of `A'` (reduced velocity coordinates):
+    /// `eta' = z^H i J z / |z|^2`, `z = R x` its image in the Hamiltonian form (module docs),
+    /// a number in `[-1, 1]` (`i J` is Hermitian with eigenvalues `+-1`), `O(N^2)`.
+    ///
+    /// For an eigenvalue `i omega` on the axis (`omega > 0`) `J H z = i omega z` gives `z^H H z
+    /// = -omega z^H i J z`: `eta' > 0` is a negative Krein signature (the slope of the
+    /// eigenvalue curve of `Q(omega) = H + i omega J` through 0 of the module docs). An
+    /// eigenvector of an eigenvalue `lambda` off the axis is `H`-isotropic (`lambda z^H J^-1 z =
+    /// z^H H z` is real while `z^H J^-1 z` is imaginary), so `eta' = 0` there: a clearly positive
+    /// `eta'` marks an eigenvalue on the axis of negative signature.
+    pub fn krein_slope(&self, x: &DVector<Complex<f64>>) -> f64 {
+        let z = self.to_momenta(x);
+        // z^H i J z over the pairs (r, c) with J_rc = 1 = -J_cr: i (conj(z_r) z_c - conj(z_c)
+        // z_r) = -2 Im(conj(z_r) z_c).
+        let pair = |r: usize, c: usize| -2.0 * (z[r].conj() * z[c]).im;
+        let (p, t) = (2, 2 + self.joints);
+        let mut s = pair(0, 1);
+        for i in 0..self.joints {
+            s += pair(t + i, p + i);
+        }
+        s / z.norm_squared()
+    }
+
     /// The canonical Poisson matrix `J` of the scaled coordinates.
     pub fn poisson(&self) -> DMatrix<f64> {
         let n = self.dim();

@@ -499,9 +499,9 @@ pub struct SweepStats {
     /// positive definite ([`crate::krein::KreinPencil::energy_definite`]; not counted again in
     /// the total).
     pub energy_definite: usize,
-    /// Of the tracked cells, those inferred by the index walk (`ColumnSweep::walk`: the
-    /// unstable eigenvalues found exhaust the Hamiltonian-Krein index bound; not counted
-    /// again in the total).
+    /// Of the inferred cells, those inferred by the index walk (`ColumnSweep::walk`: the
+    /// unstable eigenvalues found, and those on the axis of negative Krein signature, exhaust
+    /// the Hamiltonian-Krein index bound; not counted again in the total).
     pub walked: usize,
     /// The dense cells by why they were solved ([`DenseReasons`]).
     pub dense_by_reason: DenseReasons,
@@ -828,11 +828,14 @@ struct Anchor {
 ///    clearly off the axis. Then the cells between are
 ///    stable when there is no unstable eigenvalue, and otherwise take the growth rate and kind
 ///    of the fastest refined eigenvalue ([`KIND_MARGIN`]).
-/// 3. A gap refused there is walked from each unstable end (`ColumnSweep::walk`): its unstable
-///    eigenvalues are followed cell by cell by inverse iteration, and a cell is inferred when
-///    the distinct, clearly unstable eigenvalues found there exhaust a certified bound on the
-///    negative index of the energy-Casimir Hessian (`ColumnSweep::index_bound`): by the
-///    Hamiltonian-Krein index theorem there is then no other unstable eigenvalue. Each walk
+/// 3. A gap refused there is walked from each end (`ColumnSweep::walk`): the anchor's unstable
+///    eigenvalues, and as many of its eigenvalues on the axis of negative Krein signature as
+///    the rest of the index bound asks for, are followed cell by cell by inverse iteration,
+///    and a cell is inferred when the distinct eigenvalues found there (clearly unstable, or on
+///    the axis with a clearly negative Krein slope) exhaust a certified bound on the negative
+///    index of the energy-Casimir Hessian (`ColumnSweep::index_bound`): by the
+///    Hamiltonian-Krein index theorem there is then no other unstable eigenvalue (a cell with
+///    none unstable is stable). Each walk
 ///    stops at the first cell it cannot infer (an event: a quartet leaving or rejoining the
 ///    axis, a divergence through 0); those cells become dense anchors, and the cells between
 ///    them are a gap of their own.
@@ -910,17 +913,23 @@ impl ColumnSweep {
     }
 
     /// The cells `ks` (in the order given, away from the anchor `from` at `k_from`) that the
-    /// index walk infers, up to the first it cannot: each unstable eigenvalue of `from`
-    /// followed from cell to cell by inverse iteration (shifted as in `ColumnSweep::infer`),
-    /// and a cell inferred when the eigenvalues found there are distinct, clearly unstable
-    /// ([`CLEAR_MARGIN`], of a certain kind) and exhaust the index bound.
+    /// index walk infers, up to the first it cannot: each unstable eigenvalue of `from`, and
+    /// `k_i^-` of its eigenvalues on the axis of negative Krein signature (sought among its
+    /// [`AXIS_CANDIDATES`] lowest frequencies, where the anchor's unstable ones leave `2 k_i^-`
+    /// of the bound, at most [`MAX_AXIS_TRACKED`]), followed from cell to cell by inverse
+    /// iteration (shifted as in `ColumnSweep::infer`), and a cell inferred when the eigenvalues
+    /// found there are distinct and either clearly unstable ([`CLEAR_MARGIN`], of a certain
+    /// kind) or on the axis (to the dense test's linear tolerance) with a Krein slope above
+    /// [`KREIN_SLOPE_MARGIN`] (a negative signature: an eigenvalue off the axis has slope 0),
+    /// and weigh as much as the index bound.
     ///
     /// The argument: `A'(k)` is similar to `J H(k)` with `J` invertible and skew
     /// ([`crate::krein`]), and where `det H != 0` the Hamiltonian-Krein index theorem (Pontryagin;
     /// MacKay 1986; Kapitula, Kevrekidis and Sandstede, Physica D 195, 2004) gives
     /// `k_r + 2 k_c + 2 k_i^- = n(H)`: `k_r` positive real eigenvalues, `k_c` eigenvalues with
     /// `Re, Im > 0`, `k_i^-` imaginary ones (`Im > 0`) of negative Krein signature. When the
-    /// eigenvalues found weigh (1 a real one, 2 a complex one) as much as the bound
+    /// eigenvalues found weigh (1 a real one, 2 a complex one or one on the axis of negative
+    /// signature) as much as the bound
     /// `ColumnSweep::index_bound` on `n(H)`, there is no other eigenvalue with `Re > 0` (nor,
     /// by the symmetry `lambda -> -lambda`, with `Re < 0` other than their mirrors): the rest
     /// of the spectrum lies on the axis, and the cell's growth rate and kind are those of the
@@ -937,21 +946,67 @@ impl ColumnSweep {
         scale: f64,
     ) -> Result<Vec<(Verdict, f64)>> {
         let mut out = Vec::new();
-        if ks.is_empty() || from.unstable.is_empty() || from.unstable.len() > MAX_TRACKED {
+        if ks.is_empty() || from.unstable.len() > MAX_TRACKED {
             return Ok(out);
         }
-        if self.index_bound(k_from) != Some(index_weight(&from.unstable)) {
+        let Some(bound) = self.index_bound(k_from) else {
+            return Ok(out);
+        };
+        let weight = index_weight(&from.unstable);
+        if weight > bound || !(bound - weight).is_multiple_of(2) {
             return Ok(out);
         }
         let clear = CLEAR_MARGIN * stability::LINEAR_TOLERANCE * scale;
+        let tol_lin = stability::LINEAR_TOLERANCE * scale;
         let family = self.family()?;
         let mut pencil = family.at(k_from);
         let mut tracks: Vec<WalkTrack> = from
             .unstable
             .iter()
-            .map(|&z| (Path::new(k_from, z), None, z.im == 0.0))
+            .map(|&z| {
+                let kind = if z.im == 0.0 {
+                    Track::Real
+                } else {
+                    Track::Complex
+                };
+                (Path::new(k_from, z), None, kind)
+            })
             .collect();
-        let mut found: Vec<Complex<f64>> = Vec::with_capacity(tracks.len());
+        // The rest of the index at the anchor is `2 k_i^-`: as many eigenvalues on the axis of
+        // negative Krein signature, sought among its lowest frequencies.
+        let deficit = (bound - weight) / 2;
+        if deficit > 0 {
+            if deficit > MAX_AXIS_TRACKED {
+                return Ok(out);
+            }
+            let mut axis: Vec<f64> = from
+                .all
+                .iter()
+                .filter(|z| z.re == 0.0 && z.im > 0.0)
+                .map(|z| z.im)
+                .collect();
+            axis.sort_by(f64::total_cmp);
+            for &w in axis.iter().take(AXIS_CANDIDATES) {
+                let z = Complex::new(0.0, w);
+                let Some((theta, x)) = refine(&pencil, z, None, false, scale) else {
+                    continue;
+                };
+                if (theta - z).norm() > clear || !self.negative_signature(&x) {
+                    continue;
+                }
+                tracks.push((Path::new(k_from, theta), Some(x), Track::Axis));
+                if tracks.len() - from.unstable.len() == deficit {
+                    break;
+                }
+            }
+            if tracks.len() - from.unstable.len() != deficit {
+                return Ok(out);
+            }
+        }
+        if tracks.is_empty() {
+            return Ok(out);
+        }
+        let mut found: Vec<(Complex<f64>, Track)> = Vec::with_capacity(tracks.len());
         for &k in ks {
             let (Some(bound), Some(sign)) = (self.index_bound(k), self.line.determinant_sign(k))
             else {
@@ -959,10 +1014,11 @@ impl ColumnSweep {
             };
             family.set(k, &mut pencil);
             found.clear();
-            for (path, vector, real) in tracks.iter_mut() {
+            for (path, vector, kind) in tracks.iter_mut() {
                 let last = path.points[2].1;
                 let shift = path.shift(k, last);
-                let Some((theta, x)) = refine(&pencil, shift, vector.take(), *real, scale) else {
+                let real = *kind == Track::Real;
+                let Some((theta, x)) = refine(&pencil, shift, vector.take(), real, scale) else {
                     break;
                 };
                 let theta = if theta.im < 0.0 { theta.conj() } else { theta };
@@ -970,33 +1026,38 @@ impl ColumnSweep {
                 // eigenvalue's own images (`-lambda`, its conjugate) at either cell: near its
                 // onset (a divergence leaving 0 like `(k - k*)^(1/2)`) an eigenvalue is too
                 // ill-conditioned for its growth rate to be the dense solve's.
-                let images = |z: Complex<f64>| {
-                    let d = 2.0 * z.re;
-                    if z.im == 0.0 { d } else { d.min(2.0 * z.im) }
+                let images = |z: Complex<f64>| match *kind {
+                    Track::Real => 2.0 * z.re,
+                    Track::Complex => 2.0 * z.re.min(z.im),
+                    Track::Axis => 2.0 * z.im,
                 };
                 let step = (theta - last).norm();
                 let reach = SPECTRAL_MATCH_FRACTION * images(theta).min(images(last));
                 if step.is_nan() || step > reach {
                     break;
                 }
-                let kind_clear = if *real {
-                    theta.im == 0.0
-                } else {
-                    theta.im > clear
+                let certain = match *kind {
+                    Track::Real => theta.re > clear && theta.im == 0.0,
+                    Track::Complex => theta.re > clear && theta.im > clear,
+                    Track::Axis => {
+                        theta.re.abs() <= tol_lin && theta.im > clear && self.negative_signature(&x)
+                    }
                 };
-                if !(theta.re > clear && kind_clear)
-                    || found.iter().any(|f| (f - theta).norm() <= clear)
-                {
+                if !certain || found.iter().any(|f| (f.0 - theta).norm() <= clear) {
                     break;
                 }
                 path.push(k, theta);
                 *vector = Some(x);
-                found.push(theta);
+                found.push((theta, *kind));
             }
-            if found.len() != tracks.len() || index_weight(&found) != bound {
+            let weight: usize = found
+                .iter()
+                .map(|f| if f.1 == Track::Real { 1 } else { 2 })
+                .sum();
+            if found.len() != tracks.len() || weight != bound {
                 break;
             }
-            let real_pairs = found.iter().filter(|z| z.im == 0.0).count();
+            let real_pairs = found.iter().filter(|f| f.1 == Track::Real).count();
             if sign
                 != if real_pairs.is_multiple_of(2) {
                     1.0
@@ -1006,16 +1067,18 @@ impl ColumnSweep {
             {
                 break;
             }
-            let best = found
+            let Some(best) = found
                 .iter()
-                .copied()
-                .max_by(|x, y| x.re.total_cmp(&y.re))
-                .unwrap();
-            let (g, real) = (best.re, best.im == 0.0);
-            if found
-                .iter()
-                .any(|z| (z.im == 0.0) != real && g - z.re <= KIND_MARGIN * g)
-            {
+                .filter(|f| f.1 != Track::Axis)
+                .max_by(|x, y| x.0.re.total_cmp(&y.0.re))
+            else {
+                out.push((Verdict::Stable, 0.0));
+                continue;
+            };
+            let (g, real) = (best.0.re, best.1 == Track::Real);
+            if found.iter().any(|f| {
+                f.1 != Track::Axis && (f.1 == Track::Real) != real && g - f.0.re <= KIND_MARGIN * g
+            }) {
                 break;
             }
             let v = if real {
@@ -1026,6 +1089,13 @@ impl ColumnSweep {
             out.push((v, g));
         }
         Ok(out)
+    }
+
+    /// Whether the eigenvector `x` of `A'` (of an eigenvalue near the axis) has a clearly
+    /// negative Krein signature: its Krein slope
+    /// ([`crate::krein::KreinPencil::krein_slope`]) above [`KREIN_SLOPE_MARGIN`].
+    fn negative_signature(&self, x: &DVector<Complex<f64>>) -> bool {
+        self.line.pencil().krein_slope(x) > KREIN_SLOPE_MARGIN
     }
 
     /// The pencils of the column: `A'(0)` and `A'(`[`SLOPE_STIFFNESS`]`)` formed once.
@@ -1174,7 +1244,13 @@ impl ColumnSweep {
             };
             if !forward.is_empty() || !backward.is_empty() {
                 let q = j - 1 - backward.len();
-                stats.tracked += forward.len() + backward.len();
+                for c in forward.iter().chain(&backward) {
+                    if c.0.is_stable() {
+                        stats.stable_between += 1;
+                    } else {
+                        stats.tracked += 1;
+                    }
+                }
                 stats.walked += forward.len() + backward.len();
                 for (o, c) in out[i + 1..p].iter_mut().zip(forward) {
                     *o = c;
@@ -1472,8 +1548,32 @@ impl ColumnSweep {
 }
 
 /// An eigenvalue followed by `ColumnSweep::walk`: its converged values, its last eigenvector,
-/// and whether it is real.
-type WalkTrack = (Path, Option<DVector<Complex<f64>>>, bool);
+/// and its kind.
+type WalkTrack = (Path, Option<DVector<Complex<f64>>>, Track);
+
+/// The kind of an eigenvalue followed by `ColumnSweep::walk`: an unstable real or complex one
+/// (weight 1 or 2 in the index), or one on the axis of negative Krein signature (weight 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Track {
+    Real,
+    Complex,
+    Axis,
+}
+
+/// At most this many eigenvalues on the axis of negative Krein signature are followed by
+/// `ColumnSweep::walk` (`k_i^-` of the anchor); an anchor with more is not walked from.
+pub const MAX_AXIS_TRACKED: usize = 2;
+
+/// The lowest frequencies on the axis of an anchor searched for those of negative Krein
+/// signature (`ColumnSweep::walk`).
+pub const AXIS_CANDIDATES: usize = 8;
+
+/// An eigenvalue near the axis counts as on it with negative Krein signature when the Krein
+/// slope of its eigenvector ([`crate::krein::KreinPencil::krein_slope`], in `[-1, 1]`) exceeds
+/// this: off the axis the slope is 0, and near a Krein collision the colliding eigenvectors'
+/// slopes tend to 0, so the margin keeps the walk away from collisions. (The slow modes'
+/// slopes are ~1e-3 at N = 64.)
+pub const KREIN_SLOPE_MARGIN: f64 = 1e-5;
 
 /// The weight of unstable eigenvalues (`Re > 0`, `Im >= 0`) in the Hamiltonian-Krein index
 /// (`ColumnSweep::walk`): 1 for a real one (`k_r`), 2 for a complex one (`2 k_c`).
@@ -2178,6 +2278,11 @@ mod tests {
             eprintln!("N={links}: {stats:?} of {}", 3 * rows);
             total.add(stats);
         }
+        // The index walk infers most soft stretches of those columns; the benchmark's N = 16
+        // range (k from 0 to 30, below b = 1) still has gaps matched only once scaled.
+        let stats = sweep_equals_dense(16, (0.05, 0.95, 6), (0.0, 30.0, 129));
+        eprintln!("N=16 (benchmark range): {stats:?} of {}", 6 * 129);
+        total.add(stats);
         assert!(total.gaps_scaled > 0, "{total:?}");
     }
 
