@@ -42,6 +42,29 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
 }
 
+/// `got` and `want` of the same length, every element `close` to tolerance `tol`.
+fn assert_close(got: &[f64], want: &[f64], tol: f64, what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}");
+    for (x, y) in got.iter().zip(want) {
+        assert!(close(*x, *y, tol), "{what}: {x} vs {y}");
+    }
+}
+
+/// The numbers of a golden value (a number or nested arrays of them), row-major.
+fn numbers(v: &Value) -> Vec<f64> {
+    match v {
+        Value::Array(items) => items.iter().flat_map(numbers).collect(),
+        n => vec![n.as_f64().expect("a number")],
+    }
+}
+
+fn u8s(v: &JsValue) -> Vec<u8> {
+    v.clone()
+        .dyn_into::<Uint8Array>()
+        .expect("a Uint8Array")
+        .to_vec()
+}
+
 #[wasm_bindgen_test]
 fn eigen_matches_golden_cases() {
     let g = golden();
@@ -67,17 +90,8 @@ fn eigen_matches_golden_cases() {
             "{args}: {growth}"
         );
         let ev = f64s(&get(&out, "eigenvalues"));
-        let want: Vec<f64> = case["eigenvalues"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .flat_map(|z| [z[0].as_f64().unwrap(), z[1].as_f64().unwrap()])
-            .collect();
-        assert_eq!(ev.len(), want.len(), "{args}");
         assert_eq!(ev.len(), 2 * (2 * links as usize + 1));
-        for (x, y) in ev.iter().zip(&want) {
-            assert!(close(*x, *y, 1e-10), "{args}: {x} vs {y}");
-        }
+        assert_close(&ev, &numbers(&case["eigenvalues"]), 1e-10, &args);
     }
 }
 
@@ -95,17 +109,9 @@ fn stable_intervals_match_golden_cases() {
                 .unwrap()
                 .into(),
         );
-        let want: Vec<f64> = case["stable_intervals"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .flat_map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
-            .collect();
+        let want = numbers(&case["stable_intervals"]);
         assert!(!want.is_empty());
-        assert_eq!(got.len(), want.len(), "{args}");
-        for (x, y) in got.iter().zip(&want) {
-            assert!(close(*x, *y, 1e-10), "{args}: {x} vs {y}");
-        }
+        assert_close(&got, &want, 1e-10, &args);
     }
 }
 
@@ -116,10 +122,7 @@ fn stability_map_agrees_with_pointwise_eigen() {
     ))
     .map_err(message)
     .unwrap();
-    let verdict = get(&out, "verdict")
-        .dyn_into::<Uint8Array>()
-        .unwrap()
-        .to_vec();
+    let verdict = u8s(&get(&out, "verdict"));
     // k = 0.2 flutter (2), 0.4 stable (0), 0.6 divergence (1): the paper's Fig. 2.
     assert_eq!(verdict, vec![2, 0, 1]);
     // eigen's verdict code is the cell's (the page reads one-link maps from it).
@@ -163,16 +166,8 @@ fn simulation_matches_golden_run() {
     let sim = wasm::Simulation::new(js(&args)).map_err(message).unwrap();
     assert!(sim.error().is_none());
     let ke = sim.kinetic_energy().to_vec();
-    let want: Vec<f64> = s["kinetic_energy"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    assert_eq!(ke.len(), want.len());
-    for (x, y) in ke.iter().zip(&want) {
-        assert!(close(*x, *y, 1e-9), "{x} vs {y}");
-    }
+    let want = numbers(&s["kinetic_energy"]);
+    assert_close(&ke, &want, 1e-9, "kinetic energy");
     assert_eq!(sim.poses().length() as usize, want.len() * 3 * 3);
     assert_eq!(sim.theta().length() as usize, want.len() * 2);
     assert!(sim.energy_drift() < 1e-10, "drift {}", sim.energy_drift());
@@ -340,18 +335,13 @@ fn eigen_sweep_is_pointwise_eigen() {
             "{key}"
         );
     }
-    let verdict = get(&out, "verdict")
-        .dyn_into::<Uint8Array>()
-        .unwrap()
-        .to_vec();
+    let verdict = u8s(&get(&out, "verdict"));
     assert_eq!(verdict, vec![2, 0, 1]);
     let single = wasm::eigen(js(r#"{"links": 2, "b": 0.2, "k": 0.4}"#))
         .map_err(message)
         .unwrap();
     let one = f64s(&get(&single, "eigenvalues"));
-    for (x, y) in ev[10..20].iter().zip(&one) {
-        assert!(close(*x, *y, 1e-12), "{x} vs {y}");
-    }
+    assert_close(&ev[10..20], &one, 1e-12, "k = 0.4");
     let msg = message(
         wasm::eigen_sweep(js(r#"{"links": 1, "b": 0.2, "k": [0, 1, 3]}"#))
             .err()
