@@ -13,7 +13,7 @@ import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
 import { gzipSync } from 'node:zlib';
 import { repoRoot } from '../../scripts/serve.mjs';
-import { openPage, screenshotDir, useBrowser } from './helpers.mjs';
+import { openPage, screenshotDir, useBrowser, withPage } from './helpers.mjs';
 
 const examples = join(repoRoot, 'dist', 'examples');
 /** The elements of examples/notes.html that must draw, and the one with a bad attribute. */
@@ -73,9 +73,8 @@ const drawnOn = (page, id) =>
     });
   }, id);
 
-test('the notes page: every element draws, shares one wasm instance, fetches nothing off the origin', async () => {
-  const { context, page, problems, transfers } = await openPage(suite.browser, { allowed: sameOrigin });
-  try {
+test('the notes page: every element draws, shares one wasm instance, fetches nothing off the origin', () =>
+  withPage(suite.browser, { allowed: sameOrigin }, async ({ page, problems, transfers }) => {
     // Count the workers the page starts (all elements share one pool).
     await page.addInitScript(() => {
       const Native = window.Worker;
@@ -123,17 +122,12 @@ test('the notes page: every element draws, shares one wasm instance, fetches not
     writeFileSync(join(repoRoot, 'target', 'embed-figures.json'), JSON.stringify(figures, null, 2) + '\n');
     await page.screenshot({ path: join(screenshotDir, 'notes.png'), fullPage: true });
     assert.deepEqual(await page.evaluate(() => window.__trap), []);
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
 test("on a dark host page the elements keep theme.css's light colours", async () => {
   const light = Object.fromEntries([...readFileSync(join(repoRoot, 'www', 'theme.css'), 'utf8').match(/:root, :host \{([^}]*)\}/)[1].matchAll(/(--[\w-]+):\s*([^;]+);/g)].map((m) => [m[1], m[2].trim()]));
   assert.ok(Object.keys(light).length >= 10, JSON.stringify(light));
-  const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin, colorScheme: 'dark' });
-  try {
+  await withPage(suite.browser, { allowed: sameOrigin, colorScheme: 'dark' }, async ({ page, problems }) => {
     await page.goto(new URL('dist/examples/notes.html', suite.server.url).href);
     await waitFor(page, () => document.getElementById('map2')?.dataset.status === 'ready', 'the map to draw');
     const seen = await page.evaluate((names) => {
@@ -143,15 +137,11 @@ test("on a dark host page the elements keep theme.css's light colours", async ()
     }, Object.keys(light));
     assert.deepEqual(seen.props, light);
     assert.equal(seen.frame, 'rgb(255, 255, 255)');
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
+  });
 });
 
-test('attributes set before the element is defined and after both apply', async () => {
-  const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin });
-  try {
+test('attributes set before the element is defined and after both apply', () =>
+  withPage(suite.browser, { allowed: sameOrigin }, async ({ page, problems }) => {
     // A page of the examples' origin that loads the element's script only after its markup.
     const url = new URL('dist/examples/late.html', suite.server.url).href;
     await page.route(url, (route) => route.fulfill({ contentType: 'text/html', body: '<!doctype html><main><linkfish-view id="late" view="verdict" n="2" b="0.2" k="0.6"></linkfish-view></main>' }));
@@ -162,15 +152,10 @@ test('attributes set before the element is defined and after both apply', async 
     await waitFor(page, verdict, 'the upgraded element to draw its attributes (k = 0.6)', 'divergence');
     await page.evaluate(() => document.getElementById('late').setAttribute('k', '0.34'));
     await waitFor(page, verdict, 'the changed k to redraw', 'stable');
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test('a run still computing when an attribute it does not depend on changes (the map range) is drawn', async () => {
-  const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin });
-  try {
+test('a run still computing when an attribute it does not depend on changes (the map range) is drawn', () =>
+  withPage(suite.browser, { allowed: sameOrigin }, async ({ page, problems }) => {
     // A long run (t = 2000), so that it is still computing when the attribute changes.
     const url = new URL('dist/examples/run.html', suite.server.url).href;
     await page.route(url, (route) => route.fulfill({ contentType: 'text/html', body: '<!doctype html><main><linkfish-view id="run" view="energy" n="3" b="0.2" k="0.8" t="2000"></linkfish-view></main>' }));
@@ -183,15 +168,10 @@ test('a run still computing when an attribute it does not depend on changes (the
     const line = await page.evaluate(() => document.getElementById('run').shadowRoot.querySelector('.status-line').textContent);
     assert.match(line, /^N = 3, b = 0\.2, k = 0\.8, θ₀ = .*, initial speed 1\.$/);
     assert.equal(await page.evaluate(() => document.getElementById('run').state.kRange[1]), 3);
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test('a click on a linked map moves the point of the others; attributes redraw; the bad one shows its error', async () => {
-  const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin });
-  try {
+test('a click on a linked map moves the point of the others; attributes redraw; the bad one shows its error', () =>
+  withPage(suite.browser, { allowed: sameOrigin }, async ({ page, problems }) => {
     await page.goto(new URL('dist/examples/notes.html', suite.server.url).href);
     await allDrawn(page);
 
@@ -269,31 +249,22 @@ test('a click on a linked map moves the point of the others; attributes redraw; 
     assert.equal(await page.locator('#swallowed').isVisible(), true, 'a paragraph inside the element shows');
     assert.equal(await page.locator('#pic').isVisible(), false, 'a fallback picture does not, while the element draws');
     assert.deepEqual(await page.evaluate(() => window.__trap), []);
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
 test('the offline copy of the notes works opened from disk (linkfish-view.inline.js)', async () => {
   const file = join(examples, 'notes.offline.html');
   assert.ok(existsSync(file), 'scripts/bundle.mjs writes dist/examples/notes.offline.html');
-  const { context, page, problems, transfers } = await openPage(suite.browser, { allowed: fromDisk });
-  try {
+  await withPage(suite.browser, { allowed: fromDisk }, async ({ page, problems, transfers }) => {
     await page.goto(pathToFileURL(file).href);
     await allDrawn(page);
     assert.equal(await page.evaluate(() => document.getElementById('map2').probe.build), 'element-inline');
     assert.equal(transfers.filter((t) => t.url.endsWith('.wasm')).length, 0, 'no wasm fetch: it is inline');
     assert.equal(await page.getAttribute(`#${BAD}`, 'data-status'), 'error');
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
+  });
 });
 
-test('without JavaScript the fallback images show', async () => {
-  const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin, javaScriptEnabled: false });
-  try {
+test('without JavaScript the fallback images show', () =>
+  withPage(suite.browser, { allowed: sameOrigin, javaScriptEnabled: false }, async ({ page, problems }) => {
     await page.goto(new URL('dist/examples/notes.html', suite.server.url).href);
     const images = page.locator('linkfish-view > noscript > img');
     assert.equal(await images.count(), GOOD.length, 'every drawing element carries a fallback image');
@@ -303,11 +274,7 @@ test('without JavaScript the fallback images show', async () => {
       await page.waitForFunction((el) => el.complete && el.naturalWidth > 0, await img.elementHandle(), { timeout: 10_000 });
       assert.equal(await img.isVisible(), true, `image ${i} is shown`);
     }
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
 test('if linkfish cannot start, each element says why and shows its fallback image', async () => {
   const { context, page, problems } = await openPage(suite.browser, { allowed: sameOrigin });

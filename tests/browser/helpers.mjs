@@ -123,3 +123,17 @@ export async function openPage(browser, { allowed, viewport = { width: 1100, hei
   page.on('pageerror', (err) => problem(`page error: ${err.message}`));
   return { context, page, problems, transfers };
 }
+
+/**
+ * Runs `fn(p)` on a fresh `openPage(browser, opts)` (`p`: its page, problems, transfers and
+ * context), then checks that the page had no problem and closes the context.
+ */
+export async function withPage(browser, opts, fn) {
+  const p = await openPage(browser, opts);
+  try {
+    await fn(p);
+    assert.deepEqual(p.problems, [], `problems:\n  ${p.problems.join('\n  ')}`);
+  } finally {
+    await p.context.close();
+  }
+}

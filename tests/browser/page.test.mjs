@@ -13,7 +13,7 @@ import assert from 'node:assert/strict';
 import { copyFileSync, existsSync } from 'node:fs';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { openPage, screenshotDir, useBrowser } from './helpers.mjs';
+import { openPage, screenshotDir, useBrowser, withPage } from './helpers.mjs';
 import { repoRoot } from '../../scripts/serve.mjs';
 
 const singleFile = join(repoRoot, 'dist', 'linkfish.html');
@@ -24,6 +24,9 @@ const { sameOrigin, fromDisk } = suite;
 /** The explorer in a fresh context that records every problem (helpers.mjs). */
 const open = ({ allowed, viewport = { width: 1280, height: 900 }, colorScheme = 'light' }) =>
   openPage(suite.browser, { allowed, viewport, colorScheme });
+
+/** `fn({ page, problems })` on the explorer in a fresh context, then no problem (helpers.mjs withPage). */
+const inPage = (opts, fn) => withPage(suite.browser, { viewport: { width: 1280, height: 900 }, ...opts }, fn);
 
 const served = (query = '') => new URL(`index.html${query}`, suite.server.url).href;
 
@@ -82,9 +85,8 @@ async function checkMapColours(page) {
 const verdictOf = (page) => page.getAttribute('#verdict', 'data-verdict');
 const stateOf = (page) => page.evaluate(() => window.linkfishDebug.state());
 
-test('loads with no console error and no foreign request; the N = 2 map shows the stable window; its three run views show one run', async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin });
-  try {
+test('loads with no console error and no foreign request; the N = 2 map shows the stable window; its three run views show one run', () =>
+  inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     // The operations the page sends its workers.
     await page.addInitScript(() => {
       window.__ops = [];
@@ -121,15 +123,10 @@ test('loads with no console error and no foreign request; the N = 2 map shows th
     assert.match(energyNote, /^Kinetic energy varies by/, 'the energy plot has the run');
     assert.equal(snapTimes.at(-1), '50', 'the snapshots have the run (its last at t_end)');
     assert.deepEqual(await page.evaluate(() => window.__trap), []);
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test('the stable region of b > 1 is drawn from b = 1, not from its first boundary column', async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin });
-  try {
+test('the stable region of b > 1 is drawn from b = 1, not from its first boundary column', () =>
+  inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     await page.goto(served('?n=2&b=1.2&k=1.5'));
     await expectReady(page, problems);
     // The ends in b are located (by the core's edgeInB) after each set of boundary columns.
@@ -141,15 +138,10 @@ test('the stable region of b > 1 is drawn from b = 1, not from its first boundar
     const track = await handle.jsonValue();
     assert.ok(track.capStart < track.firstB, `the edge should extend beyond the region's first column: ${JSON.stringify(track)}`);
     assert.ok(Math.abs(track.capStart - 1) < 1e-6, `the edge should start at b = 1: ${JSON.stringify(track)}`);
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test("a long chain's first complete map: 128 x 128 cells unless its preview projected the rest past the budget, equal to the core's map of that grid", async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin });
-  try {
+test("a long chain's first complete map: 128 x 128 cells unless its preview projected the rest past the budget, equal to the core's map of that grid", () =>
+  inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     await page.goto(served('?n=8'));
     await expectReady(page, problems);
     // Read at once: the first map, and the grid, projection and plot size it was chosen from.
@@ -205,15 +197,10 @@ test("a long chain's first complete map: 128 x 128 cells unless its preview proj
     const differ = direct.verdict.flatMap((v, i) => (v === level.verdict[i] ? [] : [i]));
     assert.deepEqual(differ, [], 'cells whose verdict differs from the core map of the same grid');
     assert.ok(new Set(level.verdict).size >= 2, 'the map shows more than one verdict');
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test('clicking the map moves the current point, the verdict and the URL; a reload restores them', async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin });
-  try {
+test('clicking the map moves the current point, the verdict and the URL; a reload restores them', () =>
+  inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     await page.goto(served('?n=2&b=1.2&k=1.5'));
     await expectReady(page, problems);
     const at = await page.evaluate(() => window.linkfishDebug.mapPixel(0.2, 0.1));
@@ -241,15 +228,10 @@ test('clicking the map moves the current point, the verdict and the URL; a reloa
     await waitFor(page, () => window.linkfishDebug.state().k[0] > 0.11, 'k to grow after ArrowUp');
     const up = await stateOf(page);
     assert.ok(Math.abs(up.k[0] - (s.k[0] + 0.02)) < 1e-3, `ArrowUp adds 1% of the k range, got ${up.k[0]}`);
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test('play advances the animation and the body moves; pause stops it', async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin });
-  try {
+test('play advances the animation and the body moves; pause stops it', () =>
+  inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     await page.goto(served());
     await expectReady(page, problems);
     await simReady(page);
@@ -275,15 +257,10 @@ test('play advances the animation and the body moves; pause stops it', async () 
     assert.equal((await page.evaluate(() => window.linkfishDebug.animation())).index, paused.index + 1, 'step advances one sample');
     await page.click('#reset');
     assert.equal((await page.evaluate(() => window.linkfishDebug.animation())).time, 0);
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test("a recomputed map comes from the workers: the page keeps answering requestAnimationFrame until it is drawn", async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin });
-  try {
+test("a recomputed map comes from the workers: the page keeps answering requestAnimationFrame until it is drawn", () =>
+  inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     await page.goto(served());
     await expectReady(page, problems);
     // Frames of the page's own loop, from just before the request to the recomputed map.
@@ -311,15 +288,10 @@ test("a recomputed map comes from the workers: the page keeps answering requestA
     assert.ok(frames.frames >= 2, `frames while the map was recomputed (${(frames.ready - frames.requested).toFixed(0)} ms): ${frames.frames}`);
     assert.equal((await stateOf(page)).bRange[0], 0.02);
     await checkMapColours(page);
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test("each preset gives the paper's verdict", async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin });
-  try {
+test("each preset gives the paper's verdict", () =>
+  inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     await page.goto(served('?n=5&b=0.7&k=2'));
     await expectReady(page, problems);
     // The presets and the verdicts the paper states for them, as the core holds them.
@@ -353,15 +325,10 @@ test("each preset gives the paper's verdict", async () => {
     const legend = await page.locator('#energy-legend').textContent();
     for (const k of ['0.4 (flutter)', '0.8 (stable)', '1.2 (divergence)']) assert.ok(legend.includes(`k = ${k}`), legend);
     await mapReady(page);
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test('per-joint stiffness, sharing and exports', async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin });
-  try {
+test('per-joint stiffness, sharing and exports', () =>
+  inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     await page.goto(served('?n=3&b=0.2&k=0.8&theta0=0.01,-0.02&t=20&kmax=3'));
     await expectReady(page, problems);
     await simReady(page);
@@ -408,15 +375,10 @@ test('per-joint stiffness, sharing and exports', async () => {
       assert.equal(png.name, `linkfish-${view}-n3.png`);
       assert.deepEqual([...png.bytes.subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47], `${view} PNG signature`);
     }
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test('embed mode shows the chosen views only', async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin, viewport: { width: 820, height: 900 } });
-  try {
+test('embed mode shows the chosen views only', () =>
+  inPage({ allowed: sameOrigin, viewport: { width: 820, height: 900 } }, async ({ page, problems }) => {
     await page.goto(served('?embed&views=map,energy&n=3&k=0.8&theta0=0.01,-0.02&t=100&kmax=3'));
     await expectReady(page, problems);
     await simReady(page);
@@ -436,15 +398,10 @@ test('embed mode shows the chosen views only', async () => {
     const full = new URL(await page.getAttribute('#open-full', 'href'));
     assert.equal(full.searchParams.has('embed'), false, 'the link out leaves embed mode');
     await page.screenshot({ path: join(screenshotDir, 'embed.png'), fullPage: true });
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test('the long-chains view (views=limit, embedded): N overlaid, the continuum and the limit; a click sets b and k', async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin, viewport: { width: 900, height: 900 } });
-  try {
+test('the long-chains view (views=limit, embedded): N overlaid, the continuum and the limit; a click sets b and k', () =>
+  inPage({ allowed: sameOrigin, viewport: { width: 900, height: 900 } }, async ({ page, problems }) => {
     await page.goto(served('?embed&views=limit&n=4&b=0.3&k=1.2&bmin=0.05&bmax=0.9'));
     await waitFor(page, () => document.body.dataset.limitReady === '1' || document.body.dataset.ready === 'error', 'the long-chains view', 240_000);
     assert.equal(await page.getAttribute('body', 'data-ready'), '1');
@@ -481,11 +438,7 @@ test('the long-chains view (views=limit, embedded): N overlaid, the continuum an
     const shown = /\(k = ([0-9.e+-]+) for N = 4\)/.exec(readout);
     assert.ok(shown && Math.abs(Number(shown[1]) - s.k[0]) <= 1e-4 * s.k[0], `${readout} vs k = ${s.k}`);
     assert.equal(new URL(page.url()).searchParams.get('views'), 'limit');
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
 test('dist/linkfish.html opened from disk computes and draws a map', async () => {
   assert.ok(existsSync(singleFile), 'scripts/bundle.mjs writes dist/linkfish.html');
@@ -516,9 +469,8 @@ const HOSTILE = [
   ['kmax', 'b=1e-400&kmax=1e400&bmin=2&bmax=1', 'kmax'],
 ];
 
-test('hostile URL values show an error, run no injected script and leave the page working', async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin });
-  try {
+test('hostile URL values show an error, run no injected script and leave the page working', () =>
+  inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     for (const [field, query, shown] of HOSTILE) {
       // A navigation while the previous page still loads its workers aborts those requests
       // (net::ERR_ABORTED), which is the test's doing, not the page's.
@@ -571,11 +523,7 @@ test('hostile URL values show an error, run no injected script and leave the pag
     assert.equal(await page.locator('#err-b').isVisible(), false, 'a good value clears the error');
     assert.equal(new URL(page.url()).searchParams.get('b'), '0.3');
     assert.deepEqual(await page.evaluate(() => window.__trap), []);
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
 test('screenshots: the full page (wide, light), narrow and dark', async () => {
   for (const [name, viewport, colorScheme] of [
@@ -606,9 +554,8 @@ test('screenshots: the full page (wide, light), narrow and dark', async () => {
   if (process.env.LINKFISH_SCREENSHOT) copyFileSync(join(screenshotDir, 'full.png'), join(repoRoot, process.env.LINKFISH_SCREENSHOT));
 });
 
-test('coupled hydrodynamics: the toggle recomputes the verdict and the map and the URL keeps it', async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin });
-  try {
+test('coupled hydrodynamics: the toggle recomputes the verdict and the map and the URL keeps it', () =>
+  inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     // k = 0.43 is inside the decoupled window of b = 0.2 ([0.257, 0.48]) and outside the
     // coupled one at gap 0.1 ([0.212, 0.379], docs/hydrodynamics.md); so is the map cell
     // (0.14, 0.43), read away from the ring of the current point.
@@ -662,15 +609,10 @@ test('coupled hydrodynamics: the toggle recomputes the verdict and the map and t
     await page.mouse.move(back.clientX + 1, back.clientY);
     await page.mouse.move(back.clientX, back.clientY);
     await waitFor(page, () => /^b = 0\.\d+, k = 0\.\d+: stable$/.test(document.getElementById('map-hover').textContent), 'the decoupled hover verdict at (0.2, 0.43)');
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
 
-test('coupled hydrodynamics at a thick b: a gap above the floor but below minGap(b) gets the core message from the URL and from the toggle', async () => {
-  const { context, page, problems } = await open({ allowed: sameOrigin });
-  try {
+test('coupled hydrodynamics at a thick b: a gap above the floor but below minGap(b) gets the core message from the URL and from the toggle', () =>
+  inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     // b = 1.5 has flat tips: the coupled model needs gap >= minGap(1.5), above the floor over
     // every b (limits().gapMinCoupled), so a gap between the two tells a b-dependent rule from
     // the floor.
@@ -699,8 +641,4 @@ test('coupled hydrodynamics at a thick b: a gap above the floor but below minGap
     const s = await stateOf(page);
     assert.equal(s.hydro, 'decoupled');
     assert.equal(s.gap, gap);
-    assert.deepEqual(problems, [], `problems:\n  ${problems.join('\n  ')}`);
-  } finally {
-    await context.close();
-  }
-});
+  }));
