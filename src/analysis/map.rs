@@ -512,7 +512,7 @@ pub struct SweepStats {
 /// the first test of `ColumnSweep::infer` that refused the gap. For benchmarks and tests.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct DenseReasons {
-    /// Every [`ANCHOR_SPACING`]-th cell of a column, and its last.
+    /// Every [`FIRST_ANCHOR_SPACING`]-th cell of a column, and its last.
     pub anchors: usize,
     /// The cell at `k = 0` of a column that starts there.
     pub zero_row: usize,
@@ -531,6 +531,8 @@ pub struct DenseReasons {
     /// A tracked unstable eigenvalue did not converge in its neighbourhood, came near the axis,
     /// or a runner-up of the other kind was too close ([`KIND_MARGIN`]).
     pub tracked: usize,
+    /// A gap longer than [`ANCHOR_SPACING`] that the walks did not cover.
+    pub wide: usize,
 }
 
 impl DenseReasons {
@@ -543,6 +545,7 @@ impl DenseReasons {
         self.moved += o.moved;
         self.verified_gap += o.verified_gap;
         self.tracked += o.tracked;
+        self.wide += o.wide;
     }
 
     fn count(&mut self, reason: Refusal, cells: usize) {
@@ -553,6 +556,7 @@ impl DenseReasons {
             Refusal::Moved => &mut self.moved,
             Refusal::VerifiedGap => &mut self.verified_gap,
             Refusal::Tracked => &mut self.tracked,
+            Refusal::Wide => &mut self.wide,
         } += cells;
     }
 }
@@ -566,6 +570,7 @@ enum Refusal {
     Moved,
     VerifiedGap,
     Tracked,
+    Wide,
 }
 
 impl SweepStats {
@@ -726,12 +731,20 @@ fn map_by(
     ))
 }
 
-/// Dense anchors of [`ColumnSweep`]: every `ANCHOR_SPACING`-th cell of a column (and its last)
-/// is judged by the dense test; the cells between are inferred when the two anchors allow it,
-/// otherwise the gap gets further dense cells. (32 rather than 16: with the gaps of moving slow
+/// The longest gap between two dense anchors of [`ColumnSweep`] that is inferred by matching
+/// their spectra (step 2 of its docs; the blind spot of RELIABILITY.md section 7 grows with
+/// it); longer gaps are only walked or cut. (32 rather than 16: with the gaps of moving slow
 /// modes verified cell by cell, fewer anchors cost fewer dense cells on the benchmark's and the
 /// page's grids, N = 16 to 64.)
 pub const ANCHOR_SPACING: usize = 32;
+
+/// The first dense anchors of [`ColumnSweep`] are every `FIRST_ANCHOR_SPACING`-th cell of a
+/// column (and its last). A gap longer than [`ANCHOR_SPACING`] is never inferred by matching
+/// the spectra of its ends (whose blind spot grows with the gap): it is walked
+/// (`ColumnSweep::walk`, certified cell by cell, no blind spot), and what the walks leave is
+/// cut (about a predicted change, or in the middle) down to gaps of at most [`ANCHOR_SPACING`]
+/// cells before matching is tried.
+pub const FIRST_ANCHOR_SPACING: usize = 4 * ANCHOR_SPACING;
 
 /// An eigenvalue may move between two anchors by at most this fraction of its distance to
 /// every other eigenvalue (at either anchor) for the gap to be inferred.
@@ -808,10 +821,10 @@ struct Anchor {
 ///    solve); the column `b > 1` (`m1 > m2`) is definite at every `k` and needs no dense cell
 ///    at all, and below `b = 1` `H` has one or two negative eigenvalues at every `k` (one
 ///    failed factorisation a column). The cells before it are swept as follows.
-/// 1. Every [`ANCHOR_SPACING`]-th cell (and the last) is judged by the dense test and keeps its
-///    whole spectrum; a column that starts at `k = 0` (free joints, a degenerate spectrum that
-///    no gap can be inferred from) starts its anchors again at the next cell.
-/// 2. A gap between two anchors is inferred when (a) both have the same number of unstable
+/// 1. Every [`FIRST_ANCHOR_SPACING`]-th cell (and the last) is judged by the dense test and
+///    keeps its whole spectrum; a column that starts at `k = 0` (free joints, a degenerate
+///    spectrum that no gap can be inferred from) starts its anchors again at the next cell.
+/// 2. A gap of at most [`ANCHOR_SPACING`] cells between two anchors is inferred when (a) both have the same number of unstable
 ///    eigenvalues, at most [`MAX_TRACKED`], each clearly unstable ([`CLEAR_MARGIN`]); (b) every
 ///    eigenvalue moves between the anchors by at most [`SPECTRAL_MATCH_FRACTION`] of its
 ///    distance to the others, so that eigenvalues are matched one to one, none can collide
@@ -1185,7 +1198,7 @@ impl ColumnSweep {
         // `k = 0` on and the column never comes here.)
         let first = usize::from(ks[0] == 0.0 && m > 1);
         let mut idx: Vec<usize> = (0..first)
-            .chain((first..m).step_by(ANCHOR_SPACING))
+            .chain((first..m).step_by(FIRST_ANCHOR_SPACING))
             .collect();
         if *idx.last().unwrap() != m - 1 {
             idx.push(m - 1);
@@ -1210,7 +1223,14 @@ impl ColumnSweep {
                 continue;
             }
             let (a, b) = (anchors[i].as_ref().unwrap(), anchors[j].as_ref().unwrap());
-            let refused = match self.infer(a, b, ks[i], ks[j], &ks[i + 1..j])? {
+            // Spectra are matched across at most `ANCHOR_SPACING` cells (the blind spot of
+            // the matching); a longer gap is only walked, or cut.
+            let inferred = if j - i > ANCHOR_SPACING {
+                Err(Refusal::Wide)
+            } else {
+                self.infer(a, b, ks[i], ks[j], &ks[i + 1..j])?
+            };
+            let refused = match inferred {
                 Err(reason) => reason,
                 Ok((cells, verified, scaled)) => {
                     let tracked = !a.unstable.is_empty();
@@ -2278,12 +2298,30 @@ mod tests {
             eprintln!("N={links}: {stats:?} of {}", 3 * rows);
             total.add(stats);
         }
-        // The index walk infers most soft stretches of those columns; the benchmark's N = 16
-        // range (k from 0 to 30, below b = 1) still has gaps matched only once scaled.
-        let stats = sweep_equals_dense(16, (0.05, 0.95, 6), (0.0, 30.0, 129));
-        eprintln!("N=16 (benchmark range): {stats:?} of {}", 6 * 129);
-        total.add(stats);
-        assert!(total.gaps_scaled > 0, "{total:?}");
+        // The index walk now infers most soft stretches (and the first anchors are 128 cells
+        // apart, gaps longer than 32 cells never matched): the cells were inferred one way or
+        // the other, and the scaled match itself is checked on its own below.
+        assert!(total.gaps_scaled + total.walked > 0, "{total:?}");
+    }
+
+    #[test]
+    fn gaps_that_grow_like_the_square_root_of_k_match_once_scaled() {
+        // Frequencies on the axis c_j k^(1/2) at k = 1 and k = 4: every gap doubles (more than
+        // SPECTRAL_MATCH_FRACTION allows), while the gaps divided by k^(1/2) do not move.
+        let c = [0.3, 1.0, 1.8, 2.9];
+        let at = |k: f64| -> Vec<Complex<f64>> {
+            c.iter()
+                .flat_map(|&cj| {
+                    let w = cj * k.sqrt();
+                    [Complex::new(0.0, w), Complex::new(0.0, -w)]
+                })
+                .collect()
+        };
+        let (pairs, verified, scaled) = match_spectra(&at(1.0), &at(4.0), [1.0, 4.0]).unwrap();
+        assert!(scaled && verified.is_empty() && pairs.is_empty());
+        // Without the scaling (k = 0 at one end) the same gaps are verified cell by cell.
+        let (_, verified, scaled) = match_spectra(&at(1.0), &at(4.0), [0.0, 4.0]).unwrap();
+        assert!(!scaled && verified.len() == 3, "{verified:?}");
     }
 
     #[test]
