@@ -965,6 +965,9 @@ impl ColumnSweep {
         let Some(bound) = self.index_bound(k_from) else {
             return Ok(out);
         };
+        if from.det_sign != parity_sign(bound) {
+            return Ok(out);
+        }
         let weight = index_weight(&from.unstable);
         if weight > bound || !(bound - weight).is_multiple_of(2) {
             return Ok(out);
@@ -1025,6 +1028,11 @@ impl ColumnSweep {
             else {
                 break;
             };
+            // `sign det A' = sign det H = (-1)^n(H)`: a bound of the other parity means a zero
+            // of `det A'` was miscounted (its eigenvalue of `W` off by more than the slack).
+            if sign != parity_sign(bound) {
+                break;
+            }
             family.set(k, &mut pencil);
             found.clear();
             for (path, vector, kind) in tracks.iter_mut() {
@@ -1071,13 +1079,7 @@ impl ColumnSweep {
                 break;
             }
             let real_pairs = found.iter().filter(|f| f.1 == Track::Real).count();
-            if sign
-                != if real_pairs.is_multiple_of(2) {
-                    1.0
-                } else {
-                    -1.0
-                }
-            {
+            if sign != parity_sign(real_pairs) {
                 break;
             }
             let Some(best) = found
@@ -1602,6 +1604,13 @@ fn index_weight(unstable: &[Complex<f64>]) -> usize {
         .iter()
         .map(|z| if z.im == 0.0 { 1 } else { 2 })
         .sum()
+}
+
+/// `(-1)^n`: the sign of the determinant of a symmetric matrix with `n` negative eigenvalues.
+/// `det A' = det(J H)` (similar matrices) and `det J = 1` (canonical), so the certified sign of
+/// `det A'` is `(-1)^n(H)`, and `ColumnSweep::walk` requires it of the index bound too.
+fn parity_sign(n: usize) -> f64 {
+    if n.is_multiple_of(2) { 1.0 } else { -1.0 }
 }
 
 /// Relative slack of the count of zeros of `det A'` above a stiffness in
@@ -2375,6 +2384,9 @@ mod tests {
                     let eig = nalgebra::SymmetricEigen::new(h);
                     let negative = eig.eigenvalues.iter().filter(|&&x| x < 0.0).count();
                     assert_eq!(negative, bound, "N={links} b={b} k={k}");
+                    // sign det A' = (-1)^n(H).
+                    let sign = sweep.line.determinant_sign(k).unwrap();
+                    assert_eq!(sign, parity_sign(bound), "N={links} b={b} k={k}");
                     let s = sweep.line.spectrum(k).unwrap();
                     let unstable: Vec<Complex<f64>> = s
                         .eigenvalues
