@@ -446,11 +446,13 @@ numpy needs ${secs(perCell(r.pa))} per cell (one dense LAPACK \`dgeev\` of ${2 *
 eigenvalues only); linkfish ${secs(perCell(r.na))} native and ${secs(perCell(r.wa))} in wasm, on average over the grid. linkfish sweeps each column
 (\`map::ColumnSweep\`): the cells from the first stiffness where the energy-Casimir Hessian is certified
 positive definite (Cholesky with Rump's bound, found by bisection; every cell of a column beyond b = 1)
-stable without an eigen-solve, below it dense anchors every ${32} cells, gaps between two anchors inferred when their
+stable without an eigen-solve, below it dense anchors every 128 cells; a gap of at most 32 cells inferred when its two anchors'
 spectra match one to one (stable: no cell solved; unstable: each unstable eigenvalue refined by
 inverse iteration, one LU factorisation; up to 4 gaps between frequencies on the axis that change
-by more than half verified cell by cell the same way), otherwise given further dense cells (about
-the predicted change, or in the middle). On this grid
+by more than half verified cell by cell the same way), any other gap walked cell by cell from its ends (the
+anchors' unstable and negative-signature eigenvalues refined by inverse iteration, a cell inferred when they exhaust the
+certified bound on the negative index of the energy-Casimir Hessian, the Hamiltonian-Krein index theorem), and what
+the walks leave given further dense cells (about the predicted change, or in the middle). On this grid
 ${dense != null ? `${dense} of ${na.points} cells (${sig((100 * dense) / na.points, 3)} %) still needed the dense solve` : 'the share of dense cells was not recorded'}, each one
 ${secs(med(eig?.eigenvalues))} natively (case 5, the eigen-solve alone: faer's Householder reduction to Hessenberg form and LAPACK's double-shift
 QR sweeps, \`dlahqr\`, on one column-major buffer without accumulating the Schur vectors,
@@ -800,12 +802,14 @@ ${nc ? table(['N', 'k', 'theta0', 't_end', 'time', 'steps', 'energy error', 'max
   contiguous buffer, the orthogonal factor never formed (the verdict needs only T) and, for
   eigenvalues only, each sweep confined to the active window; backward stable (tested against
   nalgebra's eigenvalues and by each eigenvalue's backward error).
-- **Map columns of long chains** (\`src/analysis/map.rs\`, \`ColumnSweep\`): dense anchors every 32
-  cells; a gap between two anchors is inferred when their spectra match one to one and the
+- **Map columns of long chains** (\`src/analysis/map.rs\`, \`ColumnSweep\`): dense anchors every 128
+  cells; a gap of at most 32 cells between two anchors is inferred when their spectra match one to one and the
   certified sign of det A' (from the eigenvalues of the symmetric W, O(N) a cell) stays the
   anchors' at every cell; unstable eigenvalues followed by inverse iteration, and up to 4 gaps
   between frequencies on the axis that move by more than half their size verified at every cell
-  the same way (on the axis and apart); gaps that fail get dense cells about the predicted
+  the same way (on the axis and apart); other gaps walked cell by cell from their ends, a cell inferred where the
+  refined unstable and negative-signature eigenvalues exhaust the certified Hamiltonian-Krein index bound
+  (RELIABILITY.md section 7); what is left gets dense cells about the predicted
   change; every cell's verdict equal to the dense test's (tested on full grids and on columns of
   128 rows, N = 4 to 64).
 - **Boundaries by continuation in b** (\`boundary::continued_intervals\`): each end predicted from
