@@ -9,6 +9,7 @@
 //! * [`pencil`]: shifted solves and determinants of the Jacobian through its second-order
 //!   structure (one factorisation of size N + 1 instead of 2N);
 //! * [`map`]: stability maps over a `(b, k)` grid and boundary curves;
+//! * [`closed_form`]: the closed-form stability test of the maps of N = 2 and 3 links;
 //! * [`tracks`]: the boundary curves' intervals joined into the region's edges;
 //! * [`simulate`]: nonlinear simulation with an adaptive 8th-order integrator;
 //! * [`limit`]: the stable region as `N -> infinity`: `k_ref(N)`, the ladder of chains and its
@@ -18,6 +19,7 @@
 //!   state.
 
 pub mod boundary;
+pub mod closed_form;
 pub mod continuum;
 pub(crate) mod dop853;
 pub mod krein;

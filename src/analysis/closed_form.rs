@@ -1,0 +1,493 @@
+//! The closed-form stability test of the maps of N = 2 and N = 3 links.
+//!
+//! The structure of the spectrum gives a closed form ([`PolynomialColumn`]):
+//! `det(lambda I - A'(k)) = q(lambda^2; k)` with `q(mu) = mu^N + e2 mu^(N-1) + e4 mu^(N-2) +
+//! ...`, whose coefficients follow from the even power sums `p_2m = tr(A'^2m)` by Newton's
+//! identities (the odd ones vanish), and `A'^2 = S0 + k S1 + k^2 S2` makes every `p_2m` an
+//! explicit polynomial in `k`, expanded once per column (one `b`). A cell then costs a few
+//! dozen flops: it is stable iff the discriminant of `q` is >= 0 (all roots real) and all
+//! coefficients are >= 0 (then all roots are <= 0), to rounding.
+//! [`crate::map::stability_map`] uses it for every cell of N = 2 and 3.
+use crate::error::Result;
+use crate::linearize::StiffnessFamily;
+use crate::map::{Axis, StabilityMap, SweepStats, check_map_cost};
+use crate::params::Model;
+use crate::stability;
+use crate::stability::Verdict;
+use nalgebra::{Complex, DMatrix};
+
+/// Relative rounding allowance of the closed-form test: the power sums carry errors of about
+/// `dim * eps` relative to their own size, amplified by the cancellations of Newton's
+/// identities; 1e3 leaves a wide margin while still resolving growth rates of ~1e-6 |A'|.
+pub const POLYNOMIAL_TOLERANCE_FACTOR: f64 = 1e3;
+
+/// The closed-form stability test of one map column (one `b`) for N = 2 or 3.
+#[derive(Debug, Clone)]
+pub struct PolynomialColumn {
+    /// `p2(k)` coefficients of `k^0..k^2`.
+    p2: [f64; 3],
+    /// `p4(k)` coefficients of `k^0..k^4`.
+    p4: [f64; 5],
+    /// `p6(k)` coefficients of `k^0..k^6` (N = 3 only).
+    p6: [f64; 7],
+    links: usize,
+}
+
+fn poly(c: &[f64], k: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, &x| acc * k + x)
+}
+
+impl PolynomialColumn {
+    /// The column of `links` (2 or 3) links of aspect ratio `b`; `None` for other `links`.
+    pub fn new(links: usize, b: f64) -> Result<Option<Self>> {
+        Self::with_fluid(links, b, crate::params::Fluid::default())
+    }
+
+    /// The column of `links` (2 or 3) links of aspect ratio `b` in the fluid model `fluid`.
+    pub fn with_fluid(links: usize, b: f64, fluid: crate::params::Fluid) -> Result<Option<Self>> {
+        if !(2..=3).contains(&links) {
+            return Ok(None);
+        }
+        let fam = StiffnessFamily::new(&Model::uniform(links, b, 0.0)?.with_fluid(fluid)?)?;
+        let a0 = stability::reduce(&fam.jacobian_uniform(0.0));
+        let a1 = stability::reduce(&fam.jacobian_uniform(1.0)) - &a0;
+        let s = [&a0 * &a0, &a0 * &a1 + &a1 * &a0, &a1 * &a1];
+        let tr = |m: &DMatrix<f64>| m.trace();
+        // tr(x y) = sum x_ij y_ji, column by column without forming y^T (the same sums in the
+        // same order as `x.component_mul(&y.transpose()).sum()`).
+        let tr2 = |x: &DMatrix<f64>, y: &DMatrix<f64>| {
+            let mut acc = 0.0;
+            for j in 0..x.ncols() {
+                for i in 0..x.nrows() {
+                    acc += x[(i, j)] * y[(j, i)];
+                }
+            }
+            acc
+        };
+        let mut p2 = [0.0; 3];
+        let mut p4 = [0.0; 5];
+        let mut p6 = [0.0; 7];
+        for i in 0..3 {
+            p2[i] = tr(&s[i]);
+            for j in 0..3 {
+                p4[i + j] += tr2(&s[i], &s[j]);
+                if links == 3 {
+                    let sij = &s[i] * &s[j];
+                    for (l, sl) in s.iter().enumerate() {
+                        p6[i + j + l] += tr2(&sij, sl);
+                    }
+                }
+            }
+        }
+        Ok(Some(PolynomialColumn { p2, p4, p6, links }))
+    }
+
+    /// The verdict and growth rate at stiffness `k`.
+    ///
+    /// `q(mu) = mu^N + e2 mu^(N-1) + e4 mu^(N-2) [+ e6]` with `e2 = -p2 / 2`,
+    /// `e4 = (p2^2 / 2 - p4) / 4` and `e6 = -(e4 p2 + e2 p4 + p6) / 6` (Newton's identities);
+    /// the growth rate is `max Re sqrt(mu)` over its roots `mu = lambda^2`, counted where it
+    /// exceeds the rounding allowance `POLYNOMIAL_TOLERANCE_FACTOR * eps * (1 + |p2| / 2)`.
+    pub fn judge(&self, k: f64) -> (Verdict, f64) {
+        if self.links == 2 {
+            return self.judge_two(k);
+        }
+        let (p2, p4, e2, e4, s2, s4) = self.coefficients(k);
+        let tol = POLYNOMIAL_TOLERANCE_FACTOR * f64::EPSILON;
+        let mut roots = [Complex::new(0.0, 0.0); 3];
+        let count = {
+            let p6 = poly(&self.p6, k);
+            let e6 = -(e4 * p2 + e2 * p4 + p6) / 6.0;
+            let s6 = (s4 * p2.abs() + s2 * p4.abs() + p6.abs()) / 6.0;
+            // Clearly stable (all coefficients and the discriminant positive beyond rounding):
+            // no roots needed. Everything else goes through the roots.
+            let (b, c, d) = (e2, e4, e6);
+            let terms = [
+                18.0 * b * c * d,
+                -4.0 * b * b * b * d,
+                b * b * c * c,
+                -4.0 * c * c * c,
+                -27.0 * d * d,
+            ];
+            let disc: f64 = terms.iter().sum();
+            let disc_scale: f64 = terms.iter().map(|t| t.abs()).sum();
+            if disc > tol * disc_scale {
+                // Three distinct real roots beyond rounding: only the largest decides (a
+                // divergence if it is positive), found by Newton's method from above.
+                if b > tol * s2 && c > tol * s4 && d > tol * s6 {
+                    return (Verdict::Stable, 0.0);
+                }
+                roots[0] = Complex::new(largest_real_root(e2, e4, e6), 0.0);
+                1
+            } else {
+                roots = cubic_roots(e2, e4, e6, [s4, s6], tol);
+                3
+            }
+        };
+        judge_mu(&roots[..count], tol * (1.0 + s2))
+    }
+
+    /// N = 2: `q(mu) = mu^2 + e2 mu + e4`, its roots by the stable-sign formulas. The same
+    /// operations as the roots and [`judge_mu`] of the general path, so the same bits, with
+    /// what a case does not need left out: a stable cell (real roots, both `<= 0`: the
+    /// discriminant, `e2` and `e4` all `>= 0` after rounding) takes no square root of a root,
+    /// and a flutter one complex square root (its conjugate's has the same real part).
+    fn judge_two(&self, k: f64) -> (Verdict, f64) {
+        let (e2c, e4c, disc, floor) = self.two_link_cell(k);
+        if disc >= 0.0 {
+            if e2c >= 0.0 && e4c >= 0.0 {
+                return (Verdict::Stable, 0.0);
+            }
+            let r = disc.sqrt();
+            let q = -0.5 * (e2c + if e2c >= 0.0 { r } else { -r });
+            let (m1, m2) = if q != 0.0 {
+                (q, e4c / q)
+            } else {
+                (0.5 * r, -0.5 * r)
+            };
+            // Re sqrt(mu) of a real root: sqrt(mu) for mu > 0, else 0 (NaN never counts); the
+            // larger counts, as in judge_mu (no f64::max: a libm call in wasm).
+            let re_sqrt = |m: f64| if m > 0.0 { m.sqrt() } else { 0.0 };
+            let (g1, g2) = (re_sqrt(m1), re_sqrt(m2));
+            let g = if g2 > g1 { g2 } else { g1 };
+            if g > floor {
+                (Verdict::Divergence, g)
+            } else {
+                (Verdict::Stable, 0.0)
+            }
+        } else {
+            let im = 0.5 * (-disc).sqrt();
+            let g = Complex::new(-0.5 * e2c, im).sqrt().re.abs();
+            if g > floor {
+                (Verdict::Flutter, g)
+            } else {
+                (Verdict::Stable, 0.0)
+            }
+        }
+    }
+
+    /// `(p2, p4, e2, e4, s2, s4)` at stiffness `k`: the power sums, the first two coefficients
+    /// of `q(mu)` by Newton's identities (`e2 = -p2 / 2`, `e4 = (p2^2 / 2 - p4) / 4`) and their
+    /// scales (the magnitudes of the terms they were formed from).
+    fn coefficients(&self, k: f64) -> (f64, f64, f64, f64, f64, f64) {
+        let (p2, p4) = (poly(&self.p2, k), poly(&self.p4, k));
+        let s4 = 0.25 * (0.5 * p2 * p2 + p4.abs());
+        (
+            p2,
+            p4,
+            -0.5 * p2,
+            0.25 * (0.5 * p2 * p2 - p4),
+            0.5 * p2.abs(),
+            s4,
+        )
+    }
+
+    /// N = 2 at stiffness `k`: `(e2, e4, e2^2 - 4 e4, floor)`, the coefficients of `q(mu) =
+    /// mu^2 + e2 mu + e4` and its discriminant, each set to 0 where it is within the rounding
+    /// allowance of the terms it was formed from, and the growth-rate floor `tol (1 + |p2| / 2)`
+    /// below which a root counts as on the axis.
+    fn two_link_cell(&self, k: f64) -> (f64, f64, f64, f64) {
+        let (_, _, e2, e4, s2, s4) = self.coefficients(k);
+        let tol = POLYNOMIAL_TOLERANCE_FACTOR * f64::EPSILON;
+        let disc = e2 * e2 - 4.0 * e4;
+        let disc_scale = e2 * e2 + 4.0 * s4;
+        let clean = |x: f64, scale: f64| if x.abs() <= tol * scale { 0.0 } else { x };
+        let floor = tol * (1.0 + s2);
+        (clean(e2, s2), clean(e4, s4), clean(disc, disc_scale), floor)
+    }
+}
+
+/// The largest root of `mu^3 + e2 mu^2 + e4 mu + e6` when all three roots are real, by
+/// Newton's method from an upper bound: to the right of the largest root the cubic is
+/// increasing and convex when every root is real, so the iterates decrease monotonically to it,
+/// and the iteration stops when they cease to decrease. No trigonometry, no allocation.
+///
+/// The start is Samuelson's bound: real roots with mean `m = -e2 / 3` and variance
+/// `s^2 = (e2^2 - 2 e4) / 3 - m^2` all lie within `m +- sqrt(2) s`, so the largest is at most
+/// `-e2 / 3 + (2 / 3) sqrt(e2^2 - 3 e4)`, raised by a margin far above its rounding. That is
+/// usually within a few percent of the root, where Newton's method is already in its quadratic
+/// regime. Should rounding leave it short of the root (the cubic not positive, increasing and
+/// convex there), the start is Fujiwara's bound `2 max(|e2|, |e4|^(1/2), (|e6| / 2)^(1/3))`.
+fn largest_real_root(e2: f64, e4: f64, e6: f64) -> f64 {
+    let f = |x: f64| ((x + e2) * x + e4) * x + e6;
+    let df = |x: f64| (3.0 * x + 2.0 * e2) * x + e4;
+    let spread = e2 * e2 - 3.0 * e4;
+    let samuelson = -e2 / 3.0 + (2.0 / 3.0) * spread.max(0.0).sqrt();
+    let margin = 1e-9 * (e2.abs() + e4.abs().sqrt()) + f64::MIN_POSITIVE;
+    let start = samuelson + margin;
+    let mut x = if spread >= 0.0 && f(start) > 0.0 && df(start) > 0.0 && 3.0 * start + e2 > 0.0 {
+        start
+    } else {
+        // Fujiwara's bound; the cube root only where that term is the largest.
+        let m = e2.abs().max(e4.abs().sqrt());
+        let t = 0.5 * e6.abs();
+        2.0 * if t > m * m * m { t.cbrt() } else { m }
+    };
+    for _ in 0..CUBIC_NEWTON_MAX_ITERATIONS {
+        let d = df(x);
+        if d <= 0.0 {
+            break;
+        }
+        let next = x - f(x) / d;
+        // Stop when the iterates cease to decrease (or turn NaN).
+        if next.partial_cmp(&x) != Some(std::cmp::Ordering::Less) {
+            break;
+        }
+        x = next;
+    }
+    x
+}
+
+/// Cap on the Newton steps of the largest-root search of the N = 3 closed form. Far to the
+/// right of every root each step removes about a third of the distance, so reaching the quadratic regime from Fujiwara's
+/// bound takes about `log(bound / spread) / log 1.5` steps (a few tens at most for the ranges
+/// of [`crate::params::limits`]) and full precision ~5 more; the cap is never reached in
+/// practice, and an iterate stopped by it is still an upper bound of the root.
+pub const CUBIC_NEWTON_MAX_ITERATIONS: usize = 100;
+
+/// Roots of `mu^3 + e2 mu^2 + e4 mu + e6`: real ones by the closed form polished with Newton's
+/// method, a complex pair by deflation. Complex pairs whose imaginary part is within rounding of
+/// zero (judged through the discriminant) are returned as real.
+fn cubic_roots(e2: f64, e4: f64, e6: f64, scales: [f64; 2], tol: f64) -> [Complex<f64>; 3] {
+    let f = |x: f64| ((x + e2) * x + e4) * x + e6;
+    let df = |x: f64| (3.0 * x + 2.0 * e2) * x + e4;
+    let polish = |mut x: f64| {
+        for _ in 0..3 {
+            let d = df(x);
+            if d == 0.0 {
+                break;
+            }
+            x -= f(x) / d;
+        }
+        x
+    };
+    // The root of largest magnitude is the best conditioned for deflation.
+    let r = roots::find_roots_cubic(1.0, e2, e4, e6)
+        .as_ref()
+        .iter()
+        .map(|&x| polish(x))
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .unwrap_or(0.0);
+    // mu^2 + (e2 + r) mu + (e4 + r (e2 + r)) = 0 holds the other two.
+    let b1 = e2 + r;
+    let c1 = if r.abs() > 1.0 { -e6 / r } else { e4 + r * b1 };
+    let disc = b1 * b1 - 4.0 * c1;
+    let disc_scale = b1 * b1 + 4.0 * (scales[0] + scales[1] / r.abs().max(1.0));
+    let first = Complex::new(r, 0.0);
+    if disc >= -tol * disc_scale {
+        let s = disc.max(0.0).sqrt();
+        [
+            first,
+            Complex::new(0.5 * (-b1 + s), 0.0),
+            Complex::new(0.5 * (-b1 - s), 0.0),
+        ]
+    } else {
+        let im = 0.5 * (-disc).sqrt();
+        [
+            first,
+            Complex::new(-0.5 * b1, im),
+            Complex::new(-0.5 * b1, -im),
+        ]
+    }
+}
+
+/// Verdict and growth rate from the roots `mu = lambda^2` of `q`: the growth rate is
+/// `max Re sqrt(mu)`; a real positive `mu` is a divergence, a complex one a flutter.
+fn judge_mu(mu: &[Complex<f64>], tol: f64) -> (Verdict, f64) {
+    let mut growth = 0.0;
+    let mut verdict = Verdict::Stable;
+    for z in mu {
+        // Re sqrt(mu) vanishes for real mu <= 0 (an imaginary pair).
+        let g = z.sqrt().re.abs();
+        let real = z.im == 0.0;
+        if g > tol && g > growth {
+            growth = g;
+            verdict = if real {
+                Verdict::Divergence
+            } else {
+                Verdict::Flutter
+            };
+        }
+    }
+    (verdict, growth)
+}
+
+/// The map of N = 2 or 3 links by the closed form of [`PolynomialColumn`] (`None` for other
+/// N): one column object per `b`, then the cells row by row (`k` outer, `b` inner), so that
+/// both arrays are written in their own order, front to back. Each cell is
+/// [`PolynomialColumn::judge`], so the map is the same bit for bit in any order.
+pub(crate) fn closed_form_map(
+    links: usize,
+    b: &Axis,
+    k: &Axis,
+    fluid: crate::params::Fluid,
+) -> Result<Option<(StabilityMap, SweepStats)>> {
+    if !(2..=3).contains(&links) {
+        return Ok(None);
+    }
+    check_map_cost(links, b, k)?;
+    let mut columns = Vec::with_capacity(b.count);
+    for ib in 0..b.count {
+        match PolynomialColumn::with_fluid(links, b.value(ib), fluid)? {
+            Some(col) => columns.push(col),
+            None => return Ok(None),
+        }
+    }
+    let ks = k.values();
+    let cells = b.count * k.count;
+    let mut growth_rate = Vec::with_capacity(cells);
+    let mut verdict = Vec::with_capacity(cells);
+    for &kv in &ks {
+        for col in &columns {
+            let (v, g) = col.judge(kv);
+            verdict.push(v);
+            growth_rate.push(g);
+        }
+    }
+    let stats = SweepStats {
+        closed_form: cells,
+        ..SweepStats::default()
+    };
+    let map = StabilityMap {
+        b: b.values(),
+        k: ks,
+        growth_rate,
+        verdict,
+    };
+    Ok(Some((map, stats)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::boundary::KLine;
+    use crate::map::stability_map_in;
+
+    /// The N = 2 closed form as it was first written (both roots, each through its complex
+    /// square root and `judge_mu`): the oracle of `judge_two`, which must give the same bits.
+    fn judge_two_by_roots(col: &PolynomialColumn, k: f64) -> (Verdict, f64) {
+        let (e2c, e4c, disc, floor) = col.two_link_cell(k);
+        let roots = if disc >= 0.0 {
+            let r = disc.sqrt();
+            let q = -0.5 * (e2c + if e2c >= 0.0 { r } else { -r });
+            let (m1, m2) = if q != 0.0 {
+                (q, e4c / q)
+            } else {
+                (0.5 * r, -0.5 * r)
+            };
+            [Complex::new(m1, 0.0), Complex::new(m2, 0.0)]
+        } else {
+            let im = 0.5 * (-disc).sqrt();
+            [Complex::new(-0.5 * e2c, im), Complex::new(-0.5 * e2c, -im)]
+        };
+        judge_mu(&roots, floor)
+    }
+
+    #[test]
+    fn two_links_closed_form_is_the_root_by_root_test_bit_for_bit() {
+        let mut seen = [0usize; 3];
+        // The benchmark's range and beyond it (a flutter region at low k, divergence beyond
+        // the stable window), the edges of every region included.
+        for ib in 0..300 {
+            let b = 0.01 + (1.5 - 0.01) * ib as f64 / 299.0;
+            let col = PolynomialColumn::new(2, b).unwrap().unwrap();
+            for ik in 0..2000 {
+                let k = 6.0 * ik as f64 / 1999.0;
+                let (v, g) = col.judge(k);
+                let (v0, g0) = judge_two_by_roots(&col, k);
+                assert_eq!(v, v0, "b={b} k={k}");
+                assert_eq!(g.to_bits(), g0.to_bits(), "b={b} k={k}: {g} vs {g0}");
+                seen[v.code() as usize] += 1;
+            }
+        }
+        // Every kind of cell was compared.
+        assert!(seen.iter().all(|&n| n > 10_000), "{seen:?}");
+    }
+
+    #[test]
+    fn closed_form_maps_are_their_columns_cell_by_cell() {
+        for (links, fluid) in [
+            (2, crate::params::Fluid::default()),
+            (3, crate::params::Fluid::default()),
+            (
+                2,
+                crate::params::Fluid {
+                    hydro: crate::params::Hydro::Coupled,
+                    gap: 0.1,
+                },
+            ),
+        ] {
+            let b = Axis::b(0.15, 1.4, 7).unwrap();
+            let k = Axis::k(0.0, 3.0, 11).unwrap();
+            let m = stability_map_in(links, &b, &k, fluid).unwrap();
+            assert_eq!((m.b.len(), m.k.len()), (7, 11));
+            for ib in 0..7 {
+                let col = PolynomialColumn::with_fluid(links, m.b[ib], fluid)
+                    .unwrap()
+                    .unwrap();
+                for ik in 0..11 {
+                    let (v, g) = col.judge(m.k[ik]);
+                    assert_eq!(m.verdict[ik * 7 + ib], v, "N={links} ib={ib} ik={ik}");
+                    assert_eq!(m.growth_rate[ik * 7 + ib].to_bits(), g.to_bits());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn closed_form_agrees_with_the_eigensolver_away_from_boundaries() {
+        let mut compared = 0;
+        for links in [2, 3] {
+            for ib in 0..25 {
+                let b = 0.03 + 0.06 * ib as f64;
+                let col = PolynomialColumn::new(links, b).unwrap().unwrap();
+                let line = KLine::new(links, b).unwrap();
+                for ik in 0..60 {
+                    let k = 0.01 + 0.05 * ik as f64;
+                    let (v1, g1) = col.judge(k);
+                    let (v2, g2) = line.judge(k).unwrap();
+                    // Within 1e-4 of a boundary the two tests may legitimately disagree.
+                    let near = [k * (1.0 - 1e-4), k * (1.0 + 1e-4)]
+                        .iter()
+                        .any(|&kk| line.judge(kk).unwrap().0 != v2);
+                    if near {
+                        continue;
+                    }
+                    assert_eq!(v1, v2, "N={links} b={b} k={k}: {g1} vs {g2}");
+                    assert!(
+                        (g1 - g2).abs() < 1e-8 * (1.0 + g2),
+                        "N={links} b={b} k={k}: {g1} vs {g2}"
+                    );
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 2500, "{compared}");
+    }
+
+    #[test]
+    fn largest_real_root_of_cubics_with_known_roots() {
+        // mu^3 + e2 mu^2 + e4 mu + e6 = (mu - r1)(mu - r2)(mu - r3), spreads from clustered
+        // roots to ones six orders apart, of either sign.
+        let mut checked = 0;
+        for (i, r1) in [-3.0, -1.0, -1e-3, 0.0, 2e-4, 0.5].into_iter().enumerate() {
+            for r2 in [-2.5, -0.7, 1e-6, 0.3] {
+                for r3 in [-0.2, 0.1, 1.0, 250.0] {
+                    let (r1, r2, r3) = (r1 * (1.0 + 0.01 * i as f64), r2, r3);
+                    let e2 = -(r1 + r2 + r3);
+                    let e4 = r1 * r2 + r1 * r3 + r2 * r3;
+                    let e6 = -r1 * r2 * r3;
+                    let top = r1.max(r2).max(r3);
+                    let scale = r1.abs() + r2.abs() + r3.abs();
+                    let x = largest_real_root(e2, e4, e6);
+                    assert!(
+                        (x - top).abs() <= 1e-12 * scale,
+                        "roots {r1}, {r2}, {r3}: {x} vs {top}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 96);
+    }
+}
