@@ -6,7 +6,7 @@
 //                      instead of one per module); www/env.js stays apart, index.html runs it
 //                      first. scripts/serve.mjs rebuilds it whenever a module is newer.
 //   dist/              a static site any host can serve: index.html, www/ (page.bundle.js,
-//                      env.js, worker.js, theme.css, views.css, style.css, favicon.svg), www/pkg/ (linkfish.js,
+//                      env.js, worker.js, format.js, theme.css, views.css, style.css, favicon.svg), www/pkg/ (linkfish.js,
 //                      linkfish_bg.wasm), www/vendor/
 //   dist/linkfish.html one self-contained file that also works opened from disk (file://):
 //                      every script and stylesheet inline, the wasm inline as base64
@@ -209,8 +209,9 @@ function copyTree(rel, filter = () => true) {
   }
 }
 
-/** The files of www/ that the static site loads (the page's modules are in its bundle). */
-const SITE_FILES = [basename(PAGE_BUNDLE), 'env.js', 'worker.js', 'theme.css', 'views.css', 'style.css', 'favicon.svg'];
+/** The files of www/ that the static site loads (the page's modules are in its bundle; the
+ * worker imports format.js). */
+const SITE_FILES = [basename(PAGE_BUNDLE), 'env.js', 'worker.js', 'format.js', 'theme.css', 'views.css', 'style.css', 'favicon.svg'];
 
 function site() {
   rmSync(dist, { recursive: true, force: true });

@@ -9,6 +9,7 @@
 //   css        uPlot's stylesheet, theme.css, views.css and the element's, for its shadow root
 //   keys       the element's attributes, the core's embedKeys() when it was built
 // and pool.js reaches the workers through this module, as the site's through env.js.
+import { messageOf } from './format.js';
 
 export const BUILD = LINKFISH_EMBED.build;
 
@@ -33,7 +34,7 @@ async function wasmBytes() {
   try {
     res = await fetch(url);
   } catch (err) {
-    throw new Error(`cannot load ${url}: ${err instanceof Error ? err.message : String(err)} (opened from disk? use linkfish-view.inline.js, which carries the wasm)`);
+    throw new Error(`cannot load ${url}: ${messageOf(err)} (opened from disk? use linkfish-view.inline.js, which carries the wasm)`);
   }
   if (!res.ok) throw new Error(`cannot load the WebAssembly module (HTTP ${res.status} for ${url}): copy linkfish_bg.wasm next to linkfish-view.js`);
   return res.arrayBuffer();

@@ -4,36 +4,28 @@
 //   page -> worker  {id, op, args}                               one call
 //   worker -> page  {id, ok: true, result} | {id, ok: false, message}
 //   worker -> page  {type: 'ready'}                              once the wasm has started
-//   worker -> page  {type: 'init-error', message}                if the wasm cannot start
+//   worker -> page  {type: 'init-error', message}                if the wasm cannot start (or a
+//                                                                call came before it did)
 // Typed arrays of results are transferred, not copied.
-import {
-  initSync,
-  continuumBoundaries,
-  continuumLimit,
-  edgeInB,
-  eigenSweep,
-  kappaRegion,
-  simulate,
-  stabilityBoundaries,
-  stabilityMap,
-} from './pkg/linkfish.js';
+import { messageOf } from './format.js';
+import * as core from './pkg/linkfish.js';
 
 let ready = false;
 let initError = null;
 
 const OPS = {
-  map: (args) => stabilityMap(args),
-  boundaries: (args) => stabilityBoundaries(args),
+  map: core.stabilityMap,
+  boundaries: core.stabilityBoundaries,
   // The spectra along k and, with kMax, the stable intervals: one model (one coupled
   // added-mass expansion) for both.
-  sweep: (args) => eigenSweep(args),
+  sweep: core.eigenSweep,
   // The core's trajectory object, landmarks of the drawing included.
-  simulate: (args) => simulate(args),
-  continuumBoundaries: (args) => continuumBoundaries(args),
-  continuumLimit: (args) => continuumLimit(args),
-  kappaRegion: (args) => kappaRegion(args),
+  simulate: core.simulate,
+  continuumBoundaries: core.continuumBoundaries,
+  continuumLimit: core.continuumLimit,
+  kappaRegion: core.kappaRegion,
   // The end of a stable region between two values of b at a fixed k (the core's bisection).
-  edgeInB: (args) => ({ b: edgeInB(args) }),
+  edgeInB: (args) => ({ b: core.edgeInB(args) }),
 };
 
 function transferables(result) {
@@ -48,18 +40,18 @@ self.onmessage = (event) => {
   const msg = event.data;
   if (msg && msg.type === 'init') {
     try {
-      initSync({ module: msg.wasm });
+      core.initSync({ module: msg.wasm });
       ready = true;
       self.postMessage({ type: 'ready' });
     } catch (err) {
-      initError = err instanceof Error ? err.message : String(err);
+      initError = messageOf(err);
       self.postMessage({ type: 'init-error', message: initError });
     }
     return;
   }
   const { id, op, args } = msg ?? {};
   if (!ready) {
-    self.postMessage({ id, ok: false, message: `the worker's WebAssembly did not start: ${initError ?? 'no init message'}` });
+    self.postMessage({ type: 'init-error', message: initError ?? 'no init message' });
     return;
   }
   const fn = OPS[op];
@@ -73,6 +65,6 @@ self.onmessage = (event) => {
     result.elapsed = performance.now() - started;
     self.postMessage({ id, ok: true, result }, transferables(result));
   } catch (err) {
-    self.postMessage({ id, ok: false, message: err instanceof Error ? err.message : String(err) });
+    self.postMessage({ id, ok: false, message: messageOf(err) });
   }
 };
