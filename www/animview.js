@@ -18,14 +18,7 @@ export class AnimationView {
    * animation started or stopped.
    */
   constructor({ canvas, timeEl, scrub, playBtn, backBtn, stepBtn, resetBtn, rate, warnEl, infoEl, onTime, onPlaying }) {
-    this.onPlaying = onPlaying;
-    this.canvas = canvas;
-    this.timeEl = timeEl;
-    this.scrub = scrub;
-    this.playBtn = playBtn;
-    this.warnEl = warnEl;
-    this.infoEl = infoEl;
-    this.onTime = onTime;
+    Object.assign(this, { canvas, timeEl, scrub, playBtn, warnEl, infoEl, onTime, onPlaying });
     this.run = null;
     this.b = 0.2;
     this.index = 0;

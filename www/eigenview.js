@@ -22,10 +22,7 @@ export function sweepSeries(sweep) {
 
 export class EigenView {
   constructor({ reEl, imEl, planeEl, noteEl }) {
-    this.reEl = reEl;
-    this.imEl = imEl;
-    this.planeEl = planeEl;
-    this.noteEl = noteEl;
+    Object.assign(this, { reEl, imEl, planeEl, noteEl });
     this.sweep = null;
     this.series = null;
     this.k = NaN;

@@ -12,10 +12,7 @@ export class EnergyView {
    * click on the plot at time `t`.
    */
   constructor({ plotEl, legendEl, noteEl, onSeek }) {
-    this.plotEl = plotEl;
-    this.legendEl = legendEl;
-    this.noteEl = noteEl;
-    this.onSeek = onSeek;
+    Object.assign(this, { plotEl, legendEl, noteEl, onSeek });
     this.run = null;
     this.label = '';
     this.comparisons = [];

@@ -6,6 +6,7 @@
 // curves in data coordinates.
 import { axisStyle, css, fitWidth, newPlot, theme } from './colors.js';
 import { fmt, h, messageOf, pairs, showStatus, widthOf } from './format.js';
+import { tracksOf } from './maprender.js';
 import { Cancelled } from './pool.js';
 import { Progress } from './progress.js';
 
@@ -15,32 +16,18 @@ const PAGE_N_MAX = 32;
 export class LimitView {
   /**
    * `runner`: a client of the shared pool (`run(op, args)`, `cancel()`); `core`: the wasm API
-   * on this thread (kRef, viewLinks, viewColumns); `onPick(b, kappa)`: a click in the plot;
+   * on this thread (kRef, kMark, limitPick, viewLinks, viewColumns, the kappa axis of its
+   * limits(), the chain colours of its defaults()); `onPick(b, kappa)`: a click in the plot;
    * `onStart()`, `onReady()`: a computation starts, everything is drawn.
    */
   constructor({ plotEl, statusEl, legendEl, readoutEl, runner, core, onPick, onStart = () => {}, onReady = () => {} }) {
-    this.onStart = onStart;
-    this.onReady = onReady;
-    this.plotEl = plotEl;
-    this.statusEl = statusEl;
-    this.legendEl = legendEl;
-    this.readoutEl = readoutEl;
-    this.runner = runner;
+    Object.assign(this, { plotEl, statusEl, legendEl, readoutEl, runner, core, onPick, onStart, onReady });
     this.bar = new Progress(statusEl, 'Progress of the long-chains view');
-    this.kRef = (links) => core.kRef({ links });
-    /** The k the current point marks (the core's kMark: the mean of per-joint values). */
-    this.kMarkOf = (s) => core.kMark(s) ?? NaN;
-    /** The k a click at (b, kappa) sets in state `s` (the core's limitPick; null for one link). */
-    this.pickedK = (s, b, kappa) => core.limitPick(s, b, kappa).k ?? null;
-    this.viewColumns = (links) => core.viewColumns({ links });
     /** The kappa axis (the core's, the figures'). */
     this.kappaAxis = [0, core.limits().kappaAxisMax];
-    /** A region's boundary columns joined into its edges by the core, as the map's. */
-    this.tracksOf = (res) => core.boundaryTracks(res.b, res.counts, res.intervals);
     /** The chains always shown (the current N is added). */
     this.viewLinks = Array.from(core.viewLinks());
     this.chainPalette = core.defaults().chainPalette;
-    this.onPick = onPick;
     this.curves = new Map(); // N -> the tracks of its region in kappa (boundaryTracks)
     this.continuum = null;
     this.limit = null;
@@ -76,14 +63,11 @@ export class LimitView {
     return css(this.chainPalette[i >= 0 ? i : this.chainPalette.length - 1]);
   }
 
-  bRange(s) {
-    return [s.bRange[0], s.bRange[1]];
-  }
-
   /** Follows the page state: recomputes what changed (N, the b range, b), redraws the marker. */
   setState(s, { force = false } = {}) {
     this.state = s;
-    this.kMark = this.kMarkOf(s);
+    // The k the current point marks (the core's: the mean of per-joint values).
+    this.kMark = this.core.kMark(s) ?? NaN;
     if (!this.u) this.build();
     const key = `${s.links}|${s.bRange.join(',')}`;
     const limitKey = `${s.b}`;
@@ -97,7 +81,7 @@ export class LimitView {
   }
 
   async compute(s, everything) {
-    const [b0, b1] = this.bRange(s);
+    const [b0, b1] = s.bRange;
     const started = performance.now();
     this.onStart();
     this.bar.start();
@@ -106,15 +90,15 @@ export class LimitView {
         this.curves = new Map();
         this.continuum = null;
         this.say('Computing the continuum model…');
-        const cont = await this.runner.run('continuumBoundaries', { b: [b0, b1, this.viewColumns(2)] });
+        const cont = await this.runner.run('continuumBoundaries', { b: [b0, b1, this.core.viewColumns({ links: 2 })] });
         if (s !== this.state) return;
-        this.continuum = this.tracksOf(cont);
+        this.continuum = tracksOf(this.core, cont);
         this.u?.redraw(false);
         for (const n of this.ns(s.links)) {
           this.say(`Computing the stable region of N = ${n}…`);
-          const res = await this.runner.run('kappaRegion', { links: n, b: [b0, b1, this.viewColumns(n)] });
+          const res = await this.runner.run('kappaRegion', { links: n, b: [b0, b1, this.core.viewColumns({ links: n })] });
           if (s !== this.state) return;
-          this.curves.set(n, this.tracksOf(res));
+          this.curves.set(n, tracksOf(this.core, res));
           this.u?.redraw(false);
         }
       }
@@ -158,7 +142,7 @@ export class LimitView {
     const opts = {
       height: 320,
       scales: {
-        x: { time: false, auto: false, range: () => (this.state ? this.bRange(this.state) : [0, 1]) },
+        x: { time: false, auto: false, range: () => (this.state ? this.state.bRange : [0, 1]) },
         y: { auto: false, range: () => this.kappaAxis },
       },
       axes: [
@@ -197,7 +181,8 @@ export class LimitView {
     }
     const b = u.posToVal(left, 'x');
     const kappa = u.posToVal(top, 'y');
-    const picked = this.state ? this.pickedK(this.state, b, kappa) : null;
+    // The k a click there sets (the core's limitPick; none for one link).
+    const picked = this.state ? (this.core.limitPick(this.state, b, kappa).k ?? null) : null;
     const k = picked !== null ? ` (k = ${fmt(Number(picked), 5)} for N = ${this.state.links})` : '';
     this.readoutEl.textContent = `b = ${fmt(b, 4)}, κ = ${fmt(kappa, 4)}${k}`;
   }
@@ -268,7 +253,7 @@ export class LimitView {
     }
     // The current point (b, k / k_ref(N)).
     if (this.state && current >= 2) {
-      const kappa = this.kMark / this.kRef(current);
+      const kappa = this.kMark / this.core.kRef({ links: current });
       const [x, y] = this.px(u, this.state.b, Math.min(kappa, this.kappaAxis[1]));
       ctx.strokeStyle = th.fg;
       ctx.lineWidth = 2 * dpr;

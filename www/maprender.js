@@ -61,6 +61,9 @@ function raster(level) {
   return { canvas, gMax };
 }
 
+/** Boundary columns (stabilityBoundaries' or kappaRegion's {b, counts, intervals}) joined into the region's edges by the core. */
+export const tracksOf = (core, res) => core.boundaryTracks(res.b, res.counts, res.intervals);
+
 export class MapRenderer {
   /**
    * `plotEl`: the plot's container; `hoverEl`, `legendEl`, `statusEl`: the readout, the legend
@@ -71,22 +74,15 @@ export class MapRenderer {
    * until the first `setFrame` its frame is the unit square, with nothing drawn in it.
    */
   constructor({ plotEl, hoverEl, legendEl, statusEl, describe, onPick, core }) {
-    const [links, bRange, kRange] = [0, [0, 1], [0, 1]];
-    this.core = core;
-    this.plotEl = plotEl;
-    this.hoverEl = hoverEl;
-    this.legendEl = legendEl;
-    this.statusEl = statusEl;
-    this.describe = describe;
-    this.onPick = onPick;
-    this.links = links;
-    this.bRange = bRange.slice();
-    this.kRange = kRange.slice();
+    Object.assign(this, { plotEl, hoverEl, legendEl, statusEl, describe, onPick, core });
+    this.links = 0;
+    this.bRange = [0, 1];
+    this.kRange = [0, 1];
     this.point = null; // {b, k, perJoint}
     this.level = null; // {nb, nk, b, k, growth, verdict, range, canvas, gMax}
-    this.columns = [];
+    this.columnB = []; // the b of each boundary column
     this.tracks = [];
-    this.kMaxSearched = kRange[1];
+    this.kMaxSearched = this.kRange[1];
     this.contour = null; // a level whose cells' edges are drawn when there are no tracks
     this.dragging = false;
     this.u = null;
@@ -199,14 +195,14 @@ export class MapRenderer {
   }
 
   /**
-   * The stable region's edges: boundary columns [{b, intervals}] searched up to `kMax`; drawn
-   * now, or with the next redraw (`redraw: false`: the caller adds to them first).
+   * The stable region's edges: boundary columns (stabilityBoundaries' {b, counts, intervals})
+   * searched up to `kMax`; drawn now, or with the next redraw (`redraw: false`: the caller adds
+   * to them first).
    */
   setBoundaries(columns, kMax, { redraw = true } = {}) {
-    this.columns = columns;
+    this.columnB = Array.from(columns.b);
     this.kMaxSearched = kMax;
-    // The core joins the columns' intervals into the region's edges.
-    this.tracks = this.core.boundaryTracks(columns.map((c) => c.b), columns.map((c) => c.intervals.length), columns.flatMap((c) => c.intervals.flat()));
+    this.tracks = tracksOf(this.core, columns);
     if (redraw) this.redraw();
   }
 
@@ -218,7 +214,7 @@ export class MapRenderer {
 
   /** Forgets the edges of the previous map. */
   clearEdges() {
-    this.columns = [];
+    this.columnB = [];
     this.tracks = [];
     this.contour = null;
   }
@@ -342,7 +338,7 @@ export class MapRenderer {
       ctx.lineTo(X(p.b), Y(p.hi));
       ctx.stroke();
     };
-    const last = this.columns.length - 1;
+    const last = this.columnB.length - 1;
     for (const t of this.tracks) {
       // Extend the edges to the located ends of the track in b (see MapView.locateTrackEnds).
       const pts = t.points.slice();

@@ -18,7 +18,6 @@
 // progress bar appears when anything takes longer than half a second; a new N, new ranges or a
 // new fluid model cancel the work in flight.
 import { describePoint, fluidOf } from './describe.js';
-import { boundaryColumns } from './edges.js';
 import { afterPaint, debounce, messageOf, uniform } from './format.js';
 import { MapRenderer } from './maprender.js';
 import { Progress } from './progress.js';
@@ -139,8 +138,8 @@ export function refinedGrid({ want, current, rows, msPerColumn, workers, budget 
   return null;
 }
 
-/** An empty level of nb x nk cells over the ranges `bRange`, `kRange`, filled by `putColumns`. */
-function newLevel(bRange, kRange, nb, nk) {
+/** An empty level of nb x nk cells over the ranges of `frame` (the renderer's), filled by `putColumns`. */
+function newLevel({ bRange, kRange }, nb, nk) {
   return {
     nb,
     nk,
@@ -205,19 +204,12 @@ export class MapView {
    */
   constructor({ plotEl, hoverEl, statusEl, legendEl, pool, onPick, onReady, onStart, core }) {
     // The hover line: the core's verdict at (b, k) for the map's N and fluid.
-    const describe = (b, k) => describePoint(core, this.links, b, k, this.fluid);
+    const describe = (b, k) => describePoint(core, this.render.links, b, k, this.fluid);
     this.render = new MapRenderer({ plotEl, hoverEl, legendEl, statusEl, describe, onPick, core });
-    this.plotEl = plotEl;
-    this.pool = pool;
-    this.core = core;
+    Object.assign(this, { plotEl, pool, core, onStart, onReady });
     this.limitsCache = null;
-    this.onStart = onStart;
-    this.onReady = onReady;
-    // Until the first state: the renderer's frame.
-    this.links = this.render.links;
-    this.bRange = this.render.bRange.slice();
-    this.kRange = this.render.kRange.slice();
-    this.kMax = this.kRange[1];
+    // N and the ranges are the renderer's frame (until the first state, the unit square).
+    this.kMax = this.render.kRange[1];
     this.fluid = {};
     this.computed = null; // key of the last started computation
     this.fullSize = null;
@@ -248,13 +240,10 @@ export class MapView {
 
   /** Applies the page state; starts a new computation when N, the ranges or the fluid changed. */
   setState(state) {
-    this.links = state.links;
-    this.bRange = state.bRange.slice();
-    this.kRange = state.kRange.slice();
     // The upper end of the interval searches of the edges (the core's, as the sweep's).
     this.kMax = this.core.sweepGrid(state).kMax;
     this.fluid = fluidOf(this.core, state);
-    this.render.setFrame(this.links, this.bRange, this.kRange);
+    this.render.setFrame(state.links, state.bRange, state.kRange);
     this.render.setPoint({ b: state.b, k: this.core.kMark(state) ?? NaN, perJoint: !uniform(state.k) });
     this.compute();
   }
@@ -270,7 +259,7 @@ export class MapView {
   }
 
   async compute(force = false) {
-    const key = JSON.stringify([this.links, this.bRange, this.kRange, this.fluid]);
+    const key = JSON.stringify([this.render.links, this.render.bRange, this.render.kRange, this.fluid]);
     if (!force && key === this.computed) return;
     this.computed = key;
     this.pool.cancel();
@@ -279,14 +268,14 @@ export class MapView {
     // Set again by a long chain's map (computeBudgeted) only.
     delete this.plotEl.dataset.mapProjected;
     this.onStart?.();
-    if (this.links < 2) {
+    if (this.render.links < 2) {
       this.computeOneLink();
       return;
     }
     this.plotEl.dataset.mapStatus = 'computing';
     this.bar.start();
     try {
-      if (this.links <= 3) await this.computeFull();
+      if (this.render.links <= 3) await this.computeFull();
       else await this.computeBudgeted();
     } catch (err) {
       if (!(err instanceof Cancelled)) this.failed(err);
@@ -296,7 +285,7 @@ export class MapView {
   /** One rigid ellipse: no joint, so k plays no role; the verdict depends on b alone. */
   computeOneLink() {
     try {
-      const level = newLevel(this.bRange, this.kRange, this.render.fullGrid().nb, 1);
+      const level = newLevel(this.render, this.render.fullGrid().nb, 1);
       level.b.forEach((b, i) => {
         const r = this.core.eigen({ links: 1, b });
         level.growth[i] = r.growthRate;
@@ -317,7 +306,7 @@ export class MapView {
    * the workers, so that an animation running meanwhile keeps its frame rate.
    */
   async computeFull() {
-    const links = this.links;
+    const links = this.render.links;
     const want = this.render.fullGrid();
     const direct = !this.directUsed && !this.fluid.hydro;
     this.directUsed = true;
@@ -349,15 +338,15 @@ export class MapView {
    * refinements.
    */
   async computeBudgeted() {
-    const links = this.links;
+    const links = this.render.links;
     const key = this.computed;
     const workers = this.pool.size;
     const started = performance.now();
     const want = this.render.fullGrid();
     const kMax = this.kMax;
     const plan = firstLevels(want);
-    const coarse = newLevel(this.bRange, this.kRange, plan.coarse, plan.rows);
-    let full = newLevel(this.bRange, this.kRange, plan.columns, plan.rows);
+    const coarse = newLevel(this.render, plan.coarse, plan.rows);
+    let full = newLevel(this.render, plan.columns, plan.rows);
     const total = plan.columns;
     let readyAt = null;
     const ended = [];
@@ -412,7 +401,7 @@ export class MapView {
       const size = refinedGrid({ want, current: full, rows: full.nk, msPerColumn: msPerColumnOf(tasks), workers, budget: REFINE_BUDGET_MS });
       if (!size) break;
       this.bar.start();
-      const next = newLevel(this.bRange, this.kRange, size.nb, size.nk);
+      const next = newLevel(this.render, size.nb, size.nk);
       tasks = [];
       await this.runColumns(links, next, [[0, 1, size.nb]], (task) => {
         tasks.push(task);
@@ -447,9 +436,8 @@ export class MapView {
 
   /** The edges by continuation in b at `count` columns, drawn once their tracks' ends are located. */
   async drawBoundaries(links, count, kMax) {
-    const bnd = await this.runBoundaries(links, count, kMax);
     // Drawn once, with the ends of their tracks located (one redraw of the plot less).
-    this.render.setBoundaries(bnd.columns, kMax, { redraw: false });
+    this.render.setBoundaries(await this.runBoundaries(links, count, kMax), kMax, { redraw: false });
     await this.locateTrackEnds(links);
   }
 
@@ -523,13 +511,13 @@ export class MapView {
    * region ends rather than at the last column computed. Redraws the plot at the end.
    */
   async locateTrackEnds(links) {
-    const cols = this.render.columns;
-    const last = cols.length - 1;
+    const bs = this.render.columnB;
+    const last = bs.length - 1;
     const tasks = [];
     for (const t of this.render.tracks) {
       const ends = [];
-      if (t.start > 0) ends.push(['capStart', t.points[0], cols[t.start - 1].b]);
-      if (t.end < last) ends.push(['capEnd', t.points[t.points.length - 1], cols[t.end + 1].b]);
+      if (t.start > 0) ends.push(['capStart', t.points[0], bs[t.start - 1]]);
+      if (t.end < last) ends.push(['capEnd', t.points[t.points.length - 1], bs[t.end + 1]]);
       for (const [key, p, outside] of ends) {
         const k = 0.5 * (p.lo + p.hi);
         tasks.push({ op: 'edgeInB', track: t, key, args: { links, k, bStable: p.b, bUnstable: outside, ...this.fluid } });
@@ -550,18 +538,17 @@ export class MapView {
 
   /** A level computed in one call on this thread (the closed form only: milliseconds). */
   levelDirect(links, nb, nk) {
-    const level = newLevel(this.bRange, this.kRange, nb, nk);
+    const level = newLevel(this.render, nb, nk);
     const { b: bs, k: kc } = level;
     const started = performance.now();
     const res = this.core.stabilityMap({ links, b: [bs[0], bs[nb - 1], nb], k: [kc[0], kc[nk - 1], nk], ...this.fluid });
     // The core's arrays are the level's (no copy on the way to the page's first map).
-    const { verdictCounts: counts, maxGrowth } = res.stats;
-    return Object.assign(level, { growth: res.growthRate, verdict: res.verdict, counts, maxGrowth, cpu: performance.now() - started });
+    return Object.assign(level, columnsOf(res), { b: level.b, cpu: performance.now() - started });
   }
 
   /** A level of nb x nk cells from the workers, one task a chunk of consecutive columns. */
   async runLevel(links, nb, nk) {
-    const level = newLevel(this.bRange, this.kRange, nb, nk);
+    const level = newLevel(this.render, nb, nk);
     const workers = this.pool.size;
     // The coupled fluid's columns cost milliseconds each, and far more at the ends of the b
     // range (finer meshes) than in its middle: tasks of a few columns, the costly ends first,
@@ -577,25 +564,24 @@ export class MapView {
     return level;
   }
 
+  /** The boundary columns at `count` values of b, in stabilityBoundaries' layout ({b, counts, intervals}). */
   async runBoundaries(links, count, kMax) {
-    const bs = centres(this.bRange[0], this.bRange[1], count);
-    const columns = new Array(count);
+    const bs = centres(...this.render.bRange, count);
     // One share of consecutive columns per worker: each share starts with a full interval
     // search and continues in b from there.
-    const tasks = chunks(count, this.pool.size).map(([i0, i1]) => ({
+    const tasks = chunks(count, this.pool.size).map(([i0, i1], share) => ({
       op: 'boundaries',
-      i0,
+      share,
       args: { links, b: [bs[i0], bs[i1 - 1], i1 - i0], kMax, ...this.fluid },
     }));
     this.say(`Locating the edges of the stable region (${count} values of b)…`);
-    let finished = 0;
+    const shares = [];
     this.bar.set(0);
     await this.pool.runAll(tasks, (task, res) => {
-      this.bar.set(++finished / tasks.length);
-      boundaryColumns(res).forEach((col, i) => {
-        columns[task.i0 + i] = col;
-      });
+      shares[task.share] = res;
+      this.bar.set(shares.filter(Boolean).length / tasks.length);
     });
-    return { columns };
+    const joined = (key) => shares.flatMap((res) => Array.from(res[key]));
+    return { b: joined('b'), counts: joined('counts'), intervals: joined('intervals') };
   }
 }

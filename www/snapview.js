@@ -11,9 +11,7 @@ export class SnapshotView {
    * `nearest(times, t)`: the core's sample nearest to a chosen time (needed with inputs).
    */
   constructor({ canvas, inputs = [], nearest = null }) {
-    this.canvas = canvas;
-    this.inputs = inputs;
-    this.nearest = nearest;
+    Object.assign(this, { canvas, inputs, nearest });
     this.run = null;
     this.b = 0.2;
     /** The user's times by snapshot (none or null: the core's). */
