@@ -16,14 +16,17 @@ const SLIDER_STEPS = 1000;
 // ---------------------------------------------------------------------------------------------
 // Errors next to controls
 
+/** Writes the error line `slot` (an element id): `text`, hidden when empty. */
+export function showError(slot, text) {
+  const el = $(slot);
+  el.textContent = text;
+  el.hidden = !text;
+}
+
 export function clearErrors(keys) {
   for (const key of keys) {
     const slot = errorSlot(key);
-    if (slot) {
-      const el = $(slot);
-      el.textContent = '';
-      el.hidden = true;
-    }
+    if (slot) showError(slot, '');
     inputOf(key)?.removeAttribute('aria-invalid');
   }
 }
@@ -42,11 +45,7 @@ export function showErrors(errors, { inputs = [] } = {}) {
     bySlot.get(slot).push(e.message);
     inputOf(e.field)?.setAttribute('aria-invalid', 'true');
   }
-  for (const [slot, messages] of bySlot) {
-    const el = $(slot);
-    el.textContent = messages.join(' ');
-    el.hidden = false;
-  }
+  for (const [slot, messages] of bySlot) showError(slot, messages.join(' '));
   for (const input of inputs) input.setAttribute('aria-invalid', 'true');
   return general;
 }
@@ -168,18 +167,16 @@ function applyHydro(page, select) {
 
 /** A snapshot time typed in (empty: the core's). */
 function applySnapshotTime(page, input, j) {
-  const err = $('err-snap');
   let t;
   try {
     t = page.core.snapshotTime(page.state, j, input.value) ?? null;
   } catch (e) {
     input.setAttribute('aria-invalid', 'true');
-    err.textContent = messageOf(e);
-    err.hidden = false;
+    showError('err-snap', messageOf(e));
     return;
   }
   input.removeAttribute('aria-invalid');
-  err.hidden = true;
+  showError('err-snap', '');
   page.views.snapshots.view.setTime(j, t);
 }
 

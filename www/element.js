@@ -160,10 +160,8 @@ export class LinkfishView extends HTMLElement {
       rt = await startRuntime();
     } catch (err) {
       this.loadingEl.hidden = true;
-      this.showErrors([{ field: 'linkfish', message: `could not start: ${messageOf(err)}` }]);
+      this.refuse([{ field: 'linkfish', message: `could not start: ${messageOf(err)}` }], 'load');
       this.showFallback();
-      this.dataset.status = 'error';
-      this.dataset.error = 'load';
       return;
     }
     if (!this.isConnected) return;
@@ -173,9 +171,7 @@ export class LinkfishView extends HTMLElement {
     const { state, view, errors } = rt.core.parseEmbed(this.query());
     if (errors.length) {
       // The last good view (if any) stays; the errors say what was not applied.
-      this.showErrors(errors);
-      this.dataset.status = 'error';
-      this.dataset.error = 'attribute';
+      this.refuse(errors);
       return;
     }
     this.showErrors([]);
@@ -188,9 +184,7 @@ export class LinkfishView extends HTMLElement {
       const make = RENDERERS[view];
       if (!make) {
         this.renderer = null;
-        this.showErrors([{ field: 'view', message: `the view '${view}' is not available in this build of linkfish-view` }]);
-        this.dataset.status = 'error';
-        this.dataset.error = 'attribute';
+        this.refuse([{ field: 'view', message: `the view '${view}' is not available in this build of linkfish-view` }]);
         return;
       }
       // Its own computations: an element shows one view.
@@ -213,6 +207,13 @@ export class LinkfishView extends HTMLElement {
       ns.replaceWith(...[...doc.body.childNodes].map((node) => document.importNode(node, true)));
     }
     this.fallback.classList.add('fallback-shown');
+  }
+
+  /** Shows `errors` and marks the element as refusing its attributes (`why`: or failing to load). */
+  refuse(errors, why = 'attribute') {
+    this.showErrors(errors);
+    this.dataset.status = 'error';
+    this.dataset.error = why;
   }
 
   showErrors(errors) {

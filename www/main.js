@@ -6,7 +6,7 @@
 // with textContent or as an input's value.
 import * as core from './pkg/linkfish.js';
 import { usePalette } from './colors.js';
-import { bindControls, clearErrors, errorSlot, showErrors, showUrlErrors, syncControls } from './controls.js';
+import { bindControls, clearErrors, errorSlot, showError, showErrors, showUrlErrors, syncControls } from './controls.js';
 import { BUILD, wasmModule } from './env.js';
 import { $, afterPaint, debounce, fmt, h, messageOf, uniform } from './format.js';
 import { firstMapOnThisThread } from './mapview.js';
@@ -262,10 +262,7 @@ async function main() {
   // Each rejected value of the link next to its control (the control shows the default).
   for (const e of errors) {
     const slot = errorSlot(e.field);
-    if (slot) {
-      $(slot).textContent = `From the link: ${e.message}`;
-      $(slot).hidden = false;
-    }
+    if (slot) showError(slot, `From the link: ${e.message}`);
   }
 
   // Back and forward: the state of that history entry.

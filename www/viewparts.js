@@ -2,18 +2,31 @@
 // element: `buildView(view, root, { page })` appends a view's elements to `root` and returns
 // them by the names its class takes (MapView, EigenView, AnimationView, EnergyView,
 // SnapshotView, LimitView), with `statusEl` where the view has a status line. On the page
-// (`page: true`, into its section's `.view-body` in index.html) the elements carry the ids the
-// controls, the exports, the tests and the benchmarks find, and the animation has its speed
-// menu; in the element (its shadow root) they have no ids. The page's titles (each put beside
-// its view's PNG button by `pageFrame`), map ranges and snapshot times are its own, in index.html.
+// (`page: true`, into the `.view-body` `pageFrame` adds to its section in index.html) the
+// elements carry the ids the controls, the exports, the tests and the benchmarks find, and the
+// page's own controls come with them (the map's ranges, the animation's speed menu, the place of
+// the snapshots' times, main.js's); in the element (its shadow root) they have no ids. The
+// page's titles are its own, in index.html, each put beside its view's PNG button by `pageFrame`.
 import { h } from './format.js';
 
 /** The animation's speeds (the page's menu), and the one it starts at. */
 const RATES = ['0.5', '1', '2', '5', '10', '25'];
 const START_RATE = '2';
 
+/** The page's row of the map's range in `axis` (b or k): inputs `in-AXISmin` and `in-AXISmax`. */
+function rangeRow(axis) {
+  const input = (end, word) => h('input', { id: `in-${axis}${end}`, type: 'text', inputmode: 'decimal', spellcheck: 'false', 'aria-label': `map: ${word} ${axis}`, 'aria-describedby': `err-${axis}range` });
+  return h('div', { class: 'range' }, h('span', { class: 'range-name' }, h('var', {}, axis), ' from'), input('min', 'smallest'), h('span', {}, 'to'), input('max', 'largest'));
+}
+
+/** The page's line for the errors of its control `key` (`err-KEY`). */
+const errorLine = (page, key) => page && h('p', { id: `err-${key}`, class: 'field-error', hidden: true });
+
 const BUILDERS = {
-  map: (id) => ({
+  map: (id, page) => ({
+    ranges: page && h('div', { class: 'ranges' }, rangeRow('b'), rangeRow('k'), h('button', { type: 'button', id: 'reset-ranges', class: 'small' }, "Paper's ranges")),
+    bRangeError: errorLine(page, 'brange'),
+    kRangeError: errorLine(page, 'krange'),
     plotEl: h('div', { id: id('map-plot'), class: 'plot', tabindex: '0', role: 'group', 'aria-label': 'Stability map: click, drag or use the arrow keys (a step of 1% of the range; with Shift, 10%) to pick b and k.', 'aria-describedby': id('map-hover') }),
     hoverEl: h('p', { id: id('map-hover'), class: 'readout' }),
     legendEl: h('div', { id: id('map-legend'), class: 'legend' }),
@@ -47,13 +60,18 @@ const BUILDERS = {
       canvas, warnEl, playBtn, backBtn, stepBtn, resetBtn, rate, timeEl,
     };
   },
-  energy: (id) => ({
+  energy: (id, page) => ({
     plotEl: h('div', { id: id('energy-plot'), class: 'plot', 'aria-hidden': 'true' }),
     legendEl: h('p', { id: id('energy-legend'), class: 'legend' }),
     noteEl: h('p', { id: id('energy-note'), class: 'readout' }),
+    // (Shown while the animation is: main.js.)
+    hintEl: page && h('p', { id: 'energy-hint', class: 'hint-line' }, 'The vertical line follows the animation; click the plot to jump there.'),
   }),
   snapshots: (id, page, times) => ({
     canvas: h('canvas', { id: id('snap-canvas'), class: 'snap', role: 'img', 'aria-label': `The body at ${times ? `t = ${times.join(', ')}` : "the snapshots' times"}, each centred on itself, at one scale.` }),
+    // The page's time inputs go here once the core has labelled them (main.js).
+    timesEl: page && h('div', { id: 'snap-times', class: 'snap-times' }, h('span', {}, 'at times')),
+    errorEl: errorLine(page, 'snap'),
   }),
   limit: (id) => ({
     plotEl: h('div', { id: id('limit-plot'), class: 'plot', role: 'group', 'aria-label': 'Stable region in the (b, kappa) plane for several N: click to set b and k.', 'aria-describedby': id('limit-hover') }),
@@ -65,14 +83,14 @@ const BUILDERS = {
 
 /**
  * The explorer's frame of a view around index.html's section of it: its title beside the view's
- * PNG button (`data-png`, share.js); returns the section's `.view-body`, for `buildView`.
+ * PNG button (`data-png`, share.js); returns the `.view-body` it appends, for `buildView`.
  */
 export function pageFrame(section) {
   const title = section.querySelector('h2');
   const head = h('div', { class: 'view-head' });
   title.replaceWith(head);
   head.append(title, h('div', { class: 'view-tools' }, h('button', { type: 'button', 'data-png': section.dataset.view }, 'PNG')));
-  return section.querySelector('.view-body');
+  return section.appendChild(h('div', { class: 'view-body' }));
 }
 
 /**
