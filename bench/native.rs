@@ -3,7 +3,8 @@
 //! Prints one JSON document per case on stdout (or into `--out FILE`); it measures and never
 //! asserts anything about time. Cases:
 //!
-//! * `maps`: `linkfish::map::stability_map` on the benchmark grids, points per second;
+//! * `maps`: `linkfish::map::stability_map` on the benchmark grids, points per second, with
+//!   the dense cells by reason; and the N = 64 map also at the page's 128 x 128 cells;
 //! * `export --dir DIR`: for the numpy baselines, `A0(b)` and `A1(b)` (the reduced `2N x 2N`
 //!   Jacobians, `A(k) = A0 + k A1`) per `b` column of each numpy grid as `.npy`, and
 //!   linkfish's own verdicts on the same grids (to count agreeing cells);
@@ -30,8 +31,9 @@ use linkfish::boundary::stable_intervals;
 use linkfish::dynamics::Dynamics;
 use linkfish::hydro::{CoupledAddedMass, Resolution};
 use linkfish::linearize::{self, StiffnessFamily};
-use linkfish::map::{Axis, boundary_curves, stability_map, stability_map_with_stats};
+use linkfish::map::{Axis, DenseReasons, SweepStats, boundary_curves};
 use linkfish::map::{PolynomialColumn, stability_map_in};
+use linkfish::map::{stability_map, stability_map_with_stats};
 use linkfish::params::{Fluid, Hydro};
 use linkfish::simulate::{DEFAULT_RTOL, DEFAULT_SAMPLES, Method, SimulationConfig, simulate};
 use linkfish::stability;
@@ -54,6 +56,12 @@ const MAP_CASES: [(usize, usize, f64); 6] = [
     (32, 64, 120.0),
     (64, 32, 480.0),
 ];
+
+/// `(links, grid side, k_hi)` of the map at the page's resolution: the N = 64 map over the
+/// same `b` and `k` ranges as its row of [`MAP_CASES`] (whose 32 x 32 grid the target is read
+/// on), at the 128 x 128 cells the page plots. Information, timed against the same numpy rate
+/// per cell; three repetitions.
+const PAGE_MAP_CASE: (usize, usize, f64) = (64, 128, 480.0);
 
 /// `(links, numpy grid side)`: the numpy baselines use smaller grids where the full one would
 /// take minutes; the comparison is in points per second.
@@ -248,7 +256,9 @@ fn k_hi_of(links: usize) -> f64 {
 
 fn case_maps(o: &Options) -> Value {
     let mut rows = Vec::new();
-    for &(links, side, k_hi) in MAP_CASES.iter().filter(|c| o.wants(c.0)) {
+    let cases = MAP_CASES.iter().map(|&c| (c, false));
+    let page = std::iter::once((PAGE_MAP_CASE, true));
+    for ((links, side, k_hi), page_grid) in cases.chain(page).filter(|c| o.wants(c.0.0)) {
         let side = if o.quick { side / 8 } else { side };
         let (b, k) = grid(side, k_hi);
         let reps = if o.quick {
@@ -258,11 +268,28 @@ fn case_maps(o: &Options) -> Value {
         } else {
             Reps::SLOW
         };
-        let (m, sweep) = must(stability_map_with_stats(links, &b, &k), "stability_map");
-        let stable = m.verdict.iter().filter(|v| v.is_stable()).count();
-        eprintln!("bench native: map N = {links} cells: {sweep:?}");
+        // The page-grid map in one call per column: one call of the whole grid exceeds the
+        // cost guard at N = 64 (`map::check_map_cost`), and the columns are independent, so
+        // the work is the map's (the page splits it among its workers by columns too).
+        let strips: Vec<Axis> = if page_grid {
+            (0..side)
+                .map(|i| must(Axis::b(b.value(i), b.value(i), 1), "b column"))
+                .collect()
+        } else {
+            vec![b]
+        };
+        let (mut stable, mut sweep) = (0, SweepStats::default());
+        for strip in &strips {
+            let (m, s) = must(stability_map_with_stats(links, strip, &k), "stability_map");
+            stable += m.verdict.iter().filter(|v| v.is_stable()).count();
+            sweep.add(s);
+        }
+        eprintln!("bench native: map N = {links} {side} x {side} cells: {sweep:?}");
         let samples = time_it(reps, || {
-            stability_map(links, &b, &k).map(|m| m.verdict.len())
+            strips
+                .iter()
+                .map(|strip| stability_map(links, strip, &k).map(|m| m.verdict.len()))
+                .collect::<Vec<_>>()
         });
         let points = (side * side) as f64;
         eprintln!(
@@ -276,9 +303,20 @@ fn case_maps(o: &Options) -> Value {
             "cells_dense": sweep.dense, "cells_stable_between": sweep.stable_between,
             "cells_tracked": sweep.tracked, "cells_closed_form": sweep.closed_form,
             "points_per_s": points / median(&samples),
+            "cells_dense_by_reason": reasons_json(&sweep.dense_by_reason),
+            "page_grid": page_grid,
         }));
     }
     json!({ "maps": rows })
+}
+
+/// The dense cells of a swept map by why they were solved ([`DenseReasons`]).
+fn reasons_json(r: &DenseReasons) -> Value {
+    json!({
+        "anchors": r.anchors, "zero_row": r.zero_row, "count_unstable": r.count_unstable,
+        "count_stable_unstable": r.count_stable_unstable, "det_sign": r.det_sign,
+        "moved": r.moved, "verified_gap": r.verified_gap, "tracked": r.tracked, "wide": r.wide,
+    })
 }
 
 /// Writes a little-endian `.npy` file (format version 1.0).

@@ -91,7 +91,9 @@ const reps = (t) => (t ? [`${t.reps} rep${t.reps === 1 ? '' : 's'}`, spread(t)].
 const judged = (t) => (t ? (spread(t) ? `${secs(med(t))} (${spread(t)})` : secs(med(t))) : NM);
 const table = (head, rows) =>
   [`| ${head.join(' | ')} |`, `|${head.map(() => '---').join('|')}|`, ...rows.map((r) => `| ${r.join(' | ')} |`)].join('\n');
-const byLinks = (list, n) => (list || []).find((r) => r.links === n) || null;
+// The row of N in a case; a map's row at the page's resolution (`page_grid`) is apart.
+const byLinks = (list, n) => (list || []).find((r) => r.links === n && !r.page_grid) || null;
+const pageRow = (list, n) => (list || []).find((r) => r.links === n && r.page_grid) || null;
 
 // ---- machine ------------------------------------------------------------------------------
 const run = R.run || {};
@@ -139,12 +141,49 @@ for (const n of MAP_NS) {
     pa ? `${(100 * pa.agreement).toFixed(2)} %` : NM,
   ]);
 }
+// The N = 64 map also at the page's 128 × 128 cells (same b and k ranges), against the same
+// numpy rate per cell: information, the target is read on the row above.
+{
+  const na = pageRow(R.nMaps?.maps, 64);
+  const wa = pageRow(R.wMaps?.maps, 64);
+  const pa = byLinks(R.pyMaps?.maps, 64);
+  if (na || wa) {
+    const grid = (r) => (r ? `${r.b[2]} × ${r.k[2]}` : NM);
+    const ratio = (r) => (r && pa ? r.points_per_s / pa.points_per_s : null);
+    const best = (r) => (r ? r.points / r.time.min : null);
+    mapRows.push([
+      '64 (page grid)',
+      na ? `[${na.k[0]}, ${na.k[1]}]` : NM,
+      grid(na ?? wa),
+      na ? `${secs(med(na.time))} (${rate(na.points_per_s)}, ${reps(na.time)})` : NM,
+      wa ? `${secs(med(wa.time))} (${rate(wa.points_per_s)}, ${reps(wa.time)})` : NM,
+      grid(pa),
+      pa ? `${secs(med(pa.time))} (${rate(pa.points_per_s)}, ${reps(pa.time)})` : NM,
+      times(ratio(wa)),
+      times(wa && pa ? best(wa) / best(pa) : null),
+      times(ratio(na)),
+      '–',
+    ]);
+  }
+}
+// The dense cells of a swept map by why they were solved (map::DenseReasons).
+const REASONS = [
+  ['anchors', 'anchors'], ['zero_row', 'k = 0 row'], ['count_unstable', 'count changed (both unstable)'],
+  ['count_stable_unstable', 'stable ↔ unstable'], ['det_sign', "sign of det A'"], ['moved', 'spectra moved'],
+  ['verified_gap', 'verified gap failed'], ['tracked', 'tracking failed'], ['wide', 'wide gap'],
+];
+const reasonsText = (r) => {
+  const d = r?.cells_dense_by_reason;
+  if (!d) return '';
+  const parts = REASONS.filter(([key]) => d[key] > 0).map(([key, name]) => `${name} ${d[key]}`);
+  return parts.length ? ` (${parts.join(', ')})` : '';
+};
 const mapNotes = [];
 for (const n of MAP_NS) {
   const { wa, na, pa } = mapRatio[n];
   if (na && wa) {
     const swept = na.cells_dense != null && n >= 4
-      ? `; cells judged by a dense eigen-solve ${na.cells_dense} (${sig((100 * na.cells_dense) / na.points, 3)} %), stable between two stable anchors ${na.cells_stable_between}, growth rate by refining the anchors' unstable eigenvalues ${na.cells_tracked}`
+      ? `; cells judged by a dense eigen-solve ${na.cells_dense} (${sig((100 * na.cells_dense) / na.points, 3)} %)${reasonsText(na)}, stable between two stable anchors ${na.cells_stable_between}, growth rate by refining the anchors' unstable eigenvalues ${na.cells_tracked}`
       : '';
     mapNotes.push(
       `N = ${n}: stable cells ${na.stable_cells} native, ${wa.stable_cells} wasm (of ${na.points})` + swept +
@@ -160,6 +199,18 @@ for (const n of MAP_NS) {
 // Every cell where numpy's naive verdict differs from linkfish's is re-examined with LAPACK's
 // max Re(lambda) and the sign of det A' (det A' < 0 proves a real eigenvalue > 0, see
 // bench/baseline.py); plus spot checks of long chains, which the map case does not cover.
+{
+  const na = pageRow(R.nMaps?.maps, 64);
+  const wa = pageRow(R.wMaps?.maps, 64);
+  if (na && wa) {
+    mapNotes.push(
+      `N = 64 at the page's resolution (${na.b[2]} × ${na.k[2]}, information: the target is read on the ${mapRatio[64]?.na ? `${mapRatio[64].na.b[2]} × ${mapRatio[64].na.k[2]}` : NM} row; ` +
+        `computed in one call per column, since one call of the whole grid exceeds the cost guard at N = 64, \`map::check_map_cost\`): ` +
+        `stable cells ${na.stable_cells} native, ${wa.stable_cells} wasm (of ${na.points}); cells judged by a dense eigen-solve ` +
+        `${na.cells_dense} (${sig((100 * na.cells_dense) / na.points, 3)} %)${reasonsText(na)}`,
+    );
+  }
+}
 const ccRows = [];
 for (const n of MAP_NS) {
   const pa = byLinks(R.pyMaps?.maps, n);
@@ -396,6 +447,9 @@ for (const n of MAP_NS) {
   const na = byLinks(R.nMaps?.maps, n);
   const wa = byLinks(R.wMaps?.maps, n);
   if (na && wa && na.stable_cells !== wa.stable_cells) warnings.push(`N = ${n} map: ${na.stable_cells} stable cells native but ${wa.stable_cells} in wasm`);
+  const np = pageRow(R.nMaps?.maps, n);
+  const wp = pageRow(R.wMaps?.maps, n);
+  if (np && wp && np.stable_cells !== wp.stable_cells) warnings.push(`N = ${n} map at the page's resolution: ${np.stable_cells} stable cells native but ${wp.stable_cells} in wasm`);
   const nb = byLinks(R.nBound?.boundaries, n);
   const wb = byLinks(R.wBound?.boundaries, n);
   if (nb && wb && nb.intervals !== wb.intervals) warnings.push(`N = ${n} boundaries: ${nb.intervals} intervals native but ${wb.intervals} in wasm`);

@@ -52,6 +52,9 @@ const MAP_CASES = [
   [32, 64, 120.0],
   [64, 32, 480.0],
 ];
+// PAGE_MAP_CASE in bench/native.rs: the N = 64 map at the page's resolution (information; the
+// target is read on the 32 x 32 row).
+const PAGE_MAP_CASE = [64, 128, 480.0];
 const BOUNDARY_CASES = [
   [2, 3.0, 1],
   [3, 3.0, 1],
@@ -137,25 +140,38 @@ const axisValue = (lo, hi, n, i) => (n === 1 ? lo : lo + ((hi - lo) * i) / (n - 
 
 function maps() {
   const rows = [];
-  for (const [links, side0, kHi] of MAP_CASES.filter((c) => wants(c[0]))) {
+  const cases = [...MAP_CASES.map((c) => [...c, false]), [...PAGE_MAP_CASE, true]];
+  for (const [links, side0, kHi, pageGrid] of cases.filter((c) => wants(c[0]))) {
     const side = quick ? Math.floor(side0 / 8) : side0;
     const req = { links, b: [B_LO, B_HI, side], k: [0, kHi, side] };
+    // The page-grid map in one call per column, as in bench/native.rs (one call of the whole
+    // grid exceeds the core's cost guard at N = 64; the columns are independent).
+    const reqs = pageGrid
+      ? Array.from({ length: side }, (_, i) => {
+        const b = axisValue(B_LO, B_HI, side, i);
+        return { ...req, b: [b, b, 1] };
+      })
+      : [req];
     let stable = 0;
     const cpu = [];
     // A first run over 5 s is kept: its compiles cost the main thread under 0.1 s (measured
     // at N = 2 and 16, bench/README.md).
-    const reps = quick ? QUICK : links <= 3 ? FAST : { ...SLOW, keepFirstOver: 5 };
+    // The page-grid row runs the code the 32 x 32 row of the same N has just compiled, so its
+    // first run counts: one run a process, three in all.
+    const reps = quick ? QUICK : links <= 3 ? FAST : { ...SLOW, keepFirstOver: pageGrid ? 0 : 5 };
     const samples = timeIt(reps, () => {
-      const m = wasm.stabilityMap(req);
       stable = 0;
-      for (const v of m.verdict) stable += v === 0 ? 1 : 0;
+      for (const r of reqs) {
+        const m = wasm.stabilityMap(r);
+        for (const v of m.verdict) stable += v === 0 ? 1 : 0;
+      }
     }, cpu);
     const points = side * side;
     log(`map N = ${links} ${side} x ${side}: ${median(samples).toFixed(4)} s median, ` +
       `${(points / median(samples)).toExponential(3)} points/s`);
     rows.push({
       links, b: req.b, k: req.k, points, stable_cells: stable, time: stats(samples), cpu: stats(cpu),
-      points_per_s: points / median(samples),
+      points_per_s: points / median(samples), page_grid: pageGrid,
     });
   }
   return { maps: rows };

@@ -574,7 +574,8 @@ enum Refusal {
 }
 
 impl SweepStats {
-    fn add(&mut self, o: SweepStats) {
+    /// Adds the counts of `o` (the stats of a map computed in parts: columns, chunks).
+    pub fn add(&mut self, o: SweepStats) {
         self.dense_by_reason.add(o.dense_by_reason);
         self.dense += o.dense;
         self.stable_between += o.stable_between;
