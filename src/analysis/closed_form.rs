@@ -147,8 +147,8 @@ impl PolynomialColumn {
             };
             // Re sqrt(mu) of a real root: sqrt(mu) for mu > 0, else 0 (NaN never counts); the
             // larger counts, as in judge_mu (no f64::max: a libm call in wasm).
-            let re_sqrt = |m: f64| if m > 0.0 { m.sqrt() } else { 0.0 };
-            let (g1, g2) = (re_sqrt(m1), re_sqrt(m2));
+            let real_sqrt = |m: f64| re_sqrt(Complex::new(m, 0.0));
+            let (g1, g2) = (real_sqrt(m1), real_sqrt(m2));
             let g = if g2 > g1 { g2 } else { g1 };
             if g > floor {
                 (Verdict::Divergence, g)
@@ -157,7 +157,7 @@ impl PolynomialColumn {
             }
         } else {
             let im = 0.5 * (-disc).sqrt();
-            let g = Complex::new(-0.5 * e2c, im).sqrt().re.abs();
+            let g = re_sqrt(Complex::new(-0.5 * e2c, im));
             if g > floor {
                 (Verdict::Flutter, g)
             } else {
@@ -199,41 +199,66 @@ impl PolynomialColumn {
 
 /// The largest root of `mu^3 + e2 mu^2 + e4 mu + e6` when all three roots are real, by
 /// Newton's method from an upper bound: to the right of the largest root the cubic is
-/// increasing and convex when every root is real, so the iterates decrease monotonically to it,
-/// and the iteration stops when they cease to decrease. No trigonometry, no allocation.
+/// increasing and convex when every root is real, so the iterates decrease monotonically to it.
+/// No trigonometry, no allocation.
 ///
-/// The start is Samuelson's bound: real roots with mean `m = -e2 / 3` and variance
-/// `s^2 = (e2^2 - 2 e4) / 3 - m^2` all lie within `m +- sqrt(2) s`, so the largest is at most
-/// `-e2 / 3 + (2 / 3) sqrt(e2^2 - 3 e4)`, raised by a margin far above its rounding. That is
-/// usually within a few percent of the root, where Newton's method is already in its quadratic
-/// regime. Should rounding leave it short of the root (the cubic not positive, increasing and
-/// convex there), the start is Fujiwara's bound `2 max(|e2|, |e4|^(1/2), (|e6| / 2)^(1/3))`.
+/// The start is the first of these that passes the test of lying above every root (the cubic
+/// positive, increasing and convex there):
+/// * where `e4 > 0`, the root nearest 0 of the cubic without its cubic term,
+///   `e2 mu^2 + e4 mu + e6`, i.e. `-2 e6 / (e4 + sqrt(e4^2 - 4 e2 e6))`. A map's divergence
+///   cells have one small positive root `mu = lambda^2` beside two negative ones far larger
+///   in size; at this point the cubic exceeds its quadratic part by `mu^3 > 0`, so it lies
+///   just above the root (by a relative `~ mu^2 / e4`), and Newton's method needs two steps;
+/// * Samuelson's bound: real roots with mean `m = -e2 / 3` and variance
+///   `s^2 = (e2^2 - 2 e4) / 3 - m^2` all lie within `m +- sqrt(2) s`, so the largest is at
+///   most `-e2 / 3 + (2 / 3) sqrt(e2^2 - 3 e4)`, raised by a margin far above its rounding;
+/// * Fujiwara's bound `2 max(|e2|, |e4|^(1/2), (|e6| / 2)^(1/3))`.
+///
+/// The iteration stops when the iterates cease to decrease (or turn NaN), or when the step `h`
+/// just taken leaves the new iterate within `M h^2 <= eps / 2` relative of the root, where
+/// `M = f''(x) / (2 f'(x))` at the previous iterate `x` bounds the quadratic convergence
+/// factor `f''(xi) / (2 f'(x))`, `xi` between the root and `x` (`f''` increases): one step
+/// fewer than waiting for the iterates to stall.
 fn largest_real_root(e2: f64, e4: f64, e6: f64) -> f64 {
     let f = |x: f64| ((x + e2) * x + e4) * x + e6;
     let df = |x: f64| (3.0 * x + 2.0 * e2) * x + e4;
-    let spread = e2 * e2 - 3.0 * e4;
-    let samuelson = -e2 / 3.0 + (2.0 / 3.0) * spread.max(0.0).sqrt();
-    let margin = 1e-9 * (e2.abs() + e4.abs().sqrt()) + f64::MIN_POSITIVE;
-    let start = samuelson + margin;
-    let mut x = if spread >= 0.0 && f(start) > 0.0 && df(start) > 0.0 && 3.0 * start + e2 > 0.0 {
-        start
+    // Right of every root: `f > 0` where `f` is increasing and convex (convex: right of the
+    // mean of the roots; increasing there: right of both critical points; so `f > 0` only
+    // right of the largest root).
+    let above = |x: f64| f(x) > 0.0 && df(x) > 0.0 && 3.0 * x + e2 > 0.0;
+    let near_zero = -2.0 * e6 / (e4 + (e4 * e4 - 4.0 * e2 * e6).sqrt());
+    let mut x = if e4 > 0.0 && above(near_zero) {
+        near_zero
     } else {
-        // Fujiwara's bound; the cube root only where that term is the largest.
-        let m = e2.abs().max(e4.abs().sqrt());
-        let t = 0.5 * e6.abs();
-        2.0 * if t > m * m * m { t.cbrt() } else { m }
+        let spread = e2 * e2 - 3.0 * e4;
+        let samuelson = -e2 / 3.0 + (2.0 / 3.0) * spread.max(0.0).sqrt();
+        let margin = 1e-9 * (e2.abs() + e4.abs().sqrt()) + f64::MIN_POSITIVE;
+        let start = samuelson + margin;
+        if spread >= 0.0 && above(start) {
+            start
+        } else {
+            // Fujiwara's bound; the cube root only where that term is the largest.
+            let m = e2.abs().max(e4.abs().sqrt());
+            let t = 0.5 * e6.abs();
+            2.0 * if t > m * m * m { t.cbrt() } else { m }
+        }
     };
     for _ in 0..CUBIC_NEWTON_MAX_ITERATIONS {
         let d = df(x);
         if d <= 0.0 {
             break;
         }
-        let next = x - f(x) / d;
-        // Stop when the iterates cease to decrease (or turn NaN).
+        let h = f(x) / d;
+        let next = x - h;
         if next.partial_cmp(&x) != Some(std::cmp::Ordering::Less) {
             break;
         }
+        // M h^2 <= eps / 2 |next| with M = (3 x + e2) / d, without the division.
+        let converged = (3.0 * x + e2) * h * h <= 0.5 * f64::EPSILON * next.abs() * d;
         x = next;
+        if converged {
+            break;
+        }
     }
     x
 }
@@ -291,6 +316,30 @@ fn cubic_roots(e2: f64, e4: f64, e6: f64, scales: [f64; 2], tol: f64) -> [Comple
     }
 }
 
+/// `Re sqrt(z)` of the principal square root (`>= 0`), without trigonometry: with `m = |z|`,
+/// `(Re sqrt z)^2 = (m + Re z) / 2` and `2 Re sqrt(z) Im sqrt(z) = Im z`, so it is
+/// `sqrt((m + Re z) / 2)` where `Re z >= 0` and `|Im z| / sqrt(2 (m - Re z))` where `Re z < 0`
+/// (no cancellation in either: this is accurate to a few ulps relative also when `z` is close
+/// to the negative real axis, at the onset of a flutter). 0 for real `z <= 0`, NaN never
+/// counted by the callers (every comparison with it is false).
+fn re_sqrt(z: Complex<f64>) -> f64 {
+    if z.im == 0.0 {
+        return if z.re > 0.0 { z.re.sqrt() } else { 0.0 };
+    }
+    let m2 = z.re * z.re + z.im * z.im;
+    // `hypot` (a libm call) only where the squares leave the normal range.
+    let m = if m2.is_finite() && m2 >= f64::MIN_POSITIVE {
+        m2.sqrt()
+    } else {
+        z.re.hypot(z.im)
+    };
+    if z.re >= 0.0 {
+        (0.5 * (m + z.re)).sqrt()
+    } else {
+        z.im.abs() / (2.0 * (m - z.re)).sqrt()
+    }
+}
+
 /// Verdict and growth rate from the roots `mu = lambda^2` of `q`: the growth rate is
 /// `max Re sqrt(mu)`; a real positive `mu` is a divergence, a complex one a flutter.
 fn judge_mu(mu: &[Complex<f64>], tol: f64) -> (Verdict, f64) {
@@ -298,7 +347,7 @@ fn judge_mu(mu: &[Complex<f64>], tol: f64) -> (Verdict, f64) {
     let mut verdict = Verdict::Stable;
     for z in mu {
         // Re sqrt(mu) vanishes for real mu <= 0 (an imaginary pair).
-        let g = z.sqrt().re.abs();
+        let g = re_sqrt(*z);
         let real = z.im == 0.0;
         if g > tol && g > growth {
             growth = g;
@@ -361,7 +410,7 @@ pub(crate) fn closed_form_map(
 mod tests {
     use super::*;
     use crate::boundary::KLine;
-    use crate::map::stability_map_in;
+    use crate::map::{stability_map, stability_map_dense, stability_map_in};
 
     /// The N = 2 closed form as it was first written (both roots, each through its complex
     /// square root and `judge_mu`): the oracle of `judge_two`, which must give the same bits.
@@ -463,6 +512,59 @@ mod tests {
             }
         }
         assert!(compared > 2500, "{compared}");
+    }
+
+    /// The N = 3 map against the dense per-cell test on grids with every kind of cell: a coarse
+    /// grid over the benchmark's range (stable, flutter and divergence cells), and `k` axes on
+    /// either side of each end of the stable intervals, from 1e-7 to 1e-5 relative (two roots
+    /// `mu` nearly double at a flutter end, a root `mu` near 0 at a divergence end). Every
+    /// verdict equal, growth rates to the tolerance of the comparison away from boundaries.
+    #[test]
+    fn three_link_maps_equal_the_dense_map_on_every_kind_of_cell() {
+        let mut seen = [0usize; 3];
+        let mut slow = 0;
+        let mut compare = |b: &Axis, k: &Axis| {
+            let m = stability_map(3, b, k).unwrap();
+            let d = stability_map_dense(3, b, k).unwrap();
+            for (ik, &kv) in m.k.iter().enumerate() {
+                for (ib, &bv) in m.b.iter().enumerate() {
+                    let i = ik * b.count + ib;
+                    let (v, g, g0) = (m.verdict[i], m.growth_rate[i], d.growth_rate[i]);
+                    assert_eq!(v, d.verdict[i], "b={bv} k={kv}: {g} vs {g0}");
+                    assert!(
+                        (g - g0).abs() < 1e-8 * (1.0 + g0),
+                        "b={bv} k={kv}: {g} vs {g0}"
+                    );
+                    seen[v.code() as usize] += 1;
+                    if v != Verdict::Stable && g < 1e-2 {
+                        slow += 1;
+                    }
+                }
+            }
+        };
+        compare(
+            &Axis::b(0.01, 1.5, 41).unwrap(),
+            &Axis::k(0.0, 3.0, 41).unwrap(),
+        );
+        let mut ends = 0;
+        for b in [0.05, 0.2, 0.45, 0.8] {
+            for &end in crate::boundary::stable_intervals(3, b, 3.0)
+                .unwrap()
+                .iter()
+                .flatten()
+            {
+                for (lo, hi) in [(1.0 - 1e-5, 1.0 - 1e-7), (1.0 + 1e-7, 1.0 + 1e-5)] {
+                    compare(
+                        &Axis::b(b, b, 1).unwrap(),
+                        &Axis::k(end * lo, end * hi, 5).unwrap(),
+                    );
+                }
+                ends += 1;
+            }
+        }
+        assert!(ends >= 6, "{ends}");
+        assert!(seen.iter().all(|&n| n > 50), "{seen:?}");
+        assert!(slow >= 2 * ends, "{slow} slowly growing cells");
     }
 
     #[test]
