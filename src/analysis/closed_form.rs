@@ -94,37 +94,49 @@ impl PolynomialColumn {
         }
         let (p2, p4, e2, e4, s2, s4) = self.coefficients(k);
         let tol = POLYNOMIAL_TOLERANCE_FACTOR * f64::EPSILON;
-        let mut roots = [Complex::new(0.0, 0.0); 3];
-        let count = {
-            let p6 = poly(&self.p6, k);
-            let e6 = -(e4 * p2 + e2 * p4 + p6) / 6.0;
-            let s6 = (s4 * p2.abs() + s2 * p4.abs() + p6.abs()) / 6.0;
+        let floor = tol * (1.0 + s2);
+        let p6 = poly(&self.p6, k);
+        // `/ 6` as a product: a division by a constant is not turned into one by the compiler
+        // and cost ~4 % of a map (one rounding more, far inside `tol`).
+        const SIXTH: f64 = 1.0 / 6.0;
+        let e6 = -(e4 * p2 + e2 * p4 + p6) * SIXTH;
+        let s6 = (s4 * p2.abs() + s2 * p4.abs() + p6.abs()) * SIXTH;
+        let (b, c, d) = (e2, e4, e6);
+        let terms = [
+            18.0 * b * c * d,
+            -4.0 * b * b * b * d,
+            b * b * c * c,
+            -4.0 * c * c * c,
+            -27.0 * d * d,
+        ];
+        let disc: f64 = terms.iter().sum();
+        let disc_scale: f64 = terms.iter().map(|t| t.abs()).sum();
+        if disc > tol * disc_scale {
             // Clearly stable (all coefficients and the discriminant positive beyond rounding):
-            // no roots needed. Everything else goes through the roots.
-            let (b, c, d) = (e2, e4, e6);
-            let terms = [
-                18.0 * b * c * d,
-                -4.0 * b * b * b * d,
-                b * b * c * c,
-                -4.0 * c * c * c,
-                -27.0 * d * d,
-            ];
-            let disc: f64 = terms.iter().sum();
-            let disc_scale: f64 = terms.iter().map(|t| t.abs()).sum();
-            if disc > tol * disc_scale {
-                // Three distinct real roots beyond rounding: only the largest decides (a
-                // divergence if it is positive), found by Newton's method from above.
-                if b > tol * s2 && c > tol * s4 && d > tol * s6 {
-                    return (Verdict::Stable, 0.0);
-                }
-                roots[0] = Complex::new(largest_real_root(e2, e4, e6), 0.0);
-                1
-            } else {
-                roots = cubic_roots(e2, e4, e6, [s4, s6], tol);
-                3
+            // no roots needed.
+            if b > tol * s2 && c > tol * s4 && d > tol * s6 {
+                return (Verdict::Stable, 0.0);
             }
+            // Three distinct real roots beyond rounding: only the largest decides (a
+            // divergence if it is positive), found by Newton's method from above. The same
+            // test as judge_mu of that one root, without storing it.
+            let g = re_sqrt(Complex::new(largest_real_root(e2, e4, e6), 0.0));
+            return if g > floor {
+                (Verdict::Divergence, g)
+            } else {
+                (Verdict::Stable, 0.0)
+            };
+        }
+        // One real root beside a complex pair beyond rounding (a flutter, or a divergence
+        // outgrowing a pair): that root by Cardano's formula with one cube root; near a
+        // multiple root (the discriminant within rounding of 0) or should that fail, every
+        // root by the general formulas.
+        let single = if disc < -tol * disc_scale {
+            single_real_root(e2, e4, e6)
+        } else {
+            None
         };
-        judge_mu(&roots[..count], tol * (1.0 + s2))
+        judge_mu(cubic_roots(e2, e4, e6, single, [s4, s6], tol), floor)
     }
 
     /// N = 2: `q(mu) = mu^2 + e2 mu + e4`, its roots by the stable-sign formulas. The same
@@ -270,10 +282,58 @@ fn largest_real_root(e2: f64, e4: f64, e6: f64) -> f64 {
 /// practice, and an iterate stopped by it is still an upper bound of the root.
 pub const CUBIC_NEWTON_MAX_ITERATIONS: usize = 100;
 
-/// Roots of `mu^3 + e2 mu^2 + e4 mu + e6`: real ones by the closed form polished with Newton's
-/// method, a complex pair by deflation. Complex pairs whose imaginary part is within rounding of
-/// zero (judged through the discriminant) are returned as real.
-fn cubic_roots(e2: f64, e4: f64, e6: f64, scales: [f64; 2], tol: f64) -> [Complex<f64>; 3] {
+/// The real root of `mu^3 + e2 mu^2 + e4 mu + e6` when it has only one (discriminant < 0), or
+/// `None` where rounding leaves the formula without one.
+///
+/// With `mu = t - e2 / 3` the cubic is `t^3 + p t + q` (`p = e4 - e2^2 / 3`,
+/// `q = 2 (e2 / 3)^3 - e2 e4 / 3 + e6`) and, with `D = (q / 2)^2 + (p / 3)^3 > 0`, Cardano's
+/// root is `t = u - p / (3 u)` with `u = cbrt(-q / 2 - sign(q) sqrt(D))` (the sign that adds
+/// magnitudes: one cube root, no cancellation in `u`), then polished by Newton's method on the
+/// cubic itself: at most 3 steps, as the general path, stopping once the quadratic convergence
+/// bound `|f''| h^2 / (2 |f'|)` of the step `h` just taken is within `eps / 2` relative.
+fn single_real_root(e2: f64, e4: f64, e6: f64) -> Option<f64> {
+    let f = |x: f64| ((x + e2) * x + e4) * x + e6;
+    let df = |x: f64| (3.0 * x + 2.0 * e2) * x + e4;
+    let s = e2 / 3.0;
+    let p = e4 - 3.0 * s * s;
+    let q = s * (2.0 * s * s - e4) + e6;
+    let d = 0.25 * q * q + p * p * p / 27.0;
+    // Also None for NaN.
+    if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    let u = (-0.5 * q - d.sqrt().copysign(q)).cbrt();
+    if u == 0.0 || !u.is_finite() {
+        return None;
+    }
+    let mut x = u - p / (3.0 * u) - s;
+    for _ in 0..3 {
+        let d = df(x);
+        if d == 0.0 {
+            break;
+        }
+        let h = f(x) / d;
+        let curvature = (6.0 * x + 2.0 * e2).abs();
+        x -= h;
+        if curvature * h * h <= f64::EPSILON * x.abs() * d.abs() {
+            break;
+        }
+    }
+    x.is_finite().then_some(x)
+}
+
+/// Roots of `mu^3 + e2 mu^2 + e4 mu + e6`: the real root `single` where the caller found the
+/// only one ([`single_real_root`]), else the real roots by the closed form polished with
+/// Newton's method; a complex pair by deflation. Complex pairs whose imaginary part is within
+/// rounding of zero (judged through the discriminant) are returned as real.
+fn cubic_roots(
+    e2: f64,
+    e4: f64,
+    e6: f64,
+    single: Option<f64>,
+    scales: [f64; 2],
+    tol: f64,
+) -> [Complex<f64>; 3] {
     let f = |x: f64| ((x + e2) * x + e4) * x + e6;
     let df = |x: f64| (3.0 * x + 2.0 * e2) * x + e4;
     let polish = |mut x: f64| {
@@ -287,12 +347,14 @@ fn cubic_roots(e2: f64, e4: f64, e6: f64, scales: [f64; 2], tol: f64) -> [Comple
         x
     };
     // The root of largest magnitude is the best conditioned for deflation.
-    let r = roots::find_roots_cubic(1.0, e2, e4, e6)
-        .as_ref()
-        .iter()
-        .map(|&x| polish(x))
-        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-        .unwrap_or(0.0);
+    let r = single.unwrap_or_else(|| {
+        roots::find_roots_cubic(1.0, e2, e4, e6)
+            .as_ref()
+            .iter()
+            .map(|&x| polish(x))
+            .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+            .unwrap_or(0.0)
+    });
     // mu^2 + (e2 + r) mu + (e4 + r (e2 + r)) = 0 holds the other two.
     let b1 = e2 + r;
     let c1 = if r.abs() > 1.0 { -e6 / r } else { e4 + r * b1 };
@@ -342,12 +404,13 @@ fn re_sqrt(z: Complex<f64>) -> f64 {
 
 /// Verdict and growth rate from the roots `mu = lambda^2` of `q`: the growth rate is
 /// `max Re sqrt(mu)`; a real positive `mu` is a divergence, a complex one a flutter.
-fn judge_mu(mu: &[Complex<f64>], tol: f64) -> (Verdict, f64) {
+fn judge_mu<const M: usize>(mu: [Complex<f64>; M], tol: f64) -> (Verdict, f64) {
     let mut growth = 0.0;
     let mut verdict = Verdict::Stable;
+    // By value: the roots stay in registers (a slice made them a store and a reload).
     for z in mu {
         // Re sqrt(mu) vanishes for real mu <= 0 (an imaginary pair).
-        let g = re_sqrt(*z);
+        let g = re_sqrt(z);
         let real = z.im == 0.0;
         if g > tol && g > growth {
             growth = g;
@@ -429,7 +492,7 @@ mod tests {
             let im = 0.5 * (-disc).sqrt();
             [Complex::new(-0.5 * e2c, im), Complex::new(-0.5 * e2c, -im)]
         };
-        judge_mu(&roots, floor)
+        judge_mu(roots, floor)
     }
 
     #[test]
@@ -565,6 +628,41 @@ mod tests {
         assert!(ends >= 6, "{ends}");
         assert!(seen.iter().all(|&n| n > 50), "{seen:?}");
         assert!(slow >= 2 * ends, "{slow} slowly growing cells");
+    }
+
+    #[test]
+    fn single_real_root_of_cubics_with_known_roots() {
+        // (mu - r)(mu^2 - 2 a mu + a^2 + w^2): one real root r beside a +- i w, the pair from
+        // nearly double (w = 1e-7 (1 + |a|)) to far off the axis, on either side of r, scales six
+        // orders apart.
+        let mut checked = 0;
+        for r in [-300.0f64, -2.0, -0.1, 1e-5, 0.7, 40.0] {
+            for a in [-50.0f64, -1.0, -1e-3, 0.2, 3.0] {
+                for w in [1e-7, 1e-3, 0.5, 20.0] {
+                    let w = w * (1.0 + a.abs());
+                    let m = a * a + w * w;
+                    let e2 = -(r + 2.0 * a);
+                    let e4 = m + 2.0 * a * r;
+                    let e6 = -r * m;
+                    let scale = r.abs() + a.abs() + w;
+                    match single_real_root(e2, e4, e6) {
+                        Some(x) => {
+                            assert!(
+                                (x - r).abs() <= 1e-12 * scale,
+                                "r = {r}, a = {a}, w = {w}: {x}"
+                            );
+                            checked += 1;
+                        }
+                        // Only a pair double to rounding may leave the formula without a
+                        // real root (judge sends those cells to the general path anyway).
+                        None => assert!(w < 1e-6 * (1.0 + a.abs()), "r = {r}, a = {a}, w = {w}"),
+                    }
+                }
+            }
+        }
+        assert!(checked >= 110, "{checked}");
+        // Three real roots: no single one.
+        assert_eq!(single_real_root(-6.0, 11.0, -6.0), None);
     }
 
     #[test]
