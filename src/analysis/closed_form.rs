@@ -37,6 +37,60 @@ fn poly(c: &[f64], k: f64) -> f64 {
     c.iter().rev().fold(0.0, |acc, &x| acc * k + x)
 }
 
+/// A small dense square matrix (the `2N x 2N` Jacobians of N = 2, 3), column-major, with
+/// the few operations the power sums need. Plain loops: at these sizes the general product's
+/// packing costs several times the arithmetic (it was ~15 % of an N = 3 map).
+struct Square {
+    n: usize,
+    a: Vec<f64>,
+}
+
+impl Square {
+    fn of(m: &DMatrix<f64>) -> Self {
+        Square {
+            n: m.nrows(),
+            a: m.as_slice().to_vec(),
+        }
+    }
+
+    fn mul(&self, y: &Square) -> Square {
+        let n = self.n;
+        let mut a = vec![0.0; n * n];
+        for (j, col) in a.chunks_exact_mut(n).enumerate() {
+            for l in 0..n {
+                let ylj = y.a[l + n * j];
+                for (c, &x) in col.iter_mut().zip(&self.a[n * l..n * (l + 1)]) {
+                    *c += x * ylj;
+                }
+            }
+        }
+        Square { n, a }
+    }
+
+    fn add(mut self, y: &Square) -> Square {
+        for (x, &v) in self.a.iter_mut().zip(&y.a) {
+            *x += v;
+        }
+        self
+    }
+
+    fn trace(&self) -> f64 {
+        (0..self.n).map(|i| self.a[i * (self.n + 1)]).sum()
+    }
+
+    /// `tr(x y) = sum x_ij y_ji`, column by column without forming `y^T`.
+    fn trace_of_product(&self, y: &Square) -> f64 {
+        let n = self.n;
+        let mut acc = 0.0;
+        for j in 0..n {
+            for i in 0..n {
+                acc += self.a[i + n * j] * y.a[j + n * i];
+            }
+        }
+        acc
+    }
+}
+
 impl PolynomialColumn {
     /// The column of `links` (2 or 3) links of aspect ratio `b`; `None` for other `links`.
     pub fn new(links: usize, b: f64) -> Result<Option<Self>> {
@@ -51,30 +105,40 @@ impl PolynomialColumn {
         let fam = StiffnessFamily::new(&Model::uniform(links, b, 0.0)?.with_fluid(fluid)?)?;
         let a0 = stability::reduce(&fam.jacobian_uniform(0.0));
         let a1 = stability::reduce(&fam.jacobian_uniform(1.0)) - &a0;
-        let s = [&a0 * &a0, &a0 * &a1 + &a1 * &a0, &a1 * &a1];
-        let tr = |m: &DMatrix<f64>| m.trace();
-        // tr(x y) = sum x_ij y_ji, column by column without forming y^T (the same sums in the
-        // same order as `x.component_mul(&y.transpose()).sum()`).
-        let tr2 = |x: &DMatrix<f64>, y: &DMatrix<f64>| {
-            let mut acc = 0.0;
-            for j in 0..x.ncols() {
-                for i in 0..x.nrows() {
-                    acc += x[(i, j)] * y[(j, i)];
-                }
-            }
-            acc
-        };
+        let (a0, a1) = (Square::of(&a0), Square::of(&a1));
+        let s = [a0.mul(&a0), a0.mul(&a1).add(&a1.mul(&a0)), a1.mul(&a1)];
         let mut p2 = [0.0; 3];
         let mut p4 = [0.0; 5];
         let mut p6 = [0.0; 7];
         for i in 0..3 {
-            p2[i] = tr(&s[i]);
+            p2[i] = s[i].trace();
             for j in 0..3 {
-                p4[i + j] += tr2(&s[i], &s[j]);
-                if links == 3 {
-                    let sij = &s[i] * &s[j];
-                    for (l, sl) in s.iter().enumerate() {
-                        p6[i + j + l] += tr2(&sij, sl);
+                p4[i + j] += s[i].trace_of_product(&s[j]);
+            }
+        }
+        if links == 3 {
+            // tr(S_i S_j S_l) is invariant under cyclic permutation, and one of the rotations
+            // (i, j, l), (j, l, i), (l, i, j) has its first two indices in order: the six
+            // products S_a S_b with a <= b serve all 27 terms.
+            let mut pairs: [[Option<Square>; 3]; 3] = Default::default();
+            for a in 0..3 {
+                for b in a..3 {
+                    pairs[a][b] = Some(s[a].mul(&s[b]));
+                }
+            }
+            for i in 0..3 {
+                for j in 0..3 {
+                    for l in 0..3 {
+                        let (a, b, c) = if i <= j {
+                            (i, j, l)
+                        } else if j <= l {
+                            (j, l, i)
+                        } else {
+                            (l, i, j)
+                        };
+                        if let Some(ab) = &pairs[a][b] {
+                            p6[i + j + l] += ab.trace_of_product(&s[c]);
+                        }
                     }
                 }
             }
@@ -288,7 +352,7 @@ pub const CUBIC_NEWTON_MAX_ITERATIONS: usize = 100;
 /// With `mu = t - e2 / 3` the cubic is `t^3 + p t + q` (`p = e4 - e2^2 / 3`,
 /// `q = 2 (e2 / 3)^3 - e2 e4 / 3 + e6`) and, with `D = (q / 2)^2 + (p / 3)^3 > 0`, Cardano's
 /// root is `t = u - p / (3 u)` with `u = cbrt(-q / 2 - sign(q) sqrt(D))` (the sign that adds
-/// magnitudes: one cube root, no cancellation in `u`), then polished by Newton's method on the
+/// magnitudes: one cube root, no cancellation in `u`; [`cube_root`]), then polished by Newton's method on the
 /// cubic itself: at most 3 steps, as the general path, stopping once the quadratic convergence
 /// bound `|f''| h^2 / (2 |f'|)` of the step `h` just taken is within `eps / 2` relative.
 fn single_real_root(e2: f64, e4: f64, e6: f64) -> Option<f64> {
@@ -302,7 +366,7 @@ fn single_real_root(e2: f64, e4: f64, e6: f64) -> Option<f64> {
     if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
-    let u = (-0.5 * q - d.sqrt().copysign(q)).cbrt();
+    let u = cube_root(-0.5 * q - d.sqrt().copysign(q));
     if u == 0.0 || !u.is_finite() {
         return None;
     }
@@ -320,6 +384,27 @@ fn single_real_root(e2: f64, e4: f64, e6: f64) -> Option<f64> {
         }
     }
     x.is_finite().then_some(x)
+}
+
+/// The real cube root of `v`, for [`single_real_root`]: a first approximation from the bits of
+/// `v` (dividing its exponent by 3, within 3.5 % relative), then two steps of Halley's method
+/// `y <- y (y^3 + 2 v) / (2 y^3 + v)` (relative error `e -> (2 / 3) e^3`: 3e-5, then 2e-14,
+/// which the polish of the cubic's root takes to rounding in one Newton step). No library
+/// call: `f64::cbrt` in wasm is a correctly rounded implementation through software `fma`
+/// and 128-bit products, ~8 % of an N = 3 map there; its last bits are not needed before the
+/// polish. Zero, subnormal and non-finite `v` go to `f64::cbrt`.
+fn cube_root(v: f64) -> f64 {
+    let a = v.abs();
+    if !(a.is_finite() && a >= f64::MIN_POSITIVE) {
+        return v.cbrt();
+    }
+    // The exponent divided by 3 and the mantissa blended linearly (Kahan's constant).
+    let mut y = f64::from_bits(a.to_bits() / 3 + 0x2A9F_7893_782D_A1CE);
+    for _ in 0..2 {
+        let y3 = y * y * y;
+        y *= (y3 + 2.0 * a) / (2.0 * y3 + a);
+    }
+    y.copysign(v)
 }
 
 /// Roots of `mu^3 + e2 mu^2 + e4 mu + e6`: the real root `single` where the caller found the
@@ -628,6 +713,27 @@ mod tests {
         assert!(ends >= 6, "{ends}");
         assert!(seen.iter().all(|&n| n > 50), "{seen:?}");
         assert!(slow >= 2 * ends, "{slow} slowly growing cells");
+    }
+
+    #[test]
+    fn cube_roots_to_the_bound_of_two_halley_steps() {
+        // Halley's relative error goes e -> (2 / 3) e^3: from the first approximation's <= 3.5 %
+        // to 3e-5, then 2e-14 (plus rounding).
+        let mut checked = 0;
+        for e in (-300..=300).step_by(7) {
+            for m in [1.0, 1.37, 2.9, 7.77] {
+                for v in [m * 10f64.powi(e), -m * 10f64.powi(e)] {
+                    let (y, y0) = (cube_root(v), v.cbrt());
+                    assert!((y - y0).abs() <= 2.1e-14 * y0.abs(), "{v}: {y} vs {y0}");
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 688);
+        for v in [0.0, -0.0, 1e-310, -1e-320, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(cube_root(v).to_bits(), v.cbrt().to_bits(), "{v}");
+        }
+        assert!(cube_root(f64::NAN).is_nan());
     }
 
     #[test]
