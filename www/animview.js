@@ -1,7 +1,7 @@
 // (c) The animation of the chain of ellipses in the inertial frame: play, pause, step, scrub,
 // the camera following the body, fading trails of the tips. Every drawn pose is a sample
 // returned by the wasm simulation: nothing is interpolated.
-import { centroid, drawBody, fitCanvas, headTip, overlapsAt, sampleAt, tailTip } from './body.js';
+import { centroid, drawBody, fitCanvas, headTip, overlapsAt, tailTip } from './body.js';
 import { theme } from './colors.js';
 import { fmt } from './format.js';
 
@@ -14,11 +14,12 @@ export class AnimationView {
   /**
    * `canvas`: where the body is drawn (its keys: `key`); `timeEl`, `scrub`, `playBtn`,
    * `backBtn`, `stepBtn`, `resetBtn`, `rate` (the speed menu), `warnEl`, `infoEl`: its optional
-   * controls (wired here) and captions; `onTime(t)`: the shown sample's time changed; `onPlaying(playing)`: the
-   * animation started or stopped.
+   * controls (wired here) and captions; `nearest(times, t)`: the core's sample nearest to a
+   * time (the one shown at that time); `onTime(t)`: the shown sample's time changed;
+   * `onPlaying(playing)`: the animation started or stopped.
    */
-  constructor({ canvas, timeEl, scrub, playBtn, backBtn, stepBtn, resetBtn, rate, warnEl, infoEl, onTime, onPlaying }) {
-    Object.assign(this, { canvas, timeEl, scrub, playBtn, warnEl, infoEl, onTime, onPlaying });
+  constructor({ canvas, timeEl, scrub, playBtn, backBtn, stepBtn, resetBtn, rate, warnEl, infoEl, nearest, onTime, onPlaying }) {
+    Object.assign(this, { canvas, timeEl, scrub, playBtn, warnEl, infoEl, nearest, onTime, onPlaying });
     this.run = null;
     this.b = 0.2;
     this.index = 0;
@@ -81,7 +82,7 @@ export class AnimationView {
   seekTime(t) {
     if (!this.run) return;
     this.time = Math.max(0, Math.min(t, this.run.t[this.run.samples - 1]));
-    this.index = sampleAt(this.run.t, this.time);
+    this.index = this.nearest(this.run.t, this.time);
     this.render();
   }
 
@@ -156,7 +157,7 @@ export class AnimationView {
         this.pause();
         return;
       }
-      this.index = sampleAt(this.run.t, this.time);
+      this.index = this.nearest(this.run.t, this.time);
       this.render();
     }
     this.lastStamp = stamp;
@@ -223,7 +224,7 @@ export class AnimationView {
     }
     ctx.stroke();
     // Fading trails of the head and tail tips: TRAIL_SHADES strokes of growing opacity.
-    const first = Math.max(0, sampleAt(run.t, run.t[this.index] - TRAIL_TIME));
+    const first = this.nearest(run.t, run.t[this.index] - TRAIL_TIME);
     const stride = Math.max(1, Math.floor((this.index - first) / 300));
     const span = Math.max(1, this.index - first);
     for (const [tip, color, width] of [[headTip, th.trail, 2.5], [tailTip, th.muted, 1.5]]) {

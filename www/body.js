@@ -1,22 +1,8 @@
-// The chain of ellipses as the simulation views draw it: sample lookups in a run and one pose
-// drawn on a canvas. Every point drawn is one the core returned (poses, hinges, tips and
-// centroids of the run's samples); nothing is interpolated or derived here.
+// The chain of ellipses as the simulation views draw it: the landmarks of a run's samples and
+// one pose drawn on a canvas. Every point drawn is one the core returned (poses, hinges, tips
+// and centroids of the run's samples; the sample of a time is the core's nearestSample);
+// nothing is interpolated or derived here.
 import { widthOf } from './format.js';
-
-/** Index of the last sample at or before time `t` (samples sorted by time). */
-export function sampleAt(times, t) {
-  let lo = 0;
-  let hi = times.length - 1;
-  if (hi < 0) return -1;
-  if (t <= times[0]) return 0;
-  if (t >= times[hi]) return hi;
-  while (hi - lo > 1) {
-    const mid = (lo + hi) >> 1;
-    if (times[mid] <= t) lo = mid;
-    else hi = mid;
-  }
-  return lo;
-}
 
 /** Point `i` of one of the run's `samples x 2` series (the core's landmarks). */
 const pointOf = (series) => (run, i) => [run[series][2 * i], run[series][2 * i + 1]];
