@@ -654,6 +654,12 @@ fn presets_and_defaults_come_from_the_core() {
         get(&values, "hydro").as_string().as_deref(),
         Some("decoupled")
     );
+    // The state in one line, per-joint k as a list.
+    let per_joint = get(&wasm::parse_state("n=3&k=0.2,0.6").unwrap(), "state").unchecked_into();
+    assert_eq!(
+        wasm::describe_state(per_joint).map_err(message).unwrap(),
+        "N = 3, b = 0.2, k = [0.2, 0.6]"
+    );
     // The eigenvalue view's sweep (cell centres of k in [0, 2]) and a typed snapshot time.
     let grid = wasm::sweep_grid(state()).map_err(message).unwrap();
     let k: Vec<f64> = js_sys::Array::from(&get(&grid, "k"))
@@ -684,6 +690,14 @@ fn presets_and_defaults_come_from_the_core() {
         "{e}"
     );
     assert_eq!(wasm::nearest_sample(&[0.0, 1.0, 2.0], 1.6), 2);
+    // A run's series as the core's CSV; series that do not fit are an error.
+    let csv = wasm::run_csv(2, &[0.0, 1.0], &[0.5, 0.25], &[1.0, 1.0], &[0.001, -0.002]);
+    assert_eq!(
+        csv.map_err(message).unwrap(),
+        "t,kinetic_energy,energy,theta_1\n0,0.5,1,0.001\n1,0.25,1,-0.002\n"
+    );
+    let e = message(wasm::run_csv(3, &[0.0], &[0.5], &[1.0], &[0.1]).unwrap_err());
+    assert!(e.contains("joint angles"), "{e}");
 }
 
 #[wasm_bindgen_test]

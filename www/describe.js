@@ -1,19 +1,13 @@
 // What the explorer page and the <linkfish-view> element say about a state: one place for the
-// verdict wording, the parameter summary, the hover line of the map and the status lines of
-// the eigenvalue sweep and the run. Nothing here computes physics; every number comes from the
-// wasm core.
+// verdict wording, the hover line of the map and the status lines of the eigenvalue sweep and
+// the run (the state's own summary, "N = 2, b = 0.2, k = 0.4", is the core's describeState).
+// Nothing here computes physics; every number comes from the wasm core.
 import { fmt, h, messageOf, uniform } from './format.js';
 
 /** The fluid fields of a state's requests, the core's (none for the paper's model or one link). */
 export function fluidOf(core, s) {
   const { hydro, gap } = core.stateRequests(s).eigen;
   return { hydro, gap };
-}
-
-/** "N = 2, b = 0.2, k = 0.4" (or the per-joint list, or "no joint"). */
-export function describeParams(s) {
-  const k = s.links > 1 ? (uniform(s.k) ? `k = ${fmt(s.k[0], 6)}` : `k = [${s.k.map((x) => fmt(x, 4)).join(', ')}]`) : 'no joint';
-  return `N = ${s.links}, b = ${fmt(s.b, 6)}, ${k}`;
 }
 
 /** A verdict in plain words, for each verdict of the core. */
@@ -29,10 +23,10 @@ export function verdictWord(result) {
 }
 
 /** The verdict line's content for an eigen() result of state `s` (text nodes and elements only). */
-function verdictNodes(result, s) {
+function verdictNodes(core, result, s) {
   return [
     h('strong', { class: `verdict-word verdict-${result.verdict}` }, verdictWord(result)),
-    h('span', { class: 'verdict-params' }, ` — ${describeParams(s)}: `),
+    h('span', { class: 'verdict-params' }, ` — ${core.describeState(s)}: `),
     EXPLAIN[result.verdict] ?? '',
   ];
 }
@@ -41,9 +35,9 @@ function verdictNodes(result, s) {
  * Shows the verdict of state `s` in `el`: its eigen() `result` (its verdict and growth rate also
  * in `el.dataset`), or the core's message `error` (StateResults.spectrum).
  */
-export function showVerdict(el, s, { result, error }) {
+export function showVerdict(core, el, s, { result, error }) {
   if (result) {
-    el.replaceChildren(...verdictNodes(result, s));
+    el.replaceChildren(...verdictNodes(core, result, s));
     el.dataset.verdict = result.verdict;
     el.dataset.growthRate = String(result.growthRate);
   } else {
@@ -80,7 +74,7 @@ export function runLabel(s, verdict) {
 }
 
 /** The initial shape and speed of a run: ", θ₀ = 0.001 at every joint, initial speed 1." */
-export function describeRun(s) {
+export function describeRun(core, s) {
   const theta = s.links < 2 ? '' : uniform(s.theta0) ? `, θ₀ = ${fmt(s.theta0[0], 4)} at every joint` : `, θ₀ = [${s.theta0.map((x) => fmt(x, 4)).join(', ')}]`;
-  return `${describeParams(s)}${theta}, initial speed ${fmt(s.speed, 4)}.`;
+  return `${core.describeState(s)}${theta}, initial speed ${fmt(s.speed, 4)}.`;
 }

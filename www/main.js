@@ -8,7 +8,8 @@ import * as core from './pkg/linkfish.js';
 import { usePalette } from './colors.js';
 import { bindControls, clearErrors, errorSlot, showError, showErrors, showUrlErrors, syncControls } from './controls.js';
 import { BUILD, wasmModule } from './env.js';
-import { $, afterPaint, debounce, fmt, h, messageOf, uniform } from './format.js';
+import { runLabel } from './describe.js';
+import { $, afterPaint, debounce, h, messageOf, uniform } from './format.js';
 import { firstMapOnThisThread } from './mapview.js';
 import { compareKey, newPage, propose, queryOf, urlFor, writeUrl } from './pagestate.js';
 import { Cancelled } from './pool.js';
@@ -71,7 +72,7 @@ async function runComparisons(page, s) {
       if (s !== page.state) return;
       // The verdict of the run's own model (the state's fluid fields).
       const verdict = core.eigen({ ...core.stateRequests(s).eigen, k }).verdict;
-      list.push({ label: `k = ${fmt(k, 4)} (${verdict})`, k, t: other.t, kineticEnergy: other.kineticEnergy });
+      list.push({ label: runLabel({ ...s, k: [k] }, verdict), k, t: other.t, kineticEnergy: other.kineticEnergy });
     }
   } catch (err) {
     if (!(err instanceof Cancelled)) say(`The comparison runs failed: ${messageOf(err)}`);

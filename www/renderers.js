@@ -15,7 +15,7 @@
 // A view the core accepts but this table lacks is reported by the element as not available in
 // its build; adding it here is all an embeddable view needs.
 import { AnimationView } from './animview.js';
-import { describeParams, describeRun, runLabel, showVerdict, sweepStatus } from './describe.js';
+import { describeRun, runLabel, showVerdict, sweepStatus } from './describe.js';
 import { EigenView } from './eigenview.js';
 import { EnergyView } from './energyview.js';
 import { fmt, h, messageOf, showStatus } from './format.js';
@@ -207,8 +207,8 @@ function runRenderer(kind) {
     const statusEl = parts.statusEl ?? (page ? null : root.appendChild(h('p', { class: 'status-line' })));
     const run = follower(ctx, kind, 'simulation', statusEl, {
       label: 'Progress of the simulation',
-      busy: (s) => `Simulating ${describeParams(s)} up to t = ${fmt(s.tEnd, 6)}…`,
-      done: describeRun,
+      busy: (s) => `Simulating ${core.describeState(s)} up to t = ${fmt(s.tEnd, 6)}…`,
+      done: (s) => describeRun(core, s),
       onDone: (result, s) => view.setRun(result, kind === 'energy' ? runLabel(s, results.spectrum(s).result?.verdict) : s.b),
       // The animation says why it has no run in its own caption.
       onFail: view.clear && ((message) => view.clear(message, true)),
@@ -226,14 +226,14 @@ function runRenderer(kind) {
   };
 }
 
-function verdictRenderer(root, { results, host, page }) {
+function verdictRenderer(root, { core, results, host, page }) {
   const el = page ? root : root.appendChild(h('p', { class: 'verdict', role: 'status', 'aria-live': 'polite', 'aria-atomic': 'true' }));
   let shown = null;
   return renderer(null, {
     update(s) {
       const spectrum = results.spectrum(s);
       // A new line only for a new spectrum: the line is announced whenever it changes.
-      if (spectrum !== shown) showVerdict(el, s, spectrum);
+      if (spectrum !== shown) showVerdict(core, el, s, spectrum);
       shown = spectrum;
       host.drawn('verdict');
     },

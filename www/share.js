@@ -1,6 +1,5 @@
 // Sharing and exporting: the page's link and embed code, the state as JSON, the map and the run
 // as CSV, and PNGs of the views. Files are made in the page; nothing is sent anywhere.
-import { describeParams } from './describe.js';
 import { downloadPng, downloadText } from './export.js';
 import { $ } from './format.js';
 import { queryOf, urlFor } from './pagestate.js';
@@ -48,22 +47,9 @@ function exportJson(page) {
   downloadText(`linkfish-state-n${state.links}.json`, JSON.stringify(data, null, 2) + '\n', 'application/json');
 }
 
-/** A run (the core's trajectory object) as CSV: t, kinetic energy, energy, joint angles. */
-function runCsv(run) {
-  const joints = run.links - 1;
-  const head = ['t', 'kinetic_energy', 'energy', ...Array.from({ length: joints }, (_, j) => `theta_${j + 1}`)];
-  const lines = [head.join(',')];
-  for (let i = 0; i < run.samples; i++) {
-    const row = [run.t[i], run.kineticEnergy[i], run.energy[i]];
-    for (let j = 0; j < joints; j++) row.push(run.theta[i * joints + j]);
-    lines.push(row.join(','));
-  }
-  return lines.join('\n') + '\n';
-}
-
 function exportPng(page, view) {
   const canvases = page.views[view]?.canvases();
-  const title = `linkfish — ${describeParams(page.state)}`;
+  const title = `linkfish — ${page.core.describeState(page.state)}`;
   if (!canvases || !downloadPng(`linkfish-${view}-n${page.state.links}.png`, canvases, title)) say('Nothing to export yet.');
 }
 
@@ -80,7 +66,9 @@ export function bindShare(page) {
   });
   $('export-run-csv').addEventListener('click', () => {
     const run = page.views.animation.view.run;
-    if (run) downloadText(`linkfish-run-n${page.state.links}.csv`, runCsv(run), 'text/csv');
+    // The core's CSV of the run: t, kinetic energy, energy, joint angles.
+    const csv = run && page.core.runCsv(run.links, run.t, run.kineticEnergy, run.energy, run.theta);
+    if (csv) downloadText(`linkfish-run-n${page.state.links}.csv`, csv, 'text/csv');
     else say('No simulation to export yet.');
   });
   for (const button of document.querySelectorAll('[data-png]')) {

@@ -479,6 +479,44 @@ pub fn map_csv(
     Ok(out)
 }
 
+/// A run as CSV: `t,kinetic_energy,energy,theta_1,...`, one line per sample, from the series of
+/// a [`TrajectoryResult`] of `links` links (`theta`: `samples x (links - 1)`). The page's
+/// time-series export (the wasm `runCsv`). An error if the lengths do not fit.
+pub fn run_csv(
+    links: usize,
+    t: &[f64],
+    kinetic_energy: &[f64],
+    energy: &[f64],
+    theta: &[f64],
+) -> crate::Result<String> {
+    let joints = links.saturating_sub(1);
+    let n = t.len();
+    if kinetic_energy.len() != n || energy.len() != n || theta.len() != n * joints {
+        return Err(crate::Error::input(
+            "run",
+            format!(
+                "{n} times, {} kinetic energies, {} energies, {} joint angles for {links} links",
+                kinetic_energy.len(),
+                energy.len(),
+                theta.len()
+            ),
+            "needs one value of each a sample and N - 1 joint angles a sample",
+        ));
+    }
+    let mut out = String::from("t,kinetic_energy,energy");
+    (1..=joints).for_each(|j| out.push_str(&format!(",theta_{j}")));
+    for i in 0..n {
+        let angles = &theta[i * joints..(i + 1) * joints];
+        let row = [t[i], kinetic_energy[i], energy[i]]
+            .into_iter()
+            .chain(angles.iter().copied());
+        out.push('\n');
+        out.push_str(&row.map(csv_number).collect::<Vec<_>>().join(","));
+    }
+    out.push('\n');
+    Ok(out)
+}
+
 /// The verdicts of bulk verdict codes ([`Verdict::code`]); an error naming the first unknown
 /// code.
 pub fn verdicts_of_codes(codes: &[u8]) -> crate::Result<Vec<Verdict>> {
@@ -792,6 +830,26 @@ mod tests {
         assert_eq!(csv_number(0.1 + 0.2), "0.3");
         assert_eq!(csv_number(f64::NAN), "NaN");
         assert!(map_csv(&[0.1], &[1.0], &[], &[]).is_err());
+    }
+
+    #[test]
+    fn a_run_as_csv_lists_its_samples_with_their_joint_angles() {
+        let csv = run_csv(
+            3,
+            &[0.0, 0.5],
+            &[1.0, 0.9],
+            &[2.0, 2.0],
+            &[0.1, 0.2, 0.3, 0.1 + 0.2],
+        );
+        assert_eq!(
+            csv.unwrap(),
+            "t,kinetic_energy,energy,theta_1,theta_2\n0,1,2,0.1,0.2\n0.5,0.9,2,0.3,0.3\n"
+        );
+        assert_eq!(
+            run_csv(1, &[0.0], &[1.0], &[2.0], &[]).unwrap(),
+            "t,kinetic_energy,energy\n0,1,2\n"
+        );
+        assert!(run_csv(2, &[0.0, 1.0], &[1.0, 1.0], &[2.0, 2.0], &[0.1]).is_err());
         let e = verdicts_of_codes(&[0, 3]).unwrap_err().to_string();
         assert_eq!(e, "invalid verdict code = 3: must be 0 (stable), 1 or 2");
     }

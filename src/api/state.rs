@@ -30,6 +30,15 @@ use crate::params::{
 };
 use crate::request::{self, links_from_page};
 
+/// Per-joint values as a state writes them: the one value when uniform, else each value, joined
+/// by `sep`.
+fn joint_text(values: &[f64], sep: &str) -> String {
+    match JointValues::of(values) {
+        JointValues::Uniform(x) => format!("{x}"),
+        JointValues::PerJoint(xs) => xs.iter().map(f64::to_string).collect::<Vec<_>>().join(sep),
+    }
+}
+
 /// Longest query string accepted; longer ones are rejected whole.
 pub const MAX_QUERY_LENGTH: usize = 4096;
 
@@ -534,13 +543,7 @@ impl PageState {
     /// it back and the page's controls show it: `k` and `theta0` one value when uniform, else
     /// the list (neither for one link); `views` comma-separated; `embed` only when on.
     pub fn values(&self) -> Vec<(&'static str, String)> {
-        let joints = |v: &[f64]| match JointValues::of(v) {
-            JointValues::Uniform(x) => format!("{x}"),
-            JointValues::PerJoint(xs) => {
-                let texts: Vec<String> = xs.iter().map(|x| format!("{x}")).collect();
-                texts.join(",")
-            }
-        };
+        let joints = |v: &[f64]| joint_text(v, ",");
         let mut out = vec![("n", self.links.to_string()), ("b", format!("{}", self.b))];
         if self.links > 1 {
             out.extend([("k", joints(&self.k)), ("theta0", joints(&self.theta0))]);
@@ -564,6 +567,19 @@ impl PageState {
             out.push(("embed", String::new()));
         }
         out
+    }
+
+    /// The state in one line, as the page's verdict line and status lines, its PNG titles and
+    /// `linkfish snapshot`'s pictures name it: `N = 2, b = 0.2, k = 0.4`, with the per-joint
+    /// list `k = [0.25, 0.75]`, or `no joint` for one link (the values as [`PageState::values`]
+    /// writes them).
+    pub fn summary(&self) -> String {
+        let k = match JointValues::of(&self.k) {
+            JointValues::PerJoint(ks) if ks.is_empty() => "no joint".to_string(),
+            JointValues::Uniform(k) => format!("k = {k}"),
+            JointValues::PerJoint(ks) => format!("k = [{}]", joint_text(&ks, ", ")),
+        };
+        format!("N = {}, b = {}, {k}", self.links, self.b)
     }
 
     /// The query string that [`PageState::parse`] turns back into this state (without `?`):
@@ -838,6 +854,17 @@ mod tests {
                 .iter()
                 .all(|(k, _)| *k != "k" && *k != "theta0")
         );
+    }
+
+    #[test]
+    fn the_summary_names_uniform_and_per_joint_k_and_one_link() {
+        let summary = |q| PageState::parse(q).0.summary();
+        assert_eq!(summary("n=4&k=0.5,0.5,0.5"), "N = 4, b = 0.2, k = 0.5");
+        assert_eq!(
+            summary("n=3&b=0.3&k=0.25,0.75"),
+            "N = 3, b = 0.3, k = [0.25, 0.75]"
+        );
+        assert_eq!(summary("n=1&b=2"), "N = 1, b = 2, no joint");
     }
 
     #[test]

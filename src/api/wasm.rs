@@ -215,6 +215,20 @@ pub fn map_csv(
     crate::output::map_csv(b, k, &verdict, growth_rate).map_err(js_error)
 }
 
+/// `runCsv(links, t, kineticEnergy, energy, theta)`: a run (the series of a `simulate` result of
+/// `links` links) as CSV, `t,kinetic_energy,energy,theta_1,...`, one line per sample
+/// ([`crate::output::run_csv`]: every number as the CSV files of linkfish write it).
+#[wasm_bindgen(js_name = runCsv)]
+pub fn run_csv(
+    links: usize,
+    t: &[f64],
+    kinetic_energy: &[f64],
+    energy: &[f64],
+    theta: &[f64],
+) -> Result<String, JsError> {
+    crate::output::run_csv(links, t, kinetic_energy, energy, theta).map_err(js_error)
+}
+
 /// `stabilityBoundaries({links, b: [lo, hi, count], kMax})`: the stable intervals at every `b`.
 ///
 /// Returns `{b: Float64Array, counts: Uint32Array, intervals: Float64Array}`: column `i` has
@@ -607,6 +621,14 @@ pub fn hydro_changes(state: State, hydro: &str) -> Result<JsValue, JsError> {
 #[wasm_bindgen(js_name = stateValues)]
 pub fn state_values(state: State) -> Result<JsValue, JsError> {
     by_key(page_state(state)?.values())
+}
+
+/// `describeState(state)`: the state in one line, `N = 2, b = 0.2, k = 0.4` (or the per-joint
+/// list, or `no joint`), as the page and `linkfish snapshot` name it
+/// ([`crate::state::PageState::summary`]).
+#[wasm_bindgen(js_name = describeState)]
+pub fn describe_state(state: State) -> Result<String, JsError> {
+    Ok(page_state(state)?.summary())
 }
 
 /// `stateToQuery(state)`: the query string (without `?`) for a state object as returned by

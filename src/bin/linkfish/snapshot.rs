@@ -24,7 +24,6 @@ use crate::figures::{
 };
 use clap::Args;
 use linkfish::embed::{self, EmbedState};
-use linkfish::params::JointValues;
 use linkfish::stability::{self, Verdict};
 use linkfish::state::PageState;
 use plotters::element::DashedPathElement;
@@ -111,16 +110,6 @@ fn mean(s: &PageState) -> f64 {
     s.k_mark().unwrap_or(0.0)
 }
 
-/// "N = 2, b = 0.2, k = 0.4" (or the per-joint list).
-fn params(s: &PageState) -> String {
-    let k = match JointValues::of(&s.k) {
-        JointValues::Uniform(k) => format!("k = {k}"),
-        JointValues::PerJoint(ks) if ks.is_empty() => "no joint".to_string(),
-        JointValues::PerJoint(ks) => format!("k = [{}]", figures::list(&ks)),
-    };
-    format!("N = {}, b = {}, {k}", s.links, s.b)
-}
-
 fn verdict_text(v: Verdict, growth: f64) -> String {
     if v.is_stable() {
         "stable".into()
@@ -163,7 +152,7 @@ fn map_view(s: &PageState) -> Result<(String, String), Failure> {
             s.b_range,
             s.k_range,
             &marks,
-            &format!("{} (filled: stable)", params(s)),
+            &format!("{} (filled: stable)", s.summary()),
         )
     })?;
     let stable = m.verdict.iter().filter(|v| v.is_stable()).count();
@@ -173,7 +162,7 @@ fn map_view(s: &PageState) -> Result<(String, String), Failure> {
             "stability map, {} x {} cells, {stable} stable; {}: {}",
             m.b.len(),
             m.k.len(),
-            params(s),
+            s.summary(),
             spectrum.verdict.as_str()
         ),
     ))
@@ -247,7 +236,7 @@ fn run_view(s: &PageState, view: &str) -> Result<(String, String), Failure> {
     let stopped = run.trajectory.error.as_ref().map(|e| e.to_string());
     let title = format!(
         "{}, theta0 = {:?}, t = 0 to {}",
-        params(s),
+        s.summary(),
         s.theta0,
         s.t_end
     );
@@ -261,7 +250,7 @@ fn run_view(s: &PageState, view: &str) -> Result<(String, String), Failure> {
     let mut summary = format!(
         "{view} of a run to t = {}: {}; energy drift {:.1e}",
         s.t_end,
-        params(s),
+        s.summary(),
         run.trajectory.energy_drift
     );
     if let Some(e) = stopped {
@@ -314,7 +303,7 @@ fn verdict_view(s: &PageState) -> Result<(String, String), Failure> {
     let sp = stability::spectrum(&s.model()?)?;
     let word = verdict_text(sp.verdict, sp.growth_rate);
     let colour = figures::verdict_hue(sp.verdict);
-    let line = format!("{word} — {}", params(s));
+    let line = format!("{word} — {}", s.summary());
     let doc = svg((760, 56), |root| -> Plot {
         root.draw(&Rectangle::new([(8, 10), (22, 46)], colour.filled()))?;
         root.draw(&Text::new(line.clone(), (32, 18), font(TITLE_SIZE)))?;
