@@ -19,8 +19,8 @@
 //! On success stdout carries one JSON object `{"file", "bytes", "view", "state", "summary"}`.
 
 use crate::figures::{
-    self, BLUE, Failure, GREY, Grid, Mark, Plot, Run, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_axes,
-    draw_body, draw_map, font, min_max, svg,
+    self, BLUE, Failure, GREY, Grid, Mark, Plot, Run, TICK_SIZE, TITLE_SIZE, draw_axes, draw_body,
+    font, min_max, svg,
 };
 use clap::Args;
 use linkfish::embed::{self, EmbedState};
@@ -143,18 +143,15 @@ fn map_view(s: &PageState) -> Result<(String, String), Failure> {
     })?;
     let marks = [mark];
     let title = format!("Stability map, N = {}", s.links);
-    let doc = svg((900, 680), |root| {
-        draw_map(
-            root,
-            &title,
-            &m,
-            &curves,
-            s.b_range,
-            s.k_range,
-            &marks,
-            &format!("{} (filled: stable)", s.summary()),
-        )
-    })?;
+    let caption = format!("{} (filled: stable)", s.summary());
+    let doc = figures::map_svg(
+        &title,
+        &m,
+        &curves,
+        [s.b_range, s.k_range],
+        &marks,
+        &caption,
+    )?;
     let stable = m.verdict.iter().filter(|v| v.is_stable()).count();
     Ok((
         doc,
@@ -170,7 +167,6 @@ fn map_view(s: &PageState) -> Result<(String, String), Failure> {
 
 fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
     needs_joint(s, "eigenvalue sweep")?;
-    let [k0, k1] = s.k_range;
     // The page's sweep of this state (its eigenSweep request).
     let sweep = s.sweep_request()?.run()?;
     let ks = sweep.k.values();
@@ -180,44 +176,31 @@ fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
         .map(|sp| sp.nonzero_eigenvalues())
         .collect();
     let window = sweep.intervals.unwrap_or(Ok(Vec::new()))?;
-    let ranked =
-        |part| figures::ranked_lines(ks.iter().copied().zip(rows.iter().map(Vec::as_slice)), part);
-    let (re, im) = (ranked(0), ranked(1));
+    let spectra: Vec<_> = ks
+        .iter()
+        .copied()
+        .zip(rows.iter().map(Vec::as_slice))
+        .collect();
     let k_now = mean(s);
     let title = format!(
         "Eigenvalues against uniform k, N = {}, b = {}",
         s.links, s.b
     );
-    let doc = svg((900, 700), |root| -> Plot {
-        let root = root.titled(&title, font(TITLE_SIZE))?;
-        let (top, bottom) = root.split_vertically(330);
-        for (area, lines, name, colour, xdesc) in [
-            (&top, &re, "Re(λ)", BLUE, ""),
-            (
-                &bottom,
-                &im,
-                "Im(λ)",
-                VERMILLION,
-                "k (uniform joint stiffness)",
-            ),
-        ] {
-            let (mut chart, y) = figures::sweep_panel(
-                area,
-                [k0, k1],
-                2,
-                (name, colour, xdesc),
-                lines,
-                &window,
-                None,
-            )?;
-            chart.draw_series(std::iter::once(DashedPathElement::new(
-                vec![(k_now, -y), (k_now, y)],
-                5,
-                4,
-                BLACK.stroke_width(1),
-            )))?;
-        }
-        Ok(())
+    let doc = svg((900, 700), |root| {
+        figures::sweep_panels(
+            root,
+            &title,
+            330,
+            (s.k_range, 2, "k (uniform joint stiffness)"),
+            &spectra,
+            &window,
+            None,
+            |chart, y| {
+                let now = DashedPathElement::new(vec![(k_now, -y), (k_now, y)], 5, 4, BLACK);
+                chart.draw_series(std::iter::once(now))?;
+                Ok(())
+            },
+        )
     })?;
     Ok((
         doc,

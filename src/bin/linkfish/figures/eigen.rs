@@ -7,12 +7,53 @@ pub(crate) const FIG2_DIVISIONS: usize = 300;
 
 pub(crate) const FIG2_FIRST: usize = 3;
 
-/// One panel of an eigenvalue sweep in `k` (Fig. 2 and the snapshot's eigenvalue view): axes
-/// over `k` (ticks with `decimals` decimals) and a symmetric range holding every line, the
-/// stable `window` shaded, and the ranked eigenvalue `lines` (see [`ranked_lines`]) drawn in
-/// `colour`. `labels` (window, first line) label them for a legend. Returns the chart and the
-/// half-height of its range.
-pub(crate) fn sweep_panel<'a, 'b>(
+/// An eigenvalue sweep in `k` as Fig. 2 and the snapshot's eigenvalue view draw it, under
+/// `title`: the real parts above (`split` pixels high), the imaginary parts below with the `k`
+/// axis `xdesc`, each a [`sweep_panel`] of the ranked lines ([`ranked_lines`]) of the
+/// non-zero eigenvalues `spectra` (`(k, eigenvalues)`) over `k` with the stable `window`
+/// shaded; `each(chart, half-height)` adds to a panel. With a `legend` (the window's label, each panel's legend position), the
+/// window and the lines are labelled and each panel's legend drawn.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sweep_panels<'b>(
+    root: &Area<'b>,
+    title: &str,
+    split: u32,
+    (k, decimals, xdesc): ([f64; 2], usize, &str),
+    spectra: &[(f64, &[[f64; 2]])],
+    window: &[[f64; 2]],
+    legend: Option<(&str, [SeriesLabelPosition; 2])>,
+    mut each: impl for<'a> FnMut(&mut Chart<'a, 'b>, f64) -> Plot,
+) -> Plot {
+    let root = root.titled(title, font(TITLE_SIZE))?;
+    let (top, bottom) = root.split_vertically(split);
+    let panels = [
+        (&top, "Re(λ)", BLUE, ""),
+        (&bottom, "Im(λ)", VERMILLION, xdesc),
+    ];
+    for (i, (area, name, colour, xdesc)) in panels.into_iter().enumerate() {
+        let panel = (name, colour, xdesc);
+        let lines = ranked_lines(spectra.iter().copied(), i);
+        let count = lines.len();
+        let labels = legend.as_ref().map(|(w, _)| {
+            (
+                w.to_string(),
+                format!("{name} of the {count} non-zero eigenvalues"),
+            )
+        });
+        let (mut chart, y) = sweep_panel(area, k, decimals, panel, &lines, window, labels)?;
+        each(&mut chart, y)?;
+        if let Some((_, at)) = &legend {
+            draw_legend(&mut chart, at[i].clone())?;
+        }
+    }
+    Ok(())
+}
+
+/// One panel of [`sweep_panels`]: axes over `k` (ticks with `decimals` decimals) and a
+/// symmetric range holding every line, the stable `window` shaded, and the ranked eigenvalue
+/// `lines` drawn in `colour`. `labels` (window, first line) label them for a legend. Returns
+/// the chart and the half-height of its range.
+fn sweep_panel<'a, 'b>(
     area: &'a Area<'b>,
     [k0, k1]: [f64; 2],
     decimals: usize,
@@ -81,61 +122,41 @@ pub(crate) fn figure_2(out: &mut Output) -> Result<(), Failure> {
         csv.push('\n');
     }
 
-    let ranked = |part| ranked_lines(rows.iter().map(|r| (r.0, r.3.as_slice())), part);
-    let (re_lines, im_lines) = (ranked(0), ranked(1));
+    let spectra: Vec<_> = rows.iter().map(|r| (r.0, r.3.as_slice())).collect();
     let window_label = format!("stable window {}", intervals_text(&window, 4));
     let doc = svg((900, 760), |root| {
-        let root = root.titled(
+        sweep_panels(
+            root,
             "Fig. 2: two links, b = 0.2: non-zero eigenvalues of the linearisation",
-            font(TITLE_SIZE),
-        )?;
-        let (top, bottom) = root.split_vertically(355);
-        for (area, lines, name, colour, xdesc, legend_at) in [
-            (
-                &top,
-                &re_lines,
-                "Re(λ)",
-                BLUE,
-                "",
-                SeriesLabelPosition::UpperRight,
-            ),
-            (
-                &bottom,
-                &im_lines,
-                "Im(λ)",
-                VERMILLION,
-                "k (joint stiffness, paper units)",
-                SeriesLabelPosition::UpperLeft,
-            ),
-        ] {
-            let first = format!("{name} of the {count} non-zero eigenvalues");
-            let (mut chart, y) = sweep_panel(
-                area,
-                [0.0, 1.0],
-                1,
-                (name, colour, xdesc),
-                lines,
-                &window,
-                Some((window_label.clone(), first)),
-            )?;
-            let marks = FIG4
-                .ks
-                .map(|k| DashedPathElement::new(vec![(k, -y), (k, y)], 5, 4, GREY.stroke_width(1)));
-            chart
-                .draw_series(marks)?
-                .label("k = 0.2, 0.4, 0.6 (the paper's runs)")
-                .legend(|(x, y)| {
-                    DashedPathElement::new(vec![(x, y), (x + 18, y)], 5, 4, GREY.stroke_width(1))
+            355,
+            ([0.0, 1.0], 1, "k (joint stiffness, paper units)"),
+            &spectra,
+            &window,
+            Some((
+                &window_label,
+                [
+                    SeriesLabelPosition::UpperRight,
+                    SeriesLabelPosition::UpperLeft,
+                ],
+            )),
+            |chart, y| {
+                let marks = FIG4.ks.map(|k| {
+                    DashedPathElement::new(vec![(k, -y), (k, y)], 5, 4, GREY.stroke_width(1))
                 });
-            chart
-                .configure_series_labels()
-                .position(legend_at)
-                .label_font(font(TICK_SIZE))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()?;
-        }
-        Ok(())
+                chart
+                    .draw_series(marks)?
+                    .label("k = 0.2, 0.4, 0.6 (the paper's runs)")
+                    .legend(|(x, y)| {
+                        DashedPathElement::new(
+                            vec![(x, y), (x + 18, y)],
+                            5,
+                            4,
+                            GREY.stroke_width(1),
+                        )
+                    });
+                Ok(())
+            },
+        )
     })?;
     let at = |k: f64| {
         rows.iter()

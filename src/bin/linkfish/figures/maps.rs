@@ -85,18 +85,9 @@ pub(crate) fn stability_figure(
         "Fig. {number}: {} links: linear stability of steady swimming in the (b, k) plane",
         if links == 2 { "two" } else { "three" }
     );
-    let doc = svg((900, 680), |root| {
-        draw_map(
-            root,
-            &title,
-            &m,
-            &curves,
-            [0.0, MAP_B_MAX],
-            [0.0, k_max],
-            &marks,
-            "the paper's runs at b = 0.2 (filled: stable)",
-        )
-    })?;
+    let ranges = [[0.0, MAP_B_MAX], [0.0, k_max]];
+    let caption = "the paper's runs at b = 0.2 (filled: stable)";
+    let doc = map_svg(&title, &m, &curves, ranges, &marks, caption)?;
     out.write(
         &format!("{name}.svg"),
         &doc,
@@ -165,10 +156,24 @@ impl Mark {
     }
 }
 
-/// Draws a stability map of cells over `b_range` x `k_range` (the map's axes are their cell
-/// centres), the boundary curves and the marks (one legend entry, `marks_label`).
+/// A stability map as Figs. 3 and 5 and the snapshot's map view draw it, as SVG: its cells
+/// over `b_range` x `k_range` (the map's axes are their cell centres), the boundary curves and
+/// the marks (one legend entry, `marks_label`), under `title`.
+pub(crate) fn map_svg(
+    title: &str,
+    m: &StabilityMap,
+    curves: &[BoundaryColumn],
+    [b_range, k_range]: [[f64; 2]; 2],
+    marks: &[Mark],
+    marks_label: &str,
+) -> Result<String, Failure> {
+    svg((900, 680), |root| {
+        draw_map(root, title, m, curves, b_range, k_range, marks, marks_label)
+    })
+}
+
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn draw_map(
+fn draw_map(
     root: &Area,
     title: &str,
     m: &StabilityMap,
