@@ -752,6 +752,11 @@ fn the_long_chains_view_and_the_run_object_come_from_the_core() {
     assert_eq!(f64s(&get(&run, "poses")).len(), 10 * 3 * 3);
     assert_eq!(f64s(&get(&run, "hinges")).len(), 10 * 2 * 2);
     assert_eq!(f64s(&get(&run, "centroids")).len(), 10 * 2);
+    let semi_axes: Vec<f64> = js_sys::Array::from(&get(&run, "semiAxes"))
+        .iter()
+        .filter_map(|v| v.as_f64())
+        .collect();
+    assert_eq!(semi_axes, vec![1.0, 0.2]);
     let snaps: Vec<u32> = get(&run, "snapshotIndices")
         .dyn_into::<Uint32Array>()
         .unwrap()

@@ -21,7 +21,6 @@ export class AnimationView {
   constructor({ canvas, timeEl, scrub, playBtn, backBtn, stepBtn, resetBtn, rate, warnEl, infoEl, nearest, onTime, onPlaying }) {
     Object.assign(this, { canvas, timeEl, scrub, playBtn, warnEl, infoEl, nearest, onTime, onPlaying });
     this.run = null;
-    this.b = 0.2;
     this.index = 0;
     this.time = 0;
     this.playing = false;
@@ -39,10 +38,9 @@ export class AnimationView {
     });
   }
 
-  /** A finished run (the core's trajectory object) for aspect ratio `b`. */
-  setRun(run, b) {
+  /** A finished run (the core's trajectory object). */
+  setRun(run) {
     this.run = run;
-    this.b = b;
     const wasPlaying = this.playing;
     this.pause();
     if (this.scrub) {
@@ -198,8 +196,9 @@ export class AnimationView {
       ctx.fillText('Simulating…', 16, 28);
       return;
     }
-    const n = run.links;
-    const s = Math.min(w / (2 * n + 5), h / (n + 2.5));
+    // The straight body (2 N a long) and a margin, across the canvas.
+    const reach = run.links * run.semiAxes[0];
+    const s = Math.min(w / (2 * reach + 5), h / (reach + 2.5));
     const [cx, cy] = centroid(run, this.index);
     const ox = w / 2;
     const oy = h / 2;
@@ -245,7 +244,7 @@ export class AnimationView {
       ctx.globalAlpha = 1;
     }
     const overlap = overlapsAt(run, this.index);
-    drawBody(ctx, run, this.index, this.b, { ox, oy, cx, cy, s, th, overlap });
+    drawBody(ctx, run, this.index, { ox, oy, cx, cy, s, th, overlap });
     // Captions.
     ctx.fillStyle = th.fg;
     ctx.font = '13px system-ui, sans-serif';

@@ -1,7 +1,7 @@
 // The chain of ellipses as the simulation views draw it: the landmarks of a run's samples and
-// one pose drawn on a canvas. Every point drawn is one the core returned (poses, hinges, tips
-// and centroids of the run's samples; the sample of a time is the core's nearestSample);
-// nothing is interpolated or derived here.
+// one pose drawn on a canvas. Every point and length drawn is one the core returned (poses,
+// hinges, tips and centroids of the run's samples, the links' semi-axes; the sample of a time
+// is the core's nearestSample); nothing is interpolated or derived here.
 import { widthOf } from './format.js';
 
 /** Point `i` of one of the run's `samples x 2` series (the core's landmarks). */
@@ -36,8 +36,9 @@ export function fitCanvas(canvas, cssHeight) {
 }
 
 /** Draws the chain at sample `i` with the world point (cx, cy) at canvas (ox, oy), `s` px/unit. */
-export function drawBody(ctx, run, i, b, { ox, oy, cx, cy, s, th, overlap }) {
+export function drawBody(ctx, run, i, { ox, oy, cx, cy, s, th, overlap }) {
   const n = run.links;
+  const [a, b] = run.semiAxes;
   const base = i * n * 3;
   const P = run.poses;
   const X = (x) => ox + (x - cx) * s;
@@ -47,7 +48,7 @@ export function drawBody(ctx, run, i, b, { ox, oy, cx, cy, s, th, overlap }) {
     const y = P[base + 3 * j + 1];
     const phi = P[base + 3 * j + 2];
     ctx.beginPath();
-    ctx.ellipse(X(x), Y(y), s, Math.max(0.6, s * b), -phi, 0, 2 * Math.PI);
+    ctx.ellipse(X(x), Y(y), s * a, Math.max(0.6, s * b), -phi, 0, 2 * Math.PI);
     ctx.fillStyle = j % 2 ? th.linkAlt : th.link;
     ctx.globalAlpha = 0.88;
     ctx.fill();

@@ -209,7 +209,7 @@ function runRenderer(kind) {
       label: 'Progress of the simulation',
       busy: (s) => `Simulating ${core.describeState(s)} up to t = ${fmt(s.tEnd, 6)}…`,
       done: (s) => describeRun(core, s),
-      onDone: (result, s) => view.setRun(result, kind === 'energy' ? runLabel(s, results.spectrum(s).result?.verdict) : s.b),
+      onDone: (result, s) => view.setRun(result, kind === 'energy' ? runLabel(s, results.spectrum(s).result?.verdict) : undefined),
       // The animation says why it has no run in its own caption.
       onFail: view.clear && ((message) => view.clear(message, true)),
       failed: 'The simulation failed',

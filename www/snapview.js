@@ -13,14 +13,12 @@ export class SnapshotView {
   constructor({ canvas, inputs = [], nearest = null }) {
     Object.assign(this, { canvas, inputs, nearest });
     this.run = null;
-    this.b = 0.2;
     /** The user's times by snapshot (none or null: the core's). */
     this.chosen = [];
   }
 
-  setRun(run, b) {
+  setRun(run) {
     this.run = run;
-    this.b = b;
     this.draw();
   }
 
@@ -48,8 +46,8 @@ export class SnapshotView {
     const rows = twoRows ? 2 : 1;
     const pw = w / cols;
     const ph = h / rows;
-    const n = run.links;
-    const s = Math.min(pw / (2 * n + 1.5), ph / (n + 2));
+    const reach = run.links * run.semiAxes[0];
+    const s = Math.min(pw / (2 * reach + 1.5), ph / (reach + 2));
     const samples = this.samples();
     samples.forEach((i, j) => {
       const x0 = (j % cols) * pw;
@@ -61,7 +59,7 @@ export class SnapshotView {
       ctx.beginPath();
       ctx.rect(x0 + 3, y0 + 3, pw - 6, ph - 6);
       ctx.clip();
-      drawBody(ctx, run, i, this.b, { ox: x0 + pw / 2, oy: y0 + ph / 2 + 8, cx, cy, s, th, overlap: overlapsAt(run, i) });
+      drawBody(ctx, run, i, { ox: x0 + pw / 2, oy: y0 + ph / 2 + 8, cx, cy, s, th, overlap: overlapsAt(run, i) });
       ctx.restore();
       ctx.fillStyle = th.fg;
       ctx.font = '12px system-ui, sans-serif';

@@ -587,6 +587,9 @@ pub struct TrajectoryResult {
     pub tail_tips: Array<f64>,
     /// The centroid of the link centres, `samples x 2`.
     pub centroids: Array<f64>,
+    /// Each link's semi-axes `[a, b]` (along the link and across it), with the poses all a
+    /// drawing of the body needs.
+    pub semi_axes: [f64; 2],
     /// The samples of the snapshots ([`Trajectory::snapshot_indices`]).
     pub snapshot_indices: Array<u32>,
     /// `(max T - min T) / T(0)` ([`Trajectory::kinetic_energy_variation`]).
@@ -640,6 +643,7 @@ impl TrajectoryResult {
             head_tips: points(&|l| l.head_tip),
             tail_tips: points(&|l| l.tail_tip),
             centroids: points(&|l| l.centroid),
+            semi_axes: [crate::kinematics::SEMI_MAJOR, config.model.b()],
             snapshot_indices: Array::list(
                 tr.snapshot_indices().iter().map(|&i| i as u32).collect(),
             ),

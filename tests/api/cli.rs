@@ -114,6 +114,7 @@ fn intervals_map_simulate_contracts() {
     assert_eq!(v["poses"][0].as_array().unwrap().len(), 3);
     assert_eq!(v["poses"][0][0].as_array().unwrap().len(), 3);
     assert_eq!(v["theta"][4].as_array().unwrap().len(), 2);
+    assert_eq!(v["semi_axes"], serde_json::json!([1.0, 0.2]));
     assert!(v["self_intersection_time"].is_null());
 }
 
