@@ -113,6 +113,15 @@ export function axisStyle(th) {
   };
 }
 
+/** A plot's x and y axes in the theme `th`, labelled; `y` adds to the y axis (56 px wide unless it says). */
+export function axes(th, xLabel, yLabel, y = {}) {
+  const style = axisStyle(th);
+  return [
+    { ...style, label: xLabel },
+    { ...style, label: yLabel, size: 56, ...y },
+  ];
+}
+
 /**
  * A vertical line across the plotting area of the uPlot `u` at `x` (canvas pixels): `width`
  * and `dash` in CSS pixels (the current k, the imaginary axis, the first overlap).

@@ -1,16 +1,8 @@
 // (b) Eigenvalues of the linearised motion: their real and imaginary parts against a uniform
 // stiffness k at the current b (the paper's Fig. 2), with the stable k shaded and a line at the
 // current k, and the current spectrum in the complex plane. uPlot draws every plot.
-import { axisStyle, fitWidth, HUES, newPlot, theme, vline } from './colors.js';
+import { axes, fitWidth, HUES, newPlot, theme, vline } from './colors.js';
 import { fmt, pairs } from './format.js';
-
-function axes(th, xLabel, yLabel) {
-  const common = axisStyle(th);
-  return [
-    { ...common, label: xLabel },
-    { ...common, label: yLabel, size: 56, space: 24 },
-  ];
-}
 
 /** The Re and Im series of one sweep's non-zero eigenvalues: the core's lines by rank. */
 export function sweepSeries(sweep) {
@@ -76,7 +68,7 @@ export class EigenView {
             },
           },
         },
-        axes: axes(th, 'stiffness k (uniform)', label),
+        axes: axes(th, 'stiffness k (uniform)', label, { space: 24 }),
         series: [
           {},
           ...values.map(() => ({
@@ -149,7 +141,7 @@ export class EigenView {
       // (uPlot's cursor points: the eigenvalue under the pointer is marked.)
       cursor: { drag: { x: false, y: false, setScale: false } },
       scales: { x: { time: false, auto: false, range: [-xr, xr] }, y: { auto: false, range: [-yr, yr] } },
-      axes: axes(th, 'Re λ', 'Im λ'),
+      axes: axes(th, 'Re λ', 'Im λ', { space: 24 }),
       series: [
         {},
         {

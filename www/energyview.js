@@ -1,7 +1,7 @@
 // (d) The kinetic energy of a run against time, with a cursor at the animation's time and, for
 // the paper's Figs. 4a and 6a, the other runs of the figure drawn beside it. uPlot draws it;
 // the cursor is an element over the plot, moved (not the plot redrawn) at every frame.
-import { axisStyle, fitWidth, newPlot, theme, vline } from './colors.js';
+import { axes, fitWidth, newPlot, theme, vline } from './colors.js';
 import { fmt, h } from './format.js';
 
 const COMPARISON_COLOURS = (th) => [th.warn, th.trail, th.third];
@@ -76,7 +76,6 @@ export class EnergyView {
         ...this.comparisons.map((c, j) => item(colours[j % colours.length], c.label, true)),
       );
     }
-    const common = axisStyle(th);
     const opts = {
       height: 220,
       scales: {
@@ -90,10 +89,7 @@ export class EnergyView {
           },
         },
       },
-      axes: [
-        { ...common, label: 'time t' },
-        { ...common, label: 'kinetic energy', size: 64 },
-      ],
+      axes: axes(th, 'time t', 'kinetic energy', { size: 64 }),
       series: [
         {},
         ...this.comparisons.map((c, j) => ({ stroke: colours[j % colours.length], width: 1.5, dash: [6, 4], points: { show: false } })),

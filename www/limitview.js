@@ -4,7 +4,7 @@
 // comes from the core (kappaRegion, continuumBoundaries, continuumLimit, kRef, and the chains
 // and columns of the view: viewLinks, viewColumns); uPlot draws the axes and a hook draws the
 // curves in data coordinates.
-import { axisStyle, css, fitWidth, newPlot, theme } from './colors.js';
+import { axes, css, fitWidth, newPlot, theme } from './colors.js';
 import { fmt, h, messageOf, pairs, showStatus, widthOf } from './format.js';
 import { tracksOf } from './maprender.js';
 import { Cancelled } from './pool.js';
@@ -138,17 +138,13 @@ export class LimitView {
   build() {
     const th = theme();
     this.u?.destroy();
-    const common = axisStyle(th);
     const opts = {
       height: 320,
       scales: {
         x: { time: false, auto: false, range: () => (this.state ? this.state.bRange : [0, 1]) },
         y: { auto: false, range: () => this.kappaAxis },
       },
-      axes: [
-        { ...common, label: 'b (aspect ratio)' },
-        { ...common, label: 'κ = k / k_ref(N)', size: 56 },
-      ],
+      axes: axes(th, 'b (aspect ratio)', 'κ = k / k_ref(N)'),
       series: [{}, { stroke: 'transparent', points: { show: false } }],
       hooks: {
         draw: [(u) => this.draw(u)],

@@ -23,10 +23,6 @@ export class WorkerHandle {
     this.nextId = 1;
   }
 
-  get busy() {
-    return this.pending.size > 0;
-  }
-
   start() {
     const worker = newWorker();
     // Set once its module has loaded and the wasm started (the worker's 'ready' message).
