@@ -1,22 +1,8 @@
-// The chain of ellipses as the simulation views draw it: sample lookups in a run and one pose
-// drawn on a canvas. Every point drawn is one the core returned (poses, hinges, tips and
-// centroids of the run's samples); nothing is interpolated or derived here.
+// The chain of ellipses as the simulation views draw it: the landmarks of a run's samples and
+// one pose drawn on a canvas. Every point and length drawn is one the core returned (poses,
+// hinges, tips and centroids of the run's samples, the links' semi-axes; the sample of a time
+// is the core's nearestSample); nothing is interpolated or derived here.
 import { widthOf } from './format.js';
-
-/** Index of the last sample at or before time `t` (samples sorted by time). */
-export function sampleAt(times, t) {
-  let lo = 0;
-  let hi = times.length - 1;
-  if (hi < 0) return -1;
-  if (t <= times[0]) return 0;
-  if (t >= times[hi]) return hi;
-  while (hi - lo > 1) {
-    const mid = (lo + hi) >> 1;
-    if (times[mid] <= t) lo = mid;
-    else hi = mid;
-  }
-  return lo;
-}
 
 /** Point `i` of one of the run's `samples x 2` series (the core's landmarks). */
 const pointOf = (series) => (run, i) => [run[series][2 * i], run[series][2 * i + 1]];
@@ -50,8 +36,9 @@ export function fitCanvas(canvas, cssHeight) {
 }
 
 /** Draws the chain at sample `i` with the world point (cx, cy) at canvas (ox, oy), `s` px/unit. */
-export function drawBody(ctx, run, i, b, { ox, oy, cx, cy, s, th, overlap }) {
+export function drawBody(ctx, run, i, { ox, oy, cx, cy, s, th, overlap }) {
   const n = run.links;
+  const [a, b] = run.semiAxes;
   const base = i * n * 3;
   const P = run.poses;
   const X = (x) => ox + (x - cx) * s;
@@ -61,7 +48,7 @@ export function drawBody(ctx, run, i, b, { ox, oy, cx, cy, s, th, overlap }) {
     const y = P[base + 3 * j + 1];
     const phi = P[base + 3 * j + 2];
     ctx.beginPath();
-    ctx.ellipse(X(x), Y(y), s, Math.max(0.6, s * b), -phi, 0, 2 * Math.PI);
+    ctx.ellipse(X(x), Y(y), s * a, Math.max(0.6, s * b), -phi, 0, 2 * Math.PI);
     ctx.fillStyle = j % 2 ? th.linkAlt : th.link;
     ctx.globalAlpha = 0.88;
     ctx.fill();

@@ -19,12 +19,11 @@
 //! On success stdout carries one JSON object `{"file", "bytes", "view", "state", "summary"}`.
 
 use crate::figures::{
-    self, BLUE, Failure, GREY, Grid, Mark, Plot, Run, TICK_SIZE, TITLE_SIZE, VERMILLION, draw_axes,
-    draw_body, draw_map, font, min_max, svg,
+    self, BLUE, Failure, GREY, Grid, Mark, Plot, Run, TICK_SIZE, TITLE_SIZE, draw_axes, draw_body,
+    font, min_max, svg,
 };
 use clap::Args;
 use linkfish::embed::{self, EmbedState};
-use linkfish::params::JointValues;
 use linkfish::stability::{self, Verdict};
 use linkfish::state::PageState;
 use plotters::element::DashedPathElement;
@@ -111,16 +110,6 @@ fn mean(s: &PageState) -> f64 {
     s.k_mark().unwrap_or(0.0)
 }
 
-/// "N = 2, b = 0.2, k = 0.4" (or the per-joint list).
-fn params(s: &PageState) -> String {
-    let k = match JointValues::of(&s.k) {
-        JointValues::Uniform(k) => format!("k = {k}"),
-        JointValues::PerJoint(ks) if ks.is_empty() => "no joint".to_string(),
-        JointValues::PerJoint(ks) => format!("k = [{}]", figures::list(&ks)),
-    };
-    format!("N = {}, b = {}, {k}", s.links, s.b)
-}
-
 fn verdict_text(v: Verdict, growth: f64) -> String {
     if v.is_stable() {
         "stable".into()
@@ -154,18 +143,15 @@ fn map_view(s: &PageState) -> Result<(String, String), Failure> {
     })?;
     let marks = [mark];
     let title = format!("Stability map, N = {}", s.links);
-    let doc = svg((900, 680), |root| {
-        draw_map(
-            root,
-            &title,
-            &m,
-            &curves,
-            s.b_range,
-            s.k_range,
-            &marks,
-            &format!("{} (filled: stable)", params(s)),
-        )
-    })?;
+    let caption = format!("{} (filled: stable)", s.summary());
+    let doc = figures::map_svg(
+        &title,
+        &m,
+        &curves,
+        [s.b_range, s.k_range],
+        &marks,
+        &caption,
+    )?;
     let stable = m.verdict.iter().filter(|v| v.is_stable()).count();
     Ok((
         doc,
@@ -173,7 +159,7 @@ fn map_view(s: &PageState) -> Result<(String, String), Failure> {
             "stability map, {} x {} cells, {stable} stable; {}: {}",
             m.b.len(),
             m.k.len(),
-            params(s),
+            s.summary(),
             spectrum.verdict.as_str()
         ),
     ))
@@ -181,7 +167,6 @@ fn map_view(s: &PageState) -> Result<(String, String), Failure> {
 
 fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
     needs_joint(s, "eigenvalue sweep")?;
-    let [k0, k1] = s.k_range;
     // The page's sweep of this state (its eigenSweep request).
     let sweep = s.sweep_request()?.run()?;
     let ks = sweep.k.values();
@@ -191,44 +176,31 @@ fn eigen_view(s: &PageState) -> Result<(String, String), Failure> {
         .map(|sp| sp.nonzero_eigenvalues())
         .collect();
     let window = sweep.intervals.unwrap_or(Ok(Vec::new()))?;
-    let ranked =
-        |part| figures::ranked_lines(ks.iter().copied().zip(rows.iter().map(Vec::as_slice)), part);
-    let (re, im) = (ranked(0), ranked(1));
+    let spectra: Vec<_> = ks
+        .iter()
+        .copied()
+        .zip(rows.iter().map(Vec::as_slice))
+        .collect();
     let k_now = mean(s);
     let title = format!(
         "Eigenvalues against uniform k, N = {}, b = {}",
         s.links, s.b
     );
-    let doc = svg((900, 700), |root| -> Plot {
-        let root = root.titled(&title, font(TITLE_SIZE))?;
-        let (top, bottom) = root.split_vertically(330);
-        for (area, lines, name, colour, xdesc) in [
-            (&top, &re, "Re(λ)", BLUE, ""),
-            (
-                &bottom,
-                &im,
-                "Im(λ)",
-                VERMILLION,
-                "k (uniform joint stiffness)",
-            ),
-        ] {
-            let (mut chart, y) = figures::sweep_panel(
-                area,
-                [k0, k1],
-                2,
-                (name, colour, xdesc),
-                lines,
-                &window,
-                None,
-            )?;
-            chart.draw_series(std::iter::once(DashedPathElement::new(
-                vec![(k_now, -y), (k_now, y)],
-                5,
-                4,
-                BLACK.stroke_width(1),
-            )))?;
-        }
-        Ok(())
+    let doc = svg((900, 700), |root| {
+        figures::sweep_panels(
+            root,
+            &title,
+            330,
+            (s.k_range, 2, "k (uniform joint stiffness)"),
+            &spectra,
+            &window,
+            None,
+            |chart, y| {
+                let now = DashedPathElement::new(vec![(k_now, -y), (k_now, y)], 5, 4, BLACK);
+                chart.draw_series(std::iter::once(now))?;
+                Ok(())
+            },
+        )
     })?;
     Ok((
         doc,
@@ -247,7 +219,7 @@ fn run_view(s: &PageState, view: &str) -> Result<(String, String), Failure> {
     let stopped = run.trajectory.error.as_ref().map(|e| e.to_string());
     let title = format!(
         "{}, theta0 = {:?}, t = 0 to {}",
-        params(s),
+        s.summary(),
         s.theta0,
         s.t_end
     );
@@ -261,7 +233,7 @@ fn run_view(s: &PageState, view: &str) -> Result<(String, String), Failure> {
     let mut summary = format!(
         "{view} of a run to t = {}: {}; energy drift {:.1e}",
         s.t_end,
-        params(s),
+        s.summary(),
         run.trajectory.energy_drift
     );
     if let Some(e) = stopped {
@@ -314,7 +286,7 @@ fn verdict_view(s: &PageState) -> Result<(String, String), Failure> {
     let sp = stability::spectrum(&s.model()?)?;
     let word = verdict_text(sp.verdict, sp.growth_rate);
     let colour = figures::verdict_hue(sp.verdict);
-    let line = format!("{word} — {}", params(s));
+    let line = format!("{word} — {}", s.summary());
     let doc = svg((760, 56), |root| -> Plot {
         root.draw(&Rectangle::new([(8, 10), (22, 46)], colour.filled()))?;
         root.draw(&Text::new(line.clone(), (32, 18), font(TITLE_SIZE)))?;
