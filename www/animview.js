@@ -1,7 +1,7 @@
 // (c) The animation of the chain of ellipses in the inertial frame: play, pause, step, scrub,
 // the camera following the body, fading trails of the tips. Every drawn pose is a sample
 // returned by the wasm simulation: nothing is interpolated.
-import { centroid, drawBody, fitCanvas, headTip, overlapsAt, tailTip } from './body.js';
+import { canvasOf, centroid, drawBody, fitCanvas, headTip, overlapsAt, tailTip } from './body.js';
 import { theme } from './colors.js';
 import { fmt } from './format.js';
 
@@ -166,10 +166,11 @@ export class AnimationView {
     this.draw();
     const run = this.run;
     const t = run ? run.t[this.index] : 0;
-    if (this.timeEl) this.timeEl.textContent = `t = ${t.toFixed(2)}`;
+    const label = `t = ${t.toFixed(2)}`;
+    if (this.timeEl) this.timeEl.textContent = label;
     if (this.scrub) {
       if (String(this.index) !== this.scrub.value) this.scrub.value = String(this.index);
-      this.scrub.setAttribute('aria-valuetext', `t = ${t.toFixed(2)}`);
+      this.scrub.setAttribute('aria-valuetext', label);
     }
     const overlap = Boolean(run) && overlapsAt(run, this.index);
     if (this.warnEl) {
@@ -202,6 +203,7 @@ export class AnimationView {
     const [cx, cy] = centroid(run, this.index);
     const ox = w / 2;
     const oy = h / 2;
+    const { X, Y } = canvasOf({ ox, oy, cx, cy, s });
     // World grid (the camera follows the body, so the grid shows the motion).
     let g = 1;
     for (const step of [1, 2, 5, 10, 20, 50]) {
@@ -212,14 +214,14 @@ export class AnimationView {
     ctx.lineWidth = 1;
     ctx.beginPath();
     for (let x = Math.ceil((cx - ox / s) / g) * g; x <= cx + ox / s; x += g) {
-      const X = Math.round(ox + (x - cx) * s) + 0.5;
-      ctx.moveTo(X, 0);
-      ctx.lineTo(X, h);
+      const gx = Math.round(X(x)) + 0.5;
+      ctx.moveTo(gx, 0);
+      ctx.lineTo(gx, h);
     }
     for (let y = Math.ceil((cy - oy / s) / g) * g; y <= cy + oy / s; y += g) {
-      const Y = Math.round(oy - (y - cy) * s) + 0.5;
-      ctx.moveTo(0, Y);
-      ctx.lineTo(w, Y);
+      const gy = Math.round(Y(y)) + 0.5;
+      ctx.moveTo(0, gy);
+      ctx.lineTo(w, gy);
     }
     ctx.stroke();
     // Fading trails of the head and tail tips: TRAIL_SHADES strokes of growing opacity.
@@ -236,8 +238,8 @@ export class AnimationView {
           if (Math.min(TRAIL_SHADES - 1, Math.floor(((i - first) / span) * TRAIL_SHADES)) !== shade) continue;
           const [x0, y0] = tip(run, i - stride);
           const [x1, y1] = tip(run, i);
-          ctx.moveTo(ox + (x0 - cx) * s, oy - (y0 - cy) * s);
-          ctx.lineTo(ox + (x1 - cx) * s, oy - (y1 - cy) * s);
+          ctx.moveTo(X(x0), Y(y0));
+          ctx.lineTo(X(x1), Y(y1));
         }
         ctx.stroke();
       }

@@ -35,14 +35,16 @@ export function fitCanvas(canvas, cssHeight) {
   return { ctx, w, h: hgt };
 }
 
-/** Draws the chain at sample `i` with the world point (cx, cy) at canvas (ox, oy), `s` px/unit. */
-export function drawBody(ctx, run, i, { ox, oy, cx, cy, s, th, overlap }) {
+/** The canvas `X(x)` and `Y(y)` of world coordinates in the view with the world point (cx, cy) at canvas (ox, oy), `s` px/unit. */
+export const canvasOf = ({ ox, oy, cx, cy, s }) => ({ X: (x) => ox + (x - cx) * s, Y: (y) => oy - (y - cy) * s });
+
+/** Draws the chain at sample `i` in the view `{ox, oy, cx, cy, s}` (`canvasOf`), in theme `th`. */
+export function drawBody(ctx, run, i, { s, th, overlap, ...view }) {
   const n = run.links;
   const [a, b] = run.semiAxes;
   const base = i * n * 3;
   const P = run.poses;
-  const X = (x) => ox + (x - cx) * s;
-  const Y = (y) => oy - (y - cy) * s;
+  const { X, Y } = canvasOf({ s, ...view });
   for (let j = 0; j < n; j++) {
     const x = P[base + 3 * j];
     const y = P[base + 3 * j + 1];

@@ -65,12 +65,8 @@ export class EnergyView {
     const others = this.comparisons.map((c) => Array.from({ length: t.length }, (_, i) => (i < c.kineticEnergy.length ? c.kineticEnergy[i] : null)));
     const colours = COMPARISON_COLOURS(th);
     if (this.comparisons.length) {
-      const item = (colour, text, dashed) => {
-        // Colours set through the CSSOM: the page's CSP allows no inline style attribute.
-        const line = h('span', { class: dashed ? 'legend-line dashed' : 'legend-line' });
-        line.style.borderTopColor = colour;
-        return h('span', { class: 'legend-item' }, line, text);
-      };
+      const item = (colour, text, dashed) =>
+        h('span', { class: 'legend-item' }, h('span', { class: dashed ? 'legend-line dashed' : 'legend-line', style: { borderTopColor: colour } }), text);
       this.legendEl?.append(
         item(th.accent, `${this.label}, animated`, false),
         ...this.comparisons.map((c, j) => item(colours[j % colours.length], c.label, true)),
@@ -98,8 +94,7 @@ export class EnergyView {
       hooks: { draw: [(u) => this.drawMarks(u, th)] },
     };
     this.plot = newPlot(this.plotEl, opts, [t, ...others, ke]);
-    this.cursorEl = h('div', { class: 'energy-cursor' });
-    this.cursorEl.style.borderLeftColor = th.fg;
+    this.cursorEl = h('div', { class: 'energy-cursor', style: { borderLeftColor: th.fg } });
     this.plot.over.append(this.cursorEl);
     this.setCursor(this.cursor);
     this.plot.over.addEventListener('click', (event) => {

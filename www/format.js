@@ -21,7 +21,10 @@ export function $(id) {
   return el;
 }
 
-/** Creates an element with properties and children (strings become text nodes). */
+/**
+ * Creates an element with properties and children (strings become text nodes). `style` (an
+ * object) is set through the CSSOM: the page's CSP allows no inline style attribute.
+ */
 export function h(tag, props = {}, ...children) {
   const el = document.createElement(tag);
   for (const [key, value] of Object.entries(props)) {
@@ -29,6 +32,7 @@ export function h(tag, props = {}, ...children) {
     if (key === 'class') el.className = value;
     else if (key === 'text') el.textContent = value;
     else if (key === 'dataset') Object.assign(el.dataset, value);
+    else if (key === 'style') Object.assign(el.style, value);
     else if (key.startsWith('on') && typeof value === 'function') el.addEventListener(key.slice(2), value);
     else if (key in el && typeof value !== 'string') el[key] = value;
     else el.setAttribute(key, value === true ? '' : String(value));

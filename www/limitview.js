@@ -263,9 +263,7 @@ export class LimitView {
   drawLegend() {
     const current = this.state?.links ?? 0;
     const items = this.ns(current).map((n) => {
-      // Colours set through the CSSOM: the page's CSP allows no inline style attribute.
-      const swatch = h('span', { class: 'swatch' });
-      swatch.style.backgroundColor = this.color(n);
+      const swatch = h('span', { class: 'swatch', style: { backgroundColor: this.color(n) } });
       return h('span', { class: n === current ? 'legend-item legend-current' : 'legend-item', dataset: { n: String(n) } },
         swatch, `N = ${n}${n === current ? ' (current)' : ''}`);
     });
