@@ -9,6 +9,9 @@ import { fmt } from './format.js';
 const TRAIL_TIME = 15;
 /** Opacity steps of the trails (one stroke each). */
 const TRAIL_SHADES = 12;
+/** The speeds (simulated time units per second; the page's menu), and the one it starts at. */
+export const RATES = [0.5, 1, 2, 5, 10, 25];
+export const START_RATE = 2;
 
 export class AnimationView {
   /**
@@ -24,7 +27,7 @@ export class AnimationView {
     this.index = 0;
     this.time = 0;
     this.playing = false;
-    this.rate = rate ? Number(rate.value) : 2; // simulated time units per second
+    this.rate = rate ? Number(rate.value) : START_RATE;
     this.frame = 0;
     this.lastStamp = null;
     this.scrub?.addEventListener('input', () => this.seekIndex(Number(this.scrub.value)));

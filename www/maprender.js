@@ -7,6 +7,9 @@
 import { axisStyle, cellColor, css, growthShade, newPlot, theme, VERDICTS } from './colors.js';
 import { fmt, h, showStatus, widthOf } from './format.js';
 
+/** The fewest cells a side of a map worth drawing (the plot's pixels, refinements). */
+export const MIN_CELLS = 32;
+
 /** Shade steps of the cell colours (precomputed per verdict). */
 const SHADES = 1024;
 
@@ -145,8 +148,8 @@ export class MapRenderer {
   fullGrid() {
     const bbox = this.u.bbox;
     return {
-      nb: Math.max(32, Math.min(512, Math.round(bbox.width))),
-      nk: Math.max(32, Math.min(512, Math.round(bbox.height))),
+      nb: Math.max(MIN_CELLS, Math.min(512, Math.round(bbox.width))),
+      nk: Math.max(MIN_CELLS, Math.min(512, Math.round(bbox.height))),
     };
   }
 

@@ -19,7 +19,7 @@
 // new fluid model cancel the work in flight.
 import { describePoint, fluidOf } from './describe.js';
 import { afterPaint, debounce, messageOf, uniform } from './format.js';
-import { MapRenderer } from './maprender.js';
+import { MapRenderer, MIN_CELLS } from './maprender.js';
 import { Progress } from './progress.js';
 import { Cancelled } from './pool.js';
 
@@ -130,8 +130,8 @@ export function msPerColumnOf(tasks) {
 export function refinedGrid({ want, current, rows, msPerColumn, workers, budget }) {
   const time = (nb, nk) => (nb * msPerColumn * Math.max(1, nk / rows)) / workers;
   for (let s = 1; s > 0; s -= 0.01) {
-    const nb = Math.max(32, Math.floor(want.nb * s));
-    const nk = Math.max(32, Math.floor(want.nk * s));
+    const nb = Math.max(MIN_CELLS, Math.floor(want.nb * s));
+    const nk = Math.max(MIN_CELLS, Math.floor(want.nk * s));
     if (nb < current.nb || nk < current.nk || nb * nk < 1.5 * current.nb * current.nk) return null;
     if (time(nb, nk) <= budget) return { nb, nk };
   }

@@ -7,11 +7,8 @@
 // page's own controls come with them (the map's ranges, the animation's speed menu, the place of
 // the snapshots' times, main.js's); in the element (its shadow root) they have no ids. The
 // page's titles are its own, in index.html, each put beside its view's PNG button by `pageFrame`.
+import { RATES, START_RATE } from './animview.js';
 import { h } from './format.js';
-
-/** The animation's speeds (the page's menu), and the one it starts at. */
-const RATES = ['0.5', '1', '2', '5', '10', '25'];
-const START_RATE = '2';
 
 /** The page's row of the map's range in `axis` (b or k): inputs `in-AXISmin` and `in-AXISmax`. */
 function rangeRow(axis) {
@@ -47,8 +44,8 @@ const BUILDERS = {
     const backBtn = h('button', { id: id('step-back'), type: 'button', 'aria-label': 'Step back one sample' }, '◀ step');
     const stepBtn = h('button', { id: id('step'), type: 'button', 'aria-label': 'Step forward one sample' }, 'step ▶');
     const resetBtn = h('button', { id: id('reset'), type: 'button' }, 'Reset');
-    const rate = page ? h('select', { id: 'rate' }, RATES.map((r) => h('option', { value: r }, `×${r}`))) : null;
-    if (rate) rate.value = START_RATE;
+    const rate = page ? h('select', { id: 'rate' }, RATES.map((r) => h('option', { value: String(r) }, `×${r}`))) : null;
+    if (rate) rate.value = String(START_RATE);
     const speed = rate && h('span', { class: 'rate' }, h('label', { for: 'rate' }, 'speed'), rate);
     const timeEl = h('output', { id: id('anim-time') }, 't = 0');
     return {
