@@ -1,6 +1,7 @@
 // The controls: the inputs and sliders of the state, the per-joint table, the presets and the
 // snapshot times (the animation wires its own buttons and speed menu); each error shown next to
 // the control it belongs to. A control proposes URL keys to `page.apply` (main.js), which the core validates.
+import { errorItems } from './describe.js';
 import { $, h, messageOf, uniform } from './format.js';
 import { defaultKRange } from './pagestate.js';
 
@@ -52,7 +53,7 @@ export function showErrors(errors, { inputs = [] } = {}) {
 
 export function showUrlErrors(errors, title = 'Some values in the link were not accepted; their defaults are shown instead:') {
   $('url-errors-title').textContent = title;
-  $('url-error-list').replaceChildren(...errors.map((e) => h('li', {}, h('code', {}, e.field), ': ', e.message)));
+  $('url-error-list').replaceChildren(...errorItems(errors));
   $('url-errors').hidden = errors.length === 0;
 }
 

@@ -17,6 +17,9 @@ export const EXPLAIN = {
   flutter: 'a disturbance grows while oscillating (complex eigenvalues with a positive real part).',
 };
 
+/** The core's errors ({field, message}) as list items `field: message`, a field named `name(field)`. */
+export const errorItems = (errors, name = (field) => field) => errors.map((e) => h('li', {}, h('code', {}, name(e.field)), ': ', e.message));
+
 /** "stable" or "flutter, growth rate 0.27" for an eigen() result. */
 export function verdictWord(result) {
   return result.verdict === 'stable' ? 'stable' : `${result.verdict}, growth rate ${fmt(result.growthRate, 3)}`;

@@ -19,6 +19,7 @@
 import * as core from './pkg/linkfish.js';
 import { BUILD, EMBED_KEYS, stylesheet, wasmModule } from './env.js';
 import { themeOf, useFixedTheme, usePalette } from './colors.js';
+import { errorItems } from './describe.js';
 import { debounce, h, messageOf } from './format.js';
 import { RENDERERS, StateResults } from './renderers.js';
 import { SharedPool, workerCount } from './scheduler.js';
@@ -218,7 +219,7 @@ export class LinkfishView extends HTMLElement {
 
   showErrors(errors) {
     // The core names the whole query "query"; here that is the element's attributes.
-    this.errorsEl.replaceChildren(...errors.map((e) => h('li', {}, h('code', {}, e.field === 'query' ? 'attributes' : e.field), ': ', e.message)));
+    this.errorsEl.replaceChildren(...errorItems(errors, (field) => (field === 'query' ? 'attributes' : field)));
     this.errorsEl.hidden = errors.length === 0;
   }
 
