@@ -437,8 +437,22 @@ pub const MAX_VERIFIED_GAPS: usize = 4;
 /// this relative distance, the verdict's kind is left to the dense test.
 pub const KIND_MARGIN: f64 = 1e-6;
 
-/// Inverse-iteration steps allowed to refine one tracked eigenvalue at one cell.
+/// Inverse-iteration steps allowed to refine one tracked eigenvalue at one cell (per
+/// factorisation; see [`REFINE_PATIENCE`] for when fewer are taken).
 pub const REFINE_ITERATIONS: usize = 8;
+
+/// Inverse iteration gives up on a factorisation after this many steps in a row that fail to
+/// halve its best residual, plus one. Near the slow modes of a long chain `A'` is far from
+/// normal, and the residual of inverse iteration from a shift a cell's move away from the
+/// eigenvalue can rise for a step before it falls steadily (measured at N = 64, b = 0.2, the
+/// benchmark's 32 x 32 grid: `2e-7 s`, then `4e-7 s`, then down by ~10 a step to `2e-16 s`):
+/// stopping at the first step that fails to halve it (0 here) lost such eigenvalues, and with
+/// them the index walks of 28 of 204 dense cells of that grid (445 of 1,753 on its 128 x 128
+/// version). Each step after the factorisation is a solve with it, `O(N^2)`; 2 rather than
+/// waiting out every step keeps a refinement that cannot converge (the eigenvalue is gone: an
+/// event) cheap, so N = 16 maps, whose dense solves cost little more than a refinement, are
+/// no slower.
+pub const REFINE_PATIENCE: usize = 2;
 
 /// A refined eigenpair `(theta, x)` is accepted when `|A' x - theta x| <= REFINE_RESIDUAL * s`
 /// (`|x| = 1`, `s` the anchors' balanced norm): the backward error of a dense solve is
@@ -448,7 +462,7 @@ pub const REFINE_RESIDUAL: f64 = 1e-12;
 /// Inverse iteration stops once `|A' x - theta x| <= REFINE_CONVERGED * s`: the backward error
 /// of the dense solve the refined value stands for is itself `~dim * eps * s` (at least
 /// `1.8e-15 s` for `dim >= 8`), so further steps could not bring the two closer. (Otherwise it
-/// stops when a step no longer halves the residual.)
+/// stops as [`REFINE_PATIENCE`] says and keeps the best iterate.)
 pub const REFINE_CONVERGED: f64 = 1e-3 * REFINE_RESIDUAL;
 
 /// Inverse iteration whose residual stalls above `POLISH_RESIDUAL * s` is restarted once with
@@ -1559,13 +1573,16 @@ where
         return None;
     }
     x.unscale_mut(norm);
-    // Iterate while the residual keeps falling markedly; keep the best iterate. If that
-    // stalls above `POLISH_RESIDUAL * scale` (a shift far from the eigenvalue against its
+    // Iterate until converged, `REFINE_ITERATIONS` steps, or `REFINE_PATIENCE + 1` steps in a
+    // row that fail to halve the best residual (a residual that rises for a step is a
+    // non-normal transient, not stagnation: see the constant), keeping the best iterate. If
+    // that is above `POLISH_RESIDUAL * scale` (a shift far from the eigenvalue against its
     // neighbours), once more from the best iterate with its Rayleigh quotient as the shift.
     let mut best: Option<(f64, T, DVector<T>)> = None;
     let mut shift = shift;
     for round in 0..2 {
         let lu = pencil.factor(shift);
+        let mut stalled = 0;
         for _ in 0..REFINE_ITERATIONS {
             let y = lu.solve(x)?;
             let norm = y.norm();
@@ -1580,7 +1597,8 @@ where
             if best.as_ref().is_none_or(|b| residual < b.0) {
                 best = Some((residual, theta, x.clone()));
             }
-            if !improved || residual <= REFINE_CONVERGED * scale {
+            stalled = if improved { 0 } else { stalled + 1 };
+            if stalled > REFINE_PATIENCE || residual <= REFINE_CONVERGED * scale {
                 break;
             }
         }
