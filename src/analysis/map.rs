@@ -1984,6 +1984,36 @@ mod tests {
     }
 
     #[test]
+    fn refinement_waits_out_a_rising_residual() {
+        // N = 64, b = 0.2023 (a column of the benchmark's 32 x 32 grid), from one cell to the
+        // next: an unstable eigenvalue at the first cell is the shift for the nearest at the
+        // second, a move of a tenth of its distance to the others there. From that shift the
+        // residual of inverse iteration rises for a step before it falls (`A'` is far from
+        // normal near the slow modes); the refinement must still find the eigenvalue the dense
+        // solve finds.
+        let sweep = ColumnSweep::new(64, 0.01 + 1.49 * 4.0 / 31.0).unwrap();
+        let (k0, k1) = (480.0 / 31.0, 960.0 / 31.0);
+        let (a0, a1) = (sweep.anchor(k0).unwrap(), sweep.anchor(k1).unwrap());
+        let pencil = sweep.family().unwrap().at(k1);
+        let mut refined = 0;
+        for &z0 in &a0.unstable {
+            let mut near: Vec<Complex<f64>> = a1.all.clone();
+            near.sort_by(|x, y| (x - z0).norm().total_cmp(&(y - z0).norm()));
+            let (z1, other) = (near[0], near[1]);
+            // Only a well-defined continuation: the nearest moved by well under its distance
+            // to the rest.
+            if (z1 - z0).norm() >= 0.25 * (other - z1).norm() {
+                continue;
+            }
+            let (theta, _) = refine(&pencil, z0, None, z0.im == 0.0, a1.scale)
+                .unwrap_or_else(|| panic!("{z0} -> {z1}: no convergence"));
+            assert!((theta - z1).norm() <= 1e-12 * a1.scale, "{theta} vs {z1}");
+            refined += 1;
+        }
+        assert!(refined >= 1, "{:?}", a0.unstable);
+    }
+
+    #[test]
     fn index_walks_equal_the_dense_map() {
         // Columns below b = 1 from k = 0 over the benchmark's ranges (32 or 64 rows: events a
         // few cells apart), where unstable stretches change their count of unstable
