@@ -33,8 +33,24 @@ pub struct PolynomialColumn {
     links: usize,
 }
 
-fn poly(c: &[f64], k: f64) -> f64 {
-    c.iter().rev().fold(0.0, |acc, &x| acc * k + x)
+/// `sum c_i k^i` by Estrin's scheme: pairs `c_2i + c_2i+1 k`, then pairs of those with `k^2`,
+/// and so on (the same rounding-error bound as Horner's rule, `~ M eps sum |c_i k^i|`, but a
+/// chain of `log2 M` multiply-adds instead of `M`: the cells of a map wait on it).
+fn poly<const M: usize>(c: &[f64; M], k: f64) -> f64 {
+    let mut a = *c;
+    let (mut n, mut x) = (M, k);
+    while n > 1 {
+        let half = n / 2;
+        for i in 0..half {
+            a[i] = a[2 * i] + a[2 * i + 1] * x;
+        }
+        if n % 2 == 1 {
+            a[half] = a[n - 1];
+        }
+        n = half + n % 2;
+        x *= x;
+    }
+    a.first().copied().unwrap_or(0.0)
 }
 
 /// A small dense square matrix (the `2N x 2N` Jacobians of N = 2, 3), column-major, with
@@ -532,13 +548,17 @@ pub(crate) fn closed_form_map(
     }
     let ks = k.values();
     let cells = b.count * k.count;
-    let mut growth_rate = Vec::with_capacity(cells);
-    let mut verdict = Vec::with_capacity(cells);
-    for &kv in &ks {
-        for col in &columns {
-            let (v, g) = col.judge(kv);
-            verdict.push(v);
-            growth_rate.push(g);
+    let mut growth_rate = vec![0.0; cells];
+    let mut verdict = vec![Verdict::Stable; cells];
+    // Rows of `b.count` cells written in place (no capacity check per cell, as `push` has);
+    // `max(1)`: a chunk size of 0 would panic, and with no columns there are no cells.
+    let row = b.count.max(1);
+    let rows = growth_rate
+        .chunks_exact_mut(row)
+        .zip(verdict.chunks_exact_mut(row));
+    for ((gs, vs), &kv) in rows.zip(&ks) {
+        for ((g, v), col) in gs.iter_mut().zip(vs.iter_mut()).zip(&columns) {
+            (*v, *g) = col.judge(kv);
         }
     }
     let stats = SweepStats {
@@ -713,6 +733,26 @@ mod tests {
         assert!(ends >= 6, "{ends}");
         assert!(seen.iter().all(|&n| n > 50), "{seen:?}");
         assert!(slow >= 2 * ends, "{slow} slowly growing cells");
+    }
+
+    #[test]
+    fn estrin_polynomials_are_their_sums() {
+        let c = [0.3, -1.7, 2.9, 0.05, -4.0, 1.25, 0.6];
+        for k in [-3.0f64, -0.5, 0.0, 1e-3, 0.7, 2.0, 25.0] {
+            let sum = |m: usize| (0..m).map(|i| c[i] * k.powi(i as i32)).sum::<f64>();
+            let size = |m: usize| (0..m).map(|i| (c[i] * k.powi(i as i32)).abs()).sum::<f64>();
+            let check = |got: f64, m: usize| {
+                assert!(
+                    (got - sum(m)).abs() <= 8.0 * f64::EPSILON * size(m),
+                    "M={m} k={k}"
+                );
+            };
+            check(poly(&[c[0]], k), 1);
+            check(poly(&[c[0], c[1], c[2]], k), 3);
+            check(poly(&[c[0], c[1], c[2], c[3], c[4]], k), 5);
+            check(poly(&c, k), 7);
+        }
+        assert_eq!(poly::<0>(&[], 2.0), 0.0);
     }
 
     #[test]
