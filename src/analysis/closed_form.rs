@@ -310,7 +310,11 @@ impl PolynomialColumn {
 /// just taken leaves the new iterate within `M h^2 <= eps / 2` relative of the root, where
 /// `M = f''(x) / (2 f'(x))` at the previous iterate `x` bounds the quadratic convergence
 /// factor `f''(xi) / (2 f'(x))`, `xi` between the root and `x` (`f''` increases): one step
-/// fewer than waiting for the iterates to stall.
+/// fewer than waiting for the iterates to stall. Short of that, where Chebyshev's step
+/// `x - h (1 + M h)` (the same division) has its error `(2 M^2 - 1 / f') h^3` (a cubic's
+/// `f''' / (6 f')` is `1 / f'`) within `eps / 4` relative, that is the root to rounding (on
+/// either side of it) and ends the iteration: from the start above, most divergence cells
+/// need that one step only.
 fn largest_real_root(e2: f64, e4: f64, e6: f64) -> f64 {
     let f = |x: f64| ((x + e2) * x + e4) * x + e6;
     let df = |x: f64| (3.0 * x + 2.0 * e2) * x + e4;
@@ -340,17 +344,21 @@ fn largest_real_root(e2: f64, e4: f64, e6: f64) -> f64 {
         if d <= 0.0 {
             break;
         }
-        let h = f(x) / d;
+        let inv = 1.0 / d;
+        let h = f(x) * inv;
         let next = x - h;
         if next.partial_cmp(&x) != Some(std::cmp::Ordering::Less) {
             break;
         }
-        // M h^2 <= eps / 2 |next| with M = (3 x + e2) / d, without the division.
-        let converged = (3.0 * x + e2) * h * h <= 0.5 * f64::EPSILON * next.abs() * d;
-        x = next;
-        if converged {
-            break;
+        let m = (3.0 * x + e2) * inv;
+        let bound = 0.5 * f64::EPSILON * next.abs();
+        if m * h * h <= bound {
+            return next;
         }
+        if (2.0 * m * m - inv).abs() * h * h * h <= 0.5 * bound {
+            return next - m * h * h;
+        }
+        x = next;
     }
     x
 }
