@@ -382,10 +382,12 @@ pub const CUBIC_NEWTON_MAX_ITERATIONS: usize = 100;
 fn single_real_root(e2: f64, e4: f64, e6: f64) -> Option<f64> {
     let f = |x: f64| ((x + e2) * x + e4) * x + e6;
     let df = |x: f64| (3.0 * x + 2.0 * e2) * x + e4;
-    let s = e2 / 3.0;
+    // Products by constants rather than divisions (which the compiler keeps): the start
+    // needs no last bit, the polish below gives that.
+    let s = e2 * (1.0 / 3.0);
     let p = e4 - 3.0 * s * s;
     let q = s * (2.0 * s * s - e4) + e6;
-    let d = 0.25 * q * q + p * p * p / 27.0;
+    let d = 0.25 * q * q + p * p * p * (1.0 / 27.0);
     // Also None for NaN.
     if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
@@ -511,13 +513,19 @@ fn re_sqrt(z: Complex<f64>) -> f64 {
     }
 }
 
-/// Verdict and growth rate from the roots `mu = lambda^2` of `q`: the growth rate is
-/// `max Re sqrt(mu)`; a real positive `mu` is a divergence, a complex one a flutter.
+/// Verdict and growth rate from the roots `mu = lambda^2` of `q`, complex ones in conjugate
+/// pairs: the growth rate is `max Re sqrt(mu)`; a real positive `mu` is a divergence, a complex
+/// one a flutter.
 fn judge_mu<const M: usize>(mu: [Complex<f64>; M], tol: f64) -> (Verdict, f64) {
     let mut growth = 0.0;
     let mut verdict = Verdict::Stable;
     // By value: the roots stay in registers (a slice made them a store and a reload).
     for z in mu {
+        // Complex roots come in conjugate pairs (those of `cubic_roots` and the N = 2 formulas
+        // are built so), with the same Re sqrt: the one with Im mu > 0 stands for both.
+        if z.im < 0.0 {
+            continue;
+        }
         // Re sqrt(mu) vanishes for real mu <= 0 (an imaginary pair).
         let g = re_sqrt(z);
         let real = z.im == 0.0;
