@@ -33,8 +33,24 @@ pub struct PolynomialColumn {
     links: usize,
 }
 
-fn poly(c: &[f64], k: f64) -> f64 {
-    c.iter().rev().fold(0.0, |acc, &x| acc * k + x)
+/// `sum c_i k^i` by Estrin's scheme: pairs `c_2i + c_2i+1 k`, then pairs of those with `k^2`,
+/// and so on (the same rounding-error bound as Horner's rule, `~ M eps sum |c_i k^i|`, but a
+/// chain of `log2 M` multiply-adds instead of `M`: the cells of a map wait on it).
+fn poly<const M: usize>(c: &[f64; M], k: f64) -> f64 {
+    let mut a = *c;
+    let (mut n, mut x) = (M, k);
+    while n > 1 {
+        let half = n / 2;
+        for i in 0..half {
+            a[i] = a[2 * i] + a[2 * i + 1] * x;
+        }
+        if n % 2 == 1 {
+            a[half] = a[n - 1];
+        }
+        n = half + n % 2;
+        x *= x;
+    }
+    a.first().copied().unwrap_or(0.0)
 }
 
 /// A small dense square matrix (the `2N x 2N` Jacobians of N = 2, 3), column-major, with
@@ -294,7 +310,11 @@ impl PolynomialColumn {
 /// just taken leaves the new iterate within `M h^2 <= eps / 2` relative of the root, where
 /// `M = f''(x) / (2 f'(x))` at the previous iterate `x` bounds the quadratic convergence
 /// factor `f''(xi) / (2 f'(x))`, `xi` between the root and `x` (`f''` increases): one step
-/// fewer than waiting for the iterates to stall.
+/// fewer than waiting for the iterates to stall. Short of that, where Chebyshev's step
+/// `x - h (1 + M h)` (the same division) has its error `(2 M^2 - 1 / f') h^3` (a cubic's
+/// `f''' / (6 f')` is `1 / f'`) within `eps / 4` relative, that is the root to rounding (on
+/// either side of it) and ends the iteration: from the start above, most divergence cells
+/// need that one step only.
 fn largest_real_root(e2: f64, e4: f64, e6: f64) -> f64 {
     let f = |x: f64| ((x + e2) * x + e4) * x + e6;
     let df = |x: f64| (3.0 * x + 2.0 * e2) * x + e4;
@@ -324,17 +344,21 @@ fn largest_real_root(e2: f64, e4: f64, e6: f64) -> f64 {
         if d <= 0.0 {
             break;
         }
-        let h = f(x) / d;
+        let inv = 1.0 / d;
+        let h = f(x) * inv;
         let next = x - h;
         if next.partial_cmp(&x) != Some(std::cmp::Ordering::Less) {
             break;
         }
-        // M h^2 <= eps / 2 |next| with M = (3 x + e2) / d, without the division.
-        let converged = (3.0 * x + e2) * h * h <= 0.5 * f64::EPSILON * next.abs() * d;
-        x = next;
-        if converged {
-            break;
+        let m = (3.0 * x + e2) * inv;
+        let bound = 0.5 * f64::EPSILON * next.abs();
+        if m * h * h <= bound {
+            return next;
         }
+        if (2.0 * m * m - inv).abs() * h * h * h <= 0.5 * bound {
+            return next - m * h * h;
+        }
+        x = next;
     }
     x
 }
@@ -358,10 +382,12 @@ pub const CUBIC_NEWTON_MAX_ITERATIONS: usize = 100;
 fn single_real_root(e2: f64, e4: f64, e6: f64) -> Option<f64> {
     let f = |x: f64| ((x + e2) * x + e4) * x + e6;
     let df = |x: f64| (3.0 * x + 2.0 * e2) * x + e4;
-    let s = e2 / 3.0;
+    // Products by constants rather than divisions (which the compiler keeps): the start
+    // needs no last bit, the polish below gives that.
+    let s = e2 * (1.0 / 3.0);
     let p = e4 - 3.0 * s * s;
     let q = s * (2.0 * s * s - e4) + e6;
-    let d = 0.25 * q * q + p * p * p / 27.0;
+    let d = 0.25 * q * q + p * p * p * (1.0 / 27.0);
     // Also None for NaN.
     if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
@@ -487,13 +513,19 @@ fn re_sqrt(z: Complex<f64>) -> f64 {
     }
 }
 
-/// Verdict and growth rate from the roots `mu = lambda^2` of `q`: the growth rate is
-/// `max Re sqrt(mu)`; a real positive `mu` is a divergence, a complex one a flutter.
+/// Verdict and growth rate from the roots `mu = lambda^2` of `q`, complex ones in conjugate
+/// pairs: the growth rate is `max Re sqrt(mu)`; a real positive `mu` is a divergence, a complex
+/// one a flutter.
 fn judge_mu<const M: usize>(mu: [Complex<f64>; M], tol: f64) -> (Verdict, f64) {
     let mut growth = 0.0;
     let mut verdict = Verdict::Stable;
     // By value: the roots stay in registers (a slice made them a store and a reload).
     for z in mu {
+        // Complex roots come in conjugate pairs (those of `cubic_roots` and the N = 2 formulas
+        // are built so), with the same Re sqrt: the one with Im mu > 0 stands for both.
+        if z.im < 0.0 {
+            continue;
+        }
         // Re sqrt(mu) vanishes for real mu <= 0 (an imaginary pair).
         let g = re_sqrt(z);
         let real = z.im == 0.0;
@@ -532,13 +564,17 @@ pub(crate) fn closed_form_map(
     }
     let ks = k.values();
     let cells = b.count * k.count;
-    let mut growth_rate = Vec::with_capacity(cells);
-    let mut verdict = Vec::with_capacity(cells);
-    for &kv in &ks {
-        for col in &columns {
-            let (v, g) = col.judge(kv);
-            verdict.push(v);
-            growth_rate.push(g);
+    let mut growth_rate = vec![0.0; cells];
+    let mut verdict = vec![Verdict::Stable; cells];
+    // Rows of `b.count` cells written in place (no capacity check per cell, as `push` has);
+    // `max(1)`: a chunk size of 0 would panic, and with no columns there are no cells.
+    let row = b.count.max(1);
+    let rows = growth_rate
+        .chunks_exact_mut(row)
+        .zip(verdict.chunks_exact_mut(row));
+    for ((gs, vs), &kv) in rows.zip(&ks) {
+        for ((g, v), col) in gs.iter_mut().zip(vs.iter_mut()).zip(&columns) {
+            (*v, *g) = col.judge(kv);
         }
     }
     let stats = SweepStats {
@@ -713,6 +749,26 @@ mod tests {
         assert!(ends >= 6, "{ends}");
         assert!(seen.iter().all(|&n| n > 50), "{seen:?}");
         assert!(slow >= 2 * ends, "{slow} slowly growing cells");
+    }
+
+    #[test]
+    fn estrin_polynomials_are_their_sums() {
+        let c = [0.3, -1.7, 2.9, 0.05, -4.0, 1.25, 0.6];
+        for k in [-3.0f64, -0.5, 0.0, 1e-3, 0.7, 2.0, 25.0] {
+            let sum = |m: usize| (0..m).map(|i| c[i] * k.powi(i as i32)).sum::<f64>();
+            let size = |m: usize| (0..m).map(|i| (c[i] * k.powi(i as i32)).abs()).sum::<f64>();
+            let check = |got: f64, m: usize| {
+                assert!(
+                    (got - sum(m)).abs() <= 8.0 * f64::EPSILON * size(m),
+                    "M={m} k={k}"
+                );
+            };
+            check(poly(&[c[0]], k), 1);
+            check(poly(&[c[0], c[1], c[2]], k), 3);
+            check(poly(&[c[0], c[1], c[2], c[3], c[4]], k), 5);
+            check(poly(&c, k), 7);
+        }
+        assert_eq!(poly::<0>(&[], 2.0), 0.0);
     }
 
     #[test]
