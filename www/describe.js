@@ -66,8 +66,8 @@ export function describePoint(core, links, b, k, fluid = {}) {
 }
 
 /** The eigenvalue view's status line once the sweep of state `s` is drawn. */
-export function sweepStatus(s) {
-  return `N = ${s.links}, b = ${fmt(s.b, 6)}; the dashed line is the current k${uniform(s.k) ? '' : ' (mean of the joints: the sweep is for uniform k)'}.`;
+export function sweepStatus(core, s) {
+  return `${core.describeState(s)}; the dashed line is the current k${uniform(s.k) ? '' : ' (mean of the joints: the sweep is for uniform k)'}.`;
 }
 
 /** The label of a run in the energy legend: "k = 0.4 (stable)". */

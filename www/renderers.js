@@ -169,7 +169,7 @@ function eigenRenderer(root, ctx) {
   const sweep = follower(ctx, 'eigen', 'sweep', parts.statusEl, {
     label: 'Progress of the eigenvalue sweep',
     busy: () => 'Computing the eigenvalues along k…',
-    done: sweepStatus,
+    done: (s) => sweepStatus(core, s),
     onDone(result, s) {
       view.setSweep(result, s.kRange);
       view.setK(core.kMark(s) ?? NaN);
