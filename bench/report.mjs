@@ -468,25 +468,26 @@ if (notMet.has('map2')) {
   limits.push(`### Map throughput against numpy, N = 2 (${times(r.wasm)}, target 50×)
 
 numpy needs ${secs(perCell(r.pa))} per cell (LAPACK \`dgeev\` on a 5 × 5 matrix in a compiled loop). linkfish needs no
-eigen-solve here (closed form, \`map::PolynomialColumn\`) and spends ${secs(perCell(r.wa))} per cell in wasm (${secs(perCell(r.na))} native), all
-in \`PolynomialColumn::judge\`: in the native profile ~60 % in its own arithmetic, ~18 % in
-\`malloc\`/\`free\` (a \`Vec<Complex<f64>>\` of the roots allocated for every cell) and ~9 % in the
-\`hypot\`/\`atan2\`/\`cos\` of the complex square roots of \`judge_mu\` (every flutter cell). Deciding the
-verdict from the signs of the discriminant and coefficients without forming the roots (and
-the roots only for the growth rate of unstable cells), without the allocation, is the lever.`);
+eigen-solve here (closed form, \`closed_form::PolynomialColumn\`) and spends ${secs(perCell(r.wa))} per cell in wasm (${secs(perCell(r.na))} native), almost
+all in \`PolynomialColumn::judge\`: the verdict from the signs of the discriminant and the coefficients of the
+quadratic in μ = λ², and for unstable cells the growth rate from its roots (no allocation, no trigonometry).
+The rest is the column set-up and copying the growth and verdict arrays to JavaScript.`);
 }
 if (notMet.has('map3')) {
   const r = mapRatio[3];
   limits.push(`### Map throughput against numpy, N = 3 (${times(r.wasm)}, target 50×)
 
 numpy needs ${secs(perCell(r.pa))} per cell (LAPACK \`dgeev\`, 6 × 6). linkfish's closed form costs ${secs(perCell(r.wa))} per cell in wasm
-(${secs(perCell(r.na))} native), ${r.na && mapRatio[2].na ? sig(mapRatio[2].na.points_per_s / r.na.points_per_s, 2) : NM}× the N = 2 cell. \`PolynomialColumn::judge\` returns early for clearly
-stable cells (coefficients and discriminant positive beyond rounding), and a cell with three
-distinct real roots (the divergence cells) needs only the largest, by monotone Newton from
-Fujiwara's bound (\`map::largest_real_root\`: no trigonometry, no allocation). What remains
-is the cells whose cubic has a complex pair (flutter) or a near-multiple root, which still go
-through \`cubic_roots\` (Cardano via \`roots::find_roots_cubic\`, \`cbrt\` and a deflation), and the
-three power-sum polynomials evaluated per cell.`);
+(${secs(perCell(r.na))} native), ${r.na && mapRatio[2].na ? sig(mapRatio[2].na.points_per_s / r.na.points_per_s, 2) : NM}× the N = 2 cell (\`closed_form::PolynomialColumn::judge\`). The three power-sum
+polynomials of a cell are evaluated by Estrin's scheme; clearly stable cells (coefficients and discriminant
+positive beyond rounding) return there. A cell with three distinct real roots (divergence) needs only the
+largest, by Newton's method from a certified start next to it (the root nearest 0 of the cubic without its
+cubic term), finished by one Chebyshev step where its error bound allows: 1–2 divisions. A cell with one real
+root (flutter) takes Cardano's formula with one cube root (exponent bits and two Halley steps, not the
+library's \`cbrt\`, which wasm computes in software) polished by Newton, and the complex pair by deflation.
+Only near-multiple roots still go through the general path (\`roots::find_roots_cubic\`). What is left is
+that arithmetic itself, the column set-up (the 6 × 6 products of the power sums, the reduction and the
+linearisation) and copying the growth and verdict arrays to JavaScript.`);
 }
 for (const [id, n, goal] of [['map16', 16, 5], ['map64', 64, 10]]) {
   if (!notMet.has(id)) continue;

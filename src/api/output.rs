@@ -386,8 +386,9 @@ impl MapStats {
         let mut max_growth: f64 = 0.0;
         for (&v, &g) in verdict.iter().zip(growth) {
             verdict_counts[v.code() as usize] += 1;
-            if !v.is_stable() {
-                max_growth = max_growth.max(g);
+            // A comparison rather than `f64::max`, which wasm compiles to a libm call per cell.
+            if !v.is_stable() && g > max_growth {
+                max_growth = g;
             }
         }
         MapStats {
