@@ -27,23 +27,41 @@ pub struct Track {
     pub points: Vec<TrackPoint>,
 }
 
-/// Groups the stable intervals of consecutive columns into tracks: an interval continues the
+/// Groups the stable intervals of consecutive columns into tracks. An interval continues the
 /// first track of the previous column, not yet continued, whose interval overlaps it
-/// (`lo <= hi'` and `hi >= lo'`); otherwise it starts a track. A region that splits, merges,
-/// opens or closes between two columns thus ends its tracks there, and each track is drawn as
-/// two curves (its `lo` and its `hi`).
+/// (`lo <= hi'` and `hi >= lo'`). The intervals left over then continue the tracks left over,
+/// in order, when there are as many of each: a narrow window whose edges move by more than its
+/// width from one column to the next (near the tip of a region, where both edges bend the same
+/// way) overlaps nothing of its neighbour, yet it is the same window. Any other interval starts a
+/// track. A region that splits, merges, opens or closes between two columns thus ends its
+/// tracks there, and each track is drawn as two curves (its `lo` and its `hi`).
 pub fn tracks(columns: &[BoundaryColumn]) -> Vec<Track> {
     let mut tracks: Vec<Track> = Vec::new();
     let mut active: Vec<usize> = Vec::new();
     for (i, col) in columns.iter().enumerate() {
-        let mut next = Vec::new();
+        let mut assigned: Vec<Option<usize>> = Vec::with_capacity(col.intervals.len());
         for &[lo, hi] in &col.intervals {
-            let point = TrackPoint { b: col.b, lo, hi };
             let continued = active.iter().copied().find(|&t| {
                 let last = tracks[t].points[tracks[t].points.len() - 1];
-                !next.contains(&t) && lo <= last.hi && hi >= last.lo
+                !assigned.contains(&Some(t)) && lo <= last.hi && hi >= last.lo
             });
-            match continued {
+            assigned.push(continued);
+        }
+        let free: Vec<usize> = active
+            .iter()
+            .copied()
+            .filter(|t| !assigned.contains(&Some(*t)))
+            .collect();
+        if free.len() == assigned.iter().filter(|a| a.is_none()).count() {
+            let mut free = free.into_iter();
+            for a in assigned.iter_mut().filter(|a| a.is_none()) {
+                *a = free.next();
+            }
+        }
+        let mut next = Vec::with_capacity(assigned.len());
+        for (&[lo, hi], a) in col.intervals.iter().zip(assigned) {
+            let point = TrackPoint { b: col.b, lo, hi };
+            match a {
                 Some(t) => {
                     tracks[t].points.push(point);
                     tracks[t].end = i;
@@ -99,5 +117,38 @@ mod tests {
         );
         assert_eq!((t[1].start, t[1].end), (2, 2));
         assert_eq!((t[2].start, t[2].end), (4, 4));
+    }
+
+    #[test]
+    fn a_narrow_window_that_moves_by_more_than_its_width_stays_one_track() {
+        // Near a region's tip both edges fall faster than the window is wide: no two
+        // neighbouring intervals overlap, but each column holds the one window.
+        let cols = [
+            col(0.72, &[[0.4728, 0.48]]),
+            col(0.74, &[[0.4443, 0.4524]]),
+            col(0.76, &[[0.4175, 0.4224]]),
+            col(0.78, &[[0.3891, 0.3916]]),
+        ];
+        let t = tracks(&cols);
+        assert_eq!(t.len(), 1);
+        assert_eq!((t[0].start, t[0].end, t[0].points.len()), (0, 3, 4));
+        // Two windows that both move clear of their neighbours keep their order.
+        let cols = [
+            col(0.1, &[[0.1, 0.11], [0.5, 0.51]]),
+            col(0.2, &[[0.2, 0.21], [0.6, 0.61]]),
+        ];
+        let t = tracks(&cols);
+        assert_eq!(t.len(), 2);
+        assert_eq!(t[0].points[1].lo, 0.2);
+        assert_eq!(t[1].points[1].lo, 0.6);
+        // One window that overlaps and one that does not, beside a track that ended: the
+        // overlapping one continues its track and the other the track left over.
+        let cols = [
+            col(0.1, &[[0.1, 0.3], [0.5, 0.51]]),
+            col(0.2, &[[0.2, 0.4], [0.6, 0.61]]),
+        ];
+        let t = tracks(&cols);
+        assert_eq!(t.len(), 2);
+        assert_eq!(t[1].points.len(), 2);
     }
 }
