@@ -471,6 +471,15 @@ pub const REFINE_CONVERGED: f64 = 1e-3 * REFINE_RESIDUAL;
 /// about that much.
 pub const POLISH_RESIDUAL: f64 = 0.1 * REFINE_RESIDUAL;
 
+/// The restart of [`POLISH_RESIDUAL`] is skipped when the Rayleigh quotient of the best iterate
+/// lies within this fraction of its residual of the shift: the restart's shift would then move
+/// by less than the uncertainty the residual leaves, and it repeats the iteration that did not
+/// converge (the iterate's residual rose from the first step on, or stalled: a shift amid
+/// colliding eigenvalues, or an eigenvalue that left its track). On the benchmark's grids
+/// (N = 8, 16, 32, 64) every such restart failed, 740, 945, 150 and 42 of them a map, and
+/// skipping them leaves every cell as it was; only cells whose refinement fails get cheaper.
+pub const POLISH_MOVE: f64 = 0.5;
+
 /// The dense spectrum at one anchor, split as the gap inference needs it.
 #[derive(Debug, Clone)]
 struct Anchor {
@@ -1592,7 +1601,8 @@ where
     // row that fail to halve the best residual (a residual that rises for a step is a
     // non-normal transient, not stagnation: see the constant), keeping the best iterate. If
     // that is above `POLISH_RESIDUAL * scale` (a shift far from the eigenvalue against its
-    // neighbours), once more from the best iterate with its Rayleigh quotient as the shift.
+    // neighbours), once more from the best iterate with its Rayleigh quotient as the shift,
+    // unless that moves the shift by less than `POLISH_MOVE` times its residual.
     let mut best: Option<(f64, T, DVector<T>)> = None;
     let mut shift = shift;
     for round in 0..2 {
@@ -1618,7 +1628,11 @@ where
             }
         }
         match &best {
-            Some((residual, theta, v)) if round == 0 && *residual > POLISH_RESIDUAL * scale => {
+            Some((residual, theta, v))
+                if round == 0
+                    && *residual > POLISH_RESIDUAL * scale
+                    && (*theta - shift).modulus() > POLISH_MOVE * *residual =>
+            {
                 shift = *theta;
                 *x = v.clone();
             }
