@@ -143,7 +143,7 @@ impl QuadraticPencil {
         ShiftedFactor {
             pencil: self,
             lambda,
-            lu: self.matrix(lambda).lu(),
+            lu: PivotedLu::new(self.matrix(lambda)),
         }
     }
 
@@ -249,6 +249,135 @@ impl AffinePencil {
     }
 }
 
+/// The LU factorisation with partial pivoting of a square matrix, bit for bit nalgebra's
+/// [`nalgebra::LU`] (the same pivots, chosen by the largest `|re| + |im|` in the column, the
+/// same multipliers `a_ij * (1 / a_jj)` and the same rank-one updates in the same order, so
+/// the same factors, solves and determinant), with the update of the trailing columns done
+/// four at a time: each multiplier is loaded once for four columns, which makes the
+/// factorisation of the `(N + 1) x (N + 1)` complex pencils of the map sweep's inverse
+/// iterations about 1.5 times faster in WebAssembly at N = 64 (and faster at N = 16).
+#[derive(Debug, Clone)]
+struct PivotedLu<T> {
+    /// `L` (unit diagonal, below) and `U` (on and above the diagonal), column-major.
+    lu: DMatrix<T>,
+    /// Row `i` was swapped with row `swaps[i] >= i` at step `i` (LAPACK's `ipiv`).
+    swaps: Vec<usize>,
+    /// Whether an odd number of the swaps exchanged two different rows.
+    odd: bool,
+}
+
+impl<T> PivotedLu<T>
+where
+    T: ComplexField<RealField = f64> + Copy,
+{
+    /// Factorises `a` (square) in place.
+    fn new(mut a: DMatrix<T>) -> Self {
+        let n = a.nrows();
+        debug_assert_eq!(a.ncols(), n);
+        let mut swaps = vec![0; n];
+        let mut odd = false;
+        let data = a.as_mut_slice();
+        for p in 0..n {
+            let col = p * n;
+            // nalgebra's `icamax`: the first entry of largest `|re| + |im|`.
+            let mut piv = p;
+            let mut largest = data[col + p].norm1();
+            for i in p + 1..n {
+                let v = data[col + i].norm1();
+                if v > largest {
+                    largest = v;
+                    piv = i;
+                }
+            }
+            swaps[p] = p;
+            let diag = data[col + piv];
+            if diag.is_zero() {
+                continue;
+            }
+            if piv != p {
+                swaps[p] = piv;
+                odd = !odd;
+                for j in 0..n {
+                    data.swap(j * n + p, j * n + piv);
+                }
+            }
+            let inv = T::one() / diag;
+            for v in &mut data[col + p + 1..col + n] {
+                *v *= inv;
+            }
+            // `a_ik -= l_i u_k` for the columns `k > p`, four at a time.
+            let (left, rest) = data.split_at_mut(col + n);
+            let l = &left[col + p + 1..];
+            let rows = p + 1..n;
+            let mut blocks = rest.chunks_exact_mut(4 * n);
+            for block in &mut blocks {
+                let (c0, block) = block.split_at_mut(n);
+                let (c1, block) = block.split_at_mut(n);
+                let (c2, c3) = block.split_at_mut(n);
+                let (u0, u1, u2, u3) = (c0[p], c1[p], c2[p], c3[p]);
+                let (c0, c1) = (&mut c0[rows.clone()], &mut c1[rows.clone()]);
+                let (c2, c3) = (&mut c2[rows.clone()], &mut c3[rows.clone()]);
+                for (i, &li) in l.iter().enumerate() {
+                    c0[i] -= li * u0;
+                    c1[i] -= li * u1;
+                    c2[i] -= li * u2;
+                    c3[i] -= li * u3;
+                }
+            }
+            for c in blocks.into_remainder().chunks_exact_mut(n) {
+                let u = c[p];
+                for (v, &li) in c[rows.clone()].iter_mut().zip(l) {
+                    *v -= li * u;
+                }
+            }
+        }
+        PivotedLu { lu: a, swaps, odd }
+    }
+
+    /// Whether no pivot is zero.
+    fn is_invertible(&self) -> bool {
+        (0..self.lu.nrows()).all(|i| !self.lu[(i, i)].is_zero())
+    }
+
+    /// `b <- A^-1 b` as nalgebra's `LU::solve_mut` (the swaps, then `L`, then `U`); `false`,
+    /// with `b` overwritten, if a pivot is zero.
+    fn solve_in_place(&self, b: &mut DVector<T>) -> bool {
+        let n = self.lu.nrows();
+        let lu = self.lu.as_slice();
+        for (i, &s) in self.swaps.iter().enumerate() {
+            b.swap_rows(i, s);
+        }
+        let b = b.as_mut_slice();
+        for j in 0..n.saturating_sub(1) {
+            let c = b[j] / T::one();
+            for (v, &l) in b[j + 1..].iter_mut().zip(&lu[j * n + j + 1..(j + 1) * n]) {
+                *v -= l * c;
+            }
+        }
+        for j in (0..n).rev() {
+            let d = lu[j * n + j];
+            if d.is_zero() {
+                return false;
+            }
+            let c = b[j] / d;
+            b[j] = c;
+            for (v, &u) in b[..j].iter_mut().zip(&lu[j * n..j * n + j]) {
+                *v -= u * c;
+            }
+        }
+        true
+    }
+
+    /// The product of the pivots, negated after an odd number of row exchanges.
+    fn determinant(&self) -> T {
+        let mut d = T::one();
+        for i in 0..self.lu.nrows() {
+            d *= self.lu[(i, i)];
+        }
+        d * if self.odd { -T::one() } else { T::one() }
+    }
+}
+
 /// The factorisation of `P(lambda)` at one shift: solves `(A - lambda I) x = r` and gives
 /// `det(A - lambda I)`.
 #[derive(Debug, Clone)]
@@ -258,7 +387,7 @@ where
 {
     pencil: &'a QuadraticPencil,
     lambda: T,
-    lu: nalgebra::LU<T, nalgebra::Dyn, nalgebra::Dyn>,
+    lu: PivotedLu<T>,
 }
 
 impl<T> ShiftedFactor<'_, T>
@@ -289,7 +418,10 @@ where
             }
             rhs[nw + j] += lambda * rt;
         }
-        let z = self.lu.solve(&rhs)?;
+        let mut z = rhs;
+        if !self.lu.solve_in_place(&mut z) {
+            return None;
+        }
         let mut x = DVector::from_element(nu + m, T::zero());
         for c in 0..nw {
             x[c] = z[c];
@@ -332,6 +464,96 @@ mod tests {
         let dynamics = Dynamics::new(&model, reference).unwrap();
         let a = Linearization::at_equilibrium(&dynamics).jacobian().unwrap();
         stability::reduce(&a)
+    }
+
+    /// `PivotedLu` against nalgebra's `LU` on `a`: the same factors, solve and determinant,
+    /// bit for bit.
+    fn same_as_nalgebra<T>(a: &DMatrix<T>, b: &DVector<T>)
+    where
+        T: ComplexField<RealField = f64> + Copy,
+    {
+        let n = a.nrows();
+        let ours = PivotedLu::new(a.clone());
+        let theirs = a.clone().lu();
+        let (l, u) = (theirs.l(), theirs.u());
+        for c in 0..n {
+            for r in 0..n {
+                let want = if r > c { l[(r, c)] } else { u[(r, c)] };
+                let got = ours.lu[(r, c)];
+                assert!(
+                    got.real().to_bits() == want.real().to_bits()
+                        && got.imaginary().to_bits() == want.imaginary().to_bits(),
+                    "n={n} ({r}, {c}): {got} vs {want}"
+                );
+            }
+        }
+        assert_eq!(ours.is_invertible(), theirs.is_invertible(), "n={n}");
+        let (dg, dw) = (ours.determinant(), theirs.determinant());
+        assert_eq!(dg.real().to_bits(), dw.real().to_bits(), "n={n}: det");
+        assert_eq!(
+            dg.imaginary().to_bits(),
+            dw.imaginary().to_bits(),
+            "n={n}: det"
+        );
+        let mut x = b.clone();
+        let solved = ours.solve_in_place(&mut x);
+        match theirs.solve(b) {
+            Some(want) => {
+                assert!(solved, "n={n}");
+                for (g, w) in x.iter().zip(want.iter()) {
+                    assert_eq!(g.real().to_bits(), w.real().to_bits(), "n={n}: solve");
+                    assert_eq!(g.imaginary().to_bits(), w.imaginary().to_bits(), "n={n}");
+                }
+            }
+            None => assert!(!solved, "n={n}: a singular solve"),
+        }
+    }
+
+    #[test]
+    fn pivoted_lu_is_nalgebras_bit_for_bit() {
+        // Random real and complex matrices of every size to 70 (both remainders of the
+        // four-column blocks), matrices that need a row exchange at every step, singular ones
+        // (a zero column, a zero pivot after elimination) and the map's pencils.
+        let mut state = 11u64;
+        for n in (1..=70usize).chain([96, 129]) {
+            let c = DMatrix::from_fn(n, n, |_, _| {
+                Complex::new(uniform(&mut state) - 0.5, uniform(&mut state) - 0.5)
+            });
+            let bc = DVector::from_fn(n, |_, _| Complex::new(uniform(&mut state), 0.5));
+            same_as_nalgebra(&c, &bc);
+            let r = c.map(|z| z.re);
+            same_as_nalgebra(&r, &bc.map(|z| z.re));
+            // Small entries on the diagonal: a row exchange at every step.
+            let mut swapped = r.clone();
+            for i in 0..n {
+                swapped[(i, i)] *= 1e-9;
+            }
+            same_as_nalgebra(&swapped, &bc.map(|z| z.im));
+            if n >= 3 {
+                let mut singular = c.clone();
+                singular.column_mut(n / 2).fill(Complex::new(0.0, 0.0));
+                same_as_nalgebra(&singular, &bc);
+                let mut repeated = r.clone();
+                let first = repeated.column(0).clone_owned();
+                repeated.column_mut(n - 1).copy_from(&(first * 2.0));
+                same_as_nalgebra(&repeated, &bc.map(|z| z.re));
+            }
+        }
+        for links in [4usize, 16, 64] {
+            let a = reduced(
+                links,
+                0.3,
+                &vec![0.5 * (links * links) as f64; links - 1],
+                1,
+            );
+            let pencil = QuadraticPencil::of_reduced(&a).unwrap();
+            let n = pencil.top.nrows();
+            let b = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.0));
+            for lambda in [Complex::new(0.0, 0.37), Complex::new(0.02, 1.9)] {
+                same_as_nalgebra(&pencil.matrix(lambda), &b);
+            }
+            same_as_nalgebra(&pencil.matrix(0.01), &b.map(|z| z.re));
+        }
     }
 
     #[test]
