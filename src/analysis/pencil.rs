@@ -162,9 +162,12 @@ impl QuadraticPencil {
     {
         let (nu, nw, m) = (self.top.nrows(), self.rigid, self.joints);
         let mut y = DVector::from_element(nu + m, T::zero());
-        for (c, &xc) in x.iter().enumerate() {
-            for r in 0..nu {
-                y[r] += xc.scale(self.top[(r, c)]);
+        // Column by column on contiguous slices (no index checks in the inner loop); the same
+        // sums in the same order as entry by entry.
+        let top = self.top.as_slice();
+        for (&xc, col) in x.iter().zip(top.chunks_exact(nu)) {
+            for (yr, &a) in y.as_mut_slice()[..nu].iter_mut().zip(col) {
+                *yr += xc.scale(a);
             }
         }
         for j in 0..m {
@@ -411,10 +414,12 @@ where
         let (nu, nw, m) = (p.top.nrows(), p.rigid, p.joints);
         let lambda = self.lambda;
         let mut rhs = r.rows(0, nu).clone_owned();
+        let top = p.top.as_slice();
         for j in 0..m {
             let rt = r[nu + j];
-            for row in 0..nu {
-                rhs[row] -= rt.scale(p.top[(row, nw + j)]);
+            let col = &top[(nw + j) * nu..(nw + j + 1) * nu];
+            for (v, &a) in rhs.as_mut_slice().iter_mut().zip(col) {
+                *v -= rt.scale(a);
             }
             rhs[nw + j] += lambda * rt;
         }
