@@ -129,10 +129,25 @@ pub fn check_cells(b: &Axis, k: &Axis) -> Result<()> {
     Ok(())
 }
 
-/// Largest accepted `eigen-solves * N^3` of one request (about a minute of native computation:
-/// one eigen-solve of N = 64 links takes ~7 ms). Maps of N <= 3 use the closed form and are
-/// bounded by [`limits::GRID_CELLS_MAX`] alone.
-pub const EIGEN_COST_BUDGET: f64 = 2.5e9;
+/// Largest accepted cost of one request, in dense eigen-solves times [`dense_solve_cost`]:
+/// about a minute of native computation (one thread, release build). One unit of
+/// [`dense_solve_cost`] takes at most ~1e-8 s: one dense eigen-solve of a map cell
+/// (`KLine::judge`, and `KLine::spectrum` as the sweep's anchors take it) measured at
+/// N = 4, 8, 16, 32, 64, 128 in 6.3 us, 22 us, 94 us, 0.48 ms, 2.6-3.7 ms and 17.8-18.4 ms,
+/// i.e. 0.67e-8 to 1.1e-8 s per unit (RELIABILITY.md section 3, `cargo run --release --example
+/// cost_guard`). Maps of N <= 3 use the closed form and are bounded by
+/// [`limits::GRID_CELLS_MAX`] alone.
+pub const EIGEN_COST_BUDGET: f64 = 6e9;
+
+/// The cost of one dense eigen-solve of `links` links in the units of [`EIGEN_COST_BUDGET`]:
+/// `N^2 (N + 32)`. The Hessenberg reduction and QR iteration of the reduced `2N x 2N` matrix
+/// cost `O(N^3)`; forming it and judging its spectrum add `O(N^2)` work that still weighs at
+/// N = 64 (the measured time per `N^3` falls from 2.3e-8 s at N = 16 to 0.85e-8 s at N = 128,
+/// per unit of `N^2 (N + 32)` it stays within 0.67e-8 to 1.1e-8 s from N = 4 to 128).
+pub fn dense_solve_cost(links: usize) -> f64 {
+    let n = links as f64;
+    n * n * (n + 32.0)
+}
 
 /// Eigen-solves per interval search (scan points plus root-finding), for cost estimates: the
 /// CPU time of one search is that of ~310 dense eigen-solves at N = 64 and ~250 at N = 128
@@ -142,9 +157,9 @@ pub const SOLVES_PER_INTERVAL_SEARCH: f64 = crate::boundary::SCAN_POINTS as f64;
 /// Refuses up front a request of `solves` eigen-solves of `links` links that would exceed
 /// [`EIGEN_COST_BUDGET`]; `what` names it in the message.
 pub fn check_cost(what: &str, links: usize, solves: f64) -> Result<()> {
-    let n3 = (links as f64).powi(3);
-    if solves * n3 > EIGEN_COST_BUDGET {
-        let max = (EIGEN_COST_BUDGET / n3).floor();
+    let unit = dense_solve_cost(links);
+    if solves * unit > EIGEN_COST_BUDGET {
+        let max = (EIGEN_COST_BUDGET / unit).floor();
         return Err(Error::input(
             what,
             format!("{solves:.0} eigen-solves for {links} links"),
@@ -154,11 +169,63 @@ pub fn check_cost(what: &str, links: usize, solves: f64) -> Result<()> {
     Ok(())
 }
 
-/// Checks the cost of a map of `links` links on the given grid.
+/// Dense eigen-solves that [`check_map_cost`] counts for each cell of a map of N >= 4 links:
+/// its worst case, not its typical one.
+///
+/// [`ColumnSweep`] solves only a fraction of the cells densely on large grids (8-17 % at
+/// N = 64; measured at 0.08-0.6 times the cost of every cell dense on 32 x 32 to 129 x 128
+/// grids, N = 16 to 64), but its worst case is not below every cell dense: a column of one or
+/// two rows is all anchors, a column whose every gap fails is bisected down to adjacent dense
+/// cells, and a cell may first be refined in inferences and walks that fail (each refinement
+/// one or two factorisations of the `N x N` quadratic pencil with up to eight solves, ~1/13
+/// to 1/6 of a dense solve at N = 64; an inference refines up to [`MAX_TRACKED`] +
+/// 2 [`MAX_VERIFIED_GAPS`] eigenvalues per cell, a walk up to [`MAX_TRACKED`] +
+/// [`MAX_AXIS_TRACKED`], so a walked cell alone can cost more than a dense solve, and a gap
+/// re-tried after each walk step re-refines its cells: no small constant bounds that a
+/// priori). So the guard counts every cell as dense plus a margin, with the constants
+/// measured: on grids chosen to defeat the sweep (1 to 33 rows, every cell unstable below the
+/// stable windows or over the page's `k` range; N = 16, 32, 64) a map took at most 2.2 dense
+/// solves (`KLine::judge`) per cell on one row (its column's setup included), 1.3 on five rows,
+/// 1.1 on nine and 0.66 on 17; `MAP_SOLVES_PER_CELL` per cell and [`MAP_SOLVES_PER_COLUMN`]
+/// per column exceed every one of those figures by 1.4 times or more.
+pub const MAP_SOLVES_PER_CELL: f64 = 1.5;
+
+/// Dense eigen-solves that [`check_map_cost`] counts for each column of a map of N >= 4
+/// links: the column's linearisation (`KLine::new`, measured at 0.6-1.1 dense solves for
+/// N = 4 to 128) and the certificates of its energy (a few Cholesky factorisations).
+pub const MAP_SOLVES_PER_COLUMN: f64 = 2.0;
+
+/// Checks the cost of a map of `links` links on the given grid: its cells against
+/// [`limits::GRID_CELLS_MAX`] and, for N >= 4, the worst case of its sweep,
+/// `cells * `[`MAP_SOLVES_PER_CELL`]` + columns * `[`MAP_SOLVES_PER_COLUMN`] dense
+/// eigen-solves, against [`EIGEN_COST_BUDGET`] (at N = 64, 128 rows: 78 columns; the page
+/// asks for one column per call).
 pub fn check_map_cost(links: usize, b: &Axis, k: &Axis) -> Result<()> {
     check_cells(b, k)?;
-    if links > 3 {
-        check_cost("grid size", links, (b.count * k.count) as f64)?;
+    if links <= 3 {
+        return Ok(());
+    }
+    let cells = b.count * k.count;
+    let solves = cells as f64 * MAP_SOLVES_PER_CELL + b.count as f64 * MAP_SOLVES_PER_COLUMN;
+    let unit = dense_solve_cost(links);
+    if solves * unit > EIGEN_COST_BUDGET {
+        let affordable = EIGEN_COST_BUDGET / unit;
+        let per_column = k.count as f64 * MAP_SOLVES_PER_CELL + MAP_SOLVES_PER_COLUMN;
+        let columns = (affordable / per_column).floor();
+        let at_most = if columns >= 1.0 {
+            format!("at most {columns:.0} columns of {} cells", k.count)
+        } else {
+            let rows = ((affordable - MAP_SOLVES_PER_COLUMN) / MAP_SOLVES_PER_CELL).floor();
+            format!("at most {rows:.0} cells a column")
+        };
+        return Err(Error::input(
+            "grid size",
+            format!(
+                "{} x {} = {cells} cells for {links} links",
+                b.count, k.count
+            ),
+            format!("too costly: {at_most} for {links} links (reduce the grid or N)"),
+        ));
     }
     Ok(())
 }
@@ -2123,5 +2190,44 @@ mod tests {
                 .to_string()
                 .contains("too costly")
         );
+    }
+
+    /// The guard's limits as its constants give them: `N^2 (N + 32)` per dense solve, 1.5 of
+    /// them a cell and 2 a column, 6e9 in all.
+    #[test]
+    fn the_map_guard_admits_the_worst_case_of_a_minute() {
+        let accepted = |links: usize, nb: usize, nk: usize| {
+            check_map_cost(
+                links,
+                &Axis::b(0.1, 1.0, nb).unwrap(),
+                &Axis::k(0.0, 1.0, nk).unwrap(),
+            )
+        };
+        // N = 64: 15,258 solves, 194 a column of 128 cells: 78 columns, not 79.
+        assert!(accepted(64, 78, 128).is_ok());
+        let e = accepted(64, 79, 128).unwrap_err().to_string();
+        assert!(
+            e.contains("at most 78 columns of 128 cells for 64 links"),
+            "{e}"
+        );
+        // The page's 128 x 128 grid in one call is refused at N = 64 (its worst case, every
+        // cell dense at ~3 ms, is about a minute); one column of it is far within.
+        assert!(accepted(64, 128, 128).is_err());
+        assert!(accepted(64, 1, 4096).is_ok());
+        // N = 128: 2,288 solves: 11 columns of 128 cells, one column of at most 1,524 cells.
+        assert!(accepted(128, 11, 128).is_ok());
+        assert!(accepted(128, 12, 128).is_err());
+        assert!(accepted(128, 1, 1524).is_ok());
+        let e = accepted(128, 1, 1525).unwrap_err().to_string();
+        assert!(
+            e.contains("at most 1524 cells a column for 128 links"),
+            "{e}"
+        );
+        // N <= 3 (closed form): the cell limit alone.
+        assert!(accepted(3, 2048, 2048).is_ok());
+        // N = 4: the cell limit binds first (6e9 / 576 solves).
+        assert!(accepted(4, 2048, 2048).is_ok());
+        // Interval searches (400 solves) pass at every N up to 128.
+        assert!(check_boundary_cost(limits::MAX_LINKS, 1).is_ok());
     }
 }

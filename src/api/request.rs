@@ -109,7 +109,11 @@ macro_rules! request {
 
 /// [`links_from_page`] for what varies `k` (`what` needs a joint): at least 2 links.
 fn links_with_joint(value: f64, what: &str) -> Result<usize> {
-    let links = links_from_page(value)?;
+    joint_needed(links_from_page(value)?, what)
+}
+
+/// `links`, refused with `what` (needs a joint) below 2.
+fn joint_needed(links: usize, what: &str) -> Result<usize> {
     if links < 2 {
         return Err(Error::input(
             "links",
@@ -199,9 +203,10 @@ pub struct MapRequest {
 }
 
 impl MapRequest {
-    /// The validated number of links and axes.
+    /// The validated number of links and axes: 2 to [`limits::MAX_LINKS`] links (the grids
+    /// of long chains are bounded by their cost, [`crate::map::check_map_cost`]).
     pub fn parts(&self) -> Result<(usize, Axis, Axis)> {
-        let links = links_with_joint(self.links, "a (b, k) map needs")?;
+        let links = joint_needed(links_from(self.links)?, "a (b, k) map needs")?;
         let b = axis("b", self.b, limits::B_MIN, limits::B_MAX)?;
         let k = axis("k", self.k, 0.0, limits::K_MAX)?;
         crate::map::check_map_cost(links, &b, &k)?;

@@ -24,8 +24,8 @@ use crate::error::{Error, Result};
 ///
 /// | input | accepted |
 /// |---|---|
-/// | `links` (N) | integer, 1 ..= [`MAX_LINKS`](limits::MAX_LINKS) (eigenvalues, intervals, simulations) |
-/// | `links` (N) of maps, k-sweeps, boundary curves and the page's URL state | integer, 1 ..= [`MAX_LINKS_PAGE`](limits::MAX_LINKS_PAGE) (maps and sweeps from 2) |
+/// | `links` (N) | integer, 1 ..= [`MAX_LINKS`](limits::MAX_LINKS) (eigenvalues, intervals, simulations; maps from 2, on grids within the cost guard `map::check_map_cost`) |
+/// | `links` (N) of k-sweeps, boundary curves and the page's URL state | integer, 1 ..= [`MAX_LINKS_PAGE`](limits::MAX_LINKS_PAGE) (sweeps from 2) |
 /// | `b` | finite, [`B_MIN`](limits::B_MIN) ..= [`B_MAX`](limits::B_MAX) |
 /// | `k` (each joint) | finite, 0 ..= [`K_MAX`](limits::K_MAX); N - 1 values or one uniform value |
 /// | `k_max` (interval search) | finite, > 0 and <= [`K_MAX_SEARCH`](limits::K_MAX_SEARCH) |
@@ -38,13 +38,14 @@ use crate::error::{Error, Result};
 /// | grid cells in all | <= [`GRID_CELLS_MAX`](limits::GRID_CELLS_MAX) |
 pub mod limits {
     /// Largest number of links of one body: eigenvalues, stable intervals and simulations (the
-    /// CLI and the JavaScript API). Simulations cost `O(N)` per step (the articulated-body
-    /// algorithm); an eigen-solve at N = 128 takes tens of milliseconds, an interval search
-    /// tens of seconds (RELIABILITY.md).
+    /// CLI and the JavaScript API), and of maps, whose grids the cost guard
+    /// (`map::check_map_cost`) bounds by their worst case. Simulations cost `O(N)` per step
+    /// (the articulated-body algorithm); an eigen-solve at N = 128 takes ~18 ms, an interval
+    /// search tens of seconds, and a map at N = 128 at most one column of 1,524 cells or 11
+    /// columns of 128 per call (RELIABILITY.md).
     pub const MAX_LINKS: usize = 128;
-    /// Largest number of links of the requests that solve one eigenproblem per grid cell or
-    /// column (maps, k-sweeps, boundary curves) and of the explorer page's state (its URL and
-    /// its controls), whose views compute all of those.
+    /// Largest number of links of the k-sweeps and boundary curves and of the explorer page's
+    /// state (its URL and its controls), whose views compute maps, sweeps and boundaries.
     pub const MAX_LINKS_PAGE: usize = 64;
     /// Smallest aspect ratio b/a. Below it the along-axis mass `b + b^2` is so small that the
     /// locked mass matrix loses about as many digits as the stability test can afford.

@@ -240,13 +240,58 @@ fn bad_input_exits_2_with_one_error_line_and_no_stdout() {
             "simulate --links 3 --b 0.2 --k 0.8 --t-end 1 --method euler",
             "method",
         ),
-        ("map --links 65 --b 0.1:1:4 --k 0:1:4", "[1, 64]"),
+        ("map --links 129 --b 0.1:1:4 --k 0:1:4", "[1, 128]"),
+        ("map --links 1 --b 0.1:1:4 --k 0:1:4", "at least 2 links"),
+        // The worst case of a minute (`map::check_map_cost`): 78 columns of 128 cells at
+        // N = 64 pass (not computed here), 79 do not; at N = 128 one column of 1,525 cells.
+        (
+            "map --links 64 --b 0.1:1:79 --k 0:1:128",
+            "too costly: at most 78 columns of 128 cells for 64 links",
+        ),
+        (
+            "map --links 128 --b 0.2:0.2:1 --k 0:1:1525",
+            "at most 1524 cells a column for 128 links",
+        ),
         ("", "subcommand"),
         ("fly", "fly"),
     ];
     for (line, needle) in cases {
         refused(&words(line), needle);
     }
+}
+
+/// `linkfish map` takes N up to `MAX_LINKS` (128) on grids the cost guard accepts: its cells,
+/// swept (`map::ColumnSweep`), are those of the dense test in every cell.
+#[test]
+fn maps_of_128_links_equal_the_dense_map() {
+    use linkfish::map::{Axis, stability_map_dense};
+    // Across the stable window of b = 0.2 (about [1052, 1594]) and below it at b = 0.5.
+    let v = json(&words("map --links 128 --b 0.2:0.5:2 --k 900:1700:5"));
+    let b = Axis::b(0.2, 0.5, 2).unwrap();
+    let k = Axis::k(900.0, 1700.0, 5).unwrap();
+    let dense = stability_map_dense(128, &b, &k).unwrap();
+    assert_eq!(v["links"], 128);
+    let mut stable = 0;
+    for ik in 0..k.count {
+        for ib in 0..b.count {
+            let (verdict, g) = (dense.verdict[ik * 2 + ib], dense.growth_rate[ik * 2 + ib]);
+            assert_eq!(v["verdict"][ik][ib], verdict.as_str(), "b {ib}, k {ik}");
+            let swept = v["growth_rate"][ik][ib].as_f64().unwrap();
+            // The sweep's growth rates are the dense solve's to its accuracy: its backward
+            // error is about dim * eps * s (s the balanced norm of A').
+            let s = linkfish::boundary::KLine::new(128, b.value(ib))
+                .and_then(|line| line.spectrum(k.value(ik)))
+                .unwrap()
+                .scale;
+            assert!(
+                (swept - g).abs() <= 1e-9 * g.abs() + 1e-12 * s,
+                "{swept} vs {g}, {s}"
+            );
+            stable += usize::from(verdict.is_stable());
+        }
+    }
+    // The grid crosses the window: both stable and unstable cells.
+    assert!(stable > 0 && stable < 10, "{stable}");
 }
 
 #[test]

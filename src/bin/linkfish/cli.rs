@@ -201,7 +201,7 @@ enum Format {
 #[derive(Args, Debug)]
 struct MapArgs {
     #[arg(long, value_name = "N", allow_hyphen_values = true,
-          help = format!("Number of links N (2 to {})", limits::MAX_LINKS_PAGE))]
+          help = format!("Number of links N (2 to {}; long chains on grids of bounded cost)", limits::MAX_LINKS))]
     links: String,
     #[arg(long, value_name = "LO:HI:COUNT", allow_hyphen_values = true, help = format!(
         "b axis as LO:HI:COUNT ({} to {}, at most {} values)",
