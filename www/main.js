@@ -296,6 +296,8 @@ async function main() {
       const l = mapView.render.level;
       return l && { nb: l.nb, nk: l.nk, b: Array.from(l.b), k: Array.from(l.k), verdict: Array.from(l.verdict) };
     },
+    // The finest grid worth computing on the plot as it is (MapRenderer.fullGrid).
+    mapWant: () => mapView.render.fullGrid(),
     // The drawn edges' tracks: the b of their first and last boundary columns and where their
     // ends in b were located (MapView.locateTrackEnds).
     mapEdges: () => mapView.render.tracks.map((t) => ({ firstB: t.points[0].b, lastB: t.points[t.points.length - 1].b, capStart: t.capStart ?? null, capEnd: t.capEnd ?? null })),

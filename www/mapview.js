@@ -73,6 +73,8 @@ export const FIRST_MAP_BUDGET_MS = 9000;
 const EDGE_BUDGET_MS = 8000;
 /** Time budget of each later refinement step. */
 const REFINE_BUDGET_MS = 30000;
+/** Values of k of the dense solves that measure their cost (`MapView.denseSolveMs`). */
+const DENSE_SAMPLES = 6;
 /** Columns of b per worker task of a coupled-fluid map. */
 const COUPLED_COLUMNS_PER_TASK = 4;
 /** The first complete map of a long chain has this many rows and columns (or the plot's, if fewer). */
@@ -215,8 +217,13 @@ export class MapView {
     this.fullSize = null;
     this.directUsed = false;
     this.bar = new Progress(statusEl, 'Progress of the map computation', 'progress map-progress');
+    // The finest complete map of a long chain so far ({key, full, tasks}: see `refine`), and
+    // the key of a long chain's computation still running (`computeBudgeted`).
+    this.finest = null;
+    this.running = null;
+    this.refitPending = false;
     // A larger plot's finer map, once the resizing stops.
-    this.recompute = debounce(() => this.compute(true), 400);
+    this.recompute = debounce(() => this.refit(), 400);
   }
 
   /** The core's `limits()`, read when first needed (the view may be built before the core starts). */
@@ -235,6 +242,41 @@ export class MapView {
     const want = this.render.fullGrid();
     if (this.fullSize && (want.nb > this.fullSize.nb * 1.25 || want.nk > this.fullSize.nk * 1.25)) {
       this.recompute();
+    }
+  }
+
+  /**
+   * A plot grown by more than 1.25 times: a long chain's map is refined from its finest one
+   * (its columns and their measured cost kept; a computation still running reads the plot's
+   * size at its next refinement), any other computed again at the new size (N <= 3 computes
+   * the plot's size at once).
+   */
+  refit() {
+    if (this.running !== null && this.running === this.computed) {
+      // Once it ends (its last step may be past its refinements).
+      this.refitPending = true;
+      return;
+    }
+    const f = this.finest;
+    if (!f || f.key !== this.computed) {
+      this.compute(true);
+      return;
+    }
+    this.running = f.key;
+    this.refine(this.render.links, f.key, f.full, f.tasks)
+      .catch((err) => {
+        if (!(err instanceof Cancelled)) this.failed(err);
+      })
+      .finally(() => this.settled(f.key));
+  }
+
+  /** The work of `key` ended: a resize seen meanwhile is followed now. */
+  settled(key) {
+    if (this.running !== key) return;
+    this.running = null;
+    if (this.refitPending) {
+      this.refitPending = false;
+      if (key === this.computed) this.refit();
     }
   }
 
@@ -264,6 +306,8 @@ export class MapView {
     this.computed = key;
     this.pool.cancel();
     this.fullSize = null;
+    this.finest = null;
+    this.refitPending = false;
     this.render.clearEdges();
     // Set again by a long chain's map (computeBudgeted) only.
     delete this.plotEl.dataset.mapProjected;
@@ -276,9 +320,14 @@ export class MapView {
     this.bar.start();
     try {
       if (this.render.links <= 3) await this.computeFull();
-      else await this.computeBudgeted();
+      else {
+        this.running = key;
+        await this.computeBudgeted();
+      }
     } catch (err) {
       if (!(err instanceof Cancelled)) this.failed(err);
+    } finally {
+      this.settled(key);
     }
   }
 
@@ -349,6 +398,7 @@ export class MapView {
     let full = newLevel(this.render, plan.columns, plan.rows);
     const total = plan.columns;
     let readyAt = null;
+    let solveMs = null;
     const ended = [];
     const progress = (task) => {
       ended.push(task);
@@ -368,6 +418,10 @@ export class MapView {
       between.catch(() => {}); // awaited below; a cancelled preview rejects both
       await first;
       if (this.computed !== key) return;
+      // The cost of a dense solve, for the budget of the located edges: measured among the
+      // rest of the columns (the workers warm by now), ready when they are.
+      solveMs = this.denseSolveMs(links);
+      solveMs.catch(() => {}); // awaited below
       this.show(coarse, `${coarse.nb} × ${coarse.nk}`);
       this.render.setContour(coarse);
       const done = coarse.columnsDone + full.columnsDone;
@@ -390,37 +444,68 @@ export class MapView {
     else this.ready(full);
     // The located edges, in the background, where affordable; else after the refinements,
     // on a larger budget.
-    const solve = full.cpu / Math.max(1, full.dense);
+    const solve = await solveMs;
+    if (this.computed !== key) return;
     let edges = await this.locatedEdges(links, kMax, solve, EDGE_BUDGET_MS, full.nb);
-    // Refine towards the plot's size, a budgeted step at a time, each from the cost of the
-    // columns of the step before. A finer map is shown in one go, its image and its cells'
-    // edges made in tasks of their own before it (an animation running meanwhile keeps its
-    // frames).
-    let tasks = ended;
+    if (this.computed !== key || !(await this.refine(links, key, full, ended))) return;
+    if (!edges) edges = await this.locatedEdges(links, kMax, solve, REFINE_BUDGET_MS, this.finest.full.nb);
+  }
+
+  /**
+   * Refines the map `full` of `key` towards the plot's size, a budgeted step at a time, each
+   * from the cost of the columns of the step before (`tasks`, as `runColumns` reports them);
+   * the plot's size is read at each step. A finer map is shown in one go, its image and its
+   * cells' edges made in tasks of their own before it (an animation running meanwhile keeps
+   * its frames). Each complete map is kept as `finest`, for a larger plot to refine from
+   * (`refit`). False when a new map was asked for meanwhile.
+   */
+  async refine(links, key, full, tasks) {
+    this.finest = { key, full, tasks };
     for (;;) {
-      const size = refinedGrid({ want, current: full, rows: full.nk, msPerColumn: msPerColumnOf(tasks), workers, budget: REFINE_BUDGET_MS });
-      if (!size) break;
+      const want = this.render.fullGrid();
+      const size = refinedGrid({ want, current: full, rows: full.nk, msPerColumn: msPerColumnOf(tasks), workers: this.pool.size, budget: REFINE_BUDGET_MS });
+      if (!size) return true;
       this.bar.start();
       const next = newLevel(this.render, size.nb, size.nk);
-      tasks = [];
+      const done = [];
       await this.runColumns(links, next, [[0, 1, size.nb]], (task) => {
-        tasks.push(task);
+        done.push(task);
         this.bar.set(next.columnsDone / next.nb);
       });
-      if (this.computed !== key || !(await this.prepareInSteps(next, key))) return;
+      if (this.computed !== key || !(await this.prepareInSteps(next, key))) return false;
       full = next;
+      tasks = done;
       this.render.setContour(full);
       this.showFull(full);
+      this.finest = { key, full, tasks };
     }
-    if (!edges) edges = await this.locatedEdges(links, kMax, solve, REFINE_BUDGET_MS, full.nb);
+  }
+
+  /**
+   * Worker-ms of one dense eigen-solve of `links` links in the current fluid model, measured:
+   * the core's spectra (`eigenSweep`, one dense solve each) at DENSE_SAMPLES values of k
+   * across the map's range at the middle of its b range, over DENSE_SAMPLES + 1 (the
+   * column's linearisation costs about one more). The map's time per dense cell would count
+   * the work of its cells and columns that need none (a map of b > 1 only has no dense cell).
+   */
+  async denseSolveMs(links) {
+    const [b0, b1] = this.render.bRange;
+    const [k0, k1] = this.render.kRange;
+    let ms = NaN;
+    // One task among this view's others (`run` would cancel them).
+    const task = { op: 'sweep', args: { links, b: 0.5 * (b0 + b1), k: [k0, k1, DENSE_SAMPLES], ...this.fluid } };
+    await this.pool.runAll([task], (_, res) => {
+      ms = res.elapsed / (DENSE_SAMPLES + 1);
+    });
+    return ms;
   }
 
   /**
    * The edges by continuation in b (`stabilityBoundaries`) at up to the plot's edge resolution,
    * if at least `fewest` columns of them fit `budget` ms of the workers (one full interval
    * search per worker's share of the columns, the core's estimate of dense solves for each
-   * further column, a dense solve costing `solve` ms: the map's time per dense cell, an upper
-   * bound), drawn with the ends of their tracks located; true if they were.
+   * further column, a dense solve costing `solve` ms: `denseSolveMs`), drawn with the ends of
+   * their tracks located; true if they were.
    */
   async locatedEdges(links, kMax, solve, budget, fewest) {
     const workers = this.pool.size;

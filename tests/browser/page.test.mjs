@@ -199,6 +199,48 @@ test("a long chain's first complete map: 128 x 128 cells unless its preview proj
     assert.ok(new Set(level.verdict).size >= 2, 'the map shows more than one verdict');
   }));
 
+test("a long chain's map on a plot grown by more than 1.25 times is refined from the finest map done, not computed again from its first", () =>
+  inPage({ allowed: sameOrigin, viewport: { width: 420, height: 900 } }, async ({ page, problems }) => {
+    await page.goto(served('?n=8'));
+    await expectReady(page, problems);
+    const settled = () =>
+      waitFor(page, () => {
+        const want = window.linkfishDebug.mapWant();
+        return document.getElementById('map-plot').dataset.mapGrid === `${want.nb}x${want.nk}`;
+      }, 'the map refined to the plot', 60_000);
+    await settled();
+    const before = await page.evaluate(() => ({ want: window.linkfishDebug.mapWant(), grid: document.getElementById('map-plot').dataset.mapGrid }));
+    // Every grid and status the map goes through from the resize on.
+    await page.evaluate(() => {
+      const plot = document.getElementById('map-plot');
+      window.__mapSeen = [];
+      new MutationObserver(() => window.__mapSeen.push(`${plot.dataset.mapStatus} ${plot.dataset.mapGrid}`)).observe(plot, { attributes: true, attributeFilter: ['data-map-grid', 'data-map-status'] });
+    });
+    await page.setViewportSize({ width: 1280, height: 900 });
+    await waitFor(page, (w) => window.linkfishDebug.mapWant().nb > 1.25 * w.nb, 'the plot grew', 30_000, before.want);
+    await settled();
+    const after = await page.evaluate(() => ({ want: window.linkfishDebug.mapWant(), seen: window.__mapSeen, level: window.linkfishDebug.mapLevel() }));
+    assert.ok(after.seen.length > 0, 'a finer map was shown');
+    // Never back to computing, nor to the first map's grid: only finer complete maps.
+    for (const s of after.seen) assert.match(s, /^ready \d+x\d+$/, JSON.stringify(after.seen));
+    const cells = (g) => g.split(' ')[1].split('x').map(Number);
+    for (const s of after.seen) {
+      const [nb, nk] = cells(s);
+      const [nb0, nk0] = before.grid.split('x').map(Number);
+      assert.ok(nb >= nb0 && nk >= nk0 && nb * nk > nb0 * nk0, `${s} after ${before.grid}: ${JSON.stringify(after.seen)}`);
+    }
+    // The refined map is the core's map of its grid.
+    const { level } = after;
+    assert.equal(`${level.nb}x${level.nk}`, `${after.want.nb}x${after.want.nk}`);
+    const direct = await page.evaluate(async (l) => {
+      const core = await import('./www/pkg/linkfish.js');
+      await core.default();
+      return Array.from(core.stabilityMap({ links: 8, b: [l.b[0], l.b[l.nb - 1], l.nb], k: [l.k[0], l.k[l.nk - 1], l.nk] }).verdict);
+    }, level);
+    const differ = direct.flatMap((v, i) => (v === level.verdict[i] ? [] : [i]));
+    assert.deepEqual(differ, [], 'cells whose verdict differs from the core map of the same grid');
+  }));
+
 test('clicking the map moves the current point, the verdict and the URL; a reload restores them', () =>
   inPage({ allowed: sameOrigin }, async ({ page, problems }) => {
     await page.goto(served('?n=2&b=1.2&k=1.5'));
