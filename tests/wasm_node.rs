@@ -196,7 +196,7 @@ fn simulation_method_is_selectable() {
     .map_err(message)
     .unwrap_err();
     assert!(e.contains("method") && e.contains("dop853, gauss"), "{e}");
-    // One body may have 128 links; maps and the page stop at 64.
+    // One body and a map may have 128 links; the page stops at 64.
     let limits = wasm::limits().map_err(message).unwrap();
     assert_eq!(get(&limits, "maxLinks").as_f64(), Some(128.0));
     assert_eq!(get(&limits, "maxLinksPage").as_f64(), Some(64.0));
@@ -212,7 +212,24 @@ fn simulation_method_is_selectable() {
         .map_err(message)
         .unwrap();
     assert_eq!(f64s(&get(&ev, "eigenvalues")).len(), 2 * 201);
-    let e = wasm::stability_map(js(r#"{"links": 65, "b": [0.1, 1, 2], "k": [0, 1, 2]}"#))
+    // Maps take 128 links on grids within their cost guard; sweeps and the page stop at 64.
+    let e = wasm::stability_map(js(r#"{"links": 129, "b": [0.1, 1, 2], "k": [0, 1, 2]}"#))
+        .map(|_| ())
+        .map_err(message)
+        .unwrap_err();
+    assert!(e.contains("[1, 128]"), "{e}");
+    let m = wasm::stability_map(js(
+        r#"{"links": 65, "b": [0.2, 0.2, 1], "k": [100, 300, 2]}"#,
+    ))
+    .map_err(message)
+    .unwrap();
+    assert_eq!(f64s(&get(&m, "growthRate")).len(), 2);
+    let e = wasm::stability_map(js(r#"{"links": 64, "b": [0.1, 1, 79], "k": [0, 1, 128]}"#))
+        .map(|_| ())
+        .map_err(message)
+        .unwrap_err();
+    assert!(e.contains("at most 78 columns of 128 cells"), "{e}");
+    let e = wasm::eigen_sweep(js(r#"{"links": 65, "b": 0.2, "k": [0, 1, 2]}"#))
         .map(|_| ())
         .map_err(message)
         .unwrap_err();
