@@ -22,6 +22,7 @@ pub mod boundary;
 pub mod closed_form;
 pub mod continuum;
 pub(crate) mod dop853;
+pub(crate) mod hamiltonian;
 pub mod krein;
 pub mod limit;
 pub mod linearize;

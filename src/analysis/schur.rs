@@ -135,9 +135,45 @@ pub(crate) fn real_schur(
     Some(RealSchur { t: a, wr, wi, q })
 }
 
+/// The eigenvalues of the upper Hessenberg column-major `n x n` matrix `h` (consumed) by the
+/// double-shift QR iteration alone (no reduction; the entries below the subdiagonal are
+/// ignored), with at most `max_sweeps` sweeps: `T` in `t` (only its diagonal blocks unless
+/// `want_t`), no `Q`. `None` when the cap is reached or a value is not
+/// finite.
+pub(crate) fn hessenberg_schur(
+    mut a: Vec<f64>,
+    n: usize,
+    max_sweeps: usize,
+    want_t: bool,
+) -> Option<RealSchur> {
+    assert_eq!(a.len(), n * n, "hessenberg_schur: buffer of the wrong size");
+    let ld = n | 1;
+    let mut h = vec![0.0; ld * n];
+    for j in 0..n {
+        h[j * ld..j * ld + n].copy_from_slice(&a[j * n..j * n + n]);
+    }
+    let mut wr = vec![0.0; n];
+    let mut wi = vec![0.0; n];
+    if !hqr(&mut h, n, ld, want_t, max_sweeps, &mut wr, &mut wi, None) {
+        return None;
+    }
+    for j in 0..n {
+        a[j * n..j * n + n].copy_from_slice(&h[j * ld..j * ld + n]);
+    }
+    if !(wr.iter().all(|v| v.is_finite()) && wi.iter().all(|v| v.is_finite())) {
+        return None;
+    }
+    Some(RealSchur {
+        t: a,
+        wr,
+        wi,
+        q: None,
+    })
+}
+
 /// The Householder reflector of LAPACK's `dlarfg` for `x = [alpha, rest]`: returns `(beta,
 /// tau)` and overwrites `rest` with `v[1..]` so that `(I - tau v v^T) x = beta e_1`, `v[0] = 1`.
-fn reflector(alpha: f64, rest: &mut [f64]) -> (f64, f64) {
+pub(crate) fn reflector(alpha: f64, rest: &mut [f64]) -> (f64, f64) {
     let scale = rest.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     if scale == 0.0 || !scale.is_finite() {
         return (alpha, 0.0);
