@@ -144,7 +144,8 @@ impl KreinPencil {
             what: "the locked mass matrix M0",
         };
         let m0 = lin.c.view((0, 0), (nu, nu)).clone_owned();
-        let m0inv = m0.clone().cholesky().ok_or_else(singular)?.inverse();
+        let chol = m0.clone().cholesky().ok_or_else(singular)?;
+        let m0inv = chol.inverse();
         let b = &lin.coupling;
         let p_xe = lin.c[(VX, VX)];
         if p_xe.is_nan() || p_xe <= 0.0 {
@@ -189,7 +190,7 @@ impl KreinPencil {
         Ok(KreinPencil {
             h0,
             joints,
-            family: StiffnessFamily::from_linearization(lin)?,
+            family: StiffnessFamily::from_factor(lin, &chol, &m0inv)?,
             mass,
             mass_factor,
             coupling,

@@ -312,6 +312,39 @@ impl StiffnessFamily {
         })
     }
 
+    /// [`StiffnessFamily::from_linearization`] for a caller that has already factorised `M0`
+    /// (`chol`, the Cholesky factor of the velocity block of `lin.c`) and inverted it
+    /// (`m0_inverse = chol.inverse()`): the columns `C^-1 e_(p_theta_j)` are then columns of
+    /// `M0^-1`, bit for bit the solves they stand for (nalgebra's inverse solves the identity
+    /// column by column with the same factor), so only `A0` needs solves.
+    pub(crate) fn from_factor(
+        lin: &Linearization,
+        chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>,
+        m0_inverse: &DMatrix<f64>,
+    ) -> Result<Self> {
+        let dim = lin.c.nrows();
+        let links = (dim - 1) / 2;
+        let joints = links - 1;
+        let nu = links + 2;
+        if !chol.l_dirty().iter().all(|v| v.is_finite()) {
+            return Err(Error::Singular {
+                what: "the linearised mass matrix C",
+            });
+        }
+        let a0 = lin.solve_c(chol, &lin.d);
+        let mut cinv_p = DMatrix::zeros(dim, joints);
+        for j in 0..joints {
+            cinv_p
+                .view_mut((0, j), (nu, 1))
+                .copy_from(&m0_inverse.column(theta_dot(j)));
+        }
+        Ok(StiffnessFamily {
+            a0,
+            cinv_p,
+            velocity_dim: nu,
+        })
+    }
+
     /// The Jacobian for joint stiffnesses `k` (length N - 1).
     pub fn jacobian(&self, k: &[f64]) -> DMatrix<f64> {
         let mut a = self.a0.clone();
@@ -500,6 +533,21 @@ mod tests {
                     "N={links} r={r}: |C A - D| {residual:e} of {scale:e}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn stiffness_family_from_a_factor_is_the_family_bit_for_bit() {
+        for (links, b) in [(2usize, 0.3), (5, 0.7), (16, 0.2), (64, 1.3)] {
+            let model = Model::uniform(links, b, 0.0).unwrap();
+            let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
+            let want = StiffnessFamily::from_linearization(&lin).unwrap();
+            let chol = lin.mass_cholesky().unwrap();
+            let got = StiffnessFamily::from_factor(&lin, &chol, &chol.inverse()).unwrap();
+            let bits = |m: &DMatrix<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got.a0), bits(&want.a0), "N={links}");
+            assert_eq!(bits(&got.cinv_p), bits(&want.cinv_p), "N={links}");
+            assert_eq!(got.velocity_dim, want.velocity_dim);
         }
     }
 
