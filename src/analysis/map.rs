@@ -187,7 +187,10 @@ pub fn check_cost(what: &str, links: usize, solves: f64) -> Result<()> {
 /// stable windows or over the page's `k` range; N = 16, 32, 64) a map took at most 2.2 dense
 /// solves (`KLine::judge`) per cell on one row (its column's setup included), 1.3 on five rows,
 /// 1.1 on nine and 0.66 on 17; `MAP_SOLVES_PER_CELL` per cell and [`MAP_SOLVES_PER_COLUMN`]
-/// per column exceed every one of those figures by 1.4 times or more.
+/// per column exceed every one of those figures by 1.4 times or more. With other work on the
+/// machine (load 7-8 on its 2 cores; the dense solve timed as the best of three, the maps
+/// once) the same grids measured up to 2.7 on one row, 1.6 on five and 1.1 on nine at
+/// N = 64, which the count still exceeds by 1.17 times or more.
 pub const MAP_SOLVES_PER_CELL: f64 = 1.5;
 
 /// Dense eigen-solves that [`check_map_cost`] counts for each column of a map of N >= 4
