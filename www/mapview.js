@@ -149,17 +149,15 @@ function newLevel({ bRange, kRange }, nb, nk) {
     k: centres(kRange[0], kRange[1], nk),
     growth: new Float64Array(nb * nk),
     verdict: new Uint8Array(nb * nk),
-    cpu: 0,
     columnsDone: 0,
     counts: [0, 0, 0],
     maxGrowth: 0,
-    dense: 0,
     range: [bRange.slice(), kRange.slice()],
   };
 }
 
 /**
- * Puts the columns of `src` ({b, growth, verdict, counts, maxGrowth, dense, cpu: a map of
+ * Puts the columns of `src` ({b, growth, verdict, counts, maxGrowth: a map of
  * `width` columns and `level.nk` rows}) into `level` at columns first, first + step, ...
  */
 function putColumns(level, first, step, width, src) {
@@ -175,8 +173,6 @@ function putColumns(level, first, step, width, src) {
   for (let j = 0; j < width; j++) level.b[first + j * step] = src.b[j];
   for (let v = 0; v < 3; v++) level.counts[v] += src.counts[v];
   level.maxGrowth = Math.max(level.maxGrowth, src.maxGrowth);
-  level.dense += src.dense;
-  level.cpu += src.cpu;
   level.columnsDone += width;
 }
 
@@ -188,9 +184,6 @@ function columnsOf(res) {
     verdict: res.verdict,
     counts: res.stats.verdictCounts,
     maxGrowth: res.stats.maxGrowth,
-    // Every cell is a dense solve when the core does not say (the coupled fluid of N >= 4).
-    dense: res.stats.sweep ? res.stats.sweep.dense : res.verdict.length,
-    cpu: res.elapsed,
   };
 }
 
@@ -625,10 +618,9 @@ export class MapView {
   levelDirect(links, nb, nk) {
     const level = newLevel(this.render, nb, nk);
     const { b: bs, k: kc } = level;
-    const started = performance.now();
     const res = this.core.stabilityMap({ links, b: [bs[0], bs[nb - 1], nb], k: [kc[0], kc[nk - 1], nk], ...this.fluid });
     // The core's arrays are the level's (no copy on the way to the page's first map).
-    return Object.assign(level, columnsOf(res), { b: level.b, cpu: performance.now() - started });
+    return Object.assign(level, columnsOf(res), { b: level.b });
   }
 
   /** A level of nb x nk cells from the workers, one task a chunk of consecutive columns. */
