@@ -32,7 +32,15 @@
 //!
 //! # Cost
 //! Forming `W^2` takes four products of order `n` (`8 n^3` flops), the PVL reduction about
-//! `40/3 n^3`, the QR iteration on `X'` an eighth of that on a `2n x 2n` Hessenberg matrix.
+//! `40/3 n^3` (these plain loops about `17 n^3`), the QR iteration on `X'` an eighth of that on
+//! a `2n x 2n` Hessenberg matrix, and the condition numbers of [`judge`] `~ n^3 / 3` complex.
+//! Measured (instructions by callgrind, test profile, b = 0.3, k = 20, 100, 300): at N = 64 the
+//! dense solve of a map cell ([`crate::boundary::KLine::spectrum`]: balancing, faer's Hessenberg
+//! reduction, `dlahqr` of order 128) 42.8 M a cell, [`judge`] 21.6 M (PVL 9.1 M, QR of order 64
+//! with the whole `T` 7.0 M, condition numbers 2.2 M, `W^2` 2.1 M): 1.98 times fewer; at N = 32
+//! 8.1 M against 4.0 M, at N = 16 1.25 M against 0.83 M. The QR sweeps shrink about fourfold
+//! (31 M to 7 M), but the PVL reduction of `W^2` costs what the Hessenberg reduction of `A'`
+//! does, and `W^2` and the error bounds come on top, so the whole solve gains about 2, not 8.
 //!
 //! # Accuracy
 //! Every step is an orthogonal similarity of the rounded `W^2`, so the computed `mu` are the
@@ -81,8 +89,30 @@
 //! Schur form of the similar `J H` and a real 1.0079 by this method).
 //!
 //! Where the verdict is given, its unstable eigenvalues that may grow fastest (within their
-//! error bounds) are refined by the map's inverse iteration before their growth rate is used
-//! (`map::ColumnSweep`), to the dense solve's accuracy.
+//! error bounds) would have to be refined (inverse iteration, as the map's walks do) before
+//! their growth rate could stand for the dense solve's.
+//!
+//! # Why the maps do not use it
+//! It was tried as the first solve of every dense anchor of `map::ColumnSweep` (falling back to
+//! the general Schur form where it gives no verdict, refining the fastest eigenvalues), with
+//! every swept map equal to the dense one. The map's dense cells lie mostly about the changes
+//! of its unstable spectrum (onsets, Krein collisions), where `|lambda|` is small or two `mu`
+//! nearly meet, which is where the bounds above are widest: on the benchmark's grids (`b` in
+//! [0.01, 1.5], `k` from 0) it decided 424 of the 466 dense cells at N = 16 (64 x 64 cells;
+//! the rest are the `k = 0` row), 150 of 171 at N = 32 (32 x 32) and 123 of 176 at N = 64
+//! (32 x 32; the others had a `mu` within its bound of 0 or of another, an imaginary part
+//! within its bound, or a growth rate too small). A refused cell pays for both solves, so the
+//! whole maps took natively (callgrind, instructions, test profile) 0.1 % more at N = 16, 13 %
+//! fewer at N = 32 and 3 % fewer at N = 64, where the dense cells are ~45 % of the map and the
+//! walks' inverse iterations ~47 %; in WebAssembly (the page; CPU time of the main thread in
+//! Node, median of two processes, load 3-4 on 2 cores) 12 % more at N = 16 (256 x 256, 1.28 s
+//! to 1.44 s), 8 % fewer at N = 32 (64 x 64, 0.60 s to 0.55 s) and 21 % more at N = 64 (32 x
+//! 32, 0.85 s to 1.03 s; 128 x 128, 7.4 s to 8.6 s): the plain loops of the PVL reduction and
+//! the unblocked products of `W^2` lose there what the smaller QR iteration gains. Even with
+//! every dense cell decided, a solve twice as cheap takes at most ~0.35 s of the ~0.7 s that
+//! dense cells cost in the N = 64 map (0.98 s in WebAssembly), short of the 0.48 s of the 10x
+//! numpy target. The module stays as an independent check of the dense verdict
+//! (`tests::judgements_equal_the_dense_verdict`).
 
 use super::schur;
 use super::stability;
@@ -640,26 +670,31 @@ fn eigenvalue_conditions(t: &[f64], n: usize, re: &[f64], im: &[f64]) -> Vec<f64
             y[p] = C::new(at(p + 1, p), 0.0);
             y[p + 1] = C::new(0.0, beta);
         }
-        // Right: blocks above p, bottom-up: (T_qq - mu) x_q = -sum_{r > q} T_qr x_r.
+        // Right: blocks above p, bottom-up: (T_qq - mu) x_q = -sum_{r > q} T_qr x_r, the
+        // sums kept in `x` itself (column by column, contiguous) as the blocks are solved.
         let mut ok = true;
+        for col in p..p + ord {
+            let xc = x[col];
+            for (xr, &t) in x[..p].iter_mut().zip(&t[col * n..col * n + p]) {
+                *xr -= xc * t;
+            }
+        }
         let mut q_end = p;
         while q_end > 0 && ok {
             let q = start[q_end - 1];
             let oq = order[q_end - 1];
-            let mut r = [C::new(0.0, 0.0); 2];
-            for (e, rr) in r.iter_mut().enumerate().take(oq) {
-                let row = q + e;
-                let mut acc = C::new(0.0, 0.0);
-                for (col, xc) in x.iter().enumerate().take(p + ord).skip(q + oq) {
-                    acc += *xc * at(row, col);
-                }
-                *rr = -acc;
-            }
+            let r = [x[q], if oq == 2 { x[q + 1] } else { C::new(0.0, 0.0) }];
             match solve(q, oq, mu, r, false) {
                 Some(z) => {
                     x[q] = z[0];
                     if oq == 2 {
                         x[q + 1] = z[1];
+                    }
+                    for (e, &ze) in z.iter().enumerate().take(oq) {
+                        let col = q + e;
+                        for (xr, &t) in x[..q].iter_mut().zip(&t[col * n..col * n + q]) {
+                            *xr -= ze * t;
+                        }
                     }
                 }
                 None => ok = false,
@@ -760,6 +795,9 @@ pub(crate) struct HalfJudgement {
     pub candidates: Vec<usize>,
     /// The rest of the unstable eigenvalues (`Re > 0`, `Im >= 0`).
     pub others: Vec<usize>,
+    /// The first-order error bound of each eigenvalue ([`ERROR_FACTOR`]; that of its `mu`
+    /// over `2 |lambda|`).
+    pub errors: Vec<f64>,
 }
 
 /// The verdict of `J H(k)` by the square-reduced method where its own error bounds make it
@@ -867,6 +905,13 @@ pub(crate) fn judge(
             eigenvalues.extend([Complex::new(g, 0.0), Complex::new(-g, 0.0)]);
         }
     }
+    // The error bound of an unrefined lambda: that of its mu over 2 |lambda|.
+    let lambda_err: Vec<f64> = blocks
+        .iter()
+        .flat_map(|&(i, order)| {
+            std::iter::repeat_n(err[i] / (2.0 * mu(i).norm().sqrt()), 2 * order)
+        })
+        .collect();
     let unstable: Vec<usize> = (0..eigenvalues.len())
         .filter(|&i| eigenvalues[i].re > 0.0 && eigenvalues[i].im >= 0.0)
         .filter(|&i| Some(i) != undetermined)
@@ -882,19 +927,13 @@ pub(crate) fn judge(
             eigenvalues,
             candidates: Vec::new(),
             others: Vec::new(),
+            errors: lambda_err,
         });
     }
     let clear = GROWTH_MARGIN
         * (stability::QUADRATIC_TOLERANCE_FACTOR * (2 * n) as f64 * eps).sqrt()
         * scale;
     let cluster = stability::CLUSTER_RADIUS * scale;
-    // The error bound of an unrefined lambda: that of its mu over 2 |lambda|.
-    let lambda_err: Vec<f64> = blocks
-        .iter()
-        .flat_map(|&(i, order)| {
-            std::iter::repeat_n(err[i] / (2.0 * mu(i).norm().sqrt()), 2 * order)
-        })
-        .collect();
     let error = |i: usize| DECISION_MARGIN * lambda_err[i];
     for &i in &unstable {
         let l = eigenvalues[i];
@@ -950,6 +989,7 @@ pub(crate) fn judge(
         eigenvalues,
         candidates,
         others,
+        errors: lambda_err,
     })
 }
 
@@ -1076,13 +1116,37 @@ mod tests {
                 }
                 for k in ks {
                     total += 1;
-                    let scale = stability::balanced_norm(&line.reduced_jacobian(k));
+                    let scale = stability::eigenvalues_and_scale(&line.reduced_jacobian(k))
+                        .unwrap()
+                        .1;
                     let Some(h) = judge(line.pencil(), k, line.determinant_sign(k), scale) else {
                         continue;
                     };
                     judged += 1;
-                    let (verdict, _) = line.judge(k).unwrap();
-                    assert_eq!(h.verdict, verdict, "N={links} b={b} k={k}");
+                    let dense = line.spectrum(k).unwrap();
+                    let at = format!("N={links} b={b} k={k}");
+                    assert_eq!(h.verdict, dense.verdict, "{at}");
+                    // The same spectrum: 2N eigenvalues, as many unstable ones (one per quartet
+                    // or real pair), the fastest growth before refinement within its error
+                    // bound plus the dense test's linear tolerance (1e-9 of its balanced norm).
+                    assert_eq!(h.eigenvalues.len(), 2 * links, "{at}");
+                    let unstable = dense
+                        .eigenvalues
+                        .iter()
+                        .filter(|z| z.re > 0.0 && z.im >= 0.0)
+                        .count();
+                    assert_eq!(h.candidates.len() + h.others.len(), unstable, "{at}");
+                    let (growth, bound) = h
+                        .candidates
+                        .iter()
+                        .map(|&i| (h.eigenvalues[i].re, h.errors[i]))
+                        .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a });
+                    assert!(
+                        (growth - dense.growth_rate).abs()
+                            <= bound + stability::LINEAR_TOLERANCE * dense.scale,
+                        "{at}: {growth} vs {}",
+                        dense.growth_rate
+                    );
                 }
             }
         }

@@ -881,9 +881,6 @@ impl ColumnSweep {
     }
 
     fn anchor(&self, k: f64) -> Result<Anchor> {
-        if let Some(a) = self.half_size_anchor(k)? {
-            return Ok(a);
-        }
         let s = self.line.spectrum(k)?;
         let mut all = s.eigenvalues;
         // Drop the structural zero that `spectrum` appends (an exact 0).
@@ -903,94 +900,6 @@ impl ColumnSweep {
             all,
             det_sign: self.line.determinant_sign(k).unwrap_or(0.0),
         })
-    }
-
-    /// The anchor at `k` by the half-size solve of the Hamiltonian form
-    /// ([`crate::analysis::hamiltonian::judge`]) where its verdict is clear by its own error
-    /// bounds, its unstable eigenvalues that may grow fastest refined by inverse iteration
-    /// ([`refine`], residual at most [`REFINE_RESIDUAL`]` * s`, as accurate as the dense
-    /// solve's); `None` (the dense solve decides) otherwise, or when a refinement fails or
-    /// leaves the fastest growth unclear.
-    fn half_size_anchor(&self, k: f64) -> Result<Option<Anchor>> {
-        let det_sign = self.line.determinant_sign(k);
-        let scale = stability::balanced_norm(&self.line.reduced_jacobian(k));
-        let Some(h) = crate::analysis::hamiltonian::judge(self.line.pencil(), k, det_sign, scale)
-        else {
-            return Ok(None);
-        };
-        let mut all = h.eigenvalues;
-        let mut worst = (0.0_f64, false);
-        let mut refined = Vec::with_capacity(h.candidates.len());
-        if !h.candidates.is_empty() {
-            let pencil = self.family()?.at(k);
-            for &i in &h.candidates {
-                let z = all[i];
-                let real = z.im == 0.0;
-                let Some((r, _)) = refine(&pencil, z, None, real, scale) else {
-                    return Ok(None);
-                };
-                // The refined eigenvalue must be the one refined (nearer it than to any other).
-                let nearest = all
-                    .iter()
-                    .map(|w| (w - r).norm())
-                    .fold(f64::INFINITY, f64::min);
-                if (r - z).norm() > nearest || r.re <= 0.0 {
-                    return Ok(None);
-                }
-                let r = Complex::new(r.re, if real { 0.0 } else { r.im.abs() });
-                for w in all.iter_mut() {
-                    if *w == z {
-                        *w = r;
-                    } else if *w == z.conj() {
-                        *w = r.conj();
-                    } else if *w == -z {
-                        *w = -r;
-                    } else if *w == -z.conj() {
-                        *w = -r.conj();
-                    }
-                }
-                all[i] = r;
-                let Some(kind) = crate::analysis::hamiltonian::dense_kind_is_real(r, scale) else {
-                    return Ok(None);
-                };
-                refined.push((r.re, kind));
-                if r.re > worst.0 {
-                    worst = (r.re, kind);
-                }
-            }
-            // The fastest growth must be clear of the rest: of the unrefined ones by their
-            // error bounds, of refined ones of the other kind by 1e-6 of it (as in the walks).
-            if h.others.iter().any(|&i| all[i].re >= worst.0)
-                || refined
-                    .iter()
-                    .any(|&(g, kind)| kind != worst.1 && g >= worst.0 * (1.0 - 1e-6))
-            {
-                return Ok(None);
-            }
-        }
-        let unstable: Vec<Complex<f64>> = all
-            .iter()
-            .copied()
-            .filter(|z| z.re > 0.0 && z.im >= 0.0)
-            .collect();
-        let verdict = if unstable.is_empty() {
-            Verdict::Stable
-        } else if worst.1 {
-            Verdict::Divergence
-        } else {
-            Verdict::Flutter
-        };
-        if verdict != h.verdict {
-            return Ok(None);
-        }
-        Ok(Some(Anchor {
-            verdict,
-            growth: worst.0,
-            scale,
-            unstable,
-            all,
-            det_sign: det_sign.unwrap_or(0.0),
-        }))
     }
 
     /// Verdicts and growth rates of the cells `ks` (increasing) into `out`.

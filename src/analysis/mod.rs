@@ -22,6 +22,10 @@ pub mod boundary;
 pub mod closed_form;
 pub mod continuum;
 pub(crate) mod dop853;
+// Van Loan's square-reduced eigen-solve: measured against the dense solve and kept as the
+// tests' independent cross-check of its verdicts (see its module docs for why the maps do not
+// use it).
+#[cfg(test)]
 pub(crate) mod hamiltonian;
 pub mod krein;
 pub mod limit;

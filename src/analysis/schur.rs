@@ -140,6 +140,7 @@ pub(crate) fn real_schur(
 /// ignored), with at most `max_sweeps` sweeps: `T` in `t` (only its diagonal blocks unless
 /// `want_t`), no `Q`. `None` when the cap is reached or a value is not
 /// finite.
+#[cfg(test)]
 pub(crate) fn hessenberg_schur(
     mut a: Vec<f64>,
     n: usize,

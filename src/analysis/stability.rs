@@ -236,14 +236,6 @@ pub fn eigenvalues_and_scale(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, f64
     Ok((ev, scale))
 }
 
-/// The Frobenius norm of `a` after Parlett-Reinsch balancing: the scale `s` of the verdict's
-/// tolerances ([`eigenvalues_and_scale`]), without the eigen-solve.
-pub fn balanced_norm(a: &DMatrix<f64>) -> f64 {
-    let mut balanced = a.clone();
-    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
-    balanced.norm()
-}
-
 /// The eigenvalues in the order of the diagonal of the real Schur form `T` (a 2 x 2 block
 /// gives two consecutive ones), the balanced norm, and `T` itself: the whole of it when
 /// `want_t`, else only its diagonal blocks (see [`schur_form`]; the eigenvalues are the same
