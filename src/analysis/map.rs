@@ -608,8 +608,8 @@ struct Anchor {
 ///    them are a gap of their own. A walk that inferred no cell is not tried again from the
 ///    same anchor in the same direction (the later gaps there start at the same cell, where it
 ///    stopped; only the scale of their other anchor differs): that only leaves such cells to
-///    the dense anchors of step 4, and on the benchmark's N = 64 grid it saved a third of the
-///    walks' factorisations without adding a dense cell.
+///    the dense anchors of step 4, and on the benchmark's N = 64 grid it saved 28 % of the
+///    walks' factorisations (1256 of them to 901) without adding a dense cell.
 /// 4. Any other gap gets further dense anchors: the two cells about the place where its
 ///    spectrum is predicted to change (`ColumnSweep::split`: a zero of `det A'`, or where the
 ///    growth rate extrapolates to 0); or, where an unstable eigenvalue moved by more than its
