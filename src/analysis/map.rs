@@ -233,6 +233,44 @@ pub fn check_map_cost(links: usize, b: &Axis, k: &Axis) -> Result<()> {
     Ok(())
 }
 
+/// Checks the cost of the fluid model of a request that linearises `links` links once at each
+/// `b` of `b_values` (a map's or boundary curves' columns, the steps of a bisection in `b`):
+/// for the coupled added mass, the sum of its expansions ([`crate::hydro::expansion_cost`])
+/// against [`EIGEN_COST_BUDGET`]; `what` names the input in the message. Each expansion alone
+/// is checked when the model is built ([`crate::hydro::check_cost`]); the decoupled model costs
+/// nothing here.
+pub fn check_fluid_cost(
+    what: &str,
+    links: usize,
+    fluid: crate::params::Fluid,
+    b_values: impl IntoIterator<Item = f64>,
+) -> Result<()> {
+    if fluid.hydro != crate::params::Hydro::Coupled {
+        return Ok(());
+    }
+    // A `b` outside the coupled model's range is refused, with its own message, when the
+    // model is built.
+    let coupled = crate::hydro::B_MIN_COUPLED..=crate::hydro::B_MAX_COUPLED;
+    let (mut count, mut cost) = (0usize, 0.0);
+    for b in b_values.into_iter().filter(|b| coupled.contains(b)) {
+        count += 1;
+        cost += crate::hydro::expansion_cost(links, b, fluid.gap);
+    }
+    if cost > EIGEN_COST_BUDGET {
+        return Err(Error::input(
+            what,
+            format!("{count} added-mass expansions for {links} links with hydro = coupled"),
+            format!(
+                "too costly: about {:.0} s of computation, at most about {:.0} s (reduce the \
+                 count or N)",
+                cost * 1e-8,
+                EIGEN_COST_BUDGET * 1e-8
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Eigen-solves per column of a boundary computation by continuation (each end followed by a
 /// few solves, a coarse scan every few columns), for cost estimates: the first column is a
 /// full interval search.
@@ -1754,6 +1792,21 @@ pub fn edge_in_b(
     )?;
     check_count("bisection steps", steps, 1, EDGE_BISECTIONS_MAX)?;
     check_cost("bisection steps", links, steps as f64)?;
+    // Each step builds the model at a new b; the coupled expansion costs most at an end.
+    let worst_end = if fluid.hydro == crate::params::Hydro::Coupled
+        && crate::hydro::expansion_cost(links, b_stable, fluid.gap)
+            < crate::hydro::expansion_cost(links, b_unstable, fluid.gap)
+    {
+        b_unstable
+    } else {
+        b_stable
+    };
+    check_fluid_cost(
+        "bisection steps",
+        links,
+        fluid,
+        std::iter::repeat_n(worst_end, steps),
+    )?;
     let stable = |b: f64| -> Result<bool> {
         let model = Model::uniform(links, b, k)?.with_fluid(fluid)?;
         Ok(stability::spectrum(&model)?.verdict.is_stable())
@@ -2246,5 +2299,34 @@ mod tests {
         assert!(accepted(4, 2048, 2048).is_ok());
         // Interval searches (400 solves) pass at every N up to 128.
         assert!(check_boundary_cost(limits::MAX_LINKS, 1).is_ok());
+    }
+
+    /// The coupled model's expansions add up per column; the decoupled model adds nothing, and
+    /// a `b` outside the coupled range is left to the model's own message.
+    #[test]
+    fn coupled_columns_are_counted_by_their_expansions() {
+        use crate::params::{Fluid, Hydro};
+        let coupled = Fluid {
+            hydro: Hydro::Coupled,
+            gap: 0.1,
+        };
+        let columns = |lo: f64, hi: f64, n: usize| Axis::b(lo, hi, n).unwrap().values();
+        // N = 8 at b = 0.05 is ~16 s an expansion (measured 17 s): three columns pass, four
+        // do not.
+        let one = crate::hydro::expansion_cost(8, 0.05, 0.1);
+        assert!((1.2e9..2.0e9).contains(&one), "{one}");
+        assert!(check_fluid_cost("b count", 8, coupled, vec![0.05; 3]).is_ok());
+        let e = check_fluid_cost("b count", 8, coupled, vec![0.05; 4])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("4 added-mass expansions for 8 links") && e.contains("too costly"),
+            "{e}"
+        );
+        // The page's first coupled N = 3 map (278 columns over its b range from 0.1) passes.
+        assert!(check_fluid_cost("b count", 3, coupled, columns(0.1, 2.0, 278)).is_ok());
+        // The same N = 8 columns with the decoupled model, and b below the coupled range.
+        assert!(check_fluid_cost("b count", 8, Fluid::default(), vec![0.05; 400]).is_ok());
+        assert!(check_fluid_cost("b count", 8, coupled, vec![0.01; 400]).is_ok());
     }
 }

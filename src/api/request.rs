@@ -210,6 +210,7 @@ impl MapRequest {
         let b = axis("b", self.b, limits::B_MIN, limits::B_MAX)?;
         let k = axis("k", self.k, 0.0, limits::K_MAX)?;
         crate::map::check_map_cost(links, &b, &k)?;
+        crate::map::check_fluid_cost("b count", links, self.fluid()?, b.values())?;
         Ok((links, b, k))
     }
 }
@@ -284,6 +285,7 @@ impl BoundariesRequest {
         let b = axis("b", self.b, limits::B_MIN, limits::B_MAX)?;
         crate::params::check_positive("k_max", self.k_max, limits::K_MAX_SEARCH)?;
         crate::map::check_boundary_cost(links, b.count)?;
+        crate::map::check_fluid_cost("b count", links, self.fluid()?, b.values())?;
         Ok((links, b, self.k_max))
     }
 }

@@ -92,6 +92,78 @@ pub const MAX_POINTS: usize = 768;
 /// studies, whose references need more points than the automatic resolution uses).
 pub const MAX_POINTS_EXPLICIT: usize = 1152;
 
+/// Most unknowns (`links x points`) of the automatic solver's dense boundary-integral system:
+/// the expansion of [`CoupledAddedMass`] holds about `37 n^2` bytes at `n` unknowns (measured:
+/// 544 MB at N = 8, b = 0.05, gap 0.1, n = 3840), so 4096 keep it near 620 MB, within what a
+/// browser's WebAssembly memory grants.
+pub const MAX_UNKNOWNS: usize = 4096;
+
+/// Cost of the LU factorisation in [`expansion_cost`], per cubed unknown.
+const LU_COST: f64 = 0.013;
+/// Cost of the derivative solves in [`expansion_cost`], per `N^3 n^2`.
+const DERIVATIVE_COST: f64 = 0.11;
+
+/// The cost of one expansion of the coupled added mass of `links` links at the straight chain
+/// (the added mass and its first and second derivatives in the joint angles, what every
+/// linearisation of the coupled model starts from), at the automatic resolution, in the units
+/// of [`crate::map::EIGEN_COST_BUDGET`] (~1e-8 s of native computation each):
+///
+/// ```text
+/// cost = 0.013 n^3 + 0.11 N^3 n^2,   n = N * Resolution::auto(b, gap).points
+/// ```
+///
+/// the LU factorisation of the `n x n` system and, for each of the `~N^2 / 2` pairs of joint
+/// angles, the hyper-dual assembly and the solves for the `3N` rigid modes (`O(N n^2)` each).
+/// Fitted to `linkfish eig --hydro coupled --gap 0.1` (release build, one thread, load 2-4):
+/// N = 4, b = 0.2: 0.09 s; N = 8: 0.90 s; N = 12: 6.4 s; N = 16: 20 s; N = 4, b = 0.05: 0.93 s;
+/// N = 8, b = 0.05: 17 s; N = 12, b = 0.05 and N = 16, b = 0.05: over 60 s; checked at N = 6,
+/// b = 0.1 (predicted 0.88 s, measured 1.1 s) and N = 10, b = 0.2 (2.1 s, measured 2.9 s).
+pub fn expansion_cost(links: usize, b: f64, gap: f64) -> f64 {
+    let n = (links * Resolution::auto(b, gap).points) as f64;
+    let links = links as f64;
+    LU_COST * n.powi(3) + DERIVATIVE_COST * links.powi(3) * n * n
+}
+
+/// Refuses up front a coupled added mass of `links` links at `b` and `gap` whose dense system
+/// would exceed [`MAX_UNKNOWNS`] or whose expansion ([`expansion_cost`]) alone would exceed
+/// [`crate::map::EIGEN_COST_BUDGET`] (about a minute).
+pub fn check_cost(links: usize, b: f64, gap: f64) -> Result<()> {
+    let points = Resolution::auto(b, gap).points;
+    let n = links * points;
+    let at = || {
+        format!(
+            "{links} links at b = {} and gap {}",
+            crate::params::fmt_value(b),
+            crate::params::fmt_value(gap)
+        )
+    };
+    if n > MAX_UNKNOWNS {
+        return Err(Error::input(
+            "links",
+            at(),
+            format!(
+                "too large for the coupled added mass: {links} x {points} = {n} boundary \
+                 unknowns, at most {MAX_UNKNOWNS} (use fewer links, a larger b or gap, or \
+                 hydro = decoupled)"
+            ),
+        ));
+    }
+    let cost = expansion_cost(links, b, gap);
+    if cost > crate::map::EIGEN_COST_BUDGET {
+        return Err(Error::input(
+            "links",
+            at(),
+            format!(
+                "too costly for the coupled added mass: about {:.0} s of computation, at most \
+                 about {:.0} s (use fewer links, a larger b or gap, or hydro = decoupled)",
+                cost * 1e-8,
+                crate::map::EIGEN_COST_BUDGET * 1e-8
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The mesh of one ellipse: `points` nodes (even) and the tip-clustering parameter `beta` in
 /// `[0, 1)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -650,7 +722,8 @@ impl CoupledAddedMass {
     /// [`Resolution::auto`].
     ///
     /// Fails for a gap below [`min_gap`]`(b)` between separate links (the mesh would need more
-    /// than [`MAX_POINTS`] points per ellipse).
+    /// than [`MAX_POINTS`] points per ellipse), and for a system of more than [`MAX_UNKNOWNS`]
+    /// unknowns or an expansion beyond the cost budget ([`check_cost`]).
     pub fn new(links: usize, b: f64, gap: f64) -> Result<Self> {
         if links > 1 && gap.is_finite() && b.is_finite() && gap < min_gap(b) {
             return Err(Error::input(
@@ -665,6 +738,7 @@ impl CoupledAddedMass {
             ));
         }
         let mut solver = Self::with_resolution(links, b, gap, Resolution::auto(b, gap))?;
+        check_cost(links, b, gap)?;
         solver.adaptive = true;
         Ok(solver)
     }

@@ -870,3 +870,33 @@ fn three_link_window_converges_like_the_square_root_of_the_gap() {
     );
     assert!((k0 - 0.974).abs() < 1e-3, "k0 = {k0}");
 }
+
+/// Chains whose dense boundary-integral system or expansion would take minutes or gigabytes are
+/// refused when the solver is built, before any assembly (they used to run for minutes and then
+/// run out of memory), with a message that says why; the
+/// sizes the page and the tests use are accepted.
+#[test]
+fn long_coupled_chains_are_refused_up_front() {
+    // N = 64 at b = 0.2: 64 x 128 = 8192 unknowns (the dense system alone ~0.5 GB, its
+    // expansion ~2.5 GB and hours); N = 16 at b = 0.05: 16 x 480 = 7680.
+    for (links, b) in [(64, 0.2), (16, 0.05)] {
+        let e = CoupledAddedMass::new(links, b, 0.1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("boundary unknowns, at most 4096"), "{e}");
+    }
+    // N = 24 at b = 0.2: 3072 unknowns, but ~2.4 minutes of expansion (N^3 n^2 solves).
+    let e = CoupledAddedMass::new(24, 0.2, 0.1).unwrap_err().to_string();
+    assert!(e.contains("too costly for the coupled added mass"), "{e}");
+    // The model's own entry point reports the same.
+    let e = Model::uniform(64, 0.2, 300.0)
+        .unwrap()
+        .with_hydro(Hydro::Coupled, 0.1)
+        .and_then(|m| Dynamics::new(&m, 0))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("at most 4096"), "{e}");
+    for (links, b) in [(2, 0.05), (3, 0.05), (8, 0.2), (16, 0.2)] {
+        assert!(CoupledAddedMass::new(links, b, 0.1).is_ok(), "{links} {b}");
+    }
+}
