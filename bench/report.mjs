@@ -511,20 +511,28 @@ the walks leave given further dense cells (about the predicted change, or in the
 ${dense != null ? `${dense} of ${na.points} cells (${sig((100 * dense) / na.points, 3)} %) still needed the dense solve` : 'the share of dense cells was not recorded'}, each one
 ${secs(med(eig?.eigenvalues))} natively (case 5, the eigen-solve alone: faer's Householder reduction to Hessenberg form and LAPACK's double-shift
 QR sweeps, \`dlahqr\`, on one column-major buffer without accumulating the Schur vectors,
-\`src/analysis/schur.rs\`), and they dominate the time (native perf profile of an N = 64 map,
-4 × 128 cells, k ∈ [0, 480], commit 7bed780: the QR sweeps ~52 %, the Hessenberg reduction
-~18 %, the inverse iterations of the tracked gaps ~13 %, the per-column linearisation ~8 %):
+\`src/analysis/schur.rs\`), and they dominate the time (profile of the N = 64 map on this grid at
+04b0dc0, native perf and wasm \`node --cpu-prof\`: the dense anchors 60 % and 66 %, the QR sweeps
+alone 53 % natively; the index walks 29 % and 25 %, their LU factorisations of the quadratic pencil
+18 % and 14 %; the per-column set-up 6 %; since then the walks take 43 % fewer instructions: a walk
+that inferred nothing is not tried again from the same anchor, inverse iteration skips a
+Rayleigh-quotient restart that would move the shift by less than half its residual, and the
+pencil has its own LU, bit for bit nalgebra's):
 the anchors themselves, the dense cells down to single cells at each change of the unstable
 spectrum (the boundaries of the column, and where a divergence and a flutter take turns in its
 unstable stretches: the count of unstable eigenvalues or the sign of det A' differs between the
 anchors), and the gaps where an eigenvalue off the axis moves by more than half its distance to
 the others or more than 4 gaps on the axis change by more than half. Stable gaps cost O(N) a cell
-(the certified sign of det A' from the eigenvalues of \`W\`, no factorisation). The lever left
-is the eigen-solve itself: a structure-preserving reduction to an N × N problem in μ = λ²
-(Van Loan's square-reduced method or a Hamiltonian Schur form) would make the QR sweeps ~8×
-cheaper, but forming A'² and its reduction cost about what the Hessenberg reduction of A' costs,
-so the whole solve would gain well under 2×; it also loses accuracy in eigenvalues small against
-|A'|, so it could serve the growth rates of clearly unstable cells, not the anchors. The other
+(the certified sign of det A' from the eigenvalues of \`W\`, no factorisation). The eigen-solve
+itself was tried as a lever and does not pay: a structure-preserving reduction to an N × N problem
+in μ = λ² (Van Loan's square-reduced method on the canonical Hamiltonian form,
+\`src/analysis/hamiltonian.rs\`, now a test cross-check of the dense verdict) costs 1.98× fewer
+instructions than the dense solve at N = 64 (2.0× at N = 32, 1.5× at N = 16; its QR sweeps are
+4.4× cheaper, not 8×, and its PVL reduction costs what the Hessenberg reduction does), but μ errs
+by ~N eps |W|² / s_i, so that it decides only 123 of this grid's 176 dense cells: those it
+refuses (μ near 0 or near another μ: onsets and collisions) are where the dense cells lie, and
+pay for both solves. Used for the anchors, it made this map 3 % cheaper natively and 21 % slower
+in wasm. The other
 lever is fewer dense cells: most of those left lie about a change of the count of unstable
 eigenvalues, which a gap inferred around one local event (a collision, an onset) could cover.`);
 }
