@@ -8,6 +8,8 @@
 //!   flutter ends;
 //! * [`pencil`]: shifted solves and determinants of the Jacobian through its second-order
 //!   structure (one factorisation of size N + 1 instead of 2N);
+//! * [`banded`]: the same solves and determinants in link coordinates, where the system is
+//!   banded (`O(N)` per shift);
 //! * [`map`]: stability maps over a `(b, k)` grid and boundary curves;
 //! * [`closed_form`]: the closed-form stability test of the maps of N = 2 and 3 links;
 //! * [`tracks`]: the boundary curves' intervals joined into the region's edges;
@@ -18,6 +20,7 @@
 //! * [`paper`]: the paper's parameter sets and stated verdicts, the page's presets and default
 //!   state.
 
+pub mod banded;
 pub mod boundary;
 pub mod closed_form;
 pub mod continuum;
