@@ -29,7 +29,8 @@ pub mod error;
 pub mod model;
 
 pub use analysis::{
-    boundary, continuum, krein, limit, linearize, map, paper, pencil, simulate, stability, tracks,
+    boundary, continuum, free_chain, krein, limit, linearize, map, paper, pencil, simulate,
+    stability, tracks,
 };
 pub use api::{embed, output, request, state};
 pub use model::{articulated, contact, dynamics, hydro, kinematics, params};

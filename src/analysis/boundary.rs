@@ -39,6 +39,7 @@
 
 use crate::dynamics::Dynamics;
 use crate::error::Result;
+use crate::free_chain::FreeChain;
 use crate::krein::KreinPencil;
 use crate::linearize::{Linearization, StiffnessFamily};
 use crate::params::{Model, check_positive, limits};
@@ -145,6 +146,8 @@ fn bracketed_zero(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, fa: f64, fb: f
 pub struct KLine {
     statics: StaticStiffness,
     pencil: KreinPencil,
+    /// The closed form of `k = 0` (decoupled added mass only).
+    free: Option<FreeChain>,
 }
 
 impl KLine {
@@ -159,14 +162,27 @@ impl KLine {
         // One linearisation (zero stiffness) serves the k-affine family (held by the
         // Hamiltonian form, whose solves use it), the static stiffness and the Hamiltonian form.
         let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
+        let free = FreeChain::applies(&model)
+            .then(|| FreeChain::new(&model))
+            .transpose()?;
         Ok(KLine {
             statics: StaticStiffness::from_linearization(&lin, &[]),
             pencil: KreinPencil::from_linearization(&lin)?,
+            free,
         })
     }
 
     /// The full spectrum (2N + 1 eigenvalues, the structural zero included) at uniform `k`.
+    /// At `k = 0` (decoupled added mass) from the free chain's closed form
+    /// ([`stability::free_chain_spectrum`]), whose dense eigenvalues are rounding for long chains.
     pub fn spectrum(&self, k: f64) -> Result<stability::Spectrum> {
+        if let Some(free) = self.free_at(k) {
+            let mut s = stability::free_chain_spectrum(free, &self.reduced_jacobian(k));
+            s.eigenvalues.push(nalgebra::Complex::new(0.0, 0.0));
+            s.eigenvalues
+                .sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+            return Ok(s);
+        }
         stability::analyze_with(
             &self.family().jacobian_uniform(k),
             self.statics.determinant_sign_uniform(k),
@@ -182,8 +198,19 @@ impl KLine {
 
     /// The spectrum of the reduced matrix `A'(k)` (no structural zero).
     fn reduced_spectrum(&self, k: f64) -> Result<stability::Spectrum> {
+        if let Some(free) = self.free_at(k) {
+            return Ok(stability::free_chain_spectrum(
+                free,
+                &self.reduced_jacobian(k),
+            ));
+        }
         let a = stability::reduce(&self.family().jacobian_uniform(k));
         stability::analyze_reduced_with(&a, self.statics.determinant_sign_uniform(k))
+    }
+
+    /// The free chain's closed form when `k = 0` and it applies.
+    fn free_at(&self, k: f64) -> Option<&FreeChain> {
+        self.free.as_ref().filter(|_| k == 0.0)
     }
 
     /// The reduced matrix `A'(k)` (the structural zero removed) at uniform stiffness `k`.

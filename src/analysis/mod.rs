@@ -4,6 +4,7 @@
 //! * [`linearize`]: the exact Jacobian at the relative equilibrium of steady swimming;
 //! * [`stability`]: eigenvalues with an iteration cap, verdict and growth rate;
 //! * [`boundary`]: stable `k`-intervals located by root-finding;
+//! * [`free_chain`]: the spectrum of the free chain (`k = 0`) in closed form;
 //! * [`krein`]: the Hamiltonian form of the linearisation and the Krein-collision test of
 //!   flutter ends;
 //! * [`pencil`]: shifted solves and determinants of the Jacobian through its second-order
@@ -22,6 +23,7 @@ pub mod boundary;
 pub mod closed_form;
 pub mod continuum;
 pub(crate) mod dop853;
+pub mod free_chain;
 // Van Loan's square-reduced eigen-solve: measured against the dense solve and kept as the
 // tests' independent cross-check of its verdicts (see its module docs for why the maps do not
 // use it).

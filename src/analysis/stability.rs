@@ -62,6 +62,7 @@
 
 use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
+use crate::free_chain::FreeChain;
 use crate::kinematics::{OMEGA, VX, VY, theta_dot};
 use crate::linearize::Linearization;
 use crate::params::Model;
@@ -722,12 +723,47 @@ fn judge_reduced(
 
 /// The spectrum of steady swimming for `model` (paper reference link, unit speed), with the
 /// sign of `det A'` certified by [`StaticStiffness`].
+///
+/// A free chain (every joint stiffness zero, decoupled added mass) takes its eigenvalues from
+/// the closed form of [`crate::free_chain`]: its dense eigenvalues are rounding for long chains.
 pub fn spectrum(model: &Model) -> Result<Spectrum> {
     let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(model));
     let a = lin.jacobian()?;
+    if FreeChain::applies(model) {
+        let mut s = free_chain_spectrum(&FreeChain::new(model)?, &reduce(&a));
+        s.eigenvalues.push(Complex::new(0.0, 0.0));
+        sort_eigenvalues(&mut s.eigenvalues);
+        return Ok(s);
+    }
     let sign = StaticStiffness::from_linearization(&lin, model.stiffness())
         .determinant_sign(&{ model.stiffness().to_vec() });
     analyze_with(&a, sign)
+}
+
+/// The spectrum of the reduced `A'` of the free chain `free` from its closed form
+/// ([`FreeChain::eigenvalues`], exact to the rounding of a few quadratics' roots, where the
+/// dense eigenvalues of a long chain are not: see [`crate::free_chain`]). The eigenvalues are
+/// the `2N` values `+-sqrt(mu)` (no structural zero), exactly on the axis for every real
+/// `mu <= 0`; the growth rate is `max Re sqrt(mu)`, a divergence when that mode is real;
+/// `scale` is `|A'|_F` after balancing, as for the dense test (`reduced` is `A'` itself, used
+/// only for that norm).
+pub fn free_chain_spectrum(free: &FreeChain, reduced: &DMatrix<f64>) -> Spectrum {
+    let mut balanced = reduced.clone();
+    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+    let (growth_rate, real) = free.growth();
+    let verdict = if growth_rate == 0.0 {
+        Verdict::Stable
+    } else if real {
+        Verdict::Divergence
+    } else {
+        Verdict::Flutter
+    };
+    Spectrum {
+        eigenvalues: free.eigenvalues(),
+        growth_rate,
+        verdict,
+        scale: balanced.norm(),
+    }
 }
 
 /// The growth rate of a single rigid ellipse moving along its major axis, from the closed form
