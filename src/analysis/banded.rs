@@ -85,8 +85,10 @@
 //!                                [ S               -lambda I 0   ]          [ r_theta ]
 //! ```
 //!
-//! and `x = (omega_r, w_r, lambda theta + r_theta, theta)` (the joint rates as the dense pencil
-//! forms them, without the cancellation of `omega_(j+1) - omega_j`). Unknowns and equations are
+//! and `x = (omega_r, w_r, omega_(j+1) - omega_j, theta)`. (The angle rows make the joint rates
+//! equal to `lambda theta_j + r_theta_j` too, but for a far shift `theta_j ~ -r_theta_j /
+//! lambda` and that sum cancels: it loses `eps |lambda|` relative, 1e-9 at `|lambda| = 1e7`,
+//! where the differences of the link rates stay at rounding.) Unknowns and equations are
 //! interleaved link by link, `(w_i, omega_i, theta_i, Lambda_i)` and `(lateral_i, rotation_i,
 //! constraint_i, angle_i)`: `B` has 3 sub- and 3 superdiagonals (size `4N - 2`), and its LU
 //! with partial pivoting (LAPACK's `gbtf2`/`gbtrs`, `BandLu`) 3 sub- and 6 superdiagonals: at
@@ -208,6 +210,13 @@ impl LinkPencil {
     /// The joint stiffnesses `k_j`.
     pub fn stiffness(&self) -> &[f64] {
         &self.stiffness
+    }
+
+    /// Sets joint `j`'s stiffness to `k(j)` for every joint (no check: `k` must be finite).
+    pub(crate) fn set_stiffness(&mut self, k: impl Fn(usize) -> f64) {
+        for (j, v) in self.stiffness.iter_mut().enumerate() {
+            *v = k(j);
+        }
     }
 
     /// `Kkt = [[Mb, G^T], [G, 0]]` interleaved link by link (module docs), factorised.
@@ -366,9 +375,8 @@ where
         x[0] = f[4 * rf + 1];
         x[1] = f[4 * rf];
         for j in 0..m {
-            let theta = f[4 * j + 2];
-            x[2 + m + j] = theta;
-            x[2 + j] = self.lambda * theta + r_th[j];
+            x[2 + m + j] = f[4 * j + 2];
+            x[2 + j] = f[4 * j + 5] - f[4 * j + 1];
         }
         Some(x)
     }
@@ -392,6 +400,7 @@ const DET_RESCALE: i32 = 256;
 /// superdiagonals), LAPACK's `gbtf2` and `gbtrs` (no transpose): column-major band storage
 /// with `kl` extra superdiagonals for the fill-in of the row exchanges, pivots by the largest
 /// `|re| + |im|` (LAPACK's `izamax`), `L` applied with its interchanges step by step.
+
 #[derive(Debug, Clone)]
 struct BandLu<T> {
     /// The order.
@@ -717,7 +726,7 @@ mod tests {
                         / (pencil_cd.norm() * got.norm() + c.norm() * rhs.norm());
                     worst_backward = worst_backward.max(backward);
                     assert!(
-                        backward <= 1e-14,
+                        backward <= 2e-15,
                         "N={links} b={b} r={r} lambda={lambda}: backward error {backward:e}"
                     );
                     let oracle = pencil_cd.clone().lu().solve(&(&c * &rhs)).unwrap();
@@ -769,6 +778,43 @@ mod tests {
             "worst backward error {worst_backward:e}; forward error / (kappa eps) {worst_forward:e} \
              (solve), {worst_det:e} (det); {well_conditioned} shifts within 1e-12"
         );
+    }
+
+    #[test]
+    fn far_shifts_and_stiff_joints_solve_to_rounding() {
+        // Shifts far beyond the spectrum (as `QuadraticPencil::with_links` probes) and stiff
+        // joints: the solve stays backward stable in the `(C', D')` form and agrees with the
+        // dense LU of `A' - lambda I` (well conditioned there). The dense quadratic pencil does
+        // not: it forms the joint rates as `lambda theta + r_theta`, which cancels (1e-9 off at
+        // `|lambda| = 1e7`).
+        for (links, k, lam) in [
+            (8usize, 1e6, 1e7),
+            (8, 1.0, 1e7),
+            (8, 1e3, 1e4),
+            (32, 1e6, 1e7),
+        ] {
+            for r in [0, links / 2, links - 1] {
+                let (a, cm, dm, pencil) = all(links, 0.3, &vec![k; links - 1], r);
+                let n = a.nrows();
+                let lambda = Complex::new(0.0, lam);
+                let rhs = DVector::from_fn(n, |i, _| {
+                    Complex::new((0.7 * (i as f64 + 1.0)).cos() + 1.3, 0.2)
+                });
+                let got = pencil.factor(lambda).solve(&rhs).unwrap();
+                let complex = |m: &DMatrix<f64>| m.map(|v| Complex::new(v, 0.0));
+                let shifted = complex(&a) - DMatrix::from_diagonal_element(n, n, lambda);
+                let want = shifted.lu().solve(&rhs).unwrap();
+                let err = (&got - &want).norm() / want.norm();
+                let (c, d) = (complex(&cm), complex(&dm));
+                let pencil_cd = &d - &c * lambda;
+                let backward = (&pencil_cd * &got - &c * &rhs).norm()
+                    / (pencil_cd.norm() * got.norm() + c.norm() * rhs.norm());
+                assert!(
+                    err <= 1e-11 && backward <= 2e-15,
+                    "N={links} k={k} |lambda|={lam} r={r}: {err:e}, backward {backward:e}"
+                );
+            }
+        }
     }
 
     /// The solve at the real shift `lambda` in complex arithmetic, real part.

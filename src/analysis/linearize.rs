@@ -31,6 +31,7 @@
 //! [`StiffnessFamily`] keeps that split, so a whole column of a `(b, k)` map costs one
 //! factorisation.
 
+use crate::analysis::banded::LinkPencil;
 use crate::dynamics::Dynamics;
 use crate::error::{Error, Result};
 use crate::kinematics::{OMEGA, VX, VY, theta_dot};
@@ -49,6 +50,9 @@ pub struct Linearization {
     /// change of the momenta with the shape at the equilibrium (it enters `D` only mixed with
     /// other terms, and the Hamiltonian form of [`crate::krein`] needs it on its own).
     pub coupling: DMatrix<f64>,
+    /// The same linearisation in link coordinates ([`crate::analysis::banded`]), for the
+    /// decoupled added mass (`None` for the coupled one).
+    links: Option<LinkPencil>,
 }
 
 impl Linearization {
@@ -119,7 +123,18 @@ impl Linearization {
             }
         }
         let coupling = DMatrix::from_fn(nu, joints, |r, j| b[j][r]);
-        Linearization { c, d, coupling }
+        Linearization {
+            c,
+            d,
+            coupling,
+            links: LinkPencil::of_dynamics(dynamics),
+        }
+    }
+
+    /// The same linearisation in link coordinates, whose shifted solves are `O(N)`
+    /// ([`crate::analysis::banded`]); `None` for the coupled added mass.
+    pub fn links(&self) -> Option<&LinkPencil> {
+        self.links.as_ref()
     }
 
     /// `A = C^-1 D`, the Jacobian of the reduced equations at the equilibrium (size 2N + 1).
@@ -280,6 +295,8 @@ pub struct StiffnessFamily {
     /// Column `j` is `C^-1 e_{p_theta_j}`.
     cinv_p: DMatrix<f64>,
     velocity_dim: usize,
+    /// The linearisation's link coordinates ([`Linearization::links`]), at its own stiffness.
+    links: Option<LinkPencil>,
 }
 
 impl StiffnessFamily {
@@ -309,6 +326,7 @@ impl StiffnessFamily {
             a0,
             cinv_p,
             velocity_dim: nu,
+            links: lin.links.clone(),
         })
     }
 
@@ -342,6 +360,7 @@ impl StiffnessFamily {
             a0,
             cinv_p,
             velocity_dim: nu,
+            links: lin.links.clone(),
         })
     }
 
@@ -355,6 +374,12 @@ impl StiffnessFamily {
             }
         }
         a
+    }
+
+    /// The chain in link coordinates at the stiffness of the linearisation the family was built
+    /// from (`A(0)`; [`Linearization::links`]), `None` for the coupled added mass.
+    pub fn link_pencil(&self) -> Option<&LinkPencil> {
+        self.links.as_ref()
     }
 
     /// The number of links of the chain.

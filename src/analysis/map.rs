@@ -20,7 +20,7 @@ use crate::boundary::KLine;
 use crate::error::{Error, Result};
 use crate::params::Model;
 use crate::params::{check_count, check_range, limits};
-use crate::pencil::{AffinePencil, SLOPE_STIFFNESS};
+use crate::pencil::AffinePencil;
 use crate::stability;
 use crate::stability::Verdict;
 use nalgebra::{Complex, DVector};
@@ -909,15 +909,14 @@ impl ColumnSweep {
         self.line.pencil().krein_slope(x) > KREIN_SLOPE_MARGIN
     }
 
-    /// The pencils of the column: `A'(0)` and `A'(`[`SLOPE_STIFFNESS`]`)` formed once.
+    /// The pencils of the column: `A'(0)` and `A'(`[`crate::pencil::SLOPE_STIFFNESS`]`)` formed
+    /// once, their solves in link coordinates where the fluid model allows
+    /// ([`AffinePencil::of_family`]).
     fn family(&self) -> Result<&AffinePencil> {
         if let Some(f) = self.family.get() {
             return Ok(f);
         }
-        let f = AffinePencil::of_reduced(
-            &self.line.reduced_jacobian(0.0),
-            &self.line.reduced_jacobian(SLOPE_STIFFNESS),
-        )?;
+        let f = AffinePencil::of_family(self.line.family())?;
         Ok(self.family.get_or_init(|| f))
     }
 

@@ -49,8 +49,17 @@
 //! ```
 //!
 //! (`det M0` does not enter: `F` and `G` already carry `M0^-1`.)
+//!
+//! # In link coordinates
+//! `P(lambda)` is dense because `M0` is. For the decoupled added mass the same linearisation in
+//! link coordinates is banded ([`crate::analysis::banded`]): a pencil given it
+//! ([`QuadraticPencil::with_links`], [`AffinePencil::of_family`]) takes its shifted solves and
+//! determinants from that banded factorisation, `O(N)` instead of `(N + 1)^3 / 3`, with the
+//! same API; `A x` stays the product with the dense top rows.
 
+use crate::analysis::banded::{LinkFactor, LinkPencil};
 use crate::error::{Error, Result};
+use crate::linearize::StiffnessFamily;
 use nalgebra::{ComplexField, DMatrix, DVector};
 
 /// The quadratic pencil `P(lambda)` of a Jacobian with the second-order structure of the
@@ -64,7 +73,17 @@ pub struct QuadraticPencil {
     rigid: usize,
     /// The number `m` of joints.
     joints: usize,
+    /// The same pencil in link coordinates ([`QuadraticPencil::with_links`]): then the shifted
+    /// solves and determinants are its banded ones.
+    links: Option<LinkPencil>,
 }
+
+/// How closely [`QuadraticPencil::with_links`] requires the link pencil's solve at its probe
+/// shift to solve the dense system: the residual relative to `(|A'|_F + |lambda|) |x|`. The
+/// probe is well conditioned (`|lambda| > |A'|_F + 1`), so a model that differs from `A'` by
+/// a relative `delta` leaves a residual ~`delta`, while rounding leaves 5e-13 at N = 64 (the
+/// dense `A'` carries `cond(M0) eps`, the banded solve is backward stable to ~1e-16).
+pub const LINK_AGREEMENT: f64 = 1e-10;
 
 impl QuadraticPencil {
     /// The pencil of `a`, a Jacobian of `joints` joints whose last `joints` rows are exactly
@@ -96,7 +115,41 @@ impl QuadraticPencil {
             top: a.rows(0, nu).clone_owned(),
             rigid,
             joints,
+            links: None,
         })
+    }
+
+    /// This pencil (of a reduced Jacobian `A'`) with its shifted solves and determinants taken
+    /// from `links`, the same linearisation in link coordinates. Refused unless `links` has
+    /// the size of `A'` and its solve at a probe shift `lambda = i (|A'|_F + 1)` (beyond the
+    /// spectrum, so well conditioned) solves the dense `(A' - lambda I) x = r` to
+    /// [`LINK_AGREEMENT`]: a pencil of another chain, stiffness or reference link is refused.
+    pub fn with_links(mut self, links: LinkPencil) -> Result<Self> {
+        let unfit = || Error::Singular {
+            what: "the link coordinates of the Jacobian (another chain)",
+        };
+        if self.rigid != 2 || links.dim() != self.dim() {
+            return Err(unfit());
+        }
+        let n = self.dim();
+        let lambda = nalgebra::Complex::new(0.0, self.top.norm() + 1.0);
+        let r = DVector::from_fn(n, |i, _| {
+            let t = i as f64 + 1.0;
+            nalgebra::Complex::new((0.7 * t).cos() + 1.3, (1.9 * t).sin())
+        });
+        let x = links.factor(lambda).solve(&r).ok_or_else(unfit)?;
+        let residual = (self.apply(&x) - &x * lambda - &r).norm();
+        let size = (self.top.norm() + lambda.im) * x.norm();
+        if residual.is_nan() || residual > LINK_AGREEMENT * size {
+            return Err(unfit());
+        }
+        self.links = Some(links);
+        Ok(self)
+    }
+
+    /// Whether the shifted solves are those of the link coordinates (`O(N)`).
+    pub fn in_link_coordinates(&self) -> bool {
+        self.links.is_some()
     }
 
     /// The pencil of a reduced Jacobian `A'` ([`crate::stability::reduce`], size `2N`:
@@ -140,10 +193,14 @@ impl QuadraticPencil {
     where
         T: ComplexField<RealField = f64> + Copy,
     {
+        let lu = match &self.links {
+            Some(links) => Factor::Links(links.factor(lambda)),
+            None => Factor::Dense(PivotedLu::new(self.matrix(lambda))),
+        };
         ShiftedFactor {
             pencil: self,
             lambda,
-            lu: PivotedLu::new(self.matrix(lambda)),
+            lu,
         }
     }
 
@@ -230,6 +287,32 @@ impl AffinePencil {
         Self::from_jacobians(a0, ak, joints)
     }
 
+    /// The family of reduced Jacobians of `family` (uniform `k` added to every joint, as
+    /// [`StiffnessFamily::jacobian_uniform`]), with its solves in link coordinates where the
+    /// family has them ([`StiffnessFamily::link_pencil`], the decoupled added mass).
+    pub fn of_family(family: &StiffnessFamily) -> Result<Self> {
+        let at = |k: f64| crate::stability::reduce(&family.jacobian_uniform(k));
+        let pencils = Self::of_reduced(&at(0.0), &at(SLOPE_STIFFNESS))?;
+        match family.link_pencil() {
+            Some(links) => pencils.with_links(links.clone()),
+            None => Ok(pencils),
+        }
+    }
+
+    /// This family with its solves in link coordinates: `links` is the chain at the
+    /// stiffness of `A'(0)`, and at `k` every joint's stiffness is raised by `k`
+    /// ([`AffinePencil::set`]). Checked at `k = 0` and at `k = `[`SLOPE_STIFFNESS`] as
+    /// [`QuadraticPencil::with_links`] checks one pencil.
+    pub fn with_links(mut self, links: LinkPencil) -> Result<Self> {
+        let mut stiff = links.clone();
+        stiff.set_stiffness(|j| links.stiffness()[j] + SLOPE_STIFFNESS);
+        let mut probe = self.base.clone();
+        self.set(SLOPE_STIFFNESS, &mut probe);
+        probe.with_links(stiff)?;
+        self.base = self.base.with_links(links)?;
+        Ok(self)
+    }
+
     /// The pencil at `k`.
     pub fn at(&self, k: f64) -> QuadraticPencil {
         let mut p = self.base.clone();
@@ -238,8 +321,12 @@ impl AffinePencil {
     }
 
     /// Overwrites the joint-angle columns of `pencil` (one of this family's, from
-    /// [`AffinePencil::at`]) with those at `k`: `top(k) = top(0) + k slope`.
+    /// [`AffinePencil::at`]) with those at `k`: `top(k) = top(0) + k slope`, and the link
+    /// coordinates' stiffnesses with `k_j(0) + k`.
     pub fn set(&self, k: f64, pencil: &mut QuadraticPencil) {
+        if let (Some(base), Some(links)) = (&self.base.links, &mut pencil.links) {
+            links.set_stiffness(|j| base.stiffness()[j] + k);
+        }
         let nu = self.base.top.nrows();
         debug_assert_eq!(pencil.top.shape(), self.base.top.shape());
         for j in 0..self.slope.ncols() {
@@ -390,7 +477,18 @@ where
 {
     pencil: &'a QuadraticPencil,
     lambda: T,
-    lu: PivotedLu<T>,
+    lu: Factor<'a, T>,
+}
+
+/// The factorisation behind a [`ShiftedFactor`]: the dense `P(lambda)`, or the banded one of
+/// the link coordinates.
+#[derive(Debug, Clone)]
+enum Factor<'a, T>
+where
+    T: ComplexField<RealField = f64> + Copy,
+{
+    Dense(PivotedLu<T>),
+    Links(LinkFactor<'a, T>),
 }
 
 impl<T> ShiftedFactor<'_, T>
@@ -402,14 +500,22 @@ where
         self.lambda
     }
 
-    /// Whether `P(lambda)` (and so `A - lambda I`) is invertible in floating point.
+    /// Whether `P(lambda)` (or the banded matrix of the link coordinates; so `A - lambda I`)
+    /// is invertible in floating point.
     pub fn is_invertible(&self) -> bool {
-        self.lu.is_invertible()
+        match &self.lu {
+            Factor::Dense(lu) => lu.is_invertible(),
+            Factor::Links(f) => f.is_invertible(),
+        }
     }
 
     /// `x = (A - lambda I)^-1 r`: `z = P(lambda)^-1 (r_u - F_s r_theta + lambda E^T r_theta)`,
     /// then `s = lambda theta + r_theta` (module docs); `None` if `P(lambda)` is singular.
     pub fn solve(&self, r: &DVector<T>) -> Option<DVector<T>> {
+        let lu = match &self.lu {
+            Factor::Dense(lu) => lu,
+            Factor::Links(f) => return f.solve(r),
+        };
         let p = self.pencil;
         let (nu, nw, m) = (p.top.nrows(), p.rigid, p.joints);
         let lambda = self.lambda;
@@ -424,7 +530,7 @@ where
             rhs[nw + j] += lambda * rt;
         }
         let mut z = rhs;
-        if !self.lu.solve_in_place(&mut z) {
+        if !lu.solve_in_place(&mut z) {
             return None;
         }
         let mut x = DVector::from_element(nu + m, T::zero());
@@ -439,9 +545,13 @@ where
         Some(x)
     }
 
-    /// `det(A - lambda I) = (-1)^m det P(lambda)`.
+    /// `det(A - lambda I) = (-1)^m det P(lambda)` (or `det B(lambda) / det Kkt` in link
+    /// coordinates, [`crate::analysis::banded`]).
     pub fn determinant(&self) -> T {
-        let d = self.lu.determinant();
+        let d = match &self.lu {
+            Factor::Dense(lu) => lu.determinant(),
+            Factor::Links(f) => return f.determinant(),
+        };
         if self.pencil.joints % 2 == 1 { -d } else { d }
     }
 }
@@ -454,6 +564,7 @@ mod tests {
     use crate::params::{Model, Stiffness};
     use crate::stability;
     use nalgebra::Complex;
+    use nalgebra::DMatrix;
 
     /// A deterministic pseudo-random sequence in `[0, 1)` (no dependency for a test).
     fn uniform(state: &mut u64) -> f64 {
@@ -710,6 +821,131 @@ mod tests {
         let mut bad = ak.clone();
         bad[(7, 0)] = 1e-300;
         assert!(AffinePencil::of_reduced(&a0, &bad).is_err());
+    }
+
+    #[test]
+    fn pencils_in_link_coordinates_solve_as_the_dense_ones() {
+        // `AffinePencil::of_family` (link coordinates) against the same family without them,
+        // N = 1..64, across b and the stiffnesses of the maps, the default reference link:
+        // the solves agree to the condition of `A' - lambda I` (see `crate::analysis::banded`),
+        // and to 1e-12 where it is well conditioned.
+        let mut state = 13u64;
+        let (mut checked, mut dets) = (0, 0);
+        for links in [1usize, 2, 3, 5, 8, 16, 33, 64] {
+            for &b in &[0.05, 0.3, 0.9, 1.4] {
+                let model = Model::uniform(links, b, 0.0).unwrap();
+                let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
+                let fam = crate::linearize::StiffnessFamily::from_linearization(&lin).unwrap();
+                let banded = AffinePencil::of_family(&fam).unwrap();
+                assert!(banded.at(0.0).in_link_coordinates());
+                let at = |k: f64| stability::reduce(&fam.jacobian_uniform(k));
+                let dense = AffinePencil::of_reduced(&at(0.0), &at(SLOPE_STIFFNESS)).unwrap();
+                assert!(!dense.at(0.0).in_link_coordinates());
+                let mut reused = banded.at(0.0);
+                for k in [0.0, 0.37, 0.3 * (links * links) as f64, 5e3] {
+                    banded.set(k, &mut reused);
+                    let want = dense.at(k);
+                    let n = want.dim();
+                    let a = at(k);
+                    let spread = a.norm() / (n as f64).sqrt();
+                    for _ in 0..2 {
+                        let lambda = Complex::new(
+                            spread * (uniform(&mut state) - 0.5),
+                            spread * (uniform(&mut state) - 0.5),
+                        );
+                        let rhs = DVector::from_fn(n, |_, _| {
+                            Complex::new(uniform(&mut state) - 0.5, uniform(&mut state) - 0.5)
+                        });
+                        // The solve against the dense LU of the linearisation itself,
+                        // `(D' - lambda C') x = C' r` (`C'`, `D'` without `v_x`; no `M0^-1`:
+                        // the dense `A'` carries `cond(M0) eps` of its own, and the dense
+                        // pencil forms the joint rates as `lambda theta + r_theta`, which
+                        // cancels for the larger shifts here); the determinant against the
+                        // dense pencil's.
+                        let (fg, fw) = (reused.factor(lambda), want.factor(lambda));
+                        let got = fg.solve(&rhs).unwrap();
+                        let c = stability::reduce(&lin.c).map(|v| Complex::new(v, 0.0));
+                        let mut d = stability::reduce(&lin.d);
+                        for j in 0..links - 1 {
+                            d[(2 + j, links + 1 + j)] -= k;
+                        }
+                        let cd = d.map(|v| Complex::new(v, 0.0)) - &c * lambda;
+                        let backward = (&cd * &got - &c * &rhs).norm()
+                            / (cd.norm() * got.norm() + c.norm() * rhs.norm());
+                        assert!(backward <= 2e-15, "N={links} b={b} k={k}: {backward:e}");
+                        // Two solves backward stable for `D' - lambda C'` agree to its
+                        // condition (larger than that of `A' - lambda I` by up to `cond(M0)`).
+                        let kappa_cd = cd.norm() * cd.clone().try_inverse().unwrap().norm();
+                        let cd_lu = cd.lu();
+                        let cd_det = cd_lu.determinant();
+                        let x = cd_lu.solve(&(&c * &rhs)).unwrap();
+                        let err = (&got - &x).norm() / x.norm();
+                        let bound = (16.0 * kappa_cd * f64::EPSILON).max(1e-12);
+                        assert!(err <= bound, "N={links} b={b} k={k}: {err:e} of {bound:e}");
+                        // det(A' - lambda I) = det(D' - lambda C') / det C'.
+                        let (dg, dw) = (fg.determinant(), fw.determinant());
+                        // (Compared where it does not overflow.)
+                        let oracle = cd_det / c.determinant();
+                        if oracle.norm().is_finite() && cd_det.norm().is_finite() {
+                            let err = (dg - oracle).norm() / oracle.norm();
+                            let bound = (32.0 * kappa_cd * f64::EPSILON).max(1e-12);
+                            assert!(err <= bound, "N={links} b={b} k={k}: det {dg} vs {oracle}");
+                            let err = (dw - oracle).norm() / oracle.norm();
+                            assert!(err <= bound, "N={links} b={b} k={k}: dense det {dw}");
+                            dets += 1;
+                        }
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 8 * 4 * 4 * 2);
+        assert!(dets >= 200, "{dets} determinants compared");
+    }
+
+    #[test]
+    fn link_coordinates_of_another_chain_are_refused() {
+        let links = 6;
+        let (b, k) = (0.3, vec![2.0, 3.0, 1.5, 4.0, 2.5]);
+        let model = Model::new(links, b, Some(Stiffness::PerJoint(k.clone()))).unwrap();
+        let dynamics = Dynamics::new(&model, 2).unwrap();
+        let a = stability::reduce(&Linearization::at_equilibrium(&dynamics).jacobian().unwrap());
+        let pencil = QuadraticPencil::of_reduced(&a).unwrap();
+        let inertia = dynamics.inertia();
+        let chain = |links: usize, r: usize, inertia, k: &[f64]| {
+            LinkPencil::new(links, r, inertia, 1.0, k).unwrap()
+        };
+        assert!(pencil.clone().with_links(chain(6, 2, inertia, &k)).is_ok());
+        // Another reference link, stiffness (one joint by 1e-6), inertia or size.
+        let mut softer = k.clone();
+        softer[3] *= 1.0 - 1e-6;
+        let other = crate::params::Inertia::of_ellipse(0.31);
+        for wrong in [
+            chain(6, 3, inertia, &k),
+            chain(6, 2, inertia, &softer),
+            chain(6, 2, other, &k),
+            chain(5, 2, inertia, &k[..4]),
+        ] {
+            assert!(pencil.clone().with_links(wrong).is_err());
+        }
+        // The full Jacobian (three rigid velocities) has no link form here.
+        let full = Linearization::at_equilibrium(&dynamics).jacobian().unwrap();
+        let full = QuadraticPencil::new(&full, links - 1).unwrap();
+        assert!(full.with_links(chain(6, 2, inertia, &k)).is_err());
+        // A family checks its slope too: links at another stiffness are refused.
+        let bare = Model::uniform(links, b, 0.0).unwrap();
+        let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&bare));
+        let fam = crate::linearize::StiffnessFamily::from_linearization(&lin).unwrap();
+        let at = |k: f64| stability::reduce(&fam.jacobian_uniform(k));
+        let family = AffinePencil::of_reduced(&at(0.0), &at(SLOPE_STIFFNESS)).unwrap();
+        let r = bare.default_reference();
+        assert!(
+            family
+                .clone()
+                .with_links(chain(6, r, inertia, &[0.0; 5]))
+                .is_ok()
+        );
+        assert!(family.with_links(chain(6, r, inertia, &[1e-3; 5])).is_err());
     }
 
     #[test]
