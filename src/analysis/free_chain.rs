@@ -117,33 +117,45 @@ impl FreeChain {
                 mu.push(Complex::new(delta / (ml2 + jj), 0.0));
                 break;
             }
-            let angle = std::f64::consts::PI * j as f64 / n as f64;
-            let (sin2, cos2) = (angle.sin().powi(2), angle.cos().powi(2));
-            // Q_j(mu) = a mu^2 + b mu + c, p = (ml2 + J) mu - Delta, s = (ml2 - J) mu + Delta:
-            // a = (ml2 + J)^2 - cos^2 (ml2 - J)^2 = sin^2 (ml2 + J)^2 + 4 cos^2 ml2 J  (> 0),
-            // b = -2 Delta (ml2 + J) - cos^2 (2 Delta (ml2 - J) - 4 Delta^2 l^2),
-            // c = Delta^2 sin^2.
-            let a = sin2 * (ml2 + jj).powi(2) + 4.0 * cos2 * ml2 * jj;
-            let b = -2.0 * delta * ((ml2 + jj) + cos2 * (ml2 - jj - 2.0 * delta * l * l));
-            let c = delta * delta * sin2;
-            let disc = b * b - 4.0 * a * c;
-            if disc >= 0.0 {
-                // The root of larger magnitude without cancellation, the other from the product.
-                let q = -0.5 * (b + disc.sqrt().copysign(b));
-                if q == 0.0 {
-                    mu.push(Complex::new(0.0, 0.0));
-                    mu.push(Complex::new(0.0, 0.0));
-                } else {
-                    mu.push(Complex::new(q / a, 0.0));
-                    mu.push(Complex::new(c / q, 0.0));
-                }
-            } else {
-                let (re, im) = (-b / (2.0 * a), (-disc).sqrt() / (2.0 * a));
-                mu.push(Complex::new(re, im));
-                mu.push(Complex::new(re, -im));
-            }
+            let (a, b, c) = self.quadratic(j);
+            mu.extend(self.roots(a, b, c));
         }
         mu
+    }
+
+    /// The coefficients `(a, b, c)` of `Q_j(mu) = a mu^2 + b mu + c`, `1 <= j < N / 2`: with
+    /// `p = (m2 l^2 + J) mu - Delta`, `s = (m2 l^2 - J) mu + Delta` (`ml2 = m2 l^2`),
+    /// `a = (ml2 + J)^2 - cos^2 (ml2 - J)^2 = sin^2 (ml2 + J)^2 + 4 cos^2 ml2 J > 0`,
+    /// `b = -2 Delta (ml2 + J) - cos^2 (2 Delta (ml2 - J) - 4 Delta^2 l^2)`,
+    /// `c = Delta^2 sin^2` (`cos`, `sin` of `j pi / N`).
+    fn quadratic(&self, j: usize) -> (f64, f64, f64) {
+        let (m1, m2, jj, l) = (self.m1, self.m2, self.j, self.arm);
+        let delta = m2 - m1;
+        let ml2 = m2 * l * l;
+        let angle = std::f64::consts::PI * j as f64 / self.links as f64;
+        let (sin2, cos2) = (angle.sin().powi(2), angle.cos().powi(2));
+        let a = sin2 * (ml2 + jj).powi(2) + 4.0 * cos2 * ml2 * jj;
+        let b = -2.0 * delta * ((ml2 + jj) + cos2 * (ml2 - jj - 2.0 * delta * l * l));
+        let c = delta * delta * sin2;
+        (a, b, c)
+    }
+
+    /// The two roots of `a mu^2 + b mu + c` (`a > 0`): real ones without cancellation (the
+    /// larger in magnitude from the formula, the other from the product `c / a`), else a
+    /// conjugate pair.
+    fn roots(&self, a: f64, b: f64, c: f64) -> [Complex<f64>; 2] {
+        let disc = b * b - 4.0 * a * c;
+        if disc >= 0.0 {
+            let q = -0.5 * (b + disc.sqrt().copysign(b));
+            if q == 0.0 {
+                [Complex::new(0.0, 0.0); 2]
+            } else {
+                [Complex::new(q / a, 0.0), Complex::new(c / q, 0.0)]
+            }
+        } else {
+            let (re, im) = (-b / (2.0 * a), (-disc).sqrt() / (2.0 * a));
+            [Complex::new(re, im), Complex::new(re, -im)]
+        }
     }
 
     /// The `2N` eigenvalues of `A'`, `+-sqrt(mu)` over [`FreeChain::squared_eigenvalues`]
@@ -174,6 +186,64 @@ impl FreeChain {
             }
         }
         best
+    }
+}
+
+impl FreeChain {
+    /// A bound on the rounding error of [`FreeChain::growth`]'s rate: the roots of each
+    /// quadratic `a mu^2 + b mu + c` are computed from coefficients accurate to a few `eps`,
+    /// so `mu` errs by `~8 eps (|b| + sqrt(|b^2 - 4ac|) + |4ac|^(1/2)) / a` plus the rounding of
+    /// the discriminant `delta = 8 eps (b^2 + 4 |ac|)` propagated through its square root
+    /// (`delta / sqrt|b^2 - 4ac|`, at most `sqrt(delta)` at a double root), and
+    /// `lambda = sqrt(mu)` by that over `2 |lambda|` (at most its square root near 0). The
+    /// largest over the modes within that bound of the fastest.
+    pub fn growth_error(&self) -> f64 {
+        let eps = f64::EPSILON;
+        let mut errors: Vec<(f64, f64)> = Vec::new();
+        let (m1, m2, jj, l) = (self.m1, self.m2, self.j, self.arm);
+        let delta = m2 - m1;
+        let ml2 = m2 * l * l;
+        let (mu0, mu_half) = (delta * m1 / (m2 * jj), delta / (ml2 + jj));
+        let n = self.links;
+        let simple = |mu: f64| 8.0 * eps * mu.abs();
+        errors.push((root(Complex::new(mu0, 0.0)).re, simple(mu0)));
+        for j in 1..n {
+            if 2 * j > n {
+                break;
+            }
+            if 2 * j == n {
+                errors.push((root(Complex::new(mu_half, 0.0)).re, simple(mu_half)));
+                break;
+            }
+            let (a, b, c) = self.quadratic(j);
+            let disc = b * b - 4.0 * a * c;
+            let rounding = 8.0 * eps * (b * b + 4.0 * (a * c).abs());
+            let through_root = if disc.abs() > rounding {
+                rounding / disc.abs().sqrt()
+            } else {
+                rounding.sqrt()
+            };
+            let d_mu = (8.0 * eps * (b.abs() + disc.abs().sqrt() + (4.0 * a * c).abs().sqrt())
+                + through_root)
+                / (2.0 * a);
+            for m in self.roots(a, b, c) {
+                errors.push((root(m).re, d_mu));
+            }
+        }
+        let (growth, _) = self.growth();
+        errors
+            .into_iter()
+            .map(|(re, d_mu)| {
+                let d_lambda = if growth > 0.0 {
+                    (d_mu / (2.0 * growth)).min(d_mu.sqrt())
+                } else {
+                    d_mu.sqrt()
+                };
+                (re, d_lambda)
+            })
+            .filter(|&(re, d)| re + d >= growth - d)
+            .map(|(_, d)| d)
+            .fold(0.0, f64::max)
     }
 }
 
@@ -348,5 +418,66 @@ mod tests {
         assert_eq!(s.verdict, stability::Verdict::Divergence);
         assert!((s.growth_rate - 0.9639960207098908).abs() <= 1e-15);
         assert_eq!(s.eigenvalues.len(), 65);
+    }
+
+    #[test]
+    fn the_closed_form_rounding_bound_is_tiny_and_covers_the_high_precision_values() {
+        // At most 1.4e-13 here (N = 63, b = 0.05: the quartet of the j ~ N / 2 quadratic, whose
+        // discriminant is small, is the most sensitive root); 1e-16 for real roots.
+        for links in 1..=64 {
+            for b in [0.05, 0.15, 0.5, 0.95] {
+                let f = free(links, b);
+                let (g, _) = f.growth();
+                assert!(
+                    f.growth_error() <= 1e-12 * g.max(1.0),
+                    "N = {links}, b = {b}: {:e}",
+                    f.growth_error()
+                );
+            }
+        }
+        for (links, b, re, _) in HIGH_PRECISION.iter().take(4) {
+            let f = free(*links, *b);
+            if (f.growth().0 - re).abs() < 1e-3 {
+                // `re` is the 20-digit value rounded to a double: half an ulp more.
+                assert!((f.growth().0 - re).abs() <= f.growth_error() + 0.5 * f64::EPSILON * re);
+            }
+        }
+    }
+
+    /// Growth rates at small `k > 0` (b = 0.15) computed independently at 60 to 90 digits
+    /// (`bench/free_chain_hp.py`), `(N, k, growth)`, where the fastest mode's condition number is
+    /// 5e17, 8e11, 2e5 and 30 (N = 16, k = 1e-3 .. 1) and 1e36, 6e23, 2e11, 75 (N = 32,
+    /// k = 1e-3 .. 1).
+    const SMALL_K: [(usize, f64, f64); 8] = [
+        (16, 0.001, 0.9199974690788897),
+        (16, 0.01, 0.867304816641684),
+        (16, 0.1, 0.6268851317361089),
+        (16, 1.0, 0.07946290478618516),
+        (32, 0.001, 0.9184821173019306),
+        (32, 0.01, 0.8652792283428008),
+        (32, 0.1, 0.615581013528232),
+        (32, 1.0, 0.05131670833855977),
+    ];
+
+    #[test]
+    fn the_dense_growth_error_bound_covers_the_high_precision_growth_at_small_k() {
+        // Near k = 0 the dense growth rate of a long chain is wrong (at N = 32, k = 0.01, 1.18
+        // for 0.865) and its bound says so (here 1.7e2); where the dense rate is right the bound
+        // is small. Either way the true rate lies within the bound.
+        for (links, k, truth) in SMALL_K {
+            let s = stability::spectrum(&Model::uniform(links, 0.15, k).unwrap()).unwrap();
+            let bound = s.growth_error.unwrap();
+            let error = (s.growth_rate - truth).abs();
+            assert!(
+                error <= bound,
+                "N = {links}, k = {k}: error {error:e}, bound {bound:e}"
+            );
+            if error > 1e-3 * truth {
+                assert!(bound > 0.1 * truth, "N = {links}, k = {k}: bound {bound:e}");
+            }
+            if (links == 16 && k >= 0.1) || k >= 1.0 {
+                assert!(bound <= 1e-6, "N = {links}, k = {k}: bound {bound:e}");
+            }
+        }
     }
 }

@@ -166,6 +166,15 @@ pub struct Spectrum {
     pub verdict: Verdict,
     /// `|A'|_F` after balancing, the scale of the tolerances.
     pub scale: f64,
+    /// A bound on the error of `growth_rate`, where it was estimated (`None` otherwise, and
+    /// for a stable verdict, whose uncertainty is that of the tolerances above): for the dense
+    /// solve the first-order bound `dim eps |A'|_F kappa` with `kappa` the condition number of
+    /// the fastest eigenvalue ([`estimate_growth_error`]), for the free chain's closed form the
+    /// rounding of its roots ([`crate::free_chain::FreeChain::growth_error`]). The free chain's
+    /// eigenvalue condition numbers grow exponentially with N and fall with `k`
+    /// (`docs/model.md` section 4a): where this bound is not small against `growth_rate`,
+    /// neither the growth rate nor the kind of the verdict is known (its instability is).
+    pub growth_error: Option<f64>,
 }
 
 impl Spectrum {
@@ -718,11 +727,13 @@ fn judge_reduced(
         growth_rate: growth,
         verdict,
         scale,
+        growth_error: None,
     })
 }
 
 /// The spectrum of steady swimming for `model` (paper reference link, unit speed), with the
-/// sign of `det A'` certified by [`StaticStiffness`].
+/// sign of `det A'` certified by [`StaticStiffness`] and the bound on the growth rate's error
+/// of [`estimate_growth_error`].
 ///
 /// A free chain (every joint stiffness zero, decoupled added mass) takes its eigenvalues from
 /// the closed form of [`crate::free_chain`]: its dense eigenvalues are rounding for long chains.
@@ -737,7 +748,9 @@ pub fn spectrum(model: &Model) -> Result<Spectrum> {
     }
     let sign = StaticStiffness::from_linearization(&lin, model.stiffness())
         .determinant_sign(&{ model.stiffness().to_vec() });
-    analyze_with(&a, sign)
+    let mut s = analyze_with(&a, sign)?;
+    estimate_growth_error(&reduce(&a), &mut s)?;
+    Ok(s)
 }
 
 /// The spectrum of the reduced `A'` of the free chain `free` from its closed form
@@ -763,7 +776,78 @@ pub fn free_chain_spectrum(free: &FreeChain, reduced: &DMatrix<f64>) -> Spectrum
         growth_rate,
         verdict,
         scale: balanced.norm(),
+        growth_error: (growth_rate > 0.0).then(|| free.growth_error()),
     }
+}
+
+/// Sets `s.growth_error` (when it is `None` and the verdict unstable) to the first-order bound
+/// `dim eps |B|_F kappa` on the error of the growth rate of the dense solve of `reduced`
+/// (`A'`, whose spectrum `s` is): `B` is `A'` after Parlett-Reinsch balancing (the matrix the
+/// Schur form is computed from, exact for `B + E`, `|E|_F <~ dim eps |B|_F`, module docs) and
+/// `kappa = |x| |w| / |w^T x|` the condition number of the fastest eigenvalue `lambda` in it,
+/// `x` and `w` its right and left eigenvectors (`B x = lambda x`, `B^T w = lambda w`) from two
+/// steps of inverse iteration each. First order only: where it is not small against the
+/// growth rate the computed eigenvalue may be anywhere within a much larger region (the free
+/// chain's ring of rounding, `docs/model.md` section 4a), so read it as "not known" there.
+/// Two complex LU factorisations of size 2N: the maps do not pay for it.
+pub fn estimate_growth_error(reduced: &DMatrix<f64>, s: &mut Spectrum) -> Result<()> {
+    if s.growth_error.is_some() || s.verdict.is_stable() {
+        return Ok(());
+    }
+    let Some(lambda) = s
+        .eigenvalues
+        .iter()
+        .copied()
+        .max_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)))
+    else {
+        return Ok(());
+    };
+    let mut balanced = reduced.clone();
+    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
+    let n = balanced.nrows();
+    let scale = balanced.norm().max(f64::MIN_POSITIVE);
+    // The shift is moved off the computed eigenvalue by a relative 1e-10 of the norm, so that
+    // the factorisation is not exactly singular; inverse iteration still converges to the
+    // eigenvector of the eigenvalue nearest the shift.
+    let shift = lambda + Complex::new(1e-10 * scale, 1e-10 * scale);
+    let vector = |m: DMatrix<f64>| -> Option<nalgebra::DVector<Complex<f64>>> {
+        let shifted = DMatrix::from_fn(n, n, |r, c| {
+            Complex::new(m[(r, c)], 0.0)
+                - if r == c {
+                    shift
+                } else {
+                    Complex::new(0.0, 0.0)
+                }
+        });
+        let lu = shifted.lu();
+        let mut x = nalgebra::DVector::from_fn(n, |i, _| Complex::new(1.0 + (i % 7) as f64, 0.5));
+        for _ in 0..3 {
+            x = lu.solve(&x)?;
+            let norm = x.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                return None;
+            }
+            x /= Complex::new(norm, 0.0);
+        }
+        Some(x)
+    };
+    let (Some(x), Some(w)) = (vector(balanced.clone()), vector(balanced.transpose())) else {
+        s.growth_error = Some(f64::INFINITY);
+        return Ok(());
+    };
+    let overlap = w
+        .iter()
+        .zip(x.iter())
+        .map(|(a, b)| a * b)
+        .sum::<Complex<f64>>();
+    let kappa = 1.0 / overlap.norm();
+    let bound = n as f64 * f64::EPSILON * scale * kappa;
+    s.growth_error = Some(if bound.is_finite() {
+        bound
+    } else {
+        f64::INFINITY
+    });
+    Ok(())
 }
 
 /// The growth rate of a single rigid ellipse moving along its major axis, from the closed form
