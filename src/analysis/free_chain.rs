@@ -348,12 +348,12 @@ mod tests {
         }
     }
 
-    /// Eigenvalues of the free chain computed independently at 40 to 90 significant digits (rounded here to doubles)
+    /// Eigenvalues of the free chain computed independently at 40 to 140 significant digits (rounded here to doubles)
     /// (`bench/free_chain_hp.py`: the linearisation in hinge displacements, formed and solved
     /// in multiple precision), `(N, b, re, im)`, each with the largest eigenvalue condition
-    /// number there (~1e18 at N = 16, ~1e37 at N = 32, beyond the reach of any double
+    /// number there (~1e18 at N = 16, ~1e37 at N = 32, ~1e75 at N = 64, beyond the reach of any double
     /// precision solve of `A'`).
-    const HIGH_PRECISION: [(usize, f64, f64, f64); 12] = [
+    const HIGH_PRECISION: [(usize, f64, f64, f64); 14] = [
         (3, 0.05, 0.8803617433647194, 0.11598778784036128),
         (3, 0.05, 0.6035712958595991, 0.0),
         (9, 0.05, 0.913046481686454, 0.0385139692978425),
@@ -366,6 +366,8 @@ mod tests {
         (32, 0.15, 0.6198344581324596, 0.0),
         (32, 0.15, 0.3285789284743851, 0.0),
         (32, 0.15, 0.11596126789128301, 0.0),
+        (64, 0.15, 0.9638912675208002, 0.0),
+        (64, 0.15, 0.8049396045452847, 0.0),
     ];
 
     #[test]
