@@ -173,10 +173,9 @@ pub struct SpectrumResult {
     pub verdict_code: u8,
     /// The index of the structural zero among the eigenvalues, `-1` if absent.
     pub zero_index: i64,
-    /// A bound on the error of `growth_rate` ([`Spectrum::growth_error`]); absent for a stable
+    /// A bound on the error of `growth_rate` ([`Spectrum::growth_error`]); `null` for a stable
     /// verdict. Where it is not small against the growth rate (the free chain's neighbours at
     /// small `k` in long chains), neither the rate nor the kind of the instability is known.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub growth_error: Option<f64>,
 }
 

@@ -141,7 +141,8 @@ pub fn min_gap(b: f64) -> Result<f64, JsError> {
 /// Returns `{links, b, k: Float64Array, eigenvalues: Float64Array (re, im interleaved, 2N + 1
 /// values), growthRate, verdict: "stable" | "divergence" | "flutter", verdictCode, zeroIndex}`
 /// (`verdictCode`: 0, 1 or 2 as a map's cells, [`crate::stability::Verdict::code`];
-/// `zeroIndex`: the index of the structural zero among the eigenvalues).
+/// `zeroIndex`: the index of the structural zero among the eigenvalues), and `growthError`, a
+/// bound on the growth rate's error (`null` when stable; `stability::Spectrum::growth_error`).
 #[wasm_bindgen]
 pub fn eigen(args: JsValue) -> Result<JsValue, JsError> {
     let req: EigenRequest = parse("eigen", args)?;
