@@ -161,7 +161,8 @@ impl KLine {
         let model = Model::uniform(links, b, 0.0)?.with_fluid(fluid)?;
         // One linearisation (zero stiffness) serves the k-affine family (held by the
         // Hamiltonian form, whose solves use it), the static stiffness and the Hamiltonian form.
-        let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
+        // `Dynamics::new`: the coupled added mass's cost guard is an error, never a panic.
+        let lin = Linearization::at_equilibrium(&Dynamics::new(&model, model.default_reference())?);
         let free = FreeChain::applies(&model)
             .then(|| FreeChain::new(&model))
             .transpose()?;

@@ -391,7 +391,7 @@ impl StaticStiffness {
     pub fn new(model: &Model) -> Result<Self> {
         let zero_k = (model.links() > 1).then_some(crate::params::Stiffness::Uniform(0.0));
         let bare = model.with_stiffness(zero_k)?;
-        let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&bare));
+        let lin = Linearization::at_equilibrium(&Dynamics::new(&bare, bare.default_reference())?);
         Ok(Self::from_linearization(&lin, &[]))
     }
 
@@ -738,7 +738,10 @@ fn judge_reduced(
 /// A free chain (every joint stiffness zero, decoupled added mass) takes its eigenvalues from
 /// the closed form of [`crate::free_chain`]: its dense eigenvalues are rounding for long chains.
 pub fn spectrum(model: &Model) -> Result<Spectrum> {
-    let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(model));
+    // `Dynamics::new`, not `with_default_reference`: the coupled added mass's cost guard is an
+    // error to report (a chain too long for it), never a panic.
+    let dynamics = Dynamics::new(model, model.default_reference())?;
+    let lin = Linearization::at_equilibrium(&dynamics);
     let a = lin.jacobian()?;
     if FreeChain::applies(model) {
         let mut s = free_chain_spectrum(&FreeChain::new(model)?, &reduce(&a));
@@ -1202,5 +1205,17 @@ mod tests {
         let a = linearize::jacobian(&model).unwrap();
         assert!(a.row(VX).iter().all(|&v| v == 0.0));
         assert!(a.column(VX).iter().all(|&v| v == 0.0));
+    }
+
+    #[test]
+    fn a_chain_too_long_for_the_coupled_added_mass_is_an_error_not_a_panic() {
+        let model = Model::uniform(32, 0.15, 0.0)
+            .unwrap()
+            .with_hydro(crate::params::Hydro::Coupled, 0.1)
+            .unwrap();
+        assert!(spectrum(&model).is_err());
+        assert!(StaticStiffness::new(&model).is_err());
+        let fluid = model.fluid();
+        assert!(crate::boundary::KLine::with_fluid(32, 0.15, fluid).is_err());
     }
 }
