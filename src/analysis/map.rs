@@ -730,7 +730,12 @@ impl ColumnSweep {
     /// found there are distinct and either clearly unstable ([`CLEAR_MARGIN`], of a certain
     /// kind) or on the axis (to the dense test's linear tolerance) with a Krein slope above
     /// [`KREIN_SLOPE_MARGIN`] (a negative signature: an eigenvalue off the axis has slope 0),
-    /// and weigh as much as the index bound.
+    /// and weigh as much as the index bound. A track that is lost at a cell (not refined, a step
+    /// too long, not certainly of its kind) is dropped there, and the cell still counts when
+    /// the others weigh as much as the bound there (a zero of `det A'` passed between the cells
+    /// lowers it: a real pair through 0, a slow mode of negative signature turned real); a
+    /// complex track that reaches the axis with a clearly negative signature (a quartet that
+    /// rejoined it at a Krein collision) is followed on as one on the axis.
     ///
     /// The argument: `A'(k)` is similar to `J H(k)` with `J` invertible and skew
     /// ([`crate::krein`]), and where `det H != 0` the Hamiltonian-Krein index theorem (Pontryagin;
@@ -831,47 +836,86 @@ impl ColumnSweep {
             }
             family.set(k, &mut pencil);
             found.clear();
-            for (path, vector, kind) in tracks.iter_mut() {
+            // A track lost here (not refined, a step too long, not certainly of its kind, or
+            // an eigenvalue found already) is dropped from the walk: the eigenvalues found
+            // still count only if they weigh as much as the bound, and each of them is a
+            // distinct part of `n(H) <= bound`, so no other is then unstable (a zero of
+            // `det A'` passed between the cells lowers the bound by one: a real pair through
+            // 0, or a slow mode of negative signature turned real).
+            let mut lost = vec![false; tracks.len()];
+            let weight_of = |kind: Track| if kind == Track::Real { 1 } else { 2 };
+            // The most the tracks not lost yet can weigh (a lost one that leaves them short of
+            // the bound ends the walk without refining the others).
+            let mut reachable: usize = tracks.iter().map(|t| weight_of(t.2)).sum();
+            for (c, (path, vector, kind)) in tracks.iter_mut().enumerate() {
+                if reachable < bound {
+                    break;
+                }
                 let last = path.points[2].1;
                 let shift = path.shift(k, last);
                 let real = *kind == Track::Real;
-                let Some((theta, x)) = refine(&pencil, shift, vector.take(), real, scale) else {
-                    break;
-                };
-                let theta = if theta.im < 0.0 { theta.conj() } else { theta };
-                // The step from the cell before stays within a fraction of the distance to the
-                // eigenvalue's own images (`-lambda`, its conjugate) at either cell: near its
-                // onset (a divergence leaving 0 like `(k - k*)^(1/2)`) an eigenvalue is too
-                // ill-conditioned for its growth rate to be the dense solve's.
-                let images = |z: Complex<f64>| match *kind {
-                    Track::Real => 2.0 * z.re,
-                    Track::Complex => 2.0 * z.re.min(z.im),
-                    Track::Axis => 2.0 * z.im,
-                };
-                let step = (theta - last).norm();
-                let reach = SPECTRAL_MATCH_FRACTION * images(theta).min(images(last));
-                if step.is_nan() || step > reach {
-                    break;
-                }
-                let certain = match *kind {
-                    Track::Real => theta.re > clear && theta.im == 0.0,
-                    Track::Complex => theta.re > clear && theta.im > clear,
-                    Track::Axis => {
-                        theta.re.abs() <= tol_lin && theta.im > clear && self.negative_signature(&x)
+                let refined = refine(&pencil, shift, vector.take(), real, scale);
+                let accepted = refined.and_then(|(theta, x)| {
+                    let theta = if theta.im < 0.0 { theta.conj() } else { theta };
+                    let on_axis = |z: Complex<f64>, x: &DVector<Complex<f64>>| {
+                        z.re.abs() <= tol_lin && z.im > clear && self.negative_signature(x)
+                    };
+                    // A quartet that rejoins the axis at a Krein collision leaves one eigenvalue
+                    // of negative signature there: the track follows it as one on the axis.
+                    let now = if *kind == Track::Complex && on_axis(theta, &x) {
+                        Track::Axis
+                    } else {
+                        *kind
+                    };
+                    // The step from the cell before stays within a fraction of the distance to
+                    // the eigenvalue's own images (`-lambda`, its conjugate) at either cell:
+                    // near its onset (a divergence leaving 0 like `(k - k*)^(1/2)`) an
+                    // eigenvalue is too ill-conditioned for its growth rate to be the dense
+                    // solve's.
+                    let images = |z: Complex<f64>| match now {
+                        Track::Real => 2.0 * z.re,
+                        Track::Complex => 2.0 * z.re.min(z.im),
+                        Track::Axis => 2.0 * z.im,
+                    };
+                    let step = (theta - last).norm();
+                    let reach = SPECTRAL_MATCH_FRACTION * images(theta).min(images(last));
+                    if step.is_nan() || step > reach {
+                        return None;
                     }
-                };
-                if !certain || found.iter().any(|f| (f.0 - theta).norm() <= clear) {
-                    break;
+                    let certain = match now {
+                        Track::Real => theta.re > clear && theta.im == 0.0,
+                        Track::Complex => theta.re > clear && theta.im > clear,
+                        Track::Axis => on_axis(theta, &x),
+                    };
+                    let distinct = found.iter().all(|f| (f.0 - theta).norm() > clear);
+                    (certain && distinct).then_some((theta, x, now))
+                });
+                match accepted {
+                    Some((theta, x, now)) => {
+                        path.push(k, theta);
+                        *vector = Some(x);
+                        *kind = now;
+                        found.push((theta, now));
+                    }
+                    None => {
+                        lost[c] = true;
+                        reachable -= weight_of(*kind);
+                    }
                 }
-                path.push(k, theta);
-                *vector = Some(x);
-                found.push((theta, *kind));
             }
+            if reachable < bound {
+                break;
+            }
+            let mut c = 0;
+            tracks.retain(|_| {
+                c += 1;
+                !lost[c - 1]
+            });
             let weight: usize = found
                 .iter()
                 .map(|f| if f.1 == Track::Real { 1 } else { 2 })
                 .sum();
-            if found.len() != tracks.len() || weight != bound {
+            if weight != bound {
                 break;
             }
             let real_pairs = found.iter().filter(|f| f.1 == Track::Real).count();
