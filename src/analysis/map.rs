@@ -316,6 +316,10 @@ pub struct SweepStats {
     /// unstable eigenvalues found, and those on the axis of negative Krein signature, exhaust
     /// the Hamiltonian-Krein index bound; not counted again in the total).
     pub walked: usize,
+    /// Of the walked cells, the anchors placed at events that were certified by one step of the
+    /// index walk from the eigenvalues of the neighbouring column at the same `k` instead of a
+    /// dense solve (`ColumnSweep::run_after`; not counted again in the total).
+    pub seeded: usize,
     /// The dense cells by why they were solved ([`DenseReasons`]).
     pub dense_by_reason: DenseReasons,
 }
@@ -346,6 +350,9 @@ pub struct DenseReasons {
     pub tracked: usize,
     /// A gap longer than [`ANCHOR_SPACING`] that the walks did not cover.
     pub wide: usize,
+    /// A gap with an end certified from the neighbouring column ([`SweepStats::seeded`]: no
+    /// spectrum to match) that the walks did not cover.
+    pub seeded_end: usize,
 }
 
 impl DenseReasons {
@@ -359,6 +366,7 @@ impl DenseReasons {
         self.verified_gap += o.verified_gap;
         self.tracked += o.tracked;
         self.wide += o.wide;
+        self.seeded_end += o.seeded_end;
     }
 
     fn count(&mut self, reason: Refusal, cells: usize) {
@@ -370,6 +378,7 @@ impl DenseReasons {
             Refusal::VerifiedGap => &mut self.verified_gap,
             Refusal::Tracked => &mut self.tracked,
             Refusal::Wide => &mut self.wide,
+            Refusal::Seeded => &mut self.seeded_end,
         } += cells;
     }
 }
@@ -384,6 +393,7 @@ enum Refusal {
     VerifiedGap,
     Tracked,
     Wide,
+    Seeded,
 }
 
 impl SweepStats {
@@ -398,6 +408,7 @@ impl SweepStats {
         self.gaps_scaled += o.gaps_scaled;
         self.energy_definite += o.energy_definite;
         self.walked += o.walked;
+        self.seeded += o.seeded;
     }
 }
 
@@ -419,8 +430,12 @@ pub fn stability_map_with_stats(
     if let Some(closed) = closed_form_map(links, b, k, crate::params::Fluid::default())? {
         return Ok(closed);
     }
+    // Each column starts from the eigenvalues that certified the cells of the one before.
+    let mut previous: Option<Vec<CellSeeds>> = None;
     map_by(links, b, k, |bv, ks, out, stats| {
-        stats.add(ColumnSweep::new(links, bv)?.run(ks, out)?);
+        let (s, seeds) = ColumnSweep::new(links, bv)?.run_after(ks, out, previous.as_deref())?;
+        stats.add(s);
+        previous = Some(seeds);
         Ok(())
     })
 }
@@ -600,6 +615,10 @@ struct Anchor {
     all: Vec<Complex<f64>>,
     /// The sign of `det A'`.
     det_sign: f64,
+    /// For an anchor certified by a step of the index walk from the eigenvalues of the
+    /// neighbouring column (step 5 of [`ColumnSweep`]'s docs), those it found (`all` is then
+    /// empty: there is no spectrum to match); `None` for a dense one.
+    seeds: Option<Vec<Seed>>,
 }
 
 /// The cells of one map column (one `b`, N >= 4) by dense anchors and inference between them.
@@ -655,6 +674,19 @@ struct Anchor {
 ///    neighbourhood there still reaches (`approach_cut`: divergence tails); or its middle
 ///    cell, down to adjacent cells. The placement changes only how many cells are solved
 ///    densely, never a verdict.
+/// 5. In a map of several columns ([`stability_map`]), each column starts from what the one
+///    before left at each cell: the eigenvalues that certified it (a walked cell's, or a
+///    dense anchor's unstable ones and those its walk started from). An anchor placed at an
+///    event (steps 3 and 4), and a regular anchor (step 1) whose neighbour was unstable, is
+///    first tried by one step of the index walk from the neighbour's eigenvalues at the same
+///    `k` (`ColumnSweep::event_anchor`), with the cell's own balanced norm as the scale; it is
+///    solved densely only if that fails. The walk's certificate does not depend on where its
+///    shifts came from (distinct eigenvalues, each certainly of its kind, that exhaust this
+///    column's index bound at that cell), and its step rule keeps them as far from their
+///    onsets across columns as along one. Such an anchor has no spectrum to match (step 2),
+///    so its gaps are walked or cut. Events move little from one column to the next, so on
+///    coarse grids this replaces most dense cells at events; a regular anchor of a stable
+///    cell stays dense (stable gaps are matched without refining anything).
 ///
 /// The stable intervals of [`crate::boundary`] decide which cells are stable, but not the kind
 /// of the others: `det A' < 0` proves an odd number of real pairs, not that one of them grows
@@ -758,8 +790,9 @@ impl ColumnSweep {
         k_from: f64,
         ks: &[f64],
         scale: f64,
-    ) -> Result<Vec<(Verdict, f64)>> {
-        let mut out = Vec::new();
+        start: &mut Option<Vec<Seed>>,
+    ) -> Result<Vec<Walked>> {
+        let out = Vec::new();
         if ks.is_empty() || from.unstable.len() > MAX_TRACKED {
             return Ok(out);
         }
@@ -774,9 +807,8 @@ impl ColumnSweep {
             return Ok(out);
         }
         let clear = CLEAR_MARGIN * stability::LINEAR_TOLERANCE * scale;
-        let tol_lin = stability::LINEAR_TOLERANCE * scale;
         let family = self.family()?;
-        let mut pencil = family.at(k_from);
+        let pencil = family.at(k_from);
         let mut tracks: Vec<WalkTrack> = from
             .unstable
             .iter()
@@ -823,6 +855,27 @@ impl ColumnSweep {
         if tracks.is_empty() {
             return Ok(out);
         }
+        *start = Some(seeds_of(&tracks));
+        self.walk_tracks(tracks, ks, scale)
+    }
+
+    /// The cells `ks` (in the order given) that the index walk of `ColumnSweep::walk` infers
+    /// from the eigenvalues `tracks` (each at its last value, where the walk starts), up to
+    /// the first it cannot, each with the eigenvalues that certified it.
+    fn walk_tracks(
+        &self,
+        mut tracks: Vec<WalkTrack>,
+        ks: &[f64],
+        scale: f64,
+    ) -> Result<Vec<Walked>> {
+        let mut out = Vec::new();
+        let (Some(&k0), false) = (ks.first(), tracks.is_empty()) else {
+            return Ok(out);
+        };
+        let clear = CLEAR_MARGIN * stability::LINEAR_TOLERANCE * scale;
+        let tol_lin = stability::LINEAR_TOLERANCE * scale;
+        let family = self.family()?;
+        let mut pencil = family.at(k0);
         let mut found: Vec<(Complex<f64>, Track)> = Vec::with_capacity(tracks.len());
         for &k in ks {
             let (Some(bound), Some(sign)) = (self.index_bound(k), self.line.determinant_sign(k))
@@ -927,7 +980,7 @@ impl ColumnSweep {
                 .filter(|f| f.1 != Track::Axis)
                 .max_by(|x, y| x.0.re.total_cmp(&y.0.re))
             else {
-                out.push((Verdict::Stable, 0.0));
+                out.push(((Verdict::Stable, 0.0), seeds_of(&tracks)));
                 continue;
             };
             let (g, real) = (best.0.re, best.1 == Track::Real);
@@ -941,7 +994,7 @@ impl ColumnSweep {
             } else {
                 Verdict::Flutter
             };
-            out.push((v, g));
+            out.push(((v, g), seeds_of(&tracks)));
         }
         Ok(out)
     }
@@ -984,17 +1037,85 @@ impl ColumnSweep {
             unstable,
             all,
             det_sign: self.line.determinant_sign(k).unwrap_or(0.0),
+            seeds: None,
         })
+    }
+
+    /// The anchor at `k` placed at an event (steps 3 and 4 of the type's docs): certified by one
+    /// step of the index walk from `previous`, the eigenvalues that certified the same cell of
+    /// the neighbouring column, with the cell's own balanced norm as the scale, if that
+    /// succeeds (step 5), else solved densely ([`ColumnSweep::anchor`]).
+    fn event_anchor(&self, k: f64, previous: Option<&CellSeeds>) -> Result<Anchor> {
+        if let Some(Some((_, prev))) = previous {
+            let scale = self.cell_scale(k);
+            let tracks = tracks_of(k, prev.clone());
+            if let Some(((verdict, growth), found)) = self.walk_tracks(tracks, &[k], scale)?.pop() {
+                return Ok(Anchor {
+                    verdict,
+                    growth,
+                    scale,
+                    unstable: found
+                        .iter()
+                        .filter(|f| f.1 != Track::Axis)
+                        .map(|f| f.0)
+                        .collect(),
+                    all: Vec::new(),
+                    det_sign: self.line.determinant_sign(k).unwrap_or(0.0),
+                    seeds: Some(found),
+                });
+            }
+        }
+        self.anchor(k)
+    }
+
+    /// The index walk from the anchor `a` at `k` (`ColumnSweep::walk`), or from the eigenvalues
+    /// that certified it when it was certified from the neighbouring column.
+    fn walk_from(
+        &self,
+        a: &Anchor,
+        k: f64,
+        ks: &[f64],
+        scale: f64,
+        start: &mut Option<Vec<Seed>>,
+    ) -> Result<Vec<Walked>> {
+        match &a.seeds {
+            Some(found) => self.walk_tracks(tracks_of(k, found.clone()), ks, scale),
+            None => self.walk(a, k, ks, scale, start),
+        }
     }
 
     /// Verdicts and growth rates of the cells `ks` (increasing) into `out`.
     pub fn run(&self, ks: &[f64], out: &mut [(Verdict, f64)]) -> Result<SweepStats> {
+        Ok(self.run_after(ks, out, None)?.0)
+    }
+
+    /// [`ColumnSweep::run`], and what the column leaves the next one of the same map: at each
+    /// cell, the eigenvalues that certified it. With `previous`, the seeds of the neighbouring
+    /// column over the same `ks`, each cell is first tried by one step of the index walk
+    /// (`ColumnSweep::walk`) from the neighbour's eigenvalues at the same `k` before it is
+    /// solved densely at an event (step 5 of the type's docs).
+    fn run_after(
+        &self,
+        ks: &[f64],
+        out: &mut [(Verdict, f64)],
+        previous: Option<&[CellSeeds]>,
+    ) -> Result<(SweepStats, Vec<CellSeeds>)> {
         let from = self.definite_from(ks);
-        let mut stats = self.sweep(&ks[..from], &mut out[..from])?;
+        let mut seeds = vec![None; ks.len()];
+        let previous = previous.filter(|p| p.len() == ks.len()).map(|p| &p[..from]);
+        let mut stats = self.sweep(&ks[..from], &mut out[..from], previous, &mut seeds[..from])?;
         out[from..].fill((Verdict::Stable, 0.0));
         stats.stable_between += ks.len() - from;
         stats.energy_definite += ks.len() - from;
-        Ok(stats)
+        Ok((stats, seeds))
+    }
+
+    /// The balanced norm of `A'(k)` (the scale of the dense test's tolerances,
+    /// [`stability::Spectrum::scale`]), without its eigen-solve.
+    fn cell_scale(&self, k: f64) -> f64 {
+        let mut a = self.line.reduced_jacobian(k);
+        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a);
+        a.norm().max(f64::MIN_POSITIVE)
     }
 
     /// The first index of `ks` (increasing) from which on the energy is certified definite
@@ -1026,8 +1147,15 @@ impl ColumnSweep {
         passed
     }
 
-    /// Steps 1 to 4 of the type's docs on the cells `ks` (increasing).
-    fn sweep(&self, ks: &[f64], out: &mut [(Verdict, f64)]) -> Result<SweepStats> {
+    /// Steps 1 to 5 of the type's docs on the cells `ks` (increasing), `previous` the seeds of
+    /// the neighbouring column at the same cells (step 5), `seeds` this column's.
+    fn sweep(
+        &self,
+        ks: &[f64],
+        out: &mut [(Verdict, f64)],
+        previous: Option<&[CellSeeds]>,
+        seeds: &mut [CellSeeds],
+    ) -> Result<SweepStats> {
         let mut stats = SweepStats::default();
         let m = ks.len();
         if m == 0 {
@@ -1046,16 +1174,34 @@ impl ColumnSweep {
             idx.push(m - 1);
         }
         for &i in &idx {
-            let a = self.anchor(ks[i])?;
-            out[i] = (a.verdict, a.growth);
-            anchors[i] = Some(a);
-            stats.dense += 1;
-            if i < first {
-                stats.dense_by_reason.zero_row += 1;
+            // A regular anchor whose neighbour in the previous column was unstable is tried
+            // from its eigenvalues too: a gap from an unstable anchor refines its unstable
+            // eigenvalues at every cell whether it is matched or walked.
+            let unstable_before = previous
+                .and_then(|p| p[i].as_ref())
+                .is_some_and(|(_, s)| s.iter().any(|f| f.1 != Track::Axis));
+            let a = if i >= first && unstable_before {
+                self.event_anchor(ks[i], previous.map(|p| &p[i]))?
             } else {
-                stats.dense_by_reason.anchors += 1;
+                self.anchor(ks[i])?
+            };
+            out[i] = (a.verdict, a.growth);
+            if a.seeds.is_some() {
+                count_walked(&mut stats, [&((a.verdict, a.growth), Vec::new())]);
+                stats.seeded += 1;
+            } else {
+                stats.dense += 1;
+                if i < first {
+                    stats.dense_by_reason.zero_row += 1;
+                } else {
+                    stats.dense_by_reason.anchors += 1;
+                }
             }
+            anchors[i] = Some(a);
         }
+        // The eigenvalues an index walk started from at each anchor (its seeds for the next
+        // column, [`ColumnSweep::run_after`]).
+        let mut starts: Vec<Option<Vec<Seed>>> = vec![None; m];
         // Anchors whose index walk inferred no cell, forward (`[0]`) or backward (`[1]`):
         // the walk is not tried from them in that direction again (see step 3 of the type's
         // docs).
@@ -1103,13 +1249,13 @@ impl ColumnSweep {
             let forward = if stuck[i][0] {
                 Vec::new()
             } else {
-                self.walk(a, ks[i], &ks[i + 1..j], scale)?
+                self.walk_from(a, ks[i], &ks[i + 1..j], scale, &mut starts[i])?
             };
             stuck[i][0] = forward.is_empty();
             let p = i + 1 + forward.len();
             let backward = if p < j && !stuck[j][1] {
                 let rest: Vec<f64> = ks[p..j].iter().rev().copied().collect();
-                let cells = self.walk(b, ks[j], &rest, scale)?;
+                let cells = self.walk_from(b, ks[j], &rest, scale, &mut starts[j])?;
                 stuck[j][1] = cells.is_empty();
                 cells
             } else {
@@ -1117,30 +1263,23 @@ impl ColumnSweep {
             };
             if !forward.is_empty() || !backward.is_empty() {
                 let q = j - 1 - backward.len();
-                for c in forward.iter().chain(&backward) {
-                    if c.0.is_stable() {
-                        stats.stable_between += 1;
-                    } else {
-                        stats.tracked += 1;
-                    }
-                }
-                stats.walked += forward.len() + backward.len();
-                for (o, c) in out[i + 1..p].iter_mut().zip(forward) {
-                    *o = c;
-                }
-                for (o, c) in out[q + 1..j].iter_mut().rev().zip(backward) {
-                    *o = c;
+                count_walked(&mut stats, forward.iter().chain(&backward));
+                let cells = (i + 1..p)
+                    .zip(forward)
+                    .chain((q + 1..j).rev().zip(backward));
+                for (c, (cell, found)) in cells {
+                    out[c] = cell;
+                    seeds[c] = Some((scale, found));
                 }
                 // The cells left, between the first each walk could not infer.
                 let lo = if p > i + 1 { p } else { i };
                 let hi = if q + 1 < j { q } else { j };
                 for c in [lo, hi] {
                     if anchors[c].is_none() && c <= q && c >= p {
-                        let an = self.anchor(ks[c])?;
+                        let an = self.event_anchor(ks[c], previous.map(|p| &p[c]))?;
                         out[c] = (an.verdict, an.growth);
+                        count_anchor(&mut stats, &an, refused);
                         anchors[c] = Some(an);
-                        stats.dense += 1;
-                        stats.dense_by_reason.count(refused, 1);
                     }
                 }
                 if hi > lo + 1 {
@@ -1172,14 +1311,29 @@ impl ColumnSweep {
             let mut from = i;
             for &c in cuts.iter().chain([&j]) {
                 if c != j {
-                    let an = self.anchor(ks[c])?;
+                    let an = self.event_anchor(ks[c], previous.map(|p| &p[c]))?;
                     out[c] = (an.verdict, an.growth);
+                    count_anchor(&mut stats, &an, refused);
                     anchors[c] = Some(an);
-                    stats.dense += 1;
-                    stats.dense_by_reason.count(refused, 1);
                 }
                 stack.push((from, c, children_predict));
                 from = c;
+            }
+        }
+        // The anchors' seeds: the eigenvalues a walk started from, else their unstable ones.
+        for (c, a) in anchors.iter().enumerate() {
+            if let (Some(a), None, true) = (a, &seeds[c], ks[c] > 0.0) {
+                let found = a
+                    .seeds
+                    .clone()
+                    .or_else(|| starts[c].take())
+                    .unwrap_or_else(|| {
+                        a.unstable
+                            .iter()
+                            .map(|&z| (z, Track::of_unstable(z), None))
+                            .collect()
+                    });
+                seeds[c] = Some((a.scale, found));
             }
         }
         Ok(stats)
@@ -1291,6 +1445,9 @@ impl ColumnSweep {
         }
         if a.det_sign != b.det_sign || a.det_sign == 0.0 {
             return Ok(Err(Refusal::DetSign));
+        }
+        if a.seeds.is_some() || b.seeds.is_some() {
+            return Ok(Err(Refusal::Seeded));
         }
         if a.all.len() != b.all.len() {
             return Ok(Err(Refusal::Moved));
@@ -1424,6 +1581,57 @@ impl ColumnSweep {
 /// and its kind.
 type WalkTrack = (Path, Option<DVector<Complex<f64>>>, Track);
 
+/// An eigenvalue that certified a cell (a dense anchor's unstable one, or one an index walk
+/// found there): its value, its kind and its eigenvector (none for an anchor's own). What a
+/// column of a map leaves the next ([`ColumnSweep::run_after`]).
+type Seed = (Complex<f64>, Track, Option<DVector<Complex<f64>>>);
+
+/// A cell's seeds and the scale they were judged with, if any.
+type CellSeeds = Option<(f64, Vec<Seed>)>;
+
+/// A cell inferred by the index walk, and the eigenvalues that certified it.
+type Walked = ((Verdict, f64), Vec<Seed>);
+
+/// The seeds of the tracks `tracks` at their last values.
+fn seeds_of(tracks: &[WalkTrack]) -> Vec<Seed> {
+    tracks
+        .iter()
+        .map(|(path, x, kind)| (path.points[2].1, *kind, x.clone()))
+        .collect()
+}
+
+/// Index-walk tracks starting at `k` from the seeds `seeds`.
+fn tracks_of(k: f64, seeds: Vec<Seed>) -> Vec<WalkTrack> {
+    seeds
+        .into_iter()
+        .map(|(z, kind, x)| (Path::new(k, z), x, kind))
+        .collect()
+}
+
+/// Counts an anchor placed at an event: a dense cell (refused for `reason`), or one certified
+/// from the neighbouring column.
+fn count_anchor(stats: &mut SweepStats, an: &Anchor, reason: Refusal) {
+    if an.seeds.is_some() {
+        count_walked(stats, [&((an.verdict, an.growth), Vec::new())]);
+        stats.seeded += 1;
+    } else {
+        stats.dense += 1;
+        stats.dense_by_reason.count(reason, 1);
+    }
+}
+
+/// Adds walked cells to the stable or tracked counts of `stats` (and to `walked`).
+fn count_walked<'a>(stats: &mut SweepStats, cells: impl IntoIterator<Item = &'a Walked>) {
+    for (cell, _) in cells {
+        if cell.0.is_stable() {
+            stats.stable_between += 1;
+        } else {
+            stats.tracked += 1;
+        }
+        stats.walked += 1;
+    }
+}
+
 /// The kind of an eigenvalue followed by `ColumnSweep::walk`: an unstable real or complex one
 /// (weight 1 or 2 in the index), or one on the axis of negative Krein signature (weight 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -1431,6 +1639,17 @@ enum Track {
     Real,
     Complex,
     Axis,
+}
+
+impl Track {
+    /// The kind of an unstable eigenvalue `z` (`Re > 0`, `Im >= 0`).
+    fn of_unstable(z: Complex<f64>) -> Self {
+        if z.im == 0.0 {
+            Track::Real
+        } else {
+            Track::Complex
+        }
+    }
 }
 
 /// At most this many eigenvalues on the axis of negative Krein signature are followed by
@@ -1985,6 +2204,24 @@ mod tests {
     }
 
     #[test]
+    fn cells_certified_from_the_neighbouring_column_equal_the_dense_map() {
+        // Grids of several columns coarse in k, b about 0.05 apart (as on the benchmark's
+        // N = 64 grid, 32 rows over [0, 480], and its like for N = 16 and 32): most anchors placed at events, and the
+        // regular anchors of unstable cells, are certified by one step of the index walk from
+        // the eigenvalues of the column before instead of a dense solve. Every cell must equal
+        // the dense map, and the seeded cells must have saved dense solves.
+        for (links, b, k) in [
+            (16, (0.2, 0.5, 7), (0.0, 30.0, 48)),
+            (32, (0.2, 0.45, 6), (0.0, 120.0, 40)),
+            (64, (0.2, 0.45, 6), (0.0, 480.0, 32)),
+        ] {
+            let stats = sweep_equals_dense(links, b, k);
+            eprintln!("N={links}: {stats:?}");
+            assert!(stats.seeded * 4 > stats.dense, "N={links}: {stats:?}");
+        }
+    }
+
+    #[test]
     fn columns_of_definite_energy_equal_the_dense_map_without_eigen_solves() {
         // Beyond b = 1 the energy-Casimir Hessian is definite at every k (k = 0 included):
         // whole columns are stable without a dense cell, from k = 0 as the benchmark's grids
@@ -2027,6 +2264,7 @@ mod tests {
                 Complex::new(0.0, -0.5),
             ],
             det_sign: -1.0,
+            seeds: None,
         };
         let ks: Vec<f64> = (0..=32).map(|i| i as f64).collect();
         let (small, large) = (anchor(1e-3), anchor(1e-2));
