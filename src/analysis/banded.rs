@@ -393,6 +393,9 @@ where
     }
 }
 
+/// The most subdiagonals a [`BandLu`] takes (the link coordinates need 3).
+const MAX_SUBDIAGONALS: usize = 4;
+
 /// Powers of two beyond which [`BandLu::scaled_determinant`] renormalises its running product.
 const DET_RESCALE: i32 = 256;
 
@@ -418,8 +421,10 @@ impl<T> BandLu<T>
 where
     T: ComplexField<RealField = f64> + Copy,
 {
-    /// The zero band matrix of order `n` with `kl` sub- and `ku` superdiagonals.
+    /// The zero band matrix of order `n` with `kl <= `[`MAX_SUBDIAGONALS`] sub- and `ku`
+    /// superdiagonals.
     fn zeros(n: usize, kl: usize, ku: usize) -> Self {
+        assert!(kl <= MAX_SUBDIAGONALS, "{kl} subdiagonals");
         BandLu {
             n,
             kl,
@@ -481,15 +486,17 @@ where
             for v in &mut ab[col + 1..=col + km] {
                 *v *= inv;
             }
+            // The multipliers, copied so that the updates below borrow nothing else.
+            let mut l = [T::zero(); MAX_SUBDIAGONALS];
+            l[..km].copy_from_slice(&ab[col + 1..=col + km]);
             for c in j + 1..=ju {
                 let at = c * ld + kv + j - c;
                 let u = ab[at];
                 if u.is_zero() {
                     continue;
                 }
-                for i in 1..=km {
-                    let l = ab[col + i];
-                    ab[at + i] -= l * u;
+                for (v, &li) in ab[at + 1..=at + km].iter_mut().zip(&l[..km]) {
+                    *v -= li * u;
                 }
             }
         }
@@ -506,28 +513,32 @@ where
         let (n, kl, ld) = (self.n, self.kl, self.ld());
         let kv = kl + self.ku;
         let ab = &self.ab;
-        for j in 0..n {
-            let p = self.pivots[j];
+        for (j, &p) in self.pivots.iter().enumerate() {
             if p != j {
                 b.swap(j, p);
             }
             let km = kl.min(n - 1 - j);
             let c = b[j];
+            if km == 0 || c.is_zero() {
+                continue;
+            }
             let col = j * ld + kv;
-            for i in 1..=km {
-                b[j + i] -= ab[col + i] * c;
+            for (v, &l) in b[j + 1..=j + km].iter_mut().zip(&ab[col + 1..=col + km]) {
+                *v -= l * c;
             }
         }
         for j in (0..n).rev() {
-            let col = j * ld + kv;
-            let d = ab[col];
+            let col = &ab[j * ld..j * ld + kv + 1];
+            let d = col[kv];
             if d.is_zero() {
                 return false;
             }
             let c = b[j] / d;
             b[j] = c;
-            for i in j.saturating_sub(kv)..j {
-                b[i] -= ab[col + i - j] * c;
+            // Rows `j - kv ..= j - 1` of column `j` are at `col[kv - (j - i)]`.
+            let lo = j.saturating_sub(kv);
+            for (v, &u) in b[lo..j].iter_mut().zip(&col[kv - (j - lo)..kv]) {
+                *v -= u * c;
             }
         }
         true

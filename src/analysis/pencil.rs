@@ -53,7 +53,8 @@
 //! # In link coordinates
 //! `P(lambda)` is dense because `M0` is. For the decoupled added mass the same linearisation in
 //! link coordinates is banded ([`crate::analysis::banded`]): a pencil given it
-//! ([`QuadraticPencil::with_links`], [`AffinePencil::of_family`]) takes its shifted solves and
+//! ([`QuadraticPencil::with_links`], [`AffinePencil::of_family`] from
+//! [`LINK_COORDINATES_MIN_LINKS`] links on, where it pays) takes its shifted solves and
 //! determinants from that banded factorisation, `O(N)` instead of `(N + 1)^3 / 3`, with the
 //! same API; `A x` stays the product with the dense top rows.
 
@@ -84,6 +85,17 @@ pub struct QuadraticPencil {
 /// a relative `delta` leaves a residual ~`delta`, while rounding leaves 5e-13 at N = 64 (the
 /// dense `A'` carries `cond(M0) eps`, the banded solve is backward stable to ~1e-16).
 pub const LINK_AGREEMENT: f64 = 1e-10;
+
+/// The shortest chain whose map pencils ([`AffinePencil::of_family`]) solve in link
+/// coordinates. The banded factorisation (size `4N - 2`) costs ~70 N complex multiply-adds
+/// against `(N + 1)^3 / 3` for the dense pencil, but a banded solve (~9 (4N - 2)) is no cheaper
+/// than a dense one (`2 (N + 1)^2`) until N ~ 16, the inverse iterations of the maps take one
+/// or two solves per factorisation, and the banded set-up (assembly, right-hand side in link
+/// coordinates) has its own cost. Whole maps over the benchmark's ranges (b 0.01..1.5,
+/// k 0..k_hi), instructions by callgrind, dense pencil -> link coordinates: N = 16 (64 x 64,
+/// k_hi 30) 1.03 G -> 1.21 G; N = 32 (32 x 32, k_hi 120) 1.518 G -> 1.496 G; N = 64 (32 x 32,
+/// k_hi 480) 8.11 G -> 7.30 G. Shorter chains keep the dense pencil; N = 32, within 2 %, too.
+pub const LINK_COORDINATES_MIN_LINKS: usize = 40;
 
 impl QuadraticPencil {
     /// The pencil of `a`, a Jacobian of `joints` joints whose last `joints` rows are exactly
@@ -289,13 +301,16 @@ impl AffinePencil {
 
     /// The family of reduced Jacobians of `family` (uniform `k` added to every joint, as
     /// [`StiffnessFamily::jacobian_uniform`]), with its solves in link coordinates where the
-    /// family has them ([`StiffnessFamily::link_pencil`], the decoupled added mass).
+    /// family has them ([`StiffnessFamily::link_pencil`], the decoupled added mass) and they
+    /// pay, from [`LINK_COORDINATES_MIN_LINKS`] links on.
     pub fn of_family(family: &StiffnessFamily) -> Result<Self> {
         let at = |k: f64| crate::stability::reduce(&family.jacobian_uniform(k));
         let pencils = Self::of_reduced(&at(0.0), &at(SLOPE_STIFFNESS))?;
         match family.link_pencil() {
-            Some(links) => pencils.with_links(links.clone()),
-            None => Ok(pencils),
+            Some(links) if family.links() >= LINK_COORDINATES_MIN_LINKS => {
+                pencils.with_links(links.clone())
+            }
+            _ => Ok(pencils),
         }
     }
 
@@ -836,11 +851,21 @@ mod tests {
                 let model = Model::uniform(links, b, 0.0).unwrap();
                 let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
                 let fam = crate::linearize::StiffnessFamily::from_linearization(&lin).unwrap();
-                let banded = AffinePencil::of_family(&fam).unwrap();
-                assert!(banded.at(0.0).in_link_coordinates());
+                let chosen = AffinePencil::of_family(&fam).unwrap();
+                let wanted = links >= LINK_COORDINATES_MIN_LINKS;
+                assert_eq!(chosen.at(0.0).in_link_coordinates(), wanted, "N={links}");
                 let at = |k: f64| stability::reduce(&fam.jacobian_uniform(k));
                 let dense = AffinePencil::of_reduced(&at(0.0), &at(SLOPE_STIFFNESS)).unwrap();
                 assert!(!dense.at(0.0).in_link_coordinates());
+                let banded = if wanted {
+                    chosen
+                } else {
+                    dense
+                        .clone()
+                        .with_links(fam.link_pencil().unwrap().clone())
+                        .unwrap()
+                };
+                assert!(banded.at(0.0).in_link_coordinates());
                 let mut reused = banded.at(0.0);
                 for k in [0.0, 0.37, 0.3 * (links * links) as f64, 5e3] {
                     banded.set(k, &mut reused);
