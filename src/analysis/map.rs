@@ -679,7 +679,7 @@ struct Anchor {
 ///    dense anchor's unstable ones and those its walk started from). An anchor placed at an
 ///    event (steps 3 and 4), and a regular anchor (step 1) whose neighbour was unstable, is
 ///    first tried by one step of the index walk from the neighbour's eigenvalues at the same
-///    `k` (`ColumnSweep::event_anchor`), with the cell's own balanced norm as the scale; it is
+///    `k`, then at the cells on either side of it (`ColumnSweep::event_anchor`), with the cell's own balanced norm as the scale; it is
 ///    solved densely only if that fails. The walk's certificate does not depend on where its
 ///    shifts came from (distinct eigenvalues, each certainly of its kind, that exhaust this
 ///    column's index bound at that cell), and its step rule keeps them as far from their
@@ -1040,13 +1040,22 @@ impl ColumnSweep {
         })
     }
 
-    /// The anchor at `k` placed at an event (steps 3 and 4 of the type's docs): certified by one
-    /// step of the index walk from `previous`, the eigenvalues that certified the same cell of
-    /// the neighbouring column, with the cell's own balanced norm as the scale, if that
-    /// succeeds (step 5), else solved densely ([`ColumnSweep::anchor`]).
-    fn event_anchor(&self, k: f64, previous: Option<&CellSeeds>) -> Result<Anchor> {
-        if let Some(Some((_, prev))) = previous {
-            let scale = self.cell_scale(k);
+    /// The anchor at `ks[c]` placed at an event (steps 3 and 4 of the type's docs): certified by
+    /// one step of the index walk from the eigenvalues that certified the same cell of the
+    /// neighbouring column (`previous`), or else one of the cells on either side of it, with
+    /// the cell's own balanced norm as the scale, if one succeeds (step 5), else solved
+    /// densely (`ColumnSweep::anchor`).
+    fn event_anchor(&self, ks: &[f64], c: usize, previous: Option<&[CellSeeds]>) -> Result<Anchor> {
+        let k = ks[c];
+        // The neighbour's cell at the same `k` first, then those on either side of it (an
+        // event moves in `k` from one column to the next).
+        let candidates = previous
+            .into_iter()
+            .flat_map(|p| [Some(c), c.checked_sub(1), Some(c + 1)].map(|i| p.get(i?)?.as_ref()))
+            .flatten();
+        let mut scale = None;
+        for (_, prev) in candidates {
+            let scale = *scale.get_or_insert_with(|| self.cell_scale(k));
             let tracks = tracks_of(k, prev.clone());
             if let Some(((verdict, growth), found)) = self.walk_tracks(tracks, &[k], scale)?.pop() {
                 return Ok(Anchor {
@@ -1180,7 +1189,7 @@ impl ColumnSweep {
                 .and_then(|p| p[i].as_ref())
                 .is_some_and(|(_, s)| s.iter().any(|f| f.1 != Track::Axis));
             let a = if i >= first && unstable_before {
-                self.event_anchor(ks[i], previous.map(|p| &p[i]))?
+                self.event_anchor(ks, i, previous)?
             } else {
                 self.anchor(ks[i])?
             };
@@ -1275,7 +1284,7 @@ impl ColumnSweep {
                 let hi = if q + 1 < j { q } else { j };
                 for c in [lo, hi] {
                     if anchors[c].is_none() && c <= q && c >= p {
-                        let an = self.event_anchor(ks[c], previous.map(|p| &p[c]))?;
+                        let an = self.event_anchor(ks, c, previous)?;
                         out[c] = (an.verdict, an.growth);
                         count_anchor(&mut stats, &an, refused);
                         anchors[c] = Some(an);
@@ -1310,7 +1319,7 @@ impl ColumnSweep {
             let mut from = i;
             for &c in cuts.iter().chain([&j]) {
                 if c != j {
-                    let an = self.event_anchor(ks[c], previous.map(|p| &p[c]))?;
+                    let an = self.event_anchor(ks, c, previous)?;
                     out[c] = (an.verdict, an.growth);
                     count_anchor(&mut stats, &an, refused);
                     anchors[c] = Some(an);
