@@ -449,8 +449,8 @@ mod tests {
     /// Growth rates at small `k > 0` (b = 0.15) computed independently at 60 to 90 digits
     /// (`bench/free_chain_hp.py`), `(N, k, growth)`, where the fastest mode's condition number is
     /// 5e17, 8e11, 2e5 and 30 (N = 16, k = 1e-3 .. 1) and 1e36, 6e23, 2e11, 75 (N = 32,
-    /// k = 1e-3 .. 1); N = 64, k = 1 agrees at 30 and 40 digits.
-    const SMALL_K: [(usize, f64, f64); 9] = [
+    /// k = 1e-3 .. 1); N = 64 at 90 (k = 0.1) and 40 digits (k = 0.3, 1; 30 digits agree at k = 1).
+    const SMALL_K: [(usize, f64, f64); 11] = [
         (16, 0.001, 0.9199974690788897),
         (16, 0.01, 0.867304816641684),
         (16, 0.1, 0.6268851317361089),
@@ -459,6 +459,8 @@ mod tests {
         (32, 0.01, 0.8652792283428008),
         (32, 0.1, 0.615581013528232),
         (32, 1.0, 0.05131670833855977),
+        (64, 0.1, 0.609594660744151),
+        (64, 0.3, 0.055687298479751846),
         (64, 1.0, 0.031036562600408008),
     ];
 
