@@ -562,7 +562,7 @@ fn case_sim(o: &Options) -> Value {
         tr.energy_drift
     );
     // Data the Python model is checked against: right-hand sides at fixed states.
-    let dynamics = Dynamics::with_default_reference(&cfg.model);
+    let dynamics = Dynamics::with_default_reference(&cfg.model).unwrap();
     let states: Vec<Vec<f64>> = vec![
         vec![0.0, 1.0, 0.0, 0.0, 0.0, 0.01, -0.02],
         vec![0.13, 0.97, -0.21, 0.35, -0.4, 0.3, -0.7],
@@ -686,7 +686,7 @@ fn case_rhs(o: &Options) -> Value {
     for &links in &ns {
         let model = must(Model::uniform(links, 0.2, scaling_k(links)), "model");
         let fast = Articulated::with_default_reference(&model);
-        let dense = Dynamics::with_default_reference(&model);
+        let dense = Dynamics::with_default_reference(&model).unwrap();
         // A bent, moving state (not the equilibrium).
         let mut x = vec![0.0; fast.chain().state_dim()];
         x[1] = 1.0;

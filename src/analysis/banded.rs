@@ -875,6 +875,8 @@ mod tests {
             .unwrap()
             .with_fluid(fluid)
             .unwrap();
-        assert!(LinkPencil::of_dynamics(&Dynamics::with_default_reference(&model)).is_none());
+        assert!(
+            LinkPencil::of_dynamics(&Dynamics::with_default_reference(&model).unwrap()).is_none()
+        );
     }
 }

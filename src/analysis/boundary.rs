@@ -162,7 +162,7 @@ impl KLine {
         // One linearisation (zero stiffness) serves the k-affine family (held by the
         // Hamiltonian form, whose solves use it), the static stiffness and the Hamiltonian form.
         // `Dynamics::new`: the coupled added mass's cost guard is an error, never a panic.
-        let lin = Linearization::at_equilibrium(&Dynamics::new(&model, model.default_reference())?);
+        let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model)?);
         let free = FreeChain::applies(&model)
             .then(|| FreeChain::new(&model))
             .transpose()?;

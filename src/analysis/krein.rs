@@ -603,7 +603,8 @@ mod tests {
     fn hamiltonian_form_has_the_spectrum_of_a_reduced() {
         for (links, b, k) in [(2, 0.2, 0.4), (3, 0.2, 0.8), (5, 0.5, 2.0), (8, 0.3, 5.0)] {
             let model = Model::uniform(links, b, k).unwrap();
-            let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
+            let lin =
+                Linearization::at_equilibrium(&Dynamics::with_default_reference(&model).unwrap());
             let pencil = KreinPencil::from_linearization(&lin).unwrap();
             let a = stability::reduce(&lin.jacobian().unwrap());
             let x = sorted(stability::eigenvalues(&a).unwrap());

@@ -111,7 +111,7 @@ pub fn determinant_zeros(
     k_hi: f64,
     scan: usize,
 ) -> Result<Vec<f64>> {
-    let dynamics = Dynamics::with_default_reference(&Model::uniform(links, b, 0.0)?);
+    let dynamics = Dynamics::with_default_reference(&Model::uniform(links, b, 0.0)?)?;
     let d0 = Linearization::at_equilibrium(&dynamics).d;
     let nu = dynamics.velocity_dim();
     let g = |k: f64| -> f64 {

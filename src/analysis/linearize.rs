@@ -284,7 +284,7 @@ pub fn shape_hessian_by_hyper_duals(dynamics: &Dynamics) -> DMatrix<f64> {
 
 /// The Jacobian at the equilibrium of `model`, with the paper's reference link.
 pub fn jacobian(model: &Model) -> Result<DMatrix<f64>> {
-    Linearization::at_equilibrium(&Dynamics::with_default_reference(model)).jacobian()
+    Linearization::at_equilibrium(&Dynamics::with_default_reference(model)?).jacobian()
 }
 
 /// `A(k) = A0 - sum_j k_j C^-1 e_{p_theta_j} e_{theta_j}^T` for one body geometry `b`, valid for
@@ -304,7 +304,7 @@ impl StiffnessFamily {
     pub fn new(model: &Model) -> Result<Self> {
         let zero_k = (model.links() > 1).then_some(crate::params::Stiffness::Uniform(0.0));
         let bare = model.with_stiffness(zero_k)?;
-        let dynamics = Dynamics::with_default_reference(&bare);
+        let dynamics = Dynamics::with_default_reference(&bare)?;
         Self::from_linearization(&Linearization::at_equilibrium(&dynamics))
     }
 
@@ -565,7 +565,8 @@ mod tests {
     fn stiffness_family_from_a_factor_is_the_family_bit_for_bit() {
         for (links, b) in [(2usize, 0.3), (5, 0.7), (16, 0.2), (64, 1.3)] {
             let model = Model::uniform(links, b, 0.0).unwrap();
-            let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
+            let lin =
+                Linearization::at_equilibrium(&Dynamics::with_default_reference(&model).unwrap());
             let want = StiffnessFamily::from_linearization(&lin).unwrap();
             let chol = lin.mass_cholesky().unwrap();
             let got = StiffnessFamily::from_factor(&lin, &chol, &chol.inverse()).unwrap();

@@ -849,7 +849,9 @@ mod tests {
         for links in [1usize, 2, 3, 5, 8, 16, 33, 64] {
             for &b in &[0.05, 0.3, 0.9, 1.4] {
                 let model = Model::uniform(links, b, 0.0).unwrap();
-                let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
+                let lin = Linearization::at_equilibrium(
+                    &Dynamics::with_default_reference(&model).unwrap(),
+                );
                 let fam = crate::linearize::StiffnessFamily::from_linearization(&lin).unwrap();
                 let chosen = AffinePencil::of_family(&fam).unwrap();
                 let wanted = links >= LINK_COORDINATES_MIN_LINKS;
@@ -959,7 +961,7 @@ mod tests {
         assert!(full.with_links(chain(6, 2, inertia, &k)).is_err());
         // A family checks its slope too: links at another stiffness are refused.
         let bare = Model::uniform(links, b, 0.0).unwrap();
-        let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&bare));
+        let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&bare).unwrap());
         let fam = crate::linearize::StiffnessFamily::from_linearization(&lin).unwrap();
         let at = |k: f64| stability::reduce(&fam.jacobian_uniform(k));
         let family = AffinePencil::of_reduced(&at(0.0), &at(SLOPE_STIFFNESS)).unwrap();
@@ -979,7 +981,7 @@ mod tests {
         // structural zero, and lambda = 0 itself factorises to a singular P.
         for links in [1, 2, 5, 17] {
             let model = Model::uniform(links, 0.3, 0.7 * (links * links) as f64).unwrap();
-            let dynamics = Dynamics::with_default_reference(&model);
+            let dynamics = Dynamics::with_default_reference(&model).unwrap();
             let a = Linearization::at_equilibrium(&dynamics).jacobian().unwrap();
             let n = a.nrows();
             let pencil = QuadraticPencil::new(&a, links - 1).unwrap();

@@ -246,6 +246,10 @@ impl SimulationConfig {
     }
 
     fn check_cost(&self) -> Result<()> {
+        // A coupled added mass too large to assemble is refused before its integration cost.
+        if self.model.hydro() == crate::params::Hydro::Coupled {
+            crate::hydro::check_cost(self.model.links(), self.model.b(), self.model.gap())?;
+        }
         let cost = self.cost();
         if cost > COST_BUDGET {
             return Err(Error::input(
@@ -572,19 +576,20 @@ impl Gauss {
 /// integration failure ends the run early with [`Trajectory::error`] set and the samples up to
 /// then kept.
 pub fn simulate(config: &SimulationConfig) -> Trajectory {
-    let dynamics =
-        match Dynamics::with_default_reference(&config.model).with_interpolated_added_mass() {
-            Ok(d) => d,
-            Err(e) => {
-                return Trajectory {
-                    error: Some(Error::Integration {
-                        t: 0.0,
-                        reason: format!("the coupled added mass could not be prepared: {e}"),
-                    }),
-                    ..Trajectory::default()
-                };
-            }
-        };
+    let dynamics = match Dynamics::with_default_reference(&config.model)
+        .and_then(Dynamics::with_interpolated_added_mass)
+    {
+        Ok(d) => d,
+        Err(e) => {
+            return Trajectory {
+                error: Some(Error::Integration {
+                    t: 0.0,
+                    reason: format!("the coupled added mass could not be prepared: {e}"),
+                }),
+                ..Trajectory::default()
+            };
+        }
+    };
     let direct_solves_at_start = dynamics
         .coupled_added_mass()
         .map_or(0, |f| f.factorizations());
@@ -917,6 +922,21 @@ mod tests {
     }
 
     #[test]
+    fn a_coupled_added_mass_too_large_to_assemble_is_refused_up_front() {
+        let model = Model::uniform(32, 0.15, 1.0)
+            .unwrap()
+            .with_hydro(crate::params::Hydro::Coupled, 0.1)
+            .unwrap();
+        assert!(Dynamics::with_default_reference(&model).is_err());
+        let err = SimulationConfig::new(model, 0.1, 1.0, 0.1, 11, DEFAULT_RTOL).unwrap_err();
+        assert!(matches!(err, Error::Input { .. }), "{err}");
+        assert!(err.to_string().contains("links"), "{err}");
+        // The same chain with the decoupled added mass is accepted.
+        let model = Model::uniform(32, 0.15, 1.0).unwrap();
+        assert!(SimulationConfig::new(model, 0.1, 1.0, 0.1, 11, DEFAULT_RTOL).is_ok());
+    }
+
+    #[test]
     fn snapshots_are_the_samples_nearest_to_thirds_of_the_run() {
         let run = |t: Vec<f64>| Trajectory {
             kinetic_energy: t.iter().map(|x| 2.0 + x.sin()).collect(),
@@ -974,7 +994,7 @@ mod tests {
         // `crate::analysis::dop853` and the crate's solver, stepped alike, agree exactly.
         let model = Model::uniform(3, 0.2, 0.8).unwrap();
         let cfg = SimulationConfig::new(model, vec![0.6, -0.9], 1.0, 100.0, 2, 1e-10).unwrap();
-        let dynamics = Dynamics::with_default_reference(&cfg.model);
+        let dynamics = Dynamics::with_default_reference(&cfg.model).unwrap();
         let fast = Articulated::with_default_reference(&cfg.model);
         let equ = Equ {
             dense: &dynamics,

@@ -391,7 +391,7 @@ impl StaticStiffness {
     pub fn new(model: &Model) -> Result<Self> {
         let zero_k = (model.links() > 1).then_some(crate::params::Stiffness::Uniform(0.0));
         let bare = model.with_stiffness(zero_k)?;
-        let lin = Linearization::at_equilibrium(&Dynamics::new(&bare, bare.default_reference())?);
+        let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&bare)?);
         Ok(Self::from_linearization(&lin, &[]))
     }
 
@@ -738,9 +738,7 @@ fn judge_reduced(
 /// A free chain (every joint stiffness zero, decoupled added mass) takes its eigenvalues from
 /// the closed form of [`crate::free_chain`]: its dense eigenvalues are rounding for long chains.
 pub fn spectrum(model: &Model) -> Result<Spectrum> {
-    // `Dynamics::new`, not `with_default_reference`: the coupled added mass's cost guard is an
-    // error to report (a chain too long for it), never a panic.
-    let dynamics = Dynamics::new(model, model.default_reference())?;
+    let dynamics = Dynamics::with_default_reference(model)?;
     let lin = Linearization::at_equilibrium(&dynamics);
     let a = lin.jacobian()?;
     if FreeChain::applies(model) {
@@ -938,7 +936,8 @@ mod tests {
             (12, 0.2, 9.0),
         ] {
             let model = Model::uniform(links, b, k).unwrap();
-            let lin = Linearization::at_equilibrium(&Dynamics::with_default_reference(&model));
+            let lin =
+                Linearization::at_equilibrium(&Dynamics::with_default_reference(&model).unwrap());
             let st = StaticStiffness::from_linearization(&lin, model.stiffness());
             let s = st.matrix(model.stiffness());
             let d_red = reduce(&lin.d);

@@ -411,7 +411,7 @@ impl AddedMassRequest {
     /// its centre, paper units.
     pub fn run(&self) -> Result<(Model, Vec<f64>, nalgebra::DMatrix<f64>)> {
         let (model, theta) = self.parts()?;
-        let dynamics = crate::dynamics::Dynamics::with_default_reference(&model);
+        let dynamics = crate::dynamics::Dynamics::with_default_reference(&model)?;
         let m = dynamics.fluid_added_mass(&theta)?;
         Ok((model, theta, m))
     }

@@ -126,9 +126,11 @@ impl Dynamics {
         }
     }
 
-    /// Equations of motion with the paper's reference link (`ceil(N/2)`, 1-based).
-    pub fn with_default_reference(model: &Model) -> Self {
-        Dynamics::new(model, model.default_reference()).expect("default reference is a link")
+    /// Equations of motion with the paper's reference link (`ceil(N/2)`, 1-based). Fails as
+    /// [`Dynamics::new`] does: a coupled added mass beyond its cost guard
+    /// ([`crate::hydro::check_cost`]) is an input error, never a panic.
+    pub fn with_default_reference(model: &Model) -> Result<Self> {
+        Dynamics::new(model, model.default_reference())
     }
 
     /// The chain's topology.

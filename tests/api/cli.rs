@@ -240,6 +240,20 @@ fn bad_input_exits_2_with_one_error_line_and_no_stdout() {
             "simulate --links 3 --b 0.2 --k 0.8 --t-end 1 --method euler",
             "method",
         ),
+        // A coupled added mass too large to assemble (hydro::check_cost) is refused by every
+        // command that builds one, before any work.
+        (
+            "eig --links 32 --b 0.15 --k 1 --hydro coupled --gap 0.1",
+            "links",
+        ),
+        (
+            "simulate --links 32 --b 0.15 --k 1 --hydro coupled --gap 0.1 --t-end 0.1",
+            "links",
+        ),
+        (
+            "added-mass --links 32 --b 0.15 --hydro coupled --gap 0.1",
+            "links",
+        ),
         ("map --links 129 --b 0.1:1:4 --k 0:1:4", "[1, 128]"),
         ("map --links 1 --b 0.1:1:4 --k 0:1:4", "at least 2 links"),
         // The worst case of a minute (`map::check_map_cost`): 78 columns of 128 cells at

@@ -53,7 +53,7 @@ proptest! {
         rates in prop::collection::vec(-1.0f64..1.0, 6),
     ) {
         // d/dt M(theta(t)) along theta_dot, the term M_dot u of the equations of motion.
-        let d = Dynamics::with_default_reference(&model(links, b, &[0.5; 6]));
+        let d = Dynamics::with_default_reference(&model(links, b, &[0.5; 6])).unwrap();
         let j = links - 1;
         let h = 1e-6;
         let at = |s: f64| -> Vec<f64> { (0..j).map(|i| th[i] + s * rates[i]).collect() };
