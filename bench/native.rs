@@ -301,6 +301,7 @@ fn case_maps(o: &Options) -> Value {
             "links": links, "b": [B_LO, B_HI, side], "k": [0.0, k_hi, side],
             "points": points, "stable_cells": stable, "time": stats(&samples),
             "cells_dense": sweep.dense, "cells_stable_between": sweep.stable_between,
+            "cells_seeded": sweep.seeded,
             "cells_tracked": sweep.tracked, "cells_closed_form": sweep.closed_form,
             "points_per_s": points / median(&samples),
             "cells_dense_by_reason": reasons_json(&sweep.dense_by_reason),
@@ -316,6 +317,7 @@ fn reasons_json(r: &DenseReasons) -> Value {
         "anchors": r.anchors, "zero_row": r.zero_row, "count_unstable": r.count_unstable,
         "count_stable_unstable": r.count_stable_unstable, "det_sign": r.det_sign,
         "moved": r.moved, "verified_gap": r.verified_gap, "tracked": r.tracked, "wide": r.wide,
+        "seeded_end": r.seeded_end,
     })
 }
 

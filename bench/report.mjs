@@ -168,9 +168,10 @@ for (const n of MAP_NS) {
 }
 // The dense cells of a swept map by why they were solved (map::DenseReasons).
 const REASONS = [
-  ['anchors', 'anchors'], ['zero_row', 'k = 0 row'], ['count_unstable', 'count changed (both unstable)'],
+  ['anchors', 'anchors'], ['zero_row', "k = 0 row (the free chain's closed form for the decoupled added mass, not an eigen-solve)"], ['count_unstable', 'count changed (both unstable)'],
   ['count_stable_unstable', 'stable ↔ unstable'], ['det_sign', "sign of det A'"], ['moved', 'spectra moved'],
   ['verified_gap', 'verified gap failed'], ['tracked', 'tracking failed'], ['wide', 'wide gap'],
+  ['seeded_end', 'gap to an anchor certified from the previous column'],
 ];
 const reasonsText = (r) => {
   const d = r?.cells_dense_by_reason;
@@ -183,7 +184,7 @@ for (const n of MAP_NS) {
   const { wa, na, pa } = mapRatio[n];
   if (na && wa) {
     const swept = na.cells_dense != null && n >= 4
-      ? `; cells judged by a dense eigen-solve ${na.cells_dense} (${sig((100 * na.cells_dense) / na.points, 3)} %)${reasonsText(na)}, stable between two stable anchors ${na.cells_stable_between}, growth rate by refining the anchors' unstable eigenvalues ${na.cells_tracked}`
+      ? `; cells judged by a dense eigen-solve ${na.cells_dense} (${sig((100 * na.cells_dense) / na.points, 3)} %)${reasonsText(na)}, stable between two stable anchors ${na.cells_stable_between}, growth rate by refining the anchors' unstable eigenvalues ${na.cells_tracked}${na.cells_seeded != null ? `, anchors certified from the previous column's eigenvalues instead of a dense solve ${na.cells_seeded}` : ''}`
       : '';
     mapNotes.push(
       `N = ${n}: stable cells ${na.stable_cells} native, ${wa.stable_cells} wasm (of ${na.points})` + swept +
